@@ -1,0 +1,57 @@
+cmake_minimum_required(VERSION 3.25)
+project(identune
+  VERSION 0.1.0
+  DESCRIPTION "System identification and refined-PID design with exact deadtime"
+  LANGUAGES CXX)
+
+# Strict warnings and sanitizers live in CMakePresets.json, not here.
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+option(IDENTUNE_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(IDENTUNE_BUILD_BENCH "Build the Google Benchmark programs" ON)
+
+include(GNUInstallDirs)
+include(cmake/identuneLibrary.cmake)
+
+# Every dependency is a Debian package found through its own CMake config.
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Ceres 2.1 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+
+add_subdirectory(analysis)
+add_subdirectory(ident)
+add_subdirectory(design)
+add_subdirectory(cli)
+
+if(IDENTUNE_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+
+if(IDENTUNE_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()
+
+# --- install: find_package(identune) for other CMake projects -----------------
+include(CMakePackageConfigHelpers)
+install(EXPORT identuneTargets
+  NAMESPACE identune::
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/identune)
+configure_package_config_file(cmake/identuneConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/identuneConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/identune)
+write_basic_package_version_file(
+  ${CMAKE_CURRENT_BINARY_DIR}/identuneConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES
+  ${CMAKE_CURRENT_BINARY_DIR}/identuneConfig.cmake
+  ${CMAKE_CURRENT_BINARY_DIR}/identuneConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/identune)
+install(FILES LICENSE README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})

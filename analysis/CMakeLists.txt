@@ -1,0 +1,10 @@
+identune_add_library(analysis
+  SOURCES
+    src/transfer_function.cpp
+    src/process_model.cpp
+    src/frequency_response.cpp
+    src/discretization.cpp
+    src/simulation.cpp
+    src/step_info.cpp
+  PUBLIC_DEPS Eigen3::Eigen
+  PRIVATE_DEPS fmt::fmt)

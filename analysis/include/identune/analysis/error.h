@@ -1,0 +1,28 @@
+// The exceptions every identune library throws.
+//
+// Invalid input or misuse throws; a numerical outcome (no convergence, an infeasible
+// constraint) is a status in a result, never an exception. Messages name the offending
+// value and the rule it breaks, prefixed by where it came from when that is known:
+//   "data.csv:418: column 'y': 'nan' is not a finite number"
+//   "denominator leading coefficient is 0"
+// The CLI maps both exceptions to exit code 2 (invalid input or data).
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+namespace identune {
+
+/// A value, file content or option that breaks a documented rule.
+class InvalidInput : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
+/// A file that cannot be opened, read or written (the operating system said no).
+class FileError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+}  // namespace identune

@@ -1,0 +1,50 @@
+// Open-loop simulation of a sampled plant (discretization.h) driven by a held input:
+// the response of the drive to the voltage sequence of an experiment, the model output
+// that identification compares with the recording, and step responses.
+//
+//   const SampledPlant plant(g, 0.001);
+//   std::vector<double> y = Simulate(plant, u);                  // from rest
+//   std::vector<double> step = StepResponse(g, 0.001, 2000);     // 2 s of unit step
+//
+// Sample k of the output is y(k Ts): the ZOH model is exact at the sample instants, for
+// any input held between samples, with the deadtime's fractional part included.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstddef>
+#include <span>
+#include <vector>
+
+#include "identune/analysis/discretization.h"
+#include "identune/analysis/transfer_function.h"
+
+namespace identune::analysis {
+
+/// Where a simulation starts.
+struct InitialState {
+  /// State of the realisation at k = 0; empty means zero (rest). Coordinates are those of
+  /// SampledPlant; obtain meaningful values from SteadyState().
+  Eigen::VectorXd x;
+  /// Value the input held before k = 0; it is what the delay line releases first.
+  double u_before = 0.0;
+};
+
+/// Writes y[k], k = 0..u.size()-1, into `y` (same size as `u`). Reuses the caller's
+/// buffer: this is the form for loops that simulate many times.
+/// @throws identune::InvalidInput if sizes differ or `initial.x` has the wrong size.
+void Simulate(const SampledPlant& plant, std::span<const double> u, std::span<double> y,
+              const InitialState& initial = {});
+
+/// Convenience form that allocates the output.
+std::vector<double> Simulate(const SampledPlant& plant, std::span<const double> u,
+                             const InitialState& initial = {});
+
+/// The state in which the plant stays when the input is held at `u` forever.
+/// @throws identune::InvalidInput when the plant has a pole at s = 0 (no equilibrium).
+Eigen::VectorXd SteadyState(const SampledPlant& plant, double u);
+
+/// Response to a step of `amplitude` applied at t = 0 from rest, `samples` samples at Ts.
+std::vector<double> StepResponse(const TransferFunction& g, double Ts, std::size_t samples,
+                                 double amplitude = 1.0);
+
+}  // namespace identune::analysis

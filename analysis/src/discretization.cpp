@@ -1,0 +1,77 @@
+#include "identune/analysis/discretization.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <unsupported/Eigen/MatrixFunctions>
+
+#include "identune/analysis/error.h"
+
+namespace identune::analysis {
+namespace {
+
+constexpr double kMaxDelaySamples = 1e7;
+
+// e^(M t) of the block matrix M = [[A, B], [0, 0]] gives e^(A t) (top left) and
+// int_0^t e^(A s) ds B (top right).
+struct HoldIntegrals {
+  Eigen::MatrixXd exp_At;
+  Eigen::VectorXd integral_B;
+};
+
+HoldIntegrals Integrate(const Eigen::MatrixXd& A, const Eigen::VectorXd& B, double t) {
+  const Eigen::Index n = A.rows();
+  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(n + 1, n + 1);
+  M.topLeftCorner(n, n) = A * t;
+  M.topRightCorner(n, 1) = B * t;
+  const Eigen::MatrixXd E = M.exp();
+  return {E.topLeftCorner(n, n), E.topRightCorner(n, 1)};
+}
+
+}  // namespace
+
+SampledPlant::SampledPlant(const TransferFunction& g, double Ts) : Ts_(Ts) {
+  if (!std::isfinite(Ts) || Ts <= 0.0) {
+    throw InvalidInput(fmt::format("sample time Ts {} s is not positive", Ts));
+  }
+  const double delay_in_samples = g.delay_s() / Ts;
+  if (delay_in_samples > kMaxDelaySamples) {
+    throw InvalidInput(
+        fmt::format("deadtime {} s is {:.3g} samples of Ts {} s; at most {:g} are supported",
+                    g.delay_s(), delay_in_samples, Ts, kMaxDelaySamples));
+  }
+  delay_samples_ = static_cast<int>(std::floor(delay_in_samples));
+  fractional_delay_s_ = g.delay_s() - delay_samples_ * Ts;
+  // theta/Ts a hair below a whole number is that whole number (rounding in the division).
+  if (Ts - fractional_delay_s_ <= 1e-12 * Ts) {
+    ++delay_samples_;
+    fractional_delay_s_ = 0.0;
+  }
+  if (fractional_delay_s_ < 0.0) fractional_delay_s_ = 0.0;
+
+  // Controllable canonical realisation of the monic den(s) = s^n + a1 s^(n-1) + ... + an.
+  const int n = g.order();
+  const std::vector<double>& den = g.den();
+  std::vector<double> num(den.size(), 0.0);  // numerator padded to n + 1 coefficients
+  std::copy(g.num().begin(), g.num().end(),
+            num.end() - static_cast<std::ptrdiff_t>(g.num().size()));
+  D_ = num[0];
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(n, n);
+  Eigen::VectorXd B = Eigen::VectorXd::Zero(n);
+  C_.resize(n);
+  for (int i = 0; i < n; ++i) {
+    A(0, i) = -den[static_cast<std::size_t>(i + 1)];
+    C_(i) = num[static_cast<std::size_t>(i + 1)] - D_ * den[static_cast<std::size_t>(i + 1)];
+    if (i + 1 < n) A(i + 1, i) = 1.0;
+  }
+  if (n > 0) B(0) = 1.0;
+
+  const HoldIntegrals late = Integrate(A, B, Ts - fractional_delay_s_);
+  const HoldIntegrals early = Integrate(A, B, fractional_delay_s_);
+  Phi_ = late.exp_At * early.exp_At;
+  Gamma_b_ = late.integral_B;
+  Gamma_a_ = late.exp_At * early.integral_B;
+}
+
+}  // namespace identune::analysis

@@ -1,0 +1,120 @@
+#include "identune/analysis/simulation.h"
+
+#include <fmt/format.h>
+
+#include <Eigen/LU>
+#include <array>
+#include <cstddef>
+
+#include "identune/analysis/error.h"
+
+namespace identune::analysis {
+namespace {
+
+// The recursion of discretization.h with the matrices copied into flat arrays. kN > 0 fixes
+// the state dimension at compile time so that the inner products unroll (orders 1-3 are
+// what identune fits and simulates millions of times); kN = 0 handles any order.
+template <int kN>
+void Run(const SampledPlant& plant, std::span<const double> u, std::span<double> y,
+         const InitialState& initial, double* x, double* next, const double* phi,
+         const double* gamma_a, const double* gamma_b, const double* c) {
+  const int n = kN > 0 ? kN : plant.state_dimension();
+  const std::ptrdiff_t d = plant.delay_samples();
+  const bool has_fraction = plant.fractional_delay_s() > 0.0;
+  const double D = plant.D();
+  const double u_before = initial.u_before;
+  const std::ptrdiff_t count = static_cast<std::ptrdiff_t>(u.size());
+  auto input = [&](std::ptrdiff_t j) { return j < 0 ? u_before : u[static_cast<std::size_t>(j)]; };
+
+  for (std::ptrdiff_t k = 0; k < count; ++k) {
+    const double u_old = input(k - d - 1);  // u[k-d-1]
+    const double u_new = input(k - d);      // u[k-d]
+    double out = D * (has_fraction ? u_old : u_new);
+    for (int i = 0; i < n; ++i) out += c[i] * x[i];
+    y[static_cast<std::size_t>(k)] = out;
+    for (int i = 0; i < n; ++i) {
+      double value = gamma_a[i] * u_old + gamma_b[i] * u_new;
+      for (int j = 0; j < n; ++j) value += phi[i * n + j] * x[j];
+      next[i] = value;
+    }
+    for (int i = 0; i < n; ++i) x[i] = next[i];
+  }
+}
+
+}  // namespace
+
+void Simulate(const SampledPlant& plant, std::span<const double> u, std::span<double> y,
+              const InitialState& initial) {
+  const int n = plant.state_dimension();
+  if (y.size() != u.size()) {
+    throw InvalidInput(fmt::format("output buffer has {} samples, input {}", y.size(), u.size()));
+  }
+  if (initial.x.size() != 0 && initial.x.size() != n) {
+    throw InvalidInput(
+        fmt::format("initial state has {} entries, the plant {} states", initial.x.size(), n));
+  }
+  // Row-major copies: phi[i*n + j] = Phi(i, j).
+  constexpr int kStack = 8;
+  std::array<double, kStack * kStack> phi_stack{};
+  std::array<double, kStack * 5> vec_stack{};
+  std::vector<double> heap;
+  double* phi = phi_stack.data();
+  double* vec = vec_stack.data();
+  if (n > kStack) {
+    heap.resize(static_cast<std::size_t>(n) * n + 5 * static_cast<std::size_t>(n));
+    phi = heap.data();
+    vec = heap.data() + static_cast<std::ptrdiff_t>(n) * n;
+  }
+  double* gamma_a = vec;
+  double* gamma_b = vec + n;
+  double* c = vec + 2 * n;
+  double* x = vec + 3 * n;
+  double* next = vec + 4 * n;
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) phi[i * n + j] = plant.Phi()(i, j);
+    gamma_a[i] = plant.Gamma_a()(i);
+    gamma_b[i] = plant.Gamma_b()(i);
+    c[i] = plant.C()(i);
+    x[i] = initial.x.size() == 0 ? 0.0 : initial.x(i);
+  }
+  switch (n) {
+    case 1:
+      Run<1>(plant, u, y, initial, x, next, phi, gamma_a, gamma_b, c);
+      break;
+    case 2:
+      Run<2>(plant, u, y, initial, x, next, phi, gamma_a, gamma_b, c);
+      break;
+    case 3:
+      Run<3>(plant, u, y, initial, x, next, phi, gamma_a, gamma_b, c);
+      break;
+    default:
+      Run<0>(plant, u, y, initial, x, next, phi, gamma_a, gamma_b, c);
+      break;
+  }
+}
+
+std::vector<double> Simulate(const SampledPlant& plant, std::span<const double> u,
+                             const InitialState& initial) {
+  std::vector<double> y(u.size());
+  Simulate(plant, u, y, initial);
+  return y;
+}
+
+Eigen::VectorXd SteadyState(const SampledPlant& plant, double u) {
+  const Eigen::Index n = plant.state_dimension();
+  const Eigen::MatrixXd I_minus_Phi = Eigen::MatrixXd::Identity(n, n) - plant.Phi();
+  const Eigen::FullPivLU<Eigen::MatrixXd> lu(I_minus_Phi);
+  if (!lu.isInvertible()) {
+    throw InvalidInput("plant has a pole at s = 0: it has no steady state for a constant input");
+  }
+  return lu.solve((plant.Gamma_a() + plant.Gamma_b()) * u);
+}
+
+std::vector<double> StepResponse(const TransferFunction& g, double Ts, std::size_t samples,
+                                 double amplitude) {
+  const SampledPlant plant(g, Ts);
+  const std::vector<double> u(samples, amplitude);
+  return Simulate(plant, u);
+}
+
+}  // namespace identune::analysis

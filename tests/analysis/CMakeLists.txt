@@ -1,0 +1,9 @@
+identune_add_test(analysis_test
+  SOURCES
+    transfer_function_test.cpp
+    process_model_test.cpp
+    frequency_response_test.cpp
+    discretization_test.cpp
+    simulation_test.cpp
+    step_info_test.cpp
+  LIBS identune::analysis)
