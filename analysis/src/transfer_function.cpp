@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <cstddef>
 #include <utility>
@@ -61,6 +62,19 @@ std::optional<double> TransferFunction::StaticGain() const {
   const double den0 = den_.back();
   if (den0 == 0.0) return std::nullopt;
   return num_.back() / den0;
+}
+
+std::vector<std::complex<double>> TransferFunction::Poles() const {
+  const int n = order();
+  if (n == 0) return {};
+  Eigen::MatrixXd companion = Eigen::MatrixXd::Zero(n, n);
+  for (int i = 0; i < n; ++i) {
+    companion(0, i) = -den_[static_cast<std::size_t>(i + 1)];
+    if (i + 1 < n) companion(i + 1, i) = 1.0;
+  }
+  const Eigen::EigenSolver<Eigen::MatrixXd> solver(companion, /*computeEigenvectors=*/false);
+  const Eigen::VectorXcd values = solver.eigenvalues();
+  return {values.data(), values.data() + values.size()};
 }
 
 }  // namespace identune::analysis

@@ -3,6 +3,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -43,6 +44,28 @@ TEST(TransferFunction, EvaluatesDelayExactlyOnTheImaginaryAxis) {
   const double c = std::cos(0.4), s = std::sin(0.4);
   EXPECT_NEAR(value.real(), 0.6 * c - 1.2 * s, 1e-14);
   EXPECT_NEAR(value.imag(), -0.6 * s - 1.2 * c, 1e-14);
+}
+
+TEST(TransferFunction, PolesOfPaperModelMatchQuadraticFormula) {
+  // s^2 + 81.15 s + 1813: discriminant 81.15^2 - 4 * 1813 < 0, so
+  // s = -81.15/2 +- j sqrt(4 * 1813 - 81.15^2)/2 (slightly underdamped, zeta = 0.953).
+  const TransferFunction g({1778}, {1, 81.15, 1813}, 0.0188);
+  const double imaginary = std::sqrt(4 * 1813.0 - 81.15 * 81.15) / 2;
+  const auto poles = g.Poles();
+  ASSERT_EQ(poles.size(), 2u);
+  for (const auto& p : poles) {
+    EXPECT_NEAR(p.real(), -81.15 / 2, 1e-10);
+    EXPECT_NEAR(std::abs(p.imag()), imaginary, 1e-10);
+  }
+}
+
+TEST(TransferFunction, ComplexPolesComeInConjugatePairs) {
+  const TransferFunction g({100}, {1, 4, 100});  // -2 +- j sqrt(96)
+  const auto poles = g.Poles();
+  ASSERT_EQ(poles.size(), 2u);
+  EXPECT_NEAR(poles[0].real(), -2.0, 1e-12);
+  EXPECT_NEAR(std::abs(poles[0].imag()), std::sqrt(96.0), 1e-12);
+  EXPECT_NEAR(poles[0].imag(), -poles[1].imag(), 1e-12);
 }
 
 TEST(TransferFunction, RejectsZeroLeadingDenominatorCoefficient) {

@@ -51,6 +51,10 @@ class TransferFunction {
   /// G(0) = num(0)/den(0); std::nullopt when den(0) = 0 (integrating plant).
   std::optional<double> StaticGain() const;
 
+  /// Roots of den(s) [rad/s], from the eigenvalues of its companion matrix; complex
+  /// conjugate pairs appear as both members. Empty for a static gain.
+  std::vector<std::complex<double>> Poles() const;
+
  private:
   std::vector<double> num_;
   std::vector<double> den_;

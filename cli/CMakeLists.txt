@@ -1,0 +1,24 @@
+include(${PROJECT_SOURCE_DIR}/cmake/EmbedFiles.cmake)
+identune_embed_text(${CMAKE_CURRENT_BINARY_DIR}/default_dataset.cpp identune::cli
+  DefaultDatasetCsv ${PROJECT_SOURCE_DIR}/datasets/paper-servo/data.csv
+  DefaultModelJson ${PROJECT_SOURCE_DIR}/datasets/paper-servo/model.json)
+
+add_executable(identune
+  src/main.cpp
+  src/atomic_file.cpp
+  src/csv_writer.cpp
+  src/json_util.cpp
+  src/model_file.cpp
+  src/summary_printer.cpp
+  src/text_format.cpp
+  src/commands/columns.cpp
+  src/commands/data.cpp
+  src/commands/run.cpp
+  src/commands/simulate.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/default_dataset.cpp)
+target_include_directories(identune PRIVATE src)
+target_compile_definitions(identune PRIVATE IDENTUNE_VERSION="${PROJECT_VERSION}")
+target_link_libraries(identune PRIVATE
+  identune::ident identune::analysis identune::design
+  CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
+install(TARGETS identune EXPORT identuneTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

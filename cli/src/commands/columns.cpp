@@ -1,0 +1,38 @@
+#include <cmath>
+#include <string>
+
+#include "commands.h"
+
+namespace identune::cli {
+namespace {
+
+CLI::Validator NumberCheck(const char* rule, bool (*accept)(double)) {
+  return CLI::Validator(
+      [rule, accept](std::string& text) -> std::string {
+        double value = 0.0;
+        if (!CLI::detail::lexical_cast(text, value)) return "'" + text + "' is not a number";
+        if (!std::isfinite(value) || !accept(value))
+          return std::string("must be ") + rule + ", got " + text;
+        return {};
+      },
+      rule);
+}
+
+}  // namespace
+
+const CLI::Validator kPositive = NumberCheck("> 0", [](double v) { return v > 0.0; });
+const CLI::Validator kNonNegative = NumberCheck(">= 0", [](double v) { return v >= 0.0; });
+
+void AddColumnOptions(CLI::App& command, ident::CsvOptions& options) {
+  command.add_option("--time", options.time_column, "Name of the time column [s]")
+      ->capture_default_str();
+  command.add_option("--input", options.input_column, "Name of the input column")
+      ->capture_default_str();
+  command.add_option("--output", options.output_column, "Name of the output column")
+      ->capture_default_str();
+  command
+      .add_option("--Ts", options.Ts, "Sample time [s]; needed when the file has no time column")
+      ->check(kPositive);
+}
+
+}  // namespace identune::cli

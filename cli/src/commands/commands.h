@@ -1,0 +1,26 @@
+// The subcommands. Each Add* function declares its options on `app` and, when its
+// subcommand is the one parsed, sets `action` to the work to do; main() runs it after
+// parsing, so that usage errors (exit 1) are told apart from failures of the work.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <functional>
+
+#include "identune/ident/csv_reader.h"
+
+namespace identune::cli {
+
+using Action = std::function<int()>;
+
+void AddDataCommand(CLI::App& app, Action& action);
+void AddSimulateCommand(CLI::App& app, Action& action);
+void AddRunCommand(CLI::App& app, Action& action);
+
+/// Option checks with one-line messages ("must be > 0, got -1").
+extern const CLI::Validator kPositive;
+extern const CLI::Validator kNonNegative;
+
+/// --time, --input, --output and --Ts: which CSV columns hold the recording.
+void AddColumnOptions(CLI::App& command, ident::CsvOptions& options);
+
+}  // namespace identune::cli

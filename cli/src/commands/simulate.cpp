@@ -1,0 +1,122 @@
+// identune simulate: the response of a model to a designed or recorded input, with
+// optional measurement noise, written as a recording (time,u,y) that every other command
+// reads. This is how the shipped default dataset was made (datasets/README.md).
+#include <fmt/format.h>
+
+#include <charconv>
+#include <memory>
+#include <string>
+
+#include "atomic_file.h"
+#include "commands.h"
+#include "csv_writer.h"
+#include "exit_codes.h"
+#include "identune/analysis/error.h"
+#include "identune/analysis/simulation.h"
+#include "identune/ident/excitation.h"
+#include "model_file.h"
+
+namespace identune::cli {
+namespace {
+
+struct SimulateOptions {
+  std::string model;
+  std::string input;
+  std::string out;
+  ident::ExcitationOptions excitation;
+  std::string levels = "0:5";
+  double noise_sd = 0.0;
+  std::string input_column = "u";
+  std::string time_column = "time";
+};
+
+// "LOW:HIGH" -> the excitation's levels; a usage error otherwise.
+void ParseLevels(const std::string& text, ident::ExcitationOptions& excitation) {
+  const auto colon = text.find(':');
+  auto parse = [&](std::string_view part, double& value) {
+    const auto result = std::from_chars(part.data(), part.data() + part.size(), value);
+    return result.ec == std::errc() && result.ptr == part.data() + part.size();
+  };
+  const std::string_view all(text);
+  if (colon == std::string::npos || !parse(all.substr(0, colon), excitation.low) ||
+      !parse(all.substr(colon + 1), excitation.high) || !(excitation.low < excitation.high)) {
+    throw CLI::ValidationError("--levels", "'" + text + "' is not LOW:HIGH with LOW < HIGH");
+  }
+}
+
+int RunSimulate(SimulateOptions options) {
+  const analysis::TransferFunction g = ReadModelFile(options.model);
+  std::vector<double> u;
+  double Ts = options.excitation.Ts;
+  if (options.input == "steps" || options.input == "prbs") {
+    u = options.input == "steps" ? ident::MultiLevelSteps(options.excitation)
+                                 : ident::Prbs(options.excitation);
+  } else {
+    // Only the input column is needed: reading it as both signals reuses the reader's
+    // checks (numbers, uniform sampling) without demanding an output column.
+    ident::CsvOptions columns;
+    columns.time_column = options.time_column;
+    columns.input_column = options.input_column;
+    columns.output_column = options.input_column;
+    const ident::IoData recording = ident::ReadCsv(options.input, columns);
+    u = recording.u();
+    Ts = recording.Ts();
+  }
+  const analysis::SampledPlant plant(g, Ts);
+  std::vector<double> y = analysis::Simulate(plant, u);
+  ident::AddGaussianNoise(y, options.noise_sd, options.excitation.seed);
+  std::vector<double> time(u.size());
+  for (std::size_t k = 0; k < time.size(); ++k) time[k] = static_cast<double>(k) * Ts;
+  WriteFileAtomically(options.out, FormatCsv({{"time", time, 12}, {"u", u}, {"y", y}}));
+  fmt::print(stderr, "wrote {}: {} samples at Ts {} s\n", options.out, u.size(), Ts);
+  return kSuccess;
+}
+
+}  // namespace
+
+void AddSimulateCommand(CLI::App& app, Action& action) {
+  auto options = std::make_shared<SimulateOptions>();
+  CLI::App* command = app.add_subcommand(
+      "simulate", "Simulate a model's response to a designed or recorded input (writes time,u,y)");
+  command->add_option("--model", options->model, "Model file: {\"num\", \"den\", \"delay_s\"}")
+      ->required();
+  command
+      ->add_option("--input", options->input,
+                   "steps (multi-level random steps), prbs (maximum-length binary sequence) or a "
+                   "CSV file whose input column drives the model")
+      ->required();
+  command->add_option("--out", options->out, "Output CSV (time,u,y)")->required();
+  command->add_option("--Ts", options->excitation.Ts, "Sample time [s] of steps/prbs")
+      ->check(kPositive)
+      ->capture_default_str();
+  command->add_option("--duration", options->excitation.duration_s, "Length [s] of steps/prbs")
+      ->check(kPositive)
+      ->capture_default_str();
+  command->add_option("--levels", options->levels, "LOW:HIGH input range of steps/prbs")
+      ->capture_default_str();
+  command->add_option("--hold", options->excitation.hold_s, "Hold time [s] of each level or bit")
+      ->check(kPositive)
+      ->capture_default_str();
+  command
+      ->add_option("--noise-sd", options->noise_sd,
+                   "Standard deviation of white Gaussian noise added to y")
+      ->check(kNonNegative)
+      ->capture_default_str();
+  command->add_option("--seed", options->excitation.seed, "Seed of the input and the noise")
+      ->capture_default_str();
+  command
+      ->add_option("--input-column", options->input_column,
+                   "Input column when --input is a CSV file")
+      ->capture_default_str();
+  command
+      ->add_option("--time-column", options->time_column, "Time column when --input is a CSV file")
+      ->capture_default_str();
+  command->callback([&action, options] {
+    ParseLevels(options->levels, options->excitation);
+    std::string why;
+    if (!options->excitation.IsValid(&why)) throw CLI::ValidationError("simulate", why);
+    action = [options] { return RunSimulate(*options); };
+  });
+}
+
+}  // namespace identune::cli

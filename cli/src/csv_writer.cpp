@@ -1,0 +1,36 @@
+#include "csv_writer.h"
+
+#include <fmt/format.h>
+
+#include <iterator>
+
+#include "identune/analysis/error.h"
+
+namespace identune::cli {
+
+std::string FormatCsv(const std::vector<CsvColumn>& columns) {
+  if (columns.empty()) throw InvalidInput("CSV needs at least one column");
+  const std::size_t rows = columns.front().values.size();
+  for (const CsvColumn& column : columns) {
+    if (column.values.size() != rows) {
+      throw InvalidInput(fmt::format("CSV column '{}' has {} rows, '{}' {}", column.name,
+                                     column.values.size(), columns.front().name, rows));
+    }
+  }
+  fmt::memory_buffer out;
+  for (std::size_t c = 0; c < columns.size(); ++c) {
+    fmt::format_to(std::back_inserter(out), "{}{}", c == 0 ? "" : ",", columns[c].name);
+  }
+  out.push_back('\n');
+  for (std::size_t r = 0; r < rows; ++r) {
+    for (std::size_t c = 0; c < columns.size(); ++c) {
+      if (c > 0) out.push_back(',');
+      fmt::format_to(std::back_inserter(out), "{:.{}g}", columns[c].values[r],
+                     columns[c].significant_digits);
+    }
+    out.push_back('\n');
+  }
+  return fmt::to_string(out);
+}
+
+}  // namespace identune::cli

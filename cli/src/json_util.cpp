@@ -1,0 +1,82 @@
+#include "json_util.h"
+
+#include <fmt/format.h>
+
+#include <cmath>
+
+#include "identune/analysis/error.h"
+
+namespace identune::cli {
+
+nlohmann::json ParseJsonObject(std::string_view text, std::string_view source) {
+  nlohmann::json value;
+  try {
+    value = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    // e.byte is 1-based; locate it as a line and column a user can go to.
+    std::size_t line = 1, column = 1;
+    for (std::size_t i = 0; i + 1 < e.byte && i < text.size(); ++i) {
+      if (text[i] == '\n') {
+        ++line;
+        column = 1;
+      } else {
+        ++column;
+      }
+    }
+    std::string what = e.what();
+    const auto colon = what.rfind(": ");
+    if (colon != std::string::npos) what = what.substr(colon + 2);
+    throw InvalidInput(fmt::format("{}:{}:{}: not valid JSON: {}", source, line, column, what));
+  }
+  if (!value.is_object()) throw InvalidInput(fmt::format("{}: expected a JSON object", source));
+  return value;
+}
+
+void RequireOnlyKeys(const nlohmann::json& object, const std::vector<std::string>& allowed,
+                     std::string_view source) {
+  for (const auto& item : object.items()) {
+    bool known = false;
+    for (const std::string& key : allowed) known = known || item.key() == key;
+    if (!known) {
+      throw InvalidInput(fmt::format("{}: unknown key '{}' (expected {})", source, item.key(),
+                                     fmt::join(allowed, ", ")));
+    }
+  }
+}
+
+double RequireNumber(const nlohmann::json& object, const std::string& key,
+                     std::string_view source) {
+  const auto it = object.find(key);
+  if (it == object.end()) throw InvalidInput(fmt::format("{}: key '{}' is missing", source, key));
+  if (!it->is_number()) {
+    throw InvalidInput(fmt::format("{}: key '{}': {} is not a number", source, key, it->dump()));
+  }
+  const double value = it->get<double>();
+  if (!std::isfinite(value)) {
+    throw InvalidInput(fmt::format("{}: key '{}': {} is not a finite number", source, key, value));
+  }
+  return value;
+}
+
+std::vector<double> RequireNumberArray(const nlohmann::json& object, const std::string& key,
+                                       std::string_view source) {
+  const auto it = object.find(key);
+  if (it == object.end()) throw InvalidInput(fmt::format("{}: key '{}' is missing", source, key));
+  if (!it->is_array() || it->empty()) {
+    throw InvalidInput(fmt::format("{}: key '{}': expected a non-empty array of numbers, found {}",
+                                   source, key, it->dump()));
+  }
+  std::vector<double> values;
+  values.reserve(it->size());
+  for (std::size_t i = 0; i < it->size(); ++i) {
+    const nlohmann::json& element = (*it)[i];
+    if (!element.is_number()) {
+      throw InvalidInput(
+          fmt::format("{}: key '{}'[{}]: {} is not a number", source, key, i, element.dump()));
+    }
+    values.push_back(element.get<double>());
+  }
+  return values;
+}
+
+}  // namespace identune::cli

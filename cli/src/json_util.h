@@ -1,0 +1,27 @@
+// Small helpers shared by the JSON readers of the CLI: parse with the error located by
+// line and column, and pull typed values out of an object with messages that name the key.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace identune::cli {
+
+/// @throws identune::InvalidInput "<source>:<line>:<column>: not valid JSON: ..." or
+///         "<source>: expected a JSON object".
+nlohmann::json ParseJsonObject(std::string_view text, std::string_view source);
+
+/// Refuses keys outside `allowed`, naming the first unknown one and the expected ones.
+void RequireOnlyKeys(const nlohmann::json& object, const std::vector<std::string>& allowed,
+                     std::string_view source);
+
+/// The number at `key`; @throws naming the key when absent or not a finite number.
+double RequireNumber(const nlohmann::json& object, const std::string& key, std::string_view source);
+
+/// The array of numbers at `key`, non-empty; @throws naming the key and index.
+std::vector<double> RequireNumberArray(const nlohmann::json& object, const std::string& key,
+                                       std::string_view source);
+
+}  // namespace identune::cli

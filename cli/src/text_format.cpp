@@ -1,0 +1,45 @@
+#include "text_format.h"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <vector>
+
+namespace identune::cli {
+namespace {
+
+std::string FormatPolynomial(const std::vector<double>& coefficients) {
+  std::string text;
+  const int degree = static_cast<int>(coefficients.size()) - 1;
+  for (int i = 0; i <= degree; ++i) {
+    const double c = coefficients[static_cast<std::size_t>(i)];
+    const int power = degree - i;
+    if (c == 0.0 && degree > 0) continue;
+    const double magnitude = std::abs(c);
+    if (text.empty()) {
+      if (c < 0) text += "-";
+    } else {
+      text += c < 0 ? " - " : " + ";
+    }
+    if (magnitude != 1.0 || power == 0) text += FormatNumber(magnitude);
+    if (power > 0 && magnitude != 1.0) text += " ";
+    if (power == 1) text += "s";
+    if (power > 1) text += fmt::format("s^{}", power);
+  }
+  return text;
+}
+
+}  // namespace
+
+std::string FormatNumber(double value) { return fmt::format("{:.6g}", value); }
+
+std::string FormatTransferFunction(const analysis::TransferFunction& g) {
+  std::string numerator = FormatPolynomial(g.num());
+  if (g.num().size() > 1) numerator = "(" + numerator + ")";
+  std::string text = numerator;
+  if (g.delay_s() > 0.0) text += fmt::format(" e^(-{} s)", FormatNumber(g.delay_s()));
+  if (g.order() > 0) text += fmt::format(" / ({})", FormatPolynomial(g.den()));
+  return text;
+}
+
+}  // namespace identune::cli

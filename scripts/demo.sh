@@ -1,0 +1,11 @@
+#!/usr/bin/env bash
+# The README's first command: installs what is missing, builds the release preset and runs
+# the main job on the shipped default recording.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+source scripts/common.sh
+identune_install_packages
+cmake --preset release >/dev/null
+cmake --build --preset release --target identune -j "$(identune_jobs)" >/dev/null
+echo "identune: built build/release/cli/identune" >&2
+build/release/cli/identune run "$@"

@@ -1,0 +1,5 @@
+identune_add_test(cli_test
+  SOURCES cli_test.cpp
+  LIBS identune::ident identune::analysis)
+target_compile_definitions(cli_test PRIVATE IDENTUNE_EXE="$<TARGET_FILE:identune>")
+add_dependencies(cli_test identune)

@@ -1,0 +1,227 @@
+// The identune executable end to end: exit codes, messages and files, run as a user would.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "identune/analysis/discretization.h"
+#include "identune/analysis/simulation.h"
+#include "identune/ident/csv_reader.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+using ::testing::Not;
+using ::testing::StartsWith;
+
+struct Result {
+  int exit_code = -1;
+  std::string out;
+  std::string err;
+};
+
+std::string Slurp(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    folder_ = fs::path(::testing::TempDir()) / (std::string("identune_cli_") + info->name());
+    fs::remove_all(folder_);
+    fs::create_directories(folder_);
+  }
+  void TearDown() override { fs::remove_all(folder_); }
+
+  // Runs identune with `arguments` (shell words) in the test's folder.
+  Result Run(const std::string& arguments) const {
+    const fs::path out = folder_ / ".stdout", err = folder_ / ".stderr";
+    const std::string command = "cd '" + folder_.string() + "' && '" IDENTUNE_EXE "' " + arguments +
+                                " >'" + out.string() + "' 2>'" + err.string() + "'";
+    const int status = std::system(command.c_str());
+    Result result;
+    result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    result.out = Slurp(out);
+    result.err = Slurp(err);
+    fs::remove(out);
+    fs::remove(err);
+    return result;
+  }
+
+  void Write(const std::string& name, const std::string& content) const {
+    std::ofstream(folder_ / name, std::ios::binary) << content;
+  }
+
+  // Files in the folder other than the ones the test wrote itself.
+  std::vector<std::string> Listing() const {
+    std::vector<std::string> names;
+    for (const auto& entry : fs::directory_iterator(folder_)) {
+      names.push_back(entry.path().filename().string());
+    }
+    std::sort(names.begin(), names.end());
+    return names;
+  }
+
+  fs::path folder_;
+};
+
+constexpr const char* kPaperModel =
+    R"({"num": [1778], "den": [1, 81.15, 1813], "delay_s": 0.0188})";
+
+TEST_F(Cli, VersionPrintsTheProjectVersion) {
+  const Result r = Run("--version");
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_THAT(r.out, StartsWith("identune 0."));
+}
+
+TEST_F(Cli, HelpListsTheSubcommands) {
+  const Result r = Run("--help");
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_THAT(r.out, HasSubstr("simulate"));
+  EXPECT_THAT(r.out, HasSubstr("data"));
+  EXPECT_THAT(r.out, HasSubstr("run"));
+  EXPECT_EQ(Run("simulate --help").exit_code, 0);
+}
+
+TEST_F(Cli, UnknownOptionIsAUsageError) {
+  const Result r = Run("data info x.csv --bogus");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.err, HasSubstr("--bogus"));
+}
+
+TEST_F(Cli, SimulatedRecordingReadsBackAndMatchesTheModel) {
+  Write("model.json", kPaperModel);
+  const Result r =
+      Run("simulate --model model.json --input steps --Ts 0.001 --duration 2 --levels 0:5 "
+          "--hold 0.2 --seed 3 --out data.csv");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto data = identune::ident::ReadCsv(folder_ / "data.csv");
+  ASSERT_EQ(data.size(), 2001u);
+  EXPECT_NEAR(data.Ts(), 0.001, 1e-12);
+  const identune::analysis::SampledPlant plant(
+      identune::analysis::TransferFunction({1778}, {1, 81.15, 1813}, 0.0188), 0.001);
+  const auto y = identune::analysis::Simulate(plant, data.u());
+  for (std::size_t k = 0; k < y.size(); ++k) {
+    // The file keeps 10 significant digits.
+    ASSERT_NEAR(data.y()[k], y[k], 1e-9 * std::max(1.0, std::abs(y[k]))) << k;
+  }
+  for (const double u : data.u()) {
+    ASSERT_GE(u, 0.0);
+    ASSERT_LE(u, 5.0);
+  }
+}
+
+TEST_F(Cli, SimulateIsReproducibleForTheSameSeed) {
+  Write("model.json", kPaperModel);
+  const std::string args =
+      "simulate --model model.json --input prbs --duration 1 --noise-sd 0.02 --seed 9";
+  ASSERT_EQ(Run(args + " --out a.csv").exit_code, 0);
+  ASSERT_EQ(Run(args + " --out b.csv").exit_code, 0);
+  EXPECT_EQ(Slurp(folder_ / "a.csv"), Slurp(folder_ / "b.csv"));
+}
+
+TEST_F(Cli, SimulateDrivesModelWithARecordedInput) {
+  Write("model.json", R"({"num": [2], "den": [0.5, 1]})");
+  std::string csv = "time,u\n";
+  for (int k = 0; k < 50; ++k) csv += std::to_string(k * 0.01) + "," + (k >= 10 ? "1" : "0") + "\n";
+  Write("input.csv", csv);
+  const Result r = Run("simulate --model model.json --input input.csv --out out.csv");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto data = identune::ident::ReadCsv(folder_ / "out.csv");
+  // Step of 1 at t = 0.1 s into 2/(0.5 s + 1): y(0.49) = 2 (1 - e^(-0.39/0.5)).
+  EXPECT_NEAR(data.y().back(), 2.0 * (1.0 - std::exp(-0.39 / 0.5)), 1e-9);
+}
+
+TEST_F(Cli, BadModelFileIsInvalidInputNamingTheFileAndLeavesNoOutput) {
+  Write("model.json", R"({"num": [1], "den": [0, 1, 2]})");
+  const Result r = Run("simulate --model model.json --input steps --out data.csv");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("model.json: denominator leading coefficient is 0"));
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_THAT(Listing(), ::testing::ElementsAre("model.json"));
+}
+
+TEST_F(Cli, ModelFileWithUnknownKeyOrTextCoefficientIsRefused) {
+  Write("a.json", R"({"num": [1], "den": [1, 1], "theta": 0.1})");
+  Write("b.json", R"({"num": ["x"], "den": [1, 1]})");
+  Write("c.json", "{\"num\": [1],\n \"den\": [1 1]}");
+  const Result a = Run("simulate --model a.json --input steps --out o.csv");
+  EXPECT_EQ(a.exit_code, 2);
+  EXPECT_THAT(a.err, HasSubstr("a.json: unknown key 'theta' (expected num, den, delay_s)"));
+  const Result b = Run("simulate --model b.json --input steps --out o.csv");
+  EXPECT_EQ(b.exit_code, 2);
+  EXPECT_THAT(b.err, HasSubstr("b.json: key 'num'[0]: \"x\" is not a number"));
+  const Result c = Run("simulate --model c.json --input steps --out o.csv");
+  EXPECT_EQ(c.exit_code, 2);
+  EXPECT_THAT(c.err, HasSubstr("c.json:2:12: not valid JSON"));
+}
+
+TEST_F(Cli, OutOfRangeOptionIsAUsageError) {
+  Write("model.json", kPaperModel);
+  const Result r = Run("simulate --model model.json --input steps --Ts -1 --out o.csv");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.err, HasSubstr("--Ts: must be > 0, got -1"));
+  const Result levels = Run("simulate --model model.json --input steps --levels 5:1 --out o.csv");
+  EXPECT_EQ(levels.exit_code, 1);
+  EXPECT_THAT(levels.err, HasSubstr("'5:1' is not LOW:HIGH"));
+}
+
+TEST_F(Cli, UnwritableOutputIsReportedAndLeavesNoTemporaryFile) {
+  Write("model.json", kPaperModel);
+  const Result r = Run("simulate --model model.json --input steps --out missing/data.csv");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("missing/data.csv: cannot"));
+  EXPECT_THAT(Listing(), ::testing::ElementsAre("model.json"));
+}
+
+TEST_F(Cli, DataInfoSummarisesARecording) {
+  Write("model.json", kPaperModel);
+  ASSERT_EQ(Run("simulate --model model.json --input steps --duration 5 --out d.csv").exit_code, 0);
+  const Result r = Run("data info d.csv");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("d.csv: 5001 samples, Ts 0.001 s (1000 Hz), duration 5 s"));
+  EXPECT_THAT(r.out, HasSubstr("input"));
+}
+
+TEST_F(Cli, DataInfoOnMissingFileIsInvalidInput) {
+  const Result r = Run("data info nothing.csv");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("nothing.csv"));
+}
+
+TEST_F(Cli, DataInfoNamesFileLineAndColumnOfABadCell) {
+  std::string csv = "time,u,y\n";
+  for (int k = 0; k < 20; ++k) csv += std::to_string(k) + ",1," + (k == 7 ? "abc" : "2") + "\n";
+  Write("bad.csv", csv);
+  const Result r = Run("data info bad.csv");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("bad.csv:9: column 'y': 'abc' is not a number"));
+  EXPECT_THAT(r.out, Not(HasSubstr("samples")));
+}
+
+TEST_F(Cli, RunWithoutArgumentsUsesTheEmbeddedRecordingAndModel) {
+  const Result r = Run("run");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("datasets/paper-servo/data.csv: 10001 samples, Ts 0.001 s"));
+  EXPECT_THAT(r.out, HasSubstr("G(s) = 1778 e^(-0.0188 s) / (s^2 + 81.15 s + 1813)"));
+  // The recording was made from this model with noise of sd 0.02: the fit is high and the
+  // residual RMS is the noise level (10001 samples: within 3 %).
+  const auto at = r.out.find("fit ");
+  ASSERT_NE(at, std::string::npos);
+  EXPECT_GT(std::stod(r.out.substr(at + 4)), 95.0);
+  const auto rms = r.out.find("residual RMS ");
+  ASSERT_NE(rms, std::string::npos);
+  EXPECT_NEAR(std::stod(r.out.substr(rms + 13)), 0.02, 0.0006);
+}
+
+}  // namespace

@@ -1,0 +1,8 @@
+identune_add_test(ident_test
+  SOURCES
+    io_data_test.cpp
+    csv_reader_test.cpp
+    data_summary_test.cpp
+    excitation_test.cpp
+    fit_metrics_test.cpp
+  LIBS identune::ident)
