@@ -1,0 +1,98 @@
+// DataSummary: what a user should know about a recording before identifying a model.
+//
+// Summarize computes descriptive statistics of the input and output, a rough estimate of
+// the dominant time constant, and a list of warnings about properties that make
+// identification fail or mislead: an input that never changes, a saturated or coarsely
+// quantised output, too few or far too many samples per time constant, and a time column
+// that looks like milliseconds or sample numbers rather than seconds.
+//
+// Usage:
+//   const identune::ident::DataSummary summary = identune::ident::Summarize(data);
+//   for (const std::string& warning : summary.warnings) {
+//     std::cerr << "warning: " << warning << "\n";
+//   }
+//   if (summary.time_constant_estimate_s) { ... *summary.time_constant_estimate_s ... }
+//
+// The time constant is estimated by least squares on a first-order ARX model with an
+// offset,
+//   y[k] = a y[k-1] + b u[k-1] + c,   k = 1 .. n-1,
+// solved on mean-removed regressors (equivalent to the 3x3 normal equations, better
+// conditioned), and tau = -Ts / ln(a) when 0 < a < 1.
+//
+// WARNING: the estimate is for sampling advice only, not a model. ARX least squares is
+// biased when the output is noisy (a shrinks towards 0, so tau comes out too small), it
+// sees only the dominant pole, and it ignores deadtime.
+// WARNING: the saturation rule looks only at how often the output sits exactly at its
+// extremes. The initial rest (the leading run of samples equal to y[0]) is not counted,
+// but a noise-free (simulated) or coarsely quantised response that settles exactly at its
+// final value also triggers it.
+#pragma once
+
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "identune/ident/io_data.h"
+
+namespace identune::ident {
+
+/// Descriptive statistics of one signal, in the signal's unit.
+struct SignalStatistics {
+  double min = 0.0;
+  double max = 0.0;
+  double mean = 0.0;
+  /// Population standard deviation (divides by n).
+  double std = 0.0;
+};
+
+/// The result of Summarize.
+struct DataSummary {
+  /// Number of samples.
+  std::size_t samples = 0;
+  /// Sample time [s].
+  double Ts = 0.0;
+  /// time.back() - time.front() [s].
+  double duration_s = 0.0;
+  SignalStatistics input;
+  SignalStatistics output;
+  /// Dominant time constant [s] from the first-order ARX fit; std::nullopt when input or
+  /// output is constant, the regression is singular, or a is not in (0, 1) (no stable,
+  /// non-oscillating first-order behaviour).
+  std::optional<double> time_constant_estimate_s;
+  /// One sentence each, lower case without a final period like the library's error
+  /// messages, naming the signal and the numbers behind the warning. Empty: nothing
+  /// stood out.
+  std::vector<std::string> warnings;
+};
+
+/// Share of samples [0, 1] exactly at the output minimum or maximum from which the output
+/// is reported as saturated.
+inline constexpr double kSaturationShare = 0.05;
+/// Fewest quantisation levels (range / quantum) below which the output is reported as
+/// quantised.
+inline constexpr double kMinQuantisationLevels = 200.0;
+/// Samples per time constant (tau / Ts) below which the sampling is reported as too slow.
+inline constexpr double kMinSamplesPerTimeConstant = 5.0;
+/// Samples per time constant above which the data is reported as heavily oversampled.
+inline constexpr double kMaxSamplesPerTimeConstant = 2000.0;
+
+/// Summarises a recording; never throws for a valid IoData.
+///
+/// Warnings, each emitted when its rule holds:
+///   - the input never changes (max == min): nothing to identify;
+///   - the output never changes;
+///   - the output sits exactly at its maximum (or minimum) in at least kSaturationShare of
+///     the samples, not counting the initial rest: probably saturated or clipped (the
+///     share is given);
+///   - the output looks quantised: the quantum, estimated as the smallest non-zero gap
+///     between sorted distinct values (gaps below 1e-9 of the range count as rounding
+///     noise), gives fewer than kMinQuantisationLevels levels over the range, and values
+///     repeat (at most half the samples are distinct), so that a short unquantised record
+///     is not mistaken for a quantised one;
+///   - tau / Ts < kMinSamplesPerTimeConstant or > kMaxSamplesPerTimeConstant;
+///   - Ts >= 1 s and every time stamp is an integer: the time column is probably in
+///     milliseconds or sample numbers.
+DataSummary Summarize(const IoData& data);
+
+}  // namespace identune::ident

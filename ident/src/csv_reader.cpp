@@ -1,0 +1,498 @@
+#include "identune/ident/csv_reader.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <array>
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <system_error>
+#include <utility>
+#include <vector>
+
+#include "identune/analysis/error.h"
+
+namespace identune::ident {
+namespace {
+
+// Cells quoted in messages are cut to this many bytes so that a stray binary or very long
+// cell cannot flood the terminal.
+constexpr std::size_t kMaxCellInMessage = 40;
+
+// Header names listed in a "column not found" message before the list is cut.
+constexpr std::size_t kMaxNamesInMessage = 20;
+
+constexpr std::string_view kUtf8Bom = "\xEF\xBB\xBF";
+
+bool IsBlank(char c) { return c == ' ' || c == '\t'; }
+
+std::string_view Trim(std::string_view s) {
+  std::size_t begin = 0;
+  std::size_t end = s.size();
+  while (begin < end && IsBlank(s[begin])) ++begin;
+  while (end > begin && IsBlank(s[end - 1])) --end;
+  return s.substr(begin, end - begin);
+}
+
+// The cell as shown in a message: at most kMaxCellInMessage bytes, never cut inside a
+// UTF-8 sequence.
+std::string ForMessage(std::string_view cell) {
+  if (cell.size() <= kMaxCellInMessage) return std::string(cell);
+  std::size_t cut = kMaxCellInMessage;
+  while (cut > 0 && (static_cast<unsigned char>(cell[cut]) & 0xC0U) == 0x80U) --cut;
+  return std::string(cell.substr(0, cut)) + "...";
+}
+
+// Yields the lines that are neither blank nor comments, with their 1-based line numbers;
+// a trailing '\r' (CRLF files) is removed.
+class LineReader {
+ public:
+  explicit LineReader(std::string_view text) : text_(text) {}
+
+  bool Next(std::string_view* line, std::size_t* line_number) {
+    while (pos_ < text_.size()) {
+      const char* begin = text_.data() + pos_;
+      const std::size_t left = text_.size() - pos_;
+      const void* newline = std::memchr(begin, '\n', left);
+      const std::size_t length =
+          newline != nullptr ? static_cast<std::size_t>(static_cast<const char*>(newline) - begin)
+                             : left;
+      pos_ += length + 1;
+      ++line_number_;
+      std::string_view candidate(begin, length);
+      if (!candidate.empty() && candidate.back() == '\r') candidate.remove_suffix(1);
+      std::size_t first = 0;
+      while (first < candidate.size() && IsBlank(candidate[first])) ++first;
+      if (first == candidate.size() || candidate[first] == '#') continue;
+      *line = candidate;
+      *line_number = line_number_;
+      return true;
+    }
+    return false;
+  }
+
+  // The text not yet read.
+  std::string_view rest() const {
+    return pos_ < text_.size() ? text_.substr(pos_) : std::string_view();
+  }
+
+ private:
+  std::string_view text_;
+  std::size_t pos_ = 0;
+  std::size_t line_number_ = 0;
+};
+
+// Splits one line into raw cells at `separator`. A cell whose first non-blank character
+// is a double quote runs to the matching closing quote ("" inside is an escaped quote),
+// so it may contain the separator. Cells are returned untrimmed, quotes included.
+class CellSplitter {
+ public:
+  CellSplitter(std::string_view line, char separator) : line_(line), separator_(separator) {}
+
+  bool Next(std::string_view* cell) {
+    if (done_) return false;
+    const std::size_t start = pos_;
+    std::size_t i = pos_;
+    while (i < line_.size() && IsBlank(line_[i]) && line_[i] != separator_) ++i;
+    if (i < line_.size() && line_[i] == '"') {
+      ++i;
+      for (;;) {
+        if (i >= line_.size()) {
+          unterminated_quote_ = true;
+          break;
+        }
+        if (line_[i] == '"') {
+          if (i + 1 < line_.size() && line_[i + 1] == '"') {
+            i += 2;
+            continue;
+          }
+          ++i;
+          break;
+        }
+        ++i;
+      }
+    }
+    const void* hit =
+        i < line_.size() ? std::memchr(line_.data() + i, separator_, line_.size() - i) : nullptr;
+    if (hit != nullptr) {
+      const auto end = static_cast<std::size_t>(static_cast<const char*>(hit) - line_.data());
+      *cell = line_.substr(start, end - start);
+      pos_ = end + 1;
+    } else {
+      *cell = line_.substr(start);
+      done_ = true;
+    }
+    return true;
+  }
+
+  bool unterminated_quote() const { return unterminated_quote_; }
+
+ private:
+  std::string_view line_;
+  char separator_;
+  std::size_t pos_ = 0;
+  bool done_ = false;
+  bool unterminated_quote_ = false;
+};
+
+// ';' if the header holds one outside quotes, else a tab, else ','.
+char DetectSeparator(std::string_view header) {
+  bool in_quotes = false;
+  bool has_tab = false;
+  for (const char c : header) {
+    if (c == '"') {
+      in_quotes = !in_quotes;
+    } else if (!in_quotes) {
+      if (c == ';') return ';';
+      if (c == '\t') has_tab = true;
+    }
+  }
+  return has_tab ? '\t' : ',';
+}
+
+struct HeaderCell {
+  std::string name;
+  std::string unit;
+};
+
+// Unquotes and trims a header cell and splits off a trailing "[unit]" or "(unit)".
+HeaderCell ParseHeaderCell(std::string_view raw) {
+  std::string_view cell = Trim(raw);
+  std::string text;
+  if (!cell.empty() && cell.front() == '"') {
+    std::size_t i = 1;
+    for (; i < cell.size(); ++i) {
+      if (cell[i] == '"') {
+        if (i + 1 < cell.size() && cell[i + 1] == '"') {
+          text += '"';
+          ++i;
+          continue;
+        }
+        ++i;
+        break;
+      }
+      text += cell[i];
+    }
+    text.append(cell.substr(std::min(i, cell.size())));
+  } else {
+    text = std::string(cell);
+  }
+  const std::string_view full = Trim(text);
+  HeaderCell result{std::string(full), ""};
+  if (full.size() >= 2 && (full.back() == ']' || full.back() == ')')) {
+    const char open = full.back() == ']' ? '[' : '(';
+    const std::size_t at = full.rfind(open);
+    if (at != std::string_view::npos && at > 0) {
+      const std::string_view name = Trim(full.substr(0, at));
+      if (!name.empty()) {
+        result.name = std::string(name);
+        result.unit = std::string(Trim(full.substr(at + 1, full.size() - at - 2)));
+      }
+    }
+  }
+  return result;
+}
+
+enum class NumberStatus { kOk, kNotANumber, kNotFinite, kOutOfRange };
+
+// The whole of `s` must be a number in from_chars' general format.
+NumberStatus ParseDecimal(std::string_view s, double* value) {
+  const char* end = s.data() + s.size();
+  const std::from_chars_result result =
+      std::from_chars(s.data(), end, *value, std::chars_format::general);
+  if (result.ptr != end) return NumberStatus::kNotANumber;
+  if (result.ec == std::errc::result_out_of_range) return NumberStatus::kOutOfRange;
+  if (result.ec != std::errc()) return NumberStatus::kNotANumber;
+  if (!std::isfinite(*value)) return NumberStatus::kNotFinite;
+  return NumberStatus::kOk;
+}
+
+// Parses a numeric cell: trimmed, optionally double-quoted, optional leading '+', and with
+// `decimal_comma` a ',' read as the decimal point.
+NumberStatus ParseNumber(std::string_view cell, bool decimal_comma, double* value) {
+  std::string_view s = Trim(cell);
+  if (s.size() >= 2 && s.front() == '"' && s.back() == '"') s = Trim(s.substr(1, s.size() - 2));
+  if (!s.empty() && s.front() == '+') {
+    s.remove_prefix(1);
+    // from_chars accepts a '-' sign; "+-1" must still be rejected.
+    if (!s.empty() && (s.front() == '-' || s.front() == '+')) return NumberStatus::kNotANumber;
+  }
+  if (s.empty()) return NumberStatus::kNotANumber;
+  if (!decimal_comma || s.find(',') == std::string_view::npos) return ParseDecimal(s, value);
+
+  // from_chars knows only the decimal point: parse a copy with ',' replaced. Cells longer
+  // than the stack buffer (never a sensible number) take a heap copy.
+  std::array<char, 64> buffer{};
+  std::string long_copy;
+  char* out = buffer.data();
+  if (s.size() > buffer.size()) {
+    long_copy.assign(s);
+    out = long_copy.data();
+  }
+  std::replace_copy(s.begin(), s.end(), out, ',', '.');
+  return ParseDecimal(std::string_view(out, s.size()), value);
+}
+
+std::string ListNames(const std::vector<HeaderCell>& header) {
+  std::string list;
+  for (std::size_t i = 0; i < header.size() && i < kMaxNamesInMessage; ++i) {
+    if (i > 0) list += ", ";
+    list += header[i].name;
+  }
+  if (header.size() > kMaxNamesInMessage) {
+    list += fmt::format(", ... ({} columns)", header.size());
+  }
+  return list;
+}
+
+void CheckOptions(const CsvOptions& options) {
+  if (options.input_column.empty()) throw InvalidInput("CSV options: the input column is empty");
+  if (options.output_column.empty()) {
+    throw InvalidInput("CSV options: the output column is empty");
+  }
+  if (options.time_column == options.input_column || options.time_column == options.output_column) {
+    throw InvalidInput(fmt::format(
+        "CSV options: column '{}' is selected both as time and as a signal", options.time_column));
+  }
+  if (options.Ts && !(std::isfinite(*options.Ts) && *options.Ts > 0.0)) {
+    throw InvalidInput(
+        fmt::format("CSV options: Ts must be positive and finite, got {} s", *options.Ts));
+  }
+}
+
+// Index of the header cell named `name`, or -1. Throws when the name appears twice.
+std::ptrdiff_t FindColumn(const std::vector<HeaderCell>& header, const std::string& name,
+                          std::string_view source, std::size_t header_line) {
+  std::ptrdiff_t found = -1;
+  for (std::size_t i = 0; i < header.size(); ++i) {
+    if (header[i].name != name) continue;
+    if (found >= 0) {
+      throw InvalidInput(
+          fmt::format("{}:{}: column '{}' appears twice in the header (cells {} and {})", source,
+                      header_line, name, found + 1, i + 1));
+    }
+    found = static_cast<std::ptrdiff_t>(i);
+  }
+  return found;
+}
+
+// Roles of the selected columns, also the order of the parsed values in a row.
+constexpr int kTime = 0;
+constexpr int kInput = 1;
+constexpr int kOutput = 2;
+
+}  // namespace
+
+IoData ParseCsv(std::string_view text, std::string_view source_name, const CsvOptions& options) {
+  CheckOptions(options);
+  if (std::memchr(text.data(), '\0', text.size()) != nullptr) {
+    throw InvalidInput(fmt::format("{}: not a text file (it holds NUL bytes)", source_name));
+  }
+  if (text.substr(0, kUtf8Bom.size()) == kUtf8Bom) text.remove_prefix(kUtf8Bom.size());
+  if (text.find_first_not_of(" \t\r\n") == std::string_view::npos) {
+    throw InvalidInput(fmt::format("{}: empty file", source_name));
+  }
+
+  LineReader lines(text);
+  std::string_view line;
+  std::size_t line_number = 0;
+  if (!lines.Next(&line, &line_number)) {
+    throw InvalidInput(
+        fmt::format("{}: no header row (the file holds only comment lines)", source_name));
+  }
+
+  // --- header -------------------------------------------------------------------------
+  const std::size_t header_line = line_number;
+  const char separator = DetectSeparator(line);
+  const bool decimal_comma = separator != ',';
+  std::vector<HeaderCell> header;
+  {
+    CellSplitter cells(line, separator);
+    std::string_view cell;
+    while (cells.Next(&cell)) header.push_back(ParseHeaderCell(cell));
+    if (cells.unterminated_quote()) {
+      throw InvalidInput(fmt::format("{}:{}: a double quote in the header is not closed",
+                                     source_name, line_number));
+    }
+  }
+  const std::size_t column_count = header.size();
+
+  const std::ptrdiff_t input_index =
+      FindColumn(header, options.input_column, source_name, header_line);
+  const std::ptrdiff_t output_index =
+      FindColumn(header, options.output_column, source_name, header_line);
+  const std::ptrdiff_t time_index =
+      options.time_column.empty()
+          ? -1
+          : FindColumn(header, options.time_column, source_name, header_line);
+  for (const auto& [index, name] : {std::pair{input_index, &options.input_column},
+                                    std::pair{output_index, &options.output_column}}) {
+    if (index < 0) {
+      throw InvalidInput(fmt::format("{}: column '{}' not found (header has: {})", source_name,
+                                     *name, ListNames(header)));
+    }
+  }
+  const bool has_time = time_index >= 0;
+  if (!has_time && !options.Ts) {
+    if (options.time_column.empty()) {
+      throw InvalidInput(fmt::format(
+          "{}: no time column selected and no sample time given: --Ts is needed", source_name));
+    }
+    throw InvalidInput(
+        fmt::format("{}: column '{}' not found (header has: {}) and no sample time given: --Ts "
+                    "is needed to time the samples as k * Ts",
+                    source_name, options.time_column, ListNames(header)));
+  }
+
+  // role[i]: which selected signal cell i holds, or -1.
+  std::vector<int> role(column_count, -1);
+  role[static_cast<std::size_t>(input_index)] = kInput;
+  role[static_cast<std::size_t>(output_index)] = kOutput;
+  if (has_time) role[static_cast<std::size_t>(time_index)] = kTime;
+  std::string_view time_name = "time";
+  if (has_time) time_name = header[static_cast<std::size_t>(time_index)].name;
+  const std::array<std::string_view, 3> column_names = {
+      time_name, header[static_cast<std::size_t>(input_index)].name,
+      header[static_cast<std::size_t>(output_index)].name};
+
+  // --- rows ---------------------------------------------------------------------------
+  // One line per row at most: the newline count bounds the row count, so the vectors
+  // never reallocate.
+  const std::string_view body = lines.rest();
+  const std::size_t capacity =
+      static_cast<std::size_t>(std::count(body.begin(), body.end(), '\n')) + 1;
+  std::vector<double> time;
+  std::vector<double> u;
+  std::vector<double> y;
+  std::vector<std::size_t> row_lines;  // file line of each row, for the sampling check
+  u.reserve(capacity);
+  y.reserve(capacity);
+  if (has_time) {
+    time.reserve(capacity);
+    row_lines.reserve(capacity);
+  }
+
+  std::size_t previous_time_line = 0;
+  while (lines.Next(&line, &line_number)) {
+    std::array<std::string_view, 3> selected;
+    std::size_t cell_count = 0;
+    CellSplitter cells(line, separator);
+    std::string_view cell;
+    while (cells.Next(&cell)) {
+      if (cell_count < column_count && role[cell_count] >= 0) {
+        selected[static_cast<std::size_t>(role[cell_count])] = cell;
+      }
+      ++cell_count;
+    }
+    if (cells.unterminated_quote()) {
+      throw InvalidInput(
+          fmt::format("{}:{}: a double quote is not closed", source_name, line_number));
+    }
+    // One column read as both signals: its cell was filed under the output role.
+    if (input_index == output_index) selected[kInput] = selected[kOutput];
+    if (cell_count != column_count) {
+      throw InvalidInput(fmt::format("{}:{}: expected {} cells as in the header, found {}",
+                                     source_name, line_number, column_count, cell_count));
+    }
+
+    std::array<double, 3> values{};
+    for (int r = has_time ? kTime : kInput; r <= kOutput; ++r) {
+      const auto index = static_cast<std::size_t>(r);
+      const NumberStatus status = ParseNumber(selected[index], decimal_comma, &values[index]);
+      if (status == NumberStatus::kOk) continue;
+      const char* what = status == NumberStatus::kNotFinite    ? "is not a finite number"
+                         : status == NumberStatus::kOutOfRange ? "is out of the range of a double"
+                                                               : "is not a number";
+      throw InvalidInput(fmt::format("{}:{}: column '{}': '{}' {}", source_name, line_number,
+                                     column_names[index], ForMessage(Trim(selected[index])), what));
+    }
+
+    if (has_time) {
+      if (!time.empty() && !(values[kTime] > time.back())) {
+        throw InvalidInput(
+            fmt::format("{}:{}: time {} is not greater than the previous {} on line {}",
+                        source_name, line_number, values[kTime], time.back(), previous_time_line));
+      }
+      time.push_back(values[kTime]);
+      row_lines.push_back(line_number);
+      previous_time_line = line_number;
+    }
+    u.push_back(values[kInput]);
+    y.push_back(values[kOutput]);
+  }
+
+  const std::size_t n = y.size();
+  if (n == 0) throw InvalidInput(fmt::format("{}: no data rows", source_name));
+  if (n < IoData::kMinSamples) {
+    throw InvalidInput(fmt::format("{}: too few samples: {}, at least {} are needed", source_name,
+                                   n, IoData::kMinSamples));
+  }
+
+  // IoData checks uniform sampling too, but only here are the line numbers known.
+  if (has_time) {
+    std::vector<double> steps(n - 1);
+    for (std::size_t k = 1; k < n; ++k) steps[k - 1] = time[k] - time[k - 1];
+    const auto middle = steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2);
+    std::nth_element(steps.begin(), middle, steps.end());
+    const double median_step = *middle;
+    for (std::size_t k = 1; k < n; ++k) {
+      const double step = time[k] - time[k - 1];
+      if (std::abs(step - median_step) > IoData::kSamplingTolerance * median_step) {
+        throw InvalidInput(
+            fmt::format("{}: sampling is not uniform: step {:.6g} s at line {} differs from the "
+                        "median step {:.6g} s by more than 1 %",
+                        source_name, step, row_lines[k], median_step));
+      }
+    }
+    const double mean_step = (time.back() - time.front()) / static_cast<double>(n - 1);
+    if (options.Ts && std::abs(*options.Ts - mean_step) > IoData::kSamplingTolerance * mean_step) {
+      throw InvalidInput(fmt::format(
+          "{}: the given Ts {:.6g} s disagrees with the time column's sample time {:.6g} s by "
+          "more than 1 %",
+          source_name, *options.Ts, mean_step));
+    }
+  }
+
+  IoDataLabels labels;
+  labels.time_name = std::string(column_names[kTime]);
+  labels.input_name = std::string(column_names[kInput]);
+  labels.output_name = std::string(column_names[kOutput]);
+  labels.input_unit = header[static_cast<std::size_t>(input_index)].unit;
+  labels.output_unit = header[static_cast<std::size_t>(output_index)].unit;
+  try {
+    if (!has_time) return IoData::FromSamples(std::move(u), std::move(y), *options.Ts, labels);
+    const double Ts =
+        options.Ts ? *options.Ts : (time.back() - time.front()) / static_cast<double>(n - 1);
+    return IoData(std::move(time), std::move(u), std::move(y), Ts, std::move(labels));
+  } catch (const InvalidInput& error) {
+    // The checks above should have caught everything; keep the source in any message.
+    throw InvalidInput(fmt::format("{}: {}", source_name, error.what()));
+  }
+}
+
+IoData ReadCsv(const std::filesystem::path& path, const CsvOptions& options) {
+  const std::string source = path.string();
+  std::error_code error;
+  if (std::filesystem::is_directory(path, error)) {
+    throw FileError(fmt::format("{}: cannot read: it is a directory", source));
+  }
+  std::ifstream in(path, std::ios::in | std::ios::binary);
+  if (!in) {
+    throw FileError(fmt::format("{}: cannot open for reading: {}", source,
+                                std::generic_category().message(errno)));
+  }
+  std::string content;
+  const std::uintmax_t size = std::filesystem::file_size(path, error);
+  if (!error) content.reserve(static_cast<std::size_t>(size));
+  std::array<char, 1 << 16> chunk{};
+  while (in.read(chunk.data(), static_cast<std::streamsize>(chunk.size())) || in.gcount() > 0) {
+    content.append(chunk.data(), static_cast<std::size_t>(in.gcount()));
+  }
+  if (in.bad()) throw FileError(fmt::format("{}: read error", source));
+  return ParseCsv(content, source, options);
+}
+
+}  // namespace identune::ident

@@ -1,0 +1,165 @@
+#include "identune/ident/data_summary.h"
+
+#include <fmt/format.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+
+namespace identune::ident {
+namespace {
+
+// Gaps between distinct output values smaller than this fraction of the range are taken
+// as floating-point noise in printed or scaled values (0.30000000000000004 next to 0.3),
+// not as a quantisation step.
+constexpr double kRelativeRoundingGap = 1e-9;
+
+SignalStatistics Statistics(const std::vector<double>& values) {
+  SignalStatistics statistics;
+  const auto [min, max] = std::minmax_element(values.begin(), values.end());
+  statistics.min = *min;
+  statistics.max = *max;
+  const auto n = static_cast<double>(values.size());
+  double sum = 0.0;
+  for (const double v : values) sum += v;
+  statistics.mean = sum / n;
+  // Two passes: the one-pass formula loses all digits when the mean dwarfs the spread.
+  double squares = 0.0;
+  for (const double v : values) squares += (v - statistics.mean) * (v - statistics.mean);
+  statistics.std = std::sqrt(squares / n);
+  return statistics;
+}
+
+// Estimates the pole a of y[k] = a y[k-1] + b u[k-1] + c by least squares. Removing the
+// regressors' means eliminates c and leaves 2x2 normal equations.
+std::optional<double> EstimateArxPole(const std::vector<double>& u, const std::vector<double>& y) {
+  const std::size_t n = y.size();
+  const auto m = static_cast<double>(n - 1);
+  double mean_y_prev = 0.0;
+  double mean_u_prev = 0.0;
+  double mean_y_next = 0.0;
+  for (std::size_t k = 1; k < n; ++k) {
+    mean_y_prev += y[k - 1];
+    mean_u_prev += u[k - 1];
+    mean_y_next += y[k];
+  }
+  mean_y_prev /= m;
+  mean_u_prev /= m;
+  mean_y_next /= m;
+
+  Eigen::Matrix2d normal = Eigen::Matrix2d::Zero();
+  Eigen::Vector2d right = Eigen::Vector2d::Zero();
+  for (std::size_t k = 1; k < n; ++k) {
+    const Eigen::Vector2d phi(y[k - 1] - mean_y_prev, u[k - 1] - mean_u_prev);
+    normal += phi * phi.transpose();
+    right += phi * (y[k] - mean_y_next);
+  }
+  const Eigen::ColPivHouseholderQR<Eigen::Matrix2d> qr(normal);
+  if (qr.rank() < 2) return std::nullopt;
+  const Eigen::Vector2d theta = qr.solve(right);
+  if (!std::isfinite(theta(0))) return std::nullopt;
+  return theta(0);
+}
+
+// Counts the samples exactly at `level`, leaving out the initial rest: a recording that
+// starts at rest before the excitation begins sits at its first value for a while, and
+// noise-free or quantised data would otherwise report that rest as saturation.
+void AddSaturationWarning(const IoData& data, double level, std::string_view which,
+                          std::vector<std::string>* warnings) {
+  const std::vector<double>& y = data.y();
+  const auto rest_end = std::find_if(y.begin(), y.end(), [&](double v) { return v != y.front(); });
+  const auto count = std::count(rest_end, y.end(), level);
+  const double share = static_cast<double>(count) / static_cast<double>(data.size());
+  if (share < kSaturationShare) return;
+  warnings->push_back(fmt::format(
+      "the output {} sits exactly at its {} {:.6g} in {:.1f} % of the samples, so it is "
+      "probably saturated or clipped",
+      data.output_name(), which, level, 100.0 * share));
+}
+
+void AddQuantisationWarning(const IoData& data, const SignalStatistics& output,
+                            std::vector<std::string>* warnings) {
+  std::vector<double> sorted = data.y();
+  std::sort(sorted.begin(), sorted.end());
+  const std::size_t distinct =
+      static_cast<std::size_t>(std::unique(sorted.begin(), sorted.end()) - sorted.begin());
+  sorted.resize(distinct);
+  if (distinct > data.size() / 2) return;  // values hardly repeat: not quantised
+  const double range = output.max - output.min;
+  double quantum = range;
+  for (std::size_t i = 1; i < sorted.size(); ++i) {
+    const double gap = sorted[i] - sorted[i - 1];
+    if (gap > kRelativeRoundingGap * range) quantum = std::min(quantum, gap);
+  }
+  const double levels = range / quantum;
+  if (levels >= kMinQuantisationLevels) return;
+  warnings->push_back(fmt::format(
+      "the output {} looks quantised: its values lie on steps of {:.6g}, only about {:.0f} "
+      "levels over its range {:.6g}",
+      data.output_name(), quantum, levels, range));
+}
+
+bool AllIntegers(const std::vector<double>& values) {
+  return std::all_of(values.begin(), values.end(), [](double v) { return std::floor(v) == v; });
+}
+
+}  // namespace
+
+DataSummary Summarize(const IoData& data) {
+  DataSummary summary;
+  summary.samples = data.size();
+  summary.Ts = data.Ts();
+  summary.duration_s = data.duration_s();
+  summary.input = Statistics(data.u());
+  summary.output = Statistics(data.y());
+
+  const bool input_constant = summary.input.min == summary.input.max;
+  const bool output_constant = summary.output.min == summary.output.max;
+  std::vector<std::string>& warnings = summary.warnings;
+  if (input_constant) {
+    warnings.push_back(
+        fmt::format("the input {} never changes (it is constant at {:.6g}), so there is nothing to "
+                    "identify",
+                    data.input_name(), summary.input.min));
+  }
+  if (output_constant) {
+    warnings.push_back(fmt::format(
+        "the output {} never changes (it is constant at {:.6g}), so there is nothing to "
+        "identify",
+        data.output_name(), summary.output.min));
+  } else {
+    AddSaturationWarning(data, summary.output.max, "maximum", &warnings);
+    AddSaturationWarning(data, summary.output.min, "minimum", &warnings);
+    AddQuantisationWarning(data, summary.output, &warnings);
+  }
+
+  if (!input_constant && !output_constant) {
+    const std::optional<double> a = EstimateArxPole(data.u(), data.y());
+    if (a && *a > 0.0 && *a < 1.0) {
+      const double tau = -data.Ts() / std::log(*a);
+      summary.time_constant_estimate_s = tau;
+      const double per_tau = tau / data.Ts();
+      if (per_tau < kMinSamplesPerTimeConstant) {
+        warnings.push_back(fmt::format(
+            "only {:.2g} samples per time constant (tau about {:.3g} s, Ts {:.3g} s), too few "
+            "to fit a model reliably: sample faster",
+            per_tau, tau, data.Ts()));
+      } else if (per_tau > kMaxSamplesPerTimeConstant) {
+        warnings.push_back(fmt::format(
+            "about {:.0f} samples per time constant (tau about {:.3g} s, Ts {:.3g} s): the data "
+            "is heavily oversampled and decimating it would help",
+            per_tau, tau, data.Ts()));
+      }
+    }
+  }
+
+  if (data.Ts() >= 1.0 && AllIntegers(data.time())) {
+    warnings.push_back(fmt::format(
+        "sample time {:.6g} s looks implausible; is the time column in milliseconds or sample "
+        "numbers?",
+        data.Ts()));
+  }
+  return summary;
+}
+
+}  // namespace identune::ident
