@@ -9,10 +9,12 @@ add_executable(identune
   src/csv_writer.cpp
   src/json_util.cpp
   src/model_file.cpp
+  src/models_file.cpp
   src/summary_printer.cpp
   src/text_format.cpp
   src/commands/columns.cpp
   src/commands/data.cpp
+  src/commands/fit.cpp
   src/commands/run.cpp
   src/commands/simulate.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/default_dataset.cpp)

@@ -5,5 +5,10 @@ identune_add_library(ident
     src/data_summary.cpp
     src/excitation.cpp
     src/fit_metrics.cpp
+    src/residual_analysis.cpp
+    src/information_criteria.cpp
+    src/spectral_analysis.cpp
+    src/process_fit.cpp
+    src/model_comparison.cpp
   PUBLIC_DEPS identune::analysis
   PRIVATE_DEPS fmt::fmt Ceres::ceres)

@@ -7,6 +7,7 @@
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "identune/analysis/error.h"
+#include "identune/analysis/zoh_kernel.h"
 
 namespace identune::analysis {
 namespace {
@@ -41,14 +42,9 @@ SampledPlant::SampledPlant(const TransferFunction& g, double Ts) : Ts_(Ts) {
         fmt::format("deadtime {} s is {:.3g} samples of Ts {} s; at most {:g} are supported",
                     g.delay_s(), delay_in_samples, Ts, kMaxDelaySamples));
   }
-  delay_samples_ = static_cast<int>(std::floor(delay_in_samples));
-  fractional_delay_s_ = g.delay_s() - delay_samples_ * Ts;
-  // theta/Ts a hair below a whole number is that whole number (rounding in the division).
-  if (Ts - fractional_delay_s_ <= 1e-12 * Ts) {
-    ++delay_samples_;
-    fractional_delay_s_ = 0.0;
-  }
-  if (fractional_delay_s_ < 0.0) fractional_delay_s_ = 0.0;
+  const DelaySplit split = SplitDelay(g.delay_s(), Ts);
+  delay_samples_ = split.delay_samples;
+  fractional_delay_s_ = split.fraction_s;
 
   // Controllable canonical realisation of the monic den(s) = s^n + a1 s^(n-1) + ... + an.
   const int n = g.order();

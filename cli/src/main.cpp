@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   Action action;
   AddDataCommand(app, action);
   AddSimulateCommand(app, action);
+  AddFitCommand(app, action);
   AddRunCommand(app, action);
   try {
     app.parse(argc, argv);

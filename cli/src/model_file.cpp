@@ -10,9 +10,11 @@
 
 namespace identune::cli {
 
-analysis::TransferFunction ParseModel(std::string_view text, std::string_view source) {
-  const nlohmann::json object = ParseJsonObject(text, source);
-  RequireOnlyKeys(object, {"num", "den", "delay_s"}, source);
+namespace {
+
+analysis::TransferFunction ModelFromObject(const nlohmann::json& object, std::string_view source,
+                                           bool strict_keys) {
+  if (strict_keys) RequireOnlyKeys(object, {"num", "den", "delay_s"}, source);
   std::vector<double> num = RequireNumberArray(object, "num", source);
   std::vector<double> den = RequireNumberArray(object, "den", source);
   const double delay_s =
@@ -24,8 +26,38 @@ analysis::TransferFunction ParseModel(std::string_view text, std::string_view so
   }
 }
 
-analysis::TransferFunction ReadModelFile(const std::filesystem::path& path) {
-  return ParseModel(ReadFile(path), path.string());
+}  // namespace
+
+analysis::TransferFunction ParseModel(std::string_view text, std::string_view source,
+                                      std::optional<int> order) {
+  const nlohmann::json object = ParseJsonObject(text, source);
+  if (!object.contains("models")) {
+    analysis::TransferFunction g = ModelFromObject(object, source, /*strict_keys=*/true);
+    if (order && *order != g.order()) {
+      throw InvalidInput(fmt::format("{}: the model has order {}, not the requested {}", source,
+                                     g.order(), *order));
+    }
+    return g;
+  }
+  const nlohmann::json& models = object["models"];
+  if (!models.is_array() || models.empty()) {
+    throw InvalidInput(fmt::format("{}: key 'models': expected a non-empty array", source));
+  }
+  const int wanted =
+      order ? *order : static_cast<int>(RequireNumber(object, "selected_order", source));
+  for (std::size_t i = 0; i < models.size(); ++i) {
+    const std::string where = fmt::format("{}: models[{}]", source, i);
+    if (!models[i].is_object()) throw InvalidInput(fmt::format("{}: expected an object", where));
+    if (static_cast<int>(RequireNumber(models[i], "order", where)) == wanted) {
+      return ModelFromObject(models[i], where, /*strict_keys=*/false);
+    }
+  }
+  throw InvalidInput(fmt::format("{}: no model of order {}", source, wanted));
+}
+
+analysis::TransferFunction ReadModelFile(const std::filesystem::path& path,
+                                         std::optional<int> order) {
+  return ParseModel(ReadFile(path), path.string(), order);
 }
 
 std::string FormatModel(const analysis::TransferFunction& g) {

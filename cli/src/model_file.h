@@ -1,10 +1,13 @@
 // Model files: a transfer function with deadtime as JSON,
 //   {"num": [1778], "den": [1, 81.15, 1813], "delay_s": 0.0188}
 // "delay_s" may be omitted (no deadtime); any other key is refused so that a misspelt one
-// ("theta", "delay") does not silently mean "no deadtime".
+// ("theta", "delay") does not silently mean "no deadtime". A models.json written by
+// `identune fit` is accepted too: its selected model, or the one of the requested order.
 #pragma once
 
 #include <filesystem>
+#include <optional>
+#include <string>
 #include <string_view>
 
 #include "identune/analysis/transfer_function.h"
@@ -15,10 +18,14 @@ namespace identune::cli {
 ///   "model.json: key 'den': expected an array of numbers",
 ///   "model.json: denominator leading coefficient is 0";
 ///   identune::FileError if the file cannot be read.
-analysis::TransferFunction ReadModelFile(const std::filesystem::path& path);
+/// @param order  with a models.json, the order to take (default: its selected_order);
+///               with a single model, its order must match when given.
+analysis::TransferFunction ReadModelFile(const std::filesystem::path& path,
+                                         std::optional<int> order = std::nullopt);
 
 /// The same for text already in memory; `source` names it in messages.
-analysis::TransferFunction ParseModel(std::string_view text, std::string_view source);
+analysis::TransferFunction ParseModel(std::string_view text, std::string_view source,
+                                      std::optional<int> order = std::nullopt);
 
 /// The JSON text of a model file for `g` (full double precision).
 std::string FormatModel(const analysis::TransferFunction& g);

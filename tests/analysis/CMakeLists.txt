@@ -6,4 +6,5 @@ identune_add_test(analysis_test
     discretization_test.cpp
     simulation_test.cpp
     step_info_test.cpp
+    zoh_kernel_test.cpp
   LIBS identune::analysis)

@@ -5,4 +5,9 @@ identune_add_test(ident_test
     data_summary_test.cpp
     excitation_test.cpp
     fit_metrics_test.cpp
+    residual_analysis_test.cpp
+    information_criteria_test.cpp
+    spectral_analysis_test.cpp
+    process_fit_test.cpp
+    model_comparison_test.cpp
   LIBS identune::ident)

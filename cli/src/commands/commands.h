@@ -15,6 +15,7 @@ using Action = std::function<int()>;
 void AddDataCommand(CLI::App& app, Action& action);
 void AddSimulateCommand(CLI::App& app, Action& action);
 void AddRunCommand(CLI::App& app, Action& action);
+void AddFitCommand(CLI::App& app, Action& action);
 
 /// Option checks with one-line messages ("must be > 0, got -1").
 extern const CLI::Validator kPositive;

@@ -1,0 +1,216 @@
+// identune fit: which model is my drive? Fits orders 1-3 with deadtime to one or more
+// recordings, compares them and recommends one (ident/model_comparison.h).
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <iterator>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "atomic_file.h"
+#include "commands.h"
+#include "exit_codes.h"
+#include "identune/analysis/error.h"
+#include "identune/analysis/frequency_response.h"
+#include "identune/ident/data_summary.h"
+#include "identune/ident/model_comparison.h"
+#include "identune/ident/spectral_analysis.h"
+#include "models_file.h"
+#include "text_format.h"
+
+namespace identune::cli {
+namespace {
+
+struct FitCommandOptions {
+  std::vector<std::string> files;
+  std::vector<std::string> validate;
+  std::vector<int> orders = {1, 2, 3};
+  double validation_fraction = 0.3;
+  std::optional<double> max_delay_s;
+  std::string robust_loss = "none";
+  std::string initial = "estimate";
+  ident::CsvOptions columns;
+  std::string out;
+  bool json = false;
+};
+
+void ParseRobustLoss(const std::string& text, ident::ProcessFitOptions& fit) {
+  const auto colon = text.find(':');
+  const std::string name = text.substr(0, colon);
+  if (name == "none" && colon == std::string::npos) return;
+  if (name != "huber" && name != "cauchy") {
+    throw CLI::ValidationError("--robust-loss",
+                               "'" + text + "' is not none, huber:SCALE or cauchy:SCALE");
+  }
+  fit.loss = name == "huber" ? ident::RobustLoss::kHuber : ident::RobustLoss::kCauchy;
+  if (colon != std::string::npos) {
+    const std::string scale = text.substr(colon + 1);
+    double value = 0.0;
+    const auto result = std::from_chars(scale.data(), scale.data() + scale.size(), value);
+    if (result.ec != std::errc() || result.ptr != scale.data() + scale.size() || !(value > 0.0) ||
+        !std::isfinite(value)) {
+      throw CLI::ValidationError("--robust-loss", "scale '" + scale + "' is not a positive number");
+    }
+    fit.loss_scale = value;
+  }
+}
+
+std::string PlusMinus(double value, const std::optional<double>& stddev) {
+  return stddev ? fmt::format("{} ± {}", FormatNumber(value), fmt::format("{:.2g}", *stddev))
+                : fmt::format("{} ± ?", FormatNumber(value));
+}
+
+std::string FormatComparison(const ident::Comparison& c, const std::vector<ident::IoData>& data) {
+  fmt::memory_buffer out;
+  auto add = [&]<typename... Args>(fmt::format_string<Args...> format, Args&&... args) {
+    fmt::format_to(std::back_inserter(out), format, std::forward<Args>(args)...);
+  };
+  add("{} recording(s), Ts {} s; {} estimation samples, {} validation samples\n", data.size(),
+      FormatNumber(data.front().Ts()), c.estimation_samples, c.validation_samples);
+  for (std::size_t i = 0; i < c.models.size(); ++i) {
+    const ident::ModelAssessment& m = c.models[i];
+    add("\norder {}{}: {}\n", m.fit.model.order(), i == c.selected_index ? " (recommended)" : "",
+        FormatTransferFunction(m.fit.model.ToTransferFunction()));
+    std::string parameters;
+    for (const auto& p : m.fit.parameters)
+      parameters += fmt::format("  {} {}", p.name, PlusMinus(p.value, p.stddev));
+    add("  parameters:{}\n", parameters);
+    for (std::size_t e = 0; e < m.fit.experiments.size(); ++e) {
+      const auto& x = m.fit.experiments[e];
+      add("  recording {}: output offset {}, initial input level {}\n", e + 1,
+          PlusMinus(x.output_offset, x.output_offset_stddev),
+          x.initial == ident::InitialCondition::kEstimate
+              ? PlusMinus(x.initial_input_level, x.initial_input_level_stddev)
+              : FormatNumber(x.initial_input_level) + " (fixed)");
+    }
+    add("  fit {:.2f} % estimation, {} validation; MSE {}, AIC {}, AICc {}, BIC {}, FPE {}\n",
+        m.fit_estimation_percent,
+        m.fit_validation_percent ? fmt::format("{:.2f} %", *m.fit_validation_percent) : "no",
+        FormatNumber(m.criteria.mse), FormatNumber(m.criteria.aic), FormatNumber(m.criteria.aicc),
+        FormatNumber(m.criteria.bic), FormatNumber(m.criteria.fpe));
+    add("  residuals: {} of 25 autocorrelation lags and {} of 51 input cross-correlation lags "
+        "outside "
+        "the 99 % band\n",
+        m.residuals.autocorrelation_lags_outside, m.residuals.cross_correlation_lags_outside);
+    add("  solver: {}, {} iterations; {}\n", m.fit.termination, m.fit.iterations,
+        m.fit.initial_condition_note);
+  }
+  add("\nrecommended: {}\n", c.reason);
+  for (const std::string& w : c.warnings) add("warning: {}\n", w);
+  return fmt::to_string(out);
+}
+
+int RunFit(const FitCommandOptions& options, const ident::ComparisonOptions& comparison_options) {
+  std::vector<ident::IoData> data, validation;
+  for (const std::string& file : options.files)
+    data.push_back(ident::ReadCsv(file, options.columns));
+  for (const std::string& file : options.validate)
+    validation.push_back(ident::ReadCsv(file, options.columns));
+  const ident::Comparison comparison = ident::FitAndCompare(data, comparison_options, validation);
+
+  // Empirical frequency response of the first recording's estimation part, on a log grid
+  // from a tenth of a cycle per record to just below the Nyquist frequency.
+  std::optional<ident::EmpiricalFrequencyResponse> empirical;
+  std::vector<std::string> notes;
+  {
+    const ident::IoData& first = data.front();
+    const std::size_t head = std::min(
+        first.size(), comparison.estimation_samples / std::max<std::size_t>(1, data.size()));
+    const double w_high = 0.95 * M_PI / first.Ts();
+    const double w_low =
+        std::max(2.0 * M_PI / (static_cast<double>(head) * first.Ts()), w_high * 1e-4);
+    try {
+      const std::vector<double> grid = analysis::LogSpace(w_low, w_high, 100);
+      empirical = ident::EstimateFrequencyResponse(
+          std::span(first.u().data(), head), std::span(first.y().data(), head), first.Ts(), grid);
+    } catch (const InvalidInput& e) {
+      notes.push_back(fmt::format("no empirical frequency response: {}", e.what()));
+    }
+  }
+  std::size_t samples = 0;
+  for (const auto& d : data) samples += d.size();
+  const ModelsFileContent content{options.files, samples, data.front().Ts(), &comparison,
+                                  empirical ? &*empirical : nullptr};
+  const std::string json = FormatModelsFile(content);
+  if (!options.out.empty()) WriteFileAtomically(options.out, json);
+  if (options.json) {
+    fmt::print("{}", json);
+  } else {
+    for (std::size_t i = 0; i < data.size(); ++i) {
+      for (const std::string& w : ident::Summarize(data[i]).warnings) {
+        fmt::print("warning: {}: {}\n", options.files[i], w);
+      }
+    }
+    fmt::print("{}", FormatComparison(comparison, data));
+    for (const std::string& note : notes) fmt::print("note: {}\n", note);
+    if (!options.out.empty()) fmt::print("wrote {}\n", options.out);
+  }
+  if (!comparison.models[comparison.selected_index].fit.converged) {
+    fmt::print(stderr, "identune: no model order converged ({})\n",
+               comparison.models[comparison.selected_index].fit.message);
+    return kNumericalFailure;
+  }
+  return kSuccess;
+}
+
+}  // namespace
+
+void AddFitCommand(CLI::App& app, Action& action) {
+  auto options = std::make_shared<FitCommandOptions>();
+  CLI::App* command = app.add_subcommand(
+      "fit",
+      "Fit order 1-3 transfer functions with deadtime to recordings and recommend one.\n"
+      "Fit % = 100 (1 - |y - yhat| / |y - mean(y)|) of the pure simulation (MATLAB compare).\n"
+      "With N samples, p free parameters and V = SSR/N: AIC = N ln V + 2p + N (ln 2pi + 1),\n"
+      "AICc = AIC + 2p(p+1)/(N-p-1), BIC = N ln V + p ln N + N (ln 2pi + 1), FPE = V "
+      "(1+p/N)/(1-p/N).\n"
+      "Recommended: the lowest order that no higher order beats by removing > 10 % of its\n"
+      "validation error while also lowering BIC.");
+  command->add_option("DATA", options->files, "Recordings (CSV); several share one model")
+      ->required();
+  command->add_option("--orders", options->orders, "Orders to fit, e.g. 1,2,3")
+      ->delimiter(',')
+      ->capture_default_str();
+  auto* fraction = command
+                       ->add_option("--validation-fraction", options->validation_fraction,
+                                    "Share of each record held out (its tail) for validation")
+                       ->check(CLI::Range(0.0, 0.9))
+                       ->capture_default_str();
+  command
+      ->add_option("--validate", options->validate,
+                   "Validation recording(s) instead of a held-out tail")
+      ->excludes(fraction);
+  command
+      ->add_option("--max-delay-s", options->max_delay_s,
+                   "Largest deadtime scanned [s] (default 20 % of the record)")
+      ->check(kNonNegative);
+  command
+      ->add_option("--robust-loss", options->robust_loss,
+                   "none, huber:SCALE or cauchy:SCALE (output units)")
+      ->capture_default_str();
+  command->add_option("--initial", options->initial, "Initial condition: estimate, steady or rest")
+      ->check(CLI::IsMember({"estimate", "steady", "rest"}))
+      ->capture_default_str();
+  AddColumnOptions(*command, options->columns);
+  command->add_option("--out", options->out, "Write models.json here");
+  command->add_flag("--json", options->json, "Print models.json instead of the table");
+  command->callback([&action, options] {
+    ident::ComparisonOptions comparison;
+    comparison.orders = options->orders;
+    std::sort(comparison.orders.begin(), comparison.orders.end());
+    comparison.validation_fraction = options->validate.empty() ? options->validation_fraction : 0.0;
+    comparison.fit.max_delay_s = options->max_delay_s;
+    ParseRobustLoss(options->robust_loss, comparison.fit);
+    comparison.fit.initial = options->initial == "steady" ? ident::InitialCondition::kSteady
+                             : options->initial == "rest" ? ident::InitialCondition::kRest
+                                                          : ident::InitialCondition::kEstimate;
+    std::string why;
+    if (!comparison.IsValid(&why)) throw CLI::ValidationError("fit", why);
+    action = [options, comparison] { return RunFit(*options, comparison); };
+  });
+}
+
+}  // namespace identune::cli

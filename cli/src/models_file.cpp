@@ -1,0 +1,125 @@
+#include "models_file.h"
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "identune/analysis/frequency_response.h"
+
+namespace identune::cli {
+namespace {
+
+using nlohmann::json;
+
+json Number(double value) { return std::isfinite(value) ? json(value) : json(nullptr); }
+json Number(const std::optional<double>& value) { return value ? Number(*value) : json(nullptr); }
+
+json Numbers(const std::vector<double>& values) {
+  json array = json::array();
+  for (const double v : values) array.push_back(Number(v));
+  return array;
+}
+
+const char* InitialName(ident::InitialCondition initial) {
+  switch (initial) {
+    case ident::InitialCondition::kEstimate:
+      return "estimate";
+    case ident::InitialCondition::kSteady:
+      return "steady";
+    case ident::InitialCondition::kRest:
+      return "rest";
+  }
+  return "estimate";
+}
+
+json ModelJson(const ident::ModelAssessment& m, const std::vector<std::string>& files) {
+  const analysis::TransferFunction g = m.fit.model.ToTransferFunction();
+  json parameters = json::object(), stddev = json::object();
+  for (const auto& p : m.fit.parameters) {
+    parameters[p.name] = Number(p.value);
+    stddev[p.name] = Number(p.stddev);
+  }
+  const ident::ExperimentFit& first = m.fit.experiments.front();
+  parameters["output_offset"] = Number(first.output_offset);
+  stddev["output_offset"] = Number(first.output_offset_stddev);
+  parameters["initial_input_level"] = Number(first.initial_input_level);
+  stddev["initial_input_level"] = Number(first.initial_input_level_stddev);
+  json experiments = json::array();
+  for (std::size_t e = 0; e < m.fit.experiments.size(); ++e) {
+    const auto& x = m.fit.experiments[e];
+    experiments.push_back({{"file", e < files.size() ? files[e] : ""},
+                           {"output_offset", Number(x.output_offset)},
+                           {"output_offset_stddev", Number(x.output_offset_stddev)},
+                           {"initial_input_level", Number(x.initial_input_level)},
+                           {"initial_input_level_stddev", Number(x.initial_input_level_stddev)},
+                           {"initial", InitialName(x.initial)}});
+  }
+  return {
+      {"order", m.fit.model.order()},
+      {"num", Numbers(g.num())},
+      {"den", Numbers(g.den())},
+      {"delay_s", Number(g.delay_s())},
+      {"parameters", parameters},
+      {"stddev", stddev},
+      {"experiments", experiments},
+      {"fit_percent",
+       {{"estimation", Number(m.fit_estimation_percent)},
+        {"validation", Number(m.fit_validation_percent)}}},
+      {"mse", Number(m.criteria.mse)},
+      {"aic", Number(m.criteria.aic)},
+      {"aicc", Number(m.criteria.aicc)},
+      {"bic", Number(m.criteria.bic)},
+      {"fpe", Number(m.criteria.fpe)},
+      {"residuals",
+       {{"autocorrelation_lags_outside_99", m.residuals.autocorrelation_lags_outside},
+        {"cross_correlation_lags_outside_99", m.residuals.cross_correlation_lags_outside}}},
+      {"solver",
+       {{"termination", m.fit.termination},
+        {"converged", m.fit.converged},
+        {"iterations", m.fit.iterations},
+        {"final_cost", Number(m.fit.final_cost)},
+        {"initial_condition", m.fit.initial_condition_note}}},
+  };
+}
+
+}  // namespace
+
+std::string FormatModelsFile(const ModelsFileContent& content) {
+  const ident::Comparison& c = *content.comparison;
+  json models = json::array();
+  for (const auto& m : c.models) models.push_back(ModelJson(m, content.files));
+  json root = {
+      {"identune", IDENTUNE_VERSION},
+      {"data",
+       {{"files", content.files},
+        {"samples", content.samples},
+        {"Ts_s", Number(content.Ts)},
+        {"estimation_samples", c.estimation_samples},
+        {"validation_samples", c.validation_samples}}},
+      {"models", models},
+      {"selected_order", c.models[c.selected_index].fit.model.order()},
+      {"selection_reason", c.reason},
+      {"warnings", c.warnings},
+  };
+  if (content.empirical != nullptr) {
+    const auto& w = content.empirical->frequency_rad_per_s;
+    json frequency = {{"frequency_rad_per_s", Numbers(w)},
+                      {"empirical",
+                       {{"magnitude_db", Numbers(content.empirical->magnitude_db)},
+                        {"phase_deg", Numbers(content.empirical->phase_deg)},
+                        {"coherence", Numbers(content.empirical->coherence)},
+                        {"lag_window", content.empirical->lag_window}}}};
+    json per_model = json::object();
+    for (const auto& m : c.models) {
+      const analysis::Bode bode = analysis::BodeResponse(m.fit.model.ToTransferFunction(), w);
+      std::vector<double> db(bode.magnitude.size());
+      for (std::size_t i = 0; i < db.size(); ++i) db[i] = 20.0 * std::log10(bode.magnitude[i]);
+      per_model[std::to_string(m.fit.model.order())] = {{"magnitude_db", Numbers(db)},
+                                                        {"phase_deg", Numbers(bode.phase_deg)}};
+    }
+    frequency["models"] = per_model;
+    root["frequency_response"] = frequency;
+  }
+  return root.dump(1) + "\n";
+}
+
+}  // namespace identune::cli

@@ -1,0 +1,27 @@
+// models.json, written by `identune fit` and read by every command taking --model:
+//   {"identune": VERSION, "data": {...}, "models": [{"order": 2, "num", "den", "delay_s",
+//    "parameters", "stddev", "fit_percent", "mse", "aic", "aicc", "bic", "fpe", "residuals",
+//    "solver"}, ...], "selected_order": 2, "frequency_response": {...}}
+// Absent quantities (no validation data, no covariance) are JSON null.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "identune/ident/model_comparison.h"
+#include "identune/ident/spectral_analysis.h"
+
+namespace identune::cli {
+
+struct ModelsFileContent {
+  std::vector<std::string> files;
+  std::size_t samples = 0;
+  double Ts = 0.0;
+  const ident::Comparison* comparison = nullptr;
+  const ident::EmpiricalFrequencyResponse* empirical = nullptr;  ///< its grid is shared
+};
+
+/// The JSON text (pretty-printed, ending in a newline); never contains NaN or Inf.
+std::string FormatModelsFile(const ModelsFileContent& content);
+
+}  // namespace identune::cli

@@ -1,0 +1,69 @@
+// Fitting several orders to the same experiments and comparing them the way an engineer
+// would: fit % on estimation and validation data, information criteria, residual tests,
+// and a recommended order with the reason.
+//
+//   ComparisonOptions options;                  // orders 1-3, last 30 % held out
+//   const Comparison c = FitAndCompare({data}, options);
+//   const ModelAssessment& best = c.models[c.selected_index];
+//
+// Validation. By default the last `validation_fraction` of every record is held out: the
+// model is fitted on the head, then simulated through the whole record (pure simulation,
+// infinite horizon) and scored on the tail. With explicit validation experiments those are
+// scored instead, each with its own offset and initial level fitted with the dynamics fixed.
+//
+// Fit % is MATLAB `compare`'s 100 (1 - ||y - yhat|| / ||y - mean(y)||) (fit_metrics.h),
+// criteria as information_criteria.h with p = the free parameters (dynamics, deadtime,
+// offsets, estimated levels), residual tests as residual_analysis.h (lags 1..25, -25..25).
+//
+// Recommendation rule: the lowest order n that no higher order m clearly beats, where m
+// clearly beats n when on validation data it removes more than 10 % of n's remaining error
+// (100 - fit_m < 0.9 (100 - fit_n)) and also has the lower BIC on estimation data. Without
+// validation data the BIC alone decides. Orders that did not converge are not recommended.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "identune/ident/information_criteria.h"
+#include "identune/ident/io_data.h"
+#include "identune/ident/process_fit.h"
+#include "identune/ident/residual_analysis.h"
+
+namespace identune::ident {
+
+struct ComparisonOptions {
+  std::vector<int> orders = {1, 2, 3};  ///< increasing, each 1..3
+  /// Share of each record held out for validation, in [0, 0.9]; 0: no validation. Ignored
+  /// when validation experiments are given.
+  double validation_fraction = 0.3;
+  /// Fit options shared by every order (order, estimation_samples and seed are set per fit).
+  ProcessFitOptions fit;
+
+  bool IsValid(std::string* why) const;
+};
+
+struct ModelAssessment {
+  ProcessFit fit;
+  double fit_estimation_percent = 0.0;
+  std::optional<double> fit_validation_percent;  ///< absent without validation data
+  InformationCriteria criteria;                  ///< on estimation data
+  ResidualTest residuals;                        ///< of the first experiment's estimation part
+};
+
+struct Comparison {
+  std::vector<ModelAssessment> models;  ///< in the order of options.orders
+  std::size_t selected_index = 0;
+  std::string reason;                  ///< why that order was recommended
+  std::size_t estimation_samples = 0;  ///< over all experiments
+  std::size_t validation_samples = 0;
+  std::vector<std::string> warnings;  ///< e.g. a poor best fit
+};
+
+/// Fits every order (each from the one below, and order 1 from the deadtime scan) and
+/// compares them. @throws identune::InvalidInput for invalid options or data that cannot
+/// identify anything (see FitProcessModel).
+Comparison FitAndCompare(const std::vector<IoData>& experiments, const ComparisonOptions& options,
+                         const std::vector<IoData>& validation = {});
+
+}  // namespace identune::ident

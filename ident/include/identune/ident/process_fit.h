@@ -1,0 +1,118 @@
+// Fitting a process model (process_model.h: order 1, 2 or 3 with deadtime) to recorded
+// experiments by output-error least squares: the model is simulated on the recorded input
+// (exact ZOH with fractional delay, zoh_kernel.h) and the squared difference with the
+// recorded output is minimised by Ceres, with Jacobians by automatic differentiation.
+//
+//   ProcessFitOptions options;                         // order 2, deadtime <= 20 % record
+//   const ProcessFit fit = FitProcessModel({data}, options);
+//   if (fit.converged) use(fit.model);                 // fit.model.ToTransferFunction()
+//
+// Model:  y[k] = G(u)[k] + offset_e, per experiment e, where G starts at the steady state
+// of a constant input level u_pre,e held before the record (the delay line holds it too):
+//   order 1: K e^(-theta s)/(tau s + 1)
+//   order 2: b0 e^(-theta s)/(s^2 + a1 s + a0)
+//   order 3: b0 e^(-theta s)/(s^3 + a2 s^2 + a1 s + a0)
+// The dynamics (and theta) are shared by all experiments; offsets and levels are not.
+//
+// Stability by construction. The solver works on internal parameters that cannot leave
+// the stable region: order 1 tau = e^p1; order 2 a1 = e^p1, a0 = e^p2; order 3 a2 = e^p1,
+// a0 = e^p3, a1 = a0/a2 + e^p2 (Routh-Hurwitz: a2, a0 > 0 and a2 a1 > a0, exactly the
+// stable cubics). The gain enters as the static gain K (b0 = K a0), theta in samples with
+// bounds [0, max_delay]. Reported values and standard deviations are mapped back (delta
+// method from ceres::Covariance, scaled by the residual variance SSR/(N - p)).
+//
+// Deadtime is where local solvers fail, so the start is found globally: a scan over whole
+// sample delays in [0, max_delay] with a linear first-order ARX fit at each, each scored by
+// its true simulation error; Ceres then refines the best starts and keeps the best result.
+// Orders 2 and 3 are seeded from the fit of the order below (an extra, faster pole). The
+// whole procedure is deterministic: the same data and options give the same model.
+//
+// WARNING: closed-loop data (the input computed from the output by a controller) bias an
+// output-error fit; identify from open-loop experiments.
+#pragma once
+
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "identune/analysis/process_model.h"
+#include "identune/ident/io_data.h"
+
+namespace identune::ident {
+
+struct ProcessFit;
+
+/// How each experiment starts.
+enum class InitialCondition {
+  kEstimate,  ///< estimate the pre-record input level (default; falls back, see below)
+  kSteady,    ///< steady state of the first input sample
+  kRest,      ///< at rest: the output starts at the offset
+};
+
+/// Optional robust loss on each residual (for recordings with outliers).
+enum class RobustLoss { kNone, kHuber, kCauchy };
+
+struct ProcessFitOptions {
+  int order = 2;  ///< 1, 2 or 3
+  /// Largest deadtime considered [s]; unset: 20 % of the shortest estimation record.
+  std::optional<double> max_delay_s;
+  InitialCondition initial = InitialCondition::kEstimate;
+  RobustLoss loss = RobustLoss::kNone;
+  double loss_scale = 0.1;  ///< residual size [output unit] where the robust loss bends, > 0
+  /// Samples of each experiment used for estimation: the first `estimation_samples`
+  /// (unset: all). The rest is validation data, scored by the caller.
+  std::optional<std::size_t> estimation_samples;
+  int max_iterations = 200;  ///< Ceres iterations per start, >= 1
+  /// A previous fit to start from (an order-1 fit seeds order 2, order 2 seeds order 3)
+  /// instead of the deadtime scan.
+  const ProcessFit* seed = nullptr;
+
+  bool IsValid(std::string* why) const;
+};
+
+/// One experiment's own parameters.
+struct ExperimentFit {
+  double output_offset = 0.0;
+  double initial_input_level = 0.0;  ///< u_pre
+  std::optional<double> output_offset_stddev;
+  std::optional<double> initial_input_level_stddev;
+  InitialCondition initial = InitialCondition::kEstimate;  ///< the hypothesis used
+};
+
+/// A named model parameter with its standard deviation (std::nullopt when the covariance
+/// could not be computed: a rank-deficient problem).
+struct Parameter {
+  std::string name;  ///< K, tau, b0, a2, a1, a0, delay_s
+  double value = 0.0;
+  std::optional<double> stddev;
+};
+
+struct ProcessFit {
+  analysis::ProcessModel model = analysis::ProcessModel::FirstOrder(1.0, 1.0, 0.0);
+  std::vector<Parameter> parameters;       ///< the model's, in the order of the header
+  std::vector<ExperimentFit> experiments;  ///< one per input experiment
+  bool converged = false;
+  std::string termination;             ///< Ceres' termination type, e.g. CONVERGENCE
+  std::string message;                 ///< why the solver stopped, or what failed
+  int iterations = 0;                  ///< over all refined starts
+  double final_cost = 0.0;             ///< 1/2 sum of squared (loss-shaped) residuals
+  double sum_squared_residuals = 0.0;  ///< plain SSR on the estimation samples
+  std::size_t estimation_samples = 0;  ///< over all experiments
+  int free_parameters = 0;             ///< p, for criteria and the variance estimate
+  std::string initial_condition_note;  ///< which hypothesis won, and why
+
+  std::string BriefReport() const;
+};
+
+/// Fits one order. @throws identune::InvalidInput for invalid options, no experiments,
+/// experiments with different Ts, an input that never changes, or an estimation record
+/// too short for the deadtime scan. Non-convergence is reported in the result.
+ProcessFit FitProcessModel(const std::vector<IoData>& experiments,
+                           const ProcessFitOptions& options);
+
+/// The model's simulated output for a whole experiment, with the experiment's offset and
+/// initial level from `fit` (index `experiment`).
+std::vector<double> SimulateFit(const ProcessFit& fit, std::size_t experiment, const IoData& data);
+
+}  // namespace identune::ident

@@ -1,0 +1,239 @@
+#include "identune/ident/model_comparison.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <span>
+
+#include "identune/analysis/error.h"
+#include "identune/ident/fit_metrics.h"
+
+namespace identune::ident {
+namespace {
+
+constexpr double kClearImprovement = 0.9;  // a higher order must leave < 90 % of the error
+constexpr int kResidualLags = 25;
+
+// Fit % of a model's simulation over [first, size) of each experiment, pooled.
+double PooledFit(const std::vector<std::vector<double>>& simulated,
+                 const std::vector<IoData>& experiments, const std::vector<std::size_t>& first) {
+  std::vector<double> measured, model;
+  for (std::size_t e = 0; e < experiments.size(); ++e) {
+    const auto& y = experiments[e].y();
+    measured.insert(measured.end(), y.begin() + static_cast<std::ptrdiff_t>(first[e]), y.end());
+    model.insert(model.end(), simulated[e].begin() + static_cast<std::ptrdiff_t>(first[e]),
+                 simulated[e].end());
+  }
+  return FitPercent(measured, model);
+}
+
+// Offset and initial level of a validation experiment with the dynamics of `fit` fixed.
+// Both enter linearly, so two simulations and a 2x2 least-squares solve find them.
+ExperimentFit FitStart(const ProcessFit& fit, const IoData& data) {
+  // y = G u_record (from rest) + level * s(k) + offset, s = response to the pre-record
+  // level alone, which is linear in (level, offset).
+  ProcessFit probe = fit;
+  probe.experiments.assign(1, ExperimentFit{});
+  const std::vector<double> from_rest = SimulateFit(probe, 0, data);
+  probe.experiments[0].initial_input_level = 1.0;
+  const std::vector<double> with_level = SimulateFit(probe, 0, data);
+  double s_s = 0, s_1 = 0, one = 0, s_r = 0, r_1 = 0;
+  for (std::size_t k = 0; k < data.size(); ++k) {
+    const double s = with_level[k] - from_rest[k];
+    const double r = data.y()[k] - from_rest[k];
+    s_s += s * s;
+    s_1 += s;
+    one += 1.0;
+    s_r += s * r;
+    r_1 += r;
+  }
+  const double det = s_s * one - s_1 * s_1;
+  ExperimentFit start;
+  if (std::abs(det) > 1e-12 * s_s * one) {
+    start.initial_input_level = (one * s_r - s_1 * r_1) / det;
+    start.output_offset = (s_s * r_1 - s_1 * s_r) / det;
+  } else {
+    start.output_offset = r_1 / one;
+  }
+  return start;
+}
+
+}  // namespace
+
+bool ComparisonOptions::IsValid(std::string* why) const {
+  auto fail = [&](std::string message) {
+    if (why != nullptr) *why = std::move(message);
+    return false;
+  };
+  if (orders.empty()) return fail("no model orders to fit");
+  for (std::size_t i = 0; i < orders.size(); ++i) {
+    if (orders[i] < 1 || orders[i] > 3)
+      return fail(fmt::format("order {} is not 1, 2 or 3", orders[i]));
+    if (i > 0 && orders[i] <= orders[i - 1]) return fail("orders must be increasing, each once");
+  }
+  if (!(validation_fraction >= 0.0 && validation_fraction <= 0.9)) {
+    return fail(fmt::format("validation fraction {} is not in [0, 0.9]", validation_fraction));
+  }
+  ProcessFitOptions check = fit;
+  check.seed = nullptr;
+  check.estimation_samples.reset();
+  return check.IsValid(why);
+}
+
+Comparison FitAndCompare(const std::vector<IoData>& experiments, const ComparisonOptions& options,
+                         const std::vector<IoData>& validation) {
+  std::string why;
+  if (!options.IsValid(&why)) throw InvalidInput(why);
+  if (experiments.empty()) throw InvalidInput("no experiments to fit");
+
+  // Estimation heads: with validation experiments, the whole records.
+  const bool held_out = validation.empty() && options.validation_fraction > 0.0;
+  std::size_t shortest = experiments.front().size();
+  for (const IoData& d : experiments) shortest = std::min(shortest, d.size());
+  const auto head = held_out
+                        ? static_cast<std::size_t>(std::llround(
+                              static_cast<double>(shortest) * (1.0 - options.validation_fraction)))
+                        : shortest;
+  Comparison comparison;
+  std::vector<std::size_t> first(experiments.size());
+  for (std::size_t e = 0; e < experiments.size(); ++e) {
+    const std::size_t count = held_out ? head : experiments[e].size();
+    first[e] = count;
+    comparison.estimation_samples += count;
+    comparison.validation_samples += experiments[e].size() - count;
+  }
+  if (!validation.empty()) {
+    comparison.validation_samples = 0;
+    for (const IoData& d : validation) comparison.validation_samples += d.size();
+  }
+
+  const ProcessFit* seed = nullptr;
+  comparison.models.reserve(options.orders.size());
+  for (const int order : options.orders) {
+    ProcessFitOptions fit_options = options.fit;
+    fit_options.order = order;
+    fit_options.estimation_samples = held_out ? std::optional<std::size_t>(head) : std::nullopt;
+    fit_options.seed =
+        seed != nullptr && seed->model.order() + 1 == order && seed->converged ? seed : nullptr;
+    ModelAssessment assessment;
+    assessment.fit = FitProcessModel(experiments, fit_options);
+    const ProcessFit& fit = assessment.fit;
+
+    std::vector<std::vector<double>> simulated;
+    for (std::size_t e = 0; e < experiments.size(); ++e)
+      simulated.push_back(SimulateFit(fit, e, experiments[e]));
+    std::vector<double> measured_head, model_head;
+    for (std::size_t e = 0; e < experiments.size(); ++e) {
+      const auto& y = experiments[e].y();
+      measured_head.insert(measured_head.end(), y.begin(),
+                           y.begin() + static_cast<std::ptrdiff_t>(first[e]));
+      model_head.insert(model_head.end(), simulated[e].begin(),
+                        simulated[e].begin() + static_cast<std::ptrdiff_t>(first[e]));
+    }
+    assessment.fit_estimation_percent = FitPercent(measured_head, model_head);
+    if (held_out) {
+      assessment.fit_validation_percent = PooledFit(simulated, experiments, first);
+    } else if (!validation.empty()) {
+      std::vector<std::vector<double>> validation_simulated;
+      for (const IoData& d : validation) {
+        ProcessFit probe = fit;
+        probe.experiments.assign(1, FitStart(fit, d));
+        validation_simulated.push_back(SimulateFit(probe, 0, d));
+      }
+      assessment.fit_validation_percent = PooledFit(validation_simulated, validation,
+                                                    std::vector<std::size_t>(validation.size(), 0));
+    }
+    double ssr = 0.0;
+    for (std::size_t k = 0; k < measured_head.size(); ++k) {
+      ssr += (measured_head[k] - model_head[k]) * (measured_head[k] - model_head[k]);
+    }
+    assessment.criteria =
+        ComputeInformationCriteria(ssr, measured_head.size(), fit.free_parameters);
+    std::vector<double> residual(first[0]);
+    for (std::size_t k = 0; k < first[0]; ++k)
+      residual[k] = experiments[0].y()[k] - simulated[0][k];
+    const std::span<const double> input(experiments[0].u().data(), first[0]);
+    try {
+      assessment.residuals = TestResiduals(residual, input, kResidualLags);
+    } catch (const InvalidInput&) {
+      // A perfect fit has constant residuals: nothing to test, nothing flagged.
+    }
+    comparison.models.push_back(std::move(assessment));
+    seed = &comparison.models.back().fit;  // stable: capacity reserved above
+  }
+
+  // Recommendation.
+  const auto& models = comparison.models;
+  std::optional<std::size_t> chosen;
+  for (std::size_t n = 0; n < models.size() && !chosen; ++n) {
+    if (!models[n].fit.converged) continue;
+    bool beaten = false;
+    for (std::size_t m = n + 1; m < models.size() && !beaten; ++m) {
+      if (!models[m].fit.converged) continue;
+      const bool lower_bic = models[m].criteria.bic < models[n].criteria.bic;
+      if (models[n].fit_validation_percent && models[m].fit_validation_percent) {
+        const double error_n = 100.0 - *models[n].fit_validation_percent;
+        const double error_m = 100.0 - *models[m].fit_validation_percent;
+        beaten = lower_bic && error_m < kClearImprovement * error_n;
+      } else {
+        beaten = lower_bic;
+      }
+    }
+    if (!beaten) chosen = n;
+  }
+  if (!chosen) {
+    comparison.selected_index = 0;
+    comparison.reason = "no order converged; the lowest order is shown";
+    comparison.warnings.push_back("no fit converged: the models are unreliable");
+    return comparison;
+  }
+  comparison.selected_index = *chosen;
+  const ModelAssessment& best = models[*chosen];
+  const int order = best.fit.model.order();
+  if (*chosen + 1 < models.size()) {
+    comparison.reason =
+        best.fit_validation_percent
+            ? fmt::format(
+                  "order {}: no higher order removes more than 10 % of its validation "
+                  "error ({:.2f} %) with a lower BIC",
+                  order, 100.0 - *best.fit_validation_percent)
+            : fmt::format("order {}: no higher order has a lower BIC", order);
+  } else {
+    comparison.reason = best.fit_validation_percent
+                            ? fmt::format(
+                                  "order {}: it clearly beats every lower order on validation data "
+                                  "and by BIC",
+                                  order)
+                            : fmt::format("order {}: the lowest BIC", order);
+  }
+  if (best.fit_validation_percent && *best.fit_validation_percent < 70.0) {
+    comparison.warnings.push_back(fmt::format(
+        "the recommended model explains the validation data poorly ({:.1f} %): the plant may be "
+        "non-linear (dead zone, saturation, quantisation) or not of these structures",
+        *best.fit_validation_percent));
+  }
+  const double nyquist = M_PI / experiments.front().Ts();
+  for (const ModelAssessment& m : models) {
+    for (const auto& pole : m.fit.model.ToTransferFunction().Poles()) {
+      if (std::abs(pole) > nyquist) {
+        comparison.warnings.push_back(
+            fmt::format("order {} has a pole at {:.3g} rad/s, beyond the Nyquist frequency {:.3g} "
+                        "rad/s: the data "
+                        "do not support that order",
+                        m.fit.model.order(), std::abs(pole), nyquist));
+        break;
+      }
+    }
+  }
+  if (best.residuals.autocorrelation_lags_outside > 5) {
+    comparison.warnings.push_back(
+        fmt::format("the residuals of the recommended model are not white ({} of {} "
+                    "autocorrelation lags outside "
+                    "the 99 % band): unmodelled dynamics or coloured noise",
+                    best.residuals.autocorrelation_lags_outside, kResidualLags));
+  }
+  return comparison;
+}
+
+}  // namespace identune::ident

@@ -1,0 +1,700 @@
+#include "identune/ident/process_fit.h"
+
+#include <ceres/ceres.h>
+#include <fmt/format.h>
+#include <glog/logging.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <numeric>
+#include <utility>
+
+#include "identune/analysis/discretization.h"
+#include "identune/analysis/error.h"
+#include "identune/analysis/simulation.h"
+#include "identune/analysis/zoh_kernel.h"
+
+namespace identune::analysis {
+// Dual numbers pass through the generic ZOH kernel; their value is the real part.
+template <typename T, int N>
+struct ScalarValue<ceres::Jet<T, N>> {
+  static double Of(const ceres::Jet<T, N>& value) { return value.a; }
+};
+}  // namespace identune::analysis
+
+namespace identune::ident {
+namespace {
+
+constexpr double kDefaultDelayFraction = 0.2;  // of the shortest estimation record
+constexpr int kScanMaxCandidates = 200;        // delays tried by the scan
+constexpr int kStartsRefined = 3;              // best scan candidates refined by Ceres
+
+// ---------------------------------------------------------------------------------------
+// Internal parameters. Dynamics block (size N + 2): [K, p1..pN, theta in samples].
+// Experiment block (size 2): [u_pre, offset].
+
+template <int N>
+constexpr int DynamicsSize() {
+  return N + 2;
+}
+
+// Monic denominator a1..aN from the internal p1..pN (see the header: stable by construction).
+template <typename T, int N>
+std::array<T, N> Denominator(const T* p) {
+  using std::exp;
+  std::array<T, N> a;
+  if constexpr (N == 1) {
+    a[0] = exp(-p[0]);  // 1/tau, tau = e^p1
+  } else if constexpr (N == 2) {
+    a[0] = exp(p[0]);
+    a[1] = exp(p[1]);
+  } else {
+    a[0] = exp(p[0]);
+    a[2] = exp(p[2]);
+    a[1] = a[2] / a[0] + exp(p[1]);
+  }
+  return a;
+}
+
+// The inverse map, for starts given as coefficients. Requires a stable denominator.
+template <int N>
+std::array<double, N> InternalFromDenominator(const std::array<double, N>& a) {
+  std::array<double, N> p{};
+  if constexpr (N == 1) {
+    p[0] = -std::log(a[0]);
+  } else if constexpr (N == 2) {
+    p[0] = std::log(a[0]);
+    p[1] = std::log(a[1]);
+  } else {
+    p[0] = std::log(a[0]);
+    p[2] = std::log(a[2]);
+    p[1] = std::log(std::max(a[1] - a[2] / a[0], 1e-12 * a[1]));
+  }
+  return p;
+}
+
+// Output-error simulation of one experiment: y_model[k] = b0 x_N[k] + offset for
+// k < count, the state starting at the steady state of u_pre. `sink(k, y_model)`.
+template <typename T, int N, typename Sink>
+void SimulateAllPole(const T* dynamics, const T* experiment, const double* u, std::size_t count,
+                     double Ts, Sink&& sink) {
+  const std::array<T, N> a = Denominator<T, N>(dynamics + 1);
+  const T b0 = dynamics[0] * a[N - 1];
+  const T theta_s = dynamics[N + 1] * Ts;
+  const analysis::AllPoleZoh<T, N> zoh = analysis::DiscretiseAllPole<T, N>(a, theta_s, Ts);
+  const T& level = experiment[0];
+  const T& offset = experiment[1];
+  std::array<T, N> x;
+  for (int i = 0; i < N; ++i) x[i] = T(0.0);
+  x[N - 1] = level / a[N - 1];  // continuous steady state of the canonical form
+  const auto d = static_cast<std::ptrdiff_t>(zoh.delay_samples);
+  std::array<T, N> next;
+  for (std::size_t k = 0; k < count; ++k) {
+    sink(k, b0 * x[N - 1] + offset);
+    const auto j_old = static_cast<std::ptrdiff_t>(k) - d - 1;
+    const T u_old = j_old < 0 ? level : T(u[j_old]);
+    const T u_new = j_old + 1 < 0 ? level : T(u[j_old + 1]);
+    for (int i = 0; i < N; ++i) {
+      T value = zoh.gamma_a[i] * u_old + zoh.gamma_b[i] * u_new;
+      for (int j = 0; j < N; ++j) value += zoh.phi[i * N + j] * x[j];
+      next[i] = value;
+    }
+    x = next;
+  }
+}
+
+struct LossShape {
+  RobustLoss loss = RobustLoss::kNone;
+  double scale = 1.0;
+};
+
+// r -> sign(r) sqrt(rho(r^2)), so that the sum of squares of the shaped residuals is the
+// sum of rho: Ceres' loss functions act on whole residual blocks, and here one block is a
+// whole simulated record.
+template <typename T>
+T Shape(const T& r, const LossShape& shape) {
+  using std::abs;
+  using std::log;
+  using std::sqrt;
+  const double delta = shape.scale;
+  const double value = analysis::ScalarValue<T>::Of(r);
+  switch (shape.loss) {
+    case RobustLoss::kNone:
+      return r;
+    case RobustLoss::kHuber: {
+      if (std::abs(value) <= delta) return r;
+      const T shaped = sqrt(2.0 * delta * abs(r) - delta * delta);
+      return value < 0 ? -shaped : shaped;
+    }
+    case RobustLoss::kCauchy: {
+      if (std::abs(value) < 1e-8 * delta) return r;
+      const T shaped = delta * sqrt(log(1.0 + (r * r) / (delta * delta)));
+      return value < 0 ? -shaped : shaped;
+    }
+  }
+  return r;
+}
+
+template <int N>
+struct OutputErrorCost {
+  const double* u;
+  const double* y;
+  std::size_t count;
+  double Ts;
+  LossShape shape;
+
+  template <typename T>
+  bool operator()(const T* dynamics, const T* experiment, T* residuals) const {
+    SimulateAllPole<T, N>(dynamics, experiment, u, count, Ts, [&](std::size_t k, const T& model) {
+      residuals[k] = Shape(T(y[k]) - model, shape);
+    });
+    return true;
+  }
+};
+
+// Plain SSR of one experiment for given parameters (double path).
+template <int N>
+double SumSquares(const double* dynamics, const double* experiment, const IoData& data,
+                  std::size_t count) {
+  double sum = 0.0;
+  SimulateAllPole<double, N>(dynamics, experiment, data.u().data(), count, data.Ts(),
+                             [&](std::size_t k, double model) {
+                               const double r = data.y()[k] - model;
+                               sum += r * r;
+                             });
+  return std::isfinite(sum) ? sum : std::numeric_limits<double>::infinity();
+}
+
+// ---------------------------------------------------------------------------------------
+
+struct Start {
+  std::vector<double> dynamics;
+  std::vector<std::array<double, 2>> experiments;
+  double cost = std::numeric_limits<double>::infinity();
+};
+
+// The initial level of a hypothesis for one experiment, given a first-order guess of the
+// static gain K and the output offset.
+double InitialLevel(InitialCondition initial, const IoData& data, double K, double offset) {
+  switch (initial) {
+    case InitialCondition::kRest:
+      return 0.0;
+    case InitialCondition::kSteady:
+      return data.u().front();
+    case InitialCondition::kEstimate: {
+      // Whichever of rest and steady the first output samples agree with.
+      const std::size_t head = std::min<std::size_t>(10, data.size());
+      double y0 = 0.0;
+      for (std::size_t k = 0; k < head; ++k) y0 += data.y()[k] / static_cast<double>(head);
+      y0 -= offset;
+      return std::abs(y0 - K * data.u().front()) < std::abs(y0) ? data.u().front() : 0.0;
+    }
+  }
+  return 0.0;
+}
+
+// Scan of whole-sample delays d: the first-order ARX y[k] = a y[k-1] + b u[k-1-d] + c_e
+// (linear least squares, one offset per experiment) gives K, tau and offsets; each
+// candidate is scored by its simulation error, the criterion being minimised.
+std::vector<Start> ScanDelays(const std::vector<IoData>& experiments,
+                              const std::vector<std::size_t>& counts, int max_delay_samples,
+                              InitialCondition initial) {
+  const int step = std::max(1, (max_delay_samples + kScanMaxCandidates - 1) / kScanMaxCandidates);
+  const Eigen::Index columns = 2 + static_cast<Eigen::Index>(experiments.size());
+  const double Ts = experiments.front().Ts();
+  std::vector<Start> candidates;
+  Eigen::MatrixXd normal(columns, columns);
+  Eigen::VectorXd rhs(columns);
+  for (int d = 0; d <= max_delay_samples; d += step) {
+    normal.setZero();
+    rhs.setZero();
+    for (std::size_t e = 0; e < experiments.size(); ++e) {
+      const auto& u = experiments[e].u();
+      const auto& y = experiments[e].y();
+      const Eigen::Index c = 2 + static_cast<Eigen::Index>(e);
+      for (std::size_t k = 1; k < counts[e]; ++k) {
+        const std::ptrdiff_t j = static_cast<std::ptrdiff_t>(k) - 1 - d;
+        const double yk1 = y[k - 1];
+        const double uj = j < 0 ? u.front() : u[static_cast<std::size_t>(j)];
+        normal(0, 0) += yk1 * yk1;
+        normal(0, 1) += yk1 * uj;
+        normal(1, 1) += uj * uj;
+        normal(0, c) += yk1;
+        normal(1, c) += uj;
+        normal(c, c) += 1.0;
+        rhs(0) += yk1 * y[k];
+        rhs(1) += uj * y[k];
+        rhs(c) += y[k];
+      }
+    }
+    const Eigen::VectorXd theta = normal.selfadjointView<Eigen::Upper>().ldlt().solve(rhs);
+    const double a = std::clamp(theta(0), 1e-6, 1.0 - 1e-6);
+    const double tau = -Ts / std::log(a);
+    const double K = theta(1) / (1.0 - a);
+    if (!std::isfinite(K) || !std::isfinite(tau) || K == 0.0) continue;
+    Start start;
+    start.dynamics = {K, std::log(tau), static_cast<double>(d)};
+    start.cost = 0.0;
+    for (std::size_t e = 0; e < experiments.size(); ++e) {
+      const double offset = theta(2 + static_cast<Eigen::Index>(e)) / (1.0 - a);
+      const std::array<double, 2> block = {InitialLevel(initial, experiments[e], K, offset),
+                                           offset};
+      start.experiments.push_back(block);
+      start.cost += SumSquares<1>(start.dynamics.data(), block.data(), experiments[e], counts[e]);
+    }
+    if (std::isfinite(start.cost)) candidates.push_back(std::move(start));
+  }
+  std::sort(candidates.begin(), candidates.end(),
+            [](const Start& x, const Start& y) { return x.cost < y.cost; });
+  if (candidates.size() > kStartsRefined) candidates.resize(kStartsRefined);
+  return candidates;
+}
+
+// Starts of order N from a fit of order N - 1: an extra pole five times faster than the
+// fastest one, with and without moving that pole's lag out of the deadtime.
+template <int N>
+std::vector<Start> StartsFromLowerOrder(const ProcessFit& lower, double Ts) {
+  const std::vector<double>& den = lower.model.den();  // monic, order N - 1
+  double fastest = 0.0;
+  for (const auto& pole : lower.model.ToTransferFunction().Poles()) {
+    fastest = std::max(fastest, std::abs(pole));
+  }
+  const double p = 5.0 * std::max(fastest, 1e-6);
+  // (s^(N-1) + c1 s^(N-2) + ... ) (s + p)
+  std::array<double, N> a{};
+  for (int i = 0; i < N; ++i) {
+    const double c_i =
+        i + 1 < static_cast<int>(den.size()) ? den[static_cast<std::size_t>(i + 1)] : 0.0;
+    const double c_prev = den[static_cast<std::size_t>(i)];
+    a[i] = c_i + p * c_prev;
+  }
+  const std::array<double, N> internal = InternalFromDenominator<N>(a);
+  const double K = *lower.model.StaticGain();
+  std::vector<Start> starts;
+  for (const double shift_s : {0.0, 1.0 / p}) {
+    Start start;
+    start.dynamics.push_back(K);
+    start.dynamics.insert(start.dynamics.end(), internal.begin(), internal.end());
+    start.dynamics.push_back(std::max(0.0, lower.model.theta() - shift_s) / Ts);
+    for (const ExperimentFit& e : lower.experiments) {
+      start.experiments.push_back({e.initial_input_level, e.output_offset});
+    }
+    starts.push_back(std::move(start));
+  }
+  return starts;
+}
+
+struct Refined {
+  Start parameters;
+  ceres::Solver::Summary summary;
+  std::optional<Eigen::MatrixXd> dynamics_covariance;  // unscaled (J^T J)^-1
+  std::vector<std::optional<Eigen::Matrix2d>> experiment_covariance;
+};
+
+template <int N>
+Refined Refine(const std::vector<IoData>& experiments, const std::vector<std::size_t>& counts,
+               Start start, const std::vector<InitialCondition>& initial,
+               const ProcessFitOptions& options, double max_delay_samples) {
+  Refined refined;
+  refined.parameters = std::move(start);
+  std::vector<double>& dynamics = refined.parameters.dynamics;
+  dynamics[N + 1] = std::clamp(dynamics[N + 1], 0.0, max_delay_samples);
+  ceres::Problem problem;
+  const LossShape shape{options.loss, options.loss_scale};
+  for (std::size_t e = 0; e < experiments.size(); ++e) {
+    auto* cost =
+        new ceres::AutoDiffCostFunction<OutputErrorCost<N>, ceres::DYNAMIC, DynamicsSize<N>(), 2>(
+            new OutputErrorCost<N>{experiments[e].u().data(), experiments[e].y().data(), counts[e],
+                                   experiments[e].Ts(), shape},
+            static_cast<int>(counts[e]));
+    double* block = refined.parameters.experiments[e].data();
+    problem.AddResidualBlock(cost, nullptr, dynamics.data(), block);
+    if (initial[e] != InitialCondition::kEstimate) {
+      block[0] = initial[e] == InitialCondition::kRest ? 0.0 : experiments[e].u().front();
+      problem.SetManifold(block, new ceres::SubsetManifold(2, {0}));
+    }
+  }
+  problem.SetParameterLowerBound(dynamics.data(), N + 1, 0.0);
+  problem.SetParameterUpperBound(dynamics.data(), N + 1, max_delay_samples);
+
+  ceres::Solver::Options solver;
+  solver.linear_solver_type =
+      experiments.size() > 1 ? ceres::SPARSE_NORMAL_CHOLESKY : ceres::DENSE_NORMAL_CHOLESKY;
+  solver.max_num_iterations = options.max_iterations;
+  solver.function_tolerance = 1e-14;
+  solver.parameter_tolerance = 1e-12;
+  solver.gradient_tolerance = 1e-16;
+  solver.num_threads = 1;
+  solver.logging_type = ceres::SILENT;
+  ceres::Solve(solver, &problem, &refined.summary);
+
+  refined.parameters.cost = 0.0;
+  for (std::size_t e = 0; e < experiments.size(); ++e) {
+    refined.parameters.cost += SumSquares<N>(
+        dynamics.data(), refined.parameters.experiments[e].data(), experiments[e], counts[e]);
+  }
+
+  ceres::Covariance::Options covariance_options;
+  covariance_options.num_threads = 1;
+  ceres::Covariance covariance(covariance_options);
+  std::vector<std::pair<const double*, const double*>> blocks = {
+      {dynamics.data(), dynamics.data()}};
+  for (auto& block : refined.parameters.experiments)
+    blocks.emplace_back(block.data(), block.data());
+  refined.experiment_covariance.resize(experiments.size());
+  if (covariance.Compute(blocks, &problem)) {
+    Eigen::Matrix<double, DynamicsSize<N>(), DynamicsSize<N>(), Eigen::RowMajor> c;
+    covariance.GetCovarianceBlock(dynamics.data(), dynamics.data(), c.data());
+    refined.dynamics_covariance = Eigen::MatrixXd(c);
+    for (std::size_t e = 0; e < experiments.size(); ++e) {
+      Eigen::Matrix<double, 2, 2, Eigen::RowMajor> ce;
+      const double* block = refined.parameters.experiments[e].data();
+      covariance.GetCovarianceBlock(block, block, ce.data());
+      refined.experiment_covariance[e] = Eigen::Matrix2d(ce);
+    }
+  }
+  return refined;
+}
+
+// Reported parameters (num/den form) and the Jacobian of the map from the internal ones.
+template <int N>
+std::vector<Parameter> Report(const std::vector<double>& dynamics, double Ts,
+                              const std::optional<Eigen::MatrixXd>& covariance, double variance) {
+  constexpr int P = DynamicsSize<N>();
+  const std::array<double, N> a = Denominator<double, N>(dynamics.data() + 1);
+  const double K = dynamics[0];
+  std::vector<Parameter> parameters;
+  Eigen::MatrixXd jacobian = Eigen::MatrixXd::Zero(N + 2, P);  // rows: reported
+  if constexpr (N == 1) {
+    const double tau = std::exp(dynamics[1]);
+    parameters = {{"K", K, {}}, {"tau", tau, {}}};
+    jacobian(0, 0) = 1.0;
+    jacobian(1, 1) = tau;
+  } else {
+    const double a0 = a[N - 1];
+    parameters.push_back({"b0", K * a0, {}});
+    // d b0 = a0 dK + K d a0
+    jacobian(0, 0) = a0;
+    const char* names[] = {"a2", "a1", "a0"};
+    for (int i = 0; i < N; ++i) parameters.push_back({names[3 - N + i], a[i], {}});
+    if constexpr (N == 2) {
+      jacobian(1, 1) = a[0];
+      jacobian(2, 2) = a[1];
+      jacobian(0, 2) = K * a[1];
+    } else {
+      const double e2 = a[1] - a[2] / a[0];  // e^p2
+      jacobian(1, 1) = a[0];                 // a2 = e^p1
+      jacobian(2, 1) = -a[2] / a[0];         // a1 = a0/a2 + e^p2
+      jacobian(2, 2) = e2;
+      jacobian(2, 3) = a[2] / a[0];
+      jacobian(3, 3) = a[2];  // a0 = e^p3
+      jacobian(0, 3) = K * a[2];
+    }
+  }
+  parameters.push_back({"delay_s", dynamics[N + 1] * Ts, {}});
+  jacobian(N + 1, N + 1) = Ts;
+  if (covariance) {
+    const Eigen::MatrixXd reported = jacobian * *covariance * jacobian.transpose() * variance;
+    for (int i = 0; i < N + 2; ++i) {
+      const double v = reported(i, i);
+      if (std::isfinite(v) && v >= 0.0)
+        parameters[static_cast<std::size_t>(i)].stddev = std::sqrt(v);
+    }
+  }
+  return parameters;
+}
+
+template <int N>
+analysis::ProcessModel ModelOf(const std::vector<double>& dynamics, double Ts) {
+  const std::array<double, N> a = Denominator<double, N>(dynamics.data() + 1);
+  const double theta = dynamics[N + 1] * Ts;
+  if constexpr (N == 1)
+    return analysis::ProcessModel::FirstOrder(dynamics[0], std::exp(dynamics[1]), theta);
+  if constexpr (N == 2)
+    return analysis::ProcessModel::SecondOrder(dynamics[0] * a[1], a[0], a[1], theta);
+  if constexpr (N == 3) {
+    return analysis::ProcessModel::ThirdOrder(dynamics[0] * a[2], a[0], a[1], a[2], theta);
+  }
+}
+
+const char* InitialName(InitialCondition initial) {
+  switch (initial) {
+    case InitialCondition::kEstimate:
+      return "estimate";
+    case InitialCondition::kSteady:
+      return "steady";
+    case InitialCondition::kRest:
+      return "rest";
+  }
+  return "?";
+}
+
+// Implausible estimated start: the slowest time constant longer than the record, or a
+// pre-record level far outside the recorded input range.
+template <int N>
+std::string Implausibility(const Refined& refined, const std::vector<IoData>& experiments) {
+  const analysis::ProcessModel model =
+      ModelOf<N>(refined.parameters.dynamics, experiments.front().Ts());
+  double slowest = 0.0;
+  for (const auto& pole : model.ToTransferFunction().Poles()) {
+    slowest = std::max(slowest, 1.0 / std::max(1e-300, -pole.real()));
+  }
+  if (slowest > experiments.front().duration_s()) {
+    return fmt::format(
+        "the estimated level needs a time constant of {:.3g} s, longer than the record", slowest);
+  }
+  for (std::size_t e = 0; e < experiments.size(); ++e) {
+    const auto [lo, hi] = std::minmax_element(experiments[e].u().begin(), experiments[e].u().end());
+    const double range = *hi - *lo;
+    const double level = refined.parameters.experiments[e][0];
+    if (level < *lo - range || level > *hi + range) {
+      return fmt::format("the estimated pre-record level {:.3g} lies far outside the input range",
+                         level);
+    }
+  }
+  return {};
+}
+
+template <int N>
+ProcessFit FitOrder(const std::vector<IoData>& experiments, const ProcessFitOptions& options) {
+  const double Ts = experiments.front().Ts();
+  std::vector<std::size_t> counts;
+  std::size_t shortest = std::numeric_limits<std::size_t>::max();
+  for (const IoData& data : experiments) {
+    const std::size_t count =
+        std::min(options.estimation_samples.value_or(data.size()), data.size());
+    counts.push_back(count);
+    shortest = std::min(shortest, count);
+  }
+  const double max_delay_s =
+      options.max_delay_s.value_or(kDefaultDelayFraction * static_cast<double>(shortest) * Ts);
+  const double max_delay_samples = max_delay_s / Ts;
+  if (static_cast<double>(shortest) < max_delay_samples + 10.0 * (N + 2)) {
+    throw InvalidInput(
+        fmt::format("the estimation record ({} samples) is too short for a deadtime scan up to "
+                    "{:.4g} s ({:.4g} "
+                    "samples)",
+                    shortest, max_delay_s, max_delay_samples));
+  }
+
+  // Hypotheses for the initial condition: the one asked for; with kEstimate also the two
+  // fixed ones, to fall back on when the estimate is implausible.
+  std::vector<InitialCondition> hypotheses = {options.initial};
+  if (options.initial == InitialCondition::kEstimate && options.seed == nullptr) {
+    hypotheses = {InitialCondition::kEstimate, InitialCondition::kRest, InitialCondition::kSteady};
+  }
+
+  struct Outcome {
+    Refined refined;
+    std::vector<InitialCondition> initial;
+    int iterations = 0;
+  };
+  std::vector<Outcome> outcomes;
+  for (const InitialCondition hypothesis : hypotheses) {
+    std::vector<InitialCondition> initial(experiments.size(), hypothesis);
+    std::vector<Start> starts;
+    if (options.seed != nullptr) {
+      for (std::size_t e = 0; e < experiments.size(); ++e)
+        initial[e] = options.seed->experiments[e].initial;
+      if constexpr (N > 1) starts = StartsFromLowerOrder<N>(*options.seed, Ts);
+    }
+    if (starts.empty()) {
+      starts = ScanDelays(experiments, counts, static_cast<int>(std::floor(max_delay_samples)),
+                          hypothesis);
+      if constexpr (N > 1) {
+        // Lift the order-1 starts: an extra pole five times faster.
+        std::vector<Start> lifted;
+        for (const Start& s : starts) {
+          ProcessFit lower;
+          lower.model = analysis::ProcessModel::FirstOrder(s.dynamics[0], std::exp(s.dynamics[1]),
+                                                           s.dynamics[2] * Ts);
+          for (const auto& block : s.experiments)
+            lower.experiments.push_back({block[1], block[0], {}, {}, hypothesis});
+          // Orders above 2 are lifted step by step.
+          ProcessFit current = lower;
+          for (const Start& l : StartsFromLowerOrder<2>(current, Ts)) {
+            if constexpr (N == 2) {
+              lifted.push_back(l);
+            } else {
+              ProcessFit second;
+              second.model = ModelOf<2>(l.dynamics, Ts);
+              second.experiments = current.experiments;
+              auto thirds = StartsFromLowerOrder<3>(second, Ts);
+              lifted.push_back(thirds.front());
+            }
+          }
+        }
+        starts = std::move(lifted);
+      }
+    }
+    if (starts.empty()) continue;
+    Outcome best;
+    best.refined.parameters.cost = std::numeric_limits<double>::infinity();
+    best.initial = initial;
+    for (Start& start : starts) {
+      Refined refined =
+          Refine<N>(experiments, counts, std::move(start), initial, options, max_delay_samples);
+      best.iterations += static_cast<int>(refined.summary.iterations.size());
+      if (refined.parameters.cost < best.refined.parameters.cost) best.refined = std::move(refined);
+    }
+    outcomes.push_back(std::move(best));
+  }
+
+  ProcessFit fit;
+  if (outcomes.empty()) {
+    fit.converged = false;
+    fit.termination = "NO_START";
+    fit.message = "the deadtime scan found no usable start";
+    return fit;
+  }
+  std::size_t chosen = 0;
+  if (hypotheses.size() > 1) {
+    // outcomes: estimate, rest, steady. The estimate wins unless implausible; else the
+    // better fixed hypothesis.
+    const std::size_t fixed = outcomes.size() >= 3 && outcomes[2].refined.parameters.cost <
+                                                          outcomes[1].refined.parameters.cost
+                                  ? 2
+                                  : 1;
+    const std::string why = Implausibility<N>(outcomes[0].refined, experiments);
+    if (why.empty()) {
+      fit.initial_condition_note =
+          fmt::format("initial condition estimated (SSR {:.4g}; rest {:.4g}, steady {:.4g})",
+                      outcomes[0].refined.parameters.cost, outcomes[1].refined.parameters.cost,
+                      outcomes.size() >= 3 ? outcomes[2].refined.parameters.cost : 0.0);
+    } else {
+      chosen = fixed;
+      fit.initial_condition_note =
+          fmt::format("initial condition '{}' used: {}", InitialName(hypotheses[fixed]), why);
+    }
+  } else {
+    fit.initial_condition_note =
+        fmt::format("initial condition '{}'", InitialName(outcomes[0].initial.front()));
+  }
+  Outcome& outcome = outcomes[chosen];
+  const Refined& refined = outcome.refined;
+  const std::vector<double>& dynamics = refined.parameters.dynamics;
+
+  fit.model = ModelOf<N>(dynamics, Ts);
+  fit.estimation_samples = std::accumulate(counts.begin(), counts.end(), std::size_t{0});
+  int free_parameters = N + 2;
+  for (const InitialCondition c : outcome.initial)
+    free_parameters += c == InitialCondition::kEstimate ? 2 : 1;
+  fit.free_parameters = free_parameters;
+  fit.sum_squared_residuals = refined.parameters.cost;
+  const double dof = static_cast<double>(fit.estimation_samples) - free_parameters;
+  const double variance = dof > 0 ? fit.sum_squared_residuals / dof : 0.0;
+  fit.parameters = Report<N>(dynamics, Ts, refined.dynamics_covariance, variance);
+  for (std::size_t e = 0; e < experiments.size(); ++e) {
+    ExperimentFit experiment;
+    experiment.initial_input_level = refined.parameters.experiments[e][0];
+    experiment.output_offset = refined.parameters.experiments[e][1];
+    experiment.initial = outcome.initial[e];
+    if (refined.experiment_covariance[e]) {
+      const Eigen::Matrix2d c = *refined.experiment_covariance[e] * variance;
+      if (c(1, 1) >= 0) experiment.output_offset_stddev = std::sqrt(c(1, 1));
+      if (outcome.initial[e] == InitialCondition::kEstimate && c(0, 0) >= 0) {
+        experiment.initial_input_level_stddev = std::sqrt(c(0, 0));
+      }
+    }
+    fit.experiments.push_back(experiment);
+  }
+  const ceres::Solver::Summary& summary = refined.summary;
+  fit.converged = summary.termination_type == ceres::CONVERGENCE;
+  fit.termination = ceres::TerminationTypeToString(summary.termination_type);
+  fit.message = summary.message;
+  fit.iterations = 0;
+  for (const Outcome& o : outcomes) fit.iterations += o.iterations;
+  fit.final_cost = summary.final_cost;
+  return fit;
+}
+
+}  // namespace
+
+bool ProcessFitOptions::IsValid(std::string* why) const {
+  auto fail = [&](std::string message) {
+    if (why != nullptr) *why = std::move(message);
+    return false;
+  };
+  if (order < 1 || order > 3) return fail(fmt::format("order {} is not 1, 2 or 3", order));
+  if (max_delay_s && !(std::isfinite(*max_delay_s) && *max_delay_s >= 0.0)) {
+    return fail(fmt::format("max delay {} s is not finite and >= 0", *max_delay_s));
+  }
+  if (!(std::isfinite(loss_scale) && loss_scale > 0.0)) {
+    return fail(fmt::format("robust loss scale {} is not positive", loss_scale));
+  }
+  if (max_iterations < 1) return fail(fmt::format("max iterations {} is below 1", max_iterations));
+  if (estimation_samples && *estimation_samples < IoData::kMinSamples) {
+    return fail(fmt::format("estimation samples {} are fewer than {}", *estimation_samples,
+                            IoData::kMinSamples));
+  }
+  if (seed != nullptr && seed->model.order() + 1 != order) {
+    return fail(fmt::format("a seed of order {} cannot start a fit of order {}",
+                            seed->model.order(), order));
+  }
+  return true;
+}
+
+std::string ProcessFit::BriefReport() const {
+  return fmt::format("order {}: {} after {} iterations, SSR {:.6g} over {} samples; {}",
+                     model.order(), termination, iterations, sum_squared_residuals,
+                     estimation_samples, initial_condition_note);
+}
+
+ProcessFit FitProcessModel(const std::vector<IoData>& experiments,
+                           const ProcessFitOptions& options) {
+  // Library code never prints: keep Ceres' glog warnings (e.g. a rank-deficient covariance,
+  // which is reported here as absent standard deviations) off the user's terminal.
+  static const bool silenced = [] {
+    FLAGS_minloglevel = google::GLOG_ERROR;
+    return true;
+  }();
+  (void)silenced;
+  std::string why;
+  if (!options.IsValid(&why)) throw InvalidInput(why);
+  if (experiments.empty()) throw InvalidInput("no experiments to fit");
+  for (std::size_t e = 0; e < experiments.size(); ++e) {
+    const IoData& data = experiments[e];
+    if (std::abs(data.Ts() - experiments.front().Ts()) > 1e-9 * experiments.front().Ts()) {
+      throw InvalidInput(
+          fmt::format("experiment {} has Ts {} s, experiment 1 {} s; resample to one Ts", e + 1,
+                      data.Ts(), experiments.front().Ts()));
+    }
+    const auto [lo, hi] = std::minmax_element(data.u().begin(), data.u().end());
+    if (*lo == *hi) {
+      throw InvalidInput(fmt::format(
+          "experiment {}: the input never changes ({}): nothing to identify", e + 1, *lo));
+    }
+    if (options.seed != nullptr && options.seed->experiments.size() != experiments.size()) {
+      throw InvalidInput("the seed fit has a different number of experiments");
+    }
+  }
+  switch (options.order) {
+    case 1:
+      return FitOrder<1>(experiments, options);
+    case 2:
+      return FitOrder<2>(experiments, options);
+    default:
+      return FitOrder<3>(experiments, options);
+  }
+}
+
+std::vector<double> SimulateFit(const ProcessFit& fit, std::size_t experiment, const IoData& data) {
+  if (experiment >= fit.experiments.size()) {
+    throw InvalidInput(fmt::format("experiment {} is not in the fit ({} experiments)",
+                                   experiment + 1, fit.experiments.size()));
+  }
+  const analysis::SampledPlant plant(fit.model.ToTransferFunction(), data.Ts());
+  const ExperimentFit& e = fit.experiments[experiment];
+  analysis::InitialState start;
+  start.u_before = e.initial_input_level;
+  start.x = analysis::SteadyState(plant, e.initial_input_level);
+  std::vector<double> y = analysis::Simulate(plant, data.u(), start);
+  for (double& v : y) v += e.output_offset;
+  return y;
+}
+
+}  // namespace identune::ident

@@ -1,0 +1,82 @@
+#include "identune/ident/model_comparison.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "identune/analysis/discretization.h"
+#include "identune/analysis/error.h"
+#include "identune/analysis/simulation.h"
+#include "identune/ident/excitation.h"
+#include "identune/ident/fit_metrics.h"
+
+namespace identune::ident {
+namespace {
+
+using analysis::TransferFunction;
+using ::testing::HasSubstr;
+using ::testing::ThrowsMessage;
+
+IoData Record(const TransferFunction& g, double Ts, double duration_s, double noise_sd,
+              std::uint64_t seed, double hold_s = 0.2) {
+  ExcitationOptions excitation;
+  excitation.Ts = Ts;
+  excitation.duration_s = duration_s;
+  excitation.seed = seed;
+  excitation.hold_s = hold_s;
+  const std::vector<double> u = MultiLevelSteps(excitation);
+  std::vector<double> y = analysis::Simulate(analysis::SampledPlant(g, Ts), u);
+  AddGaussianNoise(y, noise_sd, seed);
+  return IoData::FromSamples(u, y, Ts);
+}
+
+TEST(FitAndCompare, SelectsSecondOrderForThePaperPlantAndMatchesTheTrueModelsValidationFit) {
+  const TransferFunction truth({1778}, {1, 81.15, 1813}, 0.0188);
+  const IoData data = Record(truth, 0.001, 10.0, 0.02, 1);
+  const Comparison c = FitAndCompare({data}, {});
+  ASSERT_EQ(c.models.size(), 3u);
+  EXPECT_EQ(c.models[c.selected_index].fit.model.order(), 2) << c.reason;
+  EXPECT_EQ(c.estimation_samples, 7001u);
+  EXPECT_EQ(c.validation_samples, 3000u);
+  // The true model's validation fit on the same tail (it starts at rest, as the data).
+  const std::vector<double> y_true =
+      analysis::Simulate(analysis::SampledPlant(truth, 0.001), data.u());
+  const std::span<const double> tail_y(data.y().data() + 7001, 3000),
+      tail_true(y_true.data() + 7001, 3000);
+  const double true_fit = FitPercent(tail_y, tail_true);
+  EXPECT_NEAR(*c.models[c.selected_index].fit_validation_percent, true_fit, 0.5);
+}
+
+TEST(FitAndCompare, SelectsFirstOrderForAFirstOrderPlant) {
+  const TransferFunction truth({3.0}, {0.05, 1.0}, 0.012);
+  const Comparison c = FitAndCompare({Record(truth, 0.001, 10.0, 0.02, 2)}, {});
+  EXPECT_EQ(c.models[c.selected_index].fit.model.order(), 1) << c.reason;
+}
+
+TEST(FitAndCompare, SelectsThirdOrderForAThirdOrderPlant) {
+  // (s + 20)^3 with a gain of 2 and 10 ms deadtime.
+  const TransferFunction truth({16000}, {1, 60, 1200, 8000}, 0.01);
+  const Comparison c = FitAndCompare({Record(truth, 0.001, 10.0, 0.005, 3)}, {});
+  EXPECT_EQ(c.models[c.selected_index].fit.model.order(), 3) << c.reason;
+}
+
+TEST(FitAndCompare, ScoresExplicitValidationExperiments) {
+  const TransferFunction truth({1778}, {1, 81.15, 1813}, 0.0188);
+  ComparisonOptions options;
+  options.orders = {2};
+  const Comparison c = FitAndCompare({Record(truth, 0.001, 5.0, 0.0, 4)}, options,
+                                     {Record(truth, 0.001, 3.0, 0.0, 5)});
+  EXPECT_EQ(c.validation_samples, 3001u);
+  EXPECT_GT(*c.models[0].fit_validation_percent, 99.99);
+}
+
+TEST(ComparisonOptions, RejectsDecreasingOrders) {
+  ComparisonOptions options;
+  options.orders = {2, 1};
+  EXPECT_THAT([&] { FitAndCompare({}, options); },
+              ThrowsMessage<InvalidInput>(HasSubstr("orders must be increasing")));
+}
+
+}  // namespace
+}  // namespace identune::ident

@@ -1,0 +1,163 @@
+#include "identune/ident/process_fit.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "identune/analysis/discretization.h"
+#include "identune/analysis/error.h"
+#include "identune/analysis/simulation.h"
+#include "identune/ident/excitation.h"
+#include "identune/ident/fit_metrics.h"
+
+namespace identune::ident {
+namespace {
+
+using analysis::TransferFunction;
+using ::testing::HasSubstr;
+using ::testing::ThrowsMessage;
+
+// A recording of `g` driven by multi-level steps (0..5, 0.2 s holds), from rest or from
+// the steady state of its first input, plus seeded white noise and an output offset.
+IoData Record(const TransferFunction& g, double Ts, double duration_s, double noise_sd,
+              std::uint64_t seed, bool steady_start = false, double offset = 0.0) {
+  ExcitationOptions excitation;
+  excitation.Ts = Ts;
+  excitation.duration_s = duration_s;
+  excitation.seed = seed;
+  const std::vector<double> u = MultiLevelSteps(excitation);
+  const analysis::SampledPlant plant(g, Ts);
+  analysis::InitialState start;
+  if (steady_start) start = {analysis::SteadyState(plant, u.front()), u.front()};
+  std::vector<double> y = analysis::Simulate(plant, u, start);
+  AddGaussianNoise(y, noise_sd, seed);
+  for (double& v : y) v += offset;
+  return IoData::FromSamples(u, y, Ts);
+}
+
+const TransferFunction kPaper({1778}, {1, 81.15, 1813}, 0.0188);
+
+double Parameter(const ProcessFit& fit, const std::string& name) {
+  for (const auto& p : fit.parameters) {
+    if (p.name == name) return p.value;
+  }
+  ADD_FAILURE() << "no parameter " << name;
+  return 0.0;
+}
+
+TEST(FitProcessModel, RecoversPaperModelExactlyWithoutNoise) {
+  const IoData data = Record(kPaper, 0.001, 10.0, 0.0, 1);
+  ProcessFitOptions options;
+  options.order = 2;
+  const ProcessFit fit = FitProcessModel({data}, options);
+  ASSERT_TRUE(fit.converged) << fit.BriefReport() << " " << fit.message;
+  EXPECT_NEAR(Parameter(fit, "b0") / 1778.0, 1.0, 1e-6);
+  EXPECT_NEAR(Parameter(fit, "a1") / 81.15, 1.0, 1e-6);
+  EXPECT_NEAR(Parameter(fit, "a0") / 1813.0, 1.0, 1e-6);
+  EXPECT_NEAR(Parameter(fit, "delay_s") / 0.0188, 1.0, 1e-6);
+  EXPECT_NEAR(fit.experiments[0].output_offset, 0.0, 1e-6);
+}
+
+TEST(FitProcessModel, RecoversPaperModelFromNoisyRecordStartingAtRest) {
+  // 10^4 samples, noise sd 0.02, the input non-zero from the first sample.
+  const IoData data = Record(kPaper, 0.001, 10.0, 0.02, 1);
+  ASSERT_GT(data.u().front(), 0.5);
+  ProcessFitOptions options;
+  options.order = 2;
+  const ProcessFit fit = FitProcessModel({data}, options);
+  ASSERT_TRUE(fit.converged) << fit.BriefReport();
+  const TransferFunction g = fit.model.ToTransferFunction();
+  EXPECT_NEAR(*g.StaticGain() / *kPaper.StaticGain(), 1.0, 0.005);  // DC gain within 0.5 %
+  const auto poles = g.Poles(), true_poles = kPaper.Poles();
+  for (std::size_t i = 0; i < 2; ++i) {
+    double nearest = 1e300;
+    for (const auto& p : true_poles)
+      nearest = std::min(nearest, std::abs(poles[i] - p) / std::abs(p));
+    EXPECT_LT(nearest, 0.01) << "pole " << poles[i];  // poles within 1 %
+  }
+  EXPECT_NEAR(g.delay_s(), 0.0188, 0.0002);  // deadtime within 0.2 ms
+  // Every parameter has a standard deviation, and the truth lies within a few of them.
+  for (const auto& p : fit.parameters) ASSERT_TRUE(p.stddev.has_value()) << p.name;
+  EXPECT_NEAR(Parameter(fit, "delay_s"), 0.0188, 5 * fit.parameters.back().stddev.value());
+}
+
+TEST(FitProcessModel, RecoversModelFromRecordStartingAtSteadyState) {
+  const IoData data = Record(kPaper, 0.001, 10.0, 0.0, 4, /*steady_start=*/true);
+  ProcessFitOptions options;
+  options.order = 2;
+  const ProcessFit fit = FitProcessModel({data}, options);
+  ASSERT_TRUE(fit.converged) << fit.BriefReport();
+  EXPECT_NEAR(Parameter(fit, "a0") / 1813.0, 1.0, 1e-6);
+  EXPECT_NEAR(Parameter(fit, "delay_s") / 0.0188, 1.0, 1e-6);
+  EXPECT_NEAR(fit.experiments[0].initial_input_level, data.u().front(), 1e-6);
+}
+
+TEST(FitProcessModel, RecoversDeadtimeOf237HundredthsOfASample) {
+  const double Ts = 0.01;
+  const TransferFunction g({2.0}, {0.1, 1.0}, 2.37 * Ts);
+  const IoData data = Record(g, Ts, 20.0, 0.0, 2);
+  ProcessFitOptions options;
+  options.order = 1;
+  const ProcessFit fit = FitProcessModel({data}, options);
+  ASSERT_TRUE(fit.converged) << fit.BriefReport();
+  EXPECT_NEAR(fit.model.theta() / Ts, 2.37, 0.05);
+  EXPECT_NEAR(Parameter(fit, "K"), 2.0, 1e-6);
+  EXPECT_NEAR(Parameter(fit, "tau"), 0.1, 1e-6);
+}
+
+TEST(FitProcessModel, OutputOffsetDoesNotChangeTheDynamics) {
+  const IoData plain = Record(kPaper, 0.001, 5.0, 0.02, 3);
+  const IoData shifted = Record(kPaper, 0.001, 5.0, 0.02, 3, false, 7.5);
+  ProcessFitOptions options;
+  options.order = 2;
+  const ProcessFit a = FitProcessModel({plain}, options);
+  const ProcessFit b = FitProcessModel({shifted}, options);
+  for (std::size_t i = 0; i < a.parameters.size(); ++i) {
+    EXPECT_NEAR(a.parameters[i].value, b.parameters[i].value,
+                1e-5 * std::abs(a.parameters[i].value))
+        << a.parameters[i].name;
+  }
+  EXPECT_NEAR(b.experiments[0].output_offset - a.experiments[0].output_offset, 7.5, 1e-6);
+}
+
+TEST(FitProcessModel, FitsTwoExperimentsWithDifferentOffsetsJointly) {
+  const IoData first = Record(kPaper, 0.001, 4.0, 0.0, 5, false, 1.0);
+  const IoData second = Record(kPaper, 0.001, 4.0, 0.0, 6, true, -2.0);
+  ProcessFitOptions options;
+  options.order = 2;
+  const ProcessFit fit = FitProcessModel({first, second}, options);
+  ASSERT_TRUE(fit.converged) << fit.BriefReport();
+  ASSERT_EQ(fit.experiments.size(), 2u) << fit.BriefReport();
+  EXPECT_NEAR(fit.experiments[0].output_offset, 1.0, 1e-6);
+  EXPECT_NEAR(fit.experiments[1].output_offset, -2.0, 1e-6);
+  EXPECT_NEAR(Parameter(fit, "a0") / 1813.0, 1.0, 1e-6);
+  EXPECT_NEAR(Parameter(fit, "delay_s") / 0.0188, 1.0, 1e-6);
+}
+
+TEST(FitProcessModel, SimulatedFitReproducesTheRecording) {
+  const IoData data = Record(kPaper, 0.001, 5.0, 0.0, 7, false, 0.3);
+  ProcessFitOptions options;
+  options.order = 2;
+  const ProcessFit fit = FitProcessModel({data}, options);
+  EXPECT_GT(FitPercent(data.y(), SimulateFit(fit, 0, data)), 99.999);
+}
+
+TEST(FitProcessModel, RejectsAnInputThatNeverChanges) {
+  const IoData data =
+      IoData::FromSamples(std::vector<double>(100, 2.0), std::vector<double>(100, 1.0), 0.01);
+  EXPECT_THAT([&] { FitProcessModel({data}, {}); },
+              ThrowsMessage<InvalidInput>(HasSubstr("the input never changes")));
+}
+
+TEST(FitProcessModel, RejectsRecordShorterThanTheDeadtimeScan) {
+  const IoData data =
+      IoData::FromSamples({0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1}, std::vector<double>(12, 0.5), 0.01);
+  ProcessFitOptions options;
+  options.max_delay_s = 0.1;
+  EXPECT_THAT([&] { FitProcessModel({data}, options); },
+              ThrowsMessage<InvalidInput>(HasSubstr("too short for a deadtime scan")));
+}
+
+}  // namespace
+}  // namespace identune::ident
