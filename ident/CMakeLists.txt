@@ -11,4 +11,4 @@ identune_add_library(ident
     src/process_fit.cpp
     src/model_comparison.cpp
   PUBLIC_DEPS identune::analysis
-  PRIVATE_DEPS fmt::fmt Ceres::ceres)
+  PRIVATE_DEPS fmt::fmt Ceres::ceres Threads::Threads)

@@ -2,6 +2,7 @@
 // Exit codes (exit_codes.h): 0 success, 1 usage, 2 invalid input or data, 3 numerical
 // failure; one line on stderr says what went wrong.
 #include <fmt/format.h>
+#include <malloc.h>
 
 #include <CLI/CLI.hpp>
 #include <exception>
@@ -12,6 +13,11 @@
 
 int main(int argc, char** argv) {
   using namespace identune::cli;
+  // Fits of long records allocate and free Jacobians of many MB per solver stage. Keep
+  // freed memory in the heap for reuse instead of returning it to the system: touching
+  // fresh pages is what made long fits slow (see README, Performance).
+  mallopt(M_MMAP_THRESHOLD, 1 << 30);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
   CLI::App app{"identune: identify servo models with deadtime, tune a refined PID, export it"};
   app.set_version_flag("--version", std::string("identune ") + IDENTUNE_VERSION);
   app.require_subcommand(1);

@@ -11,6 +11,7 @@
 #include <limits>
 #include <memory>
 #include <numeric>
+#include <thread>
 #include <utility>
 
 #include "identune/analysis/discretization.h"
@@ -32,6 +33,14 @@ namespace {
 constexpr double kDefaultDelayFraction = 0.2;  // of the shortest estimation record
 constexpr int kScanMaxCandidates = 200;        // delays tried by the scan
 constexpr int kStartsRefined = 3;              // best scan candidates refined by Ceres
+// Starts and initial-condition hypotheses are compared on a prefix of each record of at
+// least this many samples; only the winner is refined on the whole record. From a start
+// that close the full problem converges in a few iterations, so a long record costs a few
+// full Jacobians rather than dozens per start.
+constexpr std::size_t kCoarseSamples = 5000;
+constexpr double kPoleLimitOverNyquist = 10.0;
+constexpr std::size_t kStageGrowth = 10;  // prefix growth between refinement stages
+constexpr int kFinalMaxIterations = 50;   // from the coarse optimum, a few are usually enough
 
 // ---------------------------------------------------------------------------------------
 // Internal parameters. Dynamics block (size N + 2): [K, p1..pN, theta in samples].
@@ -96,11 +105,18 @@ void SimulateAllPole(const T* dynamics, const T* experiment, const double* u, st
   for (std::size_t k = 0; k < count; ++k) {
     sink(k, b0 * x[N - 1] + offset);
     const auto j_old = static_cast<std::ptrdiff_t>(k) - d - 1;
-    const T u_old = j_old < 0 ? level : T(u[j_old]);
-    const T u_new = j_old + 1 < 0 ? level : T(u[j_old + 1]);
     for (int i = 0; i < N; ++i) {
-      T value = zoh.gamma_a[i] * u_old + zoh.gamma_b[i] * u_new;
-      for (int j = 0; j < N; ++j) value += zoh.phi[i * N + j] * x[j];
+      T value = zoh.phi[i * N] * x[0];
+      for (int j = 1; j < N; ++j) value += zoh.phi[i * N + j] * x[j];
+      // Recorded inputs are plain numbers: multiplying by a double is cheaper than by a
+      // dual number, and this is the innermost loop of every fit.
+      if (j_old >= 0) {
+        value += zoh.gamma_a[i] * u[j_old] + zoh.gamma_b[i] * u[j_old + 1];
+      } else if (j_old == -1) {
+        value += zoh.gamma_a[i] * level + zoh.gamma_b[i] * u[0];
+      } else {
+        value += (zoh.gamma_a[i] + zoh.gamma_b[i]) * level;
+      }
       next[i] = value;
     }
     x = next;
@@ -139,21 +155,56 @@ T Shape(const T& r, const LossShape& shape) {
   return r;
 }
 
+// The output-error residuals of one experiment, r[k] = shape(y[k] - y_model[k]), with the
+// Jacobian by forward-mode automatic differentiation (ceres::Jet) through the simulation.
+// Written as a CostFunction rather than an AutoDiffCostFunction because that one would
+// allocate an array of Jets the size of the record at every evaluation; here each sample's
+// Jet goes straight into Ceres' own (reused) residual and Jacobian buffers.
 template <int N>
-struct OutputErrorCost {
-  const double* u;
-  const double* y;
-  std::size_t count;
-  double Ts;
-  LossShape shape;
+class OutputErrorCost final : public ceres::CostFunction {
+ public:
+  OutputErrorCost(const double* u, const double* y, std::size_t count, double Ts, LossShape shape)
+      : u_(u), y_(y), count_(count), Ts_(Ts), shape_(shape) {
+    set_num_residuals(static_cast<int>(count));
+    mutable_parameter_block_sizes()->push_back(DynamicsSize<N>());
+    mutable_parameter_block_sizes()->push_back(2);
+  }
 
-  template <typename T>
-  bool operator()(const T* dynamics, const T* experiment, T* residuals) const {
-    SimulateAllPole<T, N>(dynamics, experiment, u, count, Ts, [&](std::size_t k, const T& model) {
-      residuals[k] = Shape(T(y[k]) - model, shape);
-    });
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    if (jacobians == nullptr) {
+      SimulateAllPole<double, N>(
+          parameters[0], parameters[1], u_, count_, Ts_,
+          [&](std::size_t k, double model) { residuals[k] = Shape(y_[k] - model, shape_); });
+      return true;
+    }
+    constexpr int P = DynamicsSize<N>();
+    using Dual = ceres::Jet<double, P + 2>;
+    std::array<Dual, P> dynamics;
+    std::array<Dual, 2> experiment;
+    for (int i = 0; i < P; ++i) dynamics[i] = Dual(parameters[0][i], i);
+    for (int i = 0; i < 2; ++i) experiment[i] = Dual(parameters[1][i], P + i);
+    SimulateAllPole<Dual, N>(dynamics.data(), experiment.data(), u_, count_, Ts_,
+                             [&](std::size_t k, const Dual& model) {
+                               const Dual r = Shape(Dual(y_[k]) - model, shape_);
+                               residuals[k] = r.a;
+                               if (jacobians[0] != nullptr) {
+                                 for (int i = 0; i < P; ++i) jacobians[0][k * P + i] = r.v[i];
+                               }
+                               if (jacobians[1] != nullptr) {
+                                 jacobians[1][k * 2] = r.v[P];
+                                 jacobians[1][k * 2 + 1] = r.v[P + 1];
+                               }
+                             });
     return true;
   }
+
+ private:
+  const double* u_;
+  const double* y_;
+  std::size_t count_;
+  double Ts_;
+  LossShape shape_;
 };
 
 // Plain SSR of one experiment for given parameters (double path).
@@ -298,7 +349,7 @@ struct Refined {
 template <int N>
 Refined Refine(const std::vector<IoData>& experiments, const std::vector<std::size_t>& counts,
                Start start, const std::vector<InitialCondition>& initial,
-               const ProcessFitOptions& options, double max_delay_samples) {
+               const ProcessFitOptions& options, double max_delay_samples, bool with_covariance) {
   Refined refined;
   refined.parameters = std::move(start);
   std::vector<double>& dynamics = refined.parameters.dynamics;
@@ -306,11 +357,8 @@ Refined Refine(const std::vector<IoData>& experiments, const std::vector<std::si
   ceres::Problem problem;
   const LossShape shape{options.loss, options.loss_scale};
   for (std::size_t e = 0; e < experiments.size(); ++e) {
-    auto* cost =
-        new ceres::AutoDiffCostFunction<OutputErrorCost<N>, ceres::DYNAMIC, DynamicsSize<N>(), 2>(
-            new OutputErrorCost<N>{experiments[e].u().data(), experiments[e].y().data(), counts[e],
-                                   experiments[e].Ts(), shape},
-            static_cast<int>(counts[e]));
+    auto* cost = new OutputErrorCost<N>(experiments[e].u().data(), experiments[e].y().data(),
+                                        counts[e], experiments[e].Ts(), shape);
     double* block = refined.parameters.experiments[e].data();
     problem.AddResidualBlock(cost, nullptr, dynamics.data(), block);
     if (initial[e] != InitialCondition::kEstimate) {
@@ -320,14 +368,36 @@ Refined Refine(const std::vector<IoData>& experiments, const std::vector<std::si
   }
   problem.SetParameterLowerBound(dynamics.data(), N + 1, 0.0);
   problem.SetParameterUpperBound(dynamics.data(), N + 1, max_delay_samples);
+  // Poles far beyond the Nyquist frequency are invisible in sampled data: an unneeded
+  // extra order drifts there along a flat valley, one slow iteration after another. Cap
+  // the coefficients at those of poles at ten times the Nyquist frequency.
+  const double w_max = kPoleLimitOverNyquist * M_PI / experiments.front().Ts();
+  for (int i = 0; i < N; ++i) {
+    double& p = dynamics[static_cast<std::size_t>(i + 1)];
+    if constexpr (N == 1) {
+      const double lower = -std::log(w_max);  // tau >= 1/w_max
+      p = std::max(p, lower);
+      problem.SetParameterLowerBound(dynamics.data(), 1, lower);
+    } else {
+      // a_(i+1) <= C(N, i+1) w_max^(i+1): the coefficient of N poles at w_max.
+      const double binomial = N == 2 ? (i == 0 ? 2.0 : 1.0) : (i == 2 ? 1.0 : 3.0);
+      const double upper = std::log(binomial) + (i + 1) * std::log(w_max);
+      p = std::min(p, upper);
+      problem.SetParameterUpperBound(dynamics.data(), i + 1, upper);
+    }
+  }
 
   ceres::Solver::Options solver;
   solver.linear_solver_type =
       experiments.size() > 1 ? ceres::SPARSE_NORMAL_CHOLESKY : ceres::DENSE_NORMAL_CHOLESKY;
-  solver.max_num_iterations = options.max_iterations;
-  solver.function_tolerance = 1e-14;
-  solver.parameter_tolerance = 1e-12;
-  solver.gradient_tolerance = 1e-16;
+  solver.max_num_iterations = with_covariance
+                                  ? std::min(options.max_iterations, kFinalMaxIterations)
+                                  : options.max_iterations;
+  // Tight enough for 1e-6 relative parameters on noise-free data (where the cost falls by
+  // orders of magnitude per iteration), loose enough not to polish noise.
+  solver.function_tolerance = 1e-10;
+  solver.parameter_tolerance = 1e-10;
+  solver.gradient_tolerance = 1e-14;
   solver.num_threads = 1;
   solver.logging_type = ceres::SILENT;
   ceres::Solve(solver, &problem, &refined.summary);
@@ -338,7 +408,9 @@ Refined Refine(const std::vector<IoData>& experiments, const std::vector<std::si
         dynamics.data(), refined.parameters.experiments[e].data(), experiments[e], counts[e]);
   }
 
+  if (!with_covariance) return refined;
   ceres::Covariance::Options covariance_options;
+  covariance_options.algorithm_type = ceres::DENSE_SVD;
   covariance_options.num_threads = 1;
   ceres::Covariance covariance(covariance_options);
   std::vector<std::pair<const double*, const double*>> blocks = {
@@ -481,6 +553,11 @@ ProcessFit FitOrder(const std::vector<IoData>& experiments, const ProcessFitOpti
                     shortest, max_delay_s, max_delay_samples));
   }
 
+  std::vector<std::size_t> coarse(counts.size());
+  const auto coarse_length =
+      static_cast<std::size_t>(std::max<double>(kCoarseSamples, 4.0 * max_delay_samples));
+  for (std::size_t e = 0; e < counts.size(); ++e) coarse[e] = std::min(counts[e], coarse_length);
+
   // Hypotheses for the initial condition: the one asked for; with kEstimate also the two
   // fixed ones, to fall back on when the estimate is implausible.
   std::vector<InitialCondition> hypotheses = {options.initial};
@@ -489,12 +566,16 @@ ProcessFit FitOrder(const std::vector<IoData>& experiments, const ProcessFitOpti
   }
 
   struct Outcome {
+    bool valid = false;
     Refined refined;
     std::vector<InitialCondition> initial;
     int iterations = 0;
   };
-  std::vector<Outcome> outcomes;
-  for (const InitialCondition hypothesis : hypotheses) {
+  // Each hypothesis is an independent problem: solve them on separate threads. Results go
+  // to fixed slots, so the outcome does not depend on the scheduling.
+  std::vector<Outcome> outcomes(hypotheses.size());
+  auto solve_hypothesis = [&](std::size_t index) {
+    const InitialCondition hypothesis = hypotheses[index];
     std::vector<InitialCondition> initial(experiments.size(), hypothesis);
     std::vector<Start> starts;
     if (options.seed != nullptr) {
@@ -503,7 +584,7 @@ ProcessFit FitOrder(const std::vector<IoData>& experiments, const ProcessFitOpti
       if constexpr (N > 1) starts = StartsFromLowerOrder<N>(*options.seed, Ts);
     }
     if (starts.empty()) {
-      starts = ScanDelays(experiments, counts, static_cast<int>(std::floor(max_delay_samples)),
+      starts = ScanDelays(experiments, coarse, static_cast<int>(std::floor(max_delay_samples)),
                           hypothesis);
       if constexpr (N > 1) {
         // Lift the order-1 starts: an extra pole five times faster.
@@ -531,40 +612,47 @@ ProcessFit FitOrder(const std::vector<IoData>& experiments, const ProcessFitOpti
         starts = std::move(lifted);
       }
     }
-    if (starts.empty()) continue;
+    if (starts.empty()) return;
     Outcome best;
+    best.valid = true;
     best.refined.parameters.cost = std::numeric_limits<double>::infinity();
     best.initial = initial;
     for (Start& start : starts) {
-      Refined refined =
-          Refine<N>(experiments, counts, std::move(start), initial, options, max_delay_samples);
+      Refined refined = Refine<N>(experiments, coarse, std::move(start), initial, options,
+                                  max_delay_samples, /*with_covariance=*/false);
       best.iterations += static_cast<int>(refined.summary.iterations.size());
       if (refined.parameters.cost < best.refined.parameters.cost) best.refined = std::move(refined);
     }
-    outcomes.push_back(std::move(best));
+    outcomes[index] = std::move(best);
+  };
+  {
+    std::vector<std::jthread> workers;
+    for (std::size_t i = 1; i < hypotheses.size(); ++i) workers.emplace_back(solve_hypothesis, i);
+    solve_hypothesis(0);
   }
 
   ProcessFit fit;
-  if (outcomes.empty()) {
+  if (std::none_of(outcomes.begin(), outcomes.end(), [](const Outcome& o) { return o.valid; })) {
     fit.converged = false;
     fit.termination = "NO_START";
     fit.message = "the deadtime scan found no usable start";
     return fit;
   }
   std::size_t chosen = 0;
+  const auto cost = [&](std::size_t i) {
+    return outcomes[i].valid ? outcomes[i].refined.parameters.cost
+                             : std::numeric_limits<double>::infinity();
+  };
   if (hypotheses.size() > 1) {
-    // outcomes: estimate, rest, steady. The estimate wins unless implausible; else the
-    // better fixed hypothesis.
-    const std::size_t fixed = outcomes.size() >= 3 && outcomes[2].refined.parameters.cost <
-                                                          outcomes[1].refined.parameters.cost
-                                  ? 2
-                                  : 1;
-    const std::string why = Implausibility<N>(outcomes[0].refined, experiments);
+    // Slots: estimate, rest, steady. The estimate wins unless implausible (or absent);
+    // otherwise the better fixed hypothesis.
+    const std::size_t fixed = cost(2) < cost(1) ? 2 : 1;
+    const std::string why = outcomes[0].valid ? Implausibility<N>(outcomes[0].refined, experiments)
+                                              : std::string("the scan found no start for it");
     if (why.empty()) {
       fit.initial_condition_note =
           fmt::format("initial condition estimated (SSR {:.4g}; rest {:.4g}, steady {:.4g})",
-                      outcomes[0].refined.parameters.cost, outcomes[1].refined.parameters.cost,
-                      outcomes.size() >= 3 ? outcomes[2].refined.parameters.cost : 0.0);
+                      cost(0), cost(1), cost(2));
     } else {
       chosen = fixed;
       fit.initial_condition_note =
@@ -574,8 +662,32 @@ ProcessFit FitOrder(const std::vector<IoData>& experiments, const ProcessFitOpti
     fit.initial_condition_note =
         fmt::format("initial condition '{}'", InitialName(outcomes[0].initial.front()));
   }
+  if (!outcomes[chosen].valid) {
+    fit.converged = false;
+    fit.termination = "NO_START";
+    fit.message = "the deadtime scan found no usable start";
+    return fit;
+  }
   Outcome& outcome = outcomes[chosen];
-  const Refined& refined = outcome.refined;
+  // The winner, refined on prefixes ten times longer each until the whole estimation
+  // record, the last time with its covariance: each stage starts close to its optimum.
+  Start parameters = outcome.refined.parameters;
+  for (std::size_t length = coarse_length * kStageGrowth;; length *= kStageGrowth) {
+    std::vector<std::size_t> stage(counts.size());
+    bool whole = true;
+    for (std::size_t e = 0; e < counts.size(); ++e) {
+      stage[e] = std::min(counts[e], length);
+      whole = whole && stage[e] == counts[e];
+    }
+    if (whole) break;
+    Refined step = Refine<N>(experiments, stage, parameters, outcome.initial, options,
+                             max_delay_samples, /*with_covariance=*/false);
+    outcome.iterations += static_cast<int>(step.summary.iterations.size());
+    parameters = std::move(step.parameters);
+  }
+  const Refined refined = Refine<N>(experiments, counts, std::move(parameters), outcome.initial,
+                                    options, max_delay_samples, /*with_covariance=*/true);
+  outcome.iterations += static_cast<int>(refined.summary.iterations.size());
   const std::vector<double>& dynamics = refined.parameters.dynamics;
 
   fit.model = ModelOf<N>(dynamics, Ts);
@@ -649,7 +761,7 @@ ProcessFit FitProcessModel(const std::vector<IoData>& experiments,
   // Library code never prints: keep Ceres' glog warnings (e.g. a rank-deficient covariance,
   // which is reported here as absent standard deviations) off the user's terminal.
   static const bool silenced = [] {
-    FLAGS_minloglevel = google::GLOG_ERROR;
+    FLAGS_minloglevel = google::GLOG_FATAL;
     return true;
   }();
   (void)silenced;
