@@ -12,6 +12,7 @@ add_executable(identune
   src/models_file.cpp
   src/summary_printer.cpp
   src/text_format.cpp
+  src/comparison_printer.cpp
   src/commands/columns.cpp
   src/commands/data.cpp
   src/commands/fit.cpp

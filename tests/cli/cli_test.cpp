@@ -224,4 +224,65 @@ TEST_F(Cli, RunWithoutArgumentsUsesTheEmbeddedRecordingAndModel) {
   EXPECT_NEAR(std::stod(r.out.substr(rms + 13)), 0.02, 0.0006);
 }
 
+TEST_F(Cli, FitRecommendsSecondOrderForThePaperRecordingAndWritesModelsJson) {
+  Write("model.json", kPaperModel);
+  ASSERT_EQ(Run("simulate --model model.json --input steps --duration 6 --noise-sd 0.02 --seed 2 "
+                "--out d.csv")
+                .exit_code,
+            0);
+  const Result r = Run("fit d.csv --out models.json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("order 2 (recommended)"));
+  EXPECT_THAT(r.out, HasSubstr("recommended: order 2"));
+  const std::string json = Slurp(folder_ / "models.json");
+  EXPECT_THAT(json, HasSubstr("\"selected_order\": 2"));
+  EXPECT_THAT(json, HasSubstr("\"frequency_response\""));
+  EXPECT_THAT(json, Not(HasSubstr("NaN")));
+  // The file is a model for every command taking --model: its selected order by default.
+  const Result s = Run("simulate --model models.json --input prbs --duration 1 --out s.csv");
+  ASSERT_EQ(s.exit_code, 0) << s.err;
+  const Result s1 =
+      Run("simulate --model models.json --order 1 --input prbs --duration 1 --out s1.csv");
+  EXPECT_EQ(s1.exit_code, 0) << s1.err;
+  EXPECT_NE(Slurp(folder_ / "s.csv"), Slurp(folder_ / "s1.csv"));
+}
+
+TEST_F(Cli, FitJsonPrintsTheModelsFile) {
+  Write("model.json", R"({"num": [3], "den": [0.05, 1], "delay_s": 0.01})");
+  ASSERT_EQ(
+      Run("simulate --model model.json --input steps --duration 4 --noise-sd 0.01 --out d.csv")
+          .exit_code,
+      0);
+  const Result r = Run("fit d.csv --orders 1 --json --robust-loss huber:0.05");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, StartsWith("{"));
+  EXPECT_THAT(r.out, HasSubstr("\"order\": 1"));
+}
+
+TEST_F(Cli, FitOfAConstantInputIsInvalidInput) {
+  std::string csv = "time,u,y\n";
+  for (int k = 0; k < 200; ++k)
+    csv += std::to_string(k * 0.01) + ",1," + std::to_string(k % 3) + "\n";
+  Write("flat.csv", csv);
+  const Result r = Run("fit flat.csv");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("the input never changes"));
+}
+
+TEST_F(Cli, FitRejectsBadRobustLossAndOrders) {
+  Write("d.csv", "time,u,y\n0,0,0\n");
+  EXPECT_EQ(Run("fit d.csv --robust-loss tukey:1").exit_code, 1);
+  EXPECT_EQ(Run("fit d.csv --orders 4").exit_code, 1);
+  EXPECT_EQ(Run("fit d.csv --validation-fraction 0.95").exit_code, 1);
+}
+
+TEST_F(Cli, ModelsFileWithoutTheRequestedOrderIsInvalidInput) {
+  Write(
+      "m.json",
+      R"({"models": [{"order": 1, "num": [1], "den": [1, 1], "delay_s": 0}], "selected_order": 1})");
+  const Result r = Run("simulate --model m.json --order 3 --input steps --out o.csv");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("m.json: no model of order 3"));
+}
+
 }  // namespace

@@ -143,6 +143,37 @@ TEST(FitProcessModel, SimulatedFitReproducesTheRecording) {
   EXPECT_GT(FitPercent(data.y(), SimulateFit(fit, 0, data)), 99.999);
 }
 
+TEST(FitProcessModel, HuberLossResistsOutliersThatBiasPlainLeastSquares) {
+  // Every 50th sample of a noisy first-order recording is hit by a +3 spike (2 % outliers).
+  const TransferFunction g({2.0}, {0.05, 1.0}, 0.01);
+  const IoData clean = Record(g, 0.001, 6.0, 0.01, 8);
+  std::vector<double> y = clean.y();
+  for (std::size_t k = 0; k < y.size(); k += 50) y[k] += 3.0;
+  const IoData spiky = IoData::FromSamples(clean.u(), y, 0.001);
+  ProcessFitOptions options;
+  options.order = 1;
+  const ProcessFit plain = FitProcessModel({spiky}, options);
+  options.loss = RobustLoss::kHuber;
+  options.loss_scale = 0.03;
+  const ProcessFit robust = FitProcessModel({spiky}, options);
+  // The spikes add a mean of 0.06 to the output: plain least squares puts it in the offset.
+  EXPECT_NEAR(plain.experiments[0].output_offset, 0.06, 0.01);
+  EXPECT_NEAR(robust.experiments[0].output_offset, 0.0, 0.005);
+  EXPECT_NEAR(Parameter(robust, "K"), 2.0, 0.005);
+  EXPECT_NEAR(Parameter(robust, "tau"), 0.05, 0.0005);
+}
+
+TEST(FitProcessModel, FixedRestHypothesisKeepsTheLevelAtZero) {
+  const IoData data = Record(kPaper, 0.001, 4.0, 0.0, 9);
+  ProcessFitOptions options;
+  options.initial = InitialCondition::kRest;
+  const ProcessFit fit = FitProcessModel({data}, options);
+  EXPECT_EQ(fit.experiments[0].initial_input_level, 0.0);
+  EXPECT_FALSE(fit.experiments[0].initial_input_level_stddev.has_value());
+  EXPECT_EQ(fit.experiments[0].initial, InitialCondition::kRest);
+  EXPECT_NEAR(Parameter(fit, "a0") / 1813.0, 1.0, 1e-6);
+}
+
 TEST(FitProcessModel, RejectsAnInputThatNeverChanges) {
   const IoData data =
       IoData::FromSamples(std::vector<double>(100, 2.0), std::vector<double>(100, 1.0), 0.01);

@@ -12,6 +12,7 @@
 
 #include "atomic_file.h"
 #include "commands.h"
+#include "comparison_printer.h"
 #include "exit_codes.h"
 #include "identune/analysis/error.h"
 #include "identune/analysis/frequency_response.h"
@@ -56,51 +57,6 @@ void ParseRobustLoss(const std::string& text, ident::ProcessFitOptions& fit) {
     }
     fit.loss_scale = value;
   }
-}
-
-std::string PlusMinus(double value, const std::optional<double>& stddev) {
-  return stddev ? fmt::format("{} ± {}", FormatNumber(value), fmt::format("{:.2g}", *stddev))
-                : fmt::format("{} ± ?", FormatNumber(value));
-}
-
-std::string FormatComparison(const ident::Comparison& c, const std::vector<ident::IoData>& data) {
-  fmt::memory_buffer out;
-  auto add = [&]<typename... Args>(fmt::format_string<Args...> format, Args&&... args) {
-    fmt::format_to(std::back_inserter(out), format, std::forward<Args>(args)...);
-  };
-  add("{} recording(s), Ts {} s; {} estimation samples, {} validation samples\n", data.size(),
-      FormatNumber(data.front().Ts()), c.estimation_samples, c.validation_samples);
-  for (std::size_t i = 0; i < c.models.size(); ++i) {
-    const ident::ModelAssessment& m = c.models[i];
-    add("\norder {}{}: {}\n", m.fit.model.order(), i == c.selected_index ? " (recommended)" : "",
-        FormatTransferFunction(m.fit.model.ToTransferFunction()));
-    std::string parameters;
-    for (const auto& p : m.fit.parameters)
-      parameters += fmt::format("  {} {}", p.name, PlusMinus(p.value, p.stddev));
-    add("  parameters:{}\n", parameters);
-    for (std::size_t e = 0; e < m.fit.experiments.size(); ++e) {
-      const auto& x = m.fit.experiments[e];
-      add("  recording {}: output offset {}, initial input level {}\n", e + 1,
-          PlusMinus(x.output_offset, x.output_offset_stddev),
-          x.initial == ident::InitialCondition::kEstimate
-              ? PlusMinus(x.initial_input_level, x.initial_input_level_stddev)
-              : FormatNumber(x.initial_input_level) + " (fixed)");
-    }
-    add("  fit {:.2f} % estimation, {} validation; MSE {}, AIC {}, AICc {}, BIC {}, FPE {}\n",
-        m.fit_estimation_percent,
-        m.fit_validation_percent ? fmt::format("{:.2f} %", *m.fit_validation_percent) : "no",
-        FormatNumber(m.criteria.mse), FormatNumber(m.criteria.aic), FormatNumber(m.criteria.aicc),
-        FormatNumber(m.criteria.bic), FormatNumber(m.criteria.fpe));
-    add("  residuals: {} of 25 autocorrelation lags and {} of 51 input cross-correlation lags "
-        "outside "
-        "the 99 % band\n",
-        m.residuals.autocorrelation_lags_outside, m.residuals.cross_correlation_lags_outside);
-    add("  solver: {}, {} iterations; {}\n", m.fit.termination, m.fit.iterations,
-        m.fit.initial_condition_note);
-  }
-  add("\nrecommended: {}\n", c.reason);
-  for (const std::string& w : c.warnings) add("warning: {}\n", w);
-  return fmt::to_string(out);
 }
 
 int RunFit(const FitCommandOptions& options, const ident::ComparisonOptions& comparison_options) {

@@ -1,7 +1,8 @@
 // identune run: the main job. At this stage of the project it loads a recording (the
-// shipped default unless a file is given), summarises it, and simulates a reference model
-// on the recorded input: the default recording's true model, or --model. Later stages add
-// fitting, tuning, analysis, export and the report (see the README).
+// shipped default unless a file is given), summarises it, fits and compares models of
+// orders 1-3 (as `identune fit`), and simulates a reference model on the recorded input:
+// the default recording's true model, or --model. Later stages add tuning, analysis,
+// export and the report (see the README).
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -11,6 +12,7 @@
 #include <string>
 
 #include "commands.h"
+#include "comparison_printer.h"
 #include "default_dataset.h"
 #include "exit_codes.h"
 #include "identune/analysis/discretization.h"
@@ -18,6 +20,7 @@
 #include "identune/analysis/step_info.h"
 #include "identune/ident/data_summary.h"
 #include "identune/ident/fit_metrics.h"
+#include "identune/ident/model_comparison.h"
 #include "model_file.h"
 #include "summary_printer.h"
 #include "text_format.h"
@@ -99,7 +102,12 @@ int RunMainJob(const RunOptions& options) {
                                  ? ident::ParseCsv(DefaultDatasetCsv(), source, options.columns)
                                  : ident::ReadCsv(options.file, options.columns);
   fmt::print("{}", FormatDataSummary(source, data, ident::Summarize(data)));
+  fmt::print("\nidentification (orders 1-3, last 30 % of the record held out):\n");
+  const ident::Comparison comparison = ident::FitAndCompare({data}, {});
+  fmt::print("{}", FormatComparison(comparison, {data}));
 
+  int exit_code = kSuccess;
+  if (!comparison.models[comparison.selected_index].fit.converged) exit_code = kNumericalFailure;
   if (!options.model.empty()) {
     PrintModelResponse(ReadModelFile(options.model), options.model, data);
   } else if (default_data) {
@@ -109,7 +117,7 @@ int RunMainJob(const RunOptions& options) {
     fmt::print("\nno reference model: give one with --model MODEL.json to compare it with {}\n",
                source);
   }
-  return kSuccess;
+  return exit_code;
 }
 
 }  // namespace

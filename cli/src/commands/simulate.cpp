@@ -5,6 +5,7 @@
 
 #include <charconv>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "atomic_file.h"
@@ -21,6 +22,7 @@ namespace {
 
 struct SimulateOptions {
   std::string model;
+  std::optional<int> order;
   std::string input;
   std::string out;
   ident::ExcitationOptions excitation;
@@ -45,7 +47,7 @@ void ParseLevels(const std::string& text, ident::ExcitationOptions& excitation) 
 }
 
 int RunSimulate(SimulateOptions options) {
-  const analysis::TransferFunction g = ReadModelFile(options.model);
+  const analysis::TransferFunction g = ReadModelFile(options.model, options.order);
   std::vector<double> u;
   double Ts = options.excitation.Ts;
   if (options.input == "steps" || options.input == "prbs") {
@@ -78,8 +80,12 @@ void AddSimulateCommand(CLI::App& app, Action& action) {
   auto options = std::make_shared<SimulateOptions>();
   CLI::App* command = app.add_subcommand(
       "simulate", "Simulate a model's response to a designed or recorded input (writes time,u,y)");
-  command->add_option("--model", options->model, "Model file: {\"num\", \"den\", \"delay_s\"}")
+  command
+      ->add_option("--model", options->model,
+                   "Model file: {\"num\", \"den\", \"delay_s\"} or a models.json from fit")
       ->required();
+  command->add_option("--order", options->order, "With a models.json: the order to use")
+      ->check(CLI::Range(1, 3));
   command
       ->add_option("--input", options->input,
                    "steps (multi-level random steps), prbs (maximum-length binary sequence) or a "
