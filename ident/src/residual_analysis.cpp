@@ -7,37 +7,13 @@
 #include <cstddef>
 #include <string_view>
 
+#include "centred_signal.h"
 #include "identune/analysis/error.h"
 
 namespace identune::ident {
 namespace {
 
-// The signal minus its mean, after checking it is finite and not constant.
-std::vector<double> Centred(std::span<const double> x, std::string_view name) {
-  for (std::size_t k = 0; k < x.size(); ++k) {
-    if (!std::isfinite(x[k])) {
-      throw InvalidInput(fmt::format("{}[{}] = {} is not a finite number", name, k, x[k]));
-    }
-  }
-  const auto [low, high] = std::minmax_element(x.begin(), x.end());
-  if (*low == *high) {
-    throw InvalidInput(
-        fmt::format("residual test is undefined: the {} is constant ({})", name, *low));
-  }
-  double mean = 0.0;
-  for (const double v : x) mean += v;
-  mean /= static_cast<double>(x.size());
-  std::vector<double> centred(x.size());
-  for (std::size_t k = 0; k < x.size(); ++k) centred[k] = x[k] - mean;
-  return centred;
-}
-
-// sum_{k} a[k + lag] b[k] over the k with both indices in range; lag >= 0.
-double LaggedDot(const std::vector<double>& a, const std::vector<double>& b, std::size_t lag) {
-  double sum = 0.0;
-  for (std::size_t k = 0; k + lag < a.size(); ++k) sum += a[k + lag] * b[k];
-  return sum;
-}
+using internal::LaggedDot;
 
 }  // namespace
 
@@ -58,8 +34,8 @@ ResidualTest TestResiduals(std::span<const double> residuals, std::span<const do
         fmt::format("residual test with max_lag {} needs at least 4 max_lag = {} samples, got {}",
                     max_lag, 4 * max_lag, n));
   }
-  const std::vector<double> e = Centred(residuals, "residual");
-  const std::vector<double> u = Centred(input, "input");
+  const std::vector<double> e = internal::Centred(residuals, "residual", "residual test");
+  const std::vector<double> u = internal::Centred(input, "input", "residual test");
   const double energy_e = LaggedDot(e, e, 0);
   const double energy_u = LaggedDot(u, u, 0);
   const double scale_eu = std::sqrt(energy_e * energy_u);

@@ -9,6 +9,7 @@
 #include <numbers>
 #include <string_view>
 
+#include "centred_signal.h"
 #include "identune/analysis/error.h"
 
 namespace identune::ident {
@@ -16,31 +17,9 @@ namespace {
 
 constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
 
-// The signal minus its mean, after checking it is finite and not constant.
-std::vector<double> Centred(std::span<const double> x, std::string_view name) {
-  for (std::size_t k = 0; k < x.size(); ++k) {
-    if (!std::isfinite(x[k])) {
-      throw InvalidInput(fmt::format("{}[{}] = {} is not a finite number", name, k, x[k]));
-    }
-  }
-  const auto [low, high] = std::minmax_element(x.begin(), x.end());
-  if (*low == *high) {
-    throw InvalidInput(
-        fmt::format("spectral analysis is undefined: the {} is constant ({})", name, *low));
-  }
-  double mean = 0.0;
-  for (const double v : x) mean += v;
-  mean /= static_cast<double>(x.size());
-  std::vector<double> centred(x.size());
-  for (std::size_t k = 0; k < x.size(); ++k) centred[k] = x[k] - mean;
-  return centred;
-}
-
 // (1/N) sum_k a[k + lag] b[k] over the k with both indices in range; lag >= 0.
 double Covariance(const std::vector<double>& a, const std::vector<double>& b, std::size_t lag) {
-  double sum = 0.0;
-  for (std::size_t k = 0; k + lag < a.size(); ++k) sum += a[k + lag] * b[k];
-  return sum / static_cast<double>(a.size());
+  return internal::LaggedDot(a, b, lag) / static_cast<double>(a.size());
 }
 
 }  // namespace
@@ -89,8 +68,8 @@ EmpiricalFrequencyResponse EstimateFrequencyResponse(std::span<const double> u,
           "frequency[{}] = {} rad/s is outside (0, pi/Ts = {}] (Ts = {} s)", i, w, nyquist, Ts));
     }
   }
-  const std::vector<double> uc = Centred(u, "input");
-  const std::vector<double> yc = Centred(y, "output");
+  const std::vector<double> uc = internal::Centred(u, "input", "spectral analysis");
+  const std::vector<double> yc = internal::Centred(y, "output", "spectral analysis");
 
   // Windowed covariances; W(M) = 0, so lags 0..M-1 are enough.
   std::vector<double> wru(m), wry(m), wryu_pos(m), wryu_neg(m);

@@ -269,6 +269,16 @@ TEST_F(Cli, FitOfAConstantInputIsInvalidInput) {
   EXPECT_THAT(r.err, HasSubstr("the input never changes"));
 }
 
+TEST_F(Cli, FitOfARecordShorterThanTheDeadtimeScanIsInvalidInput) {
+  Write("model.json", kPaperModel);
+  ASSERT_EQ(Run("simulate --model model.json --input steps --duration 0.5 --hold 0.05 --out d.csv")
+                .exit_code,
+            0);
+  const Result r = Run("fit d.csv --max-delay-s 0.5");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("too short for a deadtime scan"));
+}
+
 TEST_F(Cli, FitRejectsBadRobustLossAndOrders) {
   Write("d.csv", "time,u,y\n0,0,0\n");
   EXPECT_EQ(Run("fit d.csv --robust-loss tukey:1").exit_code, 1);

@@ -10,6 +10,7 @@
 #include "identune/analysis/simulation.h"
 #include "identune/ident/excitation.h"
 #include "identune/ident/fit_metrics.h"
+#include "synthetic_recording.h"
 
 namespace identune::ident {
 namespace {
@@ -18,18 +19,7 @@ using analysis::TransferFunction;
 using ::testing::HasSubstr;
 using ::testing::ThrowsMessage;
 
-IoData Record(const TransferFunction& g, double Ts, double duration_s, double noise_sd,
-              std::uint64_t seed, double hold_s = 0.2) {
-  ExcitationOptions excitation;
-  excitation.Ts = Ts;
-  excitation.duration_s = duration_s;
-  excitation.seed = seed;
-  excitation.hold_s = hold_s;
-  const std::vector<double> u = MultiLevelSteps(excitation);
-  std::vector<double> y = analysis::Simulate(analysis::SampledPlant(g, Ts), u);
-  AddGaussianNoise(y, noise_sd, seed);
-  return IoData::FromSamples(u, y, Ts);
-}
+using testing::Record;
 
 TEST(FitAndCompare, SelectsSecondOrderForThePaperPlantAndMatchesTheTrueModelsValidationFit) {
   const TransferFunction truth({1778}, {1, 81.15, 1813}, 0.0188);

@@ -10,6 +10,7 @@
 #include "identune/analysis/simulation.h"
 #include "identune/ident/excitation.h"
 #include "identune/ident/fit_metrics.h"
+#include "synthetic_recording.h"
 
 namespace identune::ident {
 namespace {
@@ -18,23 +19,7 @@ using analysis::TransferFunction;
 using ::testing::HasSubstr;
 using ::testing::ThrowsMessage;
 
-// A recording of `g` driven by multi-level steps (0..5, 0.2 s holds), from rest or from
-// the steady state of its first input, plus seeded white noise and an output offset.
-IoData Record(const TransferFunction& g, double Ts, double duration_s, double noise_sd,
-              std::uint64_t seed, bool steady_start = false, double offset = 0.0) {
-  ExcitationOptions excitation;
-  excitation.Ts = Ts;
-  excitation.duration_s = duration_s;
-  excitation.seed = seed;
-  const std::vector<double> u = MultiLevelSteps(excitation);
-  const analysis::SampledPlant plant(g, Ts);
-  analysis::InitialState start;
-  if (steady_start) start = {analysis::SteadyState(plant, u.front()), u.front()};
-  std::vector<double> y = analysis::Simulate(plant, u, start);
-  AddGaussianNoise(y, noise_sd, seed);
-  for (double& v : y) v += offset;
-  return IoData::FromSamples(u, y, Ts);
-}
+using testing::Record;
 
 const TransferFunction kPaper({1778}, {1, 81.15, 1813}, 0.0188);
 
