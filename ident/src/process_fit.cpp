@@ -199,6 +199,31 @@ class OutputErrorCost final : public ceres::CostFunction {
     return true;
   }
 
+  /// Adds this block's J^T J into `normal` without storing J: rows [0, P) and the
+  /// experiment's two rows at `experiment_row` (the column order of the compact problem).
+  void AccumulateNormalMatrix(const double* dynamics_in, const double* experiment_in,
+                              Eigen::MatrixXd& normal, Eigen::Index experiment_row) const {
+    constexpr int P = DynamicsSize<N>();
+    using Dual = ceres::Jet<double, P + 2>;
+    std::array<Dual, P> dynamics;
+    std::array<Dual, 2> experiment;
+    for (int i = 0; i < P; ++i) dynamics[i] = Dual(dynamics_in[i], i);
+    for (int i = 0; i < 2; ++i) experiment[i] = Dual(experiment_in[i], P + i);
+    Eigen::Matrix<double, P + 2, P + 2> sum = Eigen::Matrix<double, P + 2, P + 2>::Zero();
+    SimulateAllPole<Dual, N>(dynamics.data(), experiment.data(), u_, count_, Ts_,
+                             [&](std::size_t k, const Dual& model) {
+                               const Dual r = Shape(Dual(y_[k]) - model, shape_);
+                               sum.noalias() += r.v * r.v.transpose();
+                             });
+    std::array<Eigen::Index, P + 2> row;
+    for (int i = 0; i < P; ++i) row[i] = i;
+    row[P] = experiment_row;
+    row[P + 1] = experiment_row + 1;
+    for (int i = 0; i < P + 2; ++i) {
+      for (int j = 0; j < P + 2; ++j) normal(row[i], row[j]) += sum(i, j);
+    }
+  }
+
  private:
   const double* u_;
   const double* y_;
@@ -339,6 +364,40 @@ std::vector<Start> StartsFromLowerOrder(const ProcessFit& lower, double Ts) {
   return starts;
 }
 
+// r = R x with R^T R = J^T J: the same normal matrix as the output-error problem in a few
+// rows instead of one per sample. ceres::Covariance on this problem computes exactly the
+// covariance of the full one ((J^T J)^-1, through the same manifolds) while needing memory
+// for a p x p matrix rather than the several dense copies of a 10^6-row Jacobian it would
+// make there.
+class NormalEquationResidual final : public ceres::CostFunction {
+ public:
+  NormalEquationResidual(Eigen::MatrixXd root, std::vector<int> block_sizes)
+      : root_(std::move(root)) {
+    set_num_residuals(static_cast<int>(root_.rows()));
+    *mutable_parameter_block_sizes() = std::move(block_sizes);
+  }
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    const auto& sizes = parameter_block_sizes();
+    Eigen::Index column = 0;
+    Eigen::Map<Eigen::VectorXd> r(residuals, root_.rows());
+    r.setZero();
+    for (std::size_t b = 0; b < sizes.size(); ++b) {
+      const Eigen::Map<const Eigen::VectorXd> x(parameters[b], sizes[b]);
+      r += root_.middleCols(column, sizes[b]) * x;
+      if (jacobians != nullptr && jacobians[b] != nullptr) {
+        Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+            jacobians[b], root_.rows(), sizes[b]) = root_.middleCols(column, sizes[b]);
+      }
+      column += sizes[b];
+    }
+    return true;
+  }
+
+ private:
+  Eigen::MatrixXd root_;
+};
+
 struct Refined {
   Start parameters;
   ceres::Solver::Summary summary;
@@ -356,9 +415,11 @@ Refined Refine(const std::vector<IoData>& experiments, const std::vector<std::si
   dynamics[N + 1] = std::clamp(dynamics[N + 1], 0.0, max_delay_samples);
   ceres::Problem problem;
   const LossShape shape{options.loss, options.loss_scale};
+  std::vector<const OutputErrorCost<N>*> costs;  // owned by `problem`
   for (std::size_t e = 0; e < experiments.size(); ++e) {
     auto* cost = new OutputErrorCost<N>(experiments[e].u().data(), experiments[e].y().data(),
                                         counts[e], experiments[e].Ts(), shape);
+    costs.push_back(cost);
     double* block = refined.parameters.experiments[e].data();
     problem.AddResidualBlock(cost, nullptr, dynamics.data(), block);
     if (initial[e] != InitialCondition::kEstimate) {
@@ -409,6 +470,33 @@ Refined Refine(const std::vector<IoData>& experiments, const std::vector<std::si
   }
 
   if (!with_covariance) return refined;
+
+  // The normal matrix of the solved problem, streamed sample by sample, then factored.
+  constexpr int P = DynamicsSize<N>();
+  const Eigen::Index columns = P + 2 * static_cast<Eigen::Index>(experiments.size());
+  Eigen::MatrixXd normal = Eigen::MatrixXd::Zero(columns, columns);
+  for (std::size_t e = 0; e < experiments.size(); ++e) {
+    costs[e]->AccumulateNormalMatrix(dynamics.data(), refined.parameters.experiments[e].data(),
+                                     normal, P + 2 * static_cast<Eigen::Index>(e));
+  }
+  // R = Lambda^(1/2) V^T (symmetric eigendecomposition: defined for a singular matrix too,
+  // which ceres::Covariance then reports as rank deficient).
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(normal);
+  const Eigen::VectorXd roots = eigen.eigenvalues().cwiseMax(0.0).cwiseSqrt();
+  Eigen::MatrixXd root = roots.asDiagonal() * eigen.eigenvectors().transpose();
+  std::vector<int> sizes = {P};
+  for (std::size_t e = 0; e < experiments.size(); ++e) sizes.push_back(2);
+  ceres::Problem compact;
+  std::vector<double*> blocks_in = {dynamics.data()};
+  for (auto& block : refined.parameters.experiments) blocks_in.push_back(block.data());
+  compact.AddResidualBlock(new NormalEquationResidual(std::move(root), sizes), nullptr, blocks_in);
+  for (std::size_t e = 0; e < experiments.size(); ++e) {
+    if (initial[e] != InitialCondition::kEstimate) {
+      compact.SetManifold(refined.parameters.experiments[e].data(),
+                          new ceres::SubsetManifold(2, {0}));
+    }
+  }
+
   ceres::Covariance::Options covariance_options;
   covariance_options.algorithm_type = ceres::DENSE_SVD;
   covariance_options.num_threads = 1;
@@ -418,8 +506,8 @@ Refined Refine(const std::vector<IoData>& experiments, const std::vector<std::si
   for (auto& block : refined.parameters.experiments)
     blocks.emplace_back(block.data(), block.data());
   refined.experiment_covariance.resize(experiments.size());
-  if (covariance.Compute(blocks, &problem)) {
-    Eigen::Matrix<double, DynamicsSize<N>(), DynamicsSize<N>(), Eigen::RowMajor> c;
+  if (covariance.Compute(blocks, &compact)) {
+    Eigen::Matrix<double, P, P, Eigen::RowMajor> c;
     covariance.GetCovarianceBlock(dynamics.data(), dynamics.data(), c.data());
     refined.dynamics_covariance = Eigen::MatrixXd(c);
     for (std::size_t e = 0; e < experiments.size(); ++e) {

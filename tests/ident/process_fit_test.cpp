@@ -3,6 +3,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
+#include <array>
 #include <cmath>
 
 #include "identune/analysis/discretization.h"
@@ -157,6 +159,46 @@ TEST(FitProcessModel, FixedRestHypothesisKeepsTheLevelAtZero) {
   EXPECT_FALSE(fit.experiments[0].initial_input_level_stddev.has_value());
   EXPECT_EQ(fit.experiments[0].initial, InitialCondition::kRest);
   EXPECT_NEAR(Parameter(fit, "a0") / 1813.0, 1.0, 1e-6);
+}
+
+TEST(FitProcessModel, StandardDeviationsMatchAnIndependentGaussNewtonCovariance) {
+  // sd = sqrt(diag((J^T J)^-1) SSR/(N - p)) with J by central differences of the simulated
+  // output with respect to K, tau, theta, offset and initial level (an independent path:
+  // SimulateFit and SampledPlant, not the solver's dual numbers).
+  const TransferFunction g({2.0}, {0.05, 1.0}, 0.0123);
+  const IoData data = Record(g, 0.001, 3.0, 0.02, 11);
+  ProcessFitOptions options;
+  options.order = 1;
+  options.initial = InitialCondition::kEstimate;
+  const ProcessFit fit = FitProcessModel({data}, options);
+  ASSERT_EQ(fit.experiments[0].initial, InitialCondition::kEstimate) << fit.initial_condition_note;
+  const double K = Parameter(fit, "K"), tau = Parameter(fit, "tau"), theta = fit.model.theta();
+  const double offset = fit.experiments[0].output_offset;
+  const double level = fit.experiments[0].initial_input_level;
+  auto simulate = [&](const std::array<double, 5>& p) {
+    ProcessFit probe = fit;
+    probe.model = analysis::ProcessModel::FirstOrder(p[0], p[1], p[2]);
+    probe.experiments[0].output_offset = p[3];
+    probe.experiments[0].initial_input_level = p[4];
+    return SimulateFit(probe, 0, data);
+  };
+  const std::array<double, 5> at = {K, tau, theta, offset, level};
+  const std::array<double, 5> step = {1e-6, 1e-8, 1e-8, 1e-6, 1e-6};
+  Eigen::MatrixXd J(static_cast<Eigen::Index>(data.size()), 5);
+  for (int j = 0; j < 5; ++j) {
+    std::array<double, 5> plus = at, minus = at;
+    plus[j] += step[j];
+    minus[j] -= step[j];
+    const auto yp = simulate(plus), ym = simulate(minus);
+    for (std::size_t k = 0; k < data.size(); ++k)
+      J(static_cast<Eigen::Index>(k), j) = (yp[k] - ym[k]) / (2 * step[j]);
+  }
+  const double variance = fit.sum_squared_residuals / static_cast<double>(data.size() - 5);
+  const Eigen::MatrixXd covariance = (J.transpose() * J).inverse() * variance;
+  EXPECT_NEAR(*fit.parameters[0].stddev / std::sqrt(covariance(0, 0)), 1.0, 0.02);  // K
+  EXPECT_NEAR(*fit.parameters[1].stddev / std::sqrt(covariance(1, 1)), 1.0, 0.02);  // tau
+  EXPECT_NEAR(*fit.parameters[2].stddev / std::sqrt(covariance(2, 2)), 1.0, 0.02);  // theta
+  EXPECT_NEAR(*fit.experiments[0].output_offset_stddev / std::sqrt(covariance(3, 3)), 1.0, 0.02);
 }
 
 TEST(FitProcessModel, RejectsAnInputThatNeverChanges) {

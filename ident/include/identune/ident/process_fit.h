@@ -19,7 +19,9 @@
 // a0 = e^p3, a1 = a0/a2 + e^p2 (Routh-Hurwitz: a2, a0 > 0 and a2 a1 > a0, exactly the
 // stable cubics). The gain enters as the static gain K (b0 = K a0), theta in samples with
 // bounds [0, max_delay]. Reported values and standard deviations are mapped back (delta
-// method from ceres::Covariance, scaled by the residual variance SSR/(N - p)).
+// method). The covariance is ceres::Covariance's (J^T J)^-1, scaled by the residual
+// variance SSR/(N - p); it is computed on a compact problem with the same normal matrix
+// (streamed sample by sample), so a 10^6-sample record needs no dense copy of its Jacobian.
 //
 // Deadtime is where local solvers fail, so the start is found globally: a scan over whole
 // sample delays in [0, max_delay] with a linear first-order ARX fit at each, each scored by
