@@ -596,9 +596,17 @@ const char* InitialName(InitialCondition initial) {
 // Implausible estimated start: the slowest time constant longer than the record, or a
 // pre-record level far outside the recorded input range.
 template <int N>
-std::string Implausibility(const Refined& refined, const std::vector<IoData>& experiments) {
+std::string Implausibility(const Refined& refined, const Refined* fixed,
+                           const std::vector<IoData>& experiments) {
   const analysis::ProcessModel model =
       ModelOf<N>(refined.parameters.dynamics, experiments.front().Ts());
+  // dynamics[0] is the static gain K in every order.
+  if (fixed != nullptr && refined.parameters.dynamics[0] * fixed->parameters.dynamics[0] < 0.0) {
+    return fmt::format(
+        "the estimated level needs a static gain of {:.3g}, of the opposite sign "
+        "to the {:.3g} of the fixed hypothesis",
+        refined.parameters.dynamics[0], fixed->parameters.dynamics[0]);
+  }
   double slowest = 0.0;
   for (const auto& pole : model.ToTransferFunction().Poles()) {
     slowest = std::max(slowest, 1.0 / std::max(1e-300, -pole.real()));
@@ -735,8 +743,10 @@ ProcessFit FitOrder(const std::vector<IoData>& experiments, const ProcessFitOpti
     // Slots: estimate, rest, steady. The estimate wins unless implausible (or absent);
     // otherwise the better fixed hypothesis.
     const std::size_t fixed = cost(2) < cost(1) ? 2 : 1;
-    const std::string why = outcomes[0].valid ? Implausibility<N>(outcomes[0].refined, experiments)
-                                              : std::string("the scan found no start for it");
+    const Refined* fixed_fit = outcomes[fixed].valid ? &outcomes[fixed].refined : nullptr;
+    const std::string why = outcomes[0].valid
+                                ? Implausibility<N>(outcomes[0].refined, fixed_fit, experiments)
+                                : std::string("the scan found no start for it");
     if (why.empty()) {
       fit.initial_condition_note =
           fmt::format("initial condition estimated (SSR {:.4g}; rest {:.4g}, steady {:.4g})",

@@ -201,6 +201,20 @@ TEST(FitProcessModel, StandardDeviationsMatchAnIndependentGaussNewtonCovariance)
   EXPECT_NEAR(*fit.experiments[0].output_offset_stddev / std::sqrt(covariance(3, 3)), 1.0, 0.02);
 }
 
+TEST(FitProcessModel, SameDataGiveBitIdenticalModels) {
+  const IoData data = Record(kPaper, 0.001, 5.0, 0.02, 12);
+  ProcessFitOptions options;
+  options.order = 2;
+  const ProcessFit a = FitProcessModel({data}, options);
+  const ProcessFit b = FitProcessModel({data}, options);
+  ASSERT_EQ(a.parameters.size(), b.parameters.size());
+  for (std::size_t i = 0; i < a.parameters.size(); ++i) {
+    EXPECT_EQ(a.parameters[i].value, b.parameters[i].value) << a.parameters[i].name;
+    EXPECT_EQ(a.parameters[i].stddev, b.parameters[i].stddev) << a.parameters[i].name;
+  }
+  EXPECT_EQ(a.experiments[0].output_offset, b.experiments[0].output_offset);
+}
+
 TEST(FitProcessModel, RejectsAnInputThatNeverChanges) {
   const IoData data =
       IoData::FromSamples(std::vector<double>(100, 2.0), std::vector<double>(100, 1.0), 0.01);
