@@ -12,5 +12,6 @@ endfunction()
 
 add_subdirectory(analysis)
 add_subdirectory(ident)
+add_subdirectory(design)
 add_subdirectory(cli)
 add_subdirectory(install)

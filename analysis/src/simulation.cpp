@@ -93,6 +93,55 @@ void Simulate(const SampledPlant& plant, std::span<const double> u, std::span<do
   }
 }
 
+PlantStepper::PlantStepper(const SampledPlant& plant, const InitialState& initial)
+    : plant_(&plant), u_before_(initial.u_before) {
+  const int n = plant.state_dimension();
+  if (initial.x.size() != 0 && initial.x.size() != n) {
+    throw InvalidInput(
+        fmt::format("initial state has {} entries, the plant {} states", initial.x.size(), n));
+  }
+  if (plant.D() != 0.0 && plant.delay_samples() == 0 && plant.fractional_delay_s() == 0.0) {
+    throw InvalidInput("a biproper plant without deadtime in a sampled loop is an algebraic loop");
+  }
+  x_.assign(static_cast<std::size_t>(n), 0.0);
+  for (int i = 0; i < n && initial.x.size() != 0; ++i)
+    x_[static_cast<std::size_t>(i)] = initial.x(i);
+  next_.resize(x_.size());
+  ring_.assign(static_cast<std::size_t>(plant.delay_samples()) + 1, initial.u_before);
+}
+
+double PlantStepper::Past(std::ptrdiff_t j) const {
+  if (j < 0) return u_before_;
+  return ring_[static_cast<std::size_t>(j) % ring_.size()];
+}
+
+double PlantStepper::Output() const {
+  const std::ptrdiff_t d = plant_->delay_samples();
+  double y = 0.0;
+  for (std::size_t i = 0; i < x_.size(); ++i)
+    y += plant_->C()(static_cast<Eigen::Index>(i)) * x_[i];
+  if (plant_->D() != 0.0) {
+    y += plant_->D() * (plant_->fractional_delay_s() > 0.0 ? Past(k_ - d - 1) : Past(k_ - d));
+  }
+  return y;
+}
+
+void PlantStepper::Advance(double u) {
+  const std::ptrdiff_t d = plant_->delay_samples();
+  const double u_old = Past(k_ - d - 1);
+  const double u_new = d == 0 ? u : Past(k_ - d);
+  const auto n = static_cast<Eigen::Index>(x_.size());
+  for (Eigen::Index i = 0; i < n; ++i) {
+    double value = plant_->Gamma_a()(i) * u_old + plant_->Gamma_b()(i) * u_new;
+    for (Eigen::Index j = 0; j < n; ++j)
+      value += plant_->Phi()(i, j) * x_[static_cast<std::size_t>(j)];
+    next_[static_cast<std::size_t>(i)] = value;
+  }
+  x_.swap(next_);
+  ring_[static_cast<std::size_t>(k_) % ring_.size()] = u;
+  ++k_;
+}
+
 std::vector<double> Simulate(const SampledPlant& plant, std::span<const double> u,
                              const InitialState& initial) {
   std::vector<double> y(u.size());

@@ -152,3 +152,39 @@ TEST(SteadyState, RejectsIntegratingPlant) {
 
 }  // namespace
 }  // namespace identune::analysis
+
+namespace identune::analysis {
+namespace {
+
+TEST(PlantStepper, ReproducesBatchSimulationSampleBySample) {
+  const SampledPlant plant(TransferFunction({6000}, {1, 60, 1100, 6000}, 0.0237), 0.01);
+  std::vector<double> u(80);
+  for (std::size_t k = 0; k < u.size(); ++k) u[k] = std::sin(0.3 * static_cast<double>(k)) + 0.5;
+  const InitialState start{SteadyState(plant, 0.5), 0.5};
+  const auto batch = Simulate(plant, u, start);
+  PlantStepper stepper(plant, start);
+  for (std::size_t k = 0; k < u.size(); ++k) {
+    EXPECT_NEAR(stepper.Output(), batch[k], 1e-13) << k;
+    stepper.Advance(u[k]);
+  }
+}
+
+TEST(PlantStepper, BiproperPlantWithDelayReadsTheDelayedInput) {
+  const SampledPlant plant(TransferFunction({1, 2}, {1, 1}, 0.25), 0.1);
+  const std::vector<double> u(10, 1.0);
+  const auto batch = Simulate(plant, u);
+  PlantStepper stepper(plant);
+  for (std::size_t k = 0; k < u.size(); ++k) {
+    EXPECT_NEAR(stepper.Output(), batch[k], 1e-14) << k;
+    stepper.Advance(u[k]);
+  }
+}
+
+TEST(PlantStepper, RefusesAnAlgebraicLoop) {
+  const SampledPlant plant(TransferFunction({1, 2}, {1, 1}), 0.1);
+  EXPECT_THAT([&] { PlantStepper stepper(plant); },
+              ThrowsMessage<InvalidInput>(HasSubstr("algebraic loop")));
+}
+
+}  // namespace
+}  // namespace identune::analysis

@@ -29,6 +29,29 @@ struct InitialState {
   double u_before = 0.0;
 };
 
+/// The step-by-step form of Simulate, for loops that compute each input from the output
+/// (sampled-data feedback): read y[k] with Output(), then apply u[k] with Advance(u[k]).
+class PlantStepper {
+ public:
+  /// @throws identune::InvalidInput for a biproper plant without deadtime (y[k] would need
+  ///         u[k]: an algebraic loop) or an initial state of the wrong size.
+  explicit PlantStepper(const SampledPlant& plant, const InitialState& initial = {});
+
+  /// y(k Ts) for the inputs applied so far.
+  double Output() const;
+  /// Holds u over [k Ts, (k+1) Ts) and moves to sample k + 1.
+  void Advance(double u);
+
+ private:
+  double Past(std::ptrdiff_t j) const;  // u[j] for k - d - 1 <= j < k
+
+  const SampledPlant* plant_;
+  std::vector<double> x_, next_;
+  std::vector<double> ring_;  // the last d + 1 inputs
+  double u_before_;
+  std::ptrdiff_t k_ = 0;
+};
+
 /// Writes y[k], k = 0..u.size()-1, into `y` (same size as `u`). Reuses the caller's
 /// buffer: this is the form for loops that simulate many times.
 /// @throws identune::InvalidInput if sizes differ or `initial.x` has the wrong size.

@@ -1,0 +1,56 @@
+// The sampled-data loop a drive runs: at t_k = k Ts the controller reads y[k] and applies
+// u[k] through a zero-order hold to the plant (exact ZOH with fractional deadtime,
+// analysis/discretization.h), starting from rest. This is the loop the tuner scores
+// (the paper's Eq. 14) and the one the firmware header implements.
+//
+//   ClosedLoopOptions options;                       // Ts 1 ms, 2 s, unit step
+//   const ClosedLoopResponse response = SimulateClosedLoop(g, gains, options);
+//   double ise = response.ise;                       // Ts sum (r - y)^2
+//
+// ISE = Ts sum_{k=0}^{n-1} (r[k] - y[k])^2 and IAE = Ts sum |r[k] - y[k]| (left rectangle
+// over the horizon, n = round(horizon/Ts)). SimulateWithoutController feeds r/K straight
+// to the plant (K its static gain), the open-loop comparison of the paper's Fig. 16.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "identune/analysis/step_info.h"
+#include "identune/analysis/transfer_function.h"
+#include "identune/design/refined_pid.h"
+
+namespace identune::design {
+
+struct ClosedLoopOptions {
+  double Ts = 0.001;       ///< sample time [s], > 0
+  double horizon_s = 2.0;  ///< simulated time [s], >= 10 Ts
+  /// r[k] for k = 0..n-1; empty: a unit step. Must have n samples when given.
+  std::vector<double> reference;
+  double load_disturbance = 0.0;         ///< step added to the plant input [input unit]
+  double load_disturbance_time_s = 0.0;  ///< when it starts [s]
+
+  bool IsValid(std::string* why) const;
+  /// n = round(horizon_s / Ts).
+  std::size_t samples() const;
+};
+
+struct ClosedLoopResponse {
+  std::vector<double> time, r, y, u, e;  ///< n samples each; u is the controller output
+  double ise = 0.0;
+  double iae = 0.0;
+  /// Step characteristics when the reference is a step (constant), else absent.
+  std::optional<analysis::StepInfo> step;
+};
+
+/// @throws identune::InvalidInput for invalid options or a plant that cannot close a
+///         sampled loop (biproper without deadtime).
+ClosedLoopResponse SimulateClosedLoop(const analysis::TransferFunction& plant,
+                                      const PidGains& gains, const ClosedLoopOptions& options);
+
+/// u = r / K without feedback. @throws identune::InvalidInput also for a plant without a
+///         finite non-zero static gain.
+ClosedLoopResponse SimulateWithoutController(const analysis::TransferFunction& plant,
+                                             const ClosedLoopOptions& options);
+
+}  // namespace identune::design

@@ -1,0 +1,110 @@
+// The refined PID of Astrom and Hagglund used by the paper (its Eqs. 10-13): set-point
+// weight b on the proportional term, derivative on the measurement only with a first-order
+// filter N, integral on the error, output limits and anti-windup by tracking.
+//
+//   const PidGains gains(1.5396, 0.5203, 0.01808, 1.6685, 10.0);   // the paper's Table 3
+//   RefinedPid pid(gains, 0.001);                                 // Ts = 1 ms
+//   pid.Reset(y0);
+//   double u = pid.Step(r, y);                                     // once per sample
+//
+// Continuous form (standard, seconds):
+//   feedback   C(s) = Kp (1 + 1/(Ti s) + Td s / (1 + Td s / N))
+//   set point  F(s) = Kp (b + 1/(Ti s)),   u = F r - C y   (derivative on y only)
+// Discrete algorithm, h = Ts, evaluated left to right exactly as written: it is what the
+// closed-loop simulation runs and what the exported firmware header runs, so both round
+// identically (the library is compiled with -ffp-contract=off: no fused multiply-adds).
+//   bi = Kp h / Ti;  ad = Td / (Td + N h);  bd = Kp N ad;  ao = h / Tt
+//   P = Kp (b r - y)
+//   D = ad D - bd (y - y_prev)
+//   v = P + I + D
+//   u = clamp(v, umin, umax)
+//   I = I + bi (r - y) + ao (u - v)
+//   y_prev = y
+// Reset: I = 0, D = 0, y_prev = y0. Defaults: Tt = sqrt(Ti Td) (Ti when Td = 0), limits
+// infinite. The derivative is backward-difference discretised (stable for any h).
+#pragma once
+
+#include <cmath>
+#include <limits>
+#include <optional>
+
+#include "identune/analysis/transfer_function.h"
+
+namespace identune::design {
+
+/// Validated, immutable controller parameters.
+class PidGains {
+ public:
+  /// @param Kp  proportional gain, finite and != 0
+  /// @param Ti  integral time [s], finite and > 0
+  /// @param Td  derivative time [s], finite and >= 0
+  /// @param b   set-point weight, finite and >= 0
+  /// @param N   derivative filter constant, finite and > 0 (typically 3 to 20)
+  /// @param umin, umax  output limits, umin < umax (infinite when absent)
+  /// @param Tt  anti-windup tracking time [s], > 0; default sqrt(Ti Td), or Ti if Td = 0
+  /// @throws identune::InvalidInput naming the parameter and the rule, e.g. "Ti 0 s is not
+  ///         positive", "umin 5 is not below umax 1".
+  PidGains(double Kp, double Ti, double Td, double b, double N,
+           std::optional<double> umin = std::nullopt, std::optional<double> umax = std::nullopt,
+           std::optional<double> Tt = std::nullopt);
+
+  double Kp() const { return Kp_; }
+  double Ti() const { return Ti_; }
+  double Td() const { return Td_; }
+  double b() const { return b_; }
+  double N() const { return N_; }
+  double Tt() const { return Tt_; }
+  /// -infinity when absent.
+  double umin() const { return umin_; }
+  /// +infinity when absent.
+  double umax() const { return umax_; }
+  bool has_limits() const { return std::isfinite(umin_) || std::isfinite(umax_); }
+
+  /// C(s), the feedback path from y (sign: u = ... - C y), as a transfer function.
+  analysis::TransferFunction Feedback() const;
+  /// F(s), the set-point path from r.
+  analysis::TransferFunction SetPoint() const;
+
+ private:
+  double Kp_, Ti_, Td_, b_, N_, Tt_, umin_, umax_;
+};
+
+/// The discrete coefficients of the algorithm above for sample time Ts.
+struct PidCoefficients {
+  double Kp = 0.0, b = 0.0, bi = 0.0, ad = 0.0, bd = 0.0, ao = 0.0;
+  double umin = -std::numeric_limits<double>::infinity();
+  double umax = std::numeric_limits<double>::infinity();
+};
+
+/// @throws identune::InvalidInput unless Ts is finite and > 0.
+PidCoefficients Discretise(const PidGains& gains, double Ts);
+
+/// The controller's state and one-sample step.
+class RefinedPid {
+ public:
+  RefinedPid(const PidGains& gains, double Ts) : c_(Discretise(gains, Ts)) {}
+  explicit RefinedPid(const PidCoefficients& coefficients) : c_(coefficients) {}
+
+  /// I = 0, D = 0, y_prev = y0.
+  void Reset(double y0) {
+    I_ = 0.0;
+    D_ = 0.0;
+    y_prev_ = y0;
+  }
+
+  /// One sample: reads r and y, returns u (the header's algorithm, line by line). Defined
+  /// in the library, which is compiled without floating-point contraction.
+  double Step(double r, double y);
+
+  double integral() const { return I_; }
+  double derivative() const { return D_; }
+  const PidCoefficients& coefficients() const { return c_; }
+
+ private:
+  PidCoefficients c_;
+  double I_ = 0.0;
+  double D_ = 0.0;
+  double y_prev_ = 0.0;
+};
+
+}  // namespace identune::design

@@ -1,0 +1,78 @@
+#include "identune/design/refined_pid.h"
+
+#include <fmt/format.h>
+
+#include <cmath>
+
+#include "identune/analysis/error.h"
+
+namespace identune::design {
+namespace {
+
+double Finite(double value, const char* name) {
+  if (!std::isfinite(value)) throw InvalidInput(fmt::format("{} is not a finite number", name));
+  return value;
+}
+
+}  // namespace
+
+PidGains::PidGains(double Kp, double Ti, double Td, double b, double N, std::optional<double> umin,
+                   std::optional<double> umax, std::optional<double> Tt)
+    : Kp_(Finite(Kp, "Kp")),
+      Ti_(Finite(Ti, "Ti")),
+      Td_(Finite(Td, "Td")),
+      b_(Finite(b, "b")),
+      N_(Finite(N, "N")) {
+  if (Kp_ == 0.0) throw InvalidInput("Kp is 0");
+  if (Ti_ <= 0.0) throw InvalidInput(fmt::format("Ti {} s is not positive", Ti_));
+  if (Td_ < 0.0) throw InvalidInput(fmt::format("Td {} s is negative", Td_));
+  if (b_ < 0.0) throw InvalidInput(fmt::format("b {} is negative", b_));
+  if (N_ <= 0.0) throw InvalidInput(fmt::format("N {} is not positive", N_));
+  umin_ = umin ? Finite(*umin, "umin") : -std::numeric_limits<double>::infinity();
+  umax_ = umax ? Finite(*umax, "umax") : std::numeric_limits<double>::infinity();
+  if (!(umin_ < umax_))
+    throw InvalidInput(fmt::format("umin {} is not below umax {}", umin_, umax_));
+  Tt_ = Tt ? Finite(*Tt, "Tt") : (Td_ > 0.0 ? std::sqrt(Ti_ * Td_) : Ti_);
+  if (Tt_ <= 0.0) throw InvalidInput(fmt::format("Tt {} s is not positive", Tt_));
+}
+
+analysis::TransferFunction PidGains::Feedback() const {
+  // Kp [(Ti Tf + Ti Td) s^2 + (Ti + Tf) s + 1] / [Ti Tf s^2 + Ti s], Tf = Td/N.
+  if (Td_ == 0.0) return analysis::TransferFunction({Kp_ * Ti_, Kp_}, {Ti_, 0.0});
+  const double Tf = Td_ / N_;
+  return analysis::TransferFunction({Kp_ * (Ti_ * Tf + Ti_ * Td_), Kp_ * (Ti_ + Tf), Kp_},
+                                    {Ti_ * Tf, Ti_, 0.0});
+}
+
+analysis::TransferFunction PidGains::SetPoint() const {
+  if (b_ == 0.0) return analysis::TransferFunction({Kp_}, {Ti_, 0.0});
+  return analysis::TransferFunction({Kp_ * b_ * Ti_, Kp_}, {Ti_, 0.0});
+}
+
+PidCoefficients Discretise(const PidGains& gains, double Ts) {
+  if (!std::isfinite(Ts) || Ts <= 0.0)
+    throw InvalidInput(fmt::format("Ts {} s is not positive", Ts));
+  PidCoefficients c;
+  const double h = Ts;
+  c.Kp = gains.Kp();
+  c.b = gains.b();
+  c.bi = gains.Kp() * h / gains.Ti();
+  c.ad = gains.Td() / (gains.Td() + gains.N() * h);
+  c.bd = gains.Kp() * gains.N() * c.ad;
+  c.ao = h / gains.Tt();
+  c.umin = gains.umin();
+  c.umax = gains.umax();
+  return c;
+}
+
+double RefinedPid::Step(double r, double y) {
+  const double P = c_.Kp * (c_.b * r - y);
+  D_ = c_.ad * D_ - c_.bd * (y - y_prev_);
+  const double v = P + I_ + D_;
+  const double u = v < c_.umin ? c_.umin : (v > c_.umax ? c_.umax : v);
+  I_ = I_ + c_.bi * (r - y) + c_.ao * (u - v);
+  y_prev_ = y;
+  return u;
+}
+
+}  // namespace identune::design

@@ -1,0 +1,74 @@
+#include "identune/design/closed_loop.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "identune/analysis/error.h"
+
+namespace identune::design {
+namespace {
+
+using ::testing::HasSubstr;
+using ::testing::ThrowsMessage;
+
+TEST(SimulateClosedLoop, MatchesAHandWrittenSampledLoopWithWholeSampleDelay) {
+  // K/(tau s + 1) with a deadtime of 3 samples, sampled exactly:
+  //   y[k+1] = a y[k] + K (1 - a) u[k-3], a = e^(-Ts/tau),
+  // and a PI controller with b = 1 written out here: u = Kp (r - y) + I, I += bi (r - y).
+  const double K = 2.0, tau = 0.05, Ts = 0.001, Kp = 0.8, Ti = 0.06;
+  const analysis::TransferFunction plant({K}, {tau, 1.0}, 3 * Ts);
+  ClosedLoopOptions options;
+  options.Ts = Ts;
+  options.horizon_s = 0.5;
+  const ClosedLoopResponse response =
+      SimulateClosedLoop(plant, PidGains(Kp, Ti, 0.0, 1.0, 10.0), options);
+  const double a = std::exp(-Ts / tau), bi = Kp * Ts / Ti;
+  std::vector<double> u_history;
+  double y = 0.0, I = 0.0;
+  for (std::size_t k = 0; k < response.y.size(); ++k) {
+    ASSERT_NEAR(response.y[k], y, 1e-12) << k;
+    const double u = Kp * (1.0 - y) + I;
+    I += bi * (1.0 - y);
+    ASSERT_NEAR(response.u[k], u, 1e-12) << k;
+    u_history.push_back(u);
+    const double delayed = k >= 3 ? u_history[k - 3] : 0.0;
+    y = a * y + K * (1.0 - a) * delayed;
+  }
+  ASSERT_TRUE(response.step.has_value());
+  double ise = 0.0;
+  for (const double e : response.e) ise += Ts * e * e;
+  EXPECT_NEAR(response.ise, ise, 1e-15);
+  EXPECT_NEAR(response.y.back(), 1.0, 1e-3);  // integral action removes the error
+}
+
+TEST(SimulateClosedLoop, PaperLoopTracksAStepWithExactDeadtime) {
+  const analysis::TransferFunction plant({1778}, {1, 81.15, 1813}, 0.0188);
+  const PidGains paper(1.5396, 0.5203, 0.01808, 1.6685, 10.0);
+  const ClosedLoopResponse response = SimulateClosedLoop(plant, paper, {});
+  ASSERT_EQ(response.y.size(), 2000u);
+  EXPECT_NEAR(response.y.back(), 1.0, 0.01);
+  EXPECT_EQ(response.y[18], 0.0);  // nothing arrives before the 18.8-sample deadtime
+  EXPECT_GT(response.y[19], 0.0);
+}
+
+TEST(SimulateWithoutController, FeedsTheInverseStaticGainAndSettlesAtTheReference) {
+  const analysis::TransferFunction plant({1778}, {1, 81.15, 1813}, 0.0188);
+  const ClosedLoopResponse response = SimulateWithoutController(plant, {});
+  EXPECT_NEAR(response.u.front(), 1813.0 / 1778.0, 1e-12);
+  EXPECT_NEAR(response.y.back(), 1.0, 1e-6);
+}
+
+TEST(ClosedLoopOptions, RejectsReferenceOfTheWrongLength) {
+  ClosedLoopOptions options;
+  options.reference = std::vector<double>(10, 1.0);
+  EXPECT_THAT(
+      [&] {
+        SimulateWithoutController(analysis::TransferFunction({1}, {1, 1}), options);
+      },
+      ThrowsMessage<InvalidInput>(HasSubstr("reference has 10 samples, the horizon 2000")));
+}
+
+}  // namespace
+}  // namespace identune::design
