@@ -25,7 +25,11 @@ namespace {
 void WriteFileAtomically(const std::filesystem::path& path, std::string_view content) {
   const std::filesystem::path folder =
       path.has_parent_path() ? path.parent_path() : std::filesystem::path(".");
-  std::string temporary = (folder / ("." + path.filename().string() + ".XXXXXX")).string();
+  // Built piecewise: GCC 12 warns falsely (-Wrestrict) on "." + std::string.
+  std::string name(".");
+  name += path.filename().string();
+  name += ".XXXXXX";
+  std::string temporary = (folder / name).string();
   const int fd = ::mkstemp(temporary.data());
   if (fd < 0) Fail(path, "create a temporary file beside it");
   const char* data = content.data();
