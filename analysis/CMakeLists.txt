@@ -6,5 +6,6 @@ identune_add_library(analysis
     src/discretization.cpp
     src/simulation.cpp
     src/step_info.cpp
+    src/loop_analysis.cpp
   PUBLIC_DEPS Eigen3::Eigen
   PRIVATE_DEPS fmt::fmt)

@@ -64,17 +64,40 @@ std::optional<double> TransferFunction::StaticGain() const {
   return num_.back() / den0;
 }
 
-std::vector<std::complex<double>> TransferFunction::Poles() const {
-  const int n = order();
-  if (n == 0) return {};
+namespace {
+
+// Roots of a polynomial (descending powers, leading coefficient != 0) from the eigenvalues
+// of its companion matrix.
+std::vector<std::complex<double>> Roots(const std::vector<double>& p) {
+  const int n = static_cast<int>(p.size()) - 1;
+  if (n <= 0) return {};
   Eigen::MatrixXd companion = Eigen::MatrixXd::Zero(n, n);
   for (int i = 0; i < n; ++i) {
-    companion(0, i) = -den_[static_cast<std::size_t>(i + 1)];
+    companion(0, i) = -p[static_cast<std::size_t>(i + 1)] / p.front();
     if (i + 1 < n) companion(i + 1, i) = 1.0;
   }
   const Eigen::EigenSolver<Eigen::MatrixXd> solver(companion, /*computeEigenvectors=*/false);
   const Eigen::VectorXcd values = solver.eigenvalues();
   return {values.data(), values.data() + values.size()};
+}
+
+std::vector<double> Convolve(const std::vector<double>& a, const std::vector<double>& b) {
+  std::vector<double> c(a.size() + b.size() - 1, 0.0);
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    for (std::size_t j = 0; j < b.size(); ++j) c[i + j] += a[i] * b[j];
+  }
+  return c;
+}
+
+}  // namespace
+
+std::vector<std::complex<double>> TransferFunction::Poles() const { return Roots(den_); }
+
+std::vector<std::complex<double>> TransferFunction::Zeros() const { return Roots(num_); }
+
+TransferFunction Series(const TransferFunction& first, const TransferFunction& second) {
+  return TransferFunction(Convolve(first.num(), second.num()), Convolve(first.den(), second.den()),
+                          first.delay_s() + second.delay_s());
 }
 
 }  // namespace identune::analysis

@@ -7,4 +7,5 @@ identune_add_test(analysis_test
     simulation_test.cpp
     step_info_test.cpp
     zoh_kernel_test.cpp
+    loop_analysis_test.cpp
   LIBS identune::analysis)

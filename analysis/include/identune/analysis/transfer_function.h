@@ -51,6 +51,9 @@ class TransferFunction {
   /// G(0) = num(0)/den(0); std::nullopt when den(0) = 0 (integrating plant).
   std::optional<double> StaticGain() const;
 
+  /// Roots of num(s) [rad/s], as Poles() does for den(s).
+  std::vector<std::complex<double>> Zeros() const;
+
   /// Roots of den(s) [rad/s], from the eigenvalues of its companion matrix; complex
   /// conjugate pairs appear as both members. Empty for a static gain.
   std::vector<std::complex<double>> Poles() const;
@@ -60,6 +63,9 @@ class TransferFunction {
   std::vector<double> den_;
   double delay_s_;
 };
+
+/// G1(s) G2(s): the series connection, deadtimes added.
+TransferFunction Series(const TransferFunction& first, const TransferFunction& second);
 
 /// Value of a real polynomial (descending powers) at a complex point, by Horner's rule.
 std::complex<double> EvaluatePolynomial(const std::vector<double>& coefficients,

@@ -1,0 +1,99 @@
+// Robustness of a feedback loop L(s) = C(s) G(s) e^(-theta s) with the deadtime exact:
+// every gain and phase crossover with its margin (as MATLAB's allmargin), the delay margin,
+// the peak sensitivities Ms = max |1/(1+L)| (the paper's Eq. 17) and Mt = max |L/(1+L)|,
+// and closed-loop stability by the Nyquist criterion on the delayed loop.
+//
+//   const TransferFunction L = Series(gains.Feedback(), plant);
+//   const LoopAnalysis a = AnalyzeLoop(L);
+//   if (a.nyquist.stable && a.peaks.Ms <= 1.4) ...
+//
+// Method. The phase is computed factor by factor, arg L(jw) = arg k + sum arg(jw - z_i) -
+// sum arg(jw - p_i) - w theta, so it is continuous from w -> 0+ (-90 degrees per
+// integrator) without any grid unwrapping. Features (|poles|, |zeros|, 1/theta) set a
+// logarithmic grid, 60 points per decade and denser around each feature; every sign change
+// of |L| - 1 and of the phase through -180 + 360 k, and every local maximum of |S| and
+// |T|, is then refined by bisection or golden-section search to machine precision in w.
+// A crossing that falls exactly on a grid point is recorded once.
+//
+// Nyquist: Z = P + N, with P the open-loop poles in the right half plane and N the
+// clockwise encirclements of -1 by L(jw), w from -inf to inf, the contour indented to the
+// right of integrators at s = 0. The winding of 1 + L is tracked on the grid, subdivided
+// wherever its angle moves more than 30 degrees between neighbours.
+//
+// Conventions. Phase margins are in (-180, 180] degrees; the delay margin of a gain
+// crossing is PM [rad]/w_c with PM taken in [0, 360) degrees (the extra delay that brings
+// that crossing onto -1). Headline margins: the gain margin closest to 1 (in |log GM|), the
+// phase margin smallest in magnitude, the smallest delay margin. Absent quantities are
+// std::nullopt (no phase crossover: no gain margin).
+#pragma once
+
+#include <optional>
+#include <vector>
+
+#include "identune/analysis/transfer_function.h"
+
+namespace identune::analysis {
+
+struct GainCrossing {
+  double frequency_rad_per_s = 0.0;
+  double phase_margin_deg = 0.0;
+  double delay_margin_s = 0.0;
+};
+
+struct PhaseCrossing {
+  double frequency_rad_per_s = 0.0;
+  double gain_margin = 0.0;  ///< 1/|L| at the crossing (absolute)
+};
+
+struct Margins {
+  std::vector<GainCrossing> gain_crossings;    ///< increasing frequency
+  std::vector<PhaseCrossing> phase_crossings;  ///< increasing frequency
+  std::optional<double> gain_margin;
+  std::optional<double> gain_margin_db;
+  std::optional<double> phase_crossover_rad_per_s;
+  std::optional<double> phase_margin_deg;
+  std::optional<double> gain_crossover_rad_per_s;
+  std::optional<double> delay_margin_s;
+};
+
+struct Peaks {
+  double Ms = 0.0;
+  double Ms_frequency_rad_per_s = 0.0;
+  double Mt = 0.0;
+  double Mt_frequency_rad_per_s = 0.0;
+  /// max |C/(1+L)| when the controller is given.
+  std::optional<double> noise_to_control_peak;
+};
+
+struct NyquistVerdict {
+  bool stable = false;
+  int encirclements = 0;  ///< clockwise encirclements of -1
+  int open_loop_rhp_poles = 0;
+  int closed_loop_rhp_poles = 0;  ///< Z = P + N
+};
+
+struct LoopAnalysis {
+  Margins margins;
+  Peaks peaks;
+  NyquistVerdict nyquist;
+};
+
+/// @param loop        L(s), strictly proper when it has a deadtime
+/// @param controller  C(s), for the noise-to-control peak (optional)
+/// @throws identune::InvalidInput for a biproper loop with deadtime (its Nyquist curve
+///         does not end) or open-loop poles on the imaginary axis other than s = 0.
+LoopAnalysis AnalyzeLoop(const TransferFunction& loop,
+                         const std::optional<TransferFunction>& controller = std::nullopt);
+
+/// The plant alone: the first phase crossover w180, Ku = 1/|G(j w180)| and Tu = 2 pi/w180.
+struct UltimateGain {
+  std::optional<double> Ku;
+  std::optional<double> w180_rad_per_s;
+  std::optional<double> Tu_s;
+};
+UltimateGain ComputeUltimateGain(const TransferFunction& plant);
+
+/// arg L(jw) [rad], continuous from w -> 0+ as described above (exposed for plots/tests).
+double ContinuousPhase(const TransferFunction& loop, double frequency_rad_per_s);
+
+}  // namespace identune::analysis

@@ -1,0 +1,323 @@
+#include "identune/analysis/loop_analysis.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <functional>
+#include <numbers>
+
+#include "identune/analysis/error.h"
+
+namespace identune::analysis {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr double kPointsPerDecade = 60.0;
+constexpr double kMaxWindingStep = kPi / 6.0;  // subdivide when 1 + L turns more than 30 deg
+
+// L(s) kept as gain, roots and deadtime, so that its phase is a sum of continuous terms.
+struct Factored {
+  double gain = 1.0;  // leading coefficient of num (den is monic)
+  std::vector<std::complex<double>> zeros, poles;
+  int origin_zeros = 0, origin_poles = 0;
+  double delay_s = 0.0;
+  double phase_shift = 0.0;  // multiple of 2 pi making the phase start at its w -> 0+ value
+  const TransferFunction* tf = nullptr;
+};
+
+bool AtOrigin(std::complex<double> root, double scale) { return std::abs(root) <= 1e-12 * scale; }
+
+// arg(jw - r), continuous in w > 0 for any root off the imaginary axis.
+double FactorPhase(std::complex<double> root, double w) {
+  const double re = -root.real(), im = w - root.imag();
+  double angle = std::atan2(im, re);
+  if (re < 0.0 && angle < 0.0) angle += 2.0 * kPi;  // right-half-plane roots: branch (0, 2 pi)
+  return angle;
+}
+
+double RawPhase(const Factored& f, double w) {
+  double phase = f.gain < 0.0 ? kPi : 0.0;
+  for (const auto& z : f.zeros) phase += FactorPhase(z, w);
+  for (const auto& p : f.poles) phase -= FactorPhase(p, w);
+  phase += (f.origin_zeros - f.origin_poles) * kPi / 2.0;
+  return phase - w * f.delay_s;
+}
+
+Factored Factor(const TransferFunction& loop) {
+  Factored f;
+  f.tf = &loop;
+  f.gain = loop.num().front();
+  f.delay_s = loop.delay_s();
+  double scale = 1.0;
+  for (const double c : loop.den()) scale = std::max(scale, std::abs(c));
+  for (const auto& z : loop.Zeros()) {
+    if (AtOrigin(z, scale))
+      ++f.origin_zeros;
+    else
+      f.zeros.push_back(z);
+  }
+  for (const auto& p : loop.Poles()) {
+    if (AtOrigin(p, scale))
+      ++f.origin_poles;
+    else
+      f.poles.push_back(p);
+  }
+  // Expected phase at w -> 0+: -90 degrees per net integrator, and -180 more for a negative
+  // low-frequency gain (the sign of the product of the remaining factors at s = 0).
+  std::complex<double> low = f.gain;
+  for (const auto& z : f.zeros) low *= -z;
+  for (const auto& p : f.poles) low /= -p;
+  const double expected =
+      -(f.origin_poles - f.origin_zeros) * kPi / 2.0 - (low.real() < 0 ? kPi : 0.0);
+  const double raw0 = RawPhase(f, 0.0);
+  f.phase_shift = 2.0 * kPi * std::round((expected - raw0) / (2.0 * kPi));
+  return f;
+}
+
+double Phase(const Factored& f, double w) { return RawPhase(f, w) + f.phase_shift; }
+
+std::complex<double> Value(const Factored& f, double w) { return f.tf->Evaluate({0.0, w}); }
+
+std::vector<double> Grid(const Factored& f) {
+  std::vector<double> features;
+  std::vector<double> extra;
+  for (const auto* roots : {&f.poles, &f.zeros}) {
+    for (const auto& r : *roots) {
+      const double m = std::abs(r);
+      features.push_back(m);
+      const double width = std::max(std::abs(r.real()), 1e-6 * m);
+      for (const double k : {-2.0, -1.0, -0.5, 0.0, 0.5, 1.0, 2.0}) {
+        if (m + k * width > 0) extra.push_back(m + k * width);
+      }
+    }
+  }
+  if (f.delay_s > 0.0) features.push_back(1.0 / f.delay_s);
+  if (features.empty()) features.push_back(1.0);
+  const auto [lo_it, hi_it] = std::minmax_element(features.begin(), features.end());
+  double lo = *lo_it * 1e-3, hi = *hi_it * 1e3;
+  // Far enough up that |L| has fallen well below 1 (crossovers of a high-gain loop).
+  for (int i = 0; i < 40 && std::abs(Value(f, hi)) > 1e-3; ++i) hi *= 10.0;
+  for (int i = 0; i < 40 && f.origin_poles == 0 && std::abs(Value(f, lo)) < 1.0 &&
+                  std::abs(f.tf->StaticGain().value_or(0.0)) > 1.0;
+       ++i) {
+    lo /= 10.0;
+  }
+  const int count = static_cast<int>(std::ceil(std::log10(hi / lo) * kPointsPerDecade)) + 1;
+  std::vector<double> w(static_cast<std::size_t>(count));
+  for (int i = 0; i < count; ++i) {
+    w[static_cast<std::size_t>(i)] = lo * std::pow(hi / lo, static_cast<double>(i) / (count - 1));
+  }
+  for (const double e : extra) {
+    if (e > lo && e < hi) w.push_back(e);
+  }
+  std::sort(w.begin(), w.end());
+  w.erase(std::unique(w.begin(), w.end()), w.end());
+  return w;
+}
+
+// The w in [a, b] where g changes class, by bisection in log w (g(a) and g(b) differ).
+double Bisect(const std::function<bool(double)>& above, double a, double b) {
+  const bool at_a = above(a);
+  for (int i = 0; i < 200 && b - a > 1e-15 * b; ++i) {
+    const double m = std::sqrt(a * b);
+    if (above(m) == at_a)
+      a = m;
+    else
+      b = m;
+  }
+  return 0.5 * (a + b);
+}
+
+// The maximiser of g on [a, b] (unimodal there), golden section in log w.
+double GoldenMax(const std::function<double(double)>& g, double a, double b) {
+  const double r = (std::sqrt(5.0) - 1.0) / 2.0;
+  double x = std::log(a), y = std::log(b);
+  double c = y - r * (y - x), d = x + r * (y - x);
+  double gc = g(std::exp(c)), gd = g(std::exp(d));
+  for (int i = 0; i < 200 && y - x > 1e-14; ++i) {
+    if (gc > gd) {
+      y = d;
+      d = c;
+      gd = gc;
+      c = y - r * (y - x);
+      gc = g(std::exp(c));
+    } else {
+      x = c;
+      c = d;
+      gc = gd;
+      d = x + r * (y - x);
+      gd = g(std::exp(d));
+    }
+  }
+  return std::exp(0.5 * (x + y));
+}
+
+struct Peak {
+  double value = 0.0;
+  double frequency = 0.0;
+};
+
+Peak MaximiseOnGrid(const std::vector<double>& w, const std::function<double(double)>& g) {
+  std::vector<double> values(w.size());
+  for (std::size_t i = 0; i < w.size(); ++i) values[i] = g(w[i]);
+  Peak best{values.front(), w.front()};
+  for (std::size_t i = 0; i < w.size(); ++i) {
+    const bool left = i == 0 || values[i] >= values[i - 1];
+    const bool right = i + 1 == w.size() || values[i] >= values[i + 1];
+    if (!left || !right) continue;
+    double at = w[i];
+    if (i > 0 && i + 1 < w.size()) at = GoldenMax(g, w[i - 1], w[i + 1]);
+    const double value = std::max(g(at), values[i]);
+    if (value > best.value) best = {value, value == values[i] ? w[i] : at};
+  }
+  return best;
+}
+
+double Wrap180(double degrees) {
+  double wrapped = std::fmod(degrees + 180.0, 360.0);
+  if (wrapped <= 0.0) wrapped += 360.0;
+  return wrapped - 180.0;
+}
+
+Margins ComputeMargins(const Factored& f, const std::vector<double>& w) {
+  Margins m;
+  // Gain crossings: |L| = 1.
+  auto above_one = [&](double x) { return std::abs(Value(f, x)) >= 1.0; };
+  for (std::size_t i = 0; i + 1 < w.size(); ++i) {
+    if (above_one(w[i]) == above_one(w[i + 1])) continue;
+    const double wc = Bisect(above_one, w[i], w[i + 1]);
+    const double phase_deg = Phase(f, wc) * 180.0 / kPi;
+    GainCrossing c;
+    c.frequency_rad_per_s = wc;
+    c.phase_margin_deg = Wrap180(180.0 + phase_deg);
+    const double positive =
+        c.phase_margin_deg < 0.0 ? c.phase_margin_deg + 360.0 : c.phase_margin_deg;
+    c.delay_margin_s = positive * kPi / 180.0 / wc;
+    m.gain_crossings.push_back(c);
+  }
+  // Phase crossings: arg L = -180 + 360 k. Class = floor((phase + pi)/(2 pi)).
+  auto level_class = [&](double x) { return std::floor((Phase(f, x) + kPi) / (2.0 * kPi)); };
+  for (std::size_t i = 0; i + 1 < w.size(); ++i) {
+    const double ca = level_class(w[i]), cb = level_class(w[i + 1]);
+    if (ca == cb) continue;
+    // Every level between the two classes is crossed (the phase moves little per step).
+    for (double k = std::min(ca, cb) + 1.0; k <= std::max(ca, cb); k += 1.0) {
+      auto above = [&](double x) { return (Phase(f, x) + kPi) / (2.0 * kPi) >= k; };
+      const double wp = Bisect(above, w[i], w[i + 1]);
+      m.phase_crossings.push_back({wp, 1.0 / std::abs(Value(f, wp))});
+    }
+  }
+  for (const auto& c : m.phase_crossings) {
+    if (!m.gain_margin || std::abs(std::log(c.gain_margin)) < std::abs(std::log(*m.gain_margin))) {
+      m.gain_margin = c.gain_margin;
+      m.phase_crossover_rad_per_s = c.frequency_rad_per_s;
+    }
+  }
+  if (m.gain_margin) m.gain_margin_db = 20.0 * std::log10(*m.gain_margin);
+  for (const auto& c : m.gain_crossings) {
+    if (!m.phase_margin_deg || std::abs(c.phase_margin_deg) < std::abs(*m.phase_margin_deg)) {
+      m.phase_margin_deg = c.phase_margin_deg;
+      m.gain_crossover_rad_per_s = c.frequency_rad_per_s;
+    }
+    if (!m.delay_margin_s || c.delay_margin_s < *m.delay_margin_s)
+      m.delay_margin_s = c.delay_margin_s;
+  }
+  return m;
+}
+
+NyquistVerdict Nyquist(const Factored& f, const std::vector<double>& w) {
+  NyquistVerdict v;
+  for (const auto& p : f.poles) {
+    if (p.real() > 0.0) ++v.open_loop_rhp_poles;
+  }
+  // Winding of 1 + L along w in (0+, inf), subdividing large turns.
+  auto angle = [&](double x) { return std::arg(1.0 + Value(f, x)); };
+  double total = 0.0;
+  std::function<void(double, double, double, double, int)> walk =
+      [&](double a, double b, double angle_a, double angle_b, int depth) {
+        double step = angle_b - angle_a;
+        step -= 2.0 * kPi * std::round(step / (2.0 * kPi));
+        if (std::abs(step) > kMaxWindingStep && depth < 40) {
+          const double m = std::sqrt(a * b);
+          const double angle_m = angle(m);
+          walk(a, m, angle_a, angle_m, depth + 1);
+          walk(m, b, angle_m, angle_b, depth + 1);
+          return;
+        }
+        total += step;
+      };
+  double previous = angle(w.front());
+  for (std::size_t i = 1; i < w.size(); ++i) {
+    const double next = angle(w[i]);
+    walk(w[i - 1], w[i], previous, next, 0);
+    previous = next;
+  }
+  // The mirrored half (negative w) turns by the same amount; the indentation around n
+  // integrators turns L, and so 1 + L, by -n pi.
+  const double winding = (2.0 * total - (f.origin_poles - f.origin_zeros) * kPi) / (2.0 * kPi);
+  v.encirclements = -static_cast<int>(std::lround(winding));  // clockwise
+  v.closed_loop_rhp_poles = v.open_loop_rhp_poles + v.encirclements;
+  v.stable = v.closed_loop_rhp_poles == 0;
+  return v;
+}
+
+void Validate(const TransferFunction& loop, const Factored& f) {
+  if (loop.delay_s() > 0.0 && loop.is_biproper()) {
+    throw InvalidInput("a biproper loop with deadtime has a Nyquist curve that does not end");
+  }
+  for (const auto& p : f.poles) {
+    if (std::abs(p.real()) <= 1e-12 * std::abs(p)) {
+      throw InvalidInput(fmt::format(
+          "open-loop pole {}{:+}j on the imaginary axis: only poles at s = 0 are supported",
+          p.real(), p.imag()));
+    }
+  }
+}
+
+}  // namespace
+
+double ContinuousPhase(const TransferFunction& loop, double frequency_rad_per_s) {
+  return Phase(Factor(loop), frequency_rad_per_s);
+}
+
+LoopAnalysis AnalyzeLoop(const TransferFunction& loop,
+                         const std::optional<TransferFunction>& controller) {
+  const Factored f = Factor(loop);
+  Validate(loop, f);
+  const std::vector<double> w = Grid(f);
+  LoopAnalysis a;
+  a.margins = ComputeMargins(f, w);
+  const Peak s = MaximiseOnGrid(w, [&](double x) { return 1.0 / std::abs(1.0 + Value(f, x)); });
+  const Peak t = MaximiseOnGrid(w, [&](double x) {
+    const std::complex<double> L = Value(f, x);
+    return std::abs(L / (1.0 + L));
+  });
+  a.peaks.Ms = s.value;
+  a.peaks.Ms_frequency_rad_per_s = s.frequency;
+  a.peaks.Mt = t.value;
+  a.peaks.Mt_frequency_rad_per_s = t.frequency;
+  if (controller) {
+    const Peak u = MaximiseOnGrid(w, [&](double x) {
+      return std::abs(controller->Evaluate({0.0, x}) / (1.0 + Value(f, x)));
+    });
+    a.peaks.noise_to_control_peak = u.value;
+  }
+  a.nyquist = Nyquist(f, w);
+  return a;
+}
+
+UltimateGain ComputeUltimateGain(const TransferFunction& plant) {
+  const Factored f = Factor(plant);
+  const Margins m = ComputeMargins(f, Grid(f));
+  UltimateGain u;
+  if (m.phase_crossings.empty()) return u;
+  const PhaseCrossing& first = m.phase_crossings.front();
+  u.w180_rad_per_s = first.frequency_rad_per_s;
+  u.Ku = first.gain_margin;
+  u.Tu_s = 2.0 * kPi / first.frequency_rad_per_s;
+  return u;
+}
+
+}  // namespace identune::analysis
