@@ -484,37 +484,37 @@ Refined Refine(const std::vector<IoData>& experiments, const std::vector<std::si
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(normal);
   const Eigen::VectorXd roots = eigen.eigenvalues().cwiseMax(0.0).cwiseSqrt();
   Eigen::MatrixXd root = roots.asDiagonal() * eigen.eigenvectors().transpose();
-  std::vector<int> sizes = {P};
-  for (std::size_t e = 0; e < experiments.size(); ++e) sizes.push_back(2);
-  ceres::Problem compact;
-  std::vector<double*> blocks_in = {dynamics.data()};
-  for (auto& block : refined.parameters.experiments) blocks_in.push_back(block.data());
-  compact.AddResidualBlock(new NormalEquationResidual(std::move(root), sizes), nullptr, blocks_in);
+  // One parameter block holding every parameter: Ceres orders blocks by address, and a
+  // single block keeps the arithmetic, and so the result, the same from run to run.
+  std::vector<double> all(dynamics.begin(), dynamics.end());
+  std::vector<int> fixed;
   for (std::size_t e = 0; e < experiments.size(); ++e) {
-    if (initial[e] != InitialCondition::kEstimate) {
-      compact.SetManifold(refined.parameters.experiments[e].data(),
-                          new ceres::SubsetManifold(2, {0}));
-    }
+    const auto& block = refined.parameters.experiments[e];
+    if (initial[e] != InitialCondition::kEstimate) fixed.push_back(static_cast<int>(all.size()));
+    all.insert(all.end(), block.begin(), block.end());
+  }
+  ceres::Problem compact;
+  compact.AddResidualBlock(
+      new NormalEquationResidual(std::move(root), {static_cast<int>(all.size())}), nullptr,
+      all.data());
+  if (!fixed.empty()) {
+    compact.SetManifold(all.data(), new ceres::SubsetManifold(static_cast<int>(all.size()), fixed));
   }
 
   ceres::Covariance::Options covariance_options;
   covariance_options.algorithm_type = ceres::DENSE_SVD;
   covariance_options.num_threads = 1;
   ceres::Covariance covariance(covariance_options);
-  std::vector<std::pair<const double*, const double*>> blocks = {
-      {dynamics.data(), dynamics.data()}};
-  for (auto& block : refined.parameters.experiments)
-    blocks.emplace_back(block.data(), block.data());
   refined.experiment_covariance.resize(experiments.size());
+  const std::vector<std::pair<const double*, const double*>> blocks = {{all.data(), all.data()}};
   if (covariance.Compute(blocks, &compact)) {
-    Eigen::Matrix<double, P, P, Eigen::RowMajor> c;
-    covariance.GetCovarianceBlock(dynamics.data(), dynamics.data(), c.data());
-    refined.dynamics_covariance = Eigen::MatrixXd(c);
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> c(all.size(),
+                                                                             all.size());
+    covariance.GetCovarianceBlock(all.data(), all.data(), c.data());
+    refined.dynamics_covariance = Eigen::MatrixXd(c.topLeftCorner(P, P));
     for (std::size_t e = 0; e < experiments.size(); ++e) {
-      Eigen::Matrix<double, 2, 2, Eigen::RowMajor> ce;
-      const double* block = refined.parameters.experiments[e].data();
-      covariance.GetCovarianceBlock(block, block, ce.data());
-      refined.experiment_covariance[e] = Eigen::Matrix2d(ce);
+      refined.experiment_covariance[e] = Eigen::Matrix2d(c.block<2, 2>(
+          P + 2 * static_cast<Eigen::Index>(e), P + 2 * static_cast<Eigen::Index>(e)));
     }
   }
   return refined;
