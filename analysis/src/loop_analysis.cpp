@@ -15,6 +15,7 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 constexpr double kPointsPerDecade = 60.0;
+constexpr double kNegligibleLoopGain = 1e-3;
 constexpr double kMaxWindingStep = kPi / 6.0;  // subdivide when 1 + L turns more than 30 deg
 
 // L(s) kept as gain, roots and deadtime, so that its phase is a sum of continuous terms.
@@ -114,6 +115,14 @@ std::vector<double> Grid(const Factored& f) {
   }
   std::sort(w.begin(), w.end());
   w.erase(std::unique(w.begin(), w.end()), w.end());
+  // Above the last frequency where |L| >= 1e-3 nothing matters: 1 + L cannot wind around
+  // 0 there, and phase crossings would have gain margins above 1000 (60 dB). With a
+  // deadtime the phase keeps turning, so cutting here saves thousands of crossings.
+  std::size_t last = 0;
+  for (std::size_t i = 0; i < w.size(); ++i) {
+    if (std::abs(Value(f, w[i])) >= kNegligibleLoopGain) last = i;
+  }
+  w.resize(std::min(w.size(), last + 2));
   return w;
 }
 

@@ -13,7 +13,9 @@
 // logarithmic grid, 60 points per decade and denser around each feature; every sign change
 // of |L| - 1 and of the phase through -180 + 360 k, and every local maximum of |S| and
 // |T|, is then refined by bisection or golden-section search to machine precision in w.
-// A crossing that falls exactly on a grid point is recorded once.
+// A crossing that falls exactly on a grid point is recorded once. The grid ends where |L|
+// stays below 1e-3: phase crossings beyond (a deadtime makes them endless) would have gain
+// margins above 1000 (60 dB) and are not listed.
 //
 // Nyquist: Z = P + N, with P the open-loop poles in the right half plane and N the
 // clockwise encirclements of -1 by L(jw), w from -inf to inf, the contour indented to the
