@@ -9,11 +9,13 @@ add_executable(identune
   src/csv_writer.cpp
   src/json_util.cpp
   src/model_file.cpp
+  src/gains_file.cpp
   src/models_file.cpp
   src/summary_printer.cpp
   src/text_format.cpp
   src/comparison_printer.cpp
   src/commands/columns.cpp
+  src/commands/analyze.cpp
   src/commands/data.cpp
   src/commands/fit.cpp
   src/commands/run.cpp

@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   AddDataCommand(app, action);
   AddSimulateCommand(app, action);
   AddFitCommand(app, action);
+  AddAnalyzeCommand(app, action);
   AddRunCommand(app, action);
   try {
     app.parse(argc, argv);

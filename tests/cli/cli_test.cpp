@@ -295,4 +295,33 @@ TEST_F(Cli, ModelsFileWithoutTheRequestedOrderIsInvalidInput) {
   EXPECT_THAT(r.err, HasSubstr("m.json: no model of order 3"));
 }
 
+TEST_F(Cli, AnalyzeThePaperLoopWithExactDeadtime) {
+  Write("model.json", kPaperModel);
+  Write("gains.json", R"({"Kp": 1.5396, "Ti": 0.5203, "Td": 0.01808, "b": 1.6685, "N": 10})");
+  const Result r = Run("analyze --model model.json --pid gains.json --json --out analysis.json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("\"stable\": true"));
+  EXPECT_THAT(r.out, HasSubstr("\"Ms\""));
+  EXPECT_THAT(r.out, HasSubstr("\"without_controller\""));
+  EXPECT_EQ(Slurp(folder_ / "analysis.json"), r.out);
+  const Result table = Run("analyze --model model.json --pid gains.json");
+  EXPECT_THAT(table.out, HasSubstr("Nyquist: stable"));
+}
+
+TEST_F(Cli, AnalyzeRefusesInvalidGainsNamingTheFileAndKey) {
+  Write("model.json", kPaperModel);
+  Write("ti.json", R"({"Kp": 1, "Ti": 0})");
+  Write("key.json", R"({"Kp": 1, "Ti": 1, "Tv": 2})");
+  Write("lim.json", R"({"Kp": 1, "Ti": 1, "umin": 3, "umax": 1})");
+  const Result ti = Run("analyze --model model.json --pid ti.json");
+  EXPECT_EQ(ti.exit_code, 2);
+  EXPECT_THAT(ti.err, HasSubstr("ti.json: Ti 0 s is not positive"));
+  const Result key = Run("analyze --model model.json --pid key.json");
+  EXPECT_EQ(key.exit_code, 2);
+  EXPECT_THAT(key.err, HasSubstr("key.json: unknown key 'Tv'"));
+  const Result lim = Run("analyze --model model.json --pid lim.json");
+  EXPECT_EQ(lim.exit_code, 2);
+  EXPECT_THAT(lim.err, HasSubstr("lim.json: umin 3 is not below umax 1"));
+}
+
 }  // namespace

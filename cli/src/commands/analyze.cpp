@@ -1,0 +1,181 @@
+// identune analyze: is the loop stable, how robust is it, how does it track? Margins, Ms,
+// Mt and the Nyquist verdict with the exact deadtime (analysis/loop_analysis.h), the
+// plant's ultimate gain, and the sampled-data step response (design/closed_loop.h).
+#include <fmt/format.h>
+
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+#include "atomic_file.h"
+#include "commands.h"
+#include "exit_codes.h"
+#include "gains_file.h"
+#include "identune/analysis/loop_analysis.h"
+#include "identune/design/closed_loop.h"
+#include "model_file.h"
+#include "text_format.h"
+
+namespace identune::cli {
+namespace {
+
+using nlohmann::json;
+
+struct AnalyzeOptions {
+  std::string model;
+  std::optional<int> order;
+  std::string pid;
+  double Ts = 0.001;
+  double horizon_s = 2.0;
+  std::string out;
+  bool json = false;
+};
+
+json Optional(const std::optional<double>& v) {
+  return v && std::isfinite(*v) ? json(*v) : json(nullptr);
+}
+
+json LoopJson(const analysis::LoopAnalysis& a) {
+  const auto& m = a.margins;
+  json gain = json::array(), phase = json::array();
+  for (const auto& c : m.gain_crossings) {
+    gain.push_back({{"frequency_rad_per_s", c.frequency_rad_per_s},
+                    {"phase_margin_deg", c.phase_margin_deg},
+                    {"delay_margin_s", c.delay_margin_s}});
+  }
+  for (const auto& c : m.phase_crossings) {
+    phase.push_back(
+        {{"frequency_rad_per_s", c.frequency_rad_per_s}, {"gain_margin", c.gain_margin}});
+  }
+  return {{"stable", a.nyquist.stable},
+          {"encirclements", a.nyquist.encirclements},
+          {"open_loop_rhp_poles", a.nyquist.open_loop_rhp_poles},
+          {"closed_loop_rhp_poles", a.nyquist.closed_loop_rhp_poles},
+          {"Ms", a.peaks.Ms},
+          {"Ms_frequency_rad_per_s", a.peaks.Ms_frequency_rad_per_s},
+          {"Mt", a.peaks.Mt},
+          {"Mt_frequency_rad_per_s", a.peaks.Mt_frequency_rad_per_s},
+          {"noise_to_control_peak", Optional(a.peaks.noise_to_control_peak)},
+          {"gain_margin", Optional(m.gain_margin)},
+          {"gain_margin_db", Optional(m.gain_margin_db)},
+          {"phase_crossover_rad_per_s", Optional(m.phase_crossover_rad_per_s)},
+          {"phase_margin_deg", Optional(m.phase_margin_deg)},
+          {"gain_crossover_rad_per_s", Optional(m.gain_crossover_rad_per_s)},
+          {"delay_margin_s", Optional(m.delay_margin_s)},
+          {"crossings", {{"gain", gain}, {"phase", phase}}}};
+}
+
+json StepJson(const design::ClosedLoopResponse& r) {
+  json step = {{"ise", r.ise}, {"iae", r.iae}};
+  if (r.step) {
+    step["overshoot_percent"] = r.step->overshoot_percent;
+    step["rise_time_s"] = Optional(r.step->rise_time_s);
+    step["settling_time_s"] = Optional(r.step->settling_time_s);
+  }
+  return step;
+}
+
+std::string Or(const std::optional<double>& v, const char* unit = "") {
+  return v ? FormatNumber(*v) + unit : std::string("none");
+}
+
+int RunAnalyze(const AnalyzeOptions& options) {
+  const analysis::TransferFunction plant = ReadModelFile(options.model, options.order);
+  std::optional<design::PidGains> gains;
+  if (!options.pid.empty()) gains = ReadGainsFile(options.pid);
+  const analysis::TransferFunction loop =
+      gains ? analysis::Series(gains->Feedback(), plant) : plant;
+  const analysis::LoopAnalysis a =
+      gains ? analysis::AnalyzeLoop(loop, gains->Feedback()) : analysis::AnalyzeLoop(loop);
+  const analysis::UltimateGain u = analysis::ComputeUltimateGain(plant);
+
+  json root = {{"plant",
+                {{"Ku", Optional(u.Ku)},
+                 {"Tu_s", Optional(u.Tu_s)},
+                 {"w180_rad_per_s", Optional(u.w180_rad_per_s)}}},
+               {"loop", LoopJson(a)},
+               {"sampled_loop", nullptr}};
+  design::ClosedLoopOptions loop_options;
+  loop_options.Ts = options.Ts;
+  loop_options.horizon_s = options.horizon_s;
+  std::optional<design::ClosedLoopResponse> closed;
+  if (gains) closed = design::SimulateClosedLoop(plant, *gains, loop_options);
+  std::optional<design::ClosedLoopResponse> open;
+  if (plant.StaticGain() && *plant.StaticGain() != 0.0) {
+    open = design::SimulateWithoutController(plant, loop_options);
+  }
+  json step = closed ? StepJson(*closed) : json::object();
+  step["without_controller"] = open ? StepJson(*open) : json(nullptr);
+  root["step"] = step;
+  const std::string text = root.dump(1) + "\n";
+  if (!options.out.empty()) WriteFileAtomically(options.out, text);
+  if (options.json) {
+    fmt::print("{}", text);
+    return kSuccess;
+  }
+  fmt::print("plant: G(s) = {}\n", FormatTransferFunction(plant));
+  fmt::print("  ultimate gain Ku {}, w180 {} rad/s, Tu {}\n", Or(u.Ku), Or(u.w180_rad_per_s),
+             Or(u.Tu_s, " s"));
+  if (gains) {
+    fmt::print("controller: Kp {} Ti {} s Td {} s b {} N {}\n", FormatNumber(gains->Kp()),
+               FormatNumber(gains->Ti()), FormatNumber(gains->Td()), FormatNumber(gains->b()),
+               FormatNumber(gains->N()));
+  }
+  fmt::print("loop ({}), deadtime exact:\n", gains ? "C G" : "G alone");
+  fmt::print(
+      "  Nyquist: {} ({} clockwise encirclements of -1, {} open-loop RHP poles, {} closed-loop RHP "
+      "poles)\n",
+      a.nyquist.stable ? "stable" : "UNSTABLE", a.nyquist.encirclements,
+      a.nyquist.open_loop_rhp_poles, a.nyquist.closed_loop_rhp_poles);
+  fmt::print("  Ms {} at {} rad/s, Mt {} at {} rad/s{}\n", FormatNumber(a.peaks.Ms),
+             FormatNumber(a.peaks.Ms_frequency_rad_per_s), FormatNumber(a.peaks.Mt),
+             FormatNumber(a.peaks.Mt_frequency_rad_per_s),
+             a.peaks.noise_to_control_peak
+                 ? ", noise-to-control peak " + FormatNumber(*a.peaks.noise_to_control_peak)
+                 : "");
+  fmt::print(
+      "  gain margin {} ({} dB) at {} rad/s; phase margin {} deg at {} rad/s; delay margin {}\n",
+      Or(a.margins.gain_margin), Or(a.margins.gain_margin_db),
+      Or(a.margins.phase_crossover_rad_per_s), Or(a.margins.phase_margin_deg),
+      Or(a.margins.gain_crossover_rad_per_s), Or(a.margins.delay_margin_s, " s"));
+  auto print_step = [&](const char* name, const design::ClosedLoopResponse& r) {
+    fmt::print("  {}: ISE {}, IAE {}", name, FormatNumber(r.ise), FormatNumber(r.iae));
+    if (r.step) {
+      fmt::print(", overshoot {} %, rise {}, settling {}", FormatNumber(r.step->overshoot_percent),
+                 Or(r.step->rise_time_s, " s"), Or(r.step->settling_time_s, " s"));
+    }
+    fmt::print("\n");
+  };
+  fmt::print("unit step, Ts {} s, {} s:\n", FormatNumber(options.Ts),
+             FormatNumber(options.horizon_s));
+  if (closed) print_step("with controller", *closed);
+  if (open) print_step("without controller (r/K fed in)", *open);
+  if (!options.out.empty()) fmt::print("wrote {}\n", options.out);
+  return kSuccess;
+}
+
+}  // namespace
+
+void AddAnalyzeCommand(CLI::App& app, Action& action) {
+  auto options = std::make_shared<AnalyzeOptions>();
+  CLI::App* command = app.add_subcommand(
+      "analyze",
+      "Nyquist stability, Ms/Mt, gain/phase/delay margins and the step response, deadtime exact");
+  command->add_option("--model", options->model, "Plant: model file or models.json")->required();
+  command->add_option("--order", options->order, "With a models.json: the order to use")
+      ->check(CLI::Range(1, 3));
+  command->add_option("--pid", options->pid,
+                      "Gains file {\"Kp\", \"Ti\", \"Td\", \"b\", \"N\"}; omit: L = G");
+  command->add_option("--Ts", options->Ts, "Sample time [s] of the simulated loop")
+      ->check(kPositive)
+      ->capture_default_str();
+  command->add_option("--horizon-s", options->horizon_s, "Simulated time [s]")
+      ->check(kPositive)
+      ->capture_default_str();
+  command->add_option("--out", options->out, "Write analysis.json here");
+  command->add_flag("--json", options->json, "Print the JSON instead of the table");
+  command->callback([&action, options] { action = [options] { return RunAnalyze(*options); }; });
+}
+
+}  // namespace identune::cli
