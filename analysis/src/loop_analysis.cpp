@@ -9,6 +9,7 @@
 #include <numbers>
 
 #include "identune/analysis/error.h"
+#include "identune/analysis/frequency_response.h"
 
 namespace identune::analysis {
 namespace {
@@ -315,6 +316,25 @@ LoopAnalysis AnalyzeLoop(const TransferFunction& loop,
   }
   a.nyquist = Nyquist(f, w);
   return a;
+}
+
+LoopCurves ComputeLoopCurves(const TransferFunction& loop, int points) {
+  if (points < 2) throw InvalidInput(fmt::format("{} curve points are fewer than 2", points));
+  const Factored f = Factor(loop);
+  Validate(loop, f);
+  const std::vector<double> range = Grid(f);
+  LoopCurves c;
+  c.frequency_rad_per_s = LogSpace(range.front(), range.back(), points);
+  for (const double w : c.frequency_rad_per_s) {
+    const std::complex<double> L = Value(f, w);
+    c.nyquist_real.push_back(L.real());
+    c.nyquist_imag.push_back(L.imag());
+    c.loop_magnitude_db.push_back(20.0 * std::log10(std::abs(L)));
+    c.loop_phase_deg.push_back(Phase(f, w) * 180.0 / kPi);
+    c.sensitivity_db.push_back(-20.0 * std::log10(std::abs(1.0 + L)));
+    c.complementary_sensitivity_db.push_back(20.0 * std::log10(std::abs(L / (1.0 + L))));
+  }
+  return c;
 }
 
 UltimateGain ComputeUltimateGain(const TransferFunction& plant) {

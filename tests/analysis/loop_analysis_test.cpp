@@ -138,6 +138,37 @@ TEST(ComputeUltimateGain, FirstOrderWithDelay) {
   ExpectRel(*u.Tu_s, 2 * std::numbers::pi / w);
 }
 
+TEST(ComputeLoopCurves, SensitivityCurvePeaksAtMs) {
+  const TransferFunction L({1}, {1, 2, 3, 4});
+  const LoopCurves c = ComputeLoopCurves(L, 2000);
+  ASSERT_EQ(c.frequency_rad_per_s.size(), 2000u);
+  double peak_db = -1e300;
+  for (const double v : c.sensitivity_db) peak_db = std::max(peak_db, v);
+  // The grid misses the exact maximiser: within 0.01 dB of Ms = 2.3982185.
+  EXPECT_NEAR(peak_db, 20 * std::log10(2.3982185), 0.01);
+  EXPECT_NEAR(c.loop_phase_deg.front(), 0.0, 0.1);  // type 0: phase starts at 0
+  // Points lie on L(jw).
+  const auto L5 = L.Evaluate({0.0, c.frequency_rad_per_s[5]});
+  EXPECT_DOUBLE_EQ(c.nyquist_real[5], L5.real());
+  EXPECT_DOUBLE_EQ(c.nyquist_imag[5], L5.imag());
+}
+
+TEST(AnalyzeLoop, PaperTable3LoopMsMatchesADenseScan) {
+  // The paper's controller (Table 3, N = 10) on its plant (Eq. 19) with the exact 18.8 ms
+  // deadtime; independent: a brute-force scan on 2 million points.
+  const TransferFunction C(
+      {1.5396 * (0.5203 * 0.001808 + 0.5203 * 0.01808), 1.5396 * (0.5203 + 0.001808), 1.5396},
+      {0.5203 * 0.001808, 0.5203, 0.0});
+  const TransferFunction L = Series(C, TransferFunction({1778}, {1, 81.15, 1813}, 0.0188));
+  const LoopAnalysis a = AnalyzeLoop(L);
+  double best = 0.0;
+  for (int i = 0; i <= 2000000; ++i) {
+    best = std::max(best, 1.0 / std::abs(1.0 + L.Evaluate({0.0, 1.0 + i * 1e-4})));
+  }
+  ExpectRel(a.peaks.Ms, best, 1e-8);
+  EXPECT_TRUE(a.nyquist.stable);
+}
+
 TEST(AnalyzeLoop, RefusesImaginaryAxisPolesOtherThanTheOrigin) {
   EXPECT_THAT(
       [] {

@@ -90,12 +90,20 @@ int RunAnalyze(const AnalyzeOptions& options) {
       gains ? analysis::AnalyzeLoop(loop, gains->Feedback()) : analysis::AnalyzeLoop(loop);
   const analysis::UltimateGain u = analysis::ComputeUltimateGain(plant);
 
+  const analysis::LoopCurves curves = analysis::ComputeLoopCurves(loop);
   json root = {{"plant",
                 {{"Ku", Optional(u.Ku)},
                  {"Tu_s", Optional(u.Tu_s)},
                  {"w180_rad_per_s", Optional(u.w180_rad_per_s)}}},
                {"loop", LoopJson(a)},
                {"sampled_loop", nullptr}};
+  root["curves"] = {{"frequency_rad_per_s", curves.frequency_rad_per_s},
+                    {"nyquist_real", curves.nyquist_real},
+                    {"nyquist_imag", curves.nyquist_imag},
+                    {"loop_magnitude_db", curves.loop_magnitude_db},
+                    {"loop_phase_deg", curves.loop_phase_deg},
+                    {"sensitivity_db", curves.sensitivity_db},
+                    {"complementary_sensitivity_db", curves.complementary_sensitivity_db}};
   design::ClosedLoopOptions loop_options;
   loop_options.Ts = options.Ts;
   loop_options.horizon_s = options.horizon_s;

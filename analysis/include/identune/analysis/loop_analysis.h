@@ -87,6 +87,18 @@ struct LoopAnalysis {
 LoopAnalysis AnalyzeLoop(const TransferFunction& loop,
                          const std::optional<TransferFunction>& controller = std::nullopt);
 
+/// Curves for plotting: the Nyquist curve of L (with the -1 point and the 1/Ms circle
+/// drawn from LoopAnalysis), and Bode curves of L, S = 1/(1+L) and T = L/(1+L), on a
+/// logarithmic grid spanning the analysis range.
+struct LoopCurves {
+  std::vector<double> frequency_rad_per_s;
+  std::vector<double> nyquist_real, nyquist_imag;         ///< L(jw)
+  std::vector<double> loop_magnitude_db, loop_phase_deg;  ///< phase continuous from w -> 0+
+  std::vector<double> sensitivity_db, complementary_sensitivity_db;
+};
+/// @param points  grid size, >= 2. @throws identune::InvalidInput as AnalyzeLoop.
+LoopCurves ComputeLoopCurves(const TransferFunction& loop, int points = 300);
+
 /// The plant alone: the first phase crossover w180, Ku = 1/|G(j w180)| and Tu = 2 pi/w180.
 struct UltimateGain {
   std::optional<double> Ku;
