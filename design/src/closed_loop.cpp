@@ -7,6 +7,7 @@
 
 #include "identune/analysis/discretization.h"
 #include "identune/analysis/error.h"
+#include "identune/analysis/random.h"
 #include "identune/analysis/simulation.h"
 
 namespace identune::design {
@@ -32,10 +33,12 @@ ClosedLoopResponse Run(const analysis::TransferFunction& plant, const ClosedLoop
   response.y.resize(n);
   response.u.resize(n);
   response.e.resize(n);
+  analysis::Random random(options.seed);
   for (std::size_t k = 0; k < n; ++k) {
     const double t = static_cast<double>(k) * options.Ts;
     const double y = stepper.Output();
-    const double u = controller(response.r[k], y);
+    const double measured = options.noise_sd > 0.0 ? y + options.noise_sd * random.Normal() : y;
+    const double u = controller(response.r[k], measured);
     const double disturbance =
         t >= options.load_disturbance_time_s ? options.load_disturbance : 0.0;
     stepper.Advance(u + disturbance);
@@ -71,6 +74,9 @@ bool ClosedLoopOptions::IsValid(std::string* why) const {
   }
   for (const double v : reference) {
     if (!std::isfinite(v)) return fail("reference holds a value that is not finite");
+  }
+  if (!std::isfinite(noise_sd) || noise_sd < 0.0) {
+    return fail(fmt::format("noise standard deviation {} is not finite and >= 0", noise_sd));
   }
   if (!std::isfinite(load_disturbance) || !std::isfinite(load_disturbance_time_s)) {
     return fail("load disturbance is not finite");

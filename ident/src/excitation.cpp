@@ -7,7 +7,7 @@
 #include <utility>
 
 #include "identune/analysis/error.h"
-#include "random.h"
+#include "identune/analysis/random.h"
 
 namespace identune::ident {
 namespace {
@@ -54,7 +54,7 @@ std::size_t ExcitationOptions::samples() const {
 
 std::vector<double> MultiLevelSteps(const ExcitationOptions& options) {
   Validate(options);
-  internal::Random random(options.seed);
+  analysis::Random random(options.seed);
   const std::size_t hold = HoldSamples(options);
   std::vector<double> u(options.samples());
   double level = 0.0;
@@ -67,7 +67,7 @@ std::vector<double> MultiLevelSteps(const ExcitationOptions& options) {
 
 std::vector<double> Prbs(const ExcitationOptions& options) {
   Validate(options);
-  internal::Random random(options.seed);
+  analysis::Random random(options.seed);
   std::uint32_t state = 0;
   while (state == 0) state = static_cast<std::uint32_t>(random.Next() & 0x7FFFu);  // 15 bits
   const std::size_t hold = HoldSamples(options);
@@ -90,7 +90,7 @@ void AddGaussianNoise(std::span<double> y, double sd, std::uint64_t seed) {
     throw InvalidInput(fmt::format("noise standard deviation {} is not finite and >= 0", sd));
   }
   if (sd == 0.0) return;
-  internal::Random random(seed ^ 0x6E6F697365ULL);  // decorrelate from an input of the same seed
+  analysis::Random random(seed ^ 0x6E6F697365ULL);  // decorrelate from an input of the same seed
   for (double& value : y) value += sd * random.Normal();
 }
 

@@ -1,4 +1,5 @@
 // The identune executable end to end: exit codes, messages and files, run as a user would.
+#include <fmt/format.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <sys/wait.h>
@@ -306,6 +307,23 @@ TEST_F(Cli, AnalyzeThePaperLoopWithExactDeadtime) {
   EXPECT_EQ(Slurp(folder_ / "analysis.json"), r.out);
   const Result table = Run("analyze --model model.json --pid gains.json");
   EXPECT_THAT(table.out, HasSubstr("Nyquist: stable"));
+}
+
+TEST_F(Cli, AnalyzeFollowsAReferenceProfile) {
+  Write("model.json", kPaperModel);
+  Write("gains.json", R"({"Kp": 1.5396, "Ti": 0.5203, "Td": 0.01808, "b": 1.6685, "N": 10})");
+  std::string csv = "time,r\n";
+  for (int k = 0; k < 500; ++k) csv += fmt::format("{},{}\n", k * 0.001, k < 250 ? 0.0 : 2.0);
+  Write("ref.csv", csv);
+  const Result r = Run("analyze --model model.json --pid gains.json --reference ref.csv --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("\"ise\""));
+  Write("ref2.csv",
+        "time,r\n0,1\n0.01,1\n0.02,1\n0.03,1\n0.04,1\n0.05,1\n0.06,1\n0.07,1\n0.08,1\n0.09,1\n0.1,"
+        "1\n");
+  const Result bad = Run("analyze --model model.json --pid gains.json --reference ref2.csv");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_THAT(bad.err, HasSubstr("ref2.csv: sample time 0.01 s differs from --Ts 0.001 s"));
 }
 
 TEST_F(Cli, AnalyzeRefusesInvalidGainsNamingTheFileAndKey) {

@@ -60,6 +60,35 @@ TEST(SimulateWithoutController, FeedsTheInverseStaticGainAndSettlesAtTheReferenc
   EXPECT_NEAR(response.y.back(), 1.0, 1e-6);
 }
 
+TEST(SimulateClosedLoop, MeasurementNoiseIsSeededAndReachesTheInput) {
+  const analysis::TransferFunction plant({1778}, {1, 81.15, 1813}, 0.0188);
+  const PidGains gains(1.0, 0.5, 0.0, 1.0, 10.0);
+  ClosedLoopOptions options;
+  options.noise_sd = 0.01;
+  const ClosedLoopResponse a = SimulateClosedLoop(plant, gains, options);
+  const ClosedLoopResponse b = SimulateClosedLoop(plant, gains, options);
+  const ClosedLoopResponse clean = SimulateClosedLoop(plant, gains, {});
+  EXPECT_EQ(a.u, b.u);
+  // u[0] = Kp (b r - y_measured) + 0 = 1 - n[0]: noise of sd 0.01 moves it.
+  EXPECT_NE(a.u[0], clean.u[0]);
+  EXPECT_NEAR(a.u[0], clean.u[0], 0.05);
+  EXPECT_EQ(a.y[0], 0.0);  // the plant output itself is noise-free
+}
+
+TEST(SimulateClosedLoop, LoadDisturbanceIsRejectedByIntegralAction) {
+  const analysis::TransferFunction plant({2.0}, {0.05, 1.0}, 0.003);
+  ClosedLoopOptions options;
+  options.horizon_s = 3.0;
+  options.load_disturbance = 0.5;
+  options.load_disturbance_time_s = 1.0;
+  const ClosedLoopResponse r =
+      SimulateClosedLoop(plant, PidGains(0.8, 0.06, 0.0, 1.0, 10.0), options);
+  const std::size_t just_after = static_cast<std::size_t>(1.01 / options.Ts);
+  EXPECT_GT(std::abs(r.e[just_after]), 0.05);  // the disturbance pushes the output away
+  EXPECT_NEAR(r.y.back(), 1.0, 1e-3);          // and the integrator brings it back
+  EXPECT_NEAR(r.u.back(), 0.5 - 0.5, 1e-3);    // u settles at r/K - d = 0.5 - 0.5
+}
+
 TEST(ClosedLoopOptions, RejectsReferenceOfTheWrongLength) {
   ClosedLoopOptions options;
   options.reference = std::vector<double>(10, 1.0);

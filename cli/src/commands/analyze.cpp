@@ -3,6 +3,8 @@
 // plant's ultimate gain, and the sampled-data step response (design/closed_loop.h).
 #include <fmt/format.h>
 
+#include <cmath>
+#include <cstdint>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -12,8 +14,10 @@
 #include "commands.h"
 #include "exit_codes.h"
 #include "gains_file.h"
+#include "identune/analysis/error.h"
 #include "identune/analysis/loop_analysis.h"
 #include "identune/design/closed_loop.h"
+#include "identune/ident/csv_reader.h"
 #include "model_file.h"
 #include "text_format.h"
 
@@ -28,6 +32,9 @@ struct AnalyzeOptions {
   std::string pid;
   double Ts = 0.001;
   double horizon_s = 2.0;
+  std::string reference;
+  double noise_sd = 0.0;
+  std::uint64_t seed = 1;
   std::string out;
   bool json = false;
 };
@@ -107,6 +114,22 @@ int RunAnalyze(const AnalyzeOptions& options) {
   design::ClosedLoopOptions loop_options;
   loop_options.Ts = options.Ts;
   loop_options.horizon_s = options.horizon_s;
+  loop_options.noise_sd = options.noise_sd;
+  loop_options.seed = options.seed;
+  if (!options.reference.empty()) {
+    // A time,r profile; only the r column is needed, read as both signals.
+    ident::CsvOptions columns;
+    columns.input_column = "r";
+    columns.output_column = "r";
+    const ident::IoData profile = ident::ReadCsv(options.reference, columns);
+    if (std::abs(profile.Ts() - options.Ts) > 0.01 * options.Ts) {
+      throw InvalidInput(fmt::format("{}: sample time {} s differs from --Ts {} s",
+                                     options.reference, FormatNumber(profile.Ts()),
+                                     FormatNumber(options.Ts)));
+    }
+    loop_options.reference = profile.u();
+    loop_options.horizon_s = static_cast<double>(profile.size()) * options.Ts;
+  }
   std::optional<design::ClosedLoopResponse> closed;
   if (gains) closed = design::SimulateClosedLoop(plant, *gains, loop_options);
   std::optional<design::ClosedLoopResponse> open;
@@ -181,6 +204,13 @@ void AddAnalyzeCommand(CLI::App& app, Action& action) {
   command->add_option("--horizon-s", options->horizon_s, "Simulated time [s]")
       ->check(kPositive)
       ->capture_default_str();
+  command->add_option(
+      "--reference", options->reference,
+      "Reference profile CSV (time,r) at --Ts; default a unit step over --horizon-s");
+  command
+      ->add_option("--noise-sd", options->noise_sd, "Measurement noise on y in the simulated loop")
+      ->check(kNonNegative);
+  command->add_option("--seed", options->seed, "Seed of the measurement noise");
   command->add_option("--out", options->out, "Write analysis.json here");
   command->add_flag("--json", options->json, "Print the JSON instead of the table");
   command->callback([&action, options] { action = [options] { return RunAnalyze(*options); }; });

@@ -12,6 +12,7 @@
 // to the plant (K its static gain), the open-loop comparison of the paper's Fig. 16.
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -27,6 +28,8 @@ struct ClosedLoopOptions {
   double horizon_s = 2.0;  ///< simulated time [s], >= 10 Ts
   /// r[k] for k = 0..n-1; empty: a unit step. Must have n samples when given.
   std::vector<double> reference;
+  double noise_sd = 0.0;                 ///< white noise on the measured y [output unit]
+  std::uint64_t seed = 1;                ///< of the noise
   double load_disturbance = 0.0;         ///< step added to the plant input [input unit]
   double load_disturbance_time_s = 0.0;  ///< when it starts [s]
 
@@ -36,7 +39,9 @@ struct ClosedLoopOptions {
 };
 
 struct ClosedLoopResponse {
-  std::vector<double> time, r, y, u, e;  ///< n samples each; u is the controller output
+  /// n samples each: y the plant output (the controller reads y plus noise), u the
+  /// controller output, e = r - y.
+  std::vector<double> time, r, y, u, e;
   double ise = 0.0;
   double iae = 0.0;
   /// Step characteristics when the reference is a step (constant), else absent.

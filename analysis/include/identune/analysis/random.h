@@ -1,13 +1,17 @@
-// Portable pseudo-random numbers for signals that must be bit-identical on every platform
-// and standard library: std::uniform_real_distribution and std::normal_distribution are
-// implementation-defined, so identune draws its own from SplitMix64.
+// Portable pseudo-random numbers for simulated excitation and noise that must be
+// bit-identical on every platform and standard library: std::uniform_real_distribution and
+// std::normal_distribution are implementation-defined, so identune draws its own from
+// SplitMix64.
+//
+//   Random random(seed);
+//   double n = sd * random.Normal();
 #pragma once
 
 #include <cmath>
 #include <cstdint>
 #include <numbers>
 
-namespace identune::ident::internal {
+namespace identune::analysis {
 
 class Random {
  public:
@@ -35,4 +39,4 @@ class Random {
   std::uint64_t state_;
 };
 
-}  // namespace identune::ident::internal
+}  // namespace identune::analysis
