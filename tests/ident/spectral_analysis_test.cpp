@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "identune/analysis/error.h"
+#include "white_noise.h"
 
 namespace identune::ident {
 namespace {
@@ -22,32 +23,7 @@ using ::testing::ThrowsMessage;
 constexpr double kPi = std::numbers::pi;
 constexpr double kDegPerRad = 180.0 / std::numbers::pi;
 
-// Standard normal numbers that are the same on every platform: SplitMix64 + Box-Muller.
-class Gaussian {
- public:
-  explicit Gaussian(std::uint64_t seed) : state_(seed) {}
-  double operator()() {
-    const double u1 = 1.0 - Uniform();  // (0, 1]
-    const double u2 = Uniform();
-    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * kPi * u2);
-  }
-
- private:
-  double Uniform() {
-    std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ULL);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-    return static_cast<double>((z ^ (z >> 31)) >> 11) * 0x1.0p-53;
-  }
-  std::uint64_t state_;
-};
-
-std::vector<double> WhiteNoise(std::size_t n, std::uint64_t seed, double sd = 1.0) {
-  Gaussian normal(seed);
-  std::vector<double> x(n);
-  for (double& v : x) v = sd * normal();
-  return x;
-}
+using testing::WhiteNoise;
 
 // The plant of the round trips: y[k] = a y[k-1] + b u[k-1], a = b = 0.5 (static gain 1,
 // impulse response h[j] = 0.5^j, j >= 1, time constant about 1.4 samples << M = 30).
