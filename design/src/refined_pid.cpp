@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <limits>
 
 #include "identune/analysis/error.h"
 
@@ -19,7 +20,7 @@ double Finite(double value, const char* name) {
 PidGains::PidGains(double Kp, double Ti, double Td, double b, double N, std::optional<double> umin,
                    std::optional<double> umax, std::optional<double> Tt)
     : Kp_(Finite(Kp, "Kp")),
-      Ti_(Finite(Ti, "Ti")),
+      Ti_(Ti == std::numeric_limits<double>::infinity() ? Ti : Finite(Ti, "Ti")),
       Td_(Finite(Td, "Td")),
       b_(Finite(b, "b")),
       N_(Finite(N, "N")) {
@@ -32,19 +33,29 @@ PidGains::PidGains(double Kp, double Ti, double Td, double b, double N, std::opt
   umax_ = umax ? Finite(*umax, "umax") : std::numeric_limits<double>::infinity();
   if (!(umin_ < umax_))
     throw InvalidInput(fmt::format("umin {} is not below umax {}", umin_, umax_));
-  Tt_ = Tt ? Finite(*Tt, "Tt") : (Td_ > 0.0 ? std::sqrt(Ti_ * Td_) : Ti_);
+  // Without integral action (Ti infinite) there is nothing to wind up: ao = h/Tt = 0.
+  Tt_ = Tt ? Finite(*Tt, "Tt") : (Td_ > 0.0 && std::isfinite(Ti_) ? std::sqrt(Ti_ * Td_) : Ti_);
   if (Tt_ <= 0.0) throw InvalidInput(fmt::format("Tt {} s is not positive", Tt_));
 }
 
 analysis::TransferFunction PidGains::Feedback() const {
+  const double Tf = Td_ / N_;
+  if (std::isinf(Ti_)) {
+    // No integral action: Kp (1 + Td s/(1 + Tf s)) = Kp [(Tf + Td) s + 1]/(Tf s + 1).
+    if (Td_ == 0.0) return analysis::TransferFunction({Kp_}, {1.0});
+    return analysis::TransferFunction({Kp_ * (Tf + Td_), Kp_}, {Tf, 1.0});
+  }
   // Kp [(Ti Tf + Ti Td) s^2 + (Ti + Tf) s + 1] / [Ti Tf s^2 + Ti s], Tf = Td/N.
   if (Td_ == 0.0) return analysis::TransferFunction({Kp_ * Ti_, Kp_}, {Ti_, 0.0});
-  const double Tf = Td_ / N_;
   return analysis::TransferFunction({Kp_ * (Ti_ * Tf + Ti_ * Td_), Kp_ * (Ti_ + Tf), Kp_},
                                     {Ti_ * Tf, Ti_, 0.0});
 }
 
 analysis::TransferFunction PidGains::SetPoint() const {
+  if (std::isinf(Ti_)) {
+    if (b_ == 0.0) throw InvalidInput("the set-point path is zero: b = 0 without integral action");
+    return analysis::TransferFunction({Kp_ * b_}, {1.0});
+  }
   if (b_ == 0.0) return analysis::TransferFunction({Kp_}, {Ti_, 0.0});
   return analysis::TransferFunction({Kp_ * b_ * Ti_, Kp_}, {Ti_, 0.0});
 }

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "identune/analysis/error.h"
 
@@ -87,6 +88,41 @@ TEST(SimulateClosedLoop, LoadDisturbanceIsRejectedByIntegralAction) {
   EXPECT_GT(std::abs(r.e[just_after]), 0.05);  // the disturbance pushes the output away
   EXPECT_NEAR(r.y.back(), 1.0, 1e-3);          // and the integrator brings it back
   EXPECT_NEAR(r.u.back(), 0.5 - 0.5, 1e-3);    // u settles at r/K - d = 0.5 - 0.5
+}
+
+TEST(SimulateClosedLoop, DelayedIntegratorLoopConvergesToTheContinuousSolution) {
+  // L = e^(-s) 2/s in unit feedback (P controller, Kp = 1): the continuous loop's step
+  // response is y = 2(t-1) on [1, 2) and 2(t-1) - 2(t-2)^2 on [2, 3]. The sampled-data loop
+  // holds u over each sample, so on [1, 2) it is exact, and on [2, 3] it differs by O(Ts):
+  // a staircase instead of the ramp fed back (2 Ts (t - 2) at most). Halving Ts halves it.
+  const analysis::TransferFunction plant({2.0}, {1.0, 0.0}, 1.0);
+  const PidGains proportional(1.0, std::numeric_limits<double>::infinity(), 0.0, 1.0, 10.0);
+  auto worst_error = [&](double Ts, double* exact_part) {
+    ClosedLoopOptions options;
+    options.Ts = Ts;
+    options.horizon_s = 3.0;
+    const ClosedLoopResponse r = SimulateClosedLoop(plant, proportional, options);
+    double worst = 0.0;
+    *exact_part = 0.0;
+    for (std::size_t k = 0; k < r.y.size(); ++k) {
+      const double t = r.time[k];
+      if (t < 1.0) continue;
+      const double y = t < 2.0 ? 2 * (t - 1) : 2 * (t - 1) - 2 * (t - 2) * (t - 2);
+      if (t < 2.0 - Ts / 2) {
+        *exact_part = std::max(*exact_part, std::abs(r.y[k] - y));
+      } else {
+        worst = std::max(worst, std::abs(r.y[k] - y));
+      }
+    }
+    return worst;
+  };
+  double exact_coarse = 0.0, exact_fine = 0.0;
+  const double coarse = worst_error(0.01, &exact_coarse);
+  const double fine = worst_error(0.005, &exact_fine);
+  EXPECT_LT(exact_coarse, 1e-9);
+  EXPECT_LT(exact_fine, 1e-9);
+  EXPECT_LE(coarse, 2 * 0.01 * 1.0 + 1e-9);
+  EXPECT_NEAR(fine / coarse, 0.5, 0.02);
 }
 
 TEST(ClosedLoopOptions, RejectsReferenceOfTheWrongLength) {

@@ -36,12 +36,13 @@ namespace identune::design {
 class PidGains {
  public:
   /// @param Kp  proportional gain, finite and != 0
-  /// @param Ti  integral time [s], finite and > 0
+  /// @param Ti  integral time [s], > 0; +infinity for no integral action (a PD or P controller)
   /// @param Td  derivative time [s], finite and >= 0
   /// @param b   set-point weight, finite and >= 0
   /// @param N   derivative filter constant, finite and > 0 (typically 3 to 20)
   /// @param umin, umax  output limits, umin < umax (infinite when absent)
   /// @param Tt  anti-windup tracking time [s], > 0; default sqrt(Ti Td), or Ti if Td = 0
+  ///            or Ti is infinite
   /// @throws identune::InvalidInput naming the parameter and the rule, e.g. "Ti 0 s is not
   ///         positive", "umin 5 is not below umax 1".
   PidGains(double Kp, double Ti, double Td, double b, double N,
@@ -62,7 +63,8 @@ class PidGains {
 
   /// C(s), the feedback path from y (sign: u = ... - C y), as a transfer function.
   analysis::TransferFunction Feedback() const;
-  /// F(s), the set-point path from r.
+  /// F(s), the set-point path from r. @throws identune::InvalidInput when it is zero
+  /// (b = 0 and no integral action).
   analysis::TransferFunction SetPoint() const;
 
  private:
