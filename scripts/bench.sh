@@ -5,6 +5,5 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/common.sh
 identune_install_packages
-cmake --preset release >/dev/null
-cmake --build --preset release --target identune_bench -j "$(identune_jobs)" >/dev/null
+identune_build_release identune_bench
 build/release/bench/identune_bench "$@"

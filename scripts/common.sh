@@ -22,3 +22,9 @@ identune_install_packages() {
 }
 
 identune_jobs() { nproc 2>/dev/null || echo 2; }
+
+# Configures the release preset and builds one target, quietly.
+identune_build_release() {
+  cmake --preset release >/dev/null
+  cmake --build --preset release --target "$1" -j "$(identune_jobs)" >/dev/null
+}

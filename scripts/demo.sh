@@ -5,7 +5,6 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/common.sh
 identune_install_packages
-cmake --preset release >/dev/null
-cmake --build --preset release --target identune -j "$(identune_jobs)" >/dev/null
+identune_build_release identune
 echo "identune: built build/release/cli/identune" >&2
 build/release/cli/identune run "$@"

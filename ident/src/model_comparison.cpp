@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <span>
 
 #include "identune/analysis/error.h"
@@ -213,7 +214,7 @@ Comparison FitAndCompare(const std::vector<IoData>& experiments, const Compariso
         "non-linear (dead zone, saturation, quantisation) or not of these structures",
         *best.fit_validation_percent));
   }
-  const double nyquist = M_PI / experiments.front().Ts();
+  const double nyquist = std::numbers::pi / experiments.front().Ts();
   for (const ModelAssessment& m : models) {
     for (const auto& pole : m.fit.model.ToTransferFunction().Poles()) {
       if (std::abs(pole) > nyquist) {

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <numbers>
 #include <numeric>
 #include <thread>
 #include <utility>
@@ -432,7 +433,7 @@ Refined Refine(const std::vector<IoData>& experiments, const std::vector<std::si
   // Poles far beyond the Nyquist frequency are invisible in sampled data: an unneeded
   // extra order drifts there along a flat valley, one slow iteration after another. Cap
   // the coefficients at those of poles at ten times the Nyquist frequency.
-  const double w_max = kPoleLimitOverNyquist * M_PI / experiments.front().Ts();
+  const double w_max = kPoleLimitOverNyquist * std::numbers::pi / experiments.front().Ts();
   for (int i = 0; i < N; ++i) {
     double& p = dynamics[static_cast<std::size_t>(i + 1)];
     if constexpr (N == 1) {

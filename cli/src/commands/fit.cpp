@@ -7,6 +7,7 @@
 #include <cmath>
 #include <iterator>
 #include <memory>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -75,9 +76,9 @@ int RunFit(const FitCommandOptions& options, const ident::ComparisonOptions& com
     const ident::IoData& first = data.front();
     const std::size_t head = std::min(
         first.size(), comparison.estimation_samples / std::max<std::size_t>(1, data.size()));
-    const double w_high = 0.95 * M_PI / first.Ts();
+    const double w_high = 0.95 * std::numbers::pi / first.Ts();
     const double w_low =
-        std::max(2.0 * M_PI / (static_cast<double>(head) * first.Ts()), w_high * 1e-4);
+        std::max(2.0 * std::numbers::pi / (static_cast<double>(head) * first.Ts()), w_high * 1e-4);
     try {
       const std::vector<double> grid = analysis::LogSpace(w_low, w_high, 100);
       empirical = ident::EstimateFrequencyResponse(
