@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <complex>
@@ -164,6 +166,25 @@ double GoldenMax(const std::function<double(double)>& g, double a, double b) {
   return std::exp(0.5 * (x + y));
 }
 
+// A loop's frequency response as the analysis needs it: continuous or sampled.
+struct Response {
+  std::function<std::complex<double>(double)> value;  // L at w [rad/s]
+  std::function<double(double)> phase;                // arg L, continuous from w -> 0+
+  int unstable_poles = 0;                             // open loop, strictly unstable
+  // Net integrators, at s = 0 or z = 1. The contour passes them on the unstable side (to
+  // the right of s = 0, outside the unit circle at z = 1), which turns L by -pi each.
+  int integrators = 0;
+};
+
+Response ContinuousResponse(const Factored& f) {
+  Response r;
+  r.value = [&f](double w) { return Value(f, w); };
+  r.phase = [&f](double w) { return Phase(f, w); };
+  for (const auto& p : f.poles) r.unstable_poles += p.real() > 0.0 ? 1 : 0;
+  r.integrators = f.origin_poles - f.origin_zeros;
+  return r;
+}
+
 struct Peak {
   double value = 0.0;
   double frequency = 0.0;
@@ -191,14 +212,14 @@ double Wrap180(double degrees) {
   return wrapped - 180.0;
 }
 
-Margins ComputeMargins(const Factored& f, const std::vector<double>& w) {
+Margins ComputeMargins(const Response& f, const std::vector<double>& w) {
   Margins m;
   // Gain crossings: |L| = 1.
-  auto above_one = [&](double x) { return std::abs(Value(f, x)) >= 1.0; };
+  auto above_one = [&](double x) { return std::abs(f.value(x)) >= 1.0; };
   for (std::size_t i = 0; i + 1 < w.size(); ++i) {
     if (above_one(w[i]) == above_one(w[i + 1])) continue;
     const double wc = Bisect(above_one, w[i], w[i + 1]);
-    const double phase_deg = Phase(f, wc) * 180.0 / kPi;
+    const double phase_deg = f.phase(wc) * 180.0 / kPi;
     GainCrossing c;
     c.frequency_rad_per_s = wc;
     c.phase_margin_deg = Wrap180(180.0 + phase_deg);
@@ -208,15 +229,15 @@ Margins ComputeMargins(const Factored& f, const std::vector<double>& w) {
     m.gain_crossings.push_back(c);
   }
   // Phase crossings: arg L = -180 + 360 k. Class = floor((phase + pi)/(2 pi)).
-  auto level_class = [&](double x) { return std::floor((Phase(f, x) + kPi) / (2.0 * kPi)); };
+  auto level_class = [&](double x) { return std::floor((f.phase(x) + kPi) / (2.0 * kPi)); };
   for (std::size_t i = 0; i + 1 < w.size(); ++i) {
     const double ca = level_class(w[i]), cb = level_class(w[i + 1]);
     if (ca == cb) continue;
     // Every level between the two classes is crossed (the phase moves little per step).
     for (double k = std::min(ca, cb) + 1.0; k <= std::max(ca, cb); k += 1.0) {
-      auto above = [&](double x) { return (Phase(f, x) + kPi) / (2.0 * kPi) >= k; };
+      auto above = [&](double x) { return (f.phase(x) + kPi) / (2.0 * kPi) >= k; };
       const double wp = Bisect(above, w[i], w[i + 1]);
-      m.phase_crossings.push_back({wp, 1.0 / std::abs(Value(f, wp))});
+      m.phase_crossings.push_back({wp, 1.0 / std::abs(f.value(wp))});
     }
   }
   for (const auto& c : m.phase_crossings) {
@@ -237,13 +258,11 @@ Margins ComputeMargins(const Factored& f, const std::vector<double>& w) {
   return m;
 }
 
-NyquistVerdict Nyquist(const Factored& f, const std::vector<double>& w) {
+NyquistVerdict Nyquist(const Response& f, const std::vector<double>& w) {
   NyquistVerdict v;
-  for (const auto& p : f.poles) {
-    if (p.real() > 0.0) ++v.open_loop_rhp_poles;
-  }
+  v.open_loop_rhp_poles = f.unstable_poles;
   // Winding of 1 + L along w in (0+, inf), subdividing large turns.
-  auto angle = [&](double x) { return std::arg(1.0 + Value(f, x)); };
+  auto angle = [&](double x) { return std::arg(1.0 + f.value(x)); };
   double total = 0.0;
   std::function<void(double, double, double, double, int)> walk =
       [&](double a, double b, double angle_a, double angle_b, int depth) {
@@ -264,9 +283,9 @@ NyquistVerdict Nyquist(const Factored& f, const std::vector<double>& w) {
     walk(w[i - 1], w[i], previous, next, 0);
     previous = next;
   }
-  // The mirrored half (negative w) turns by the same amount; the indentation around n
-  // integrators turns L, and so 1 + L, by -n pi.
-  const double winding = (2.0 * total - (f.origin_poles - f.origin_zeros) * kPi) / (2.0 * kPi);
+  // The mirrored half (negative w) turns by the same amount; the indentation around the
+  // integrators turns L, and so 1 + L, by -pi each.
+  const double winding = (2.0 * total - f.integrators * kPi) / (2.0 * kPi);
   v.encirclements = -static_cast<int>(std::lround(winding));  // clockwise
   v.closed_loop_rhp_poles = v.open_loop_rhp_poles + v.encirclements;
   v.stable = v.closed_loop_rhp_poles == 0;
@@ -292,30 +311,163 @@ double ContinuousPhase(const TransferFunction& loop, double frequency_rad_per_s)
   return Phase(Factor(loop), frequency_rad_per_s);
 }
 
-LoopAnalysis AnalyzeLoop(const TransferFunction& loop,
-                         const std::optional<TransferFunction>& controller) {
-  const Factored f = Factor(loop);
-  Validate(loop, f);
-  const std::vector<double> w = Grid(f);
+namespace {
+
+LoopAnalysis Analyze(const Response& r, const std::vector<double>& w,
+                     const std::function<std::complex<double>(double)>* controller) {
   LoopAnalysis a;
-  a.margins = ComputeMargins(f, w);
-  const Peak s = MaximiseOnGrid(w, [&](double x) { return 1.0 / std::abs(1.0 + Value(f, x)); });
+  a.margins = ComputeMargins(r, w);
+  const Peak s = MaximiseOnGrid(w, [&](double x) { return 1.0 / std::abs(1.0 + r.value(x)); });
   const Peak t = MaximiseOnGrid(w, [&](double x) {
-    const std::complex<double> L = Value(f, x);
+    const std::complex<double> L = r.value(x);
     return std::abs(L / (1.0 + L));
   });
   a.peaks.Ms = s.value;
   a.peaks.Ms_frequency_rad_per_s = s.frequency;
   a.peaks.Mt = t.value;
   a.peaks.Mt_frequency_rad_per_s = t.frequency;
-  if (controller) {
-    const Peak u = MaximiseOnGrid(w, [&](double x) {
-      return std::abs(controller->Evaluate({0.0, x}) / (1.0 + Value(f, x)));
-    });
-    a.peaks.noise_to_control_peak = u.value;
+  if (controller != nullptr) {
+    a.peaks.noise_to_control_peak = MaximiseOnGrid(w, [&](double x) {
+                                      return std::abs((*controller)(x) / (1.0 + r.value(x)));
+                                    }).value;
   }
-  a.nyquist = Nyquist(f, w);
+  a.nyquist = Nyquist(r, w);
   return a;
+}
+
+}  // namespace
+
+LoopAnalysis AnalyzeLoop(const TransferFunction& loop,
+                         const std::optional<TransferFunction>& controller) {
+  const Factored f = Factor(loop);
+  Validate(loop, f);
+  const std::function<std::complex<double>(double)> c = [&controller](double x) {
+    return controller->Evaluate({0.0, x});
+  };
+  return Analyze(ContinuousResponse(f), Grid(f), controller ? &c : nullptr);
+}
+
+namespace {
+
+std::complex<double> FilterAt(const DiscreteFilter& filter, std::complex<double> z_inverse) {
+  std::complex<double> num = 0.0, den = 0.0, power = 1.0;
+  for (std::size_t k = 0; k < std::max(filter.num.size(), filter.den.size()); ++k) {
+    if (k < filter.num.size()) num += filter.num[k] * power;
+    if (k < filter.den.size()) den += filter.den[k] * power;
+    power *= z_inverse;
+  }
+  return num / den;
+}
+
+std::complex<double> SampledPlantAt(const SampledPlant& plant, std::complex<double> z) {
+  const Eigen::Index n = plant.state_dimension();
+  const std::complex<double> z_inverse = 1.0 / z;
+  std::complex<double> value = plant.D() * (plant.fractional_delay_s() > 0.0 ? z_inverse : 1.0);
+  if (n > 0) {
+    const Eigen::MatrixXcd M =
+        z * Eigen::MatrixXcd::Identity(n, n) - plant.Phi().cast<std::complex<double>>();
+    const Eigen::VectorXcd g = plant.Gamma_a().cast<std::complex<double>>() * z_inverse +
+                               plant.Gamma_b().cast<std::complex<double>>();
+    const Eigen::VectorXcd x = M.partialPivLu().solve(g);
+    value += (plant.C().cast<std::complex<double>>() * x)(0);
+  }
+  return value * std::pow(z_inverse, plant.delay_samples());
+}
+
+// Multiplicity of z = 1 as a root of p(z^-1), and the roots of z^m p(z^-1) elsewhere.
+int RootsAtOne(std::vector<double> p, std::vector<std::complex<double>>* others) {
+  while (p.size() > 1 && p.back() == 0.0) p.pop_back();
+  int count = 0;
+  double scale = 0.0;
+  for (const double c : p) scale = std::max(scale, std::abs(c));
+  while (p.size() > 1) {
+    double at_one = 0.0;
+    for (const double c : p) at_one += c;
+    if (std::abs(at_one) > 1e-12 * scale) break;
+    // Divide by (1 - z^-1): q_k = sum_{i<=k} p_i.
+    std::vector<double> q(p.size() - 1);
+    double running = 0.0;
+    for (std::size_t k = 0; k + 1 < p.size(); ++k) q[k] = running += p[k];
+    p = std::move(q);
+    ++count;
+  }
+  if (others != nullptr && p.size() > 1) {
+    // z^m p(z^-1) = p0 z^m + p1 z^(m-1) + ...: already descending powers of z.
+    *others = TransferFunction({1.0}, p).Poles();
+  }
+  return count;
+}
+
+}  // namespace
+
+LoopAnalysis AnalyzeSampledLoop(const SampledPlant& plant, const DiscreteFilter& controller) {
+  if (controller.num.empty() || controller.den.empty() || controller.den.front() == 0.0) {
+    throw InvalidInput("discrete controller needs coefficients and den[0] != 0");
+  }
+  for (const double c : controller.num)
+    if (!std::isfinite(c)) throw InvalidInput("discrete controller coefficient is not finite");
+  for (const double c : controller.den)
+    if (!std::isfinite(c)) throw InvalidInput("discrete controller coefficient is not finite");
+  const double Ts = plant.Ts();
+  Response r;
+  std::vector<std::complex<double>> controller_poles;
+  r.integrators =
+      RootsAtOne(controller.den, &controller_poles) - RootsAtOne(controller.num, nullptr);
+  for (const auto& p : controller_poles) r.unstable_poles += std::abs(p) > 1.0 + 1e-12 ? 1 : 0;
+  const Eigen::VectorXcd eigenvalues =
+      plant.Phi().size() == 0 ? Eigen::VectorXcd() : Eigen::VectorXcd(plant.Phi().eigenvalues());
+  for (Eigen::Index i = 0; i < eigenvalues.size(); ++i) {
+    const std::complex<double> p = eigenvalues(i);
+    if (std::abs(p - 1.0) < 1e-9) {
+      ++r.integrators;
+    } else if (std::abs(std::abs(p) - 1.0) < 1e-12) {
+      throw InvalidInput("open-loop pole on the unit circle other than z = 1");
+    } else if (std::abs(p) > 1.0) {
+      ++r.unstable_poles;
+    }
+  }
+  auto value = [&plant, &controller, Ts](double w) {
+    const std::complex<double> z = std::polar(1.0, w * Ts);
+    return FilterAt(controller, 1.0 / z) * SampledPlantAt(plant, z);
+  };
+  r.value = value;
+
+  // Grid from 1e-5 of the Nyquist frequency to it, refined until arg L turns < 30 degrees.
+  const double w_high = kPi / Ts, w_low = 1e-5 * w_high;
+  std::vector<double> w = LogSpace(w_low, w_high, static_cast<int>(5 * kPointsPerDecade) + 1);
+  auto turn = [](std::complex<double> a, std::complex<double> b) { return std::arg(b / a); };
+  for (int pass = 0; pass < 20; ++pass) {
+    std::vector<double> refined = {w.front()};
+    bool changed = false;
+    for (std::size_t i = 1; i < w.size(); ++i) {
+      if (std::abs(turn(value(w[i - 1]), value(w[i]))) > kMaxWindingStep) {
+        refined.push_back(0.5 * (w[i - 1] + w[i]));
+        changed = true;
+      }
+      refined.push_back(w[i]);
+    }
+    w = std::move(refined);
+    if (!changed) break;
+  }
+  // Unwrapped phase table, starting at -90 degrees per integrator (-180 more for a negative
+  // low-frequency gain: L ~ K0/(j w Ts)^n near z = 1).
+  std::vector<double> table(w.size());
+  const std::complex<double> first = value(w.front());
+  const double low_sign =
+      (first * std::pow(std::complex<double>(0.0, w.front() * Ts), r.integrators)).real();
+  const double expected = -r.integrators * kPi / 2.0 - (low_sign < 0.0 ? kPi : 0.0);
+  table[0] = std::arg(first) + 2.0 * kPi * std::round((expected - std::arg(first)) / (2.0 * kPi));
+  for (std::size_t i = 1; i < w.size(); ++i)
+    table[i] = table[i - 1] + turn(value(w[i - 1]), value(w[i]));
+  r.phase = [w, table, value, turn](double x) {
+    auto it = std::upper_bound(w.begin(), w.end(), x);
+    const std::size_t i = it == w.begin() ? 0 : static_cast<std::size_t>(it - w.begin()) - 1;
+    return table[i] + turn(value(w[i]), value(x));
+  };
+  const std::function<std::complex<double>(double)> c = [&controller, Ts](double x) {
+    return FilterAt(controller, std::polar(1.0, -x * Ts));
+  };
+  return Analyze(r, w, &c);
 }
 
 LoopCurves ComputeLoopCurves(const TransferFunction& loop, int points) {
@@ -339,7 +491,7 @@ LoopCurves ComputeLoopCurves(const TransferFunction& loop, int points) {
 
 UltimateGain ComputeUltimateGain(const TransferFunction& plant) {
   const Factored f = Factor(plant);
-  const Margins m = ComputeMargins(f, Grid(f));
+  const Margins m = ComputeMargins(ContinuousResponse(f), Grid(f));
   UltimateGain u;
   if (m.phase_crossings.empty()) return u;
   const PhaseCrossing& first = m.phase_crossings.front();

@@ -76,6 +76,17 @@ PidCoefficients Discretise(const PidGains& gains, double Ts) {
   return c;
 }
 
+analysis::DiscreteFilter DiscreteFeedback(const PidCoefficients& c) {
+  if (c.bi == 0.0) {
+    // [Kp (1 - ad z^-1) + bd (1 - z^-1)] / (1 - ad z^-1)
+    return {{c.Kp + c.bd, -c.Kp * c.ad - c.bd}, {1.0, -c.ad}};
+  }
+  // [Kp (1 - z^-1)(1 - ad z^-1) + bi z^-1 (1 - ad z^-1) + bd (1 - z^-1)^2]
+  //   / [(1 - z^-1)(1 - ad z^-1)]
+  return {{c.Kp + c.bd, -c.Kp * (1.0 + c.ad) + c.bi - 2.0 * c.bd, c.Kp * c.ad - c.bi * c.ad + c.bd},
+          {1.0, -(1.0 + c.ad), c.ad}};
+}
+
 double RefinedPid::Step(double r, double y) {
   const double P = c_.Kp * (c_.b * r - y);
   D_ = c_.ad * D_ - c_.bd * (y - y_prev_);

@@ -169,6 +169,64 @@ TEST(AnalyzeLoop, PaperTable3LoopMsMatchesADenseScan) {
   EXPECT_TRUE(a.nyquist.stable);
 }
 
+// The sampled loop of K/(tau s + 1) with a whole-sample deadtime d and a P controller:
+// y[k+1] = a y[k] + K (1 - a) u[k-d], u = -Kp y, so the closed-loop poles are the roots of
+// z^(d+1) - a z^d + Kp K (1 - a): an independent reference.
+int UnstableClosedLoopPoles(double Kp, double K, double a, int d) {
+  std::vector<double> poly(static_cast<std::size_t>(d) + 2, 0.0);
+  poly[0] = 1.0;
+  poly[1] = -a;
+  poly.back() += Kp * K * (1.0 - a);
+  int count = 0;
+  for (const auto& p : TransferFunction({1.0}, poly).Poles()) count += std::abs(p) > 1.0 ? 1 : 0;
+  return count;
+}
+
+TEST(AnalyzeSampledLoop, NyquistVerdictMatchesTheClosedLoopPolesOfTheSampledLoop) {
+  const double K = 2.0, tau = 0.05, Ts = 0.01;
+  const int d = 3;
+  const SampledPlant plant(TransferFunction({K}, {tau, 1.0}, d * Ts), Ts);
+  const double a = std::exp(-Ts / tau);
+  for (const double Kp : {0.2, 0.5, 1.0, 2.0, 4.0}) {
+    const LoopAnalysis l = AnalyzeSampledLoop(plant, {{Kp}, {1.0}});
+    EXPECT_EQ(l.nyquist.closed_loop_rhp_poles, UnstableClosedLoopPoles(Kp, K, a, d)) << Kp;
+  }
+}
+
+TEST(AnalyzeSampledLoop, GainMarginIsTheGainThatPutsAClosedLoopPoleOnTheUnitCircle) {
+  const double K = 2.0, tau = 0.05, Ts = 0.01;
+  const int d = 3;
+  const SampledPlant plant(TransferFunction({K}, {tau, 1.0}, d * Ts), Ts);
+  const double a = std::exp(-Ts / tau);
+  const LoopAnalysis l = AnalyzeSampledLoop(plant, {{1.0}, {1.0}});
+  ASSERT_TRUE(l.margins.gain_margin.has_value());
+  // Independent: bisect the gain at which the closed loop becomes unstable.
+  double lo = 0.01, hi = 100.0;
+  for (int i = 0; i < 200; ++i) {
+    const double mid = std::sqrt(lo * hi);
+    (UnstableClosedLoopPoles(mid, K, a, d) > 0 ? hi : lo) = mid;
+  }
+  ExpectRel(*l.margins.gain_margin, lo, 1e-6);
+}
+
+TEST(AnalyzeSampledLoop, PiControllerIntegratorStartsThePhaseAtMinus90Degrees) {
+  // C(z) = Kp + bi z^-1/(1 - z^-1) = (Kp + (bi - Kp) z^-1)/(1 - z^-1) on the paper's plant.
+  const SampledPlant plant(TransferFunction({1778}, {1, 81.15, 1813}, 0.0188), 0.001);
+  const double Kp = 0.5, bi = Kp * 0.001 / 0.05;
+  const LoopAnalysis l = AnalyzeSampledLoop(plant, {{Kp, bi - Kp}, {1.0, -1.0}});
+  EXPECT_TRUE(l.nyquist.stable);
+  ASSERT_TRUE(l.margins.phase_margin_deg.has_value());
+  EXPECT_GT(*l.margins.phase_margin_deg, 0.0);
+  EXPECT_LT(*l.margins.phase_margin_deg, 180.0);
+  // The sampled loop has extra lag (the hold: about half a sample) compared with the
+  // continuous one, so its phase margin is smaller.
+  const TransferFunction C({Kp * 0.05, Kp}, {0.05, 0.0});
+  const LoopAnalysis continuous =
+      AnalyzeLoop(Series(C, TransferFunction({1778}, {1, 81.15, 1813}, 0.0188)));
+  EXPECT_LT(*l.margins.phase_margin_deg, *continuous.margins.phase_margin_deg);
+  EXPECT_NEAR(*l.margins.phase_margin_deg, *continuous.margins.phase_margin_deg, 5.0);
+}
+
 TEST(AnalyzeLoop, RefusesImaginaryAxisPolesOtherThanTheOrigin) {
   EXPECT_THAT(
       [] {

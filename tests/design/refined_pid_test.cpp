@@ -50,6 +50,24 @@ TEST(RefinedPid, TrackingStopsTheIntegratorWindingUpWhileSaturated) {
   EXPECT_NEAR(pid.integral(), 0.1, 1e-9);  // I* = Kp Tt/Ti, versus 5000 bi = 10 untracked
 }
 
+TEST(DiscreteFeedback, IsTheTransferFunctionOfTheAlgorithm) {
+  // Drive the algorithm with r = 0 and an impulse in y: u[k] is then the impulse response
+  // of -C(z); compare with the filter's own impulse response by long division.
+  const PidCoefficients c = Discretise(kPaper, 0.001);
+  const analysis::DiscreteFilter f = DiscreteFeedback(c);
+  RefinedPid pid(c);
+  pid.Reset(0.0);
+  std::vector<double> h(8, 0.0);  // filter impulse response
+  for (std::size_t k = 0; k < h.size(); ++k) {
+    double value = k < f.num.size() ? f.num[k] : 0.0;
+    for (std::size_t j = 1; j <= k && j < f.den.size(); ++j) value -= f.den[j] * h[k - j];
+    h[k] = value / f.den[0];
+  }
+  for (std::size_t k = 0; k < h.size(); ++k) {
+    EXPECT_NEAR(pid.Step(0.0, k == 0 ? 1.0 : 0.0), -h[k], 1e-12) << k;
+  }
+}
+
 TEST(PidGains, FeedbackTransferFunctionMatchesTheStandardForm) {
   const analysis::TransferFunction C = kPaper.Feedback();
   for (const double w : {0.3, 7.0, 250.0}) {

@@ -37,6 +37,7 @@ struct AnalyzeOptions {
   std::uint64_t seed = 1;
   std::string out;
   bool json = false;
+  bool sampled = false;  // --Ts given: analyse the sampled loop too
 };
 
 json Optional(const std::optional<double>& v) {
@@ -104,6 +105,13 @@ int RunAnalyze(const AnalyzeOptions& options) {
                  {"w180_rad_per_s", Optional(u.w180_rad_per_s)}}},
                {"loop", LoopJson(a)},
                {"sampled_loop", nullptr}};
+  std::optional<analysis::LoopAnalysis> sampled;
+  if (options.sampled && gains) {
+    const analysis::SampledPlant sampled_plant(plant, options.Ts);
+    sampled = analysis::AnalyzeSampledLoop(
+        sampled_plant, design::DiscreteFeedback(design::Discretise(*gains, options.Ts)));
+    root["sampled_loop"] = LoopJson(*sampled);
+  }
   root["curves"] = {{"frequency_rad_per_s", curves.frequency_rad_per_s},
                     {"nyquist_real", curves.nyquist_real},
                     {"nyquist_imag", curves.nyquist_imag},
@@ -170,6 +178,16 @@ int RunAnalyze(const AnalyzeOptions& options) {
       Or(a.margins.gain_margin), Or(a.margins.gain_margin_db),
       Or(a.margins.phase_crossover_rad_per_s), Or(a.margins.phase_margin_deg),
       Or(a.margins.gain_crossover_rad_per_s), Or(a.margins.delay_margin_s, " s"));
+  if (sampled) {
+    fmt::print(
+        "sampled loop (Ts {} s, ZOH plant with fractional delay, controller without limits):\n",
+        FormatNumber(options.Ts));
+    fmt::print(
+        "  Nyquist: {}; Ms {} at {} rad/s; gain margin {}; phase margin {} deg; delay margin {}\n",
+        sampled->nyquist.stable ? "stable" : "UNSTABLE", FormatNumber(sampled->peaks.Ms),
+        FormatNumber(sampled->peaks.Ms_frequency_rad_per_s), Or(sampled->margins.gain_margin),
+        Or(sampled->margins.phase_margin_deg), Or(sampled->margins.delay_margin_s, " s"));
+  }
   auto print_step = [&](const char* name, const design::ClosedLoopResponse& r) {
     fmt::print("  {}: ISE {}, IAE {}", name, FormatNumber(r.ise), FormatNumber(r.iae));
     if (r.step) {
@@ -213,7 +231,10 @@ void AddAnalyzeCommand(CLI::App& app, Action& action) {
   command->add_option("--seed", options->seed, "Seed of the measurement noise");
   command->add_option("--out", options->out, "Write analysis.json here");
   command->add_flag("--json", options->json, "Print the JSON instead of the table");
-  command->callback([&action, options] { action = [options] { return RunAnalyze(*options); }; });
+  command->callback([&action, options, command] {
+    options->sampled = command->count("--Ts") > 0;
+    action = [options] { return RunAnalyze(*options); };
+  });
 }
 
 }  // namespace identune::cli

@@ -32,6 +32,7 @@
 #include <optional>
 #include <vector>
 
+#include "identune/analysis/discretization.h"
 #include "identune/analysis/transfer_function.h"
 
 namespace identune::analysis {
@@ -98,6 +99,22 @@ struct LoopCurves {
 };
 /// @param points  grid size, >= 2. @throws identune::InvalidInput as AnalyzeLoop.
 LoopCurves ComputeLoopCurves(const TransferFunction& loop, int points = 300);
+
+/// A discrete-time filter num(z^-1)/den(z^-1), coefficients in increasing powers of z^-1
+/// (num[0] + num[1] z^-1 + ...), den[0] != 0: how a sampled controller is written.
+struct DiscreteFilter {
+  std::vector<double> num;
+  std::vector<double> den;
+};
+
+/// The sampled loop: the discrete controller C(z) in series with the exact ZOH plant with
+/// its fractional delay, evaluated on the unit circle z = e^(j w Ts) for 0 < w <= pi/Ts.
+/// Same quantities as AnalyzeLoop; the phase is unwrapped along a grid refined until it
+/// turns less than 30 degrees between neighbours, starting at -90 degrees per integrator
+/// (z = 1); Nyquist counts open-loop poles outside the unit circle and passes z = 1 on the
+/// outside, as the s-plane contour passes s = 0 on the right. @throws identune::InvalidInput for an
+/// invalid filter or open-loop poles on the unit circle other than z = 1.
+LoopAnalysis AnalyzeSampledLoop(const SampledPlant& plant, const DiscreteFilter& controller);
 
 /// The plant alone: the first phase crossover w180, Ku = 1/|G(j w180)| and Tu = 2 pi/w180.
 struct UltimateGain {

@@ -28,6 +28,7 @@
 #include <limits>
 #include <optional>
 
+#include "identune/analysis/loop_analysis.h"
 #include "identune/analysis/transfer_function.h"
 
 namespace identune::design {
@@ -80,6 +81,11 @@ struct PidCoefficients {
 
 /// @throws identune::InvalidInput unless Ts is finite and > 0.
 PidCoefficients Discretise(const PidGains& gains, double Ts);
+
+/// The linear part of the discrete algorithm (limits ignored) as a filter from -y to u:
+///   C(z) = Kp + bi z^-1/(1 - z^-1) + bd (1 - z^-1)/(1 - ad z^-1),
+/// for the sampled-loop analysis (analysis/loop_analysis.h).
+analysis::DiscreteFilter DiscreteFeedback(const PidCoefficients& c);
 
 /// The controller's state and one-sample step.
 class RefinedPid {
