@@ -35,6 +35,8 @@ struct AnalyzeOptions {
   std::string reference;
   double noise_sd = 0.0;
   std::uint64_t seed = 1;
+  double load_disturbance = 0.0;
+  double load_disturbance_time_s = 0.0;
   std::string out;
   bool json = false;
   bool sampled = false;  // --Ts given: analyse the sampled loop too
@@ -75,7 +77,9 @@ json LoopJson(const analysis::LoopAnalysis& a) {
 }
 
 json StepJson(const design::ClosedLoopResponse& r) {
-  json step = {{"ise", r.ise}, {"iae", r.iae}};
+  json step = {{"ise", r.ise},
+               {"iae", r.iae},
+               {"series", {{"time_s", r.time}, {"r", r.r}, {"y", r.y}, {"u", r.u}, {"e", r.e}}}};
   if (r.step) {
     step["overshoot_percent"] = r.step->overshoot_percent;
     step["rise_time_s"] = Optional(r.step->rise_time_s);
@@ -124,6 +128,8 @@ int RunAnalyze(const AnalyzeOptions& options) {
   loop_options.horizon_s = options.horizon_s;
   loop_options.noise_sd = options.noise_sd;
   loop_options.seed = options.seed;
+  loop_options.load_disturbance = options.load_disturbance;
+  loop_options.load_disturbance_time_s = options.load_disturbance_time_s;
   if (!options.reference.empty()) {
     // A time,r profile; only the r column is needed, read as both signals.
     ident::CsvOptions columns;
@@ -229,6 +235,12 @@ void AddAnalyzeCommand(CLI::App& app, Action& action) {
       ->add_option("--noise-sd", options->noise_sd, "Measurement noise on y in the simulated loop")
       ->check(kNonNegative);
   command->add_option("--seed", options->seed, "Seed of the measurement noise");
+  command->add_option("--load-disturbance", options->load_disturbance,
+                      "Step added to the plant input in the simulated loop [input unit]");
+  command
+      ->add_option("--load-disturbance-time-s", options->load_disturbance_time_s,
+                   "When the load disturbance starts [s]")
+      ->check(kNonNegative);
   command->add_option("--out", options->out, "Write analysis.json here");
   command->add_flag("--json", options->json, "Print the JSON instead of the table");
   command->callback([&action, options, command] {
