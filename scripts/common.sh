@@ -2,7 +2,8 @@
 # with, only those missing, quietly; prints nothing when everything is present.
 IDENTUNE_PACKAGES=(
   cmake make g++ pkg-config
-  libeigen3-dev libceres-dev libsuitesparse-dev libfmt-dev libcli11-dev nlohmann-json3-dev
+  libeigen3-dev libceres-dev libsuitesparse-dev libgoogle-glog-dev libfmt-dev libcli11-dev
+  nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
 )
 
