@@ -16,17 +16,28 @@ namespace {
 constexpr double kClearImprovement = 0.9;  // a higher order must leave < 90 % of the error
 constexpr int kResidualLags = 25;
 
-// Fit % of a model's simulation over [first, size) of each experiment, pooled.
-double PooledFit(const std::vector<std::vector<double>>& simulated,
-                 const std::vector<IoData>& experiments, const std::vector<std::size_t>& first) {
+// Samples [begin[e], end[e]) of every experiment, measured and simulated, end to end.
+struct Pooled {
   std::vector<double> measured, model;
+};
+Pooled Pool(const std::vector<std::vector<double>>& simulated,
+            const std::vector<IoData>& experiments, const std::vector<std::size_t>& begin,
+            const std::vector<std::size_t>& end) {
+  Pooled pooled;
   for (std::size_t e = 0; e < experiments.size(); ++e) {
+    const auto from = static_cast<std::ptrdiff_t>(begin[e]),
+               to = static_cast<std::ptrdiff_t>(end[e]);
     const auto& y = experiments[e].y();
-    measured.insert(measured.end(), y.begin() + static_cast<std::ptrdiff_t>(first[e]), y.end());
-    model.insert(model.end(), simulated[e].begin() + static_cast<std::ptrdiff_t>(first[e]),
-                 simulated[e].end());
+    pooled.measured.insert(pooled.measured.end(), y.begin() + from, y.begin() + to);
+    pooled.model.insert(pooled.model.end(), simulated[e].begin() + from, simulated[e].begin() + to);
   }
-  return FitPercent(measured, model);
+  return pooled;
+}
+
+std::vector<std::size_t> Sizes(const std::vector<IoData>& experiments) {
+  std::vector<std::size_t> sizes;
+  for (const IoData& d : experiments) sizes.push_back(d.size());
+  return sizes;
 }
 
 // Offset and initial level of a validation experiment with the dynamics of `fit` fixed.
@@ -124,17 +135,12 @@ Comparison FitAndCompare(const std::vector<IoData>& experiments, const Compariso
     std::vector<std::vector<double>> simulated;
     for (std::size_t e = 0; e < experiments.size(); ++e)
       simulated.push_back(SimulateFit(fit, e, experiments[e]));
-    std::vector<double> measured_head, model_head;
-    for (std::size_t e = 0; e < experiments.size(); ++e) {
-      const auto& y = experiments[e].y();
-      measured_head.insert(measured_head.end(), y.begin(),
-                           y.begin() + static_cast<std::ptrdiff_t>(first[e]));
-      model_head.insert(model_head.end(), simulated[e].begin(),
-                        simulated[e].begin() + static_cast<std::ptrdiff_t>(first[e]));
-    }
-    assessment.fit_estimation_percent = FitPercent(measured_head, model_head);
+    const std::vector<std::size_t> starts(experiments.size(), 0);
+    const Pooled head = Pool(simulated, experiments, starts, first);
+    assessment.fit_estimation_percent = FitPercent(head.measured, head.model);
     if (held_out) {
-      assessment.fit_validation_percent = PooledFit(simulated, experiments, first);
+      const Pooled tail = Pool(simulated, experiments, first, Sizes(experiments));
+      assessment.fit_validation_percent = FitPercent(tail.measured, tail.model);
     } else if (!validation.empty()) {
       std::vector<std::vector<double>> validation_simulated;
       for (const IoData& d : validation) {
@@ -142,15 +148,16 @@ Comparison FitAndCompare(const std::vector<IoData>& experiments, const Compariso
         probe.experiments.assign(1, FitStart(fit, d));
         validation_simulated.push_back(SimulateFit(probe, 0, d));
       }
-      assessment.fit_validation_percent = PooledFit(validation_simulated, validation,
-                                                    std::vector<std::size_t>(validation.size(), 0));
+      const Pooled all = Pool(validation_simulated, validation,
+                              std::vector<std::size_t>(validation.size(), 0), Sizes(validation));
+      assessment.fit_validation_percent = FitPercent(all.measured, all.model);
     }
     double ssr = 0.0;
-    for (std::size_t k = 0; k < measured_head.size(); ++k) {
-      ssr += (measured_head[k] - model_head[k]) * (measured_head[k] - model_head[k]);
+    for (std::size_t k = 0; k < head.measured.size(); ++k) {
+      ssr += (head.measured[k] - head.model[k]) * (head.measured[k] - head.model[k]);
     }
     assessment.criteria =
-        ComputeInformationCriteria(ssr, measured_head.size(), fit.free_parameters);
+        ComputeInformationCriteria(ssr, head.measured.size(), fit.free_parameters);
     std::vector<double> residual(first[0]);
     for (std::size_t k = 0; k < first[0]; ++k)
       residual[k] = experiments[0].y()[k] - simulated[0][k];

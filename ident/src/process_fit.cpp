@@ -582,6 +582,17 @@ analysis::ProcessModel ModelOf(const std::vector<double>& dynamics, double Ts) {
   }
 }
 
+// A start seen as a fit of order N, to seed the order above from it.
+template <int N>
+ProcessFit AsFit(const Start& start, double Ts, InitialCondition initial) {
+  ProcessFit fit;
+  fit.model = ModelOf<N>(start.dynamics, Ts);
+  for (const auto& block : start.experiments) {
+    fit.experiments.push_back({block[1], block[0], {}, {}, initial});
+  }
+  return fit;
+}
+
 const char* InitialName(InitialCondition initial) {
   switch (initial) {
     case InitialCondition::kEstimate:
@@ -687,22 +698,13 @@ ProcessFit FitOrder(const std::vector<IoData>& experiments, const ProcessFitOpti
         // Lift the order-1 starts: an extra pole five times faster.
         std::vector<Start> lifted;
         for (const Start& s : starts) {
-          ProcessFit lower;
-          lower.model = analysis::ProcessModel::FirstOrder(s.dynamics[0], std::exp(s.dynamics[1]),
-                                                           s.dynamics[2] * Ts);
-          for (const auto& block : s.experiments)
-            lower.experiments.push_back({block[1], block[0], {}, {}, hypothesis});
-          // Orders above 2 are lifted step by step.
-          ProcessFit current = lower;
-          for (const Start& l : StartsFromLowerOrder<2>(current, Ts)) {
+          const ProcessFit first = AsFit<1>(s, Ts, hypothesis);
+          for (const Start& second : StartsFromLowerOrder<2>(first, Ts)) {
             if constexpr (N == 2) {
-              lifted.push_back(l);
+              lifted.push_back(second);
             } else {
-              ProcessFit second;
-              second.model = ModelOf<2>(l.dynamics, Ts);
-              second.experiments = current.experiments;
-              auto thirds = StartsFromLowerOrder<3>(second, Ts);
-              lifted.push_back(thirds.front());
+              lifted.push_back(
+                  StartsFromLowerOrder<3>(AsFit<2>(second, Ts, hypothesis), Ts).front());
             }
           }
         }
