@@ -3,7 +3,9 @@ identune_add_library(analysis
     src/transfer_function.cpp
     src/process_model.cpp
     src/frequency_response.cpp
+    src/state_space.cpp
     src/discretization.cpp
+    src/continuous_loop.cpp
     src/simulation.cpp
     src/step_info.cpp
     src/loop_analysis.cpp

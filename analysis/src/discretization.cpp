@@ -7,6 +7,7 @@
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "identune/analysis/error.h"
+#include "identune/analysis/state_space.h"
 #include "identune/analysis/zoh_kernel.h"
 
 namespace identune::analysis {
@@ -46,22 +47,11 @@ SampledPlant::SampledPlant(const TransferFunction& g, double Ts) : Ts_(Ts) {
   delay_samples_ = split.delay_samples;
   fractional_delay_s_ = split.fraction_s;
 
-  // Controllable canonical realisation of the monic den(s) = s^n + a1 s^(n-1) + ... + an.
-  const int n = g.order();
-  const std::vector<double>& den = g.den();
-  std::vector<double> num(den.size(), 0.0);  // numerator padded to n + 1 coefficients
-  std::copy(g.num().begin(), g.num().end(),
-            num.end() - static_cast<std::ptrdiff_t>(g.num().size()));
-  D_ = num[0];
-  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(n, n);
-  Eigen::VectorXd B = Eigen::VectorXd::Zero(n);
-  C_.resize(n);
-  for (int i = 0; i < n; ++i) {
-    A(0, i) = -den[static_cast<std::size_t>(i + 1)];
-    C_(i) = num[static_cast<std::size_t>(i + 1)] - D_ * den[static_cast<std::size_t>(i + 1)];
-    if (i + 1 < n) A(i + 1, i) = 1.0;
-  }
-  if (n > 0) B(0) = 1.0;
+  const StateSpace ss = Realise(g);
+  C_ = ss.C;
+  D_ = ss.D;
+  const Eigen::MatrixXd& A = ss.A;
+  const Eigen::VectorXd& B = ss.B;
 
   const HoldIntegrals late = Integrate(A, B, Ts - fractional_delay_s_);
   const HoldIntegrals early = Integrate(A, B, fractional_delay_s_);

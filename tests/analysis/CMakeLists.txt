@@ -8,4 +8,6 @@ identune_add_test(analysis_test
     step_info_test.cpp
     zoh_kernel_test.cpp
     loop_analysis_test.cpp
+    continuous_loop_test.cpp
+    state_space_test.cpp
   LIBS identune::analysis)

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 
+#include "identune/analysis/continuous_loop.h"
 #include "identune/analysis/error.h"
 
 namespace identune::design {
@@ -95,6 +96,7 @@ TEST(SimulateClosedLoop, DelayedIntegratorLoopConvergesToTheContinuousSolution) 
   // response is y = 2(t-1) on [1, 2) and 2(t-1) - 2(t-2)^2 on [2, 3]. The sampled-data loop
   // holds u over each sample, so on [1, 2) it is exact, and on [2, 3] it differs by O(Ts):
   // a staircase instead of the ramp fed back (2 Ts (t - 2) at most). Halving Ts halves it.
+  // (The continuous loop itself is reproduced to 1e-9 by analysis/continuous_loop.h.)
   const analysis::TransferFunction plant({2.0}, {1.0, 0.0}, 1.0);
   const PidGains proportional(1.0, std::numeric_limits<double>::infinity(), 0.0, 1.0, 10.0);
   auto worst_error = [&](double Ts, double* exact_part) {
@@ -123,6 +125,34 @@ TEST(SimulateClosedLoop, DelayedIntegratorLoopConvergesToTheContinuousSolution) 
   EXPECT_LT(exact_fine, 1e-9);
   EXPECT_LE(coarse, 2 * 0.01 * 1.0 + 1e-9);
   EXPECT_NEAR(fine / coarse, 0.5, 0.02);
+}
+
+TEST(SimulateClosedLoop, PaperLoopConvergesToTheContinuousLoopAsTsFalls) {
+  // The paper's Eq. 19 plant under its Table 3 controller. The sampled-data loop (ZOH,
+  // backward-difference integral, filtered derivative) approximates the analogue loop
+  // u = F r - C y to first order in Ts; the continuous loop is integrated independently
+  // (analysis/continuous_loop.h, RK4 at 0.1 ms, error far below the differences here).
+  const analysis::TransferFunction plant({1778}, {1, 81.15, 1813}, 0.0188);
+  const PidGains paper(1.5396, 0.5203, 0.01808, 1.6685, 10.0);
+  const analysis::ContinuousStepResponse analogue =
+      analysis::SimulateContinuousStep(plant, paper.Feedback(), paper.SetPoint(), 1e-4, 1.0);
+  auto worst_difference = [&](double Ts) {
+    ClosedLoopOptions options;
+    options.Ts = Ts;
+    options.horizon_s = 1.0;
+    const ClosedLoopResponse sampled = SimulateClosedLoop(plant, paper, options);
+    const auto stride = static_cast<std::size_t>(std::lround(Ts / analogue.step_s));
+    double worst = 0.0;
+    for (std::size_t k = 0; k < sampled.y.size(); ++k) {
+      worst = std::max(worst, std::abs(sampled.y[k] - analogue.y[k * stride]));
+    }
+    return worst;
+  };
+  const double coarse = worst_difference(0.002), fine = worst_difference(0.001);
+  const double finer = worst_difference(0.0005);
+  EXPECT_LT(finer, 0.02);  // 2 % of the step at the paper's 1 kHz halved
+  EXPECT_NEAR(fine / coarse, 0.5, 0.1);
+  EXPECT_NEAR(finer / fine, 0.5, 0.1);
 }
 
 TEST(ClosedLoopOptions, RejectsReferenceOfTheWrongLength) {
