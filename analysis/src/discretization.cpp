@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <unsupported/Eigen/MatrixFunctions>
@@ -58,6 +59,20 @@ SampledPlant::SampledPlant(const TransferFunction& g, double Ts) : Ts_(Ts) {
   Phi_ = late.exp_At * early.exp_At;
   Gamma_b_ = late.integral_B;
   Gamma_a_ = late.exp_At * early.integral_B;
+}
+
+std::complex<double> SampledPlant::Evaluate(std::complex<double> z) const {
+  const Eigen::Index n = state_dimension();
+  const std::complex<double> z_inverse = 1.0 / z;
+  std::complex<double> value = D_ * (fractional_delay_s_ > 0.0 ? z_inverse : 1.0);
+  if (n > 0) {
+    const Eigen::MatrixXcd M = z * Eigen::MatrixXcd::Identity(n, n) - Phi_.cast<std::complex<double>>();
+    const Eigen::VectorXcd g =
+        Gamma_a_.cast<std::complex<double>>() * z_inverse + Gamma_b_.cast<std::complex<double>>();
+    const Eigen::VectorXcd x = M.partialPivLu().solve(g);
+    value += (C_.cast<std::complex<double>>() * x)(0);
+  }
+  return value * std::pow(z_inverse, delay_samples_);
 }
 
 }  // namespace identune::analysis

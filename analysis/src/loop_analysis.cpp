@@ -12,6 +12,7 @@
 
 #include "identune/analysis/error.h"
 #include "identune/analysis/frequency_response.h"
+#include "identune/analysis/frequency_search.h"
 
 namespace identune::analysis {
 namespace {
@@ -129,43 +130,6 @@ std::vector<double> Grid(const Factored& f) {
   return w;
 }
 
-// The w in [a, b] where g changes class, by bisection in log w (g(a) and g(b) differ).
-double Bisect(const std::function<bool(double)>& above, double a, double b) {
-  const bool at_a = above(a);
-  for (int i = 0; i < 200 && b - a > 1e-15 * b; ++i) {
-    const double m = std::sqrt(a * b);
-    if (above(m) == at_a)
-      a = m;
-    else
-      b = m;
-  }
-  return 0.5 * (a + b);
-}
-
-// The maximiser of g on [a, b] (unimodal there), golden section in log w.
-double GoldenMax(const std::function<double(double)>& g, double a, double b) {
-  const double r = (std::sqrt(5.0) - 1.0) / 2.0;
-  double x = std::log(a), y = std::log(b);
-  double c = y - r * (y - x), d = x + r * (y - x);
-  double gc = g(std::exp(c)), gd = g(std::exp(d));
-  for (int i = 0; i < 200 && y - x > 1e-14; ++i) {
-    if (gc > gd) {
-      y = d;
-      d = c;
-      gd = gc;
-      c = y - r * (y - x);
-      gc = g(std::exp(c));
-    } else {
-      x = c;
-      c = d;
-      gc = gd;
-      d = x + r * (y - x);
-      gd = g(std::exp(d));
-    }
-  }
-  return std::exp(0.5 * (x + y));
-}
-
 // A loop's frequency response as the analysis needs it: continuous or sampled.
 struct Response {
   std::function<std::complex<double>(double)> value;  // L at w [rad/s]
@@ -199,7 +163,7 @@ Peak MaximiseOnGrid(const std::vector<double>& w, const std::function<double(dou
     const bool right = i + 1 == w.size() || values[i] >= values[i + 1];
     if (!left || !right) continue;
     double at = w[i];
-    if (i > 0 && i + 1 < w.size()) at = GoldenMax(g, w[i - 1], w[i + 1]);
+    if (i > 0 && i + 1 < w.size()) at = MaximiseFrequency(g, w[i - 1], w[i + 1]);
     const double value = std::max(g(at), values[i]);
     if (value > best.value) best = {value, value == values[i] ? w[i] : at};
   }
@@ -218,7 +182,7 @@ Margins ComputeMargins(const Response& f, const std::vector<double>& w) {
   auto above_one = [&](double x) { return std::abs(f.value(x)) >= 1.0; };
   for (std::size_t i = 0; i + 1 < w.size(); ++i) {
     if (above_one(w[i]) == above_one(w[i + 1])) continue;
-    const double wc = Bisect(above_one, w[i], w[i + 1]);
+    const double wc = BisectFrequency(above_one, w[i], w[i + 1]);
     const double phase_deg = f.phase(wc) * 180.0 / kPi;
     GainCrossing c;
     c.frequency_rad_per_s = wc;
@@ -236,7 +200,7 @@ Margins ComputeMargins(const Response& f, const std::vector<double>& w) {
     // Every level between the two classes is crossed (the phase moves little per step).
     for (double k = std::min(ca, cb) + 1.0; k <= std::max(ca, cb); k += 1.0) {
       auto above = [&](double x) { return (f.phase(x) + kPi) / (2.0 * kPi) >= k; };
-      const double wp = Bisect(above, w[i], w[i + 1]);
+      const double wp = BisectFrequency(above, w[i], w[i + 1]);
       m.phase_crossings.push_back({wp, 1.0 / std::abs(f.value(wp))});
     }
   }
@@ -359,21 +323,6 @@ std::complex<double> FilterAt(const DiscreteFilter& filter, std::complex<double>
   return num / den;
 }
 
-std::complex<double> SampledPlantAt(const SampledPlant& plant, std::complex<double> z) {
-  const Eigen::Index n = plant.state_dimension();
-  const std::complex<double> z_inverse = 1.0 / z;
-  std::complex<double> value = plant.D() * (plant.fractional_delay_s() > 0.0 ? z_inverse : 1.0);
-  if (n > 0) {
-    const Eigen::MatrixXcd M =
-        z * Eigen::MatrixXcd::Identity(n, n) - plant.Phi().cast<std::complex<double>>();
-    const Eigen::VectorXcd g = plant.Gamma_a().cast<std::complex<double>>() * z_inverse +
-                               plant.Gamma_b().cast<std::complex<double>>();
-    const Eigen::VectorXcd x = M.partialPivLu().solve(g);
-    value += (plant.C().cast<std::complex<double>>() * x)(0);
-  }
-  return value * std::pow(z_inverse, plant.delay_samples());
-}
-
 // Multiplicity of z = 1 as a root of p(z^-1), and the roots of z^m p(z^-1) elsewhere.
 int RootsAtOne(std::vector<double> p, std::vector<std::complex<double>>* others) {
   while (p.size() > 1 && p.back() == 0.0) p.pop_back();
@@ -428,7 +377,7 @@ LoopAnalysis AnalyzeSampledLoop(const SampledPlant& plant, const DiscreteFilter&
   }
   auto value = [&plant, &controller, Ts](double w) {
     const std::complex<double> z = std::polar(1.0, w * Ts);
-    return FilterAt(controller, 1.0 / z) * SampledPlantAt(plant, z);
+    return FilterAt(controller, 1.0 / z) * plant.Evaluate(z);
   };
   r.value = value;
 

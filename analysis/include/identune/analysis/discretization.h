@@ -22,6 +22,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <complex>
 
 #include "identune/analysis/transfer_function.h"
 
@@ -48,6 +49,11 @@ class SampledPlant {
   const Eigen::VectorXd& Gamma_b() const { return Gamma_b_; }
   const Eigen::RowVectorXd& C() const { return C_; }
   double D() const { return D_; }
+
+  /// The pulse transfer function at a complex z, delay included:
+  ///   G(z) = [C (zI - Phi)^-1 (Gamma_a z^-1 + Gamma_b) + D z^-(eps > 0)] z^-d.
+  /// On the unit circle, z = e^(j w Ts), it is the sampled plant's frequency response.
+  std::complex<double> Evaluate(std::complex<double> z) const;
 
  private:
   double Ts_;
