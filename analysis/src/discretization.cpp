@@ -66,7 +66,8 @@ std::complex<double> SampledPlant::Evaluate(std::complex<double> z) const {
   const std::complex<double> z_inverse = 1.0 / z;
   std::complex<double> value = D_ * (fractional_delay_s_ > 0.0 ? z_inverse : 1.0);
   if (n > 0) {
-    const Eigen::MatrixXcd M = z * Eigen::MatrixXcd::Identity(n, n) - Phi_.cast<std::complex<double>>();
+    const Eigen::MatrixXcd M =
+        z * Eigen::MatrixXcd::Identity(n, n) - Phi_.cast<std::complex<double>>();
     const Eigen::VectorXcd g =
         Gamma_a_.cast<std::complex<double>>() * z_inverse + Gamma_b_.cast<std::complex<double>>();
     const Eigen::VectorXcd x = M.partialPivLu().solve(g);

@@ -57,13 +57,28 @@ Factored Factor(const TransferFunction& loop) {
   f.delay_s = loop.delay_s();
   double scale = 1.0;
   for (const double c : loop.den()) scale = std::max(scale, std::abs(c));
-  for (const auto& z : loop.Zeros()) {
+  // Exact roots at s = 0 (trailing zero coefficients, as a PID's 1/s and an integrating
+  // plant give) are counted before root finding: a double root would otherwise come back
+  // split by the square root of the rounding error, as +-1e-8 j, off the origin.
+  std::vector<double> num = loop.num(), den = loop.den();
+  while (num.size() > 1 && num.back() == 0.0) {
+    num.pop_back();
+    ++f.origin_zeros;
+  }
+  while (den.size() > 1 && den.back() == 0.0) {
+    den.pop_back();
+    ++f.origin_poles;
+  }
+  const auto roots = [](const std::vector<double>& p) {
+    return TransferFunction({1.0}, p).Poles();
+  };
+  for (const auto& z : roots(num)) {
     if (AtOrigin(z, scale))
       ++f.origin_zeros;
     else
       f.zeros.push_back(z);
   }
-  for (const auto& p : loop.Poles()) {
+  for (const auto& p : roots(den)) {
     if (AtOrigin(p, scale))
       ++f.origin_poles;
     else

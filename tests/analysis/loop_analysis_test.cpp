@@ -84,8 +84,13 @@ TEST(AnalyzeLoop, NyquistVerdictMatchesClosedLoopPoles) {
       TransferFunction({10}, {1, 3, 3, 1}),  // (s+1)^3 + 10: two RHP roots
       TransferFunction({2}, {1, -1}),        // open-loop unstable, closed loop s + 1
       TransferFunction({0.5}, {1, -1}),      // s - 0.5: one RHP root
-      TransferFunction({1, 0.1}, {1, 1, 0, 0}), TransferFunction({25}, {1, 10, 10, 10}),
+      TransferFunction({1, 0.1}, {1, 1, 0, 0}),
+      TransferFunction({25}, {1, 10, 10, 10}),
       TransferFunction({60}, {1, 10, 10, 10}),  // GM 3.6: a gain of 60 is unstable
+      // A PID's 1/s on an integrating plant: an exact double pole at s = 0, which root
+      // finding alone would split into +-1e-8 j.
+      TransferFunction({3, 2, 1}, {1, 6, 5, 0, 0}),
+      TransferFunction({30, 20, 10}, {1, 6, 5, 0, 0}),
   };
   for (const TransferFunction& L : loops) {
     std::vector<double> closed = L.den();

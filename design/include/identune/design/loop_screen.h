@@ -1,0 +1,78 @@
+// The tuner's fast feasibility test for the refined PID on a fixed plant: is the loop
+// stable (Nyquist), and what is Ms = max |1/(1+L)| (the paper's Eq. 17)? The tuner asks
+// this tens of thousands of times per run, so the plant's frequency response is computed
+// once, on a grid that covers every controller in the search box, and each candidate only
+// costs its own C(jw) on that grid.
+//
+//   const LoopScreen screen(plant, LoopScreen::Loop::kContinuous, {Ku, Tu, Tu}, 10.0, 0.001);
+//   const LoopScreen::Verdict v = screen.Check(Kp, Ti, Td);   // v.stable, v.Ms
+//
+// Method (as analysis/loop_analysis.h, specialised). Grid: 100 points per decade from
+// 1e-3 of the lowest feature (plant poles and zeros, 1/theta, 1/Ti_max) up to where
+// Kp_max (1 + N) |G| < 1e-3 (continuous) or to pi/Ts (sampled). Winding of 1 + L from
+// w -> 0+ (where L has the phase of its integrators) along the grid, with crossings of the
+// negative real axis counted and intervals where 1 + L turns more than 30 degrees
+// subdivided with direct evaluations; Z = P + N as in AnalyzeLoop. Ms: the two lowest
+// local minima of |1 + L| on the grid are refined by golden-section search to 1e-9 in
+// ln w. The verdict agrees with AnalyzeLoop (tested on random controllers); the tuner
+// confirms its final answer with AnalyzeLoop itself.
+#pragma once
+
+#include <complex>
+#include <vector>
+
+#include "identune/analysis/discretization.h"
+#include "identune/analysis/transfer_function.h"
+
+namespace identune::design {
+
+class LoopScreen {
+ public:
+  /// kContinuous: C(s) of refined_pid.h with the plant and its exact deadtime.
+  /// kSampled: the discrete algorithm (Discretise) with the exact ZOH plant at Ts.
+  enum class Loop { kContinuous, kSampled };
+  /// The largest gains the screened controllers will have (> 0); they set the grid.
+  struct Range {
+    double Kp_max = 1.0;
+    double Ti_max = 1.0;  ///< [s]
+    double Td_max = 1.0;  ///< [s]
+  };
+  struct Verdict {
+    bool stable = false;
+    double Ms = 0.0;
+    double Ms_frequency_rad_per_s = 0.0;
+  };
+
+  /// @param N   derivative filter constant of every screened controller, > 0
+  /// @param Ts  sample time [s] (used by kSampled only), > 0
+  /// @throws identune::InvalidInput for a biproper plant with deadtime, open-loop poles on
+  ///         the imaginary axis other than s = 0, or an invalid range, N or Ts.
+  LoopScreen(const analysis::TransferFunction& plant, Loop loop, const Range& range, double N,
+             double Ts);
+
+  /// Kp != 0 finite, Ti > 0 finite, Td >= 0 finite (not validated: the tuner's box is).
+  /// Thread-safe.
+  Verdict Check(double Kp, double Ti, double Td) const;
+
+  std::size_t grid_points() const { return w_.size(); }
+
+ private:
+  std::complex<double> Controller(double Kp, double Ti, double Td, std::size_t i) const;
+  std::complex<double> ControllerAt(double Kp, double Ti, double Td, double w) const;
+  std::complex<double> PlantAt(double w) const;
+
+  analysis::TransferFunction plant_;
+  analysis::SampledPlant sampled_;
+  Loop loop_;
+  double N_, Ts_;
+  int integrators_ = 0;     // plant's plus the controller's one
+  int unstable_poles_ = 0;  // plant's (the controller has none)
+  std::vector<double> w_;
+  std::vector<std::complex<double>> plant_on_grid_;
+  // Per grid point, controller factors that do not depend on the gains: continuous
+  // 1/(j w) and j w; sampled z^-1/(1 - z^-1) and 1 - z^-1.
+  std::vector<std::complex<double>> integral_factor_, derivative_factor_;
+  std::vector<std::complex<double>> z_inverse_;
+};
+
+}  // namespace identune::design
