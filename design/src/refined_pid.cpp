@@ -1,5 +1,7 @@
 #include "identune/design/refined_pid.h"
 
+#include "pid_step.h"
+
 #include <fmt/format.h>
 
 #include <cmath>
@@ -88,12 +90,11 @@ analysis::DiscreteFilter DiscreteFeedback(const PidCoefficients& c) {
 }
 
 double RefinedPid::Step(double r, double y) {
-  const double P = c_.Kp * (c_.b * r - y);
-  D_ = c_.ad * D_ - c_.bd * (y - y_prev_);
-  const double v = P + I_ + D_;
-  const double u = v < c_.umin ? c_.umin : (v > c_.umax ? c_.umax : v);
-  I_ = I_ + c_.bi * (r - y) + c_.ao * (u - v);
-  y_prev_ = y;
+  detail::PidState state{I_, D_, y_prev_};
+  const double u = detail::PidStep(c_, state, r, y);
+  I_ = state.I;
+  D_ = state.D;
+  y_prev_ = state.y_prev;
   return u;
 }
 

@@ -3,5 +3,6 @@ identune_add_test(design_test
     refined_pid_test.cpp
     closed_loop_test.cpp
     loop_screen_test.cpp
+    tracking_cost_test.cpp
   LIBS identune::design)
 target_compile_options(design_test PRIVATE -ffp-contract=off)

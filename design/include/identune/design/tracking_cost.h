@@ -1,0 +1,45 @@
+// The tuner's objective, the paper's Eq. 14: ISE = Ts sum_{k=0}^{n-1} (r[k] - y[k])^2 of
+// the sampled-data loop of closed_loop.h (refined PID, exact ZOH plant with fractional
+// deadtime, from rest, no noise, no disturbance), computed without storing the response.
+//
+//   const TrackingCost cost(plant, 0.001, 2.0);            // unit step, 2 s at 1 ms
+//   double ise = cost.Ise(Discretise(gains, 0.001));
+//
+// It is the same arithmetic in the same order as SimulateClosedLoop (the test compares bit
+// for bit), specialised for plants of order 1 to 3 and without allocation: the tuner
+// evaluates it tens of thousands of times.
+#pragma once
+
+#include <vector>
+
+#include "identune/analysis/discretization.h"
+#include "identune/analysis/transfer_function.h"
+#include "identune/design/refined_pid.h"
+
+namespace identune::design {
+
+class TrackingCost {
+ public:
+  /// @param reference  r[k], k = 0..n-1 with n = round(horizon/Ts); empty: a unit step
+  /// @throws identune::InvalidInput as ClosedLoopOptions::IsValid and SimulateClosedLoop.
+  TrackingCost(const analysis::TransferFunction& plant, double Ts, double horizon_s,
+               std::vector<double> reference = {});
+
+  /// The ISE for controller coefficients at this Ts; +infinity when the response
+  /// overflows. Thread-safe.
+  double Ise(const PidCoefficients& c) const;
+
+  double Ts() const { return plant_.Ts(); }
+  const std::vector<double>& reference() const { return reference_; }
+
+ private:
+  template <int kN>
+  double Run(const PidCoefficients& c) const;
+
+  analysis::SampledPlant plant_;
+  std::vector<double> reference_;
+  std::vector<double> phi_;  // row major
+  std::vector<double> gamma_a_, gamma_b_, c_;
+};
+
+}  // namespace identune::design

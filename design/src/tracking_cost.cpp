@@ -1,0 +1,116 @@
+#include "identune/design/tracking_cost.h"
+
+#include <array>
+#include <cmath>
+#include <cstddef>
+
+#include "identune/analysis/error.h"
+#include "identune/design/closed_loop.h"
+#include "pid_step.h"
+
+namespace identune::design {
+namespace {
+
+constexpr int kMaxStackDelay = 4096;  // samples of deadtime kept on the stack
+
+}  // namespace
+
+TrackingCost::TrackingCost(const analysis::TransferFunction& plant, double Ts, double horizon_s,
+                           std::vector<double> reference)
+    : plant_(plant, Ts > 0.0 && std::isfinite(Ts) ? Ts : 1.0) {
+  ClosedLoopOptions options;
+  options.Ts = Ts;
+  options.horizon_s = horizon_s;
+  options.reference = std::move(reference);
+  std::string why;
+  if (!options.IsValid(&why)) throw InvalidInput(why);
+  if (plant_.D() != 0.0 && plant_.delay_samples() == 0 && plant_.fractional_delay_s() == 0.0) {
+    throw InvalidInput("a biproper plant without deadtime in a sampled loop is an algebraic loop");
+  }
+  reference_ = options.reference.empty() ? std::vector<double>(options.samples(), 1.0)
+                                         : std::move(options.reference);
+  const int n = plant_.state_dimension();
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) phi_.push_back(plant_.Phi()(i, j));
+    gamma_a_.push_back(plant_.Gamma_a()(i));
+    gamma_b_.push_back(plant_.Gamma_b()(i));
+    c_.push_back(plant_.C()(i));
+  }
+}
+
+// PlantStepper's Output and Advance (analysis/simulation.cpp) and the closed loop of
+// closed_loop.cpp, operation for operation, with the delay line in a ring of d + 1 inputs:
+// before sample k overwrites slot k mod (d+1), that slot holds u[k-d-1] and the next one
+// u[k-d].
+template <int kN>
+double TrackingCost::Run(const PidCoefficients& coefficients) const {
+  const int n = kN > 0 ? kN : plant_.state_dimension();
+  const std::size_t d = static_cast<std::size_t>(plant_.delay_samples());
+  const std::size_t ring_size = d + 1;
+  std::array<double, kMaxStackDelay + 1> stack_ring;
+  std::vector<double> heap_ring;
+  double* ring = stack_ring.data();
+  if (ring_size > stack_ring.size()) {
+    heap_ring.resize(ring_size);
+    ring = heap_ring.data();
+  }
+  for (std::size_t i = 0; i < ring_size; ++i) ring[i] = 0.0;
+  std::array<double, 3> x_stack{}, next_stack{};
+  std::vector<double> x_heap, next_heap;
+  double* x = x_stack.data();
+  double* next = next_stack.data();
+  if (kN == 0) {
+    x_heap.assign(static_cast<std::size_t>(n), 0.0);
+    next_heap.assign(static_cast<std::size_t>(n), 0.0);
+    x = x_heap.data();
+    next = next_heap.data();
+  }
+  const double* phi = phi_.data();
+  const double* gamma_a = gamma_a_.data();
+  const double* gamma_b = gamma_b_.data();
+  const double* c = c_.data();
+  const double D = plant_.D();
+  const bool fraction = plant_.fractional_delay_s() > 0.0;
+  const double Ts = plant_.Ts();
+  detail::PidState pid;  // Reset(0): the plant starts at rest
+  double ise = 0.0;
+  std::size_t slot = 0;  // k mod (d + 1)
+  const std::size_t count = reference_.size();
+  for (std::size_t k = 0; k < count; ++k) {
+    const std::size_t following = slot + 1 == ring_size ? 0 : slot + 1;
+    const double u_old = ring[slot];       // u[k-d-1] (0 before the start)
+    const double u_next = ring[following];  // u[k-d]  (when d > 0)
+    double y = 0.0;
+    for (int i = 0; i < n; ++i) y += c[i] * x[i];
+    if (D != 0.0) y += D * (fraction ? u_old : (d == 0 ? 0.0 : u_next));
+    const double r = reference_[k];
+    const double u = detail::PidStep(coefficients, pid, r, y);
+    const double u_new = d == 0 ? u : u_next;
+    for (int i = 0; i < n; ++i) {
+      double value = gamma_a[i] * u_old + gamma_b[i] * u_new;
+      for (int j = 0; j < n; ++j) value += phi[i * n + j] * x[j];
+      next[i] = value;
+    }
+    for (int i = 0; i < n; ++i) x[i] = next[i];
+    ring[slot] = u;
+    slot = following;
+    const double e = r - y;
+    ise += Ts * e * e;
+  }
+  return std::isfinite(ise) ? ise : HUGE_VAL;
+}
+
+double TrackingCost::Ise(const PidCoefficients& c) const {
+  switch (plant_.state_dimension()) {
+    case 1:
+      return Run<1>(c);
+    case 2:
+      return Run<2>(c);
+    case 3:
+      return Run<3>(c);
+    default:
+      return Run<0>(c);
+  }
+}
+
+}  // namespace identune::design

@@ -1,0 +1,73 @@
+#include "identune/design/tracking_cost.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "identune/analysis/error.h"
+#include "identune/design/closed_loop.h"
+
+namespace identune::design {
+namespace {
+
+using analysis::TransferFunction;
+
+// The tuner's objective must be SimulateClosedLoop's ISE bit for bit: the GA's best
+// controller is re-simulated and exported, and its ISE must not change.
+TEST(TrackingCost, IsBitIdenticalToTheClosedLoopSimulation) {
+  const PidGains paper(1.5396, 0.5203, 0.01808, 1.6685, 10.0);
+  const PidGains limited(2.0, 0.3, 0.02, 0.7, 8.0, -1.5, 2.5);
+  struct Case {
+    TransferFunction plant;
+    double Ts;
+    const PidGains* gains;
+  };
+  const std::vector<Case> cases = {
+      {TransferFunction({1778}, {1, 81.15, 1813}, 0.0188), 0.001, &paper},  // fractional delay
+      {TransferFunction({2.0}, {0.05, 1.0}, 0.003), 0.001, &limited},       // whole samples
+      {TransferFunction({2.0}, {0.05, 1.0}), 0.001, &limited},              // no deadtime
+      {TransferFunction({60.0}, {1, 12, 47, 60}, 0.0071), 0.002, &paper},   // third order
+      {TransferFunction({1, 2, 3, 4, 5}, {1, 4, 8, 9, 5}, 0.0105), 0.002, &paper},  // order 4
+      {TransferFunction({0.5, 1.0}, {1.0, 2.0}, 0.0025), 0.001, &limited},  // biproper, delayed
+  };
+  for (const Case& c : cases) {
+    ClosedLoopOptions options;
+    options.Ts = c.Ts;
+    options.horizon_s = 1.5;
+    const double expected = SimulateClosedLoop(c.plant, *c.gains, options).ise;
+    const TrackingCost cost(c.plant, c.Ts, 1.5);
+    EXPECT_EQ(cost.Ise(Discretise(*c.gains, c.Ts)), expected) << c.plant.order();
+    EXPECT_GT(expected, 0.0);
+  }
+}
+
+TEST(TrackingCost, FollowsAReferenceProfile) {
+  const TransferFunction plant({1778}, {1, 81.15, 1813}, 0.0188);
+  const PidGains paper(1.5396, 0.5203, 0.01808, 1.6685, 10.0);
+  ClosedLoopOptions options;
+  options.horizon_s = 1.0;
+  options.reference.resize(options.samples());
+  for (std::size_t k = 0; k < options.reference.size(); ++k)
+    options.reference[k] = std::sin(0.01 * static_cast<double>(k));
+  const double expected = SimulateClosedLoop(plant, paper, options).ise;
+  const TrackingCost cost(plant, 0.001, 1.0, options.reference);
+  EXPECT_EQ(cost.Ise(Discretise(paper, 0.001)), expected);
+}
+
+TEST(TrackingCost, DivergingLoopCostsInfinity) {
+  const TransferFunction plant({1.0}, {1.0, -1.0}, 0.5);  // unstable, long delay
+  const TrackingCost cost(plant, 0.01, 200.0);
+  EXPECT_EQ(cost.Ise(Discretise(PidGains(50.0, 0.1, 0.0, 1.0, 10.0), 0.01)), HUGE_VAL);
+}
+
+TEST(TrackingCost, RejectsInvalidOptions) {
+  const TransferFunction plant({1.0}, {1.0, 1.0});
+  EXPECT_THAT([&] { TrackingCost(plant, -1.0, 1.0); },
+              ::testing::ThrowsMessage<InvalidInput>(::testing::HasSubstr("Ts -1 s is not positive")));
+  EXPECT_THAT([&] { TrackingCost(plant, 0.1, 1.0, {1.0, 2.0}); },
+              ::testing::ThrowsMessage<InvalidInput>(::testing::HasSubstr("reference has 2 samples")));
+}
+
+}  // namespace
+}  // namespace identune::design
