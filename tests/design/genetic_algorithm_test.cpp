@@ -1,0 +1,99 @@
+#include "identune/design/genetic_algorithm.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+
+#include "identune/analysis/error.h"
+
+namespace identune::design {
+namespace {
+
+const std::array<double, 4> kLower = {-5, -5, -5, -5};
+const std::array<double, 4> kUpper = {5, 5, 5, 5};
+const std::array<double, 4> kOptimum = {0.3, -1.2, 2.5, 0.7};
+
+double Sphere(std::span<const double> x, int) {
+  double sum = 0.0;
+  for (std::size_t i = 0; i < x.size(); ++i) sum += (x[i] - kOptimum[i]) * (x[i] - kOptimum[i]);
+  return sum;
+}
+
+TEST(MinimiseGenetic, FindsTheMinimumOfASmoothFunction) {
+  const GeneticResult r = MinimiseGenetic(kLower, kUpper, Sphere, GeneticOptions{});
+  ASSERT_EQ(r.best.size(), 4u);
+  // Paper settings: 100 x 200. The box is 10 wide per variable; 2.5e-3 is 0.025 % of it.
+  for (std::size_t i = 0; i < 4; ++i) EXPECT_NEAR(r.best[i], kOptimum[i], 0.05) << i;
+  EXPECT_LT(r.best_cost, 2.5e-3);
+  ASSERT_EQ(r.history.size(), 201u);
+  for (std::size_t g = 1; g < r.history.size(); ++g) EXPECT_LE(r.history[g], r.history[g - 1]);
+  EXPECT_EQ(r.history.back(), r.best_cost);
+  EXPECT_EQ(r.final_costs.front(), r.best_cost);
+  // Unchanged offspring are not re-evaluated.
+  EXPECT_LT(r.evaluations, 100u * 201u);
+  EXPECT_GT(r.evaluations, 100u * 50u);
+}
+
+TEST(MinimiseGenetic, IsBitIdenticalForAnyNumberOfThreads) {
+  GeneticOptions options;
+  options.generations = 60;
+  options.threads = 1;
+  const GeneticResult one = MinimiseGenetic(kLower, kUpper, Sphere, options);
+  options.threads = 2;
+  const GeneticResult two = MinimiseGenetic(kLower, kUpper, Sphere, options);
+  options.threads = 5;
+  const GeneticResult five = MinimiseGenetic(kLower, kUpper, Sphere, options);
+  EXPECT_EQ(one.best, two.best);
+  EXPECT_EQ(one.history, two.history);
+  EXPECT_EQ(one.best, five.best);
+  EXPECT_EQ(one.evaluations, five.evaluations);
+  options.seed = 2;
+  EXPECT_NE(MinimiseGenetic(kLower, kUpper, Sphere, options).best, one.best);
+}
+
+TEST(MinimiseGenetic, InfeasiblePointsNeverWin) {
+  // The unconstrained optimum is excluded: x0 + x1 must stay below -2 (there the best is
+  // on the line x0 + x1 = -2).
+  auto constrained = [](std::span<const double> x, int w) {
+    return x[0] + x[1] < -2.0 ? Sphere(x, w) : HUGE_VAL;
+  };
+  const GeneticResult r = MinimiseGenetic(kLower, kUpper, constrained, GeneticOptions{});
+  EXPECT_LT(r.best[0] + r.best[1], -2.0);
+  // Squared distance of the optimum to the line: ((0.3 - 1.2 + 2)/sqrt(2))^2 = 0.605, a
+  // lower bound for every feasible point. A binary GA approaches an active constraint
+  // slowly (the tuner polishes its result for that reason); 15 % is what 100 x 200 gives.
+  EXPECT_GE(r.best_cost, 0.605);
+  EXPECT_LT(r.best_cost, 0.605 * 1.15);
+}
+
+TEST(MinimiseGenetic, KeepsEveryCandidateStrictlyInsideTheBox) {
+  const std::array<double, 1> lower = {0.0}, upper = {1.0};
+  GeneticOptions options;
+  options.bits = 2;  // levels at 1/8, 3/8, 5/8, 7/8
+  const GeneticResult r =
+      MinimiseGenetic(lower, upper, [](std::span<const double> x, int) { return x[0]; }, options);
+  EXPECT_DOUBLE_EQ(r.best[0], 0.125);
+}
+
+TEST(MinimiseGenetic, RethrowsTheCostsExceptionAndRejectsBadOptions) {
+  GeneticOptions options;
+  options.threads = 2;
+  EXPECT_THAT(
+      [&] {
+        MinimiseGenetic(kLower, kUpper,
+                        [](std::span<const double>, int) -> double { throw InvalidInput("bad"); },
+                        options);
+      },
+      ::testing::ThrowsMessage<InvalidInput>(::testing::StrEq("bad")));
+  options.population = 1;
+  EXPECT_THAT([&] { MinimiseGenetic(kLower, kUpper, Sphere, options); },
+              ::testing::ThrowsMessage<InvalidInput>(::testing::HasSubstr("population 1 is below 2")));
+  const std::array<double, 4> inverted = {5, 5, 5, 5};
+  EXPECT_THAT([&] { MinimiseGenetic(inverted, kLower, Sphere, GeneticOptions{}); },
+              ::testing::ThrowsMessage<InvalidInput>(::testing::HasSubstr("variable 0: bounds")));
+}
+
+}  // namespace
+}  // namespace identune::design
