@@ -5,6 +5,7 @@ identune_add_library(design
     src/loop_screen.cpp
     src/tracking_cost.cpp
     src/genetic_algorithm.cpp
+    src/tuning_rules.cpp
   PUBLIC_DEPS identune::analysis
   PRIVATE_DEPS fmt::fmt)
 # The controller must round exactly as the exported C code: no fused multiply-adds.

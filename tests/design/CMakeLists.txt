@@ -5,5 +5,6 @@ identune_add_test(design_test
     loop_screen_test.cpp
     tracking_cost_test.cpp
     genetic_algorithm_test.cpp
+    tuning_rules_test.cpp
   LIBS identune::design)
 target_compile_options(design_test PRIVATE -ffp-contract=off)
