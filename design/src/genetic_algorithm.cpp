@@ -51,7 +51,8 @@ std::vector<double> RankFitness(const std::vector<double>& costs, double pressur
       sum += 2.0 - pressure +
              2.0 * (pressure - 1.0) * static_cast<double>(i) / static_cast<double>(n - 1);
     }
-    for (std::size_t i = start; i < end; ++i) fitness[order[i]] = sum / static_cast<double>(end - start);
+    for (std::size_t i = start; i < end; ++i)
+      fitness[order[i]] = sum / static_cast<double>(end - start);
     start = end;
   }
   return fitness;
@@ -139,7 +140,8 @@ GeneticResult MinimiseGenetic(std::span<const double> lower, std::span<const dou
   auto decode = [&](const Genome& g) {
     std::vector<double> x(variables);
     for (std::size_t v = 0; v < variables; ++v) {
-      x[v] = lower[v] + (upper[v] - lower[v]) * (static_cast<double>(FromGray(g[v])) + 0.5) / levels;
+      x[v] =
+          lower[v] + (upper[v] - lower[v]) * (static_cast<double>(FromGray(g[v])) + 0.5) / levels;
     }
     return x;
   };
@@ -186,7 +188,8 @@ GeneticResult MinimiseGenetic(std::span<const double> lower, std::span<const dou
     for (const std::size_t p : parents) next.push_back(population[p]);
     for (std::size_t k = 0; k + 1 < next.size(); k += 2) {
       if (random.Uniform() < options.crossover && total_bits > 1) {
-        const int point = 1 + static_cast<int>(Below(random, static_cast<std::size_t>(total_bits - 1)));
+        const int point =
+            1 + static_cast<int>(Below(random, static_cast<std::size_t>(total_bits - 1)));
         CrossOver(next[k], next[k + 1], bits, point);
       }
     }

@@ -1,13 +1,12 @@
 #include "identune/design/refined_pid.h"
 
-#include "pid_step.h"
-
 #include <fmt/format.h>
 
 #include <cmath>
 #include <limits>
 
 #include "identune/analysis/error.h"
+#include "pid_step.h"
 
 namespace identune::design {
 namespace {

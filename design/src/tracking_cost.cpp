@@ -78,7 +78,7 @@ double TrackingCost::Run(const PidCoefficients& coefficients) const {
   const std::size_t count = reference_.size();
   for (std::size_t k = 0; k < count; ++k) {
     const std::size_t following = slot + 1 == ring_size ? 0 : slot + 1;
-    const double u_old = ring[slot];       // u[k-d-1] (0 before the start)
+    const double u_old = ring[slot];        // u[k-d-1] (0 before the start)
     const double u_next = ring[following];  // u[k-d]  (when d > 0)
     double y = 0.0;
     for (int i = 0; i < n; ++i) y += c[i] * x[i];

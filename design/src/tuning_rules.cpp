@@ -71,8 +71,8 @@ RuleResult Simc(const Fopdt& m, double N) {
   const double Kp = m.T / (m.K * (tau_c + m.L));
   const double Ti = std::min(m.T, 4.0 * (tau_c + m.L));
   return {PidGains(Kp, Ti, 0.0, 1.0, N),
-          fmt::format("PI, tau_c = L, FOPDT K {:.4g}, T {:.4g} s, L {:.4g} s ({})", m.K, m.T,
-                      m.L, m.method)};
+          fmt::format("PI, tau_c = L, FOPDT K {:.4g}, T {:.4g} s, L {:.4g} s ({})", m.K, m.T, m.L,
+                      m.method)};
 }
 
 }  // namespace identune::design

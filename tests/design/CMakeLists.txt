@@ -6,5 +6,6 @@ identune_add_test(design_test
     tracking_cost_test.cpp
     genetic_algorithm_test.cpp
     tuning_rules_test.cpp
+    pid_tuner_test.cpp
   LIBS identune::design)
 target_compile_options(design_test PRIVATE -ffp-contract=off)

@@ -72,8 +72,8 @@ TEST(MinimiseGenetic, KeepsEveryCandidateStrictlyInsideTheBox) {
   const std::array<double, 1> lower = {0.0}, upper = {1.0};
   GeneticOptions options;
   options.bits = 2;  // levels at 1/8, 3/8, 5/8, 7/8
-  const GeneticResult r =
-      MinimiseGenetic(lower, upper, [](std::span<const double> x, int) { return x[0]; }, options);
+  const GeneticResult r = MinimiseGenetic(
+      lower, upper, [](std::span<const double> x, int) { return x[0]; }, options);
   EXPECT_DOUBLE_EQ(r.best[0], 0.125);
 }
 
@@ -82,14 +82,15 @@ TEST(MinimiseGenetic, RethrowsTheCostsExceptionAndRejectsBadOptions) {
   options.threads = 2;
   EXPECT_THAT(
       [&] {
-        MinimiseGenetic(kLower, kUpper,
-                        [](std::span<const double>, int) -> double { throw InvalidInput("bad"); },
-                        options);
+        MinimiseGenetic(
+            kLower, kUpper,
+            [](std::span<const double>, int) -> double { throw InvalidInput("bad"); }, options);
       },
       ::testing::ThrowsMessage<InvalidInput>(::testing::StrEq("bad")));
   options.population = 1;
-  EXPECT_THAT([&] { MinimiseGenetic(kLower, kUpper, Sphere, options); },
-              ::testing::ThrowsMessage<InvalidInput>(::testing::HasSubstr("population 1 is below 2")));
+  EXPECT_THAT(
+      [&] { MinimiseGenetic(kLower, kUpper, Sphere, options); },
+      ::testing::ThrowsMessage<InvalidInput>(::testing::HasSubstr("population 1 is below 2")));
   const std::array<double, 4> inverted = {5, 5, 5, 5};
   EXPECT_THAT([&] { MinimiseGenetic(inverted, kLower, Sphere, GeneticOptions{}); },
               ::testing::ThrowsMessage<InvalidInput>(::testing::HasSubstr("variable 0: bounds")));

@@ -63,10 +63,14 @@ TEST(TrackingCost, DivergingLoopCostsInfinity) {
 
 TEST(TrackingCost, RejectsInvalidOptions) {
   const TransferFunction plant({1.0}, {1.0, 1.0});
-  EXPECT_THAT([&] { TrackingCost(plant, -1.0, 1.0); },
-              ::testing::ThrowsMessage<InvalidInput>(::testing::HasSubstr("Ts -1 s is not positive")));
-  EXPECT_THAT([&] { TrackingCost(plant, 0.1, 1.0, {1.0, 2.0}); },
-              ::testing::ThrowsMessage<InvalidInput>(::testing::HasSubstr("reference has 2 samples")));
+  EXPECT_THAT(
+      [&] { TrackingCost(plant, -1.0, 1.0); },
+      ::testing::ThrowsMessage<InvalidInput>(::testing::HasSubstr("Ts -1 s is not positive")));
+  EXPECT_THAT(
+      [&] {
+        TrackingCost(plant, 0.1, 1.0, {1.0, 2.0});
+      },
+      ::testing::ThrowsMessage<InvalidInput>(::testing::HasSubstr("reference has 2 samples")));
 }
 
 }  // namespace

@@ -63,10 +63,16 @@ TEST(ApproximateFopdt, TwoPointMethodRecoversANearlyFirstOrderPlant) {
 }
 
 TEST(ApproximateFopdt, RefusesIntegratingAndUnstablePlants) {
-  EXPECT_THAT([] { ApproximateFopdt(TransferFunction({1.0}, {1.0, 1.0, 0.0})); },
-              ::testing::ThrowsMessage<InvalidInput>(::testing::HasSubstr("static gain")));
-  EXPECT_THAT([] { ApproximateFopdt(TransferFunction({1.0}, {1.0, -1.0, 2.0})); },
-              ::testing::ThrowsMessage<InvalidInput>(::testing::HasSubstr("not stable")));
+  EXPECT_THAT(
+      [] {
+        ApproximateFopdt(TransferFunction({1.0}, {1.0, 1.0, 0.0}));
+      },
+      ::testing::ThrowsMessage<InvalidInput>(::testing::HasSubstr("static gain")));
+  EXPECT_THAT(
+      [] {
+        ApproximateFopdt(TransferFunction({1.0}, {1.0, -1.0, 2.0}));
+      },
+      ::testing::ThrowsMessage<InvalidInput>(::testing::HasSubstr("not stable")));
 }
 
 }  // namespace

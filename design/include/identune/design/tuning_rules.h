@@ -23,9 +23,9 @@
 namespace identune::design {
 
 struct Fopdt {
-  double K = 0.0;  ///< static gain
-  double T = 0.0;  ///< time constant [s]
-  double L = 0.0;  ///< deadtime [s]
+  double K = 0.0;      ///< static gain
+  double T = 0.0;      ///< time constant [s]
+  double L = 0.0;      ///< deadtime [s]
   std::string method;  ///< "exact (first-order model)" or "two-point (t28, t63)"
 };
 

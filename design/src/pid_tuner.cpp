@@ -1,0 +1,213 @@
+#include "identune/design/pid_tuner.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <memory>
+
+#include "identune/analysis/error.h"
+#include "identune/analysis/loop_analysis.h"
+#include "identune/design/tracking_cost.h"
+
+namespace identune::design {
+namespace {
+
+constexpr std::array<const char*, 4> kNames = {"Kp", "Ti", "Td", "b"};
+constexpr double kActiveFraction = 0.01;
+
+// Everything a cost evaluation needs for one model.
+struct ModelContext {
+  LoopScreen screen;
+  TrackingCost cost;
+};
+
+analysis::LoopAnalysis ExactAnalysis(const analysis::TransferFunction& plant, const PidGains& gains,
+                                     const TuningOptions& options) {
+  if (options.ms_loop == LoopScreen::Loop::kSampled) {
+    return analysis::AnalyzeSampledLoop(analysis::SampledPlant(plant, options.Ts),
+                                        DiscreteFeedback(Discretise(gains, options.Ts)));
+  }
+  return analysis::AnalyzeLoop(analysis::Series(gains.Feedback(), plant));
+}
+
+// Compass search in coordinates scaled to the box: poll +-step along each axis, move to
+// the first improvement, halve the step when none improves. Deterministic.
+std::vector<double> Polish(std::vector<double> x, double fx, const std::vector<double>& upper,
+                           const std::function<double(const std::vector<double>&)>& f) {
+  double step = 1.0 / 64.0;
+  for (int evaluations = 0; step > 1e-7 && evaluations < 2000;) {
+    bool improved = false;
+    for (std::size_t i = 0; i < x.size() && !improved; ++i) {
+      for (const double sign : {1.0, -1.0}) {
+        std::vector<double> trial = x;
+        trial[i] += sign * step * upper[i];
+        if (!(trial[i] > 0.0 && trial[i] < upper[i])) continue;
+        const double ft = f(trial);
+        ++evaluations;
+        if (ft < fx) {
+          x = std::move(trial);
+          fx = ft;
+          improved = true;
+          break;
+        }
+      }
+    }
+    if (!improved) step /= 2.0;
+  }
+  return x;
+}
+
+}  // namespace
+
+bool TuningOptions::IsValid(std::string* why) const {
+  auto fail = [&](std::string message) {
+    if (why != nullptr) *why = std::move(message);
+    return false;
+  };
+  if (!(ms_limit > 1.0) || !std::isfinite(ms_limit))
+    return fail(fmt::format("Ms limit {} is not above 1 (Ms >= 1 for every loop)", ms_limit));
+  if (!(N > 0.0) || !std::isfinite(N)) return fail(fmt::format("N {} is not positive", N));
+  if (!(b_max > 0.0) || !std::isfinite(b_max))
+    return fail(fmt::format("b-max {} is not positive", b_max));
+  for (const auto& [name, value] :
+       {std::pair{"kp-max", kp_max}, std::pair{"ti-max", ti_max}, std::pair{"td-max", td_max}}) {
+    if (value && !(*value > 0.0 && std::isfinite(*value)))
+      return fail(fmt::format("{} {} is not positive", name, *value));
+  }
+  return ga.IsValid(why);
+}
+
+TuningBounds ResolveBounds(const analysis::TransferFunction& plant, const TuningOptions& options) {
+  TuningBounds b;
+  const analysis::UltimateGain u = analysis::ComputeUltimateGain(plant);
+  b.Ku = u.Ku;
+  b.Tu_s = u.Tu_s;
+  auto pick = [](std::optional<double> given, std::optional<double> fallback, const char* option) {
+    if (given) return *given;
+    if (fallback) return *fallback;
+    throw InvalidInput(fmt::format(
+        "the model has no phase crossover, so Ku and Tu (Eq. 15's bounds) are undefined; "
+        "give --{}",
+        option));
+  };
+  b.kp_max = pick(options.kp_max, u.Ku, "kp-max");
+  b.ti_max = pick(options.ti_max, u.Tu_s, "ti-max");
+  b.td_max = pick(options.td_max, u.Tu_s, "td-max");
+  b.b_max = options.b_max;
+  return b;
+}
+
+LoopPerformance EvaluateController(const analysis::TransferFunction& plant, const PidGains& gains,
+                                   const TuningOptions& options) {
+  const analysis::LoopAnalysis a = ExactAnalysis(plant, gains, options);
+  LoopPerformance p;
+  p.stable = a.nyquist.stable;
+  p.Ms = a.peaks.Ms;
+  const TrackingCost cost(plant, options.Ts, options.horizon_s, options.reference);
+  p.ise = cost.Ise(Discretise(gains, options.Ts));
+  return p;
+}
+
+TuningResult TunePid(std::span<const analysis::TransferFunction> models,
+                     const TuningOptions& options, const TuningProgress& progress) {
+  std::string why;
+  if (!options.IsValid(&why)) throw InvalidInput(why);
+  if (models.empty()) throw InvalidInput("no model to tune for");
+  TuningResult result;
+  result.bounds = ResolveBounds(models.front(), options);
+  const TuningBounds& bounds = result.bounds;
+  const LoopScreen::Range range{bounds.kp_max, bounds.ti_max, bounds.td_max};
+  std::vector<std::unique_ptr<ModelContext>> contexts;
+  for (const auto& g : models) {
+    contexts.push_back(std::make_unique<ModelContext>(
+        ModelContext{LoopScreen(g, options.ms_loop, range, options.N, options.Ts),
+                     TrackingCost(g, options.Ts, options.horizon_s, options.reference)}));
+  }
+  const int threads = ResolveThreads(options.ga.threads);
+  std::vector<double> lowest_ms(static_cast<std::size_t>(threads), HUGE_VAL);
+
+  const std::vector<double> lower(4, 0.0);
+  const std::vector<double> upper = {bounds.kp_max, bounds.ti_max, bounds.td_max, bounds.b_max};
+  auto cost = [&](std::span<const double> x, int worker) {
+    for (std::size_t i = 0; i < 4; ++i)
+      if (!(x[i] > 0.0 && x[i] < upper[i])) return HUGE_VAL;
+    for (const auto& c : contexts) {
+      const LoopScreen::Verdict v = c->screen.Check(x[0], x[1], x[2]);
+      if (!v.stable) return HUGE_VAL;
+      double& low = lowest_ms[static_cast<std::size_t>(worker)];
+      low = std::min(low, v.Ms);
+      if (v.Ms > options.ms_limit) return HUGE_VAL;
+    }
+    const PidCoefficients coefficients =
+        Discretise(PidGains(x[0], x[1], x[2], x[3], options.N), options.Ts);
+    double worst = 0.0, sum = 0.0;
+    for (const auto& c : contexts) {
+      const double ise = c->cost.Ise(coefficients);
+      worst = std::max(worst, ise);
+      sum += ise;
+    }
+    return options.objective == RobustObjective::kWorstCase
+               ? worst
+               : sum / static_cast<double>(contexts.size());
+  };
+
+  GeneticOptions ga = options.ga;
+  ga.threads = threads;
+  result.ga = MinimiseGenetic(lower, upper, cost, ga, progress);
+  result.ga_objective = result.ga.best_cost;
+  const double lowest = *std::min_element(lowest_ms.begin(), lowest_ms.end());
+  if (std::isfinite(lowest)) result.lowest_stable_ms = lowest;
+
+  // Candidates, best first: the polished GA best, then the final population.
+  std::vector<std::vector<double>> candidates;
+  std::vector<double> candidate_costs;
+  if (options.polish && std::isfinite(result.ga.best_cost)) {
+    std::vector<double> polished = Polish(result.ga.best, result.ga.best_cost, upper,
+                                          [&](const std::vector<double>& x) { return cost(x, 0); });
+    candidate_costs.push_back(cost(polished, 0));
+    candidates.push_back(std::move(polished));
+  }
+  for (std::size_t i = 0; i < result.ga.final_population.size(); ++i) {
+    candidates.push_back(result.ga.final_population[i]);
+    candidate_costs.push_back(result.ga.final_costs[i]);
+  }
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    if (!std::isfinite(candidate_costs[i])) continue;
+    const std::vector<double>& x = candidates[i];
+    const PidGains gains(x[0], x[1], x[2], x[3], options.N);
+    std::vector<LoopPerformance> performance;
+    bool ok = true;
+    for (const auto& g : models) {
+      performance.push_back(EvaluateController(g, gains, options));
+      ok = ok && performance.back().stable && performance.back().Ms <= options.ms_limit;
+    }
+    if (!ok) continue;
+    result.feasible = true;
+    result.gains = gains;
+    result.objective = candidate_costs[i];
+    result.per_model = std::move(performance);
+    for (const auto& p : result.per_model) result.Ms = std::max(result.Ms, p.Ms);
+    result.ms_active = result.Ms >= (1.0 - kActiveFraction) * options.ms_limit;
+    for (std::size_t v = 0; v < 4; ++v) {
+      if (x[v] <= kActiveFraction * upper[v])
+        result.active_bounds.push_back({kNames[v], false, 0.0});
+      if (x[v] >= (1.0 - kActiveFraction) * upper[v])
+        result.active_bounds.push_back({kNames[v], true, upper[v]});
+    }
+    return result;
+  }
+  result.message = fmt::format(
+      "no stable controller with Ms <= {} in Kp (0, {:.4g}), Ti (0, {:.4g} s), Td (0, {:.4g} s), "
+      "b (0, {:.4g}) after {} evaluations ({}); relax --ms or widen the bounds (--kp-max, "
+      "--ti-max, --td-max, --b-max)",
+      options.ms_limit, bounds.kp_max, bounds.ti_max, bounds.td_max, bounds.b_max,
+      result.ga.evaluations,
+      result.lowest_stable_ms
+          ? fmt::format("the most robust stable candidate had Ms {:.4g}", *result.lowest_stable_ms)
+          : std::string("none was stable"));
+  return result;
+}
+
+}  // namespace identune::design

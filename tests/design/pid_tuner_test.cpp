@@ -1,0 +1,220 @@
+#include "identune/design/pid_tuner.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "identune/analysis/error.h"
+#include "identune/analysis/loop_analysis.h"
+#include "identune/design/loop_screen.h"
+#include "identune/design/tracking_cost.h"
+#include "identune/design/tuning_rules.h"
+
+namespace identune::design {
+namespace {
+
+using analysis::TransferFunction;
+
+const TransferFunction kPaper({1778}, {1, 81.15, 1813}, 0.0188);  // Eq. 19
+
+TuningOptions ShortHorizon() {
+  TuningOptions options;
+  options.horizon_s = 0.5;
+  return options;
+}
+
+// An exhaustive search, independent of the GA: a 14^4 grid over the same open box, the
+// feasibility of every point by the screen (checked against the full analysis in
+// loop_screen_test), and a fine compass refinement of the 8 best grid points.
+double ExhaustiveBestIse(const TransferFunction& plant, const TuningOptions& options) {
+  const TuningBounds b = ResolveBounds(plant, options);
+  const LoopScreen screen(plant, options.ms_loop, {b.kp_max, b.ti_max, b.td_max}, options.N,
+                          options.Ts);
+  const TrackingCost cost(plant, options.Ts, options.horizon_s);
+  const std::array<double, 4> upper = {b.kp_max, b.ti_max, b.td_max, b.b_max};
+  auto f = [&](const std::array<double, 4>& x) {
+    for (std::size_t i = 0; i < 4; ++i)
+      if (!(x[i] > 0.0 && x[i] < upper[i])) return HUGE_VAL;
+    const LoopScreen::Verdict v = screen.Check(x[0], x[1], x[2]);
+    if (!v.stable || v.Ms > options.ms_limit) return HUGE_VAL;
+    return cost.Ise(Discretise(PidGains(x[0], x[1], x[2], x[3], options.N), options.Ts));
+  };
+  constexpr int kSide = 14;
+  std::vector<std::pair<double, std::array<double, 4>>> grid;
+  for (int i = 0; i < kSide; ++i)
+    for (int j = 0; j < kSide; ++j)
+      for (int k = 0; k < kSide; ++k)
+        for (int l = 0; l < kSide; ++l) {
+          const std::array<double, 4> x = {
+              upper[0] * (i + 0.5) / kSide, upper[1] * (j + 0.5) / kSide,
+              upper[2] * (k + 0.5) / kSide, upper[3] * (l + 0.5) / kSide};
+          const double c = f(x);
+          if (std::isfinite(c)) grid.push_back({c, x});
+        }
+  std::sort(grid.begin(), grid.end());
+  double best = HUGE_VAL;
+  for (std::size_t s = 0; s < std::min<std::size_t>(8, grid.size()); ++s) {
+    auto [fx, x] = grid[s];
+    for (double step = 0.05; step > 1e-8; step /= 2) {
+      for (bool improved = true; improved;) {
+        improved = false;
+        for (std::size_t i = 0; i < 4; ++i)
+          for (const double sign : {1.0, -1.0}) {
+            std::array<double, 4> t = x;
+            t[i] += sign * step * upper[i];
+            const double ft = f(t);
+            if (ft < fx) {
+              fx = ft;
+              x = t;
+              improved = true;
+            }
+          }
+      }
+    }
+    best = std::min(best, fx);
+  }
+  return best;
+}
+
+TEST(TunePid, PaperPlantMeetsMsAndMatchesAnExhaustiveSearch) {
+  const TuningOptions options = ShortHorizon();
+  const TuningResult r = TunePid({&kPaper, 1}, options);
+  ASSERT_TRUE(r.feasible) << r.message;
+  // Checked by the full analysis, independently of the tuner's screen.
+  const analysis::LoopAnalysis a =
+      analysis::AnalyzeLoop(analysis::Series(r.gains->Feedback(), kPaper));
+  EXPECT_TRUE(a.nyquist.stable);
+  EXPECT_LE(a.peaks.Ms, 1.4);
+  EXPECT_DOUBLE_EQ(r.Ms, a.peaks.Ms);
+  const double exhaustive = ExhaustiveBestIse(kPaper, options);
+  EXPECT_LE(r.objective, exhaustive * 1.01);
+  EXPECT_TRUE(r.ms_active);  // the tightest constraint: the optimum sits on Ms = 1.4
+}
+
+TEST(TunePid, SameSeedIsBitIdenticalForOneAndTwoThreadsAndSeedsAgree) {
+  TuningOptions options = ShortHorizon();
+  options.ga.threads = 1;
+  const TuningResult one = TunePid({&kPaper, 1}, options);
+  options.ga.threads = 2;
+  const TuningResult two = TunePid({&kPaper, 1}, options);
+  ASSERT_TRUE(one.feasible && two.feasible);
+  EXPECT_EQ(one.gains->Kp(), two.gains->Kp());
+  EXPECT_EQ(one.gains->Ti(), two.gains->Ti());
+  EXPECT_EQ(one.gains->Td(), two.gains->Td());
+  EXPECT_EQ(one.gains->b(), two.gains->b());
+  EXPECT_EQ(one.objective, two.objective);
+  EXPECT_EQ(one.ga.history, two.ga.history);
+  for (const std::uint64_t seed : {2u, 3u}) {
+    options.ga.seed = seed;
+    const TuningResult other = TunePid({&kPaper, 1}, options);
+    ASSERT_TRUE(other.feasible);
+    EXPECT_NEAR(other.objective, one.objective, 0.01 * one.objective) << "seed " << seed;
+  }
+}
+
+TEST(TunePid, BeatsZieglerNicholsAndAmigoUnderTheSameMsLimit) {
+  // A baseline either violates Ms <= 1.4 (then it is not a competitor under the limit) or
+  // has a larger ISE than the GA's controller.
+  const TuningOptions options = ShortHorizon();
+  const TuningResult r = TunePid({&kPaper, 1}, options);
+  ASSERT_TRUE(r.feasible);
+  const RuleResult zn = ZieglerNichols(r.bounds.Ku, r.bounds.Tu_s, options.N);
+  const RuleResult amigo = Amigo(ApproximateFopdt(kPaper), options.N);
+  for (const RuleResult* rule : {&zn, &amigo}) {
+    ASSERT_TRUE(rule->gains);
+    const LoopPerformance p = EvaluateController(kPaper, *rule->gains, options);
+    EXPECT_TRUE(p.Ms > options.ms_limit || p.ise > r.objective)
+        << rule->note << ": Ms " << p.Ms << " ISE " << p.ise << " vs " << r.objective;
+  }
+  // Ziegler-Nichols is the aggressive classic: far outside Ms 1.4 on this plant.
+  EXPECT_GT(EvaluateController(kPaper, *zn.gains, options).Ms, 2.0);
+}
+
+TEST(TunePid, InfeasibleLimitIsAResultThatSaysWhatToRelax) {
+  // A stable plant always admits a slow controller with Ms just above 1 (Kp -> 0), so an
+  // infeasible limit needs a plant that demands gain: an unstable pole with a deadtime of
+  // half its time constant, where no PID gets Ms near 1.5 (|L| > 1 is needed up to the
+  // unstable pole's frequency, and the deadtime's phase lag is already large there).
+  const TransferFunction unstable({1.0}, {1.0, -1.0}, 0.5);
+  TuningOptions options = ShortHorizon();
+  options.horizon_s = 5.0;
+  options.Ts = 0.01;
+  options.kp_max = 10.0;
+  options.ti_max = 20.0;
+  options.td_max = 2.0;
+  options.ms_limit = 1.5;
+  options.ga.generations = 30;
+  const TuningResult r = TunePid({&unstable, 1}, options);
+  EXPECT_FALSE(r.feasible);
+  EXPECT_FALSE(r.gains);
+  EXPECT_THAT(r.message, ::testing::HasSubstr("no stable controller with Ms <= 1.5"));
+  EXPECT_THAT(r.message, ::testing::HasSubstr("relax --ms or widen the bounds"));
+  ASSERT_TRUE(r.lowest_stable_ms);  // some candidates stabilise it, none robustly enough
+  EXPECT_GT(*r.lowest_stable_ms, 1.5);
+  // The message's Ms is the limit that would have been feasible: it is.
+  options.ms_limit = *r.lowest_stable_ms * 1.05;
+  EXPECT_TRUE(TunePid({&unstable, 1}, options).feasible);
+}
+
+TEST(TunePid, RobustTuningHoldsTheLimitForEveryModel) {
+  // The paper's plant and two perturbations (gain +20 %, deadtime +30 %): one controller,
+  // Ms <= 1.4 on each, the objective the worst of the three ISEs.
+  const std::vector<TransferFunction> models = {
+      kPaper, TransferFunction({1.2 * 1778}, {1, 81.15, 1813}, 0.0188),
+      TransferFunction({1778}, {1, 81.15, 1813}, 1.3 * 0.0188)};
+  TuningOptions options = ShortHorizon();
+  options.ga.generations = 80;
+  const TuningResult r = TunePid(models, options);
+  ASSERT_TRUE(r.feasible);
+  ASSERT_EQ(r.per_model.size(), 3u);
+  double worst = 0.0;
+  for (std::size_t m = 0; m < 3; ++m) {
+    const analysis::LoopAnalysis a =
+        analysis::AnalyzeLoop(analysis::Series(r.gains->Feedback(), models[m]));
+    EXPECT_TRUE(a.nyquist.stable);
+    EXPECT_LE(a.peaks.Ms, 1.4) << "model " << m;
+    worst = std::max(worst, r.per_model[m].ise);
+  }
+  EXPECT_DOUBLE_EQ(r.objective, worst);
+  // The nominal-only design is more aggressive: on the slower-delay model it breaks 1.4.
+  const TuningResult nominal = TunePid({&kPaper, 1}, options);
+  EXPECT_GT(EvaluateController(models[2], *nominal.gains, options).Ms, 1.4);
+}
+
+TEST(TunePid, SampledLoopMsIsTheConstraintWhenAsked) {
+  TuningOptions options = ShortHorizon();
+  options.ms_loop = LoopScreen::Loop::kSampled;
+  options.Ts = 0.002;
+  options.ga.generations = 60;
+  const TuningResult r = TunePid({&kPaper, 1}, options);
+  ASSERT_TRUE(r.feasible);
+  const analysis::LoopAnalysis a = analysis::AnalyzeSampledLoop(
+      analysis::SampledPlant(kPaper, 0.002), DiscreteFeedback(Discretise(*r.gains, 0.002)));
+  EXPECT_TRUE(a.nyquist.stable);
+  EXPECT_LE(a.peaks.Ms, 1.4);
+  EXPECT_DOUBLE_EQ(r.Ms, a.peaks.Ms);
+}
+
+TEST(ResolveBounds, DefaultsToEquation15AndExplainsMissingCrossover) {
+  const TuningBounds b = ResolveBounds(kPaper, TuningOptions{});
+  const analysis::UltimateGain u = analysis::ComputeUltimateGain(kPaper);
+  EXPECT_DOUBLE_EQ(b.kp_max, *u.Ku);
+  EXPECT_DOUBLE_EQ(b.ti_max, *u.Tu_s);
+  EXPECT_DOUBLE_EQ(b.td_max, *u.Tu_s);
+  EXPECT_DOUBLE_EQ(b.b_max, 1.0);
+  EXPECT_THAT(
+      [] {
+        ResolveBounds(TransferFunction({1.0}, {1.0, 1.0}), TuningOptions{});
+      },
+      ::testing::ThrowsMessage<InvalidInput>(::testing::HasSubstr("give --kp-max")));
+  TuningOptions bad;
+  bad.ms_limit = 0.5;
+  std::string why;
+  EXPECT_FALSE(bad.IsValid(&why));
+  EXPECT_THAT(why, ::testing::HasSubstr("Ms limit 0.5 is not above 1"));
+}
+
+}  // namespace
+}  // namespace identune::design
