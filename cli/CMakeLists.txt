@@ -14,12 +14,15 @@ add_executable(identune
   src/summary_printer.cpp
   src/text_format.cpp
   src/comparison_printer.cpp
+  src/reference_profile.cpp
+  src/progress_bar.cpp
   src/commands/columns.cpp
   src/commands/analyze.cpp
   src/commands/data.cpp
   src/commands/fit.cpp
   src/commands/run.cpp
   src/commands/simulate.cpp
+  src/commands/tune.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/default_dataset.cpp)
 target_include_directories(identune PRIVATE src)
 target_compile_definitions(identune PRIVATE IDENTUNE_VERSION="${PROJECT_VERSION}")

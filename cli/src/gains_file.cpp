@@ -12,7 +12,13 @@ namespace identune::cli {
 
 design::PidGains ParseGains(std::string_view text, std::string_view source) {
   const nlohmann::json object = ParseJsonObject(text, source);
-  RequireOnlyKeys(object, {"Kp", "Ti", "Td", "b", "N", "umin", "umax", "Tt", "Ts"}, source);
+  // The tuner's provenance keys (pid_tuner's gains.json) are allowed and ignored here.
+  RequireOnlyKeys(object,
+                  {"Kp",       "Ti",        "Td",     "b",        "N",         "umin",
+                   "umax",     "Tt",        "Ts",     "identune", "objective", "Ms",
+                   "ms_limit", "ms_loop",   "stable", "ga",       "polish",    "active_bounds",
+                   "bounds",   "baselines", "model",  "models",   "per_model", "warnings"},
+                  source);
   auto optional = [&](const char* key) -> std::optional<double> {
     if (!object.contains(key)) return std::nullopt;
     return RequireNumber(object, key, source);

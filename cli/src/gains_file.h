@@ -1,7 +1,9 @@
 // Gains files: the refined PID as JSON,
 //   {"Kp": 1.5396, "Ti": 0.5203, "Td": 0.01808, "b": 1.6685, "N": 10}
-// with optional "umin", "umax", "Tt" (and "Ts", ignored here, kept by the tuner). Unknown
-// keys are refused, so that a misspelt one does not silently take its default.
+// with optional "umin", "umax", "Tt" (and "Ts", ignored here, kept by the tuner). The
+// provenance keys a gains.json from `identune tune` carries (objective, Ms, ga, baselines,
+// ...) are accepted and ignored; any other key is refused, so that a misspelt one does not
+// silently take its default.
 #pragma once
 
 #include <filesystem>

@@ -79,4 +79,12 @@ std::vector<double> RequireNumberArray(const nlohmann::json& object, const std::
   return values;
 }
 
+nlohmann::json FiniteOrNull(double value) {
+  return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(nullptr);
+}
+
+nlohmann::json FiniteOrNull(const std::optional<double>& value) {
+  return value ? FiniteOrNull(*value) : nlohmann::json(nullptr);
+}
+
 }  // namespace identune::cli

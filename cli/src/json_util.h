@@ -3,6 +3,7 @@
 #pragma once
 
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -23,5 +24,9 @@ double RequireNumber(const nlohmann::json& object, const std::string& key, std::
 /// The array of numbers at `key`, non-empty; @throws naming the key and index.
 std::vector<double> RequireNumberArray(const nlohmann::json& object, const std::string& key,
                                        std::string_view source);
+
+/// The value, or null when it is absent or not finite: results never carry NaN or Inf.
+nlohmann::json FiniteOrNull(double value);
+nlohmann::json FiniteOrNull(const std::optional<double>& value);
 
 }  // namespace identune::cli

@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   AddSimulateCommand(app, action);
   AddFitCommand(app, action);
   AddAnalyzeCommand(app, action);
+  AddTuneCommand(app, action);
   AddRunCommand(app, action);
   try {
     app.parse(argc, argv);

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include <nlohmann/json.hpp>
 
 #include "atomic_file.h"
@@ -58,6 +59,38 @@ analysis::TransferFunction ParseModel(std::string_view text, std::string_view so
 analysis::TransferFunction ReadModelFile(const std::filesystem::path& path,
                                          std::optional<int> order) {
   return ParseModel(ReadFile(path), path.string(), order);
+}
+
+std::vector<ModelEntry> ReadModelSet(const std::filesystem::path& path) {
+  const std::string text = ReadFile(path);
+  const std::string source = path.string();
+  const nlohmann::json object = ParseJsonObject(text, source);
+  if (!object.contains("models")) {
+    const analysis::TransferFunction g = ParseModel(text, source);
+    return {ModelEntry{g.order(), g, {}, {}}};
+  }
+  ParseModel(text, source);  // validates the selected model and the array's shape
+  std::vector<ModelEntry> entries;
+  const nlohmann::json& models = object["models"];
+  for (std::size_t i = 0; i < models.size(); ++i) {
+    const std::string where = fmt::format("{}: models[{}]", source, i);
+    if (!models[i].is_object()) throw InvalidInput(fmt::format("{}: expected an object", where));
+    ModelEntry entry{static_cast<int>(RequireNumber(models[i], "order", where)),
+                     ModelFromObject(models[i], where, /*strict_keys=*/false),
+                     {},
+                     {}};
+    for (const char* key : {"parameters", "stddev"}) {
+      if (!models[i].contains(key) || !models[i][key].is_object()) continue;
+      for (const auto& [name, value] : models[i][key].items()) {
+        if (value.is_number() && std::isfinite(value.get<double>())) {
+          (std::string(key) == "parameters" ? entry.parameters : entry.stddev)[name] =
+              value.get<double>();
+        }
+      }
+    }
+    entries.push_back(std::move(entry));
+  }
+  return entries;
 }
 
 std::string FormatModel(const analysis::TransferFunction& g) {

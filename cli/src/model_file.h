@@ -6,9 +6,11 @@
 #pragma once
 
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "identune/analysis/transfer_function.h"
 
@@ -26,6 +28,19 @@ analysis::TransferFunction ReadModelFile(const std::filesystem::path& path,
 /// The same for text already in memory; `source` names it in messages.
 analysis::TransferFunction ParseModel(std::string_view text, std::string_view source,
                                       std::optional<int> order = std::nullopt);
+
+/// One model of a model set: its order, transfer function and, from a models.json, the
+/// fitted parameters with their standard deviations (names as process_fit.h: K, tau, b0,
+/// a2, a1, a0, delay_s; a parameter without a standard deviation is absent from `stddev`).
+struct ModelEntry {
+  int order = 0;
+  analysis::TransferFunction model;
+  std::map<std::string, double> parameters, stddev;
+};
+
+/// Every model of a models.json, in file order; a single model file gives one entry
+/// without parameters. @throws as ReadModelFile.
+std::vector<ModelEntry> ReadModelSet(const std::filesystem::path& path);
 
 /// The JSON text of a model file for `g` (full double precision).
 std::string FormatModel(const analysis::TransferFunction& g);

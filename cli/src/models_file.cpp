@@ -4,18 +4,16 @@
 #include <nlohmann/json.hpp>
 
 #include "identune/analysis/frequency_response.h"
+#include "json_util.h"
 
 namespace identune::cli {
 namespace {
 
 using nlohmann::json;
 
-json Number(double value) { return std::isfinite(value) ? json(value) : json(nullptr); }
-json Number(const std::optional<double>& value) { return value ? Number(*value) : json(nullptr); }
-
 json Numbers(const std::vector<double>& values) {
   json array = json::array();
-  for (const double v : values) array.push_back(Number(v));
+  for (const double v : values) array.push_back(FiniteOrNull(v));
   return array;
 }
 
@@ -35,40 +33,41 @@ json ModelJson(const ident::ModelAssessment& m, const std::vector<std::string>& 
   const analysis::TransferFunction g = m.fit.model.ToTransferFunction();
   json parameters = json::object(), stddev = json::object();
   for (const auto& p : m.fit.parameters) {
-    parameters[p.name] = Number(p.value);
-    stddev[p.name] = Number(p.stddev);
+    parameters[p.name] = FiniteOrNull(p.value);
+    stddev[p.name] = FiniteOrNull(p.stddev);
   }
   const ident::ExperimentFit& first = m.fit.experiments.front();
-  parameters["output_offset"] = Number(first.output_offset);
-  stddev["output_offset"] = Number(first.output_offset_stddev);
-  parameters["initial_input_level"] = Number(first.initial_input_level);
-  stddev["initial_input_level"] = Number(first.initial_input_level_stddev);
+  parameters["output_offset"] = FiniteOrNull(first.output_offset);
+  stddev["output_offset"] = FiniteOrNull(first.output_offset_stddev);
+  parameters["initial_input_level"] = FiniteOrNull(first.initial_input_level);
+  stddev["initial_input_level"] = FiniteOrNull(first.initial_input_level_stddev);
   json experiments = json::array();
   for (std::size_t e = 0; e < m.fit.experiments.size(); ++e) {
     const auto& x = m.fit.experiments[e];
-    experiments.push_back({{"file", e < files.size() ? files[e] : ""},
-                           {"output_offset", Number(x.output_offset)},
-                           {"output_offset_stddev", Number(x.output_offset_stddev)},
-                           {"initial_input_level", Number(x.initial_input_level)},
-                           {"initial_input_level_stddev", Number(x.initial_input_level_stddev)},
-                           {"initial", InitialName(x.initial)}});
+    experiments.push_back(
+        {{"file", e < files.size() ? files[e] : ""},
+         {"output_offset", FiniteOrNull(x.output_offset)},
+         {"output_offset_stddev", FiniteOrNull(x.output_offset_stddev)},
+         {"initial_input_level", FiniteOrNull(x.initial_input_level)},
+         {"initial_input_level_stddev", FiniteOrNull(x.initial_input_level_stddev)},
+         {"initial", InitialName(x.initial)}});
   }
   return {
       {"order", m.fit.model.order()},
       {"num", Numbers(g.num())},
       {"den", Numbers(g.den())},
-      {"delay_s", Number(g.delay_s())},
+      {"delay_s", FiniteOrNull(g.delay_s())},
       {"parameters", parameters},
       {"stddev", stddev},
       {"experiments", experiments},
       {"fit_percent",
-       {{"estimation", Number(m.fit_estimation_percent)},
-        {"validation", Number(m.fit_validation_percent)}}},
-      {"mse", Number(m.criteria.mse)},
-      {"aic", Number(m.criteria.aic)},
-      {"aicc", Number(m.criteria.aicc)},
-      {"bic", Number(m.criteria.bic)},
-      {"fpe", Number(m.criteria.fpe)},
+       {{"estimation", FiniteOrNull(m.fit_estimation_percent)},
+        {"validation", FiniteOrNull(m.fit_validation_percent)}}},
+      {"mse", FiniteOrNull(m.criteria.mse)},
+      {"aic", FiniteOrNull(m.criteria.aic)},
+      {"aicc", FiniteOrNull(m.criteria.aicc)},
+      {"bic", FiniteOrNull(m.criteria.bic)},
+      {"fpe", FiniteOrNull(m.criteria.fpe)},
       {"residuals",
        {{"autocorrelation_lags_outside_99", m.residuals.autocorrelation_lags_outside},
         {"cross_correlation_lags_outside_99", m.residuals.cross_correlation_lags_outside}}},
@@ -76,7 +75,7 @@ json ModelJson(const ident::ModelAssessment& m, const std::vector<std::string>& 
        {{"termination", m.fit.termination},
         {"converged", m.fit.converged},
         {"iterations", m.fit.iterations},
-        {"final_cost", Number(m.fit.final_cost)},
+        {"final_cost", FiniteOrNull(m.fit.final_cost)},
         {"initial_condition", m.fit.initial_condition_note}}},
   };
 }
@@ -92,7 +91,7 @@ std::string FormatModelsFile(const ModelsFileContent& content) {
       {"data",
        {{"files", content.files},
         {"samples", content.samples},
-        {"Ts_s", Number(content.Ts)},
+        {"Ts_s", FiniteOrNull(content.Ts)},
         {"estimation_samples", c.estimation_samples},
         {"validation_samples", c.validation_samples}}},
       {"models", models},

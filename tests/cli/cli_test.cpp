@@ -7,11 +7,14 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 
 #include "identune/analysis/discretization.h"
+#include "identune/analysis/loop_analysis.h"
 #include "identune/analysis/simulation.h"
+#include "identune/design/refined_pid.h"
 #include "identune/ident/csv_reader.h"
 
 namespace {
@@ -340,6 +343,105 @@ TEST_F(Cli, AnalyzeRefusesInvalidGainsNamingTheFileAndKey) {
   const Result lim = Run("analyze --model model.json --pid lim.json");
   EXPECT_EQ(lim.exit_code, 2);
   EXPECT_THAT(lim.err, HasSubstr("lim.json: umin 3 is not below umax 1"));
+}
+
+}  // namespace
+
+namespace {
+
+nlohmann::json ParseFile(const fs::path& path) { return nlohmann::json::parse(Slurp(path)); }
+
+// Ms of the loop a gains.json describes on `model`, from the library's exact analysis.
+double AnalysedMs(const nlohmann::json& gains, const identune::analysis::TransferFunction& g) {
+  const identune::design::PidGains pid(gains["Kp"].get<double>(), gains["Ti"].get<double>(),
+                                       gains["Td"].get<double>(), gains["b"].get<double>(),
+                                       gains["N"].get<double>());
+  return identune::analysis::AnalyzeLoop(identune::analysis::Series(pid.Feedback(), g)).peaks.Ms;
+}
+
+TEST_F(Cli, TuneThePaperPlantWritesGainsThatAnalyzeReads) {
+  Write("model.json", kPaperModel);
+  const Result r = Run("tune --model model.json --horizon-s 1 --compare-paper --out gains.json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("Ziegler-Nichols"));
+  EXPECT_THAT(r.out, HasSubstr("AMIGO"));
+  EXPECT_THAT(r.out, HasSubstr("paper Table 3"));
+  EXPECT_TRUE(r.err.empty()) << r.err;  // stderr is not a terminal: no progress bar
+  const nlohmann::json gains = ParseFile(folder_ / "gains.json");
+  EXPECT_LE(gains["Ms"].get<double>(), 1.4);
+  EXPECT_EQ(gains["ga"]["population"], 100);
+  EXPECT_EQ(gains["ga"]["history"].size(), 201u);
+  EXPECT_EQ(gains["ms_limit"], 1.4);
+  const identune::analysis::TransferFunction paper({1778}, {1, 81.15, 1813}, 0.0188);
+  EXPECT_NEAR(AnalysedMs(gains, paper), gains["Ms"].get<double>(), 1e-12);
+  EXPECT_GT(gains["baselines"]["ziegler_nichols"]["Ms"].get<double>(), 1.4);
+  EXPECT_THAT(Slurp(folder_ / "gains.json"), Not(HasSubstr("NaN")));
+  const Result a = Run("analyze --model model.json --pid gains.json --json");
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  EXPECT_NEAR(nlohmann::json::parse(a.out)["loop"]["Ms"].get<double>(), gains["Ms"].get<double>(),
+              1e-12);
+}
+
+TEST_F(Cli, TuneIsByteIdenticalForOneAndTwoThreads) {
+  Write("model.json", kPaperModel);
+  ASSERT_EQ(Run("tune --model model.json --horizon-s 0.5 --generations 40 --threads 1 --out a.json")
+                .exit_code,
+            0);
+  ASSERT_EQ(Run("tune --model model.json --horizon-s 0.5 --generations 40 --threads 2 --out b.json")
+                .exit_code,
+            0);
+  EXPECT_EQ(Slurp(folder_ / "a.json"), Slurp(folder_ / "b.json"));
+}
+
+TEST_F(Cli, TuneWithAnInfeasibleLimitExitsThreeAndSaysWhatToRelax) {
+  Write("unstable.json", R"({"num": [1], "den": [1, -1], "delay_s": 0.5})");
+  const Result r =
+      Run("tune --model unstable.json --ms 1.5 --kp-max 10 --ti-max 20 --td-max 2 --Ts 0.01 "
+          "--horizon-s 5 --generations 20 --out gains.json");
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_THAT(r.err, HasSubstr("no stable controller with Ms <= 1.5"));
+  EXPECT_THAT(r.err, HasSubstr("relax --ms"));
+  EXPECT_FALSE(fs::exists(folder_ / "gains.json"));
+}
+
+TEST_F(Cli, TuneRefusesOutOfRangeSettings) {
+  Write("model.json", kPaperModel);
+  for (const char* bad :
+       {"--ms 0.5", "--population 1", "--Ts -1", "--selective-pressure 3", "--ms-loop discrete"}) {
+    const Result r = Run(std::string("tune --model model.json ") + bad);
+    EXPECT_EQ(r.exit_code, 1) << bad;
+    EXPECT_THAT(r.err, HasSubstr(std::string(bad).substr(0, std::string(bad).find(' ')))) << bad;
+  }
+  Write("integrator.json", R"({"num": [1], "den": [1, 1, 0]})");
+  const Result r = Run("tune --model integrator.json");  // no delay: no phase crossover
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("give --kp-max"));
+}
+
+TEST_F(Cli, RobustTuneHoldsTheLimitForEveryFittedOrder) {
+  Write("model.json", kPaperModel);
+  ASSERT_EQ(Run("simulate --model model.json --input steps --duration 6 --noise-sd 0.02 --seed 2 "
+                "--out d.csv")
+                .exit_code,
+            0);
+  ASSERT_EQ(Run("fit d.csv --out models.json").exit_code, 0);
+  const Result r =
+      Run("tune --model models.json --robust --robust-samples 2 --horizon-s 0.5 --generations 60 "
+          "--out gains.json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("robust (max over 9 models)"));
+  const nlohmann::json gains = ParseFile(folder_ / "gains.json");
+  ASSERT_EQ(gains["per_model"].size(), 9u);  // orders 1-3 and two draws of each
+  double worst = 0.0;
+  for (const auto& m : gains["per_model"]) {
+    const identune::analysis::TransferFunction g(m["num"].get<std::vector<double>>(),
+                                                 m["den"].get<std::vector<double>>(),
+                                                 m["delay_s"].get<double>());
+    EXPECT_LE(AnalysedMs(gains, g), 1.4) << m["model"];
+    EXPECT_TRUE(m["stable"].get<bool>());
+    worst = std::max(worst, m["ise"].get<double>());
+  }
+  EXPECT_DOUBLE_EQ(gains["objective"]["ise"].get<double>(), worst);
 }
 
 }  // namespace

@@ -18,7 +18,9 @@
 #include "identune/analysis/loop_analysis.h"
 #include "identune/design/closed_loop.h"
 #include "identune/ident/csv_reader.h"
+#include "json_util.h"
 #include "model_file.h"
+#include "reference_profile.h"
 #include "text_format.h"
 
 namespace identune::cli {
@@ -42,10 +44,6 @@ struct AnalyzeOptions {
   bool sampled = false;  // --Ts given: analyse the sampled loop too
 };
 
-json Optional(const std::optional<double>& v) {
-  return v && std::isfinite(*v) ? json(*v) : json(nullptr);
-}
-
 json LoopJson(const analysis::LoopAnalysis& a) {
   const auto& m = a.margins;
   json gain = json::array(), phase = json::array();
@@ -66,13 +64,13 @@ json LoopJson(const analysis::LoopAnalysis& a) {
           {"Ms_frequency_rad_per_s", a.peaks.Ms_frequency_rad_per_s},
           {"Mt", a.peaks.Mt},
           {"Mt_frequency_rad_per_s", a.peaks.Mt_frequency_rad_per_s},
-          {"noise_to_control_peak", Optional(a.peaks.noise_to_control_peak)},
-          {"gain_margin", Optional(m.gain_margin)},
-          {"gain_margin_db", Optional(m.gain_margin_db)},
-          {"phase_crossover_rad_per_s", Optional(m.phase_crossover_rad_per_s)},
-          {"phase_margin_deg", Optional(m.phase_margin_deg)},
-          {"gain_crossover_rad_per_s", Optional(m.gain_crossover_rad_per_s)},
-          {"delay_margin_s", Optional(m.delay_margin_s)},
+          {"noise_to_control_peak", FiniteOrNull(a.peaks.noise_to_control_peak)},
+          {"gain_margin", FiniteOrNull(m.gain_margin)},
+          {"gain_margin_db", FiniteOrNull(m.gain_margin_db)},
+          {"phase_crossover_rad_per_s", FiniteOrNull(m.phase_crossover_rad_per_s)},
+          {"phase_margin_deg", FiniteOrNull(m.phase_margin_deg)},
+          {"gain_crossover_rad_per_s", FiniteOrNull(m.gain_crossover_rad_per_s)},
+          {"delay_margin_s", FiniteOrNull(m.delay_margin_s)},
           {"crossings", {{"gain", gain}, {"phase", phase}}}};
 }
 
@@ -82,8 +80,8 @@ json StepJson(const design::ClosedLoopResponse& r) {
                {"series", {{"time_s", r.time}, {"r", r.r}, {"y", r.y}, {"u", r.u}, {"e", r.e}}}};
   if (r.step) {
     step["overshoot_percent"] = r.step->overshoot_percent;
-    step["rise_time_s"] = Optional(r.step->rise_time_s);
-    step["settling_time_s"] = Optional(r.step->settling_time_s);
+    step["rise_time_s"] = FiniteOrNull(r.step->rise_time_s);
+    step["settling_time_s"] = FiniteOrNull(r.step->settling_time_s);
   }
   return step;
 }
@@ -104,9 +102,9 @@ int RunAnalyze(const AnalyzeOptions& options) {
 
   const analysis::LoopCurves curves = analysis::ComputeLoopCurves(loop);
   json root = {{"plant",
-                {{"Ku", Optional(u.Ku)},
-                 {"Tu_s", Optional(u.Tu_s)},
-                 {"w180_rad_per_s", Optional(u.w180_rad_per_s)}}},
+                {{"Ku", FiniteOrNull(u.Ku)},
+                 {"Tu_s", FiniteOrNull(u.Tu_s)},
+                 {"w180_rad_per_s", FiniteOrNull(u.w180_rad_per_s)}}},
                {"loop", LoopJson(a)},
                {"sampled_loop", nullptr}};
   std::optional<analysis::LoopAnalysis> sampled;
@@ -131,18 +129,8 @@ int RunAnalyze(const AnalyzeOptions& options) {
   loop_options.load_disturbance = options.load_disturbance;
   loop_options.load_disturbance_time_s = options.load_disturbance_time_s;
   if (!options.reference.empty()) {
-    // A time,r profile; only the r column is needed, read as both signals.
-    ident::CsvOptions columns;
-    columns.input_column = "r";
-    columns.output_column = "r";
-    const ident::IoData profile = ident::ReadCsv(options.reference, columns);
-    if (std::abs(profile.Ts() - options.Ts) > 0.01 * options.Ts) {
-      throw InvalidInput(fmt::format("{}: sample time {} s differs from --Ts {} s",
-                                     options.reference, FormatNumber(profile.Ts()),
-                                     FormatNumber(options.Ts)));
-    }
-    loop_options.reference = profile.u();
-    loop_options.horizon_s = static_cast<double>(profile.size()) * options.Ts;
+    loop_options.reference = ReadReferenceProfile(options.reference, options.Ts);
+    loop_options.horizon_s = static_cast<double>(loop_options.reference.size()) * options.Ts;
   }
   std::optional<design::ClosedLoopResponse> closed;
   if (gains) closed = design::SimulateClosedLoop(plant, *gains, loop_options);

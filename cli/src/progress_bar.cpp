@@ -1,0 +1,28 @@
+#include "progress_bar.h"
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdio>
+
+namespace identune::cli {
+
+ProgressBar::ProgressBar(std::string label, int total)
+    : label_(std::move(label)), total_(std::max(1, total)), enabled_(isatty(STDERR_FILENO) == 1) {}
+
+ProgressBar::~ProgressBar() {
+  if (drawn_) std::fputs("\n", stderr);
+}
+
+void ProgressBar::Update(int done, const std::string& status) {
+  if (!enabled_) return;
+  constexpr int kWidth = 24;
+  const int filled = std::clamp(done * kWidth / total_, 0, kWidth);
+  fmt::print(stderr, "\r{} [{}{}] {:>4}/{}  {}\x1b[K", label_, std::string(filled, '#'),
+             std::string(kWidth - filled, '-'), done, total_, status);
+  std::fflush(stderr);
+  drawn_ = true;
+}
+
+}  // namespace identune::cli

@@ -1,0 +1,26 @@
+// A one-line progress bar on stderr for the long steps (tuning, fitting), drawn only when
+// stderr is a terminal so that logs and pipes stay clean:
+//   tune [##########----------]  100/200  best ISE 0.04578
+#pragma once
+
+#include <string>
+
+namespace identune::cli {
+
+class ProgressBar {
+ public:
+  ProgressBar(std::string label, int total);
+  ~ProgressBar();  ///< ends the line if anything was drawn
+  ProgressBar(const ProgressBar&) = delete;
+  ProgressBar& operator=(const ProgressBar&) = delete;
+
+  void Update(int done, const std::string& status);
+
+ private:
+  std::string label_;
+  int total_;
+  bool enabled_;
+  bool drawn_ = false;
+};
+
+}  // namespace identune::cli

@@ -1,0 +1,14 @@
+// Reference profiles for the simulated loop (analyze, tune): a CSV with columns time and r
+// sampled at the loop's Ts. The profile sets the horizon: its length times Ts.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace identune::cli {
+
+/// r[k] of the file. @throws identune::InvalidInput naming the file when its sample time
+/// differs from Ts by more than 1 %, or as the CSV reader does.
+std::vector<double> ReadReferenceProfile(const std::string& path, double Ts);
+
+}  // namespace identune::cli
