@@ -93,6 +93,15 @@ std::vector<ModelEntry> ReadModelSet(const std::filesystem::path& path) {
   return entries;
 }
 
+std::optional<double> RecordedSampleTime(const std::filesystem::path& path) {
+  const nlohmann::json object = ParseJsonObject(ReadFile(path), path.string());
+  if (!object.contains("data") || !object["data"].is_object()) return std::nullopt;
+  const double Ts = RequireNumber(object["data"], "Ts_s", path.string() + ": data");
+  if (!(Ts > 0.0))
+    throw InvalidInput(fmt::format("{}: data: key 'Ts_s': {} is not positive", path.string(), Ts));
+  return Ts;
+}
+
 std::string FormatModel(const analysis::TransferFunction& g) {
   const nlohmann::json object = {{"num", g.num()}, {"den", g.den()}, {"delay_s", g.delay_s()}};
   return object.dump() + "\n";

@@ -42,6 +42,10 @@ struct ModelEntry {
 /// without parameters. @throws as ReadModelFile.
 std::vector<ModelEntry> ReadModelSet(const std::filesystem::path& path);
 
+/// The recording's sample time of a models.json ("data": {"Ts_s"}), the natural Ts for a
+/// controller of that plant; std::nullopt for a single model file.
+std::optional<double> RecordedSampleTime(const std::filesystem::path& path);
+
 /// The JSON text of a model file for `g` (full double precision).
 std::string FormatModel(const analysis::TransferFunction& g);
 

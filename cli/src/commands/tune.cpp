@@ -43,6 +43,7 @@ struct TuneOptions {
   bool compare_paper = false;
   std::string out;
   bool json = false;
+  bool Ts_given = false;
 };
 
 // A parameter set drawn from N(value, stddev^2) per parameter, independently: models.json
@@ -159,6 +160,10 @@ std::string Fmt(double v) { return std::isfinite(v) ? FormatNumber(v) : std::str
 
 int RunTune(TuneOptions o) {
   o.tuning.polish = !o.no_polish;
+  if (!o.Ts_given) {
+    // A controller runs at the rate the plant was recorded at, unless told otherwise.
+    if (const auto Ts = RecordedSampleTime(o.model)) o.tuning.Ts = *Ts;
+  }
   o.tuning.ms_loop = o.ms_loop == "sampled" ? design::LoopScreen::Loop::kSampled
                                             : design::LoopScreen::Loop::kContinuous;
   o.tuning.objective = o.robust_objective == "mean" ? design::RobustObjective::kMean
@@ -345,7 +350,9 @@ void AddTuneCommand(CLI::App& app, Action& action) {
       ->check(CLI::Range(1.0, 2.0))
       ->capture_default_str();
   c->add_option("--seed", ga.seed, "GA seed (also of --robust-samples)")->capture_default_str();
-  c->add_option("--Ts", t.Ts, "Sample time [s] of the simulated loop")
+  c->add_option("--Ts", t.Ts,
+                "Sample time [s] of the simulated loop (default: the recording's, from a "
+                "models.json; else 0.001)")
       ->check(kPositive)
       ->capture_default_str();
   c->add_option("--horizon-s", t.horizon_s, "Simulated time [s] of the objective")
@@ -384,7 +391,10 @@ void AddTuneCommand(CLI::App& app, Action& action) {
               "Add the paper's Table 3 gains to the baselines");
   c->add_option("--out", o->out, "Write gains.json here");
   c->add_flag("--json", o->json, "Print the JSON instead of the table");
-  c->callback([&action, o] { action = [o] { return RunTune(*o); }; });
+  c->callback([&action, o, c] {
+    o->Ts_given = c->count("--Ts") > 0;
+    action = [o] { return RunTune(*o); };
+  });
 }
 
 }  // namespace identune::cli
