@@ -133,13 +133,6 @@ std::complex<double> LoopScreen::PlantAt(double w) const {
                                  : plant_.Evaluate({0.0, w});
 }
 
-std::complex<double> LoopScreen::Controller(double Kp, double Ti, double Td, std::size_t i) const {
-  if (loop_ == Loop::kContinuous) return ContinuousPid(Kp, Ti, Td, N_, w_[i]);
-  const PidCoefficients c = Discretise(PidGains(Kp, Ti, Td, 1.0, N_), Ts_);
-  return c.Kp + c.bi * integral_factor_[i] +
-         c.bd * derivative_factor_[i] / (1.0 - c.ad * z_inverse_[i]);
-}
-
 std::complex<double> LoopScreen::ControllerAt(double Kp, double Ti, double Td, double w) const {
   if (loop_ == Loop::kContinuous) return ContinuousPid(Kp, Ti, Td, N_, w);
   const PidCoefficients c = Discretise(PidGains(Kp, Ti, Td, 1.0, N_), Ts_);

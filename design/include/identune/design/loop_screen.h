@@ -57,7 +57,6 @@ class LoopScreen {
   std::size_t grid_points() const { return w_.size(); }
 
  private:
-  std::complex<double> Controller(double Kp, double Ti, double Td, std::size_t i) const;
   std::complex<double> ControllerAt(double Kp, double Ti, double Td, double w) const;
   std::complex<double> PlantAt(double w) const;
 
