@@ -23,6 +23,7 @@ add_executable(identune
   src/commands/run.cpp
   src/commands/simulate.cpp
   src/commands/tune.cpp
+  src/commands/export.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/default_dataset.cpp)
 target_include_directories(identune PRIVATE src)
 target_compile_definitions(identune PRIVATE IDENTUNE_VERSION="${PROJECT_VERSION}")

@@ -7,6 +7,7 @@ identune_add_library(design
     src/genetic_algorithm.cpp
     src/tuning_rules.cpp
     src/pid_tuner.cpp
+    src/firmware_header.cpp
   PUBLIC_DEPS identune::analysis
   PRIVATE_DEPS fmt::fmt)
 # The controller must round exactly as the exported C code: no fused multiply-adds.

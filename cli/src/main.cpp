@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
   AddFitCommand(app, action);
   AddAnalyzeCommand(app, action);
   AddTuneCommand(app, action);
+  AddExportCommand(app, action);
   AddRunCommand(app, action);
   try {
     app.parse(argc, argv);

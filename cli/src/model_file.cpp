@@ -67,7 +67,7 @@ std::vector<ModelEntry> ReadModelSet(const std::filesystem::path& path) {
   const nlohmann::json object = ParseJsonObject(text, source);
   if (!object.contains("models")) {
     const analysis::TransferFunction g = ParseModel(text, source);
-    return {ModelEntry{g.order(), g, {}, {}}};
+    return {ModelEntry{g.order(), g, {}, {}, std::nullopt}};
   }
   ParseModel(text, source);  // validates the selected model and the array's shape
   std::vector<ModelEntry> entries;
@@ -78,7 +78,14 @@ std::vector<ModelEntry> ReadModelSet(const std::filesystem::path& path) {
     ModelEntry entry{static_cast<int>(RequireNumber(models[i], "order", where)),
                      ModelFromObject(models[i], where, /*strict_keys=*/false),
                      {},
-                     {}};
+                     {},
+                     std::nullopt};
+    if (models[i].contains("fit_percent") && models[i]["fit_percent"].is_object()) {
+      for (const char* which : {"estimation", "validation"}) {
+        const auto& v = models[i]["fit_percent"].value(which, nlohmann::json());
+        if (v.is_number()) entry.fit_percent = v.get<double>();
+      }
+    }
     for (const char* key : {"parameters", "stddev"}) {
       if (!models[i].contains(key) || !models[i][key].is_object()) continue;
       for (const auto& [name, value] : models[i][key].items()) {

@@ -36,6 +36,8 @@ struct ModelEntry {
   int order = 0;
   analysis::TransferFunction model;
   std::map<std::string, double> parameters, stddev;
+  /// Fit % on the validation data, else on the estimation data (absent: not recorded).
+  std::optional<double> fit_percent;
 };
 
 /// Every model of a models.json, in file order; a single model file gives one entry

@@ -18,6 +18,7 @@ void AddRunCommand(CLI::App& app, Action& action);
 void AddFitCommand(CLI::App& app, Action& action);
 void AddAnalyzeCommand(CLI::App& app, Action& action);
 void AddTuneCommand(CLI::App& app, Action& action);
+void AddExportCommand(CLI::App& app, Action& action);
 
 /// Option checks with one-line messages ("must be > 0, got -1").
 extern const CLI::Validator kPositive;

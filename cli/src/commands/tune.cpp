@@ -114,6 +114,16 @@ std::vector<analysis::TransferFunction> Models(const TuneOptions& o,
   return models;
 }
 
+// The fit % that models.json records for the nominal model's order, if any.
+std::optional<double> NominalFit(const std::string& path, const analysis::TransferFunction& g) {
+  for (const ModelEntry& e : ReadModelSet(path)) {
+    if (e.order == g.order() && e.model.den() == g.den() && e.model.num() == g.num()) {
+      return e.fit_percent;
+    }
+  }
+  return std::nullopt;
+}
+
 json GainsJson(const design::PidGains& g) {
   return {{"Kp", g.Kp()}, {"Ti", g.Ti()}, {"Td", g.Td()}, {"b", g.b()}};
 }
@@ -266,7 +276,10 @@ int RunTune(TuneOptions o) {
   root["baselines"] = baseline_json;
   root["model"] = {{"num", models.front().num()},
                    {"den", models.front().den()},
-                   {"delay_s", models.front().delay_s()}};
+                   {"delay_s", models.front().delay_s()},
+                   {"order", models.front().order()},
+                   {"fit_percent", FiniteOrNull(NominalFit(o.model, models.front()))},
+                   {"file", o.model}};
   root["per_model"] = per_model;
   root["warnings"] = warnings;
   const std::string text = root.dump(1) + "\n";

@@ -1,0 +1,44 @@
+// The refined PID as a self-contained C99 header for controller firmware: the discrete
+// algorithm of refined_pid.h, line for line, with the coefficients as constants. What the
+// firmware runs is what identune simulated and analysed: in double, u[k] is bit-identical
+// to RefinedPid::Step (the exporting test closes the loop in C and compares); in float it
+// differs only by float rounding.
+//
+//   HeaderOptions options;                     // float, prefix "identune"
+//   options.provenance = {"model: ...", ...};  // the comment block's lines
+//   std::string text = FormatCHeader(Discretise(gains, Ts), options);
+//
+// The header needs only <float.h> (absent limits are -FLT_MAX/FLT_MAX or the DBL_ ones) and
+// compiles warning-free as C99 and C++ under -Wall -Wextra -Wpedantic -Wconversion. Every
+// coefficient is printed in the shortest form that reads back to the same value of the
+// chosen type. For bit-identical rounding the firmware must not contract a*b+c into fused
+// multiply-adds (GCC/Clang: -ffp-contract=off), as identune's own build does not.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "identune/design/refined_pid.h"
+
+namespace identune::design {
+
+enum class RealType { kFloat, kDouble };
+
+struct HeaderOptions {
+  RealType type = RealType::kFloat;
+  /// Identifier prefix: [A-Za-z_][A-Za-z0-9_]*; "motor1" gives motor1_pid_step and
+  /// MOTOR1_PID_COEFFS.
+  std::string prefix = "identune";
+  /// Lines of the comment block at the top (where the numbers came from).
+  std::vector<std::string> provenance;
+};
+
+/// @throws identune::InvalidInput for an invalid prefix or a coefficient that is not finite
+///         or does not fit the chosen type.
+std::string FormatCHeader(const PidCoefficients& coefficients, const HeaderOptions& options);
+
+/// The value as the header writes it: shortest round-trip decimal of the value rounded to
+/// `type` (with an f suffix for float), or the FLT_MAX/DBL_MAX names for infinite limits.
+std::string FormatCLiteral(double value, RealType type);
+
+}  // namespace identune::design
