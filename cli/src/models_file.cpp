@@ -1,5 +1,6 @@
 #include "models_file.h"
 
+#include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
 
@@ -99,6 +100,34 @@ std::string FormatModelsFile(const ModelsFileContent& content) {
       {"selection_reason", c.reason},
       {"warnings", c.warnings},
   };
+  if (content.first_recording != nullptr) {
+    const ident::IoData& d = *content.first_recording;
+    constexpr std::size_t kMaxPoints = 4000;
+    const std::size_t stride = (d.size() + kMaxPoints - 1) / kMaxPoints;
+    auto every = [stride](const std::vector<double>& v) {
+      std::vector<double> out;
+      for (std::size_t k = 0; k < v.size(); k += stride) out.push_back(v[k]);
+      return Numbers(out);
+    };
+    std::vector<double> time(d.size());
+    for (std::size_t k = 0; k < d.size(); ++k) time[k] = static_cast<double>(k) * d.Ts();
+    json simulated = json::object(), residuals = json::object();
+    for (const auto& m : c.models) {
+      const std::string order = std::to_string(m.fit.model.order());
+      simulated[order] = every(ident::SimulateFit(m.fit, 0, d));
+      residuals[order] = {{"autocorrelation", Numbers(m.residuals.autocorrelation)},
+                          {"band_99", FiniteOrNull(m.residuals.band_99)}};
+    }
+    root["recording"] = {{"file", content.files.empty() ? "" : content.files.front()},
+                         {"stride", stride},
+                         {"estimation_samples",
+                          c.estimation_samples / std::max<std::size_t>(1, content.files.size())},
+                         {"time_s", every(time)},
+                         {"u", every(d.u())},
+                         {"y", every(d.y())},
+                         {"simulated", simulated},
+                         {"residuals", residuals}};
+  }
   if (content.empirical != nullptr) {
     const auto& w = content.empirical->frequency_rad_per_s;
     json frequency = {{"frequency_rad_per_s", Numbers(w)},

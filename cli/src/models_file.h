@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "identune/ident/io_data.h"
 #include "identune/ident/model_comparison.h"
 #include "identune/ident/spectral_analysis.h"
 
@@ -19,6 +20,9 @@ struct ModelsFileContent {
   double Ts = 0.0;
   const ident::Comparison* comparison = nullptr;
   const ident::EmpiricalFrequencyResponse* empirical = nullptr;  ///< its grid is shared
+  /// The first recording: its series, and every order's simulated output on it, go into
+  /// "recording" for the report (every `stride`-th sample, at most 4000 points).
+  const ident::IoData* first_recording = nullptr;
 };
 
 /// The JSON text (pretty-printed, ending in a newline); never contains NaN or Inf.

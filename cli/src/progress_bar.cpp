@@ -9,7 +9,9 @@
 namespace identune::cli {
 
 ProgressBar::ProgressBar(std::string label, int total)
-    : label_(std::move(label)), total_(std::max(1, total)), enabled_(isatty(STDERR_FILENO) == 1) {}
+    : label_(std::move(label)),
+      total_(std::max(1, total)),
+      enabled_(total >= 0 && isatty(STDERR_FILENO) == 1) {}
 
 ProgressBar::~ProgressBar() {
   if (drawn_) std::fputs("\n", stderr);

@@ -9,6 +9,7 @@ namespace identune::cli {
 
 class ProgressBar {
  public:
+  /// A negative total disables the bar (a caller that draws its own).
   ProgressBar(std::string label, int total);
   ~ProgressBar();  ///< ends the line if anything was drawn
   ProgressBar(const ProgressBar&) = delete;

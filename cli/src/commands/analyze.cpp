@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <iterator>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -21,28 +22,13 @@
 #include "json_util.h"
 #include "model_file.h"
 #include "reference_profile.h"
+#include "steps.h"
 #include "text_format.h"
 
 namespace identune::cli {
 namespace {
 
 using nlohmann::json;
-
-struct AnalyzeOptions {
-  std::string model;
-  std::optional<int> order;
-  std::string pid;
-  double Ts = 0.001;
-  double horizon_s = 2.0;
-  std::string reference;
-  double noise_sd = 0.0;
-  std::uint64_t seed = 1;
-  double load_disturbance = 0.0;
-  double load_disturbance_time_s = 0.0;
-  std::string out;
-  bool json = false;
-  bool sampled = false;  // --Ts given: analyse the sampled loop too
-};
 
 json LoopJson(const analysis::LoopAnalysis& a) {
   const auto& m = a.margins;
@@ -90,7 +76,10 @@ std::string Or(const std::optional<double>& v, const char* unit = "") {
   return v ? FormatNumber(*v) + unit : std::string("none");
 }
 
-int RunAnalyze(const AnalyzeOptions& options) {
+}  // namespace
+
+AnalyzeStep Analyze(const AnalyzeOptions& options) {
+  AnalyzeStep result;
   const analysis::TransferFunction plant = ReadModelFile(options.model, options.order);
   std::optional<design::PidGains> gains;
   if (!options.pid.empty()) gains = ReadGainsFile(options.pid);
@@ -141,59 +130,75 @@ int RunAnalyze(const AnalyzeOptions& options) {
   json step = closed ? StepJson(*closed) : json::object();
   step["without_controller"] = open ? StepJson(*open) : json(nullptr);
   root["step"] = step;
-  const std::string text = root.dump(1) + "\n";
-  if (!options.out.empty()) WriteFileAtomically(options.out, text);
-  if (options.json) {
-    fmt::print("{}", text);
-    return kSuccess;
-  }
-  fmt::print("plant: G(s) = {}\n", FormatTransferFunction(plant));
-  fmt::print("  ultimate gain Ku {}, w180 {} rad/s, Tu {}\n", Or(u.Ku), Or(u.w180_rad_per_s),
-             Or(u.Tu_s, " s"));
+  result.analysis_json = root.dump(1) + "\n";
+  std::string& table = result.table;
+  fmt::format_to(std::back_inserter(table), "plant: G(s) = {}\n", FormatTransferFunction(plant));
+  fmt::format_to(std::back_inserter(table), "  ultimate gain Ku {}, w180 {} rad/s, Tu {}\n",
+                 Or(u.Ku), Or(u.w180_rad_per_s), Or(u.Tu_s, " s"));
   if (gains) {
-    fmt::print("controller: Kp {} Ti {} s Td {} s b {} N {}\n", FormatNumber(gains->Kp()),
-               FormatNumber(gains->Ti()), FormatNumber(gains->Td()), FormatNumber(gains->b()),
-               FormatNumber(gains->N()));
+    fmt::format_to(std::back_inserter(table), "controller: Kp {} Ti {} s Td {} s b {} N {}\n",
+                   FormatNumber(gains->Kp()), FormatNumber(gains->Ti()), FormatNumber(gains->Td()),
+                   FormatNumber(gains->b()), FormatNumber(gains->N()));
   }
-  fmt::print("loop ({}), deadtime exact:\n", gains ? "C G" : "G alone");
-  fmt::print(
+  fmt::format_to(std::back_inserter(table), "loop ({}), deadtime exact:\n",
+                 gains ? "C G" : "G alone");
+  fmt::format_to(
+      std::back_inserter(table),
       "  Nyquist: {} ({} clockwise encirclements of -1, {} open-loop RHP poles, {} closed-loop RHP "
       "poles)\n",
       a.nyquist.stable ? "stable" : "UNSTABLE", a.nyquist.encirclements,
       a.nyquist.open_loop_rhp_poles, a.nyquist.closed_loop_rhp_poles);
-  fmt::print("  Ms {} at {} rad/s, Mt {} at {} rad/s{}\n", FormatNumber(a.peaks.Ms),
-             FormatNumber(a.peaks.Ms_frequency_rad_per_s), FormatNumber(a.peaks.Mt),
-             FormatNumber(a.peaks.Mt_frequency_rad_per_s),
-             a.peaks.noise_to_control_peak
-                 ? ", noise-to-control peak " + FormatNumber(*a.peaks.noise_to_control_peak)
-                 : "");
-  fmt::print(
+  fmt::format_to(std::back_inserter(table), "  Ms {} at {} rad/s, Mt {} at {} rad/s{}\n",
+                 FormatNumber(a.peaks.Ms), FormatNumber(a.peaks.Ms_frequency_rad_per_s),
+                 FormatNumber(a.peaks.Mt), FormatNumber(a.peaks.Mt_frequency_rad_per_s),
+                 a.peaks.noise_to_control_peak
+                     ? ", noise-to-control peak " + FormatNumber(*a.peaks.noise_to_control_peak)
+                     : "");
+  fmt::format_to(
+      std::back_inserter(table),
       "  gain margin {} ({} dB) at {} rad/s; phase margin {} deg at {} rad/s; delay margin {}\n",
       Or(a.margins.gain_margin), Or(a.margins.gain_margin_db),
       Or(a.margins.phase_crossover_rad_per_s), Or(a.margins.phase_margin_deg),
       Or(a.margins.gain_crossover_rad_per_s), Or(a.margins.delay_margin_s, " s"));
   if (sampled) {
-    fmt::print(
+    fmt::format_to(
+        std::back_inserter(table),
         "sampled loop (Ts {} s, ZOH plant with fractional delay, controller without limits):\n",
         FormatNumber(options.Ts));
-    fmt::print(
+    fmt::format_to(
+        std::back_inserter(table),
         "  Nyquist: {}; Ms {} at {} rad/s; gain margin {}; phase margin {} deg; delay margin {}\n",
         sampled->nyquist.stable ? "stable" : "UNSTABLE", FormatNumber(sampled->peaks.Ms),
         FormatNumber(sampled->peaks.Ms_frequency_rad_per_s), Or(sampled->margins.gain_margin),
         Or(sampled->margins.phase_margin_deg), Or(sampled->margins.delay_margin_s, " s"));
   }
   auto print_step = [&](const char* name, const design::ClosedLoopResponse& r) {
-    fmt::print("  {}: ISE {}, IAE {}", name, FormatNumber(r.ise), FormatNumber(r.iae));
+    fmt::format_to(std::back_inserter(table), "  {}: ISE {}, IAE {}", name, FormatNumber(r.ise),
+                   FormatNumber(r.iae));
     if (r.step) {
-      fmt::print(", overshoot {} %, rise {}, settling {}", FormatNumber(r.step->overshoot_percent),
-                 Or(r.step->rise_time_s, " s"), Or(r.step->settling_time_s, " s"));
+      fmt::format_to(std::back_inserter(table), ", overshoot {} %, rise {}, settling {}",
+                     FormatNumber(r.step->overshoot_percent), Or(r.step->rise_time_s, " s"),
+                     Or(r.step->settling_time_s, " s"));
     }
-    fmt::print("\n");
+    fmt::format_to(std::back_inserter(table), "\n");
   };
-  fmt::print("unit step, Ts {} s, {} s:\n", FormatNumber(options.Ts),
-             FormatNumber(options.horizon_s));
+  fmt::format_to(std::back_inserter(table), "unit step, Ts {} s, {} s:\n", FormatNumber(options.Ts),
+                 FormatNumber(options.horizon_s));
   if (closed) print_step("with controller", *closed);
   if (open) print_step("without controller (r/K fed in)", *open);
+  return result;
+}
+
+namespace {
+
+int RunAnalyze(const AnalyzeOptions& options) {
+  const AnalyzeStep step = Analyze(options);
+  if (!options.out.empty()) WriteFileAtomically(options.out, step.analysis_json);
+  if (options.json) {
+    fmt::print("{}", step.analysis_json);
+    return kSuccess;
+  }
+  fmt::print("{}", step.table);
   if (!options.out.empty()) fmt::print("wrote {}\n", options.out);
   return kSuccess;
 }

@@ -18,22 +18,13 @@
 #include "identune/analysis/loop_analysis.h"
 #include "identune/design/firmware_header.h"
 #include "json_util.h"
+#include "steps.h"
 #include "text_format.h"
 
 namespace identune::cli {
 namespace {
 
 using nlohmann::json;
-
-struct ExportOptions {
-  std::string gains;
-  std::optional<double> Ts;
-  std::string format = "c";
-  std::string type = "float";
-  std::string prefix = "identune";
-  std::optional<double> umin, umax, Tt;
-  std::string out;
-};
 
 std::string Or(const json& object, const char* key) {
   if (!object.is_object() || !object.contains(key) || object[key].is_null()) return "?";
@@ -124,7 +115,10 @@ Provenance Describe(const json& file, const design::PidGains& g, double Ts,
   return p;
 }
 
-int RunExport(const ExportOptions& o) {
+}  // namespace
+
+ExportStep Export(const ExportOptions& o) {
+  ExportStep step;
   const std::string text = ReadFile(o.gains);
   const design::PidGains read = ParseGains(text, o.gains);
   const json file = ParseJsonObject(text, o.gains);
@@ -136,11 +130,10 @@ int RunExport(const ExportOptions& o) {
   }
   const double Ts = o.Ts ? *o.Ts : *file_Ts;
   if (o.Ts && file_Ts && *o.Ts != *file_Ts) {
-    fmt::print(stderr,
-               "identune: note: --Ts {} s differs from the gains file's {} s; the discrete "
-               "coefficients are computed for {} s (the tuning and its ISE were for {} s)\n",
-               FormatNumber(*o.Ts), FormatNumber(*file_Ts), FormatNumber(*o.Ts),
-               FormatNumber(*file_Ts));
+    step.note = fmt::format(
+        "--Ts {} s differs from the gains file's {} s; the discrete "
+        "coefficients are computed for {} s (the tuning and its ISE were for {} s)",
+        FormatNumber(*o.Ts), FormatNumber(*file_Ts), FormatNumber(*o.Ts), FormatNumber(*file_Ts));
   }
   const auto umin =
       o.umin ? o.umin : (std::isfinite(read.umin()) ? std::optional(read.umin()) : std::nullopt);
@@ -223,9 +216,19 @@ int RunExport(const ExportOptions& o) {
     root["provenance"]["lines"] = provenance.lines;
     output = root.dump(1) + "\n";
   }
-  WriteFileAtomically(o.out, output);
+  step.text = std::move(output);
+  step.Ts = Ts;
+  return step;
+}
+
+namespace {
+
+int RunExport(const ExportOptions& o) {
+  const ExportStep step = Export(o);
+  if (!step.note.empty()) fmt::print(stderr, "identune: note: {}\n", step.note);
+  WriteFileAtomically(o.out, step.text);
   fmt::print("wrote {} ({} {}, Ts {} s)\n", o.out, o.format == "c" ? "C header" : "JSON", o.type,
-             FormatNumber(Ts));
+             FormatNumber(step.Ts));
   return kSuccess;
 }
 

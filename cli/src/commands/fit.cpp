@@ -21,9 +21,46 @@
 #include "identune/ident/model_comparison.h"
 #include "identune/ident/spectral_analysis.h"
 #include "models_file.h"
+#include "steps.h"
 #include "text_format.h"
 
 namespace identune::cli {
+
+FitStep FitRecordings(const std::vector<ident::IoData>& data,
+                      const std::vector<ident::IoData>& validation,
+                      const std::vector<std::string>& files,
+                      const ident::ComparisonOptions& options) {
+  FitStep step;
+  step.comparison = ident::FitAndCompare(data, options, validation);
+  const ident::Comparison& comparison = step.comparison;
+  // Empirical frequency response of the first recording's estimation part, on a log grid
+  // from a tenth of a cycle per record to just below the Nyquist frequency.
+  std::optional<ident::EmpiricalFrequencyResponse> empirical;
+  {
+    const ident::IoData& first = data.front();
+    const std::size_t head = std::min(
+        first.size(), comparison.estimation_samples / std::max<std::size_t>(1, data.size()));
+    const double w_high = 0.95 * std::numbers::pi / first.Ts();
+    const double w_low =
+        std::max(2.0 * std::numbers::pi / (static_cast<double>(head) * first.Ts()), w_high * 1e-4);
+    try {
+      const std::vector<double> grid = analysis::LogSpace(w_low, w_high, 100);
+      empirical = ident::EstimateFrequencyResponse(
+          std::span(first.u().data(), head), std::span(first.y().data(), head), first.Ts(), grid);
+    } catch (const InvalidInput& e) {
+      step.notes.push_back(fmt::format("no empirical frequency response: {}", e.what()));
+    }
+  }
+  std::size_t samples = 0;
+  for (const auto& d : data) samples += d.size();
+  const ModelsFileContent content{
+      files,        samples, data.front().Ts(), &comparison, empirical ? &*empirical : nullptr,
+      &data.front()};
+  step.models_json = FormatModelsFile(content);
+  step.table = FormatComparison(comparison, data);
+  return step;
+}
+
 namespace {
 
 struct FitCommandOptions {
@@ -66,48 +103,23 @@ int RunFit(const FitCommandOptions& options, const ident::ComparisonOptions& com
     data.push_back(ident::ReadCsv(file, options.columns));
   for (const std::string& file : options.validate)
     validation.push_back(ident::ReadCsv(file, options.columns));
-  const ident::Comparison comparison = ident::FitAndCompare(data, comparison_options, validation);
-
-  // Empirical frequency response of the first recording's estimation part, on a log grid
-  // from a tenth of a cycle per record to just below the Nyquist frequency.
-  std::optional<ident::EmpiricalFrequencyResponse> empirical;
-  std::vector<std::string> notes;
-  {
-    const ident::IoData& first = data.front();
-    const std::size_t head = std::min(
-        first.size(), comparison.estimation_samples / std::max<std::size_t>(1, data.size()));
-    const double w_high = 0.95 * std::numbers::pi / first.Ts();
-    const double w_low =
-        std::max(2.0 * std::numbers::pi / (static_cast<double>(head) * first.Ts()), w_high * 1e-4);
-    try {
-      const std::vector<double> grid = analysis::LogSpace(w_low, w_high, 100);
-      empirical = ident::EstimateFrequencyResponse(
-          std::span(first.u().data(), head), std::span(first.y().data(), head), first.Ts(), grid);
-    } catch (const InvalidInput& e) {
-      notes.push_back(fmt::format("no empirical frequency response: {}", e.what()));
-    }
-  }
-  std::size_t samples = 0;
-  for (const auto& d : data) samples += d.size();
-  const ModelsFileContent content{options.files, samples, data.front().Ts(), &comparison,
-                                  empirical ? &*empirical : nullptr};
-  const std::string json = FormatModelsFile(content);
-  if (!options.out.empty()) WriteFileAtomically(options.out, json);
+  const FitStep step = FitRecordings(data, validation, options.files, comparison_options);
+  if (!options.out.empty()) WriteFileAtomically(options.out, step.models_json);
   if (options.json) {
-    fmt::print("{}", json);
+    fmt::print("{}", step.models_json);
   } else {
     for (std::size_t i = 0; i < data.size(); ++i) {
       for (const std::string& w : ident::Summarize(data[i]).warnings) {
         fmt::print("warning: {}: {}\n", options.files[i], w);
       }
     }
-    fmt::print("{}", FormatComparison(comparison, data));
-    for (const std::string& note : notes) fmt::print("note: {}\n", note);
+    fmt::print("{}", step.table);
+    for (const std::string& note : step.notes) fmt::print("note: {}\n", note);
     if (!options.out.empty()) fmt::print("wrote {}\n", options.out);
   }
-  if (!comparison.models[comparison.selected_index].fit.converged) {
-    fmt::print(stderr, "identune: no model order converged ({})\n",
-               comparison.models[comparison.selected_index].fit.message);
+  const ident::ModelAssessment& selected = step.comparison.models[step.comparison.selected_index];
+  if (!selected.fit.converged) {
+    fmt::print(stderr, "identune: no model order converged ({})\n", selected.fit.message);
     return kNumericalFailure;
   }
   return kSuccess;

@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <iterator>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -23,28 +24,13 @@
 #include "model_file.h"
 #include "progress_bar.h"
 #include "reference_profile.h"
+#include "steps.h"
 #include "text_format.h"
 
 namespace identune::cli {
 namespace {
 
 using nlohmann::json;
-
-struct TuneOptions {
-  std::string model;
-  std::optional<int> order;
-  design::TuningOptions tuning;
-  std::string reference = "step";
-  std::string ms_loop = "continuous";
-  std::string robust_objective = "max";
-  bool robust = false;
-  int robust_samples = 0;
-  bool no_polish = false;
-  bool compare_paper = false;
-  std::string out;
-  bool json = false;
-  bool Ts_given = false;
-};
 
 // A parameter set drawn from N(value, stddev^2) per parameter, independently: models.json
 // carries standard deviations, not correlations. Draws that leave the model class (tau <=
@@ -168,7 +154,10 @@ std::vector<BaselineRow> Baselines(const analysis::TransferFunction& plant,
 
 std::string Fmt(double v) { return std::isfinite(v) ? FormatNumber(v) : std::string("inf"); }
 
-int RunTune(TuneOptions o) {
+}  // namespace
+
+TuneStep Tune(TuneOptions o) {
+  TuneStep step;
   o.tuning.polish = !o.no_polish;
   if (!o.Ts_given) {
     // A controller runs at the rate the plant was recorded at, unless told otherwise.
@@ -190,7 +179,7 @@ int RunTune(TuneOptions o) {
   const auto start = std::chrono::steady_clock::now();
   design::TuningResult r;
   {
-    ProgressBar bar("tune", o.tuning.ga.generations);
+    ProgressBar bar("tune", o.progress ? o.tuning.ga.generations : -1);
     r = design::TunePid(models, o.tuning, [&](int generation, double best) {
       bar.Update(generation, std::isfinite(best) ? "best ISE " + FormatNumber(best)
                                                  : std::string("no feasible candidate yet"));
@@ -198,10 +187,12 @@ int RunTune(TuneOptions o) {
   }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  step.Ts = o.tuning.Ts;
   if (!r.feasible) {
-    fmt::print(stderr, "identune: {}\n", r.message);
-    return kNumericalFailure;
+    step.message = r.message;
+    return step;
   }
+  step.feasible = true;
   const design::PidGains& g = *r.gains;
   const std::vector<BaselineRow> baselines = Baselines(models.front(), r, o);
 
@@ -282,51 +273,70 @@ int RunTune(TuneOptions o) {
                    {"file", o.model}};
   root["per_model"] = per_model;
   root["warnings"] = warnings;
-  const std::string text = root.dump(1) + "\n";
-  if (!o.out.empty()) WriteFileAtomically(o.out, text);
-  if (o.json) {
-    fmt::print("{}", text);
-    return kSuccess;
-  }
-  fmt::print("tuned refined PID (GA {} x {}, seed {}, {} evaluations, {:.2f} s{}):\n",
-             ga.population, ga.generations, ga.seed, r.ga.evaluations, seconds,
-             o.tuning.polish ? ", polished" : "");
-  fmt::print("  Kp {}  Ti {} s  Td {} s  b {}  N {}  (Ts {} s)\n", FormatNumber(g.Kp()),
-             FormatNumber(g.Ti()), FormatNumber(g.Td()), FormatNumber(g.b()), FormatNumber(g.N()),
-             FormatNumber(o.tuning.Ts));
-  fmt::print("  ISE {} over {} s ({}), Ms {} ({} loop, limit {}{}), stable\n",
-             FormatNumber(r.objective), FormatNumber(o.tuning.horizon_s),
-             o.reference == "step" ? "unit step" : o.reference, FormatNumber(r.Ms), o.ms_loop,
-             FormatNumber(o.tuning.ms_limit), r.ms_active ? ", active" : "");
-  fmt::print("  bounds: Kp (0, {}), Ti (0, {} s), Td (0, {} s), b (0, {})\n",
-             FormatNumber(r.bounds.kp_max), FormatNumber(r.bounds.ti_max),
-             FormatNumber(r.bounds.td_max), FormatNumber(r.bounds.b_max));
-  for (const auto& w : warnings) fmt::print("  warning: {}\n", w);
+  step.gains_json = root.dump(1) + "\n";
+  std::string& table = step.table;
+  fmt::format_to(std::back_inserter(table),
+                 "tuned refined PID (GA {} x {}, seed {}, {} evaluations, {:.2f} s{}):\n",
+                 ga.population, ga.generations, ga.seed, r.ga.evaluations, seconds,
+                 o.tuning.polish ? ", polished" : "");
+  fmt::format_to(std::back_inserter(table), "  Kp {}  Ti {} s  Td {} s  b {}  N {}  (Ts {} s)\n",
+                 FormatNumber(g.Kp()), FormatNumber(g.Ti()), FormatNumber(g.Td()),
+                 FormatNumber(g.b()), FormatNumber(g.N()), FormatNumber(o.tuning.Ts));
+  fmt::format_to(std::back_inserter(table),
+                 "  ISE {} over {} s ({}), Ms {} ({} loop, limit {}{}), stable\n",
+                 FormatNumber(r.objective), FormatNumber(o.tuning.horizon_s),
+                 o.reference == "step" ? "unit step" : o.reference, FormatNumber(r.Ms), o.ms_loop,
+                 FormatNumber(o.tuning.ms_limit), r.ms_active ? ", active" : "");
+  fmt::format_to(std::back_inserter(table),
+                 "  bounds: Kp (0, {}), Ti (0, {} s), Td (0, {} s), b (0, {})\n",
+                 FormatNumber(r.bounds.kp_max), FormatNumber(r.bounds.ti_max),
+                 FormatNumber(r.bounds.td_max), FormatNumber(r.bounds.b_max));
+  for (const auto& w : warnings) fmt::format_to(std::back_inserter(table), "  warning: {}\n", w);
   if (r.per_model.size() > 1) {
-    fmt::print("robust ({} over {} models):\n", o.robust_objective, r.per_model.size());
+    fmt::format_to(std::back_inserter(table), "robust ({} over {} models):\n", o.robust_objective,
+                   r.per_model.size());
     for (std::size_t m = 0; m < r.per_model.size(); ++m) {
-      fmt::print("  {:<20} ISE {:<12} Ms {}\n", names[m], Fmt(r.per_model[m].ise),
-                 FormatNumber(r.per_model[m].Ms));
+      fmt::format_to(std::back_inserter(table), "  {:<20} ISE {:<12} Ms {}\n", names[m],
+                     Fmt(r.per_model[m].ise), FormatNumber(r.per_model[m].Ms));
     }
   }
-  fmt::print("baselines on the {} model (same objective, same Ms):\n", names.front());
-  fmt::print("  {:<16} {:>10} {:>10} {:>10} {:>8} {:>12} {:>7}\n", "rule", "Kp", "Ti [s]", "Td [s]",
-             "b", "ISE", "Ms");
+  fmt::format_to(std::back_inserter(table),
+                 "baselines on the {} model (same objective, same Ms):\n", names.front());
+  fmt::format_to(std::back_inserter(table), "  {:<16} {:>10} {:>10} {:>10} {:>8} {:>12} {:>7}\n",
+                 "rule", "Kp", "Ti [s]", "Td [s]", "b", "ISE", "Ms");
   auto row = [&](const std::string& label, const design::PidGains& p, double ise, double ms,
                  bool stable) {
-    fmt::print("  {:<16} {:>10} {:>10} {:>10} {:>8} {:>12} {:>7}{}\n", label, FormatNumber(p.Kp()),
-               FormatNumber(p.Ti()), FormatNumber(p.Td()), FormatNumber(p.b()), Fmt(ise),
-               FormatNumber(ms),
-               !stable ? "  unstable" : (ms > o.tuning.ms_limit ? "  > limit" : ""));
+    fmt::format_to(std::back_inserter(table),
+                   "  {:<16} {:>10} {:>10} {:>10} {:>8} {:>12} {:>7}{}\n", label,
+                   FormatNumber(p.Kp()), FormatNumber(p.Ti()), FormatNumber(p.Td()),
+                   FormatNumber(p.b()), Fmt(ise), FormatNumber(ms),
+                   !stable ? "  unstable" : (ms > o.tuning.ms_limit ? "  > limit" : ""));
   };
   row("GA", g, r.per_model.front().ise, r.per_model.front().Ms, true);
   for (const BaselineRow& b : baselines) {
     if (b.gains) {
       row(b.label, *b.gains, b.performance.ise, b.performance.Ms, b.performance.stable);
     } else {
-      fmt::print("  {:<16} n/a: {}\n", b.label, b.note);
+      fmt::format_to(std::back_inserter(table), "  {:<16} n/a: {}\n", b.label, b.note);
     }
   }
+  return step;
+}
+
+namespace {
+
+int RunTune(const TuneOptions& o) {
+  const TuneStep step = Tune(o);
+  if (!step.feasible) {
+    fmt::print(stderr, "identune: {}\n", step.message);
+    return kNumericalFailure;
+  }
+  if (!o.out.empty()) WriteFileAtomically(o.out, step.gains_json);
+  if (o.json) {
+    fmt::print("{}", step.gains_json);
+    return kSuccess;
+  }
+  fmt::print("{}", step.table);
   if (!o.out.empty()) fmt::print("wrote {}\n", o.out);
   return kSuccess;
 }
