@@ -1,7 +1,10 @@
 include(${PROJECT_SOURCE_DIR}/cmake/EmbedFiles.cmake)
+include(${PROJECT_SOURCE_DIR}/cmake/FetchPlotly.cmake)
 identune_embed_text(${CMAKE_CURRENT_BINARY_DIR}/default_dataset.cpp identune::cli
   DefaultDatasetCsv ${PROJECT_SOURCE_DIR}/datasets/paper-servo/data.csv
-  DefaultModelJson ${PROJECT_SOURCE_DIR}/datasets/paper-servo/model.json)
+  DefaultModelJson ${PROJECT_SOURCE_DIR}/datasets/paper-servo/model.json
+  ReportHtmlTemplate ${CMAKE_CURRENT_SOURCE_DIR}/report/report.html
+  ReportJs ${CMAKE_CURRENT_SOURCE_DIR}/report/report.js)
 
 add_executable(identune
   src/main.cpp
@@ -16,6 +19,9 @@ add_executable(identune
   src/comparison_printer.cpp
   src/reference_profile.cpp
   src/progress_bar.cpp
+  src/report.cpp
+  src/report_assets.cpp
+  src/sha256.cpp
   src/commands/columns.cpp
   src/commands/analyze.cpp
   src/commands/data.cpp
@@ -24,8 +30,12 @@ add_executable(identune
   src/commands/simulate.cpp
   src/commands/tune.cpp
   src/commands/export.cpp
+  src/commands/report.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/default_dataset.cpp)
 target_include_directories(identune PRIVATE src)
+set_source_files_properties(src/report_assets.cpp PROPERTIES
+  COMPILE_DEFINITIONS IDENTUNE_PLOTLY_JS=${IDENTUNE_PLOTLY_JS}
+  OBJECT_DEPENDS ${IDENTUNE_PLOTLY_JS})
 target_compile_definitions(identune PRIVATE IDENTUNE_VERSION="${PROJECT_VERSION}")
 target_link_libraries(identune PRIVATE
   identune::ident identune::analysis identune::design

@@ -1,7 +1,7 @@
 # Shared by demo.sh, test.sh and bench.sh: installs the Debian packages identune builds
 # with, only those missing, quietly; prints nothing when everything is present.
 IDENTUNE_PACKAGES=(
-  cmake make g++ pkg-config
+  cmake make gcc g++ pkg-config
   libeigen3-dev libceres-dev libsuitesparse-dev libgoogle-glog-dev libfmt-dev libcli11-dev
   nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev

@@ -7,4 +7,5 @@ source scripts/common.sh
 identune_install_packages
 identune_build_release identune
 echo "identune: built build/release/cli/identune" >&2
-build/release/cli/identune run "$@"
+# --force: the demo may be run again; it replaces the files of its previous run.
+build/release/cli/identune run --force "$@"

@@ -4,7 +4,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/common.sh
-identune_install_packages
+# chromium: the browser test of report.html (tests/report).
+identune_install_packages chromium
 jobs=$(identune_jobs)
 for preset in release asan-ubsan; do
   echo "=== $preset ==="

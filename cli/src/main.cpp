@@ -6,6 +6,7 @@
 
 #include <CLI/CLI.hpp>
 #include <exception>
+#include <string>
 
 #include "commands/commands.h"
 #include "exit_codes.h"
@@ -21,6 +22,7 @@ int main(int argc, char** argv) {
   CLI::App app{"identune: identify servo models with deadtime, tune a refined PID, export it"};
   app.set_version_flag("--version", std::string("identune ") + IDENTUNE_VERSION);
   app.require_subcommand(1);
+  for (int i = 0; i < argc; ++i) CommandLine() += (i > 0 ? " " : "") + std::string(argv[i]);
   Action action;
   AddDataCommand(app, action);
   AddSimulateCommand(app, action);
@@ -28,6 +30,7 @@ int main(int argc, char** argv) {
   AddAnalyzeCommand(app, action);
   AddTuneCommand(app, action);
   AddExportCommand(app, action);
+  AddReportCommand(app, action);
   AddRunCommand(app, action);
   try {
     app.parse(argc, argv);

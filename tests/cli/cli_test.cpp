@@ -16,10 +16,12 @@
 #include "identune/analysis/simulation.h"
 #include "identune/design/refined_pid.h"
 #include "identune/ident/csv_reader.h"
+#include "support/shell.h"
 
 namespace {
 
 namespace fs = std::filesystem;
+using identune::testing::Slurp;
 using ::testing::HasSubstr;
 using ::testing::Not;
 using ::testing::StartsWith;
@@ -29,13 +31,6 @@ struct Result {
   std::string out;
   std::string err;
 };
-
-std::string Slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
 
 class Cli : public ::testing::Test {
  protected:
@@ -211,21 +206,6 @@ TEST_F(Cli, DataInfoNamesFileLineAndColumnOfABadCell) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_THAT(r.err, HasSubstr("bad.csv:9: column 'y': 'abc' is not a number"));
   EXPECT_THAT(r.out, Not(HasSubstr("samples")));
-}
-
-TEST_F(Cli, RunWithoutArgumentsUsesTheEmbeddedRecordingAndModel) {
-  const Result r = Run("run");
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_THAT(r.out, HasSubstr("datasets/paper-servo/data.csv: 10001 samples, Ts 0.001 s"));
-  EXPECT_THAT(r.out, HasSubstr("G(s) = 1778 e^(-0.0188 s) / (s^2 + 81.15 s + 1813)"));
-  // The recording was made from this model with noise of sd 0.02: the fit is high and the
-  // residual RMS is the noise level (10001 samples: within 3 %).
-  const auto at = r.out.find("fit ");
-  ASSERT_NE(at, std::string::npos);
-  EXPECT_GT(std::stod(r.out.substr(at + 4)), 95.0);
-  const auto rms = r.out.find("residual RMS ");
-  ASSERT_NE(rms, std::string::npos);
-  EXPECT_NEAR(std::stod(r.out.substr(rms + 13)), 0.02, 0.0006);
 }
 
 TEST_F(Cli, FitRecommendsSecondOrderForThePaperRecordingAndWritesModelsJson) {
@@ -442,6 +422,128 @@ TEST_F(Cli, RobustTuneHoldsTheLimitForEveryFittedOrder) {
     worst = std::max(worst, m["ise"].get<double>());
   }
   EXPECT_DOUBLE_EQ(gains["objective"]["ise"].get<double>(), worst);
+}
+
+}  // namespace
+
+namespace {
+
+// The coefficient values of a generated header, in field order (Kp, b, bi, ad, bd, ao,
+// umin, umax), parsed from its initialiser.
+std::vector<std::string> HeaderLiterals(const std::string& header) {
+  std::vector<std::string> out;
+  const auto start = header.find("_PID_COEFFS = {");
+  std::istringstream lines(header.substr(start));
+  std::string line;
+  std::getline(lines, line);
+  while (std::getline(lines, line) && line.find("};") == std::string::npos) {
+    const auto first = line.find_first_not_of(' ');
+    const auto end = line.find_first_of(", ", first);
+    out.push_back(line.substr(first, end - first));
+  }
+  return out;
+}
+
+TEST_F(Cli, RunWithoutArgumentsProducesEveryFileConsistently) {
+  const Result r = Run("run --out out --horizon-s 1");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("selected model: order 2"));
+  EXPECT_THAT(r.out, HasSubstr("report: "));
+  for (const char* f : {"models.json", "gains.json", "analysis.json", "pid_gains.h",
+                        "pid_gains.json", "report.html", "run.json"}) {
+    EXPECT_TRUE(fs::exists(folder_ / "out" / f)) << f;
+  }
+  const nlohmann::json models = ParseFile(folder_ / "out/models.json");
+  const nlohmann::json gains = ParseFile(folder_ / "out/gains.json");
+  const nlohmann::json analysis = ParseFile(folder_ / "out/analysis.json");
+  const nlohmann::json exported = ParseFile(folder_ / "out/pid_gains.json");
+  const nlohmann::json run = ParseFile(folder_ / "out/run.json");
+  // The recording was made from Eq. 19 with noise: the selected model is close to it.
+  EXPECT_EQ(models["selected_order"], 2);
+  const auto& order2 = models["models"][1];
+  EXPECT_NEAR(order2["parameters"]["b0"].get<double>(), 1778, 0.01 * 1778);
+  EXPECT_NEAR(order2["parameters"]["a1"].get<double>(), 81.15, 0.01 * 81.15);
+  EXPECT_NEAR(order2["delay_s"].get<double>(), 0.0188, 0.0005);
+  EXPECT_GT(order2["fit_percent"]["validation"].get<double>(), 95.0);
+  // The Ms of the analysis is within the limit, and is the tuner's.
+  EXPECT_LE(analysis["loop"]["Ms"].get<double>(), gains["ms_limit"].get<double>());
+  EXPECT_NEAR(analysis["loop"]["Ms"].get<double>(), gains["Ms"].get<double>(), 1e-12);
+  EXPECT_NE(analysis["sampled_loop"], nullptr);
+  // The header holds the gains' discrete coefficients, as does pid_gains.json.
+  const identune::design::PidGains g(gains["Kp"].get<double>(), gains["Ti"].get<double>(),
+                                     gains["Td"].get<double>(), gains["b"].get<double>(),
+                                     gains["N"].get<double>());
+  const auto c = identune::design::Discretise(g, gains["Ts"].get<double>());
+  const std::vector<std::string> literals = HeaderLiterals(Slurp(folder_ / "out/pid_gains.h"));
+  ASSERT_EQ(literals.size(), 8u);
+  const double expected[] = {c.Kp, c.b, c.bi, c.ad, c.bd, c.ao};
+  for (std::size_t i = 0; i < 6; ++i) {
+    EXPECT_EQ(std::strtof(literals[i].c_str(), nullptr), static_cast<float>(expected[i])) << i;
+  }
+  EXPECT_EQ(literals[6], "-FLT_MAX");
+  EXPECT_EQ(exported["coefficients"]["bi"].get<double>(),
+            static_cast<double>(static_cast<float>(c.bi)));
+  // The header compiles as strict C99.
+  std::ofstream(folder_ / "use.c")
+      << "#include \"out/pid_gains.h\"\nint main(void) { identune_pid_state s;\n"
+         "  identune_pid_reset(&s, 0.0f);\n"
+         "  return identune_pid_step(&IDENTUNE_PID_COEFFS, &s, 1.0f, 0.0f) > 0.0f ? 0 : 1; }\n";
+  EXPECT_EQ(std::system(("cd '" + folder_.string() +
+                         "' && cc -std=c99 -Wall -Wextra -Wpedantic -Wconversion -Werror use.c "
+                         "-o use && ./use")
+                            .c_str()),
+            0);
+  // run.json: the input's SHA-256 is the file's (checked with sha256sum), each step timed.
+  const std::string digest = run["inputs"][0]["sha256"].get<std::string>();
+  const std::string sums = folder_.string() + "/sum.txt";
+  ASSERT_EQ(std::system(("sha256sum '" IDENTUNE_SOURCE_DIR "/datasets/paper-servo/data.csv' > '" +
+                         sums + "'")
+                            .c_str()),
+            0);
+  EXPECT_EQ(Slurp(sums).substr(0, 64), digest);
+  EXPECT_EQ(run["steps"].size(), 6u);  // read, fit, tune, analyze, export, report
+  EXPECT_THAT(run["command_line"].get<std::string>(), HasSubstr("run --out out"));
+  // The report embeds the same files.
+  const std::string report = Slurp(folder_ / "out/report.html");
+  EXPECT_THAT(report, HasSubstr(R"(<script type="application/json" id="gains-data">)"));
+  EXPECT_THAT(report, Not(HasSubstr("@MODELS@")));
+}
+
+TEST_F(Cli, RunRefusesAMissingFileAnExistingFolderAndUnidentifiableData) {
+  Result r = Run("run missing.csv --out out");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("missing.csv"));
+  EXPECT_FALSE(fs::exists(folder_ / "out"));
+
+  fs::create_directories(folder_ / "existing");
+  r = Run("run --out existing");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("existing: the output folder exists; give --force"));
+  EXPECT_TRUE(fs::is_empty(folder_ / "existing"));
+
+  std::string constant = "time,u,y\n";
+  for (int k = 0; k < 200; ++k)
+    constant += fmt::format("{},1,{}\n", k * 0.01, 0.5 + 0.001 * (k % 3));
+  Write("constant.csv", constant);
+  r = Run("run constant.csv --out out");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("constant.csv"));
+  EXPECT_FALSE(fs::exists(folder_ / "out"));
+}
+
+TEST_F(Cli, ReportRebuildsTheReportFromTheFilesOfARun) {
+  ASSERT_EQ(Run("run --out out --generations 20 --horizon-s 0.5").exit_code, 0);
+  const Result r =
+      Run("report --models out/models.json --gains out/gains.json --analysis out/analysis.json "
+          "--out again.html");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string again = Slurp(folder_ / "again.html");
+  EXPECT_GT(again.size(), 4000000u);  // the charting library is inlined
+  const Result bad =
+      Run("report --models out/gains.csv --gains out/gains.json --analysis "
+          "out/analysis.json --out x.html");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_FALSE(fs::exists(folder_ / "x.html"));
 }
 
 }  // namespace

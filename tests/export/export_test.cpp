@@ -19,6 +19,7 @@
 #include "identune/analysis/discretization.h"
 #include "identune/design/closed_loop.h"
 #include "identune/design/firmware_header.h"
+#include "support/shell.h"
 
 namespace {
 
@@ -26,24 +27,14 @@ namespace fs = std::filesystem;
 using identune::analysis::SampledPlant;
 using identune::analysis::TransferFunction;
 using identune::design::PidGains;
+using identune::testing::Shell;
+using identune::testing::Slurp;
 
 constexpr const char* kStrictC =
     "-std=c99 -Wall -Wextra -Wpedantic -Wconversion -Werror -ffp-contract=off";
 const TransferFunction kPaper({1778}, {1, 81.15, 1813}, 0.0188);  // Eq. 19
 constexpr double kTs = 0.001;
 constexpr int kSteps = 1500;
-
-std::string Slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-int Shell(const std::string& command) {
-  const int status = std::system(command.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
 
 class Export : public ::testing::Test {
  protected:

@@ -23,7 +23,7 @@ CLI::Validator NumberCheck(const char* rule, bool (*accept)(double)) {
 const CLI::Validator kPositive = NumberCheck("> 0", [](double v) { return v > 0.0; });
 const CLI::Validator kNonNegative = NumberCheck(">= 0", [](double v) { return v >= 0.0; });
 
-void AddColumnOptions(CLI::App& command, ident::CsvOptions& options) {
+void AddColumnOptions(CLI::App& command, ident::CsvOptions& options, const char* Ts_option) {
   command.add_option("--time", options.time_column, "Name of the time column [s]")
       ->capture_default_str();
   command.add_option("--input", options.input_column, "Name of the input column")
@@ -31,7 +31,7 @@ void AddColumnOptions(CLI::App& command, ident::CsvOptions& options) {
   command.add_option("--output", options.output_column, "Name of the output column")
       ->capture_default_str();
   command
-      .add_option("--Ts", options.Ts, "Sample time [s]; needed when the file has no time column")
+      .add_option(Ts_option, options.Ts, "Sample time [s]; needed when the file has no time column")
       ->check(kPositive);
 }
 

@@ -5,6 +5,7 @@
 
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <string>
 
 #include "identune/ident/csv_reader.h"
 
@@ -19,12 +20,18 @@ void AddFitCommand(CLI::App& app, Action& action);
 void AddAnalyzeCommand(CLI::App& app, Action& action);
 void AddTuneCommand(CLI::App& app, Action& action);
 void AddExportCommand(CLI::App& app, Action& action);
+void AddReportCommand(CLI::App& app, Action& action);
+
+/// The command line as typed (main() sets it), recorded in run.json.
+std::string& CommandLine();
 
 /// Option checks with one-line messages ("must be > 0, got -1").
 extern const CLI::Validator kPositive;
 extern const CLI::Validator kNonNegative;
 
-/// --time, --input, --output and --Ts: which CSV columns hold the recording.
-void AddColumnOptions(CLI::App& command, ident::CsvOptions& options);
+/// --time, --input, --output and --Ts: which CSV columns hold the recording. `Ts_option`
+/// renames --Ts where the command's own --Ts means the controller's (run: --data-Ts).
+void AddColumnOptions(CLI::App& command, ident::CsvOptions& options,
+                      const char* Ts_option = "--Ts");
 
 }  // namespace identune::cli

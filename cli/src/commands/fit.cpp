@@ -31,7 +31,16 @@ FitStep FitRecordings(const std::vector<ident::IoData>& data,
                       const std::vector<std::string>& files,
                       const ident::ComparisonOptions& options) {
   FitStep step;
-  step.comparison = ident::FitAndCompare(data, options, validation);
+  try {
+    step.comparison = ident::FitAndCompare(data, options, validation);
+  } catch (const InvalidInput& e) {
+    // The library numbers experiments from 1 in the order given: name the files.
+    std::string names;
+    for (std::size_t i = 0; i < files.size(); ++i)
+      names += fmt::format("{}{} = {}", i ? ", " : "", i + 1, files[i]);
+    throw InvalidInput(files.size() == 1 ? fmt::format("{}: {}", files.front(), e.what())
+                                         : fmt::format("{} (experiments {})", e.what(), names));
+  }
   const ident::Comparison& comparison = step.comparison;
   // Empirical frequency response of the first recording's estimation part, on a log grid
   // from a tenth of a cycle per record to just below the Nyquist frequency.

@@ -1,136 +1,256 @@
-// identune run: the main job. At this stage of the project it loads a recording (the
-// shipped default unless a file is given), summarises it, fits and compares models of
-// orders 1-3 (as `identune fit`), and simulates a reference model on the recorded input:
-// the default recording's true model, or --model. Later stages add tuning, analysis,
-// export and the report (see the README).
+// identune run: the main job, from a recording to firmware gains and a report in one
+// command. Steps: fit orders 1-3 -> take the recommended order -> tune -> analyze (the
+// continuous and the sampled loop) -> export (C header and JSON) -> report. Without DATA
+// it runs on the recording shipped in datasets/paper-servo, compiled into the executable.
+// Writes into DIR: models.json, gains.json, analysis.json, pid_gains.h, pid_gains.json,
+// report.html and run.json (command line, version, input SHA-256s, each step's time).
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <vector>
 
+#include "atomic_file.h"
 #include "commands.h"
-#include "comparison_printer.h"
 #include "default_dataset.h"
 #include "exit_codes.h"
-#include "identune/analysis/discretization.h"
-#include "identune/analysis/simulation.h"
-#include "identune/analysis/step_info.h"
+#include "identune/analysis/error.h"
+#include "identune/ident/csv_reader.h"
 #include "identune/ident/data_summary.h"
-#include "identune/ident/fit_metrics.h"
-#include "identune/ident/model_comparison.h"
-#include "model_file.h"
-#include "summary_printer.h"
+#include "json_util.h"
+#include "report.h"
+#include "sha256.h"
+#include "steps.h"
 #include "text_format.h"
 
 namespace identune::cli {
 namespace {
 
+namespace fs = std::filesystem;
+using nlohmann::json;
+
 struct RunOptions {
-  std::string file;   // empty: the embedded default recording
-  std::string model;  // empty: the embedded model when the recording is the default
+  std::vector<std::string> files;  // empty: the embedded default recording
+  std::string out = "identune-out";
+  bool force = false;
   ident::CsvOptions columns;
+  std::vector<int> orders = {1, 2, 3};
+  double validation_fraction = 0.3;
+  std::optional<double> max_delay_s;
+  TuneOptions tune;
 };
 
-void PrintModelResponse(const analysis::TransferFunction& g, const std::string& model_name,
-                        const ident::IoData& data) {
-  fmt::print("\nreference model ({}):\n  G(s) = {}\n", model_name, FormatTransferFunction(g));
-  std::string poles;
-  for (const auto& p : g.Poles()) {
-    if (p.imag() < 0) continue;  // print each conjugate pair once
-    poles += p.imag() == 0
-                 ? fmt::format(" {}", FormatNumber(p.real()))
-                 : fmt::format(" {}+-{}j", FormatNumber(p.real()), FormatNumber(p.imag()));
+class StepClock {
+ public:
+  explicit StepClock(json& steps) : steps_(steps) {}
+  void Done(const std::string& name) {
+    const auto now = std::chrono::steady_clock::now();
+    steps_.push_back(
+        {{"step", name}, {"seconds", std::chrono::duration<double>(now - last_).count()}});
+    last_ = now;
   }
-  const auto K = g.StaticGain();
-  fmt::print("  static gain {}, poles [rad/s]:{}, deadtime {} s = {} samples\n",
-             K ? FormatNumber(*K) : "none (integrator)", poles, FormatNumber(g.delay_s()),
-             FormatNumber(g.delay_s() / data.Ts()));
 
-  const analysis::SampledPlant plant(g, data.Ts());
-  // The recording may start at rest or at the equilibrium of its first input; take the one
-  // that the first output samples agree with. (Fitting estimates the initial state.)
-  analysis::InitialState start;
-  if (K) {
-    const std::size_t head = std::min<std::size_t>(10, data.size());
-    double y0 = 0.0;
-    for (std::size_t k = 0; k < head; ++k) y0 += data.y()[k] / static_cast<double>(head);
-    const double equilibrium = *K * data.u().front();
-    if (std::abs(y0 - equilibrium) < std::abs(y0)) {
-      start.u_before = data.u().front();
-      start.x = analysis::SteadyState(plant, start.u_before);
+ private:
+  json& steps_;
+  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
+};
+
+int RunMainJob(RunOptions o) {
+  const fs::path dir = o.out;
+  if (fs::exists(dir) && !o.force) {
+    throw InvalidInput(fmt::format(
+        "{}: the output folder exists; give --force to replace the files of a previous run, "
+        "or --out another folder",
+        dir.string()));
+  }
+  json steps = json::array();
+  StepClock clock(steps);
+  // Inputs: read once, hashed as read, parsed from the same bytes.
+  std::vector<ident::IoData> data;
+  std::vector<std::string> names;
+  json inputs = json::array();
+  if (o.files.empty()) {
+    const std::string_view text = DefaultDatasetCsv();
+    names.emplace_back(kDefaultDatasetName);
+    data.push_back(ident::ParseCsv(text, kDefaultDatasetName, o.columns));
+    inputs.push_back({{"file", std::string(kDefaultDatasetName) + " (built in)"},
+                      {"sha256", Sha256Hex(text)},
+                      {"bytes", text.size()}});
+  } else {
+    for (const std::string& file : o.files) {
+      const std::string text = ReadFile(file);
+      names.push_back(file);
+      data.push_back(ident::ParseCsv(text, file, o.columns));
+      inputs.push_back({{"file", fs::absolute(file).string()},
+                        {"sha256", Sha256Hex(text)},
+                        {"bytes", text.size()}});
     }
   }
-  const std::vector<double> y_model = analysis::Simulate(plant, data.u(), start);
-  double square = 0.0;
-  for (std::size_t k = 0; k < y_model.size(); ++k) {
-    square += (data.y()[k] - y_model[k]) * (data.y()[k] - y_model[k]);
+  for (std::size_t i = 0; i < data.size(); ++i) {
+    for (const std::string& w : ident::Summarize(data[i]).warnings)
+      fmt::print("warning: {}: {}\n", names[i], w);
   }
-  fmt::print("  simulated on the recorded input: fit {:.2f} % (NRMSE), residual RMS {}\n",
-             ident::FitPercent(data.y(), y_model),
-             FormatNumber(std::sqrt(square / static_cast<double>(y_model.size()))));
+  clock.Done("read");
 
-  if (!K) return;
-  // Step response over about five settling times of the slowest pole, sampled at Ts.
-  double slowest = 0.0;
-  for (const auto& p : g.Poles()) slowest = std::max(slowest, 1.0 / std::max(1e-12, -p.real()));
-  const double horizon_s = g.delay_s() + 8.0 * slowest;
-  const auto samples = static_cast<std::size_t>(std::ceil(horizon_s / data.Ts())) + 1;
-  const std::vector<double> step = analysis::StepResponse(g, data.Ts(), samples);
-  const analysis::StepInfo info = analysis::ComputeStepInfo(step, data.Ts(), *K);
-  auto optional_s = [](const std::optional<double>& v) {
-    return v ? FormatNumber(*v) + " s" : std::string("not reached");
+  fmt::print("fit: orders");
+  for (const int k : o.orders) fmt::print(" {}", k);
+  fmt::print(" on {} ({} samples at Ts {} s)\n", fmt::join(names, ", "), data.front().size(),
+             FormatNumber(data.front().Ts()));
+  ident::ComparisonOptions comparison;
+  comparison.orders = o.orders;
+  comparison.validation_fraction = o.validation_fraction;
+  comparison.fit.max_delay_s = o.max_delay_s;
+  std::string why;
+  if (!comparison.IsValid(&why)) throw InvalidInput(why);
+  const FitStep fit = FitRecordings(data, {}, names, comparison);
+  clock.Done("fit");
+  const ident::ModelAssessment& selected = fit.comparison.models[fit.comparison.selected_index];
+  if (!selected.fit.converged) {
+    fmt::print(stderr, "identune: no model order converged ({})\n", selected.fit.message);
+    return kNumericalFailure;
+  }
+  fs::create_directories(dir);
+  const fs::path models = dir / "models.json", gains = dir / "gains.json",
+                 analysis = dir / "analysis.json", header = dir / "pid_gains.h",
+                 header_json = dir / "pid_gains.json", report = dir / "report.html",
+                 run = dir / "run.json";
+  WriteFileAtomically(models, fit.models_json);
+
+  const int order = selected.fit.model.order();
+  fmt::print("model: order {} recommended ({})\n", order, fit.comparison.reason);
+  TuneOptions& t = o.tune;
+  t.model = models.string();
+  t.order = order;
+  fmt::print("tune: GA {} x {}, Ms <= {}\n", t.tuning.ga.population, t.tuning.ga.generations,
+             FormatNumber(t.tuning.ms_limit));
+  const TuneStep tuned = Tune(t);
+  clock.Done("tune");
+  if (!tuned.feasible) {
+    fmt::print(stderr, "identune: {}\n", tuned.message);
+    return kNumericalFailure;
+  }
+  WriteFileAtomically(gains, tuned.gains_json);
+
+  AnalyzeOptions a;
+  a.model = models.string();
+  a.order = order;
+  a.pid = gains.string();
+  a.Ts = tuned.Ts;
+  a.horizon_s = t.tuning.horizon_s;
+  a.sampled = true;
+  const AnalyzeStep analysed = Analyze(a);
+  WriteFileAtomically(analysis, analysed.analysis_json);
+  clock.Done("analyze");
+
+  ExportOptions e;
+  e.gains = gains.string();
+  e.format = "c";
+  WriteFileAtomically(header, Export(e).text);
+  e.format = "json";
+  WriteFileAtomically(header_json, Export(e).text);
+  clock.Done("export");
+
+  json record = {{"identune", IDENTUNE_VERSION},
+                 {"command_line", CommandLine()},
+                 {"inputs", inputs},
+                 {"output_folder", fs::absolute(dir).string()},
+                 {"files",
+                  {"models.json", "gains.json", "analysis.json", "pid_gains.h", "pid_gains.json",
+                   "report.html", "run.json"}},
+                 {"steps", steps}};
+  WriteFileAtomically(report, BuildReport({fit.models_json, tuned.gains_json,
+                                           analysed.analysis_json, record.dump(1)}));
+  clock.Done("report");
+  record["steps"] = steps;
+  WriteFileAtomically(run, record.dump(1) + "\n");
+
+  // The summary.
+  const json g = json::parse(tuned.gains_json), an = json::parse(analysed.analysis_json);
+  auto number = [](const json& v) {
+    return v.is_number() ? FormatNumber(v.get<double>()) : std::string("none");
   };
-  fmt::print("  unit step: rise time {} (10-90 %), settling time {} (2 %), overshoot {} %\n",
-             optional_s(info.rise_time_s), optional_s(info.settling_time_s),
-             FormatNumber(info.overshoot_percent));
-  fmt::print("  {:>10} {:>12}\n", "t [s]", "y");
-  const std::size_t rows = 10;
-  for (std::size_t r = 0; r <= rows; ++r) {
-    const std::size_t k = r * (samples - 1) / rows;
-    fmt::print("  {:>10} {:>12}\n", FormatNumber(static_cast<double>(k) * data.Ts()),
-               FormatNumber(step[k]));
-  }
-}
-
-int RunMainJob(const RunOptions& options) {
-  const bool default_data = options.file.empty();
-  const std::string source = default_data ? std::string(kDefaultDatasetName) : options.file;
-  const ident::IoData data = default_data
-                                 ? ident::ParseCsv(DefaultDatasetCsv(), source, options.columns)
-                                 : ident::ReadCsv(options.file, options.columns);
-  fmt::print("{}", FormatDataSummary(source, data, ident::Summarize(data)));
-  fmt::print("\nidentification (orders 1-3, last 30 % of the record held out):\n");
-  const ident::Comparison comparison = ident::FitAndCompare({data}, {});
-  fmt::print("{}", FormatComparison(comparison, {data}));
-
-  int exit_code = kSuccess;
-  if (!comparison.models[comparison.selected_index].fit.converged) exit_code = kNumericalFailure;
-  if (!options.model.empty()) {
-    PrintModelResponse(ReadModelFile(options.model), options.model, data);
-  } else if (default_data) {
-    PrintModelResponse(ParseModel(DefaultModelJson(), kDefaultModelName),
-                       std::string(kDefaultModelName), data);
-  } else {
-    fmt::print("\nno reference model: give one with --model MODEL.json to compare it with {}\n",
-               source);
-  }
-  return exit_code;
+  fmt::print("\nselected model: order {}, G(s) = {}, fit {} % (validation)\n", order,
+             FormatTransferFunction(selected.fit.model.ToTransferFunction()),
+             selected.fit_validation_percent ? FormatNumber(*selected.fit_validation_percent)
+                                             : std::string("n/a"));
+  fmt::print("gains: Kp {}, Ti {} s, Td {} s, b {}, N {} (Ts {} s)\n", number(g["Kp"]),
+             number(g["Ti"]), number(g["Td"]), number(g["b"]), number(g["N"]),
+             FormatNumber(tuned.Ts));
+  const json& loop = an["loop"];
+  fmt::print("ISE {}, Ms {} (limit {}), gain margin {}, phase margin {} deg, delay margin {} s\n",
+             number(g["objective"]["ise"]), number(loop["Ms"]), FormatNumber(t.tuning.ms_limit),
+             number(loop["gain_margin"]), number(loop["phase_margin_deg"]),
+             number(loop["delay_margin_s"]));
+  for (const auto& w : g["warnings"]) fmt::print("warning: {}\n", w.get<std::string>());
+  fmt::print(
+      "\nwrote {}/: models.json gains.json analysis.json pid_gains.h pid_gains.json run.json\n",
+      dir.string());
+  fmt::print("report: {}\n", fs::absolute(report).string());
+  return kSuccess;
 }
 
 }  // namespace
 
 void AddRunCommand(CLI::App& app, Action& action) {
-  auto options = std::make_shared<RunOptions>();
-  CLI::App* command = app.add_subcommand(
-      "run", "The main job on a recording (default: the shipped paper-servo recording)");
-  command->add_option("DATA", options->file, "Recording (CSV); omit for the shipped default");
-  command->add_option("--model", options->model,
-                      "Reference model to simulate on the recorded input");
-  AddColumnOptions(*command, options->columns);
-  command->callback([&action, options] { action = [options] { return RunMainJob(*options); }; });
+  auto o = std::make_shared<RunOptions>();
+  CLI::App* c = app.add_subcommand(
+      "run",
+      "The main job: fit, tune, analyze, export and report (default data: the shipped "
+      "paper-servo recording)");
+  c->add_option("DATA", o->files, "Recordings (CSV); omit for the shipped default");
+  c->add_option("--out", o->out, "Output folder")->capture_default_str();
+  c->add_flag("--force", o->force, "Replace the files of an existing output folder");
+  AddColumnOptions(*c, o->columns, "--data-Ts");
+  c->add_option("--orders", o->orders, "Orders to fit, e.g. 1,2,3")
+      ->delimiter(',')
+      ->capture_default_str();
+  c->add_option("--validation-fraction", o->validation_fraction, "Share of each record held out")
+      ->check(CLI::Range(0.0, 0.9))
+      ->capture_default_str();
+  c->add_option("--max-delay-s", o->max_delay_s, "Largest deadtime scanned [s]")
+      ->check(kNonNegative);
+  auto& t = o->tune;
+  c->add_option("--ms", t.tuning.ms_limit, "Largest allowed Ms")
+      ->check(CLI::Range(1.0001, 100.0))
+      ->capture_default_str();
+  c->add_option("--Ts", t.tuning.Ts, "Controller sample time [s] (default: the recording's)")
+      ->check(kPositive);
+  c->add_option("--seed", t.tuning.ga.seed, "GA seed")->capture_default_str();
+  c->add_option("--population", t.tuning.ga.population, "GA population")
+      ->check(CLI::Range(2, 100000));
+  c->add_option("--generations", t.tuning.ga.generations, "GA generations")
+      ->check(CLI::Range(0, 100000));
+  c->add_option("--horizon-s", t.tuning.horizon_s, "Simulated time of the objective [s]")
+      ->check(kPositive)
+      ->capture_default_str();
+  c->add_option("--N", t.tuning.N, "Derivative filter constant")->check(kPositive);
+  c->add_option("--b-max", t.tuning.b_max, "Upper bound of b")->check(kPositive);
+  c->add_option("--kp-max", t.tuning.kp_max, "Upper bound of Kp")->check(kPositive);
+  c->add_option("--ti-max", t.tuning.ti_max, "Upper bound of Ti [s]")->check(kPositive);
+  c->add_option("--td-max", t.tuning.td_max, "Upper bound of Td [s]")->check(kPositive);
+  c->add_option("--ms-loop", t.ms_loop, "Loop whose Ms is constrained")
+      ->check(CLI::IsMember({"continuous", "sampled"}));
+  c->add_flag("--robust", t.robust, "Tune for every fitted order at once");
+  c->add_option("--threads", t.tuning.ga.threads, "Worker threads (0: all cores)")
+      ->check(CLI::Range(0, 1024));
+  c->add_flag("--compare-paper", t.compare_paper, "Add the paper's Table 3 to the baselines");
+  c->callback([&action, o, c] {
+    o->tune.Ts_given = c->count("--Ts") > 0;
+    std::sort(o->orders.begin(), o->orders.end());
+    action = [o] { return RunMainJob(*o); };
+  });
+}
+
+std::string& CommandLine() {
+  static std::string line;
+  return line;
 }
 
 }  // namespace identune::cli

@@ -1,0 +1,269 @@
+// Builds report.html's charts and tables from the run's JSON files (embedded in the page).
+// Every number shown in a table carries its exact value in data-value and its JSON path in
+// data-key, so that a test can compare the page with the files. When done, the page records
+// a self-check in <body data-status="...">: charts drawn, their sizes, errors, and the
+// resources the page loaded (there must be none).
+(function () {
+  'use strict';
+  function data(id) { return JSON.parse(document.getElementById(id).textContent); }
+  var models = data('models-data'), gains = data('gains-data'), analysis = data('analysis-data');
+  var run = data('run-data');
+  var pending = [];
+  var config = { responsive: true, displaylogo: false };
+  var colors = ['#1f77b4', '#d62728', '#2ca02c', '#9467bd', '#ff7f0e', '#8c564b'];
+
+  function fmt(v) {
+    if (v === null || v === undefined) return '–';
+    if (typeof v !== 'number') return String(v);
+    if (v === 0) return '0';
+    var a = Math.abs(v);
+    return (a >= 1e5 || a < 1e-3) ? v.toExponential(3) : String(Number(v.toPrecision(5)));
+  }
+  function el(tag, attrs, text) {
+    var e = document.createElement(tag);
+    for (var k in attrs || {}) e.setAttribute(k, attrs[k]);
+    if (text !== undefined) e.textContent = text;
+    return e;
+  }
+  // A table; cells are strings or {value, key}.
+  function table(target, head, rows, selected) {
+    var t = el('table'), tr = el('tr');
+    head.forEach(function (h) { tr.appendChild(el('th', {}, h)); });
+    t.appendChild(tr);
+    rows.forEach(function (row, i) {
+      var r = el('tr', selected === i ? { 'class': 'selected' } : {});
+      row.forEach(function (c) {
+        if (c !== null && typeof c === 'object') {
+          var attrs = {};
+          if (c.key) attrs['data-key'] = c.key;
+          if (typeof c.value === 'number') attrs['data-value'] = String(c.value);
+          r.appendChild(el('td', attrs, c.text !== undefined ? c.text : fmt(c.value)));
+        } else {
+          r.appendChild(el('td', {}, c === undefined ? '–' : String(c)));
+        }
+      });
+      t.appendChild(r);
+    });
+    document.getElementById(target).appendChild(t);
+  }
+  function cell(value, key) { return { value: value, key: key }; }
+  function plot(id, traces, layout) {
+    layout = Object.assign({ margin: { l: 60, r: 20, t: 36, b: 46 }, hovermode: 'closest',
+                             legend: { orientation: 'h', y: -0.2 } }, layout);
+    pending.push(Plotly.newPlot(id, traces, layout, config));
+  }
+  function line(x, y, name, extra) {
+    return Object.assign({ x: x, y: y, name: name, type: 'scattergl', mode: 'lines' }, extra || {});
+  }
+
+  // ---- 1. Data
+  var rec = models.recording || null;
+  var files = (models.data && models.data.files) || [];
+  document.getElementById('subtitle').textContent =
+    'identune ' + (models.identune || '') + ' · ' + files.join(', ') +
+    ' · selected order ' + models.selected_order;
+  if (rec) {
+    var split = rec.estimation_samples * (models.data.Ts_s || 0);
+    document.getElementById('data-summary').textContent =
+      models.data.samples + ' samples at Ts ' + fmt(models.data.Ts_s) + ' s; estimation on the first ' +
+      rec.estimation_samples + ' samples (to ' + fmt(split) + ' s), validation on the rest' +
+      (rec.stride > 1 ? '; plotted every ' + rec.stride + 'th sample' : '') + '.';
+    plot('chart-data', [
+      line(rec.time_s, rec.u, 'input u', { yaxis: 'y2', line: { color: '#7f7f7f', width: 1 } }),
+      line(rec.time_s, rec.y, 'output y', { line: { color: colors[0], width: 1 } })
+    ], {
+      title: 'Recording (' + (rec.file || '') + ')', xaxis: { title: 'time [s]' },
+      yaxis: { title: 'y', domain: [0.38, 1] }, yaxis2: { title: 'u', domain: [0, 0.3] },
+      shapes: [{ type: 'line', xref: 'x', yref: 'paper', x0: split, x1: split, y0: 0, y1: 1,
+                 line: { dash: 'dash', color: '#a4441b' } }],
+      annotations: [{ x: split, y: 1, xref: 'x', yref: 'paper', text: 'validation →', showarrow: false,
+                      xanchor: 'left', yanchor: 'bottom' }]
+    });
+  }
+
+  // ---- 2. Models
+  var selectedIndex = 0;
+  var rows = models.models.map(function (m, i) {
+    if (m.order === models.selected_order) selectedIndex = i;
+    var params = Object.keys(m.parameters).filter(function (k) {
+      return k !== 'output_offset' && k !== 'initial_input_level' && k !== 'delay_s';
+    }).map(function (k) {
+      var sd = m.stddev[k];
+      return k + ' ' + fmt(m.parameters[k]) + (sd === null || sd === undefined ? '' : ' ± ' + fmt(sd));
+    }).join(', ');
+    var p = 'models[' + i + '].';
+    return [m.order + (m.order === models.selected_order ? ' (recommended)' : ''), params,
+            cell(m.delay_s, p + 'delay_s'), cell(m.fit_percent.estimation, p + 'fit_percent.estimation'),
+            cell(m.fit_percent.validation, p + 'fit_percent.validation'), cell(m.aic, p + 'aic'),
+            cell(m.bic, p + 'bic'), cell(m.fpe, p + 'fpe'),
+            m.residuals.autocorrelation_lags_outside_99 + ' / ' + m.residuals.cross_correlation_lags_outside_99];
+  });
+  table('models-table', ['order', 'parameters ± sd', 'deadtime [s]', 'fit % est.', 'fit % val.',
+                         'AIC', 'BIC', 'FPE', 'lags outside 99 % (auto / cross)'], rows, selectedIndex);
+  document.getElementById('models-reason').textContent = 'Recommendation: ' + (models.selection_reason || '');
+  if (rec) {
+    var start = Math.floor(rec.estimation_samples / rec.stride);
+    var cut = function (v) { return v.slice(start); };
+    var traces = [line(cut(rec.time_s), cut(rec.y), 'measured', { line: { color: '#000', width: 1 } })];
+    Object.keys(rec.simulated).forEach(function (order, i) {
+      traces.push(line(cut(rec.time_s), cut(rec.simulated[order]), 'order ' + order,
+                       { line: { color: colors[(i + 1) % colors.length], width: 1.5 } }));
+    });
+    plot('chart-validation', traces, { title: 'Validation data: measured and simulated output',
+                                       xaxis: { title: 'time [s]' }, yaxis: { title: 'y' } });
+    var res = [], band = 0;
+    Object.keys(rec.residuals).forEach(function (order, i) {
+      var r = rec.residuals[order];
+      band = r.band_99 || band;
+      res.push({ x: r.autocorrelation.map(function (_, k) { return k; }), y: r.autocorrelation,
+                 name: 'order ' + order, type: 'scatter', mode: 'lines+markers',
+                 marker: { size: 3 }, line: { color: colors[(i + 1) % colors.length] } });
+    });
+    var lags = res.length ? res[0].x.length - 1 : 1;
+    plot('chart-residuals', res, {
+      title: 'Residual autocorrelation with its 99 % band', xaxis: { title: 'lag [samples]' },
+      yaxis: { title: 'r_e' },
+      shapes: [band, -band].map(function (b) {
+        return { type: 'line', x0: 0, x1: lags, y0: b, y1: b, line: { dash: 'dot', color: '#a4441b' } };
+      })
+    });
+  }
+
+  // ---- 3. Frequency response (the paper's Fig. 12)
+  var fr = models.frequency_response;
+  if (fr) {
+    var w = fr.frequency_rad_per_s, bode = [];
+    bode.push(line(w, fr.empirical.magnitude_db, 'empirical', { type: 'scatter', mode: 'markers',
+                   marker: { color: '#000', size: 4 } }));
+    bode.push(line(w, fr.empirical.phase_deg, 'empirical phase', { type: 'scatter', mode: 'markers',
+                   marker: { color: '#000', size: 4 }, xaxis: 'x2', yaxis: 'y2', showlegend: false }));
+    bode.push(line(w, fr.empirical.coherence, 'coherence', { type: 'scatter', xaxis: 'x3', yaxis: 'y3',
+                   line: { color: '#7f7f7f' } }));
+    Object.keys(fr.models).forEach(function (order, i) {
+      var c = colors[(i + 1) % colors.length];
+      bode.push(line(w, fr.models[order].magnitude_db, 'order ' + order, { type: 'scatter', line: { color: c } }));
+      bode.push(line(w, fr.models[order].phase_deg, 'order ' + order, { type: 'scatter', line: { color: c },
+                     xaxis: 'x2', yaxis: 'y2', showlegend: false }));
+    });
+    plot('chart-bode', bode, {
+      title: 'Bode diagram of the models over the empirical estimate',
+      grid: { rows: 3, columns: 1, pattern: 'independent' },
+      xaxis: { type: 'log', matches: 'x3' }, xaxis2: { type: 'log', matches: 'x3' },
+      xaxis3: { type: 'log', title: 'frequency [rad/s]' },
+      yaxis: { title: 'magnitude [dB]' }, yaxis2: { title: 'phase [deg]' },
+      yaxis3: { title: 'coherence', range: [0, 1.05] }
+    });
+  }
+
+  // ---- 4. Controller
+  var cards = [['Kp', gains.Kp], ['Ti [s]', gains.Ti], ['Td [s]', gains.Td], ['b', gains.b], ['N', gains.N],
+               ['ISE', gains.objective && gains.objective.ise], ['Ms', gains.Ms]];
+  var keys = ['Kp', 'Ti', 'Td', 'b', 'N', 'objective.ise', 'Ms'];
+  cards.forEach(function (c, i) {
+    var card = el('div', { 'class': 'card' });
+    card.appendChild(el('b', { 'data-key': 'gains.' + keys[i], 'data-value': String(c[1]) }, fmt(c[1])));
+    card.appendChild(el('span', {}, c[0]));
+    document.getElementById('controller-summary').appendChild(card);
+  });
+  var ga = gains.ga || {};
+  table('controller-table', ['setting', 'value'], [
+    ['Ms limit (' + (gains.ms_loop || 'continuous') + ' loop)', cell(gains.ms_limit, 'gains.ms_limit')],
+    ['Ts [s]', cell(gains.Ts, 'gains.Ts')],
+    ['GA', (ga.population || '?') + ' × ' + (ga.generations || '?') + ', crossover ' + ga.crossover +
+           ', mutation ' + ga.mutation + ', selective pressure ' + ga.selective_pressure + ', seed ' + ga.seed],
+    ['encoding', ga.encoding || ''], ['evaluations', cell(ga.evaluations, 'gains.ga.evaluations')],
+    ['objective', 'ISE over ' + fmt(gains.objective && gains.objective.horizon_s) + ' s (' +
+                  (gains.objective && gains.objective.reference) + ')']
+  ]);
+  var base = [['GA', gains, null]];
+  ['ziegler_nichols', 'amigo', 'simc', 'paper_table3'].forEach(function (k) {
+    if (gains.baselines && gains.baselines[k]) base.push([k, gains.baselines[k], k]);
+  });
+  table('baselines-table', ['rule', 'Kp', 'Ti [s]', 'Td [s]', 'b', 'ISE', 'Ms', ''], base.map(function (b) {
+    var g = b[1], p = b[2] ? 'gains.baselines.' + b[2] + '.' : 'gains.';
+    if (g.Kp === undefined) return [b[0], g.note || 'n/a', '', '', '', '', '', ''];
+    var ise = b[2] ? g.ise : gains.objective.ise;
+    return [b[0], cell(g.Kp, p + 'Kp'), cell(g.Ti, p + 'Ti'), cell(g.Td, p + 'Td'), cell(g.b, p + 'b'),
+            cell(ise, b[2] ? p + 'ise' : 'gains.objective.ise'), cell(g.Ms, p + 'Ms'),
+            g.Ms > gains.ms_limit ? 'Ms above the limit' : ''];
+  }), 0);
+  var notes = (gains.warnings || []).map(function (w) { return 'warning: ' + w; });
+  var bounds = gains.bounds || {};
+  notes.unshift('bounds: Kp (0, ' + fmt(bounds.Kp && bounds.Kp[1]) + '), Ti (0, ' + fmt(bounds.Ti && bounds.Ti[1]) +
+                ' s), Td (0, ' + fmt(bounds.Td && bounds.Td[1]) + ' s), b (0, ' + fmt(bounds.b && bounds.b[1]) + ')' +
+                '; active: ' + ((gains.active_bounds || []).map(function (a) {
+                  return a.parameter + ' ' + a.side; }).join(', ') || 'none'));
+  notes.forEach(function (n) {
+    document.getElementById('bounds-note').appendChild(el('div', n.indexOf('warning') === 0 ? { 'class': 'warn' } : {}, n));
+  });
+  if (ga.history) {
+    plot('chart-ga', [line(ga.history.map(function (_, g) { return g; }), ga.history, 'best ISE',
+                           { type: 'scatter', line: { shape: 'hv' } })],
+         { title: 'GA convergence', xaxis: { title: 'generation' }, yaxis: { title: 'best ISE', type: 'log' } });
+  }
+
+  // ---- 5. Robustness
+  var loops = [['continuous', analysis.loop, 'analysis.loop.'], ['sampled', analysis.sampled_loop, 'analysis.sampled_loop.']];
+  table('margins-table', ['loop', 'stable', 'Ms', 'Mt', 'gain margin', 'phase margin [deg]', 'delay margin [s]',
+                          'gain crossover [rad/s]'], loops.filter(function (l) { return l[1]; }).map(function (l) {
+    var a = l[1], p = l[2];
+    return [l[0], a.stable ? 'yes' : 'NO', cell(a.Ms, p + 'Ms'), cell(a.Mt, p + 'Mt'),
+            cell(a.gain_margin, p + 'gain_margin'), cell(a.phase_margin_deg, p + 'phase_margin_deg'),
+            cell(a.delay_margin_s, p + 'delay_margin_s'), cell(a.gain_crossover_rad_per_s, p + 'gain_crossover_rad_per_s')];
+  }));
+  var cv = analysis.curves;
+  if (cv) {
+    var circle = [], n = 200, r = 1 / analysis.loop.Ms;
+    var cx = [], cy = [];
+    for (var i = 0; i <= n; ++i) { cx.push(-1 + r * Math.cos(2 * Math.PI * i / n)); cy.push(r * Math.sin(2 * Math.PI * i / n)); }
+    circle.push(line(cv.nyquist_real, cv.nyquist_imag, 'L(jw)', { type: 'scatter', line: { color: colors[0] },
+                     text: cv.frequency_rad_per_s.map(function (w) { return 'w = ' + fmt(w) + ' rad/s'; }) }));
+    circle.push(line(cx, cy, '1/Ms circle', { type: 'scatter', line: { color: '#a4441b', dash: 'dot' } }));
+    circle.push({ x: [-1], y: [0], name: '-1', type: 'scatter', mode: 'markers', marker: { color: '#d62728', size: 9, symbol: 'x' } });
+    plot('chart-nyquist', circle, { title: 'Nyquist curve of L (exact deadtime)',
+      xaxis: { title: 'Re L', range: [-2.5, 1.5] }, yaxis: { title: 'Im L', range: [-2.5, 1.5], scaleanchor: 'x' } });
+    plot('chart-sensitivity', [
+      line(cv.frequency_rad_per_s, cv.sensitivity_db, '|S|', { type: 'scatter', line: { color: colors[1] } }),
+      line(cv.frequency_rad_per_s, cv.complementary_sensitivity_db, '|T|', { type: 'scatter', line: { color: colors[2] } }),
+      line(cv.frequency_rad_per_s, cv.loop_magnitude_db, '|L|', { type: 'scatter', line: { color: colors[0], dash: 'dot' } })
+    ], { title: 'Sensitivity S and complementary sensitivity T', xaxis: { type: 'log', title: 'frequency [rad/s]' },
+         yaxis: { title: 'magnitude [dB]', range: [-40, 20] } });
+  }
+
+  // ---- 6. Tracking (the paper's Figs. 13 and 16)
+  var step = analysis.step || {}, open = step.without_controller;
+  var trows = [];
+  if (step.ise !== undefined) trows.push(['with controller', cell(step.ise, 'analysis.step.ise'), cell(step.iae, 'analysis.step.iae'),
+                                         cell(step.overshoot_percent, 'analysis.step.overshoot_percent'),
+                                         cell(step.rise_time_s, 'analysis.step.rise_time_s'), cell(step.settling_time_s, 'analysis.step.settling_time_s')]);
+  if (open) trows.push(['without controller (r/K)', cell(open.ise, 'analysis.step.without_controller.ise'), cell(open.iae),
+                        cell(open.overshoot_percent), cell(open.rise_time_s), cell(open.settling_time_s)]);
+  table('tracking-table', ['loop', 'ISE', 'IAE', 'overshoot [%]', 'rise time [s]', 'settling time [s]'], trows);
+  if (step.series) {
+    var s = step.series, tr = [line(s.time_s, s.r, 'reference', { line: { color: '#000', dash: 'dash' } }),
+                               line(s.time_s, s.y, 'with controller (ISE ' + fmt(step.ise) + ')', { line: { color: colors[0] } })];
+    if (open && open.series) tr.push(line(open.series.time_s, open.series.y, 'without controller (ISE ' + fmt(open.ise) + ')',
+                                          { line: { color: '#7f7f7f' } }));
+    plot('chart-tracking', tr, { title: 'Closed-loop response', xaxis: { title: 'time [s]' }, yaxis: { title: 'y' } });
+    plot('chart-control', [line(s.time_s, s.u, 'u', { line: { color: colors[3] } })],
+         { title: 'Control signal', xaxis: { title: 'time [s]' }, yaxis: { title: 'u' } });
+  }
+
+  // ---- 7. Provenance
+  document.getElementById('provenance-json').textContent = JSON.stringify(run, null, 2);
+
+  // ---- Self-check for the browser test
+  function finish() {
+    var charts = Array.prototype.slice.call(document.querySelectorAll('.chart'));
+    var drawn = charts.map(function (c) {
+      var svg = c.querySelector('svg.main-svg'), box = svg ? svg.getBoundingClientRect() : { width: 0, height: 0 };
+      var canvas = c.querySelector('canvas');
+      return { id: c.id, section: c.closest('section').id, width: box.width, height: box.height,
+               traces: c.data ? c.data.length : 0, canvas: !!canvas };
+    });
+    var resources = performance.getEntriesByType('resource').map(function (r) { return r.name; });
+    document.body.setAttribute('data-status', JSON.stringify({
+      charts: drawn, errors: window.identuneErrors, resources: resources }));
+  }
+  Promise.all(pending).then(finish, function (e) { window.identuneErrors.push(String(e)); finish(); });
+})();

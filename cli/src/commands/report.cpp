@@ -1,0 +1,45 @@
+// identune report: report.html from the files of a run (models.json, gains.json,
+// analysis.json and optionally run.json), as `identune run` writes it.
+#include "report.h"
+
+#include <fmt/format.h>
+
+#include <memory>
+#include <string>
+
+#include "atomic_file.h"
+#include "commands.h"
+#include "exit_codes.h"
+
+namespace identune::cli {
+namespace {
+
+struct ReportOptions {
+  std::string models, gains, analysis, run, out;
+};
+
+int RunReport(const ReportOptions& o) {
+  ReportInputs in;
+  in.models_json = ReadFile(o.models);
+  in.gains_json = ReadFile(o.gains);
+  in.analysis_json = ReadFile(o.analysis);
+  if (!o.run.empty()) in.run_json = ReadFile(o.run);
+  WriteFileAtomically(o.out, BuildReport(in));
+  fmt::print("wrote {}\n", o.out);
+  return kSuccess;
+}
+
+}  // namespace
+
+void AddReportCommand(CLI::App& app, Action& action) {
+  auto o = std::make_shared<ReportOptions>();
+  CLI::App* c = app.add_subcommand("report", "Build report.html from the files of a run");
+  c->add_option("--models", o->models, "models.json (identune fit)")->required();
+  c->add_option("--gains", o->gains, "gains.json (identune tune)")->required();
+  c->add_option("--analysis", o->analysis, "analysis.json (identune analyze)")->required();
+  c->add_option("--run", o->run, "run.json (identune run), for the provenance section");
+  c->add_option("--out", o->out, "report.html to write")->required();
+  c->callback([&action, o] { action = [o] { return RunReport(*o); }; });
+}
+
+}  // namespace identune::cli

@@ -1,0 +1,131 @@
+// report.html opened by headless Chromium from a file:// URL with every network request
+// sent to a dead proxy: no console error, nothing loaded from outside the page, a rendered
+// chart of non-zero size in every section, and table numbers equal to the JSON files'.
+#include <fmt/format.h>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <set>
+#include <sstream>
+#include <string>
+
+#include "support/shell.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using identune::testing::Shell;
+using identune::testing::Slurp;
+using nlohmann::json;
+
+std::string Unescape(std::string s) {
+  const std::pair<const char*, const char*> entities[] = {
+      {"&quot;", "\""}, {"&#39;", "'"}, {"&lt;", "<"}, {"&gt;", ">"}, {"&amp;", "&"}};
+  for (const auto& [from, to] : entities) {
+    for (auto at = s.find(from); at != std::string::npos; at = s.find(from, at + 1))
+      s.replace(at, std::string(from).size(), to);
+  }
+  return s;
+}
+
+// The value at a report key: "gains.Kp", "analysis.loop.Ms", "models[1].fit_percent.x".
+const json* Resolve(const std::string& key, const json& models, const json& gains,
+                    const json& analysis) {
+  const json* node = nullptr;
+  std::string rest;
+  if (key.rfind("gains.", 0) == 0) {
+    node = &gains;
+    rest = key.substr(6);
+  } else if (key.rfind("analysis.", 0) == 0) {
+    node = &analysis;
+    rest = key.substr(9);
+  } else {
+    node = &models;
+    rest = key;
+  }
+  std::istringstream parts(rest);
+  std::string part;
+  while (std::getline(parts, part, '.')) {
+    const auto bracket = part.find('[');
+    const std::string name = part.substr(0, bracket);
+    if (!node->is_object() || !node->contains(name)) return nullptr;
+    node = &(*node)[name];
+    if (bracket != std::string::npos) {
+      const std::size_t index = std::stoul(part.substr(bracket + 1));
+      if (!node->is_array() || index >= node->size()) return nullptr;
+      node = &(*node)[index];
+    }
+  }
+  return node;
+}
+
+TEST(Report, RendersOfflineInHeadlessChromiumAndAgreesWithTheFiles) {
+  if (std::string(IDENTUNE_CHROMIUM).empty()) {
+    GTEST_SKIP() << "chromium is not installed (scripts/test.sh installs it)";
+  }
+  const fs::path dir = fs::path(::testing::TempDir()) / "identune_report_test";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  ASSERT_EQ(Shell(fmt::format("cd '{}' && '{}' run --out out --generations 40 --horizon-s 1 "
+                              ">run.txt 2>&1",
+                              dir.string(), IDENTUNE_EXE)),
+            0)
+      << Slurp(dir / "run.txt");
+  const std::string url = "file://" + (dir / "out/report.html").string();
+  const std::string browser = fmt::format(
+      "'{}' --headless=new --no-sandbox --disable-gpu --no-first-run --disable-extensions "
+      "--disable-background-networking --disable-component-update --disable-sync "
+      "--proxy-server=http://127.0.0.1:9 --window-size=1280,5200 --virtual-time-budget=20000",
+      IDENTUNE_CHROMIUM);
+  ASSERT_EQ(Shell(fmt::format("cd '{}' && timeout 120 {} --dump-dom '{}' >dom.html 2>chrome.txt",
+                              dir.string(), browser, url)),
+            0)
+      << Slurp(dir / "chrome.txt");
+  const std::string dom = Slurp(dir / "dom.html");
+  std::smatch match;
+  ASSERT_TRUE(std::regex_search(dom, match, std::regex("data-status=\"([^\"]*)\"")))
+      << "the page's script did not finish";
+  const json status = json::parse(Unescape(match[1].str()));
+  EXPECT_TRUE(status["errors"].empty()) << status["errors"].dump();
+  EXPECT_TRUE(status["resources"].empty()) << status["resources"].dump();
+  std::set<std::string> drawn;
+  for (const auto& chart : status["charts"]) {
+    if (chart["width"].get<double>() > 0 && chart["height"].get<double>() > 0 &&
+        chart["traces"].get<int>() > 0) {
+      drawn.insert(chart["section"].get<std::string>());
+    }
+  }
+  for (const char* section :
+       {"data", "models", "frequency", "controller", "robustness", "tracking"}) {
+    EXPECT_TRUE(drawn.count(section)) << "no rendered chart in section " << section;
+  }
+  // Every number in a table equals the file's, exactly.
+  const json models = json::parse(Slurp(dir / "out/models.json"));
+  const json gains = json::parse(Slurp(dir / "out/gains.json"));
+  const json analysis = json::parse(Slurp(dir / "out/analysis.json"));
+  const std::regex cell("data-key=\"([^\"]+)\" data-value=\"([^\"]+)\"");
+  int compared = 0;
+  for (auto it = std::sregex_iterator(dom.begin(), dom.end(), cell); it != std::sregex_iterator();
+       ++it) {
+    const std::string key = (*it)[1].str();
+    const json* value = Resolve(key, models, gains, analysis);
+    ASSERT_NE(value, nullptr) << key;
+    ASSERT_TRUE(value->is_number()) << key;
+    EXPECT_EQ(std::strtod((*it)[2].str().c_str(), nullptr), value->get<double>()) << key;
+    ++compared;
+  }
+  EXPECT_GE(compared, 40);
+  EXPECT_EQ(Shell(fmt::format("cd '{}' && timeout 120 {} --screenshot='{}' '{}' >/dev/null 2>&1",
+                              dir.string(), browser, IDENTUNE_SCREENSHOT, url)),
+            0);
+  EXPECT_TRUE(fs::exists(IDENTUNE_SCREENSHOT));
+  fs::remove_all(dir);
+}
+
+}  // namespace
