@@ -434,6 +434,20 @@ LoopAnalysis AnalyzeSampledLoop(const SampledPlant& plant, const DiscreteFilter&
   return Analyze(r, w, &c);
 }
 
+namespace {
+
+// One point of the curves: L and its (already continuous) phase [rad].
+void AddCurvePoint(LoopCurves& c, std::complex<double> L, double phase) {
+  c.nyquist_real.push_back(L.real());
+  c.nyquist_imag.push_back(L.imag());
+  c.loop_magnitude_db.push_back(20.0 * std::log10(std::abs(L)));
+  c.loop_phase_deg.push_back(phase * 180.0 / kPi);
+  c.sensitivity_db.push_back(-20.0 * std::log10(std::abs(1.0 + L)));
+  c.complementary_sensitivity_db.push_back(20.0 * std::log10(std::abs(L / (1.0 + L))));
+}
+
+}  // namespace
+
 LoopCurves ComputeLoopCurves(const TransferFunction& loop, int points) {
   if (points < 2) throw InvalidInput(fmt::format("{} curve points are fewer than 2", points));
   const Factored f = Factor(loop);
@@ -441,14 +455,27 @@ LoopCurves ComputeLoopCurves(const TransferFunction& loop, int points) {
   const std::vector<double> range = Grid(f);
   LoopCurves c;
   c.frequency_rad_per_s = LogSpace(range.front(), range.back(), points);
-  for (const double w : c.frequency_rad_per_s) {
-    const std::complex<double> L = Value(f, w);
-    c.nyquist_real.push_back(L.real());
-    c.nyquist_imag.push_back(L.imag());
-    c.loop_magnitude_db.push_back(20.0 * std::log10(std::abs(L)));
-    c.loop_phase_deg.push_back(Phase(f, w) * 180.0 / kPi);
-    c.sensitivity_db.push_back(-20.0 * std::log10(std::abs(1.0 + L)));
-    c.complementary_sensitivity_db.push_back(20.0 * std::log10(std::abs(L / (1.0 + L))));
+  for (const double w : c.frequency_rad_per_s) AddCurvePoint(c, Value(f, w), Phase(f, w));
+  return c;
+}
+
+LoopCurves ComputeSampledLoopCurves(const SampledPlant& plant, const DiscreteFilter& controller,
+                                    int points) {
+  if (points < 2) throw InvalidInput(fmt::format("{} curve points are fewer than 2", points));
+  if (controller.num.empty() || controller.den.empty() || controller.den.front() == 0.0) {
+    throw InvalidInput("discrete controller needs coefficients and den[0] != 0");
+  }
+  const double Ts = plant.Ts(), w_high = kPi / Ts;
+  LoopCurves c;
+  c.frequency_rad_per_s = LogSpace(1e-4 * w_high, w_high, points);
+  std::complex<double> previous;
+  double phase = 0.0;
+  for (std::size_t i = 0; i < c.frequency_rad_per_s.size(); ++i) {
+    const std::complex<double> z = std::polar(1.0, c.frequency_rad_per_s[i] * Ts);
+    const std::complex<double> L = FilterAt(controller, 1.0 / z) * plant.Evaluate(z);
+    phase = i == 0 ? std::arg(L) : phase + std::arg(L / previous);
+    previous = L;
+    AddCurvePoint(c, L, phase);
   }
   return c;
 }

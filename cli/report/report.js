@@ -220,13 +220,19 @@
                      text: cv.frequency_rad_per_s.map(function (w) { return 'w = ' + fmt(w) + ' rad/s'; }) }));
     circle.push(line(cx, cy, '1/Ms circle', { type: 'scatter', line: { color: '#a4441b', dash: 'dot' } }));
     circle.push({ x: [-1], y: [0], name: '-1', type: 'scatter', mode: 'markers', marker: { color: '#d62728', size: 9, symbol: 'x' } });
-    plot('chart-nyquist', circle, { title: 'Nyquist curve of L (exact deadtime)',
+    var sc = analysis.sampled_curves;
+    if (sc) circle.splice(1, 0, line(sc.nyquist_real, sc.nyquist_imag, 'L(e^jwTs), sampled',
+                                      { type: 'scatter', line: { color: colors[4], dash: 'dash' } }));
+    plot('chart-nyquist', circle, { title: 'Nyquist curve of L (exact deadtime; sampled loop dashed)',
       xaxis: { title: 'Re L', range: [-2.5, 1.5] }, yaxis: { title: 'Im L', range: [-2.5, 1.5], scaleanchor: 'x' } });
     plot('chart-sensitivity', [
       line(cv.frequency_rad_per_s, cv.sensitivity_db, '|S|', { type: 'scatter', line: { color: colors[1] } }),
       line(cv.frequency_rad_per_s, cv.complementary_sensitivity_db, '|T|', { type: 'scatter', line: { color: colors[2] } }),
       line(cv.frequency_rad_per_s, cv.loop_magnitude_db, '|L|', { type: 'scatter', line: { color: colors[0], dash: 'dot' } })
-    ], { title: 'Sensitivity S and complementary sensitivity T', xaxis: { type: 'log', title: 'frequency [rad/s]' },
+    ].concat(sc ? [
+      line(sc.frequency_rad_per_s, sc.sensitivity_db, '|S| sampled', { type: 'scatter', line: { color: colors[1], dash: 'dash' } }),
+      line(sc.frequency_rad_per_s, sc.complementary_sensitivity_db, '|T| sampled', { type: 'scatter', line: { color: colors[2], dash: 'dash' } })
+    ] : []), { title: 'Sensitivity S and complementary sensitivity T', xaxis: { type: 'log', title: 'frequency [rad/s]' },
          yaxis: { title: 'magnitude [dB]', range: [-40, 20] } });
   }
 

@@ -143,6 +143,25 @@ TEST(ComputeUltimateGain, FirstOrderWithDelay) {
   ExpectRel(*u.Tu_s, 2 * std::numbers::pi / w);
 }
 
+TEST(ComputeSampledLoopCurves, SensitivityCurvePeaksAtTheSampledMs) {
+  // A PI (Kp 0.5, bi 0.05) on the sampled paper plant: the curve's peak of |S| is the
+  // analysis's Ms up to the grid (0.02 dB with 3000 points), and its points are C(z) G(z).
+  const SampledPlant plant(TransferFunction({1778}, {1, 81.15, 1813}, 0.0188), 0.001);
+  const DiscreteFilter pi{{0.5, -0.5 + 0.05}, {1.0, -1.0}};
+  const LoopAnalysis a = AnalyzeSampledLoop(plant, pi);
+  const LoopCurves c = ComputeSampledLoopCurves(plant, pi, 3000);
+  double peak_db = -1e300;
+  for (const double v : c.sensitivity_db) peak_db = std::max(peak_db, v);
+  EXPECT_NEAR(peak_db, 20 * std::log10(a.peaks.Ms), 0.02);
+  EXPECT_LE(peak_db, 20 * std::log10(a.peaks.Ms) + 1e-9);
+  EXPECT_DOUBLE_EQ(c.frequency_rad_per_s.back(), std::numbers::pi / 0.001);
+  const double w = c.frequency_rad_per_s[7];
+  const std::complex<double> z = std::polar(1.0, w * 0.001);
+  const std::complex<double> L = (0.5 + (-0.45) / z) / (1.0 - 1.0 / z) * plant.Evaluate(z);
+  EXPECT_NEAR(c.nyquist_real[7], L.real(), 1e-9 * std::abs(L));
+  EXPECT_NEAR(c.nyquist_imag[7], L.imag(), 1e-9 * std::abs(L));
+}
+
 TEST(ComputeLoopCurves, SensitivityCurvePeaksAtMs) {
   const TransferFunction L({1}, {1, 2, 3, 4});
   const LoopCurves c = ComputeLoopCurves(L, 2000);

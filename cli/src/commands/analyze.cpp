@@ -72,6 +72,16 @@ json StepJson(const design::ClosedLoopResponse& r) {
   return step;
 }
 
+json CurvesJson(const analysis::LoopCurves& c) {
+  return {{"frequency_rad_per_s", c.frequency_rad_per_s},
+          {"nyquist_real", c.nyquist_real},
+          {"nyquist_imag", c.nyquist_imag},
+          {"loop_magnitude_db", c.loop_magnitude_db},
+          {"loop_phase_deg", c.loop_phase_deg},
+          {"sensitivity_db", c.sensitivity_db},
+          {"complementary_sensitivity_db", c.complementary_sensitivity_db}};
+}
+
 std::string Or(const std::optional<double>& v, const char* unit = "") {
   return v ? FormatNumber(*v) + unit : std::string("none");
 }
@@ -102,14 +112,10 @@ AnalyzeStep Analyze(const AnalyzeOptions& options) {
     sampled = analysis::AnalyzeSampledLoop(
         sampled_plant, design::DiscreteFeedback(design::Discretise(*gains, options.Ts)));
     root["sampled_loop"] = LoopJson(*sampled);
+    root["sampled_curves"] = CurvesJson(analysis::ComputeSampledLoopCurves(
+        sampled_plant, design::DiscreteFeedback(design::Discretise(*gains, options.Ts))));
   }
-  root["curves"] = {{"frequency_rad_per_s", curves.frequency_rad_per_s},
-                    {"nyquist_real", curves.nyquist_real},
-                    {"nyquist_imag", curves.nyquist_imag},
-                    {"loop_magnitude_db", curves.loop_magnitude_db},
-                    {"loop_phase_deg", curves.loop_phase_deg},
-                    {"sensitivity_db", curves.sensitivity_db},
-                    {"complementary_sensitivity_db", curves.complementary_sensitivity_db}};
+  root["curves"] = CurvesJson(curves);
   design::ClosedLoopOptions loop_options;
   loop_options.Ts = options.Ts;
   loop_options.horizon_s = options.horizon_s;

@@ -116,6 +116,13 @@ struct DiscreteFilter {
 /// invalid filter or open-loop poles on the unit circle other than z = 1.
 LoopAnalysis AnalyzeSampledLoop(const SampledPlant& plant, const DiscreteFilter& controller);
 
+/// The sampled loop's curves, as ComputeLoopCurves, on `points` logarithmically spaced
+/// frequencies from 1e-4 of the Nyquist frequency pi/Ts up to it; the phase is unwrapped
+/// along the grid from its principal value at the first frequency.
+/// @throws identune::InvalidInput for points < 2 or an invalid filter.
+LoopCurves ComputeSampledLoopCurves(const SampledPlant& plant, const DiscreteFilter& controller,
+                                    int points = 300);
+
 /// The plant alone: the first phase crossover w180, Ku = 1/|G(j w180)| and Tu = 2 pi/w180.
 struct UltimateGain {
   std::optional<double> Ku;
