@@ -8,7 +8,9 @@ identune_add_library(design
     src/tuning_rules.cpp
     src/pid_tuner.cpp
     src/firmware_header.cpp
+    src/mechanism.cpp
+    src/mechanism_synthesis.cpp
   PUBLIC_DEPS identune::analysis
-  PRIVATE_DEPS fmt::fmt)
+  PRIVATE_DEPS fmt::fmt Ceres::ceres)
 # The controller must round exactly as the exported C code: no fused multiply-adds.
 target_compile_options(identune_design PRIVATE -ffp-contract=off)

@@ -7,5 +7,6 @@ identune_add_test(design_test
     genetic_algorithm_test.cpp
     tuning_rules_test.cpp
     pid_tuner_test.cpp
+    mechanism_test.cpp
   LIBS identune::design)
 target_compile_options(design_test PRIVATE -ffp-contract=off)
