@@ -20,6 +20,7 @@ add_executable(identune
   src/reference_profile.cpp
   src/progress_bar.cpp
   src/report.cpp
+  src/mechanism_files.cpp
   src/report_assets.cpp
   src/sha256.cpp
   src/commands/columns.cpp
@@ -31,6 +32,7 @@ add_executable(identune
   src/commands/tune.cpp
   src/commands/export.cpp
   src/commands/report.cpp
+  src/commands/mechanism.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/default_dataset.cpp)
 target_include_directories(identune PRIVATE src)
 set_source_files_properties(src/report_assets.cpp PROPERTIES

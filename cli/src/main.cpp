@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
   AddTuneCommand(app, action);
   AddExportCommand(app, action);
   AddReportCommand(app, action);
+  AddMechanismCommand(app, action);
   AddRunCommand(app, action);
   try {
     app.parse(argc, argv);

@@ -547,3 +547,68 @@ TEST_F(Cli, ReportRebuildsTheReportFromTheFilesOfARun) {
 }
 
 }  // namespace
+
+namespace {
+
+constexpr const char* kTable1Dims =
+    R"({"r1": 13.29, "r2": 60, "r3": 84.85, "r4": 60, "r5": 175, "r6": 50, "gamma_rad": 0, "pitch_mm": 10})";
+
+TEST_F(Cli, MechanismAnalyzeSynthesizeAndTrackTheShippedTable1) {
+  Write("dims.json", Slurp(IDENTUNE_SOURCE_DIR "/datasets/paper-table1/dims.json"));
+  Result r = Run("mechanism analyze --dims dims.json --input-rpm 60 --points 36 --out profile.csv");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("drag link"));
+  // Targets: the profile's speeds at 9 of its angles (rad/s -> rpm).
+  std::istringstream lines(Slurp(folder_ / "profile.csv"));
+  std::string line, targets = "q_rad,screw_rpm\n";
+  std::getline(lines, line);
+  EXPECT_EQ(line, "q_rad,r7_mm,phi_rad,dphi_dt_rad_per_s,d2phi_dt2_rad_per_s2");
+  for (int i = 0; std::getline(lines, line); ++i) {
+    if (i % 4 != 0) continue;
+    std::vector<double> cells;
+    std::istringstream row(line);
+    for (std::string cell; std::getline(row, cell, ',');) cells.push_back(std::stod(cell));
+    targets += fmt::format("{},{}\n", cells[0], cells[3] * 60 / (2 * M_PI));
+  }
+  Write("targets.csv", targets);
+  Write("bounds.json", R"({"r3": [80, 100]})");  // Table 1's r3 lies below Eq. 18's 85
+  r = Run("mechanism synthesize --targets targets.csv --bounds bounds.json --out syn.json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json syn = ParseFile(folder_ / "syn.json");
+  // The profile's speeds carry 10 significant digits, so the design is recovered to ~1e-7.
+  EXPECT_NEAR(syn["r1"].get<double>(), 13.29, 1e-4);
+  EXPECT_NEAR(syn["r3"].get<double>(), 84.85, 1e-4);
+  Write("model.json", kPaperModel);
+  Write("gains.json", R"({"Kp": 0.8568, "Ti": 0.0409, "Td": 0.01374, "b": 1, "N": 10})");
+  r =
+      Run("mechanism track --dims dims.json --model model.json --pid gains.json --input-rpm 60 "
+          "--gear-ratio 10 --out track.csv");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto at = r.out.find("reduction by the controller: ");
+  ASSERT_NE(at, std::string::npos) << r.out;
+  EXPECT_GT(std::stod(r.out.substr(at + 29)), 0.0);  // the controller helps
+  EXPECT_THAT(Slurp(folder_ / "track.csv"), StartsWith("time_s,motor_rpm_command,"));
+}
+
+TEST_F(Cli, MechanismRefusesInfeasibleDimensionsAndBadTargets) {
+  Write("long.json", R"({"r1": 13.29, "r2": 60, "r3": 125, "r4": 60, "r5": 175, "r6": 50})");
+  Result r = Run("mechanism analyze --dims long.json --out p.csv");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("long.json: the linkage cannot be assembled at the input angle"));
+  EXPECT_FALSE(fs::exists(folder_ / "p.csv"));
+  Write("typo.json", R"({"r1": 13.29, "r2": 60, "r3": 85, "r4": 60, "r5": 175, "r_6": 50})");
+  r = Run("mechanism analyze --dims typo.json --out p.csv");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("r_6"));
+  Write("outside.csv", "q_rad,screw_rpm\n0.1,100\n7.5,200\n");
+  r = Run("mechanism synthesize --targets outside.csv --out d.json");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("outside.csv:3: q_rad 7.5 is outside one input revolution"));
+  Write("few.csv", "q_rad,screw_rpm\n0.1,100\n0.5,200\n1,300\n");
+  r = Run("mechanism synthesize --targets few.csv --out d.json");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("3 targets are fewer than the 6 unknowns"));
+  EXPECT_FALSE(fs::exists(folder_ / "d.json"));
+}
+
+}  // namespace

@@ -21,6 +21,7 @@ void AddAnalyzeCommand(CLI::App& app, Action& action);
 void AddTuneCommand(CLI::App& app, Action& action);
 void AddExportCommand(CLI::App& app, Action& action);
 void AddReportCommand(CLI::App& app, Action& action);
+void AddMechanismCommand(CLI::App& app, Action& action);
 
 /// The command line as typed (main() sets it), recorded in run.json.
 std::string& CommandLine();
