@@ -578,6 +578,11 @@ TEST_F(Cli, MechanismAnalyzeSynthesizeAndTrackTheShippedTable1) {
   // The profile's speeds carry 10 significant digits, so the design is recovered to ~1e-7.
   EXPECT_NEAR(syn["r1"].get<double>(), 13.29, 1e-4);
   EXPECT_NEAR(syn["r3"].get<double>(), 84.85, 1e-4);
+  // The other assembly branch is another motion.
+  ASSERT_EQ(Run("mechanism analyze --dims dims.json --branch other --points 36 --out other.csv")
+                .exit_code,
+            0);
+  EXPECT_NE(Slurp(folder_ / "other.csv"), Slurp(folder_ / "profile.csv"));
   Write("model.json", kPaperModel);
   Write("gains.json", R"({"Kp": 0.8568, "Ti": 0.0409, "Td": 0.01374, "b": 1, "N": 10})");
   r =

@@ -41,14 +41,29 @@ void RequireAssembly(const design::MechanismDimensions& m, const std::string& so
   }
 }
 
+// --branch overrides the dimensions file's branch.
+design::MechanismDimensions ReadDims(const std::string& path, const std::string& branch) {
+  design::MechanismDimensions m = ReadDimensionsFile(path);
+  if (!branch.empty()) m.other_branch = branch == "other";
+  return m;
+}
+
+void AddBranchOption(CLI::App& command, std::string& branch) {
+  command
+      .add_option("--branch", branch,
+                  "Assembly branch: leading (output link leads the input at q = 0) or other; "
+                  "default the dimensions file's")
+      ->check(CLI::IsMember({"leading", "other"}));
+}
+
 struct AnalyzeMechanismOptions {
-  std::string dims, out;
+  std::string dims, out, branch;
   double input_rpm = 60.0;
   int points = 360;
 };
 
 int RunAnalyzeMechanism(const AnalyzeMechanismOptions& o) {
-  const design::MechanismDimensions m = ReadDimensionsFile(o.dims);
+  const design::MechanismDimensions m = ReadDims(o.dims, o.branch);
   RequireAssembly(m, o.dims);
   const double w = o.input_rpm * kRpmToRadPerS;
   std::vector<double> q, r7, phi, phi_dot, phi_ddot;
@@ -125,7 +140,7 @@ int RunSynthesize(const SynthesizeOptions& o) {
 }
 
 struct TrackOptions {
-  std::string dims, model, pid, out;
+  std::string dims, model, pid, out, branch;
   std::optional<int> order;
   double input_rpm = 60.0, gear_ratio = 10.0, Ts = 0.001, speed_scale = 1.0;
   int cycles = 2;
@@ -147,7 +162,7 @@ std::vector<double> ScrewSpeed(const design::MechanismDimensions& m,
 }
 
 int RunTrack(const TrackOptions& o) {
-  const design::MechanismDimensions m = ReadDimensionsFile(o.dims);
+  const design::MechanismDimensions m = ReadDims(o.dims, o.branch);
   RequireAssembly(m, o.dims);
   const analysis::TransferFunction plant = ReadModelFile(o.model, o.order);
   const design::PidGains gains = ReadGainsFile(o.pid);
@@ -213,6 +228,7 @@ void AddMechanismCommand(CLI::App& app, Action& action) {
       ->check(CLI::Range(4, 1000000))
       ->capture_default_str();
   analyze->add_option("--out", a->out, "PROFILE.csv")->required();
+  AddBranchOption(*analyze, a->branch);
   analyze->callback([&action, a] { action = [a] { return RunAnalyzeMechanism(*a); }; });
 
   auto s = std::make_shared<SynthesizeOptions>();
@@ -224,7 +240,8 @@ void AddMechanismCommand(CLI::App& app, Action& action) {
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
   synthesize->add_option("--seed", s->seed, "Seed of the starts")->capture_default_str();
-  synthesize->add_flag("--other-branch", s->other_branch, "Use the other assembly branch");
+  synthesize->add_flag("--other-branch", s->other_branch,
+                       "Synthesise on the other assembly branch (not the leading one)");
   synthesize->add_option("--out", s->out, "DIMS.json")->required();
   synthesize->callback([&action, s] { action = [s] { return RunSynthesize(*s); }; });
 
@@ -249,6 +266,7 @@ void AddMechanismCommand(CLI::App& app, Action& action) {
       ->check(kPositive)
       ->capture_default_str();
   track->add_option("--out", t->out, "TRACK.csv");
+  AddBranchOption(*track, t->branch);
   track->callback([&action, t] { action = [t] { return RunTrack(*t); }; });
 }
 
