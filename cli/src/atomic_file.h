@@ -8,9 +8,15 @@
 
 namespace identune::cli {
 
-/// Writes `content` to `path` atomically. @throws identune::FileError naming the path when
-/// the folder is missing or not writable, or the disk is full.
+/// Writes `content` to `path` atomically. A `path` that exists and is not a regular file (a
+/// device such as /dev/stdout or /dev/full, a pipe) is written in place, never replaced.
+/// @throws identune::FileError naming the path when the folder is missing or not writable,
+/// the path is a folder, or the disk is full.
 void WriteFileAtomically(const std::filesystem::path& path, std::string_view content);
+
+/// SIGINT and SIGTERM remove the temporary file being written (if any) and exit with
+/// 128 + the signal (130, 143): an interrupted command leaves no partial file.
+void InstallInterruptHandlers();
 
 /// Reads a whole file. @throws identune::FileError naming the path if it cannot be read.
 std::string ReadFile(const std::filesystem::path& path);

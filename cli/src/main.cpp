@@ -8,6 +8,7 @@
 #include <exception>
 #include <string>
 
+#include "atomic_file.h"
 #include "commands/commands.h"
 #include "exit_codes.h"
 #include "identune/analysis/error.h"
@@ -19,6 +20,7 @@ int main(int argc, char** argv) {
   // fresh pages is what made long fits slow (see README, Performance).
   mallopt(M_MMAP_THRESHOLD, 1 << 30);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  InstallInterruptHandlers();
   CLI::App app{"identune: identify servo models with deadtime, tune a refined PID, export it"};
   app.set_version_flag("--version", std::string("identune ") + IDENTUNE_VERSION);
   app.require_subcommand(1);

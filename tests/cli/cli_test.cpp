@@ -2,7 +2,11 @@
 #include <fmt/format.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <fcntl.h>
 #include <sys/wait.h>
+#include <unistd.h>
+
+#include <csignal>
 
 #include <cmath>
 #include <filesystem>
@@ -614,6 +618,75 @@ TEST_F(Cli, MechanismRefusesInfeasibleDimensionsAndBadTargets) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_THAT(r.err, HasSubstr("3 targets are fewer than the 6 unknowns"));
   EXPECT_FALSE(fs::exists(folder_ / "d.json"));
+}
+
+}  // namespace
+
+namespace {
+
+// Starts identune with `arguments` in `folder`, sends `signal` after `delay_ms`, and
+// returns its exit code (128 + the signal when it died of it unhandled).
+int RunAndInterrupt(const fs::path& folder, const std::vector<std::string>& arguments, int signal,
+                    int delay_ms) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    if (::chdir(folder.c_str()) != 0) ::_exit(126);
+    const int null = ::open("/dev/null", O_WRONLY);
+    ::dup2(null, STDOUT_FILENO);
+    ::dup2(null, STDERR_FILENO);
+    std::vector<char*> argv = {const_cast<char*>("identune")};
+    for (const auto& a : arguments) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    ::execv(IDENTUNE_EXE, argv.data());
+    ::_exit(127);
+  }
+  ::usleep(static_cast<useconds_t>(delay_ms) * 1000);
+  ::kill(pid, signal);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+TEST_F(Cli, InterruptedRunLeavesNoPartialFileAndSaysSo) {
+  const std::vector<std::string> run = {"run", "--out", "out", "--force", "--generations", "600"};
+  int interrupted = 0;
+  for (const int signal : {SIGINT, SIGTERM}) {
+    for (const int delay_ms : {40, 250, 500}) {
+      const int code = RunAndInterrupt(folder_, run, signal, delay_ms);
+      if (code == 0) continue;  // finished before the signal
+      EXPECT_EQ(code, 128 + signal) << "signal " << signal << " after " << delay_ms << " ms";
+      ++interrupted;
+      if (!fs::exists(folder_ / "out")) continue;
+      for (const auto& entry : fs::directory_iterator(folder_ / "out")) {
+        const std::string name = entry.path().filename().string();
+        EXPECT_NE(name.front(), '.') << "temporary file left: " << name;
+        if (entry.path().extension() == ".json") {
+          EXPECT_NO_THROW(nlohmann::json::parse(Slurp(entry.path()))) << name << " is partial";
+        }
+      }
+    }
+  }
+  EXPECT_GE(interrupted, 2);
+}
+
+TEST_F(Cli, FullDiskIsAnErrorAndADeviceIsNeverReplaced) {
+  Write("model.json", kPaperModel);
+  const Result r = Run("simulate --model model.json --input prbs --duration 1 --out /dev/full");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("/dev/full: cannot write: No space left on device"));
+  EXPECT_TRUE(fs::is_character_file("/dev/full"));
+  const Result folder = Run("simulate --model model.json --input prbs --duration 1 --out .");
+  EXPECT_EQ(folder.exit_code, 2);
+  EXPECT_THAT(folder.err, HasSubstr("is a folder"));
+}
+
+TEST_F(Cli, RunIsByteIdenticalForOneAndTwoThreads) {
+  ASSERT_EQ(Run("run --out one --threads 1 --generations 30 --horizon-s 0.5").exit_code, 0);
+  ASSERT_EQ(Run("run --out two --threads 2 --generations 30 --horizon-s 0.5").exit_code, 0);
+  for (const char* f : {"models.json", "gains.json", "analysis.json", "pid_gains.h",
+                        "pid_gains.json"}) {
+    EXPECT_EQ(Slurp(folder_ / "one" / f), Slurp(folder_ / "two" / f)) << f;
+  }
 }
 
 }  // namespace

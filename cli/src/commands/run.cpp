@@ -127,6 +127,7 @@ int RunMainJob(RunOptions o) {
   fmt::print("model: order {} recommended ({})\n", order, fit.comparison.reason);
   TuneOptions& t = o.tune;
   t.model = models.string();
+  t.model_name = "models.json";  // beside gains.json, wherever the folder goes
   t.order = order;
   fmt::print("tune: GA {} x {}, Ms <= {}\n", t.tuning.ga.population, t.tuning.ga.generations,
              FormatNumber(t.tuning.ms_limit));

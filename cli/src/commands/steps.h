@@ -27,6 +27,7 @@ FitStep FitRecordings(const std::vector<ident::IoData>& data,
 
 struct TuneOptions {
   std::string model;
+  std::string model_name;  ///< how gains.json names the model file (default: `model`)
   std::optional<int> order;
   design::TuningOptions tuning;
   std::string reference = "step";

@@ -270,7 +270,7 @@ TuneStep Tune(TuneOptions o) {
                    {"delay_s", models.front().delay_s()},
                    {"order", models.front().order()},
                    {"fit_percent", FiniteOrNull(NominalFit(o.model, models.front()))},
-                   {"file", o.model}};
+                   {"file", o.model_name.empty() ? o.model : o.model_name}};
   root["per_model"] = per_model;
   root["warnings"] = warnings;
   step.gains_json = root.dump(1) + "\n";
