@@ -237,10 +237,16 @@ NumberStatus ParseNumber(std::string_view cell, bool decimal_comma, double* valu
 }
 
 std::string ListNames(const std::vector<HeaderCell>& header) {
+  // Names are cut to 40 characters: a message stays one readable line even for a file
+  // whose "header" is megabytes of something else.
+  constexpr std::size_t kMaxNameLength = 40;
   std::string list;
   for (std::size_t i = 0; i < header.size() && i < kMaxNamesInMessage; ++i) {
     if (i > 0) list += ", ";
-    list += header[i].name;
+    const std::string& name = header[i].name;
+    list += name.size() <= kMaxNameLength
+                ? name
+                : fmt::format("{}... ({} characters)", name.substr(0, kMaxNameLength), name.size());
   }
   if (header.size() > kMaxNamesInMessage) {
     list += fmt::format(", ... ({} columns)", header.size());

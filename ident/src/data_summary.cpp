@@ -64,17 +64,18 @@ std::optional<double> EstimateArxPole(const std::vector<double>& u, const std::v
 // Counts the samples exactly at `level`, leaving out the initial rest: a recording that
 // starts at rest before the excitation begins sits at its first value for a while, and
 // noise-free or quantised data would otherwise report that rest as saturation.
-void AddSaturationWarning(const IoData& data, double level, std::string_view which,
-                          std::vector<std::string>* warnings) {
+double AddSaturationWarning(const IoData& data, double level, std::string_view which,
+                            std::vector<std::string>* warnings) {
   const std::vector<double>& y = data.y();
   const auto rest_end = std::find_if(y.begin(), y.end(), [&](double v) { return v != y.front(); });
   const auto count = std::count(rest_end, y.end(), level);
   const double share = static_cast<double>(count) / static_cast<double>(data.size());
-  if (share < kSaturationShare) return;
+  if (share < kSaturationShare) return share;
   warnings->push_back(fmt::format(
       "the output {} sits exactly at its {} {:.6g} in {:.1f} % of the samples, so it is "
       "probably saturated or clipped",
       data.output_name(), which, level, 100.0 * share));
+  return share;
 }
 
 void AddQuantisationWarning(const IoData& data, const SignalStatistics& output,
@@ -128,8 +129,9 @@ DataSummary Summarize(const IoData& data) {
         "identify",
         data.output_name(), summary.output.min));
   } else {
-    AddSaturationWarning(data, summary.output.max, "maximum", &warnings);
-    AddSaturationWarning(data, summary.output.min, "minimum", &warnings);
+    summary.saturated_share =
+        std::max(AddSaturationWarning(data, summary.output.max, "maximum", &warnings),
+                 AddSaturationWarning(data, summary.output.min, "minimum", &warnings));
     AddQuantisationWarning(data, summary.output, &warnings);
   }
 
@@ -144,6 +146,12 @@ DataSummary Summarize(const IoData& data) {
             "only {:.2g} samples per time constant (tau about {:.3g} s, Ts {:.3g} s), too few "
             "to fit a model reliably: sample faster",
             per_tau, tau, data.Ts()));
+      } else if (tau > summary.duration_s) {
+        warnings.push_back(fmt::format(
+            "the output does not settle within the record (a first-order estimate of its time "
+            "constant, {:.3g} s, exceeds the record's {:.3g} s): a very slow or integrating "
+            "plant, or a record too short",
+            tau, summary.duration_s));
       } else if (per_tau > kMaxSamplesPerTimeConstant) {
         warnings.push_back(fmt::format(
             "about {:.0f} samples per time constant (tau about {:.3g} s, Ts {:.3g} s): the data "

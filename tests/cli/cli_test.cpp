@@ -1,14 +1,13 @@
 // The identune executable end to end: exit codes, messages and files, run as a user would.
+#include <fcntl.h>
 #include <fmt/format.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <fcntl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <csignal>
-
 #include <cmath>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -683,8 +682,8 @@ TEST_F(Cli, FullDiskIsAnErrorAndADeviceIsNeverReplaced) {
 TEST_F(Cli, RunIsByteIdenticalForOneAndTwoThreads) {
   ASSERT_EQ(Run("run --out one --threads 1 --generations 30 --horizon-s 0.5").exit_code, 0);
   ASSERT_EQ(Run("run --out two --threads 2 --generations 30 --horizon-s 0.5").exit_code, 0);
-  for (const char* f : {"models.json", "gains.json", "analysis.json", "pid_gains.h",
-                        "pid_gains.json"}) {
+  for (const char* f :
+       {"models.json", "gains.json", "analysis.json", "pid_gains.h", "pid_gains.json"}) {
     EXPECT_EQ(Slurp(folder_ / "one" / f), Slurp(folder_ / "two" / f)) << f;
   }
 }

@@ -31,6 +31,16 @@ FitStep FitRecordings(const std::vector<ident::IoData>& data,
                       const std::vector<std::string>& files,
                       const ident::ComparisonOptions& options) {
   FitStep step;
+  for (std::size_t i = 0; i < data.size(); ++i) {
+    const ident::DataSummary summary = ident::Summarize(data[i]);
+    if (summary.saturated_share > 0.5) {
+      throw InvalidInput(fmt::format(
+          "{}: the output sits at its limit in {:.0f} % of the samples: a record saturated for "
+          "most of its length cannot be identified; record again with a smaller input "
+          "amplitude",
+          i < files.size() ? files[i] : std::string("recording"), 100.0 * summary.saturated_share));
+    }
+  }
   try {
     step.comparison = ident::FitAndCompare(data, options, validation);
   } catch (const InvalidInput& e) {

@@ -60,6 +60,9 @@ struct DataSummary {
   /// output is constant, the regression is singular, or a is not in (0, 1) (no stable,
   /// non-oscillating first-order behaviour).
   std::optional<double> time_constant_estimate_s;
+  /// Share of the samples [0, 1] exactly at the output's maximum or minimum (the larger),
+  /// not counting an initial rest; 0 for a constant output.
+  double saturated_share = 0.0;
   /// One sentence each, lower case without a final period like the library's error
   /// messages, naming the signal and the numbers behind the warning. Empty: nothing
   /// stood out.
