@@ -9,5 +9,6 @@ identune_add_test(analysis_test
     zoh_kernel_test.cpp
     loop_analysis_test.cpp
     continuous_loop_test.cpp
+    loop_robustness_test.cpp
     state_space_test.cpp
   LIBS identune::analysis)
