@@ -215,6 +215,31 @@ TEST(FitProcessModel, SameDataGiveBitIdenticalModels) {
   EXPECT_EQ(a.experiments[0].output_offset, b.experiments[0].output_offset);
 }
 
+TEST(FitProcessModel, IllConditionedThirdOrderOnFirstOrderDataIsFiniteAndShowsIt) {
+  // First-order data (K 2, tau 0.05 s, theta 0.01 s) fitted with order 3: two of the three
+  // poles have nothing to explain. The fit must converge or say why, every number must be
+  // finite, and the covariance must show the redundancy (huge or absent standard
+  // deviations) rather than hide it.
+  const IoData data = Record(TransferFunction({2.0}, {0.05, 1.0}, 0.01), 0.001, 4.0, 0.01, 3);
+  ProcessFitOptions options;
+  options.order = 3;
+  const ProcessFit fit = FitProcessModel({data}, options);
+  EXPECT_TRUE(fit.converged || !fit.message.empty());
+  bool ill_conditioned = false;
+  for (const auto& p : fit.parameters) {
+    EXPECT_TRUE(std::isfinite(p.value)) << p.name;
+    if (p.stddev) {
+      EXPECT_TRUE(std::isfinite(*p.stddev)) << p.name;
+      ill_conditioned = ill_conditioned || *p.stddev > 0.1 * std::abs(p.value);
+    } else {
+      ill_conditioned = true;  // rank deficient: no covariance, reported as absent
+    }
+  }
+  EXPECT_TRUE(ill_conditioned);
+  // The static gain is still well determined.
+  EXPECT_NEAR(*fit.model.StaticGain(), 2.0, 0.02);
+}
+
 TEST(FitProcessModel, RejectsAnInputThatNeverChanges) {
   const IoData data =
       IoData::FromSamples(std::vector<double>(100, 2.0), std::vector<double>(100, 1.0), 0.01);
