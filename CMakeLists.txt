@@ -12,6 +12,7 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 option(IDENTUNE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(IDENTUNE_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(IDENTUNE_BUILD_FUZZ "Build the libFuzzer targets (clang only; the fuzz preset)" OFF)
 
 include(GNUInstallDirs)
 include(cmake/identuneLibrary.cmake)
@@ -29,6 +30,9 @@ add_subdirectory(analysis)
 add_subdirectory(ident)
 add_subdirectory(design)
 add_subdirectory(cli)
+if(IDENTUNE_BUILD_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 if(IDENTUNE_BUILD_TESTS)
   enable_testing()

@@ -6,13 +6,21 @@ identune_embed_text(${CMAKE_CURRENT_BINARY_DIR}/default_dataset.cpp identune::cl
   ReportHtmlTemplate ${CMAKE_CURRENT_SOURCE_DIR}/report/report.html
   ReportJs ${CMAKE_CURRENT_SOURCE_DIR}/report/report.js)
 
-add_executable(identune
-  src/main.cpp
+# The file readers and the atomic writer, in a library of their own so that the fuzz
+# targets (fuzz/) test exactly the code the executable runs. Internal: not installed.
+add_library(identune_cli_files STATIC
   src/atomic_file.cpp
-  src/csv_writer.cpp
   src/json_util.cpp
   src/model_file.cpp
   src/gains_file.cpp
+  src/mechanism_files.cpp)
+target_include_directories(identune_cli_files PUBLIC src)
+target_link_libraries(identune_cli_files PUBLIC
+  identune::analysis identune::design nlohmann_json::nlohmann_json fmt::fmt)
+
+add_executable(identune
+  src/main.cpp
+  src/csv_writer.cpp
   src/models_file.cpp
   src/summary_printer.cpp
   src/text_format.cpp
@@ -20,7 +28,6 @@ add_executable(identune
   src/reference_profile.cpp
   src/progress_bar.cpp
   src/report.cpp
-  src/mechanism_files.cpp
   src/report_assets.cpp
   src/sha256.cpp
   src/commands/columns.cpp
@@ -40,6 +47,6 @@ set_source_files_properties(src/report_assets.cpp PROPERTIES
   OBJECT_DEPENDS ${IDENTUNE_PLOTLY_JS})
 target_compile_definitions(identune PRIVATE IDENTUNE_VERSION="${PROJECT_VERSION}")
 target_link_libraries(identune PRIVATE
-  identune::ident identune::analysis identune::design
+  identune_cli_files identune::ident identune::analysis identune::design
   CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
 install(TARGETS identune EXPORT identuneTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -29,3 +29,25 @@ identune_build_release() {
   cmake --preset release >/dev/null
   cmake --build --preset release --target "$1" -j "$(identune_jobs)" >/dev/null
 }
+
+# The libFuzzer targets (fuzz/) in build/fuzz.
+identune_build_fuzz() {
+  cmake --preset fuzz >/dev/null
+  cmake --build --preset fuzz -j "$(identune_jobs)"
+}
+
+# identune_run_fuzz TARGET LIBFUZZER-OPTION...: the target on its seeds, its regressions
+# (each must pass) and the inputs it found before.
+identune_run_fuzz() {
+  local target=$1
+  shift
+  local binary=build/fuzz/fuzz/identune_fuzz_$target work=build/fuzz/corpus/$target
+  mkdir -p "$work" build/fuzz/artifacts
+  if [ -d "fuzz/regressions/$target" ] && [ -n "$(ls -A "fuzz/regressions/$target")" ]; then
+    "$binary" "fuzz/regressions/$target"/* >/dev/null 2>&1 ||
+      { echo "fuzz regression of $target fails" >&2; return 1; }
+  fi
+  "$binary" "$work" "fuzz/corpus/$target" -max_len=8192 -artifact_prefix=build/fuzz/artifacts/ \
+    -print_final_stats=0 "$@" 2>&1 | tail -n 3
+  return "${PIPESTATUS[0]}"
+}

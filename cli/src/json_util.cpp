@@ -27,6 +27,12 @@ nlohmann::json ParseJsonObject(std::string_view text, std::string_view source) {
     const auto colon = what.rfind(": ");
     if (colon != std::string::npos) what = what.substr(colon + 2);
     throw InvalidInput(fmt::format("{}:{}:{}: not valid JSON: {}", source, line, column, what));
+  } catch (const nlohmann::json::exception& e) {
+    // A number beyond the range of a double (1e999) is out_of_range, not a parse error.
+    std::string what = e.what();
+    const auto bracket = what.find("] ");
+    if (bracket != std::string::npos) what = what.substr(bracket + 2);
+    throw InvalidInput(fmt::format("{}: not valid JSON: {}", source, what));
   }
   if (!value.is_object()) throw InvalidInput(fmt::format("{}: expected a JSON object", source));
   return value;

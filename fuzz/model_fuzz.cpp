@@ -1,0 +1,16 @@
+// The model-file reader on arbitrary bytes: a valid transfer function or InvalidInput.
+#include <cstddef>
+#include <cstdint>
+#include <string_view>
+
+#include "identune/analysis/error.h"
+#include "model_file.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const std::string_view text(reinterpret_cast<const char*>(data), size);
+  try {
+    identune::cli::ParseModel(text, "fuzz.json");
+  } catch (const identune::InvalidInput&) {
+  }
+  return 0;
+}
