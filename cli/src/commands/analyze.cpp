@@ -60,7 +60,17 @@ json LoopJson(const analysis::LoopAnalysis& a) {
           {"crossings", {{"gain", gain}, {"phase", phase}}}};
 }
 
+// A response that overflows (an unstable loop, an unstable plant fed open loop) has no
+// step characteristics; it is reported as diverging rather than with infinite numbers.
+bool Diverges(const design::ClosedLoopResponse& r) {
+  if (!std::isfinite(r.ise) || !std::isfinite(r.iae)) return true;
+  for (const double v : r.y)
+    if (!std::isfinite(v)) return true;
+  return false;
+}
+
 json StepJson(const design::ClosedLoopResponse& r) {
+  if (Diverges(r)) return {{"diverges", true}, {"ise", nullptr}, {"iae", nullptr}};
   json step = {{"ise", r.ise},
                {"iae", r.iae},
                {"series", {{"time_s", r.time}, {"r", r.r}, {"y", r.y}, {"u", r.u}, {"e", r.e}}}};
@@ -179,6 +189,11 @@ AnalyzeStep Analyze(const AnalyzeOptions& options) {
         Or(sampled->margins.phase_margin_deg), Or(sampled->margins.delay_margin_s, " s"));
   }
   auto print_step = [&](const char* name, const design::ClosedLoopResponse& r) {
+    if (Diverges(r)) {
+      fmt::format_to(std::back_inserter(table),
+                     "  {}: diverges (unstable): no step characteristics\n", name);
+      return;
+    }
     fmt::format_to(std::back_inserter(table), "  {}: ISE {}, IAE {}", name, FormatNumber(r.ise),
                    FormatNumber(r.iae));
     if (r.step) {

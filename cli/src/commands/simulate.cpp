@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <charconv>
+#include <cmath>
 #include <memory>
 #include <optional>
 #include <string>
@@ -16,6 +17,7 @@
 #include "identune/analysis/simulation.h"
 #include "identune/ident/excitation.h"
 #include "model_file.h"
+#include "text_format.h"
 
 namespace identune::cli {
 namespace {
@@ -66,6 +68,15 @@ int RunSimulate(SimulateOptions options) {
   }
   const analysis::SampledPlant plant(g, Ts);
   std::vector<double> y = analysis::Simulate(plant, u);
+  for (std::size_t k = 0; k < y.size(); ++k) {
+    if (!std::isfinite(y[k])) {
+      fmt::print(stderr,
+                 "identune: {}: the response overflows at t = {} s (the model is unstable); "
+                 "nothing written: shorten --duration or check the model\n",
+                 options.model, FormatNumber(static_cast<double>(k) * Ts));
+      return kNumericalFailure;
+    }
+  }
   ident::AddGaussianNoise(y, options.noise_sd, options.excitation.seed);
   std::vector<double> time(u.size());
   for (std::size_t k = 0; k < time.size(); ++k) time[k] = static_cast<double>(k) * Ts;
