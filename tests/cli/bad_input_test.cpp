@@ -5,10 +5,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <regex>
 #include <sstream>
 #include <string>
 
@@ -23,6 +23,22 @@ using identune::testing::Slurp;
 std::string Trim(std::string s) {
   const auto a = s.find_first_not_of(' '), b = s.find_last_not_of(' ');
   return a == std::string::npos ? std::string() : s.substr(a, b - a + 1);
+}
+
+// Whether the text holds "nan", "inf" or "infinity" as a word, in any case ("dominant"
+// does not count).
+bool HasNonFiniteWord(const std::string& text) {
+  std::string word;
+  for (std::size_t i = 0; i <= text.size(); ++i) {
+    const char c = i < text.size() ? text[i] : ' ';
+    if (std::isalnum(static_cast<unsigned char>(c))) {
+      word += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+      continue;
+    }
+    if (word == "nan" || word == "inf" || word == "infinity") return true;
+    word.clear();
+  }
+  return false;
 }
 
 TEST(BadInputCorpus, EveryCaseGivesItsExitCodeAndMessage) {
@@ -61,9 +77,7 @@ TEST(BadInputCorpus, EveryCaseGivesItsExitCodeAndMessage) {
             << arguments << " wrote " << name;
       }
     }
-    static const std::regex kNonFinite("\\b(nan|inf|infinity)\\b", std::regex::icase);
-    EXPECT_FALSE(std::regex_search(text, kNonFinite))
-        << arguments << " printed a non-finite number";
+    EXPECT_FALSE(HasNonFiniteWord(text)) << arguments << " printed a non-finite number";
     fs::remove_all(out);
     ++cases;
   }
