@@ -30,7 +30,7 @@ add_executable(identune
   src/report.cpp
   src/report_assets.cpp
   src/sha256.cpp
-  src/commands/columns.cpp
+  src/commands/options.cpp
   src/commands/analyze.cpp
   src/commands/data.cpp
   src/commands/fit.cpp

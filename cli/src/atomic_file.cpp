@@ -60,6 +60,15 @@ void InstallInterruptHandlers() {
   ::sigaction(SIGTERM, &action, nullptr);
 }
 
+void RefuseToReplace(const std::filesystem::path& path, bool replace) {
+  if (path.empty() || replace) return;
+  std::error_code error;
+  if (std::filesystem::is_regular_file(path, error)) {
+    throw InvalidInput(fmt::format("{}: exists; give --force to replace it, or --out another file",
+                                   path.string()));
+  }
+}
+
 void WriteFileAtomically(const std::filesystem::path& path, std::string_view content) {
   std::error_code error;
   const auto status = std::filesystem::status(path, error);

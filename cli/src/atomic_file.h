@@ -14,6 +14,12 @@ namespace identune::cli {
 /// the path is a folder, or the disk is full.
 void WriteFileAtomically(const std::filesystem::path& path, std::string_view content);
 
+/// Called by a command before it starts its work: an existing regular file at `path` is
+/// replaced only when the command was told so (`replace`, its --force). Devices and pipes are
+/// written in place, not replaced, so they need no --force. An empty path (no --out) passes.
+/// @throws identune::InvalidInput "<path>: exists; give --force to replace it, ...".
+void RefuseToReplace(const std::filesystem::path& path, bool replace);
+
 /// SIGINT and SIGTERM remove the temporary file being written (if any) and exit with
 /// 128 + the signal (130, 143): an interrupted command leaves no partial file.
 void InstallInterruptHandlers();

@@ -25,8 +25,7 @@ std::string FormatCsv(const std::vector<CsvColumn>& columns) {
   for (std::size_t r = 0; r < rows; ++r) {
     for (std::size_t c = 0; c < columns.size(); ++c) {
       if (c > 0) out.push_back(',');
-      fmt::format_to(std::back_inserter(out), "{:.{}g}", columns[c].values[r],
-                     columns[c].significant_digits);
+      fmt::format_to(std::back_inserter(out), "{}", columns[c].values[r]);
     }
     out.push_back('\n');
   }

@@ -1,5 +1,7 @@
 // Writes sampled signals as the CSV that ident's reader reads back: a header row of
-// column names, then one row per sample, comma-separated, '\n' line ends.
+// column names, then one row per sample, comma-separated, '\n' line ends. Each number is
+// fmt's shortest text that reads back to the same double, so a file written and read again
+// gives bit-identical samples.
 #pragma once
 
 #include <span>
@@ -11,7 +13,6 @@ namespace identune::cli {
 struct CsvColumn {
   std::string name;
   std::span<const double> values;
-  int significant_digits = 10;  ///< enough for any measurement, short enough to ship
 };
 
 /// All columns must have the same length. The text is built in memory and written by the

@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <iterator>
+#include <string_view>
 
 #include "identune/analysis/error.h"
 
@@ -83,6 +85,61 @@ std::vector<double> RequireNumberArray(const nlohmann::json& object, const std::
     values.push_back(element.get<double>());
   }
   return values;
+}
+
+namespace {
+
+void AppendJson(const nlohmann::json& value, int indent, int depth, fmt::memory_buffer& out) {
+  const auto append = [&out](std::string_view text) { out.append(text); };
+  const auto newline = [&](int level) {
+    if (indent < 0) return;
+    out.push_back('\n');
+    for (int i = 0; i < indent * level; ++i) out.push_back(' ');
+  };
+  switch (value.type()) {
+    case nlohmann::json::value_t::object: {
+      if (value.empty()) return append("{}");
+      out.push_back('{');
+      bool first = true;
+      for (const auto& [key, element] : value.items()) {
+        if (!first) out.push_back(',');
+        first = false;
+        newline(depth + 1);
+        append(nlohmann::json(key).dump());
+        append(indent < 0 ? ":" : ": ");
+        AppendJson(element, indent, depth + 1, out);
+      }
+      newline(depth);
+      return append("}");
+    }
+    case nlohmann::json::value_t::array: {
+      if (value.empty()) return append("[]");
+      out.push_back('[');
+      for (std::size_t i = 0; i < value.size(); ++i) {
+        if (i > 0) out.push_back(',');
+        newline(depth + 1);
+        AppendJson(value[i], indent, depth + 1, out);
+      }
+      newline(depth);
+      return append("]");
+    }
+    case nlohmann::json::value_t::number_float: {
+      const double number = value.get<double>();
+      if (!std::isfinite(number)) return append("null");
+      fmt::format_to(std::back_inserter(out), "{}", number);
+      return;
+    }
+    default:  // null, boolean, integers, strings: dump's text is already exact
+      return append(value.dump());
+  }
+}
+
+}  // namespace
+
+std::string FormatJson(const nlohmann::json& value, int indent) {
+  fmt::memory_buffer out;
+  AppendJson(value, indent, 0, out);
+  return fmt::to_string(out);
 }
 
 nlohmann::json FiniteOrNull(double value) {

@@ -25,6 +25,12 @@ double RequireNumber(const nlohmann::json& object, const std::string& key, std::
 std::vector<double> RequireNumberArray(const nlohmann::json& object, const std::string& key,
                                        std::string_view source);
 
+/// The JSON text of `value`, laid out as nlohmann's dump(indent) lays it out, with every
+/// floating-point number in fmt's shortest form that reads back to the same double (dump's
+/// Grisu2 round-trips but is not always shortest). Every file identune writes goes through
+/// this. A non-finite number is written as null.
+std::string FormatJson(const nlohmann::json& value, int indent = -1);
+
 /// The value, or null when it is absent or not finite: results never carry NaN or Inf.
 nlohmann::json FiniteOrNull(double value);
 nlohmann::json FiniteOrNull(const std::optional<double>& value);

@@ -71,7 +71,7 @@ std::string FormatDimensions(const design::MechanismDimensions& m) {
                             {"gamma_rad", m.gamma_rad},
                             {"pitch_mm", m.pitch_mm},
                             {"branch", m.other_branch ? "other" : "leading"}};
-  return o.dump(1) + "\n";
+  return FormatJson(o, 1) + "\n";
 }
 
 void ReadBoundsFile(const std::filesystem::path& path, design::SynthesisOptions& options) {

@@ -111,7 +111,7 @@ std::optional<double> RecordedSampleTime(const std::filesystem::path& path) {
 
 std::string FormatModel(const analysis::TransferFunction& g) {
   const nlohmann::json object = {{"num", g.num()}, {"den", g.den()}, {"delay_s", g.delay_s()}};
-  return object.dump() + "\n";
+  return FormatJson(object) + "\n";
 }
 
 }  // namespace identune::cli

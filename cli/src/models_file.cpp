@@ -147,7 +147,7 @@ std::string FormatModelsFile(const ModelsFileContent& content) {
     frequency["models"] = per_model;
     root["frequency_response"] = frequency;
   }
-  return root.dump(1) + "\n";
+  return FormatJson(root, 1) + "\n";
 }
 
 }  // namespace identune::cli

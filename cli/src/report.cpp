@@ -14,7 +14,7 @@ namespace {
 
 // JSON placed inside <script type="application/json">: "</" would end the element early.
 std::string ScriptSafe(const nlohmann::json& value) {
-  std::string text = value.dump();
+  std::string text = FormatJson(value);
   std::string out;
   out.reserve(text.size());
   for (std::size_t i = 0; i < text.size(); ++i) {

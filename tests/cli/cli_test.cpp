@@ -114,8 +114,8 @@ TEST_F(Cli, SimulatedRecordingReadsBackAndMatchesTheModel) {
       identune::analysis::TransferFunction({1778}, {1, 81.15, 1813}, 0.0188), 0.001);
   const auto y = identune::analysis::Simulate(plant, data.u());
   for (std::size_t k = 0; k < y.size(); ++k) {
-    // The file keeps 10 significant digits.
-    ASSERT_NEAR(data.y()[k], y[k], 1e-9 * std::max(1.0, std::abs(y[k]))) << k;
+    // Shortest round-trip text: the samples read back bit-identical to the simulation.
+    ASSERT_EQ(data.y()[k], y[k]) << k;
   }
   for (const double u : data.u()) {
     ASSERT_GE(u, 0.0);
@@ -578,7 +578,7 @@ TEST_F(Cli, MechanismAnalyzeSynthesizeAndTrackTheShippedTable1) {
   r = Run("mechanism synthesize --targets targets.csv --bounds bounds.json --out syn.json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json syn = ParseFile(folder_ / "syn.json");
-  // The profile's speeds carry 10 significant digits, so the design is recovered to ~1e-7.
+  // The targets are every 4th point of the profile, in round-trip text.
   EXPECT_NEAR(syn["r1"].get<double>(), 13.29, 1e-4);
   EXPECT_NEAR(syn["r3"].get<double>(), 84.85, 1e-4);
   // The other assembly branch is another motion.

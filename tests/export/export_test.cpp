@@ -199,7 +199,7 @@ TEST_F(Export, CompilesForACortexM4FWhenTheCrossCompilerIsPresent) {
   EXPECT_EQ(Shell(compile), 0) << Slurp(dir_ / "compile.txt");
 }
 
-TEST_F(Export, BadGainsAreRefusedAndAnExistingOutputIsReplacedWhole) {
+TEST_F(Export, BadGainsAreRefusedAndAnExistingOutputIsReplacedOnlyWithForce) {
   std::string err;
   Write("ti.json", R"({"Kp": 1, "Ti": 0, "Ts": 0.001})");
   EXPECT_EQ(Identune("export ti.json --out x.h", &err), 2);
@@ -225,7 +225,10 @@ TEST_F(Export, BadGainsAreRefusedAndAnExistingOutputIsReplacedWhole) {
 
   Write("x.h", "old content");
   Write("good.json", GainsJson(kPaperGains));
-  ASSERT_EQ(Identune("export good.json --out x.h"), 0);
+  EXPECT_EQ(Identune("export good.json --out x.h", &err), 2);
+  EXPECT_THAT(err, ::testing::HasSubstr("x.h: exists; give --force to replace it"));
+  EXPECT_EQ(Slurp(dir_ / "x.h"), "old content");
+  ASSERT_EQ(Identune("export good.json --out x.h --force"), 0);
   EXPECT_THAT(Slurp(dir_ / "x.h"), ::testing::StartsWith("/*"));
   // A different Ts recomputes the coefficients and says so.
   EXPECT_EQ(Identune("export good.json --Ts 0.002 --format json --out x.json", &err), 0);

@@ -146,7 +146,7 @@ AnalyzeStep Analyze(const AnalyzeOptions& options) {
   json step = closed ? StepJson(*closed) : json::object();
   step["without_controller"] = open ? StepJson(*open) : json(nullptr);
   root["step"] = step;
-  result.analysis_json = root.dump(1) + "\n";
+  result.analysis_json = FormatJson(root, 1) + "\n";
   std::string& table = result.table;
   fmt::format_to(std::back_inserter(table), "plant: G(s) = {}\n", FormatTransferFunction(plant));
   fmt::format_to(std::back_inserter(table), "  ultimate gain Ku {}, w180 {} rad/s, Tu {}\n",
@@ -213,6 +213,7 @@ AnalyzeStep Analyze(const AnalyzeOptions& options) {
 namespace {
 
 int RunAnalyze(const AnalyzeOptions& options) {
+  RefuseToReplace(options.out, options.force);
   const AnalyzeStep step = Analyze(options);
   if (!options.out.empty()) WriteFileAtomically(options.out, step.analysis_json);
   if (options.json) {
@@ -255,7 +256,7 @@ void AddAnalyzeCommand(CLI::App& app, Action& action) {
       ->add_option("--load-disturbance-time-s", options->load_disturbance_time_s,
                    "When the load disturbance starts [s]")
       ->check(kNonNegative);
-  command->add_option("--out", options->out, "Write analysis.json here");
+  AddOutputOptions(*command, options->out, options->force, "Write analysis.json here");
   command->add_flag("--json", options->json, "Print the JSON instead of the table");
   command->callback([&action, options, command] {
     options->sampled = command->count("--Ts") > 0;

@@ -30,6 +30,11 @@ std::string& CommandLine();
 extern const CLI::Validator kPositive;
 extern const CLI::Validator kNonNegative;
 
+/// --out FILE and --force (FILE may replace an existing file; without it the command
+/// refuses, see RefuseToReplace in atomic_file.h). Returns --out, for ->required().
+CLI::Option* AddOutputOptions(CLI::App& command, std::string& out, bool& force,
+                              const std::string& description);
+
 /// --time, --input, --output and --Ts: which CSV columns hold the recording. `Ts_option`
 /// renames --Ts where the command's own --Ts means the controller's (run: --data-Ts).
 void AddColumnOptions(CLI::App& command, ident::CsvOptions& options,

@@ -214,7 +214,7 @@ ExportStep Export(const ExportOptions& o) {
                    {"umax", FiniteOrNull(g.umax())}}},
                  {"provenance", provenance.object}};
     root["provenance"]["lines"] = provenance.lines;
-    output = root.dump(1) + "\n";
+    output = FormatJson(root, 1) + "\n";
   }
   step.text = std::move(output);
   step.Ts = Ts;
@@ -224,6 +224,7 @@ ExportStep Export(const ExportOptions& o) {
 namespace {
 
 int RunExport(const ExportOptions& o) {
+  RefuseToReplace(o.out, o.force);
   const ExportStep step = Export(o);
   if (!step.note.empty()) fmt::print(stderr, "identune: note: {}\n", step.note);
   WriteFileAtomically(o.out, step.text);
@@ -253,7 +254,7 @@ void AddExportCommand(CLI::App& app, Action& action) {
   c->add_option("--umax", o->umax, "Upper output limit (overrides the gains file)");
   c->add_option("--Tt", o->Tt, "Anti-windup tracking time [s] (default sqrt(Ti Td))")
       ->check(kPositive);
-  c->add_option("--out", o->out, "Output file (replaced atomically)")->required();
+  AddOutputOptions(*c, o->out, o->force, "Output file")->required();
   c->callback([&action, o] { action = [o] { return RunExport(*o); }; });
 }
 

@@ -92,6 +92,7 @@ struct FitCommandOptions {
   std::string initial = "estimate";
   ident::CsvOptions columns;
   std::string out;
+  bool force = false;
   bool json = false;
 };
 
@@ -117,6 +118,7 @@ void ParseRobustLoss(const std::string& text, ident::ProcessFitOptions& fit) {
 }
 
 int RunFit(const FitCommandOptions& options, const ident::ComparisonOptions& comparison_options) {
+  RefuseToReplace(options.out, options.force);
   std::vector<ident::IoData> data, validation;
   for (const std::string& file : options.files)
     data.push_back(ident::ReadCsv(file, options.columns));
@@ -183,7 +185,7 @@ void AddFitCommand(CLI::App& app, Action& action) {
       ->check(CLI::IsMember({"estimate", "steady", "rest"}))
       ->capture_default_str();
   AddColumnOptions(*command, options->columns);
-  command->add_option("--out", options->out, "Write models.json here");
+  AddOutputOptions(*command, options->out, options->force, "Write models.json here");
   command->add_flag("--json", options->json, "Print models.json instead of the table");
   command->callback([&action, options] {
     ident::ComparisonOptions comparison;

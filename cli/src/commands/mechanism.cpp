@@ -58,11 +58,13 @@ void AddBranchOption(CLI::App& command, std::string& branch) {
 
 struct AnalyzeMechanismOptions {
   std::string dims, out, branch;
+  bool force = false;
   double input_rpm = 60.0;
   int points = 360;
 };
 
 int RunAnalyzeMechanism(const AnalyzeMechanismOptions& o) {
+  RefuseToReplace(o.out, o.force);
   const design::MechanismDimensions m = ReadDims(o.dims, o.branch);
   RequireAssembly(m, o.dims);
   const double w = o.input_rpm * kRpmToRadPerS;
@@ -101,12 +103,14 @@ int RunAnalyzeMechanism(const AnalyzeMechanismOptions& o) {
 
 struct SynthesizeOptions {
   std::string targets, bounds, out;
+  bool force = false;
   int starts = 32;
   std::uint64_t seed = 1;
   bool other_branch = false;
 };
 
 int RunSynthesize(const SynthesizeOptions& o) {
+  RefuseToReplace(o.out, o.force);
   const std::vector<design::SpeedTarget> targets = ReadTargetsFile(o.targets);
   design::SynthesisOptions options;
   if (!o.bounds.empty()) ReadBoundsFile(o.bounds, options);
@@ -141,6 +145,7 @@ int RunSynthesize(const SynthesizeOptions& o) {
 
 struct TrackOptions {
   std::string dims, model, pid, out, branch;
+  bool force = false;
   std::optional<int> order;
   double input_rpm = 60.0, gear_ratio = 10.0, Ts = 0.001, speed_scale = 1.0;
   int cycles = 2;
@@ -162,6 +167,7 @@ std::vector<double> ScrewSpeed(const design::MechanismDimensions& m,
 }
 
 int RunTrack(const TrackOptions& o) {
+  RefuseToReplace(o.out, o.force);
   const design::MechanismDimensions m = ReadDims(o.dims, o.branch);
   RequireAssembly(m, o.dims);
   const analysis::TransferFunction plant = ReadModelFile(o.model, o.order);
@@ -227,7 +233,7 @@ void AddMechanismCommand(CLI::App& app, Action& action) {
   analyze->add_option("--points", a->points, "Input angles per revolution")
       ->check(CLI::Range(4, 1000000))
       ->capture_default_str();
-  analyze->add_option("--out", a->out, "PROFILE.csv")->required();
+  AddOutputOptions(*analyze, a->out, a->force, "PROFILE.csv")->required();
   AddBranchOption(*analyze, a->branch);
   analyze->callback([&action, a] { action = [a] { return RunAnalyzeMechanism(*a); }; });
 
@@ -242,7 +248,7 @@ void AddMechanismCommand(CLI::App& app, Action& action) {
   synthesize->add_option("--seed", s->seed, "Seed of the starts")->capture_default_str();
   synthesize->add_flag("--other-branch", s->other_branch,
                        "Synthesise on the other assembly branch (not the leading one)");
-  synthesize->add_option("--out", s->out, "DIMS.json")->required();
+  AddOutputOptions(*synthesize, s->out, s->force, "DIMS.json")->required();
   synthesize->callback([&action, s] { action = [s] { return RunSynthesize(*s); }; });
 
   auto t = std::make_shared<TrackOptions>();
@@ -265,7 +271,7 @@ void AddMechanismCommand(CLI::App& app, Action& action) {
   track->add_option("--speed-scale", t->speed_scale, "Motor rpm per model output unit")
       ->check(kPositive)
       ->capture_default_str();
-  track->add_option("--out", t->out, "TRACK.csv");
+  AddOutputOptions(*track, t->out, t->force, "TRACK.csv");
   AddBranchOption(*track, t->branch);
   track->callback([&action, t] { action = [t] { return RunTrack(*t); }; });
 }

@@ -16,9 +16,11 @@ namespace {
 
 struct ReportOptions {
   std::string models, gains, analysis, run, out;
+  bool force = false;
 };
 
 int RunReport(const ReportOptions& o) {
+  RefuseToReplace(o.out, o.force);
   ReportInputs in;
   in.models_json = ReadFile(o.models);
   in.gains_json = ReadFile(o.gains);
@@ -38,7 +40,7 @@ void AddReportCommand(CLI::App& app, Action& action) {
   c->add_option("--gains", o->gains, "gains.json (identune tune)")->required();
   c->add_option("--analysis", o->analysis, "analysis.json (identune analyze)")->required();
   c->add_option("--run", o->run, "run.json (identune run), for the provenance section");
-  c->add_option("--out", o->out, "report.html to write")->required();
+  AddOutputOptions(*c, o->out, o->force, "report.html to write")->required();
   c->callback([&action, o] { action = [o] { return RunReport(*o); }; });
 }
 

@@ -167,10 +167,10 @@ int RunMainJob(RunOptions o) {
                    "report.html", "run.json"}},
                  {"steps", steps}};
   WriteFileAtomically(report, BuildReport({fit.models_json, tuned.gains_json,
-                                           analysed.analysis_json, record.dump(1)}));
+                                           analysed.analysis_json, FormatJson(record, 1)}));
   clock.Done("report");
   record["steps"] = steps;
-  WriteFileAtomically(run, record.dump(1) + "\n");
+  WriteFileAtomically(run, FormatJson(record, 1) + "\n");
 
   // The summary.
   const json g = json::parse(tuned.gains_json), an = json::parse(analysed.analysis_json);

@@ -27,6 +27,7 @@ struct SimulateOptions {
   std::optional<int> order;
   std::string input;
   std::string out;
+  bool force = false;
   ident::ExcitationOptions excitation;
   std::string levels = "0:5";
   double noise_sd = 0.0;
@@ -49,6 +50,7 @@ void ParseLevels(const std::string& text, ident::ExcitationOptions& excitation) 
 }
 
 int RunSimulate(SimulateOptions options) {
+  RefuseToReplace(options.out, options.force);
   const analysis::TransferFunction g = ReadModelFile(options.model, options.order);
   std::vector<double> u;
   double Ts = options.excitation.Ts;
@@ -79,8 +81,14 @@ int RunSimulate(SimulateOptions options) {
   }
   ident::AddGaussianNoise(y, options.noise_sd, options.excitation.seed);
   std::vector<double> time(u.size());
-  for (std::size_t k = 0; k < time.size(); ++k) time[k] = static_cast<double>(k) * Ts;
-  WriteFileAtomically(options.out, FormatCsv({{"time", time, 12}, {"u", u}, {"y", y}}));
+  // With a whole sampling rate (Ts = 1 ms: 1000 Hz), k / rate is the double nearest the
+  // decimal time and prints short ("0.009", where 9 * 0.001 prints "0.009000000000000001").
+  const double rate = std::round(1.0 / Ts);
+  const bool whole_rate = std::abs(rate * Ts - 1.0) < 1e-12;
+  for (std::size_t k = 0; k < time.size(); ++k) {
+    time[k] = whole_rate ? static_cast<double>(k) / rate : static_cast<double>(k) * Ts;
+  }
+  WriteFileAtomically(options.out, FormatCsv({{"time", time}, {"u", u}, {"y", y}}));
   fmt::print(stderr, "wrote {}: {} samples at Ts {} s\n", options.out, u.size(), Ts);
   return kSuccess;
 }
@@ -102,7 +110,7 @@ void AddSimulateCommand(CLI::App& app, Action& action) {
                    "steps (multi-level random steps), prbs (maximum-length binary sequence) or a "
                    "CSV file whose input column drives the model")
       ->required();
-  command->add_option("--out", options->out, "Output CSV (time,u,y)")->required();
+  AddOutputOptions(*command, options->out, options->force, "Output CSV (time,u,y)")->required();
   command->add_option("--Ts", options->excitation.Ts, "Sample time [s] of steps/prbs")
       ->check(kPositive)
       ->capture_default_str();

@@ -38,6 +38,7 @@ struct TuneOptions {
   bool no_polish = false;
   bool compare_paper = false;
   std::string out;
+  bool force = false;  ///< --force: out may replace an existing file
   bool json = false;
   bool Ts_given = false;
   bool progress = true;  ///< draw the progress bar (on a terminal)
@@ -63,6 +64,7 @@ struct AnalyzeOptions {
   double load_disturbance = 0.0;
   double load_disturbance_time_s = 0.0;
   std::string out;
+  bool force = false;  ///< --force: out may replace an existing file
   bool json = false;
   bool sampled = false;  ///< --Ts given: analyse the sampled loop too
 };
@@ -80,6 +82,7 @@ struct ExportOptions {
   std::string prefix = "identune";
   std::optional<double> umin, umax, Tt;
   std::string out;
+  bool force = false;  ///< --force: out may replace an existing file
 };
 struct ExportStep {
   std::string text;  ///< the header or the JSON

@@ -273,7 +273,7 @@ TuneStep Tune(TuneOptions o) {
                    {"file", o.model_name.empty() ? o.model : o.model_name}};
   root["per_model"] = per_model;
   root["warnings"] = warnings;
-  step.gains_json = root.dump(1) + "\n";
+  step.gains_json = FormatJson(root, 1) + "\n";
   std::string& table = step.table;
   fmt::format_to(std::back_inserter(table),
                  "tuned refined PID (GA {} x {}, seed {}, {} evaluations, {:.2f} s{}):\n",
@@ -326,6 +326,7 @@ TuneStep Tune(TuneOptions o) {
 namespace {
 
 int RunTune(const TuneOptions& o) {
+  RefuseToReplace(o.out, o.force);
   const TuneStep step = Tune(o);
   if (!step.feasible) {
     fmt::print(stderr, "identune: {}\n", step.message);
@@ -412,7 +413,7 @@ void AddTuneCommand(CLI::App& app, Action& action) {
   c->add_flag("--no-polish", o->no_polish, "Skip the local polish after the GA");
   c->add_flag("--compare-paper", o->compare_paper,
               "Add the paper's Table 3 gains to the baselines");
-  c->add_option("--out", o->out, "Write gains.json here");
+  AddOutputOptions(*c, o->out, o->force, "Write gains.json here");
   c->add_flag("--json", o->json, "Print the JSON instead of the table");
   c->callback([&action, o, c] {
     o->Ts_given = c->count("--Ts") > 0;

@@ -1,3 +1,4 @@
+// Options and checks shared by the subcommands (declared in commands.h).
 #include <cmath>
 #include <string>
 
@@ -22,6 +23,12 @@ CLI::Validator NumberCheck(const char* rule, bool (*accept)(double)) {
 
 const CLI::Validator kPositive = NumberCheck("> 0", [](double v) { return v > 0.0; });
 const CLI::Validator kNonNegative = NumberCheck(">= 0", [](double v) { return v >= 0.0; });
+
+CLI::Option* AddOutputOptions(CLI::App& command, std::string& out, bool& force,
+                              const std::string& description) {
+  command.add_flag("--force", force, "Replace --out if it exists (atomically)");
+  return command.add_option("--out", out, description);
+}
 
 void AddColumnOptions(CLI::App& command, ident::CsvOptions& options, const char* Ts_option) {
   command.add_option("--time", options.time_column, "Name of the time column [s]")
