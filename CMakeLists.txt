@@ -33,6 +33,7 @@ add_subdirectory(cli)
 if(IDENTUNE_BUILD_FUZZ)
   add_subdirectory(fuzz)
 endif()
+include(cmake/Tidy.cmake)
 
 if(IDENTUNE_BUILD_TESTS)
   enable_testing()

@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # The README's test command: installs what is missing, builds and runs the whole suite in
-# the release preset, then again under AddressSanitizer + UndefinedBehaviorSanitizer.
+# the release preset, runs clang-tidy on the libraries and the CLI (when clang-tidy is
+# installed; it is on a fresh machine), runs the suite again under AddressSanitizer +
+# UndefinedBehaviorSanitizer, then each fuzz target for a fixed number of inputs.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/common.sh
@@ -13,6 +15,14 @@ for preset in release asan-ubsan; do
   cmake --preset "$preset" >/dev/null
   cmake --build --preset "$preset" -j "$jobs"
   ctest --preset "$preset" -j "$jobs"
+  if [ "$preset" = release ]; then
+    if command -v clang-tidy >/dev/null; then
+      echo "=== tidy (no findings allowed on analysis/ ident/ design/ cli/) ==="
+      cmake --build --preset tidy
+    else
+      echo "=== tidy: skipped, clang-tidy is not installed ==="
+    fi
+  fi
 done
 echo "=== fuzz (a short, fixed number of runs per target; scripts/fuzz.sh runs longer) ==="
 identune_build_fuzz

@@ -8,10 +8,11 @@ double BisectFrequency(const std::function<bool(double)>& above, double a, doubl
   const bool at_a = above(a);
   for (int i = 0; i < 200 && b - a > 1e-15 * b; ++i) {
     const double m = std::sqrt(a * b);
-    if (above(m) == at_a)
+    if (above(m) == at_a) {
       a = m;
-    else
+    } else {
       b = m;
+    }
   }
   return 0.5 * (a + b);
 }

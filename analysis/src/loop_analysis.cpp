@@ -73,16 +73,18 @@ Factored Factor(const TransferFunction& loop) {
     return TransferFunction({1.0}, p).Poles();
   };
   for (const auto& z : roots(num)) {
-    if (AtOrigin(z, scale))
+    if (AtOrigin(z, scale)) {
       ++f.origin_zeros;
-    else
+    } else {
       f.zeros.push_back(z);
+    }
   }
   for (const auto& p : roots(den)) {
-    if (AtOrigin(p, scale))
+    if (AtOrigin(p, scale)) {
       ++f.origin_poles;
-    else
+    } else {
       f.poles.push_back(p);
+    }
   }
   // Expected phase at w -> 0+: -90 degrees per net integrator, and -180 more for a negative
   // low-frequency gain (the sign of the product of the remaining factors at s = 0).
@@ -231,8 +233,9 @@ Margins ComputeMargins(const Response& f, const std::vector<double>& w) {
       m.phase_margin_deg = c.phase_margin_deg;
       m.gain_crossover_rad_per_s = c.frequency_rad_per_s;
     }
-    if (!m.delay_margin_s || c.delay_margin_s < *m.delay_margin_s)
+    if (!m.delay_margin_s || c.delay_margin_s < *m.delay_margin_s) {
       m.delay_margin_s = c.delay_margin_s;
+    }
   }
   return m;
 }
@@ -368,10 +371,12 @@ LoopAnalysis AnalyzeSampledLoop(const SampledPlant& plant, const DiscreteFilter&
   if (controller.num.empty() || controller.den.empty() || controller.den.front() == 0.0) {
     throw InvalidInput("discrete controller needs coefficients and den[0] != 0");
   }
-  for (const double c : controller.num)
+  for (const double c : controller.num) {
     if (!std::isfinite(c)) throw InvalidInput("discrete controller coefficient is not finite");
-  for (const double c : controller.den)
+  }
+  for (const double c : controller.den) {
     if (!std::isfinite(c)) throw InvalidInput("discrete controller coefficient is not finite");
+  }
   const double Ts = plant.Ts();
   Response r;
   std::vector<std::complex<double>> controller_poles;
@@ -379,7 +384,8 @@ LoopAnalysis AnalyzeSampledLoop(const SampledPlant& plant, const DiscreteFilter&
       RootsAtOne(controller.den, &controller_poles) - RootsAtOne(controller.num, nullptr);
   for (const auto& p : controller_poles) r.unstable_poles += std::abs(p) > 1.0 + 1e-12 ? 1 : 0;
   const Eigen::VectorXcd eigenvalues =
-      plant.Phi().size() == 0 ? Eigen::VectorXcd() : Eigen::VectorXcd(plant.Phi().eigenvalues());
+      plant.Phi().size() == 0 ? Eigen::VectorXcd()
+                              : static_cast<Eigen::VectorXcd>(plant.Phi().eigenvalues());
   for (Eigen::Index i = 0; i < eigenvalues.size(); ++i) {
     const std::complex<double> p = eigenvalues(i);
     if (std::abs(p - 1.0) < 1e-9) {
@@ -421,8 +427,9 @@ LoopAnalysis AnalyzeSampledLoop(const SampledPlant& plant, const DiscreteFilter&
       (first * std::pow(std::complex<double>(0.0, w.front() * Ts), r.integrators)).real();
   const double expected = -r.integrators * kPi / 2.0 - (low_sign < 0.0 ? kPi : 0.0);
   table[0] = std::arg(first) + 2.0 * kPi * std::round((expected - std::arg(first)) / (2.0 * kPi));
-  for (std::size_t i = 1; i < w.size(); ++i)
+  for (std::size_t i = 1; i < w.size(); ++i) {
     table[i] = table[i - 1] + turn(value(w[i - 1]), value(w[i]));
+  }
   r.phase = [w, table, value, turn](double x) {
     auto it = std::upper_bound(w.begin(), w.end(), x);
     const std::size_t i = it == w.begin() ? 0 : static_cast<std::size_t>(it - w.begin()) - 1;

@@ -54,22 +54,23 @@ void Simulate(const SampledPlant& plant, std::span<const double> u, std::span<do
         fmt::format("initial state has {} entries, the plant {} states", initial.x.size(), n));
   }
   // Row-major copies: phi[i*n + j] = Phi(i, j).
-  constexpr int kStack = 8;
+  constexpr std::size_t kStack = 8;
   std::array<double, kStack * kStack> phi_stack{};
   std::array<double, kStack * 5> vec_stack{};
   std::vector<double> heap;
   double* phi = phi_stack.data();
   double* vec = vec_stack.data();
-  if (n > kStack) {
+  const auto stride = static_cast<std::ptrdiff_t>(n);
+  if (stride > static_cast<std::ptrdiff_t>(kStack)) {
     heap.resize(static_cast<std::size_t>(n) * n + 5 * static_cast<std::size_t>(n));
     phi = heap.data();
     vec = heap.data() + static_cast<std::ptrdiff_t>(n) * n;
   }
   double* gamma_a = vec;
   double* gamma_b = vec + n;
-  double* c = vec + 2 * n;
-  double* x = vec + 3 * n;
-  double* next = vec + 4 * n;
+  double* c = vec + 2 * stride;
+  double* x = vec + 3 * stride;
+  double* next = vec + 4 * stride;
   for (int i = 0; i < n; ++i) {
     for (int j = 0; j < n; ++j) phi[i * n + j] = plant.Phi()(i, j);
     gamma_a[i] = plant.Gamma_a()(i);
@@ -104,8 +105,9 @@ PlantStepper::PlantStepper(const SampledPlant& plant, const InitialState& initia
     throw InvalidInput("a biproper plant without deadtime in a sampled loop is an algebraic loop");
   }
   x_.assign(static_cast<std::size_t>(n), 0.0);
-  for (int i = 0; i < n && initial.x.size() != 0; ++i)
+  for (int i = 0; i < n && initial.x.size() != 0; ++i) {
     x_[static_cast<std::size_t>(i)] = initial.x(i);
+  }
   next_.resize(x_.size());
   ring_.assign(static_cast<std::size_t>(plant.delay_samples()) + 1, initial.u_before);
 }
@@ -118,8 +120,9 @@ double PlantStepper::Past(std::ptrdiff_t j) const {
 double PlantStepper::Output() const {
   const std::ptrdiff_t d = plant_->delay_samples();
   double y = 0.0;
-  for (std::size_t i = 0; i < x_.size(); ++i)
+  for (std::size_t i = 0; i < x_.size(); ++i) {
     y += plant_->C()(static_cast<Eigen::Index>(i)) * x_[i];
+  }
   if (plant_->D() != 0.0) {
     y += plant_->D() * (plant_->fractional_delay_s() > 0.0 ? Past(k_ - d - 1) : Past(k_ - d));
   }
@@ -133,8 +136,9 @@ void PlantStepper::Advance(double u) {
   const auto n = static_cast<Eigen::Index>(x_.size());
   for (Eigen::Index i = 0; i < n; ++i) {
     double value = plant_->Gamma_a()(i) * u_old + plant_->Gamma_b()(i) * u_new;
-    for (Eigen::Index j = 0; j < n; ++j)
+    for (Eigen::Index j = 0; j < n; ++j) {
       value += plant_->Phi()(i, j) * x_[static_cast<std::size_t>(j)];
+    }
     next_[static_cast<std::size_t>(i)] = value;
   }
   x_.swap(next_);

@@ -18,7 +18,7 @@ StateSpace Realise(const TransferFunction& g) {
   ss.B = Eigen::VectorXd::Zero(n);
   ss.C.resize(n);
   for (int i = 0; i < n; ++i) {
-    const auto next = static_cast<std::size_t>(i + 1);
+    const auto next = static_cast<std::size_t>(i) + 1;
     ss.A(0, i) = -den[next];
     ss.C(i) = num[next] - ss.D * den[next];
     if (i + 1 < n) ss.A(i + 1, i) = 1.0;

@@ -33,8 +33,9 @@ std::optional<double> FirstCrossing(std::span<const double> y, double Ts, double
 StepInfo ComputeStepInfo(std::span<const double> y, double Ts, double final_value,
                          double settling_band) {
   if (y.empty()) throw InvalidInput("step response has no samples");
-  if (!std::isfinite(Ts) || Ts <= 0.0)
+  if (!std::isfinite(Ts) || Ts <= 0.0) {
     throw InvalidInput(fmt::format("Ts {} s is not positive", Ts));
+  }
   if (!std::isfinite(final_value) || final_value == 0.0) {
     throw InvalidInput(fmt::format("final value {} is not a finite non-zero number", final_value));
   }

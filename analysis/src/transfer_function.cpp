@@ -73,11 +73,11 @@ std::vector<std::complex<double>> Roots(const std::vector<double>& p) {
   if (n <= 0) return {};
   Eigen::MatrixXd companion = Eigen::MatrixXd::Zero(n, n);
   for (int i = 0; i < n; ++i) {
-    companion(0, i) = -p[static_cast<std::size_t>(i + 1)] / p.front();
+    companion(0, i) = -p[static_cast<std::size_t>(i) + 1] / p.front();
     if (i + 1 < n) companion(i + 1, i) = 1.0;
   }
   const Eigen::EigenSolver<Eigen::MatrixXd> solver(companion, /*computeEigenvectors=*/false);
-  const Eigen::VectorXcd values = solver.eigenvalues();
+  const Eigen::VectorXcd& values = solver.eigenvalues();
   return {values.data(), values.data() + values.size()};
 }
 

@@ -30,8 +30,9 @@ std::string FormatComparison(const ident::Comparison& c, const std::vector<ident
     add("\norder {}{}: {}\n", m.fit.model.order(), i == c.selected_index ? " (recommended)" : "",
         FormatTransferFunction(m.fit.model.ToTransferFunction()));
     std::string parameters;
-    for (const auto& p : m.fit.parameters)
+    for (const auto& p : m.fit.parameters) {
       parameters += fmt::format("  {} {}", p.name, PlusMinus(p.value, p.stddev));
+    }
     add("  parameters:{}\n", parameters);
     for (std::size_t e = 0; e < m.fit.experiments.size(); ++e) {
       const auto& x = m.fit.experiments[e];

@@ -5,6 +5,7 @@
 #include <malloc.h>
 
 #include <CLI/CLI.hpp>
+#include <cstdio>
 #include <exception>
 #include <string>
 
@@ -13,8 +14,10 @@
 #include "exit_codes.h"
 #include "identune/analysis/error.h"
 
-int main(int argc, char** argv) {
-  using namespace identune::cli;
+namespace identune::cli {
+namespace {
+
+int Main(int argc, char** argv) {
   // Fits of long records allocate and free Jacobians of many MB per solver stage. Keep
   // freed memory in the heap for reuse instead of returning it to the system: touching
   // fresh pages is what made long fits slow (see README, Performance).
@@ -47,21 +50,35 @@ int main(int argc, char** argv) {
     fmt::print(stderr, "identune: {}\n", e.what());
     fmt::print(stderr, "Run 'identune --help' or 'identune COMMAND --help' for usage.\n");
     return kUsageError;
-  } catch (const identune::InvalidInput& e) {
+  } catch (const InvalidInput& e) {
     // Validation inside a subcommand's parse callback (e.g. a model file named there).
     fmt::print(stderr, "identune: {}\n", e.what());
     return kInvalidInput;
   }
   try {
     return action();
-  } catch (const identune::InvalidInput& e) {
+  } catch (const InvalidInput& e) {
     fmt::print(stderr, "identune: {}\n", e.what());
     return kInvalidInput;
-  } catch (const identune::FileError& e) {
+  } catch (const FileError& e) {
     fmt::print(stderr, "identune: {}\n", e.what());
     return kInvalidInput;
   } catch (const std::exception& e) {
     fmt::print(stderr, "identune: internal error: {}\n", e.what());
     return kInternalError;
+  }
+}
+
+}  // namespace
+}  // namespace identune::cli
+
+int main(int argc, char** argv) {
+  // Whatever escapes Main (an allocation failure while the commands are declared, say) is
+  // still a one-line message and the internal-error exit code, never an abort.
+  try {
+    return identune::cli::Main(argc, argv);
+  } catch (...) {
+    std::fputs("identune: internal error\n", stderr);
+    return identune::cli::kInternalError;
   }
 }

@@ -21,8 +21,9 @@ constexpr std::array<const char*, 6> kLengths = {"r1", "r2", "r3", "r4", "r5", "
 double ParseNumber(std::string_view cell, std::string_view source, std::size_t line,
                    const char* column) {
   while (!cell.empty() && (cell.front() == ' ' || cell.front() == '\t')) cell.remove_prefix(1);
-  while (!cell.empty() && (cell.back() == ' ' || cell.back() == '\t' || cell.back() == '\r'))
+  while (!cell.empty() && (cell.back() == ' ' || cell.back() == '\t' || cell.back() == '\r')) {
     cell.remove_suffix(1);
+  }
   double value = 0.0;
   const auto r = std::from_chars(cell.data(), cell.data() + cell.size(), value);
   if (r.ec != std::errc() || r.ptr != cell.data() + cell.size() || !std::isfinite(value)) {
@@ -40,8 +41,9 @@ design::MechanismDimensions ParseDimensions(std::string_view text, std::string_v
                   source);
   design::MechanismDimensions m;
   double* fields[] = {&m.r1, &m.r2, &m.r3, &m.r4, &m.r5, &m.r6};
-  for (std::size_t i = 0; i < kLengths.size(); ++i)
+  for (std::size_t i = 0; i < kLengths.size(); ++i) {
     *fields[i] = RequireNumber(o, kLengths[i], source);
+  }
   if (o.contains("gamma_rad")) m.gamma_rad = RequireNumber(o, "gamma_rad", source);
   if (o.contains("pitch_mm")) m.pitch_mm = RequireNumber(o, "pitch_mm", source);
   if (o.contains("branch")) {
@@ -88,11 +90,13 @@ void ReadBoundsFile(const std::filesystem::path& path, design::SynthesisOptions&
     }
     return design::DimensionBounds{v[0].get<double>(), v[1].get<double>()};
   };
-  for (std::size_t i = 0; i < kLengths.size(); ++i)
+  for (std::size_t i = 0; i < kLengths.size(); ++i) {
     if (o.contains(kLengths[i])) options.bounds[i] = pair(kLengths[i]);
+  }
   if (o.contains("gamma_rad")) options.gamma_bounds = pair("gamma_rad");
-  if (o.contains("gamma_rad_fixed"))
+  if (o.contains("gamma_rad_fixed")) {
     options.gamma_rad = RequireNumber(o, "gamma_rad_fixed", source);
+  }
   if (o.contains("pitch_mm")) options.pitch_mm = RequireNumber(o, "pitch_mm", source);
   if (o.contains("input_rpm")) options.input_rpm = RequireNumber(o, "input_rpm", source);
   std::string why;
@@ -124,13 +128,13 @@ std::vector<design::SpeedTarget> ReadTargetsFile(const std::filesystem::path& pa
       throw InvalidInput(
           fmt::format("{}:{}: expected two cells, q_rad and screw_rpm", source, number));
     }
-    const double q = ParseNumber(std::string_view(line).substr(0, comma), source, number, "q_rad");
+    const std::string_view row = line;
+    const double q = ParseNumber(row.substr(0, comma), source, number, "q_rad");
     if (q < 0.0 || q > 2.0 * std::numbers::pi) {
       throw InvalidInput(fmt::format("{}:{}: q_rad {} is outside one input revolution [0, 2 pi]",
                                      source, number, q));
     }
-    targets.push_back(
-        {q, ParseNumber(std::string_view(line).substr(comma + 1), source, number, "screw_rpm")});
+    targets.push_back({q, ParseNumber(row.substr(comma + 1), source, number, "screw_rpm")});
   }
   if (!header) throw InvalidInput(fmt::format("{}: empty: expected q_rad,screw_rpm", source));
   return targets;

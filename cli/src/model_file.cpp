@@ -104,8 +104,9 @@ std::optional<double> RecordedSampleTime(const std::filesystem::path& path) {
   const nlohmann::json object = ParseJsonObject(ReadFile(path), path.string());
   if (!object.contains("data") || !object["data"].is_object()) return std::nullopt;
   const double Ts = RequireNumber(object["data"], "Ts_s", path.string() + ": data");
-  if (!(Ts > 0.0))
+  if (!(Ts > 0.0)) {
     throw InvalidInput(fmt::format("{}: data: key 'Ts_s': {} is not positive", path.string(), Ts));
+  }
   return Ts;
 }
 

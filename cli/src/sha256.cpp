@@ -20,7 +20,7 @@ std::uint32_t Rotr(std::uint32_t x, int n) { return (x >> n) | (x << (32 - n)); 
 
 void Compress(std::array<std::uint32_t, 8>& h, const unsigned char* block) {
   std::array<std::uint32_t, 64> w{};
-  for (int i = 0; i < 16; ++i) {
+  for (std::size_t i = 0; i < 16; ++i) {
     w[i] = static_cast<std::uint32_t>(block[4 * i]) << 24 |
            static_cast<std::uint32_t>(block[4 * i + 1]) << 16 |
            static_cast<std::uint32_t>(block[4 * i + 2]) << 8 | block[4 * i + 3];
@@ -49,8 +49,9 @@ std::string Sha256Hex(std::string_view data) {
   std::array<std::uint32_t, 8> h = {0x6a09e667, 0xbb67ae85, 0x3c6ef372, 0xa54ff53a,
                                     0x510e527f, 0x9b05688c, 0x1f83d9ab, 0x5be0cd19};
   const std::size_t full = data.size() / 64 * 64;
-  for (std::size_t i = 0; i < full; i += 64)
+  for (std::size_t i = 0; i < full; i += 64) {
     Compress(h, reinterpret_cast<const unsigned char*>(data.data() + i));
+  }
   // Padding: 0x80, zeros, and the length in bits as a big-endian 64-bit number.
   std::array<unsigned char, 128> tail{};
   const std::size_t rest = data.size() - full;
@@ -58,9 +59,10 @@ std::string Sha256Hex(std::string_view data) {
   tail[rest & 63] = 0x80;  // rest < 64; the mask tells the compiler
   const std::size_t blocks = rest + 9 <= 64 ? 1 : 2;
   const std::uint64_t bits = static_cast<std::uint64_t>(data.size()) * 8;
-  for (int i = 0; i < 8; ++i)
+  for (int i = 0; i < 8; ++i) {
     tail[blocks * 64 - 1 - static_cast<std::size_t>(i)] =
         static_cast<unsigned char>(bits >> (8 * i));
+  }
   for (std::size_t b = 0; b < blocks; ++b) Compress(h, tail.data() + 64 * b);
   static constexpr char kHex[] = "0123456789abcdef";
   std::string out;

@@ -51,8 +51,9 @@ ClosedLoopResponse Run(const analysis::TransferFunction& plant, const ClosedLoop
   }
   bool constant = response.r.front() != 0.0;
   for (const double v : response.r) constant = constant && v == response.r.front();
-  if (constant)
+  if (constant) {
     response.step = analysis::ComputeStepInfo(response.y, options.Ts, response.r.front());
+  }
   return response;
 }
 

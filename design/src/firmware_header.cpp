@@ -26,8 +26,9 @@ bool ValidIdentifier(const std::string& s) {
 
 // A comment line must not close the comment early.
 std::string CommentSafe(std::string line) {
-  for (std::size_t at = line.find("*/"); at != std::string::npos; at = line.find("*/"))
+  for (std::size_t at = line.find("*/"); at != std::string::npos; at = line.find("*/")) {
     line.replace(at, 2, "* /");
+  }
   return line;
 }
 

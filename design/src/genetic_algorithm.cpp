@@ -51,8 +51,9 @@ std::vector<double> RankFitness(const std::vector<double>& costs, double pressur
       sum += 2.0 - pressure +
              2.0 * (pressure - 1.0) * static_cast<double>(i) / static_cast<double>(n - 1);
     }
-    for (std::size_t i = start; i < end; ++i)
+    for (std::size_t i = start; i < end; ++i) {
       fitness[order[i]] = sum / static_cast<double>(end - start);
+    }
     start = end;
   }
   return fitness;
@@ -100,15 +101,19 @@ bool GeneticOptions::IsValid(std::string* why) const {
   };
   if (population < 2) return fail(fmt::format("population {} is below 2", population));
   if (generations < 0) return fail(fmt::format("generations {} is negative", generations));
-  if (!(crossover >= 0.0 && crossover <= 1.0))
+  if (!(crossover >= 0.0 && crossover <= 1.0)) {
     return fail(fmt::format("crossover rate {} is not in [0, 1]", crossover));
-  if (!(mutation >= 0.0 && mutation <= 1.0))
+  }
+  if (!(mutation >= 0.0 && mutation <= 1.0)) {
     return fail(fmt::format("mutation rate {} is not in [0, 1]", mutation));
-  if (!(selective_pressure >= 1.0 && selective_pressure <= 2.0))
+  }
+  if (!(selective_pressure >= 1.0 && selective_pressure <= 2.0)) {
     return fail(fmt::format("selective pressure {} is not in [1, 2]", selective_pressure));
+  }
   if (bits < 2 || bits > 31) return fail(fmt::format("bits per variable {} is not in 2..31", bits));
-  if (elite < 0 || elite >= population)
+  if (elite < 0 || elite >= population) {
     return fail(fmt::format("elite {} is not in 0..population-1", elite));
+  }
   if (threads < 0) return fail(fmt::format("threads {} is negative", threads));
   return true;
 }
@@ -169,8 +174,9 @@ GeneticResult MinimiseGenetic(std::span<const double> lower, std::span<const dou
 
   analysis::Random random(options.seed);
   std::vector<Genome> population(n, Genome(variables));
-  for (Genome& g : population)
+  for (Genome& g : population) {
     for (std::uint32_t& w : g) w = static_cast<std::uint32_t>(random.Next() >> 32) & word_mask;
+  }
   std::vector<double> costs = evaluate(population);
   auto record = [&](int generation) {
     result.history.push_back(*std::min_element(costs.begin(), costs.end()));

@@ -64,8 +64,9 @@ LoopScreen::LoopScreen(const analysis::TransferFunction& plant, Loop loop, const
   for (const double c : plant.den()) scale = std::max(scale, std::abs(c));
   std::vector<double> features = {1.0 / range.Ti_max};
   if (plant.delay_s() > 0.0) features.push_back(1.0 / plant.delay_s());
-  for (const auto& z : plant.Zeros())
+  for (const auto& z : plant.Zeros()) {
     if (std::abs(z) > 1e-12 * scale) features.push_back(std::abs(z));
+  }
   // Exact integrators (trailing zero coefficients) are counted before root finding, which
   // would split a double one into +-1e-8 j.
   std::vector<double> den = plant.den();
@@ -110,8 +111,9 @@ LoopScreen::LoopScreen(const analysis::TransferFunction& plant, Loop loop, const
   } else {
     const double loop_gain_max = range.Kp_max * (1.0 + N);
     hi = 1e3 * *std::max_element(features.begin(), features.end());
-    for (int i = 0; i < 60 && loop_gain_max * std::abs(plant.Evaluate({0.0, hi})) >= 1e-3; ++i)
+    for (int i = 0; i < 60 && loop_gain_max * std::abs(plant.Evaluate({0.0, hi})) >= 1e-3; ++i) {
       hi *= 3.0;
+    }
   }
   if (!(hi > lo)) throw InvalidInput("the plant's features lie above the Nyquist frequency");
   const int count = static_cast<int>(std::ceil(std::log10(hi / lo) * kPointsPerDecade)) + 1;

@@ -21,7 +21,7 @@ detail::Dimensions<double> Plain(const MechanismDimensions& m) {
 }  // namespace
 
 double detail::BranchSign(const MechanismDimensions& m) {
-  detail::Pose<Taylor2<double>> pose;
+  detail::Pose<Taylor2<double>> pose{};
   const auto q = Taylor2<double>::Constant(0.0);
   double sign = 1.0;
   if (detail::SolvePose(Plain(m), q, 1.0, pose)) {
@@ -53,7 +53,7 @@ bool MechanismDimensions::IsValid(std::string* why) const {
 }
 
 std::optional<MechanismState> EvaluateMechanism(const MechanismDimensions& m, double q, double w) {
-  detail::Pose<Taylor2<double>> p;
+  detail::Pose<Taylor2<double>> p{};
   if (!detail::SolvePose(Plain(m), Taylor2<double>::Variable(q), detail::BranchSign(m), p)) {
     return std::nullopt;
   }
@@ -79,7 +79,7 @@ AssemblyCheck CheckAssembly(const MechanismDimensions& m, int points) {
   const double sign = detail::BranchSign(m);
   for (int i = 0; i < points; ++i) {
     const double q = 2.0 * std::numbers::pi * i / points;
-    detail::Pose<Taylor2<double>> p;
+    detail::Pose<Taylor2<double>> p{};
     if (!detail::SolvePose(Plain(m), Taylor2<double>::Constant(q), sign, p)) {
       a.assembles = false;
       a.first_failing_angle = q;

@@ -41,14 +41,15 @@ bool SolvePose(const Dimensions<S>& m, const T& q, double sign, Pose<T>& out) {
   using std::sin;
   using std::sqrt;
   const T ax = m.r2 * cos(q), ay = m.r2 * sin(q);
-  const T dx = ax + T::Constant(-m.r1), dy = ay;
+  const T dx = ax + T::Constant(-m.r1);
+  const T& dy = ay;  // the ground link lies along x
   const T d2 = dx * dx + dy * dy;
-  if (!(d2.v > S(0.0))) return false;
+  if (!(d2.v > static_cast<S>(0.0))) return false;
   const T dn = sqrt(d2);
   // d . e(q4) = (r4^2 + |d|^2 - r3^2)/(2 r4): cos(q4 - delta) = that / |d|.
-  const T k = (d2 + (m.r4 * m.r4 - m.r3 * m.r3)) / T::Constant(S(2.0) * m.r4);
+  const T k = (d2 + (m.r4 * m.r4 - m.r3 * m.r3)) / T::Constant(static_cast<S>(2.0) * m.r4);
   const T c = k / dn;
-  if (!(c.v < S(1.0) && c.v > S(-1.0))) return false;
+  if (!(c.v < static_cast<S>(1.0) && c.v > static_cast<S>(-1.0))) return false;
   const T delta = atan2(dy, dx);
   out.q4 = delta + (sign > 0 ? acos(c) : -acos(c));
   const T bx = T::Constant(m.r1) + m.r4 * cos(out.q4), by = m.r4 * sin(out.q4);
@@ -57,11 +58,11 @@ bool SolvePose(const Dimensions<S>& m, const T& q, double sign, Pose<T>& out) {
   const T px = T::Constant(m.r1) + m.r4 * cos(crank), py = m.r4 * sin(crank);
   const T h = T::Constant(m.r6) - py;
   const T reach = T::Constant(m.r5 * m.r5) - h * h;
-  if (!(reach.v > S(0.0))) return false;
+  if (!(reach.v > static_cast<S>(0.0))) return false;
   const T along = sqrt(reach);
   out.q5 = atan2(h, along);
   out.r7 = px + along;
-  out.phi = S(2.0 * std::numbers::pi / m.pitch_mm) * out.r7;
+  out.phi = static_cast<S>(2.0 * std::numbers::pi / m.pitch_mm) * out.r7;
   return true;
 }
 

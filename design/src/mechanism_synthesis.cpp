@@ -26,10 +26,11 @@ struct SpeedResidual {
   bool operator()(const J* x, J* residuals) const {
     const detail::Dimensions<J> m{x[0], x[1], x[2], x[3], x[4], x[5], x[6], pitch_mm};
     for (std::size_t i = 0; i < targets->size(); ++i) {
-      const auto q = detail::Taylor2<J>::Variable(J((*targets)[i].q_rad));
-      detail::Pose<detail::Taylor2<J>> pose;
+      const auto q = detail::Taylor2<J>::Variable(static_cast<J>((*targets)[i].q_rad));
+      detail::Pose<detail::Taylor2<J>> pose{};
       if (!detail::SolvePose(m, q, sign, pose)) return false;
-      residuals[i] = pose.phi.d * J(input_rpm) - J((*targets)[i].screw_rpm);
+      residuals[i] =
+          pose.phi.d * static_cast<J>(input_rpm) - static_cast<J>((*targets)[i].screw_rpm);
     }
     return true;
   }
@@ -58,18 +59,22 @@ bool SynthesisOptions::IsValid(std::string* why) const {
   };
   for (std::size_t i = 0; i < bounds.size(); ++i) {
     const auto& b = bounds[i];
-    if (!(std::isfinite(b.lower) && std::isfinite(b.upper) && b.lower > 0.0 && b.lower < b.upper))
+    if (!(std::isfinite(b.lower) && std::isfinite(b.upper) && b.lower > 0.0 && b.lower < b.upper)) {
       return fail(fmt::format("bounds of {}: [{}, {}] are not 0 < lower < upper", kNames[i],
                               b.lower, b.upper));
+    }
   }
   if (gamma_bounds && !(std::isfinite(gamma_bounds->lower) && std::isfinite(gamma_bounds->upper) &&
-                        gamma_bounds->lower < gamma_bounds->upper))
+                        gamma_bounds->lower < gamma_bounds->upper)) {
     return fail("bounds of gamma_rad are not finite with lower < upper");
+  }
   if (!std::isfinite(gamma_rad)) return fail("gamma_rad is not finite");
-  if (!(pitch_mm > 0.0) || !std::isfinite(pitch_mm))
+  if (!(pitch_mm > 0.0) || !std::isfinite(pitch_mm)) {
     return fail(fmt::format("pitch {} mm is not positive", pitch_mm));
-  if (!(input_rpm > 0.0) || !std::isfinite(input_rpm))
+  }
+  if (!(input_rpm > 0.0) || !std::isfinite(input_rpm)) {
     return fail(fmt::format("input speed {} rpm is not positive", input_rpm));
+  }
   if (starts < 1) return fail(fmt::format("starts {} is below 1", starts));
   return true;
 }
@@ -84,8 +89,9 @@ SynthesisResult SynthesizeMechanism(const std::vector<SpeedTarget>& targets,
                                    targets.size(), unknowns, o.gamma_bounds ? ", gamma" : ""));
   }
   for (const SpeedTarget& t : targets) {
-    if (!std::isfinite(t.q_rad) || !std::isfinite(t.screw_rpm))
+    if (!std::isfinite(t.q_rad) || !std::isfinite(t.screw_rpm)) {
       throw InvalidInput("a target angle or speed is not finite");
+    }
   }
   std::array<double, 7> lower{}, upper{};
   for (std::size_t i = 0; i < 6; ++i) {
@@ -156,10 +162,12 @@ SynthesisResult SynthesizeMechanism(const std::vector<SpeedTarget>& targets,
   const std::array<double, 7> x = {m.r1, m.r2, m.r3, m.r4, m.r5, m.r6, m.gamma_rad};
   for (std::size_t i = 0; i < unknowns; ++i) {
     const double tolerance = 1e-6 * (upper[i] - lower[i]);
-    if (x[i] <= lower[i] + tolerance)
+    if (x[i] <= lower[i] + tolerance) {
       best.active_bounds.push_back(fmt::format("{} at its lower bound {}", kNames[i], lower[i]));
-    if (x[i] >= upper[i] - tolerance)
+    }
+    if (x[i] >= upper[i] - tolerance) {
       best.active_bounds.push_back(fmt::format("{} at its upper bound {}", kNames[i], upper[i]));
+    }
   }
   for (const SpeedTarget& t : targets) {
     const auto s = EvaluateMechanism(m, t.q_rad, 1.0);

@@ -66,15 +66,18 @@ bool TuningOptions::IsValid(std::string* why) const {
     if (why != nullptr) *why = std::move(message);
     return false;
   };
-  if (!(ms_limit > 1.0) || !std::isfinite(ms_limit))
+  if (!(ms_limit > 1.0) || !std::isfinite(ms_limit)) {
     return fail(fmt::format("Ms limit {} is not above 1 (Ms >= 1 for every loop)", ms_limit));
+  }
   if (!(N > 0.0) || !std::isfinite(N)) return fail(fmt::format("N {} is not positive", N));
-  if (!(b_max > 0.0) || !std::isfinite(b_max))
+  if (!(b_max > 0.0) || !std::isfinite(b_max)) {
     return fail(fmt::format("b-max {} is not positive", b_max));
+  }
   for (const auto& [name, value] :
        {std::pair{"kp-max", kp_max}, std::pair{"ti-max", ti_max}, std::pair{"td-max", td_max}}) {
-    if (value && !(*value > 0.0 && std::isfinite(*value)))
+    if (value && !(*value > 0.0 && std::isfinite(*value))) {
       return fail(fmt::format("{} {} is not positive", name, *value));
+    }
   }
   return ga.IsValid(why);
 }
@@ -131,8 +134,9 @@ TuningResult TunePid(std::span<const analysis::TransferFunction> models,
   const std::vector<double> lower(4, 0.0);
   const std::vector<double> upper = {bounds.kp_max, bounds.ti_max, bounds.td_max, bounds.b_max};
   auto cost = [&](std::span<const double> x, int worker) {
-    for (std::size_t i = 0; i < 4; ++i)
+    for (std::size_t i = 0; i < 4; ++i) {
       if (!(x[i] > 0.0 && x[i] < upper[i])) return HUGE_VAL;
+    }
     for (const auto& c : contexts) {
       const LoopScreen::Verdict v = c->screen.Check(x[0], x[1], x[2]);
       if (!v.stable) return HUGE_VAL;
@@ -191,10 +195,12 @@ TuningResult TunePid(std::span<const analysis::TransferFunction> models,
     for (const auto& p : result.per_model) result.Ms = std::max(result.Ms, p.Ms);
     result.ms_active = result.Ms >= (1.0 - kActiveFraction) * options.ms_limit;
     for (std::size_t v = 0; v < 4; ++v) {
-      if (x[v] <= kActiveFraction * upper[v])
+      if (x[v] <= kActiveFraction * upper[v]) {
         result.active_bounds.push_back({kNames[v], false, 0.0});
-      if (x[v] >= (1.0 - kActiveFraction) * upper[v])
+      }
+      if (x[v] >= (1.0 - kActiveFraction) * upper[v]) {
         result.active_bounds.push_back({kNames[v], true, upper[v]});
+      }
     }
     return result;
   }

@@ -32,8 +32,9 @@ PidGains::PidGains(double Kp, double Ti, double Td, double b, double N, std::opt
   if (N_ <= 0.0) throw InvalidInput(fmt::format("N {} is not positive", N_));
   umin_ = umin ? Finite(*umin, "umin") : -std::numeric_limits<double>::infinity();
   umax_ = umax ? Finite(*umax, "umax") : std::numeric_limits<double>::infinity();
-  if (!(umin_ < umax_))
+  if (!(umin_ < umax_)) {
     throw InvalidInput(fmt::format("umin {} is not below umax {}", umin_, umax_));
+  }
   // Without integral action (Ti infinite) there is nothing to wind up: ao = h/Tt = 0.
   Tt_ = Tt ? Finite(*Tt, "Tt") : (Td_ > 0.0 && std::isfinite(Ti_) ? std::sqrt(Ti_ * Td_) : Ti_);
   if (Tt_ <= 0.0) throw InvalidInput(fmt::format("Tt {} s is not positive", Tt_));
@@ -62,8 +63,9 @@ analysis::TransferFunction PidGains::SetPoint() const {
 }
 
 PidCoefficients Discretise(const PidGains& gains, double Ts) {
-  if (!std::isfinite(Ts) || Ts <= 0.0)
+  if (!std::isfinite(Ts) || Ts <= 0.0) {
     throw InvalidInput(fmt::format("Ts {} s is not positive", Ts));
+  }
   PidCoefficients c;
   const double h = Ts;
   c.Kp = gains.Kp();

@@ -12,8 +12,8 @@ template <typename S>
 struct Taylor2 {
   S v, d, dd;  // f, f', f''
 
-  static Taylor2 Variable(S x) { return {x, S(1.0), S(0.0)}; }
-  static Taylor2 Constant(S x) { return {x, S(0.0), S(0.0)}; }
+  static Taylor2 Variable(S x) { return {x, static_cast<S>(1.0), static_cast<S>(0.0)}; }
+  static Taylor2 Constant(S x) { return {x, static_cast<S>(0.0), static_cast<S>(0.0)}; }
 };
 
 // f(g) from f, f' and f'' at g.v.
@@ -36,7 +36,8 @@ Taylor2<S> operator-(const Taylor2<S>& a) {
 }
 template <typename S>
 Taylor2<S> operator*(const Taylor2<S>& a, const Taylor2<S>& b) {
-  return {a.v * b.v, a.d * b.v + a.v * b.d, a.dd * b.v + S(2.0) * a.d * b.d + a.v * b.dd};
+  return {a.v * b.v, a.d * b.v + a.v * b.d,
+          a.dd * b.v + static_cast<S>(2.0) * a.d * b.d + a.v * b.dd};
 }
 template <typename S>
 Taylor2<S> operator*(const S& k, const Taylor2<S>& a) {
@@ -48,8 +49,8 @@ Taylor2<S> operator+(const Taylor2<S>& a, const S& k) {
 }
 template <typename S>
 Taylor2<S> Reciprocal(const Taylor2<S>& a) {
-  const S inv = S(1.0) / a.v;
-  return Chain(a, inv, -inv * inv, S(2.0) * inv * inv * inv);
+  const S inv = static_cast<S>(1.0) / a.v;
+  return Chain(a, inv, -inv * inv, static_cast<S>(2.0) * inv * inv * inv);
 }
 template <typename S>
 Taylor2<S> operator/(const Taylor2<S>& a, const Taylor2<S>& b) {
@@ -73,15 +74,15 @@ template <typename S>
 Taylor2<S> sqrt(const Taylor2<S>& a) {
   using std::sqrt;
   const S r = sqrt(a.v);
-  return Chain(a, r, S(0.5) / r, S(-0.25) / (r * a.v));
+  return Chain(a, r, static_cast<S>(0.5) / r, static_cast<S>(-0.25) / (r * a.v));
 }
 template <typename S>
 Taylor2<S> acos(const Taylor2<S>& a) {
   using std::acos;
   using std::sqrt;
-  const S one_minus = S(1.0) - a.v * a.v;
+  const S one_minus = static_cast<S>(1.0) - a.v * a.v;
   const S root = sqrt(one_minus);
-  return Chain(a, acos(a.v), S(-1.0) / root, -a.v / (root * one_minus));
+  return Chain(a, acos(a.v), static_cast<S>(-1.0) / root, -a.v / (root * one_minus));
 }
 // atan2(y, x): d = (x y' - y x')/m, dd = ((x y'' - y x'') m - (x y' - y x') m')/m^2 with
 // m = x^2 + y^2, m' = 2 (x x' + y y').
@@ -91,7 +92,7 @@ Taylor2<S> atan2(const Taylor2<S>& y, const Taylor2<S>& x) {
   const S m = x.v * x.v + y.v * y.v;
   const S n = x.v * y.d - y.v * x.d;
   const S n1 = x.v * y.dd - y.v * x.dd;
-  const S m1 = S(2.0) * (x.v * x.d + y.v * y.d);
+  const S m1 = static_cast<S>(2.0) * (x.v * x.d + y.v * y.d);
   return {atan2(y.v, x.v), n / m, (n1 * m - n * m1) / (m * m)};
 }
 

@@ -20,7 +20,7 @@ class WorkerPool {
  public:
   explicit WorkerPool(int threads) {
     for (int w = 1; w < threads; ++w) {
-      helpers_.emplace_back([this, w](std::stop_token stop) { Serve(stop, w); });
+      helpers_.emplace_back([this, w](const std::stop_token& stop) { Serve(stop, w); });
     }
   }
   ~WorkerPool() {

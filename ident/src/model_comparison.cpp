@@ -36,6 +36,7 @@ Pooled Pool(const std::vector<std::vector<double>>& simulated,
 
 std::vector<std::size_t> Sizes(const std::vector<IoData>& experiments) {
   std::vector<std::size_t> sizes;
+  sizes.reserve(experiments.size());
   for (const IoData& d : experiments) sizes.push_back(d.size());
   return sizes;
 }
@@ -80,8 +81,9 @@ bool ComparisonOptions::IsValid(std::string* why) const {
   };
   if (orders.empty()) return fail("no model orders to fit");
   for (std::size_t i = 0; i < orders.size(); ++i) {
-    if (orders[i] < 1 || orders[i] > 3)
+    if (orders[i] < 1 || orders[i] > 3) {
       return fail(fmt::format("order {} is not 1, 2 or 3", orders[i]));
+    }
     if (i > 0 && orders[i] <= orders[i - 1]) return fail("orders must be increasing, each once");
   }
   if (!(validation_fraction >= 0.0 && validation_fraction <= 0.9)) {
@@ -133,8 +135,9 @@ Comparison FitAndCompare(const std::vector<IoData>& experiments, const Compariso
     const ProcessFit& fit = assessment.fit;
 
     std::vector<std::vector<double>> simulated;
-    for (std::size_t e = 0; e < experiments.size(); ++e)
+    for (std::size_t e = 0; e < experiments.size(); ++e) {
       simulated.push_back(SimulateFit(fit, e, experiments[e]));
+    }
     const std::vector<std::size_t> starts(experiments.size(), 0);
     const Pooled head = Pool(simulated, experiments, starts, first);
     assessment.fit_estimation_percent = FitPercent(head.measured, head.model);
@@ -159,8 +162,9 @@ Comparison FitAndCompare(const std::vector<IoData>& experiments, const Compariso
     assessment.criteria =
         ComputeInformationCriteria(ssr, head.measured.size(), fit.free_parameters);
     std::vector<double> residual(first[0]);
-    for (std::size_t k = 0; k < first[0]; ++k)
+    for (std::size_t k = 0; k < first[0]; ++k) {
       residual[k] = experiments[0].y()[k] - simulated[0][k];
+    }
     const std::span<const double> input(experiments[0].u().data(), first[0]);
     try {
       assessment.residuals = TestResiduals(residual, input, kResidualLags);

@@ -56,7 +56,7 @@ constexpr int DynamicsSize() {
 template <typename T, int N>
 std::array<T, N> Denominator(const T* p) {
   using std::exp;
-  std::array<T, N> a;
+  std::array<T, N> a{};
   if constexpr (N == 1) {
     a[0] = exp(-p[0]);  // 1/tau, tau = e^p1
   } else if constexpr (N == 2) {
@@ -98,11 +98,11 @@ void SimulateAllPole(const T* dynamics, const T* experiment, const double* u, st
   const analysis::AllPoleZoh<T, N> zoh = analysis::DiscretiseAllPole<T, N>(a, theta_s, Ts);
   const T& level = experiment[0];
   const T& offset = experiment[1];
-  std::array<T, N> x;
-  for (int i = 0; i < N; ++i) x[i] = T(0.0);
+  std::array<T, N> x{};
+  for (int i = 0; i < N; ++i) x[i] = static_cast<T>(0.0);
   x[N - 1] = level / a[N - 1];  // continuous steady state of the canonical form
   const auto d = static_cast<std::ptrdiff_t>(zoh.delay_samples);
-  std::array<T, N> next;
+  std::array<T, N> next{};
   for (std::size_t k = 0; k < count; ++k) {
     sink(k, b0 * x[N - 1] + offset);
     const auto j_old = static_cast<std::ptrdiff_t>(k) - d - 1;
@@ -216,7 +216,7 @@ class OutputErrorCost final : public ceres::CostFunction {
                                const Dual r = Shape(Dual(y_[k]) - model, shape_);
                                sum.noalias() += r.v * r.v.transpose();
                              });
-    std::array<Eigen::Index, P + 2> row;
+    std::array<Eigen::Index, P + 2> row{};
     for (int i = 0; i < P; ++i) row[i] = i;
     row[P] = experiment_row;
     row[P + 1] = experiment_row + 1;
@@ -345,7 +345,7 @@ std::vector<Start> StartsFromLowerOrder(const ProcessFit& lower, double Ts) {
   std::array<double, N> a{};
   for (int i = 0; i < N; ++i) {
     const double c_i =
-        i + 1 < static_cast<int>(den.size()) ? den[static_cast<std::size_t>(i + 1)] : 0.0;
+        i + 1 < static_cast<int>(den.size()) ? den[static_cast<std::size_t>(i) + 1] : 0.0;
     const double c_prev = den[static_cast<std::size_t>(i)];
     a[i] = c_i + p * c_prev;
   }
@@ -435,7 +435,7 @@ Refined Refine(const std::vector<IoData>& experiments, const std::vector<std::si
   // the coefficients at those of poles at ten times the Nyquist frequency.
   const double w_max = kPoleLimitOverNyquist * std::numbers::pi / experiments.front().Ts();
   for (int i = 0; i < N; ++i) {
-    double& p = dynamics[static_cast<std::size_t>(i + 1)];
+    double& p = dynamics[static_cast<std::size_t>(i) + 1];
     if constexpr (N == 1) {
       const double lower = -std::log(w_max);  // tau >= 1/w_max
       p = std::max(p, lower);
@@ -512,10 +512,10 @@ Refined Refine(const std::vector<IoData>& experiments, const std::vector<std::si
     Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> c(all.size(),
                                                                              all.size());
     covariance.GetCovarianceBlock(all.data(), all.data(), c.data());
-    refined.dynamics_covariance = Eigen::MatrixXd(c.topLeftCorner(P, P));
+    refined.dynamics_covariance = c.topLeftCorner(P, P);
     for (std::size_t e = 0; e < experiments.size(); ++e) {
-      refined.experiment_covariance[e] = Eigen::Matrix2d(c.block<2, 2>(
-          P + 2 * static_cast<Eigen::Index>(e), P + 2 * static_cast<Eigen::Index>(e)));
+      const Eigen::Index at = P + 2 * static_cast<Eigen::Index>(e);
+      refined.experiment_covariance[e] = c.block<2, 2>(at, at);
     }
   }
   return refined;
@@ -562,8 +562,9 @@ std::vector<Parameter> Report(const std::vector<double>& dynamics, double Ts,
     const Eigen::MatrixXd reported = jacobian * *covariance * jacobian.transpose() * variance;
     for (int i = 0; i < N + 2; ++i) {
       const double v = reported(i, i);
-      if (std::isfinite(v) && v >= 0.0)
+      if (std::isfinite(v) && v >= 0.0) {
         parameters[static_cast<std::size_t>(i)].stddev = std::sqrt(v);
+      }
     }
   }
   return parameters;
@@ -573,10 +574,12 @@ template <int N>
 analysis::ProcessModel ModelOf(const std::vector<double>& dynamics, double Ts) {
   const std::array<double, N> a = Denominator<double, N>(dynamics.data() + 1);
   const double theta = dynamics[N + 1] * Ts;
-  if constexpr (N == 1)
+  if constexpr (N == 1) {
     return analysis::ProcessModel::FirstOrder(dynamics[0], std::exp(dynamics[1]), theta);
-  if constexpr (N == 2)
+  }
+  if constexpr (N == 2) {
     return analysis::ProcessModel::SecondOrder(dynamics[0] * a[1], a[0], a[1], theta);
+  }
   if constexpr (N == 3) {
     return analysis::ProcessModel::ThirdOrder(dynamics[0] * a[2], a[0], a[1], a[2], theta);
   }
@@ -687,8 +690,9 @@ ProcessFit FitOrder(const std::vector<IoData>& experiments, const ProcessFitOpti
     std::vector<InitialCondition> initial(experiments.size(), hypothesis);
     std::vector<Start> starts;
     if (options.seed != nullptr) {
-      for (std::size_t e = 0; e < experiments.size(); ++e)
+      for (std::size_t e = 0; e < experiments.size(); ++e) {
         initial[e] = options.seed->experiments[e].initial;
+      }
       if constexpr (N > 1) starts = StartsFromLowerOrder<N>(*options.seed, Ts);
     }
     if (starts.empty()) {
@@ -794,8 +798,9 @@ ProcessFit FitOrder(const std::vector<IoData>& experiments, const ProcessFitOpti
   fit.model = ModelOf<N>(dynamics, Ts);
   fit.estimation_samples = std::accumulate(counts.begin(), counts.end(), std::size_t{0});
   int free_parameters = N + 2;
-  for (const InitialCondition c : outcome.initial)
+  for (const InitialCondition c : outcome.initial) {
     free_parameters += c == InitialCondition::kEstimate ? 2 : 1;
+  }
   fit.free_parameters = free_parameters;
   fit.sum_squared_residuals = refined.parameters.cost;
   const double dof = static_cast<double>(fit.estimation_samples) - free_parameters;

@@ -64,8 +64,9 @@ json LoopJson(const analysis::LoopAnalysis& a) {
 // step characteristics; it is reported as diverging rather than with infinite numbers.
 bool Diverges(const design::ClosedLoopResponse& r) {
   if (!std::isfinite(r.ise) || !std::isfinite(r.iae)) return true;
-  for (const double v : r.y)
+  for (const double v : r.y) {
     if (!std::isfinite(v)) return true;
+  }
   return false;
 }
 

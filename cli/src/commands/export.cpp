@@ -35,12 +35,15 @@ std::string Or(const json& object, const char* key) {
 // A string member, or `fallback` when absent or not a string (provenance is informative:
 // an odd value is shown as unknown, never an error).
 std::string Text(const json& object, const char* key, const char* fallback) {
-  if (object.is_object() && object.contains(key) && object[key].is_string())
+  if (object.is_object() && object.contains(key) && object[key].is_string()) {
     return object[key].get<std::string>();
+  }
   return fallback;
 }
 
-// The provenance lines of the header comment, and the same as JSON.
+// The provenance lines of the header comment, and the same as JSON. (clang-tidy flags its
+// implicit noexcept move through nlohmann::json's invariant assertion, which cannot throw.)
+// NOLINTNEXTLINE(bugprone-exception-escape)
 struct Provenance {
   std::vector<std::string> lines;
   json object;

@@ -46,8 +46,9 @@ FitStep FitRecordings(const std::vector<ident::IoData>& data,
   } catch (const InvalidInput& e) {
     // The library numbers experiments from 1 in the order given: name the files.
     std::string names;
-    for (std::size_t i = 0; i < files.size(); ++i)
+    for (std::size_t i = 0; i < files.size(); ++i) {
       names += fmt::format("{}{} = {}", i ? ", " : "", i + 1, files[i]);
+    }
     throw InvalidInput(files.size() == 1 ? fmt::format("{}: {}", files.front(), e.what())
                                          : fmt::format("{} (experiments {})", e.what(), names));
   }
@@ -120,10 +121,12 @@ void ParseRobustLoss(const std::string& text, ident::ProcessFitOptions& fit) {
 int RunFit(const FitCommandOptions& options, const ident::ComparisonOptions& comparison_options) {
   RefuseToReplace(options.out, options.force);
   std::vector<ident::IoData> data, validation;
-  for (const std::string& file : options.files)
+  for (const std::string& file : options.files) {
     data.push_back(ident::ReadCsv(file, options.columns));
-  for (const std::string& file : options.validate)
+  }
+  for (const std::string& file : options.validate) {
     validation.push_back(ident::ReadCsv(file, options.columns));
+  }
   const FitStep step = FitRecordings(data, validation, options.files, comparison_options);
   if (!options.out.empty()) WriteFileAtomically(options.out, step.models_json);
   if (options.json) {

@@ -12,8 +12,9 @@ CLI::Validator NumberCheck(const char* rule, bool (*accept)(double)) {
       [rule, accept](std::string& text) -> std::string {
         double value = 0.0;
         if (!CLI::detail::lexical_cast(text, value)) return "'" + text + "' is not a number";
-        if (!std::isfinite(value) || !accept(value))
+        if (!std::isfinite(value) || !accept(value)) {
           return std::string("must be ") + rule + ", got " + text;
+        }
         return {};
       },
       rule);

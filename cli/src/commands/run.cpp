@@ -94,8 +94,9 @@ int RunMainJob(RunOptions o) {
     }
   }
   for (std::size_t i = 0; i < data.size(); ++i) {
-    for (const std::string& w : ident::Summarize(data[i]).warnings)
+    for (const std::string& w : ident::Summarize(data[i]).warnings) {
       fmt::print("warning: {}: {}\n", names[i], w);
+    }
   }
   clock.Done("read");
 

@@ -52,18 +52,19 @@ inline DelaySplit SplitDelay(double theta_s, double Ts) {
 
 /// x[k+1] = Phi x[k] + Gamma_a u[k-d-1] + Gamma_b u[k-d] for the canonical realisation
 /// x1' = -a1 x1 - ... - aN xN + u, x(i+1)' = x(i); the output is b0 x_N.
+// An M x M matrix, row-major (M a small compile-time order).
+template <typename T, int M>
+using Square = std::array<T, static_cast<std::size_t>(M) * M>;
+
 template <typename T, int N>
 struct AllPoleZoh {
-  std::array<T, N * N> phi;  ///< row-major
-  std::array<T, N> gamma_a;
-  std::array<T, N> gamma_b;
+  Square<T, N> phi{};  ///< row-major
+  std::array<T, N> gamma_a{};
+  std::array<T, N> gamma_b{};
   int delay_samples = 0;
 };
 
 namespace internal {
-
-template <typename T, int M>
-using Square = std::array<T, M * M>;
 
 template <typename T, int M>
 Square<T, M> Multiply(const Square<T, M>& a, const Square<T, M>& b) {
@@ -95,7 +96,7 @@ Square<T, M> Exponential(Square<T, M> a) {
   }
   for (T& v : a) v *= scale;
   Square<T, M> result;
-  for (int i = 0; i < M * M; ++i) result[i] = T(i % (M + 1) == 0 ? 1.0 : 0.0);
+  for (int i = 0; i < M * M; ++i) result[i] = static_cast<T>(i % (M + 1) == 0 ? 1.0 : 0.0);
   for (int k = 16; k >= 1; --k) {
     result = Multiply<T, M>(a, result);
     for (int i = 0; i < M * M; ++i) {
@@ -108,11 +109,11 @@ Square<T, M> Exponential(Square<T, M> a) {
 
 // e^(A t) and int_0^t e^(A s) ds B for the canonical (A, B) of the denominator a.
 template <typename T, int N>
-void HoldIntegrals(const std::array<T, N>& a, const T& t, std::array<T, N * N>& exp_at,
+void HoldIntegrals(const std::array<T, N>& a, const T& t, Square<T, N>& exp_at,
                    std::array<T, N>& integral_b) {
   constexpr int M = N + 1;
   Square<T, M> m;
-  for (T& v : m) v = T(0.0);
+  for (T& v : m) v = static_cast<T>(0.0);
   for (int j = 0; j < N; ++j) m[j] = -a[j] * t;
   for (int i = 1; i < N; ++i) m[i * M + i - 1] = t;
   m[N] = t;  // B = e1, scaled by t
@@ -132,9 +133,9 @@ template <typename T, int N>
 AllPoleZoh<T, N> DiscretiseAllPole(const std::array<T, N>& a, const T& theta_s, double Ts) {
   const DelaySplit split = SplitDelay(ScalarValue<T>::Of(theta_s), Ts);
   const T eps = theta_s - split.delay_samples * Ts;  // value split.fraction_s (or ~0)
-  std::array<T, N * N> late_exp, early_exp;
-  std::array<T, N> late_integral, early_integral;
-  internal::HoldIntegrals<T, N>(a, T(Ts) - eps, late_exp, late_integral);
+  Square<T, N> late_exp{}, early_exp{};
+  std::array<T, N> late_integral{}, early_integral{};
+  internal::HoldIntegrals<T, N>(a, static_cast<T>(Ts) - eps, late_exp, late_integral);
   internal::HoldIntegrals<T, N>(a, eps, early_exp, early_integral);
   AllPoleZoh<T, N> zoh;
   zoh.delay_samples = split.delay_samples;

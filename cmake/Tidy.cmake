@@ -1,0 +1,17 @@
+# The `tidy` target (and build preset): clang-tidy with the project's .clang-tidy over every
+# source file of analysis/, ident/, design/ and cli/ in this build's compile database, their
+# own headers included through the HeaderFilterRegex. .clang-tidy makes every finding an
+# error, so the target fails unless the code is clean. It compiles nothing: it reads the
+# compile commands that CMAKE_EXPORT_COMPILE_COMMANDS (the base preset) writes.
+find_program(IDENTUNE_RUN_CLANG_TIDY NAMES run-clang-tidy-14 run-clang-tidy)
+find_program(IDENTUNE_CLANG_TIDY NAMES clang-tidy-14 clang-tidy)
+if(IDENTUNE_RUN_CLANG_TIDY AND IDENTUNE_CLANG_TIDY)
+  cmake_host_system_information(RESULT identune_cores QUERY NUMBER_OF_LOGICAL_CORES)
+  add_custom_target(tidy
+    COMMAND ${IDENTUNE_RUN_CLANG_TIDY} -quiet -p ${CMAKE_BINARY_DIR}
+            -clang-tidy-binary ${IDENTUNE_CLANG_TIDY} -j ${identune_cores}
+            "^${PROJECT_SOURCE_DIR}/(analysis|ident|design|cli)/.*\\.cpp$"
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+    COMMENT "clang-tidy on analysis/ ident/ design/ cli/"
+    VERBATIM USES_TERMINAL)
+endif()
