@@ -49,8 +49,8 @@ double TrackingCost::Run(const PidCoefficients& coefficients) const {
   const std::size_t ring_size = d + 1;
   // Left uninitialised on purpose: only ring[0, ring_size) is used, zeroed just below;
   // zeroing all 32 KiB would add 1.4 us (13 %) to every candidate the GA evaluates.
-  std::array<double, kMaxStackDelay + 1>
-      stack_ring;  // NOLINT(cppcoreguidelines-pro-type-member-init)
+  // NOLINTNEXTLINE(cppcoreguidelines-pro-type-member-init)
+  std::array<double, kMaxStackDelay + 1> stack_ring;
   std::vector<double> heap_ring;
   double* ring = stack_ring.data();
   if (ring_size > stack_ring.size()) {
