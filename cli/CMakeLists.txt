@@ -6,8 +6,9 @@ identune_embed_text(${CMAKE_CURRENT_BINARY_DIR}/default_dataset.cpp identune::cl
   ReportHtmlTemplate ${CMAKE_CURRENT_SOURCE_DIR}/report/report.html
   ReportJs ${CMAKE_CURRENT_SOURCE_DIR}/report/report.js)
 
-# The file readers and the atomic writer, in a library of their own so that the fuzz
-# targets (fuzz/) test exactly the code the executable runs. Internal: not installed.
+# The file readers, the JSON writer and the atomic writer, in a library of their own that
+# the executable and the tests link (fuzz/ compiles the same files with its own
+# instrumentation). Internal: not installed.
 add_library(identune_cli_files STATIC
   src/atomic_file.cpp
   src/json_util.cpp

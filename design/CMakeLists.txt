@@ -10,6 +10,7 @@ identune_add_library(design
     src/firmware_header.cpp
     src/mechanism.cpp
     src/mechanism_synthesis.cpp
+    src/synthesis_options.cpp
   PUBLIC_DEPS identune::analysis
   PRIVATE_DEPS fmt::fmt Ceres::ceres)
 # The controller must round exactly as the exported C code: no fused multiply-adds.

@@ -2,9 +2,36 @@
 # the CSV reader, the model, gains and dimensions readers. Each returns normally on any
 # input that the reader accepts or refuses with identune's documented exceptions; anything
 # else (a crash, a sanitizer report, another exception) is a finding.
+#
+# The readers' own source files, the ones the executable is built from, compiled once more
+# with the fuzzing instrumentation. Only these: linking the whole libraries would also
+# compile the fitting, tuning and synthesis code (Ceres) that no reader calls, which was
+# two thirds of this preset's build time. A reader that starts to call more code fails to
+# link here, and the file it needs is added to this list.
+add_library(identune_fuzz_readers STATIC
+  ${PROJECT_SOURCE_DIR}/ident/src/csv_reader.cpp
+  ${PROJECT_SOURCE_DIR}/ident/src/io_data.cpp
+  ${PROJECT_SOURCE_DIR}/analysis/src/transfer_function.cpp
+  ${PROJECT_SOURCE_DIR}/analysis/src/process_model.cpp
+  ${PROJECT_SOURCE_DIR}/design/src/refined_pid.cpp
+  ${PROJECT_SOURCE_DIR}/design/src/mechanism.cpp
+  ${PROJECT_SOURCE_DIR}/design/src/synthesis_options.cpp
+  ${PROJECT_SOURCE_DIR}/cli/src/atomic_file.cpp
+  ${PROJECT_SOURCE_DIR}/cli/src/json_util.cpp
+  ${PROJECT_SOURCE_DIR}/cli/src/model_file.cpp
+  ${PROJECT_SOURCE_DIR}/cli/src/gains_file.cpp
+  ${PROJECT_SOURCE_DIR}/cli/src/mechanism_files.cpp)
+target_include_directories(identune_fuzz_readers PUBLIC
+  ${PROJECT_SOURCE_DIR}/analysis/include
+  ${PROJECT_SOURCE_DIR}/ident/include
+  ${PROJECT_SOURCE_DIR}/design/include
+  ${PROJECT_SOURCE_DIR}/cli/src)
+target_link_libraries(identune_fuzz_readers PUBLIC
+  Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json Threads::Threads)
+
 foreach(target csv model gains dims)
   add_executable(identune_fuzz_${target} ${target}_fuzz.cpp)
-  target_link_libraries(identune_fuzz_${target} PRIVATE identune_cli_files identune::ident)
+  target_link_libraries(identune_fuzz_${target} PRIVATE identune_fuzz_readers)
   target_compile_options(identune_fuzz_${target} PRIVATE -fsanitize=fuzzer)
   target_link_options(identune_fuzz_${target} PRIVATE -fsanitize=fuzzer)
 endforeach()

@@ -1,9 +1,14 @@
 include(GoogleTest)
 
 # identune_add_test(NAME SOURCES... LIBS ...): one GoogleTest executable per library.
+# Its files compile as unity batches: each test file parses GoogleTest, Eigen and often
+# Ceres again, and batching them saves minutes of every CI build. So names at file scope
+# (anonymous namespaces included) must be unique within a test executable. The libraries
+# are not batched: the tidy preset reads their own files from the compile database.
 function(identune_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
+  set_target_properties(${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gmock GTest::gtest_main fmt::fmt)
   target_compile_definitions(${name} PRIVATE
     IDENTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

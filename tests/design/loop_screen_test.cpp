@@ -50,7 +50,7 @@ void ExpectAgreement(const Case& c, LoopScreen::Loop loop, double Ts, int stable
   EXPECT_GE(unstable, 10) << c.name << " stable " << stable;  // both verdicts were exercised
 }
 
-const Case kPaper{
+const Case kPaperCase{
     "paper Eq. 19", TransferFunction({1778}, {1, 81.15, 1813}, 0.0188), {3.09, 0.1, 0.1}};
 const Case kFirstOrder{"first order", TransferFunction({2.0}, {0.5, 1.0}, 0.2), {5.0, 2.0, 0.5}};
 const Case kIntegrating{
@@ -58,25 +58,25 @@ const Case kIntegrating{
 const Case kUnstable{"unstable", TransferFunction({1.0}, {1.0, -1.0}, 0.05), {20.0, 5.0, 0.3}};
 
 TEST(LoopScreen, AgreesWithTheLoopAnalysisOnTheContinuousLoop) {
-  for (const Case& c : {kPaper, kFirstOrder, kIntegrating, kUnstable}) {
+  for (const Case& c : {kPaperCase, kFirstOrder, kIntegrating, kUnstable}) {
     ExpectAgreement(c, LoopScreen::Loop::kContinuous, 0.001, 20);
   }
 }
 
 TEST(LoopScreen, AgreesWithTheLoopAnalysisOnTheSampledLoop) {
-  for (const Case& c : {kPaper, kFirstOrder, kUnstable}) {
+  for (const Case& c : {kPaperCase, kFirstOrder, kUnstable}) {
     ExpectAgreement(c, LoopScreen::Loop::kSampled, 0.002, 20);
   }
 }
 
 TEST(LoopScreen, PaperTable3LoopHasTheAnalysedMs) {
   // Ms 2.36 of the paper's own controller (docs/loop analysis test), from the screen.
-  const LoopScreen screen(kPaper.plant, LoopScreen::Loop::kContinuous, {3.09, 0.6, 0.1}, 10.0,
+  const LoopScreen screen(kPaperCase.plant, LoopScreen::Loop::kContinuous, {3.09, 0.6, 0.1}, 10.0,
                           0.001);
   const LoopScreen::Verdict v = screen.Check(1.5396, 0.5203, 0.01808);
   const PidGains paper(1.5396, 0.5203, 0.01808, 1.6685, 10.0);
   const analysis::LoopAnalysis a =
-      analysis::AnalyzeLoop(analysis::Series(paper.Feedback(), kPaper.plant));
+      analysis::AnalyzeLoop(analysis::Series(paper.Feedback(), kPaperCase.plant));
   EXPECT_TRUE(v.stable);
   EXPECT_NEAR(v.Ms, a.peaks.Ms, 1e-9 * a.peaks.Ms);
   EXPECT_NEAR(v.Ms_frequency_rad_per_s, a.peaks.Ms_frequency_rad_per_s, 1e-3);
@@ -85,7 +85,7 @@ TEST(LoopScreen, PaperTable3LoopHasTheAnalysedMs) {
 TEST(LoopScreen, RejectsAnInvalidRangeAndImaginaryAxisPoles) {
   EXPECT_THAT(
       [] {
-        LoopScreen(kPaper.plant, LoopScreen::Loop::kContinuous, {0.0, 1.0, 1.0}, 10, 1e-3);
+        LoopScreen(kPaperCase.plant, LoopScreen::Loop::kContinuous, {0.0, 1.0, 1.0}, 10, 1e-3);
       },
       ::testing::ThrowsMessage<InvalidInput>(::testing::HasSubstr("screen range")));
   EXPECT_THAT(

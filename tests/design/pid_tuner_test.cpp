@@ -17,7 +17,7 @@ namespace {
 
 using analysis::TransferFunction;
 
-const TransferFunction kPaper({1778}, {1, 81.15, 1813}, 0.0188);  // Eq. 19
+const TransferFunction kPaperPlant({1778}, {1, 81.15, 1813}, 0.0188);  // Eq. 19
 
 TuningOptions ShortHorizon() {
   TuningOptions options;
@@ -80,15 +80,15 @@ double ExhaustiveBestIse(const TransferFunction& plant, const TuningOptions& opt
 
 TEST(TunePid, PaperPlantMeetsMsAndMatchesAnExhaustiveSearch) {
   const TuningOptions options = ShortHorizon();
-  const TuningResult r = TunePid({&kPaper, 1}, options);
+  const TuningResult r = TunePid({&kPaperPlant, 1}, options);
   ASSERT_TRUE(r.feasible) << r.message;
   // Checked by the full analysis, independently of the tuner's screen.
   const analysis::LoopAnalysis a =
-      analysis::AnalyzeLoop(analysis::Series(r.gains->Feedback(), kPaper));
+      analysis::AnalyzeLoop(analysis::Series(r.gains->Feedback(), kPaperPlant));
   EXPECT_TRUE(a.nyquist.stable);
   EXPECT_LE(a.peaks.Ms, 1.4);
   EXPECT_DOUBLE_EQ(r.Ms, a.peaks.Ms);
-  const double exhaustive = ExhaustiveBestIse(kPaper, options);
+  const double exhaustive = ExhaustiveBestIse(kPaperPlant, options);
   EXPECT_LE(r.objective, exhaustive * 1.01);
   EXPECT_TRUE(r.ms_active);  // the tightest constraint: the optimum sits on Ms = 1.4
 }
@@ -96,9 +96,9 @@ TEST(TunePid, PaperPlantMeetsMsAndMatchesAnExhaustiveSearch) {
 TEST(TunePid, SameSeedIsBitIdenticalForOneAndTwoThreadsAndSeedsAgree) {
   TuningOptions options = ShortHorizon();
   options.ga.threads = 1;
-  const TuningResult one = TunePid({&kPaper, 1}, options);
+  const TuningResult one = TunePid({&kPaperPlant, 1}, options);
   options.ga.threads = 2;
-  const TuningResult two = TunePid({&kPaper, 1}, options);
+  const TuningResult two = TunePid({&kPaperPlant, 1}, options);
   ASSERT_TRUE(one.feasible && two.feasible);
   EXPECT_EQ(one.gains->Kp(), two.gains->Kp());
   EXPECT_EQ(one.gains->Ti(), two.gains->Ti());
@@ -108,7 +108,7 @@ TEST(TunePid, SameSeedIsBitIdenticalForOneAndTwoThreadsAndSeedsAgree) {
   EXPECT_EQ(one.ga.history, two.ga.history);
   for (const std::uint64_t seed : {2u, 3u}) {
     options.ga.seed = seed;
-    const TuningResult other = TunePid({&kPaper, 1}, options);
+    const TuningResult other = TunePid({&kPaperPlant, 1}, options);
     ASSERT_TRUE(other.feasible);
     EXPECT_NEAR(other.objective, one.objective, 0.01 * one.objective) << "seed " << seed;
   }
@@ -118,18 +118,18 @@ TEST(TunePid, BeatsZieglerNicholsAndAmigoUnderTheSameMsLimit) {
   // A baseline either violates Ms <= 1.4 (then it is not a competitor under the limit) or
   // has a larger ISE than the GA's controller.
   const TuningOptions options = ShortHorizon();
-  const TuningResult r = TunePid({&kPaper, 1}, options);
+  const TuningResult r = TunePid({&kPaperPlant, 1}, options);
   ASSERT_TRUE(r.feasible);
   const RuleResult zn = ZieglerNichols(r.bounds.Ku, r.bounds.Tu_s, options.N);
-  const RuleResult amigo = Amigo(ApproximateFopdt(kPaper), options.N);
+  const RuleResult amigo = Amigo(ApproximateFopdt(kPaperPlant), options.N);
   for (const RuleResult* rule : {&zn, &amigo}) {
     ASSERT_TRUE(rule->gains);
-    const LoopPerformance p = EvaluateController(kPaper, *rule->gains, options);
+    const LoopPerformance p = EvaluateController(kPaperPlant, *rule->gains, options);
     EXPECT_TRUE(p.Ms > options.ms_limit || p.ise > r.objective)
         << rule->note << ": Ms " << p.Ms << " ISE " << p.ise << " vs " << r.objective;
   }
   // Ziegler-Nichols is the aggressive classic: far outside Ms 1.4 on this plant.
-  EXPECT_GT(EvaluateController(kPaper, *zn.gains, options).Ms, 2.0);
+  EXPECT_GT(EvaluateController(kPaperPlant, *zn.gains, options).Ms, 2.0);
 }
 
 TEST(TunePid, InfeasibleLimitIsAResultThatSaysWhatToRelax) {
@@ -162,7 +162,7 @@ TEST(TunePid, RobustTuningHoldsTheLimitForEveryModel) {
   // The paper's plant and two perturbations (gain +20 %, deadtime +30 %): one controller,
   // Ms <= 1.4 on each, the objective the worst of the three ISEs.
   const std::vector<TransferFunction> models = {
-      kPaper, TransferFunction({1.2 * 1778}, {1, 81.15, 1813}, 0.0188),
+      kPaperPlant, TransferFunction({1.2 * 1778}, {1, 81.15, 1813}, 0.0188),
       TransferFunction({1778}, {1, 81.15, 1813}, 1.3 * 0.0188)};
   TuningOptions options = ShortHorizon();
   options.ga.generations = 80;
@@ -179,7 +179,7 @@ TEST(TunePid, RobustTuningHoldsTheLimitForEveryModel) {
   }
   EXPECT_DOUBLE_EQ(r.objective, worst);
   // The nominal-only design is more aggressive: on the slower-delay model it breaks 1.4.
-  const TuningResult nominal = TunePid({&kPaper, 1}, options);
+  const TuningResult nominal = TunePid({&kPaperPlant, 1}, options);
   EXPECT_GT(EvaluateController(models[2], *nominal.gains, options).Ms, 1.4);
 }
 
@@ -188,18 +188,18 @@ TEST(TunePid, SampledLoopMsIsTheConstraintWhenAsked) {
   options.ms_loop = LoopScreen::Loop::kSampled;
   options.Ts = 0.002;
   options.ga.generations = 60;
-  const TuningResult r = TunePid({&kPaper, 1}, options);
+  const TuningResult r = TunePid({&kPaperPlant, 1}, options);
   ASSERT_TRUE(r.feasible);
   const analysis::LoopAnalysis a = analysis::AnalyzeSampledLoop(
-      analysis::SampledPlant(kPaper, 0.002), DiscreteFeedback(Discretise(*r.gains, 0.002)));
+      analysis::SampledPlant(kPaperPlant, 0.002), DiscreteFeedback(Discretise(*r.gains, 0.002)));
   EXPECT_TRUE(a.nyquist.stable);
   EXPECT_LE(a.peaks.Ms, 1.4);
   EXPECT_DOUBLE_EQ(r.Ms, a.peaks.Ms);
 }
 
 TEST(ResolveBounds, DefaultsToEquation15AndExplainsMissingCrossover) {
-  const TuningBounds b = ResolveBounds(kPaper, TuningOptions{});
-  const analysis::UltimateGain u = analysis::ComputeUltimateGain(kPaper);
+  const TuningBounds b = ResolveBounds(kPaperPlant, TuningOptions{});
+  const analysis::UltimateGain u = analysis::ComputeUltimateGain(kPaperPlant);
   EXPECT_DOUBLE_EQ(b.kp_max, *u.Ku);
   EXPECT_DOUBLE_EQ(b.ti_max, *u.Tu_s);
   EXPECT_DOUBLE_EQ(b.td_max, *u.Tu_s);

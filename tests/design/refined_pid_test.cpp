@@ -14,10 +14,10 @@ namespace {
 using ::testing::HasSubstr;
 using ::testing::ThrowsMessage;
 
-const PidGains kPaper(1.5396, 0.5203, 0.01808, 1.6685, 10.0);  // the paper's Table 3, N = 10
+const PidGains kPaperGains(1.5396, 0.5203, 0.01808, 1.6685, 10.0);  // the paper's Table 3, N = 10
 
 TEST(Discretise, CoefficientsFollowTheDocumentedFormulas) {
-  const PidCoefficients c = Discretise(kPaper, 0.001);
+  const PidCoefficients c = Discretise(kPaperGains, 0.001);
   EXPECT_DOUBLE_EQ(c.bi, 1.5396 * 0.001 / 0.5203);
   EXPECT_DOUBLE_EQ(c.ad, 0.01808 / (0.01808 + 10.0 * 0.001));
   EXPECT_DOUBLE_EQ(c.bd, 1.5396 * 10.0 * c.ad);
@@ -26,7 +26,7 @@ TEST(Discretise, CoefficientsFollowTheDocumentedFormulas) {
 }
 
 TEST(RefinedPid, FirstTwoStepsMatchHandCalculation) {
-  RefinedPid pid(kPaper, 0.001);
+  RefinedPid pid(kPaperGains, 0.001);
   const PidCoefficients& c = pid.coefficients();
   pid.Reset(0.0);
   // k = 0: r = 1, y = 0: P = Kp b, D = 0, u = P, then I = bi.
@@ -53,7 +53,7 @@ TEST(RefinedPid, TrackingStopsTheIntegratorWindingUpWhileSaturated) {
 TEST(DiscreteFeedback, IsTheTransferFunctionOfTheAlgorithm) {
   // Drive the algorithm with r = 0 and an impulse in y: u[k] is then the impulse response
   // of -C(z); compare with the filter's own impulse response by long division.
-  const PidCoefficients c = Discretise(kPaper, 0.001);
+  const PidCoefficients c = Discretise(kPaperGains, 0.001);
   const analysis::DiscreteFilter f = DiscreteFeedback(c);
   RefinedPid pid(c);
   pid.Reset(0.0);
@@ -69,7 +69,7 @@ TEST(DiscreteFeedback, IsTheTransferFunctionOfTheAlgorithm) {
 }
 
 TEST(PidGains, FeedbackTransferFunctionMatchesTheStandardForm) {
-  const analysis::TransferFunction C = kPaper.Feedback();
+  const analysis::TransferFunction C = kPaperGains.Feedback();
   for (const double w : {0.3, 7.0, 250.0}) {
     const std::complex<double> s(0.0, w);
     const std::complex<double> expected =
@@ -77,7 +77,7 @@ TEST(PidGains, FeedbackTransferFunctionMatchesTheStandardForm) {
     EXPECT_NEAR(std::abs(C.Evaluate(s) - expected), 0.0, 1e-12 * std::abs(expected)) << w;
   }
   const std::complex<double> s(0.0, 3.0);
-  EXPECT_NEAR(std::abs(kPaper.SetPoint().Evaluate(s) - 1.5396 * (1.6685 + 1.0 / (0.5203 * s))), 0.0,
+  EXPECT_NEAR(std::abs(kPaperGains.SetPoint().Evaluate(s) - 1.5396 * (1.6685 + 1.0 / (0.5203 * s))), 0.0,
               1e-12);
 }
 
