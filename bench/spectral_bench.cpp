@@ -1,44 +1,42 @@
-// Empirical frequency response speed: Blackman-Tukey estimate from 10^5 samples at 200
-// log-spaced frequencies with a Hann lag window of M = 30 (what `identune fit` computes
-// once per recording to compare fitted models with).
+// Empirical frequency response speed: Welch's estimate with the resolution rule, as
+// `identune fit` computes it once over its recordings (the response length of the paper's
+// plant, 120 log-spaced bins kept), on 10^5 and 10^6 samples of the paper's plant.
 #include <benchmark/benchmark.h>
 
-#include <cmath>
 #include <cstdint>
-#include <numbers>
 #include <vector>
 
+#include "identune/analysis/discretization.h"
+#include "identune/analysis/simulation.h"
+#include "identune/ident/excitation.h"
 #include "identune/ident/spectral_analysis.h"
 
 namespace {
 
-void BM_EstimateFrequencyResponse1e5Samples200FrequenciesM30(benchmark::State& state) {
-  constexpr std::size_t kSamples = 100'000;
-  constexpr double kTs = 0.001;
-  // A deterministic broadband input (a 31-bit LFSR) through y[k] = 0.9 y[k-1] + 0.1 u[k-1].
-  std::vector<double> u(kSamples), y(kSamples, 0.0);
-  std::uint32_t lfsr = 0x1234567u;
-  for (double& v : u) {
-    lfsr = (lfsr >> 1) ^ (-(lfsr & 1u) & 0x48000000u);
-    v = (lfsr & 1u) != 0 ? 1.0 : -1.0;
-  }
-  for (std::size_t k = 1; k < kSamples; ++k) y[k] = 0.9 * y[k - 1] + 0.1 * u[k - 1];
-  // 200 frequencies from 10^-3 to 1 times Nyquist, logarithmically spaced.
-  const double nyquist = std::numbers::pi / kTs;
-  std::vector<double> w(200);
-  for (std::size_t i = 0; i < w.size(); ++i) {
-    w[i] = nyquist * std::pow(10.0, -3.0 + 3.0 * static_cast<double>(i) / 199.0);
-  }
-  w.back() = nyquist;
+void BM_EstimateFrequencyResponsePaperPlant(benchmark::State& state) {
+  const auto samples = static_cast<std::size_t>(state.range(0));
+  identune::ident::ExcitationOptions excitation;
+  excitation.Ts = 0.001;
+  excitation.duration_s = static_cast<double>(samples - 1) * excitation.Ts;
+  excitation.hold_s = 0.02;
+  const std::vector<double> u = identune::ident::Prbs(excitation);
+  const identune::analysis::TransferFunction g({1778.0}, {1.0, 81.15, 1813.0}, 0.0188);
+  std::vector<double> y =
+      identune::analysis::Simulate(identune::analysis::SampledPlant(g, 0.001), u);
+  identune::ident::AddGaussianNoise(y, 0.02, 1);
   identune::ident::SpectralOptions options;
-  options.lag_window = 30;
+  options.response_length_s = identune::ident::ResponseLengthS(g);
+  options.points = 120;
   for (auto _ : state) {
-    auto g = identune::ident::EstimateFrequencyResponse(u, y, kTs, w, options);
-    benchmark::DoNotOptimize(g.response.data());
+    auto estimate = identune::ident::EstimateFrequencyResponse(u, y, 0.001, options);
+    benchmark::DoNotOptimize(estimate.response.data());
     benchmark::ClobberMemory();
   }
-  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(kSamples));
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(samples));
 }
-BENCHMARK(BM_EstimateFrequencyResponse1e5Samples200FrequenciesM30)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_EstimateFrequencyResponsePaperPlant)
+    ->Arg(100'000)
+    ->Arg(1'000'000)
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace

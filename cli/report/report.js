@@ -129,30 +129,95 @@
     });
   }
 
-  // ---- 3. Frequency response (the paper's Fig. 12)
+  // ---- 3. Frequency response (the paper's Fig. 12): every model's sampled response over
+  // Welch's estimate with its confidence band; unreliable bins (low coherence or no input
+  // power) are drawn hollow and without a band, so they cannot pass for data.
   var fr = models.frequency_response;
   if (fr) {
-    var w = fr.frequency_rad_per_s, bode = [];
-    bode.push(line(w, fr.empirical.magnitude_db, 'empirical', { type: 'scatter', mode: 'markers',
-                   marker: { color: '#000', size: 4 } }));
-    bode.push(line(w, fr.empirical.phase_deg, 'empirical phase', { type: 'scatter', mode: 'markers',
-                   marker: { color: '#000', size: 4 }, xaxis: 'x2', yaxis: 'y2', showlegend: false }));
-    bode.push(line(w, fr.empirical.coherence, 'coherence', { type: 'scatter', xaxis: 'x3', yaxis: 'y3',
-                   line: { color: '#7f7f7f' } }));
-    Object.keys(fr.models).forEach(function (order, i) {
-      var c = colors[(i + 1) % colors.length];
-      bode.push(line(w, fr.models[order].magnitude_db, 'order ' + order, { type: 'scatter', line: { color: c } }));
-      bode.push(line(w, fr.models[order].phase_deg, 'order ' + order, { type: 'scatter', line: { color: c },
-                     xaxis: 'x2', yaxis: 'y2', showlegend: false }));
+    var e = fr.empirical, wm = fr.frequency_rad_per_s, bode = [];
+    var good = { w: [], mag: [], ph: [], mu: [], md: [], pu: [], pd: [], g2: [] };
+    var poor = { w: [], mag: [], ph: [], g2: [] };
+    e.frequency_rad_per_s.forEach(function (w, i) {
+      if (e.magnitude_db[i] === null) return;
+      if (e.reliable[i]) {
+        good.w.push(w); good.mag.push(e.magnitude_db[i]); good.ph.push(e.phase_deg[i]);
+        good.mu.push(e.magnitude_db_high[i] - e.magnitude_db[i]);
+        good.md.push(e.magnitude_db[i] - e.magnitude_db_low[i]);
+        good.pu.push(e.phase_deg_high[i] - e.phase_deg[i]);
+        good.pd.push(e.phase_deg[i] - e.phase_deg_low[i]);
+        good.g2.push(e.coherence[i]);
+      } else {
+        poor.w.push(w); poor.mag.push(e.magnitude_db[i]); poor.ph.push(e.phase_deg[i]);
+        poor.g2.push(e.coherence[i]);
+      }
     });
+    var band = Math.round(100 * e.confidence) + ' % band';
+    function bars(plus, minus) {
+      return { type: 'data', symmetric: false, array: plus, arrayminus: minus, color: '#555',
+               thickness: 1, width: 2 };
+    }
+    var filled = { color: '#000', size: 5 }, hollow = { color: '#aaa', size: 5, symbol: 'circle-open' };
+    bode.push(line(good.w, good.mag, 'estimate (' + band + ')',
+                   { type: 'scatter', mode: 'markers', marker: filled, error_y: bars(good.mu, good.md) }));
+    bode.push(line(good.w, good.ph, 'estimate phase', { type: 'scatter', mode: 'markers', marker: filled,
+                   error_y: bars(good.pu, good.pd), xaxis: 'x2', yaxis: 'y2', showlegend: false }));
+    bode.push(line(poor.w, poor.mag, 'unreliable (low coherence or no input power)',
+                   { type: 'scatter', mode: 'markers', marker: hollow }));
+    bode.push(line(poor.w, poor.ph, 'unreliable phase', { type: 'scatter', mode: 'markers', marker: hollow,
+                   xaxis: 'x2', yaxis: 'y2', showlegend: false }));
+    bode.push(line(good.w, good.g2, 'coherence', { type: 'scatter', mode: 'markers', xaxis: 'x3',
+                   yaxis: 'y3', marker: { color: '#555', size: 4 } }));
+    bode.push(line(poor.w, poor.g2, 'coherence (unreliable)', { type: 'scatter', mode: 'markers',
+                   xaxis: 'x3', yaxis: 'y3', marker: hollow, showlegend: false }));
+    // The view: up to twice the highest reliable bin, where the estimate can judge a model.
+    var wTop = good.w.length ? Math.min(wm[wm.length - 1], 2 * good.w[good.w.length - 1])
+                             : wm[wm.length - 1];
+    var magRange = [Infinity, -Infinity], phRange = [Infinity, -Infinity];
+    function widen(range, v) { if (v !== null) { range[0] = Math.min(range[0], v); range[1] = Math.max(range[1], v); } }
+    good.w.forEach(function (w, i) {
+      widen(magRange, good.mag[i] - good.md[i]); widen(magRange, good.mag[i] + good.mu[i]);
+      widen(phRange, good.ph[i] - good.pd[i]); widen(phRange, good.ph[i] + good.pu[i]);
+    });
+    var rows = [];
+    Object.keys(fr.models).forEach(function (order, i) {
+      var c = colors[(i + 1) % colors.length], m = fr.models[order];
+      bode.push(line(wm, m.magnitude_db, 'order ' + order, { type: 'scatter', line: { color: c } }));
+      bode.push(line(wm, m.phase_deg, 'order ' + order, { type: 'scatter', line: { color: c },
+                     xaxis: 'x2', yaxis: 'y2', showlegend: false }));
+      wm.forEach(function (w, k) {
+        if (w <= wTop) { widen(magRange, m.magnitude_db[k]); widen(phRange, m.phase_deg[k]); }
+      });
+      var a = fr.agreement[order], key = 'frequency_response.agreement.' + order + '.';
+      rows.push(['order ' + order, cell(a.inside_band, key + 'inside_band'),
+                 cell(a.reliable_bins, key + 'reliable_bins'), cell(a.rms_error_db, key + 'rms_error_db'),
+                 cell(a.rms_error_deg, key + 'rms_error_deg')]);
+    });
+    function padded(range) {
+      if (!isFinite(range[0])) return undefined;
+      var pad = 0.08 * Math.max(range[1] - range[0], 1);
+      return [range[0] - pad, range[1] + pad];
+    }
+    var logX = [Math.log10(wm[0]), Math.log10(wTop)];
     plot('chart-bode', bode, {
-      title: 'Bode diagram of the models over the empirical estimate',
+      title: 'Bode diagram of the models (sampled at Ts, as the data are) over the estimate',
       grid: { rows: 3, columns: 1, pattern: 'independent' },
-      xaxis: { type: 'log', matches: 'x3' }, xaxis2: { type: 'log', matches: 'x3' },
-      xaxis3: { type: 'log', title: 'frequency [rad/s]' },
-      yaxis: { title: 'magnitude [dB]' }, yaxis2: { title: 'phase [deg]' },
+      xaxis: { type: 'log', matches: 'x3', range: logX }, xaxis2: { type: 'log', matches: 'x3', range: logX },
+      xaxis3: { type: 'log', title: 'frequency [rad/s]', range: logX },
+      yaxis: { title: 'magnitude [dB]', range: padded(magRange) },
+      yaxis2: { title: 'phase [deg]', range: padded(phRange) },
       yaxis3: { title: 'coherence', range: [0, 1.05] }
     });
+    table('frequency-table', ['model', 'inside the ' + band, 'of reliable bins', 'rms error [dB]',
+                              'rms error [deg]'], rows, models.selected_order !== undefined ?
+          Object.keys(fr.models).indexOf(String(models.selected_order)) : undefined);
+    document.getElementById('frequency-note').textContent =
+        "Welch's estimate: " + e.segments + ' Hann segments of ' + e.segment_samples +
+        ' samples (50 % overlap, resolution ' + fmt(e.resolution_rad_per_s) + ' rad/s), ' +
+        fmt(e.effective_averages) + ' effective averages. A bin is reliable where the input ' +
+        'carries power and the band is narrower than -6/+3.5 dB and 30 deg; the band is that of ' +
+        'the random error. Phases of models and estimate are both continuous from the lowest ' +
+        'frequency.' + (e.segment_limited ? ' The records are short for the plant\'s response: ' +
+        'narrow features (a sharp resonance) appear flattened.' : '');
   }
 
   // ---- 4. Controller

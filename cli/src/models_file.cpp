@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <nlohmann/json.hpp>
+#include <numbers>
+#include <string>
 
 #include "identune/analysis/frequency_response.h"
 #include "json_util.h"
@@ -81,6 +84,55 @@ json ModelJson(const ident::ModelAssessment& m, const std::vector<std::string>& 
   };
 }
 
+// The models' sampled (ZOH) responses on a log grid to the Nyquist frequency, the
+// empirical estimate at its own bins with its band, and each model's agreement with it.
+json FrequencyResponseJson(const ModelsFileContent& content) {
+  const ident::EmpiricalFrequencyResponse& e = *content.empirical;
+  const ident::Comparison& c = *content.comparison;
+  const double nyquist = std::numbers::pi / content.Ts;
+  const double w_low =
+      std::min(e.frequency_rad_per_s.front(),
+               2.0 * std::numbers::pi / (static_cast<double>(content.samples) * content.Ts));
+  const std::vector<double> w = analysis::LogSpace(std::max(w_low, nyquist * 1e-5), nyquist, 200);
+  json per_model = json::object(), agreement = json::object();
+  for (const auto& m : c.models) {
+    const analysis::SampledPlant plant(m.fit.model.ToTransferFunction(), content.Ts);
+    const analysis::Bode bode = analysis::BodeResponse(plant, w);
+    std::vector<double> db(bode.magnitude.size());
+    for (std::size_t i = 0; i < db.size(); ++i) db[i] = 20.0 * std::log10(bode.magnitude[i]);
+    const std::string order = std::to_string(m.fit.model.order());
+    per_model[order] = {{"magnitude_db", Numbers(db)}, {"phase_deg", Numbers(bode.phase_deg)}};
+    const ident::EstimateAgreement a = ident::CompareWithEstimate(e, plant);
+    agreement[order] = {{"reliable_bins", a.reliable_bins},
+                        {"inside_band", a.inside_band},
+                        {"rms_error_db", FiniteOrNull(a.rms_error_db)},
+                        {"rms_error_deg", FiniteOrNull(a.rms_error_deg)}};
+  }
+  json reliable = json::array();
+  for (const std::uint8_t r : e.reliable) reliable.push_back(r != 0);
+  return {{"frequency_rad_per_s", Numbers(w)},
+          {"models_response", "sampled (ZOH at Ts), as the estimate measures"},
+          {"models", per_model},
+          {"agreement", agreement},
+          {"empirical",
+           {{"method", "welch"},
+            {"frequency_rad_per_s", Numbers(e.frequency_rad_per_s)},
+            {"magnitude_db", Numbers(e.magnitude_db)},
+            {"phase_deg", Numbers(e.phase_deg)},
+            {"coherence", Numbers(e.coherence)},
+            {"magnitude_db_low", Numbers(e.magnitude_db_low)},
+            {"magnitude_db_high", Numbers(e.magnitude_db_high)},
+            {"phase_deg_low", Numbers(e.phase_deg_low)},
+            {"phase_deg_high", Numbers(e.phase_deg_high)},
+            {"reliable", reliable},
+            {"confidence", e.confidence},
+            {"segment_samples", e.segment_samples},
+            {"segments", e.segments},
+            {"effective_averages", FiniteOrNull(e.effective_averages)},
+            {"resolution_rad_per_s", FiniteOrNull(e.resolution_rad_per_s)},
+            {"segment_limited", e.segment_limited}}}};
+}
+
 }  // namespace
 
 std::string FormatModelsFile(const ModelsFileContent& content) {
@@ -128,25 +180,7 @@ std::string FormatModelsFile(const ModelsFileContent& content) {
                          {"simulated", simulated},
                          {"residuals", residuals}};
   }
-  if (content.empirical != nullptr) {
-    const auto& w = content.empirical->frequency_rad_per_s;
-    json frequency = {{"frequency_rad_per_s", Numbers(w)},
-                      {"empirical",
-                       {{"magnitude_db", Numbers(content.empirical->magnitude_db)},
-                        {"phase_deg", Numbers(content.empirical->phase_deg)},
-                        {"coherence", Numbers(content.empirical->coherence)},
-                        {"lag_window", content.empirical->lag_window}}}};
-    json per_model = json::object();
-    for (const auto& m : c.models) {
-      const analysis::Bode bode = analysis::BodeResponse(m.fit.model.ToTransferFunction(), w);
-      std::vector<double> db(bode.magnitude.size());
-      for (std::size_t i = 0; i < db.size(); ++i) db[i] = 20.0 * std::log10(bode.magnitude[i]);
-      per_model[std::to_string(m.fit.model.order())] = {{"magnitude_db", Numbers(db)},
-                                                        {"phase_deg", Numbers(bode.phase_deg)}};
-    }
-    frequency["models"] = per_model;
-    root["frequency_response"] = frequency;
-  }
+  if (content.empirical != nullptr) root["frequency_response"] = FrequencyResponseJson(content);
   return FormatJson(root, 1) + "\n";
 }
 

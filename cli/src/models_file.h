@@ -19,7 +19,7 @@ struct ModelsFileContent {
   std::size_t samples = 0;
   double Ts = 0.0;
   const ident::Comparison* comparison = nullptr;
-  const ident::EmpiricalFrequencyResponse* empirical = nullptr;  ///< its grid is shared
+  const ident::EmpiricalFrequencyResponse* empirical = nullptr;  ///< absent: no "frequency_response"
   /// The first recording: its series, and every order's simulated output on it, go into
   /// "recording" for the report (every `stride`-th sample, at most 4000 points).
   const ident::IoData* first_recording = nullptr;

@@ -1,5 +1,4 @@
-// Shared by residual_analysis.cpp and spectral_analysis.cpp: both estimate correlations of
-// mean-removed signals.
+// Correlations of mean-removed signals, for residual_analysis.cpp.
 #pragma once
 
 #include <fmt/format.h>

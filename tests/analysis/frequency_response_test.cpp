@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <complex>
 #include <numbers>
+#include <vector>
 
 #include "identune/analysis/error.h"
 
@@ -59,6 +61,36 @@ TEST(BodeResponse, RejectsDecreasingGrid) {
   const std::vector<double> w = {1.0, 0.5};
   EXPECT_THAT([&] { BodeResponse(g, w); },
               ThrowsMessage<InvalidInput>(HasSubstr("not increasing at index 1")));
+}
+
+TEST(BodeResponse, SampledPlantMatchesTheModifiedZTransformWithContinuousPhase) {
+  // K e^(-theta s)/(tau s + 1), K = 2, tau = 0.05, theta = 0.034 = 3 Ts + 4 ms, Ts = 10 ms.
+  // Its ZOH equivalent by the modified z-transform, with a = e^(-Ts/tau):
+  //   G(z) = K z^-4 [(1 - e^(-(Ts - eps)/tau)) + (e^(-(Ts - eps)/tau) - a) z^-1] / (1 - a z^-1)
+  // and, both bracketed factors having positive coefficients, the continuous phase
+  //   -4 w Ts + arg(b0 + b1 e^(-j w Ts)) - arg(1 - a e^(-j w Ts)).
+  constexpr double kK = 2.0, kTau = 0.05, kTs = 0.01, kEps = 0.004;
+  const SampledPlant plant(TransferFunction({kK}, {kTau, 1.0}, 0.034), kTs);
+  const double a = std::exp(-kTs / kTau), c = std::exp(-(kTs - kEps) / kTau);
+  const double b0 = kK * (1.0 - c), b1 = kK * (c - a);
+  const std::vector<double> w = LogSpace(0.1, kPi / kTs, 50);
+  const Bode bode = BodeResponse(plant, w);
+  for (std::size_t i = 0; i < w.size(); ++i) {
+    const std::complex<double> q = std::polar(1.0, -w[i] * kTs);
+    const std::complex<double> numerator = b0 + b1 * q, denominator = 1.0 - a * q;
+    EXPECT_NEAR(bode.magnitude[i], std::abs(numerator / denominator), 1e-9) << w[i];
+    const double phase = -4.0 * w[i] * kTs + std::arg(numerator) - std::arg(denominator);
+    EXPECT_NEAR(bode.phase_deg[i], phase * 180.0 / kPi, 1e-7) << w[i];
+  }
+  // Unwrapped to -4 x 180 at Nyquist, where both factors are real and positive.
+  EXPECT_NEAR(bode.phase_deg.back(), -720.0, 1e-7);
+}
+
+TEST(BodeResponse, SampledPlantRejectsFrequenciesAboveNyquist) {
+  const SampledPlant plant(TransferFunction({1.0}, {1.0, 1.0}), 0.01);
+  const std::vector<double> w = {1.0, 400.0};
+  EXPECT_THAT([&] { BodeResponse(plant, w); },
+              ThrowsMessage<InvalidInput>(HasSubstr("above the Nyquist frequency")));
 }
 
 TEST(LogSpace, SpansDecadesEvenlyAndHitsEndpointsExactly) {

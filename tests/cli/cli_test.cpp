@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <complex>
 #include <csignal>
 #include <filesystem>
 #include <fstream>
@@ -232,6 +233,53 @@ TEST_F(Cli, FitRecommendsSecondOrderForThePaperRecordingAndWritesModelsJson) {
       Run("simulate --model models.json --order 1 --input prbs --duration 1 --out s1.csv");
   EXPECT_EQ(s1.exit_code, 0) << s1.err;
   EXPECT_NE(Slurp(folder_ / "s.csv"), Slurp(folder_ / "s1.csv"));
+}
+
+TEST_F(Cli, ShippedRecordingsFrequencyResponseMatchesTheTruePlantWhereItIsReliable) {
+  // datasets/paper-servo is Eq. 19's exact sampled response to steps plus noise: where the
+  // written estimate has coherence >= 0.9 it must be within 1.5 dB and 15 degrees of that
+  // plant's sampled response (the tolerance of tests/ident/spectral_analysis_test.cpp), and
+  // the model comparison must say that order 2 explains it and order 1 does not.
+  const Result r = Run("fit '" IDENTUNE_SOURCE_DIR "/datasets/paper-servo/data.csv' --out m.json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("frequency response (Welch, 18 segments of 1024 samples"));
+  const nlohmann::json fr = nlohmann::json::parse(Slurp(folder_ / "m.json"))["frequency_response"];
+  const nlohmann::json& e = fr["empirical"];
+  const identune::analysis::SampledPlant plant(
+      identune::analysis::TransferFunction({1778.0}, {1.0, 81.15, 1813.0}, 0.0188), 0.001);
+  int well_explained = 0, reliable = 0;
+  for (std::size_t i = 0; i < e["frequency_rad_per_s"].size(); ++i) {
+    const double w = e["frequency_rad_per_s"][i].get<double>();
+    reliable += e["reliable"][i].get<bool>() ? 1 : 0;
+    if (e["coherence"][i].get<double>() < 0.9) continue;
+    ++well_explained;
+    const std::complex<double> exact = plant.Evaluate(std::polar(1.0, w * 0.001));
+    EXPECT_NEAR(e["magnitude_db"][i].get<double>(), 20.0 * std::log10(std::abs(exact)), 1.5) << w;
+    // The written phase is unwrapped; Eq. 19's phase at these frequencies (< 200 rad/s,
+    // about -400 degrees at most) is on the same branch.
+    const double exact_deg = std::arg(exact) * 180.0 / M_PI;
+    EXPECT_NEAR(std::remainder(e["phase_deg"][i].get<double>() - exact_deg, 360.0), 0.0, 15.0) << w;
+  }
+  EXPECT_GE(well_explained, 20);
+  EXPECT_GE(reliable, well_explained);
+  const nlohmann::json& agreement = fr["agreement"];
+  EXPECT_EQ(agreement["2"]["reliable_bins"].get<int>(), reliable);
+  EXPECT_GE(agreement["2"]["inside_band"].get<int>(), reliable / 2);
+  EXPECT_LE(agreement["1"]["inside_band"].get<int>(), reliable / 5);
+  EXPECT_LT(agreement["2"]["rms_error_db"].get<double>(), 1.0);
+  EXPECT_GT(agreement["1"]["rms_error_db"].get<double>(), 3.0);
+  // The models' curves are their sampled responses (at Nyquist, z = -1), not G(j w).
+  const nlohmann::json file = nlohmann::json::parse(Slurp(folder_ / "m.json"));
+  const nlohmann::json& second = file["models"][1];
+  ASSERT_EQ(second["order"].get<int>(), 2);
+  const identune::analysis::TransferFunction g(second["num"].get<std::vector<double>>(),
+                                               second["den"].get<std::vector<double>>(),
+                                               second["delay_s"].get<double>());
+  const nlohmann::json& w = fr["frequency_rad_per_s"];
+  EXPECT_DOUBLE_EQ(w.back().get<double>(), M_PI / 0.001);
+  EXPECT_NEAR(
+      fr["models"]["2"]["magnitude_db"].back().get<double>(),
+      20.0 * std::log10(std::abs(identune::analysis::SampledPlant(g, 0.001).Evaluate(-1.0))), 1e-9);
 }
 
 TEST_F(Cli, FitJsonPrintsTheModelsFile) {

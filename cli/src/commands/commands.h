@@ -40,4 +40,8 @@ CLI::Option* AddOutputOptions(CLI::App& command, std::string& out, bool& force,
 void AddColumnOptions(CLI::App& command, ident::CsvOptions& options,
                       const char* Ts_option = "--Ts");
 
+/// --frf-segment L: the Welch segment length of the empirical frequency response [samples],
+/// 0 (default) for the resolution rule; the help states the rule.
+void AddFrfOption(CLI::App& command, int& segment_samples);
+
 }  // namespace identune::cli

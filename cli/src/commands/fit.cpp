@@ -15,6 +15,7 @@
 #include "commands.h"
 #include "comparison_printer.h"
 #include "exit_codes.h"
+#include "identune/analysis/discretization.h"
 #include "identune/analysis/error.h"
 #include "identune/analysis/frequency_response.h"
 #include "identune/ident/data_summary.h"
@@ -25,11 +26,35 @@
 #include "text_format.h"
 
 namespace identune::cli {
+namespace {
+// Log-spaced bins of the empirical estimate kept in models.json.
+constexpr int kEmpiricalPoints = 120;
+
+// One line: how many of the estimate's reliable bins each model's band test passes.
+std::string FormatAgreement(const ident::Comparison& comparison,
+                            const ident::EmpiricalFrequencyResponse& estimate, double Ts) {
+  std::string line = fmt::format(
+      "frequency response (Welch, {} segments of {} samples, {:.0f} % band): ", estimate.segments,
+      estimate.segment_samples, 100.0 * estimate.confidence);
+  for (std::size_t i = 0; i < comparison.models.size(); ++i) {
+    const auto& model = comparison.models[i].fit.model;
+    const ident::EstimateAgreement a = ident::CompareWithEstimate(
+        estimate, analysis::SampledPlant(model.ToTransferFunction(), Ts));
+    if (a.reliable_bins == 0) return line + "no reliable frequency\n";
+    line += fmt::format(
+        "{}order {} inside at {} of {} reliable frequencies (rms {:.2g} dB, "
+        "{:.2g} deg)",
+        i ? "; " : "", model.order(), a.inside_band, a.reliable_bins, a.rms_error_db,
+        a.rms_error_deg);
+  }
+  return line + "\n";
+}
+}  // namespace
 
 FitStep FitRecordings(const std::vector<ident::IoData>& data,
                       const std::vector<ident::IoData>& validation,
                       const std::vector<std::string>& files,
-                      const ident::ComparisonOptions& options) {
+                      const ident::ComparisonOptions& options, int frf_segment_samples) {
   FitStep step;
   for (std::size_t i = 0; i < data.size(); ++i) {
     const ident::DataSummary summary = ident::Summarize(data[i]);
@@ -53,20 +78,29 @@ FitStep FitRecordings(const std::vector<ident::IoData>& data,
                                          : fmt::format("{} (experiments {})", e.what(), names));
   }
   const ident::Comparison& comparison = step.comparison;
-  // Empirical frequency response of the first recording's estimation part, on a log grid
-  // from a tenth of a cycle per record to just below the Nyquist frequency.
+  // Welch's estimate over every recording (estimation and validation parts: it is not
+  // fitted to anything), with segments sized for the recommended model's response.
   std::optional<ident::EmpiricalFrequencyResponse> empirical;
   {
-    const ident::IoData& first = data.front();
-    const std::size_t head = std::min(
-        first.size(), comparison.estimation_samples / std::max<std::size_t>(1, data.size()));
-    const double w_high = 0.95 * std::numbers::pi / first.Ts();
-    const double w_low =
-        std::max(2.0 * std::numbers::pi / (static_cast<double>(head) * first.Ts()), w_high * 1e-4);
+    ident::SpectralOptions spectral;
+    spectral.segment_samples = frf_segment_samples;
+    spectral.points = kEmpiricalPoints;
+    spectral.response_length_s = ident::ResponseLengthS(
+        comparison.models[comparison.selected_index].fit.model.ToTransferFunction());
+    std::vector<ident::SpectralRecord> records;
+    for (const auto* set : {&data, &validation}) {
+      for (const ident::IoData& d : *set) records.push_back({d.u(), d.y()});
+    }
     try {
-      const std::vector<double> grid = analysis::LogSpace(w_low, w_high, 100);
-      empirical = ident::EstimateFrequencyResponse(
-          std::span(first.u().data(), head), std::span(first.y().data(), head), first.Ts(), grid);
+      empirical = ident::EstimateFrequencyResponse(records, data.front().Ts(), spectral);
+      if (empirical->segment_limited) {
+        step.notes.push_back(fmt::format(
+            "the records are short for the plant's response ({} s): the frequency response "
+            "is estimated on segments of {} samples, so features narrower than {} rad/s (a "
+            "sharp resonance) appear flattened",
+            FormatNumber(spectral.response_length_s), empirical->segment_samples,
+            FormatNumber(empirical->resolution_rad_per_s)));
+      }
     } catch (const InvalidInput& e) {
       step.notes.push_back(fmt::format("no empirical frequency response: {}", e.what()));
     }
@@ -78,6 +112,7 @@ FitStep FitRecordings(const std::vector<ident::IoData>& data,
       &data.front()};
   step.models_json = FormatModelsFile(content);
   step.table = FormatComparison(comparison, data);
+  if (empirical) step.table += FormatAgreement(comparison, *empirical, data.front().Ts());
   return step;
 }
 
@@ -95,6 +130,7 @@ struct FitCommandOptions {
   std::string out;
   bool force = false;
   bool json = false;
+  int frf_segment_samples = 0;
 };
 
 void ParseRobustLoss(const std::string& text, ident::ProcessFitOptions& fit) {
@@ -127,7 +163,8 @@ int RunFit(const FitCommandOptions& options, const ident::ComparisonOptions& com
   for (const std::string& file : options.validate) {
     validation.push_back(ident::ReadCsv(file, options.columns));
   }
-  const FitStep step = FitRecordings(data, validation, options.files, comparison_options);
+  const FitStep step = FitRecordings(data, validation, options.files, comparison_options,
+                                     options.frf_segment_samples);
   if (!options.out.empty()) WriteFileAtomically(options.out, step.models_json);
   if (options.json) {
     fmt::print("{}", step.models_json);
@@ -187,6 +224,7 @@ void AddFitCommand(CLI::App& app, Action& action) {
   command->add_option("--initial", options->initial, "Initial condition: estimate, steady or rest")
       ->check(CLI::IsMember({"estimate", "steady", "rest"}))
       ->capture_default_str();
+  AddFrfOption(*command, options->frf_segment_samples);
   AddColumnOptions(*command, options->columns);
   AddOutputOptions(*command, options->out, options->force, "Write models.json here");
   command->add_flag("--json", options->json, "Print models.json instead of the table");

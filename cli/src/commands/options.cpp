@@ -43,4 +43,14 @@ void AddColumnOptions(CLI::App& command, ident::CsvOptions& options, const char*
       ->check(kPositive);
 }
 
+void AddFrfOption(CLI::App& command, int& segment_samples) {
+  command
+      .add_option("--frf-segment", segment_samples,
+                  "Empirical frequency response (Welch, Hann, 50 % overlap): segment length L "
+                  "[samples]. 0: the smallest power of two >= 8 response lengths of the "
+                  "recommended model and >= N/32, at most N/8 (at least 15 averages)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+}
+
 }  // namespace identune::cli

@@ -44,6 +44,7 @@ struct RunOptions {
   std::vector<int> orders = {1, 2, 3};
   double validation_fraction = 0.3;
   std::optional<double> max_delay_s;
+  int frf_segment_samples = 0;
   TuneOptions tune;
 };
 
@@ -110,8 +111,9 @@ int RunMainJob(RunOptions o) {
   comparison.fit.max_delay_s = o.max_delay_s;
   std::string why;
   if (!comparison.IsValid(&why)) throw InvalidInput(why);
-  const FitStep fit = FitRecordings(data, {}, names, comparison);
+  const FitStep fit = FitRecordings(data, {}, names, comparison, o.frf_segment_samples);
   clock.Done("fit");
+  for (const std::string& note : fit.notes) fmt::print("note: {}\n", note);
   const ident::ModelAssessment& selected = fit.comparison.models[fit.comparison.selected_index];
   if (!selected.fit.converged) {
     fmt::print(stderr, "identune: no model order converged ({})\n", selected.fit.message);
@@ -218,6 +220,7 @@ void AddRunCommand(CLI::App& app, Action& action) {
       ->capture_default_str();
   c->add_option("--max-delay-s", o->max_delay_s, "Largest deadtime scanned [s]")
       ->check(kNonNegative);
+  AddFrfOption(*c, o->frf_segment_samples);
   auto& t = o->tune;
   c->add_option("--ms", t.tuning.ms_limit, "Largest allowed Ms")
       ->check(CLI::Range(1.0001, 100.0))

@@ -19,11 +19,14 @@ struct FitStep {
   std::string table;               ///< the comparison as printed by `fit`
   std::vector<std::string> notes;  ///< e.g. why no empirical frequency response
 };
-/// Fits and compares; the models.json records the first recording's series for the report.
+/// Fits and compares; the models.json records the first recording's series for the report
+/// and the empirical frequency response of all recordings (Welch segments of
+/// `frf_segment_samples`, 0: the resolution rule with the recommended model's response
+/// length, ident/spectral_analysis.h).
 FitStep FitRecordings(const std::vector<ident::IoData>& data,
                       const std::vector<ident::IoData>& validation,
                       const std::vector<std::string>& files,
-                      const ident::ComparisonOptions& options);
+                      const ident::ComparisonOptions& options, int frf_segment_samples = 0);
 
 struct TuneOptions {
   std::string model;

@@ -16,6 +16,7 @@
 #include <span>
 #include <vector>
 
+#include "identune/analysis/discretization.h"
 #include "identune/analysis/transfer_function.h"
 
 namespace identune::analysis {
@@ -34,6 +35,15 @@ struct Bode {
 /// @throws identune::InvalidInput unless the frequencies are finite, >= 0 and strictly
 ///         increasing.
 Bode BodeResponse(const TransferFunction& g, std::span<const double> frequency_rad_per_s);
+
+/// The sampled plant's frequency response G(e^(j w Ts)) (discretization.h) along an
+/// increasing grid up to the Nyquist frequency pi/Ts: what an empirical estimate from
+/// held-input data measures. The phase is continuous in the same way: the part without the
+/// whole-sample delay, G(z) z^d, is unwrapped along the grid and -w Ts d is added in closed
+/// form, so the phase equals BodeResponse's at low frequency and falls with the deadtime.
+/// @throws identune::InvalidInput as above, or for a frequency above pi/Ts (1e-12 relative
+///         rounding accepted).
+Bode BodeResponse(const SampledPlant& plant, std::span<const double> frequency_rad_per_s);
 
 /// `count` frequencies spaced evenly in log10 from `first` to `last` inclusive.
 /// @throws identune::InvalidInput unless 0 < first < last and count >= 2.
