@@ -10,5 +10,6 @@ identune_add_library(analysis
     src/step_info.cpp
     src/frequency_search.cpp
     src/loop_analysis.cpp
+    src/nyquist_winding.cpp
   PUBLIC_DEPS Eigen3::Eigen
   PRIVATE_DEPS fmt::fmt)

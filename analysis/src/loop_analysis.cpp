@@ -8,11 +8,13 @@
 #include <cmath>
 #include <complex>
 #include <functional>
+#include <limits>
 #include <numbers>
 
 #include "identune/analysis/error.h"
 #include "identune/analysis/frequency_response.h"
 #include "identune/analysis/frequency_search.h"
+#include "identune/analysis/nyquist_winding.h"
 
 namespace identune::analysis {
 namespace {
@@ -21,6 +23,9 @@ constexpr double kPi = std::numbers::pi;
 constexpr double kPointsPerDecade = 60.0;
 constexpr double kNegligibleLoopGain = 1e-3;
 constexpr double kMaxWindingStep = kPi / 6.0;  // subdivide when 1 + L turns more than 30 deg
+// A biproper loop's grid ends where its rational part is this share of 1 - |L(inf)| from
+// its limit, so that |L| < 1 beyond it.
+constexpr double kSettledShare = 1e-3;
 
 // L(s) kept as gain, roots and deadtime, so that its phase is a sum of continuous terms.
 struct Factored {
@@ -29,10 +34,10 @@ struct Factored {
   int origin_zeros = 0, origin_poles = 0;
   double delay_s = 0.0;
   double phase_shift = 0.0;  // multiple of 2 pi making the phase start at its w -> 0+ value
+  double at_infinity = 0.0;  // the rational part's limit as w -> inf (0: strictly proper)
+  OpenLoopPoles open_loop;
   const TransferFunction* tf = nullptr;
 };
-
-bool AtOrigin(std::complex<double> root, double scale) { return std::abs(root) <= 1e-12 * scale; }
 
 // arg(jw - r), continuous in w > 0 for any root off the imaginary axis.
 double FactorPhase(std::complex<double> root, double w) {
@@ -55,37 +60,13 @@ Factored Factor(const TransferFunction& loop) {
   f.tf = &loop;
   f.gain = loop.num().front();
   f.delay_s = loop.delay_s();
-  double scale = 1.0;
-  for (const double c : loop.den()) scale = std::max(scale, std::abs(c));
-  // Exact roots at s = 0 (trailing zero coefficients, as a PID's 1/s and an integrating
-  // plant give) are counted before root finding: a double root would otherwise come back
-  // split by the square root of the rounding error, as +-1e-8 j, off the origin.
-  std::vector<double> num = loop.num(), den = loop.den();
-  while (num.size() > 1 && num.back() == 0.0) {
-    num.pop_back();
-    ++f.origin_zeros;
-  }
-  while (den.size() > 1 && den.back() == 0.0) {
-    den.pop_back();
-    ++f.origin_poles;
-  }
-  const auto roots = [](const std::vector<double>& p) {
-    return TransferFunction({1.0}, p).Poles();
-  };
-  for (const auto& z : roots(num)) {
-    if (AtOrigin(z, scale)) {
-      ++f.origin_zeros;
-    } else {
-      f.zeros.push_back(z);
-    }
-  }
-  for (const auto& p : roots(den)) {
-    if (AtOrigin(p, scale)) {
-      ++f.origin_poles;
-    } else {
-      f.poles.push_back(p);
-    }
-  }
+  PolynomialRoots zeros = FindRoots(loop.num()), poles = FindRoots(loop.den());
+  f.open_loop = ContinuousOpenLoopPoles(zeros, poles);
+  f.origin_zeros = zeros.at_origin;
+  f.origin_poles = poles.at_origin;
+  f.zeros = std::move(zeros.others);
+  f.poles = std::move(poles.others);
+  if (loop.is_biproper()) f.at_infinity = loop.num().front() / loop.den().front();
   // Expected phase at w -> 0+: -90 degrees per net integrator, and -180 more for a negative
   // low-frequency gain (the sign of the product of the remaining factors at s = 0).
   std::complex<double> low = f.gain;
@@ -119,8 +100,18 @@ std::vector<double> Grid(const Factored& f) {
   if (features.empty()) features.push_back(1.0);
   const auto [lo_it, hi_it] = std::minmax_element(features.begin(), features.end());
   double lo = *lo_it * 1e-3, hi = *hi_it * 1e3;
-  // Far enough up that |L| has fallen well below 1 (crossovers of a high-gain loop).
-  for (int i = 0; i < 40 && std::abs(Value(f, hi)) > 1e-3; ++i) hi *= 10.0;
+  // Far enough up that |L| has fallen well below 1 (crossovers of a high-gain loop), or,
+  // biproper, that the rational part has settled at its limit.
+  const auto rational_at = [&f](double x) {
+    const std::complex<double> jw(0.0, x);
+    return EvaluatePolynomial(f.tf->num(), jw) / EvaluatePolynomial(f.tf->den(), jw);
+  };
+  if (f.at_infinity != 0.0 && std::abs(f.at_infinity) < 1.0) {
+    const double settled = kSettledShare * (1.0 - std::abs(f.at_infinity));
+    for (int i = 0; i < 40 && std::abs(rational_at(hi) - f.at_infinity) > settled; ++i) hi *= 10.0;
+  } else {
+    for (int i = 0; i < 40 && std::abs(Value(f, hi)) > kNegligibleLoopGain; ++i) hi *= 10.0;
+  }
   for (int i = 0; i < 40 && f.origin_poles == 0 && std::abs(Value(f, lo)) < 1.0 &&
                   std::abs(f.tf->StaticGain().value_or(0.0)) > 1.0;
        ++i) {
@@ -137,13 +128,17 @@ std::vector<double> Grid(const Factored& f) {
   std::sort(w.begin(), w.end());
   w.erase(std::unique(w.begin(), w.end()), w.end());
   // Above the last frequency where |L| >= 1e-3 nothing matters: 1 + L cannot wind around
-  // 0 there, and phase crossings would have gain margins above 1000 (60 dB). With a
-  // deadtime the phase keeps turning, so cutting here saves thousands of crossings.
-  std::size_t last = 0;
-  for (std::size_t i = 0; i < w.size(); ++i) {
-    if (std::abs(Value(f, w[i])) >= kNegligibleLoopGain) last = i;
+  // 0 there, and phase crossings would have gain margins above 1000 (60 dB), which are not
+  // listed. With a deadtime the phase keeps turning, so cutting here saves thousands of
+  // crossings. A biproper loop keeps |L| near |L(inf)|: its grid ends where the rational
+  // part has settled, and what lies beyond enters as limits (see Analyze).
+  if (f.at_infinity == 0.0) {
+    std::size_t last = 0;
+    for (std::size_t i = 0; i < w.size(); ++i) {
+      if (std::abs(Value(f, w[i])) >= kNegligibleLoopGain) last = i;
+    }
+    w.resize(std::min(w.size(), last + 2));
   }
-  w.resize(std::min(w.size(), last + 2));
   return w;
 }
 
@@ -151,18 +146,22 @@ std::vector<double> Grid(const Factored& f) {
 struct Response {
   std::function<std::complex<double>(double)> value;  // L at w [rad/s]
   std::function<double(double)> phase;                // arg L, continuous from w -> 0+
-  int unstable_poles = 0;                             // open loop, strictly unstable
-  // Net integrators, at s = 0 or z = 1. The contour passes them on the unstable side (to
-  // the right of s = 0, outside the unit circle at z = 1), which turns L by -pi each.
-  int integrators = 0;
+  OpenLoopPoles open_loop;
+  // L(inf) of a biproper continuous loop's rational part (the deadtime makes its Nyquist
+  // curve circle at that radius forever), 0 otherwise; L(0) of a continuous loop without
+  // integrators.
+  double at_infinity = 0.0;
+  std::optional<double> static_gain;
+  bool sampled = false;  // the grid ends at pi/Ts, where the unit circle closes
 };
 
 Response ContinuousResponse(const Factored& f) {
   Response r;
   r.value = [&f](double w) { return Value(f, w); };
   r.phase = [&f](double w) { return Phase(f, w); };
-  for (const auto& p : f.poles) r.unstable_poles += p.real() > 0.0 ? 1 : 0;
-  r.integrators = f.origin_poles - f.origin_zeros;
+  r.open_loop = f.open_loop;
+  r.at_infinity = f.at_infinity;
+  if (f.open_loop.integrators() <= 0) r.static_gain = f.tf->StaticGain();
   return r;
 }
 
@@ -218,9 +217,15 @@ Margins ComputeMargins(const Response& f, const std::vector<double>& w) {
     for (double k = std::min(ca, cb) + 1.0; k <= std::max(ca, cb); k += 1.0) {
       auto above = [&](double x) { return (f.phase(x) + kPi) / (2.0 * kPi) >= k; };
       const double wp = BisectFrequency(above, w[i], w[i + 1]);
-      m.phase_crossings.push_back({wp, 1.0 / std::abs(f.value(wp))});
+      const double gain_margin = 1.0 / std::abs(f.value(wp));
+      if (gain_margin <= kLargestListedGainMargin) m.phase_crossings.push_back({wp, gain_margin});
     }
   }
+  // Several levels crossed in one grid step come out in level order: sort by frequency.
+  std::sort(m.phase_crossings.begin(), m.phase_crossings.end(),
+            [](const PhaseCrossing& a, const PhaseCrossing& b) {
+              return a.frequency_rad_per_s < b.frequency_rad_per_s;
+            });
   for (const auto& c : m.phase_crossings) {
     if (!m.gain_margin || std::abs(std::log(c.gain_margin)) < std::abs(std::log(*m.gain_margin))) {
       m.gain_margin = c.gain_margin;
@@ -242,49 +247,16 @@ Margins ComputeMargins(const Response& f, const std::vector<double>& w) {
 
 NyquistVerdict Nyquist(const Response& f, const std::vector<double>& w) {
   NyquistVerdict v;
-  v.open_loop_rhp_poles = f.unstable_poles;
-  // Winding of 1 + L along w in (0+, inf), subdividing large turns.
-  auto angle = [&](double x) { return std::arg(1.0 + f.value(x)); };
-  double total = 0.0;
-  std::function<void(double, double, double, double, int)> walk =
-      [&](double a, double b, double angle_a, double angle_b, int depth) {
-        double step = angle_b - angle_a;
-        step -= 2.0 * kPi * std::round(step / (2.0 * kPi));
-        if (std::abs(step) > kMaxWindingStep && depth < 40) {
-          const double m = std::sqrt(a * b);
-          const double angle_m = angle(m);
-          walk(a, m, angle_a, angle_m, depth + 1);
-          walk(m, b, angle_m, angle_b, depth + 1);
-          return;
-        }
-        total += step;
-      };
-  double previous = angle(w.front());
-  for (std::size_t i = 1; i < w.size(); ++i) {
-    const double next = angle(w[i]);
-    walk(w[i - 1], w[i], previous, next, 0);
-    previous = next;
-  }
-  // The mirrored half (negative w) turns by the same amount; the indentation around the
-  // integrators turns L, and so 1 + L, by -pi each.
-  const double winding = (2.0 * total - f.integrators * kPi) / (2.0 * kPi);
-  v.encirclements = -static_cast<int>(std::lround(winding));  // clockwise
+  v.open_loop_rhp_poles = f.open_loop.unstable;
+  const auto at = [&f](double x) { return 1.0 + f.value(x); };
+  const double turn = TurnAlongGrid(
+      w, [&](std::size_t i) { return at(w[i]); }, at);
+  v.encirclements =
+      ClockwiseEncirclements(f.value(w.front()), w.front(), f.open_loop.integrators(), turn,
+                             f.sampled ? std::complex<double>(1.0) : at(w.back()));
   v.closed_loop_rhp_poles = v.open_loop_rhp_poles + v.encirclements;
   v.stable = v.closed_loop_rhp_poles == 0;
   return v;
-}
-
-void Validate(const TransferFunction& loop, const Factored& f) {
-  if (loop.delay_s() > 0.0 && loop.is_biproper()) {
-    throw InvalidInput("a biproper loop with deadtime has a Nyquist curve that does not end");
-  }
-  for (const auto& p : f.poles) {
-    if (std::abs(p.real()) <= 1e-12 * std::abs(p)) {
-      throw InvalidInput(fmt::format(
-          "open-loop pole {}{:+}j on the imaginary axis: only poles at s = 0 are supported",
-          p.real(), p.imag()));
-    }
-  }
 }
 
 }  // namespace
@@ -296,7 +268,8 @@ double ContinuousPhase(const TransferFunction& loop, double frequency_rad_per_s)
 namespace {
 
 LoopAnalysis Analyze(const Response& r, const std::vector<double>& w,
-                     const std::function<std::complex<double>(double)>* controller) {
+                     const std::function<std::complex<double>(double)>* controller,
+                     double delay_s) {
   LoopAnalysis a;
   a.margins = ComputeMargins(r, w);
   const Peak s = MaximiseOnGrid(w, [&](double x) { return 1.0 / std::abs(1.0 + r.value(x)); });
@@ -308,6 +281,50 @@ LoopAnalysis Analyze(const Response& r, const std::vector<double>& w,
   a.peaks.Ms_frequency_rad_per_s = s.frequency;
   a.peaks.Mt = t.value;
   a.peaks.Mt_frequency_rad_per_s = t.frequency;
+  if (!r.sampled) {
+    // The suprema over w include the limits w -> inf beyond the grid: |S| -> 1 for a
+    // strictly proper loop; with a biproper one, L -> L(inf) e^(-j w theta), whose circle
+    // comes to 1 - |L(inf)| of -1 again and again when there is a deadtime.
+    // Below the grid, w -> 0+: |S(0)| = 1/|1 + L(0)| for a loop without integrators.
+    constexpr double kInf = std::numeric_limits<double>::infinity();
+    const double signed_limit = r.at_infinity;
+    const double l_inf = std::abs(signed_limit);
+    const double ms_limit =
+        delay_s > 0.0 ? 1.0 / (1.0 - l_inf) : 1.0 / std::abs(1.0 + signed_limit);
+    const double mt_limit =
+        delay_s > 0.0 ? l_inf / (1.0 - l_inf) : std::abs(signed_limit / (1.0 + signed_limit));
+    if (ms_limit > a.peaks.Ms) {
+      a.peaks.Ms = ms_limit;
+      a.peaks.Ms_frequency_rad_per_s = kInf;
+    }
+    if (l_inf > 0.0 && mt_limit > a.peaks.Mt) {
+      a.peaks.Mt = mt_limit;
+      a.peaks.Mt_frequency_rad_per_s = kInf;
+    }
+    if (r.static_gain) {
+      const double ms0 = 1.0 / std::abs(1.0 + *r.static_gain);
+      const double mt0 = std::abs(*r.static_gain / (1.0 + *r.static_gain));
+      if (ms0 > a.peaks.Ms) {
+        a.peaks.Ms = ms0;
+        a.peaks.Ms_frequency_rad_per_s = 0.0;
+      }
+      if (mt0 > a.peaks.Mt) {
+        a.peaks.Mt = mt0;
+        a.peaks.Mt_frequency_rad_per_s = 0.0;
+      }
+    }
+    // Endless phase crossings of a biproper delayed loop: their gain margins tend to
+    // 1/|L(inf)|, which is then the headline if it is closest to 1.
+    if (l_inf > 0.0 && delay_s > 0.0) {
+      const double limit = 1.0 / l_inf;
+      Margins& m = a.margins;
+      if (!m.gain_margin || std::abs(std::log(limit)) < std::abs(std::log(*m.gain_margin))) {
+        m.gain_margin = limit;
+        m.gain_margin_db = 20.0 * std::log10(limit);
+        m.phase_crossover_rad_per_s = kInf;
+      }
+    }
+  }
   if (controller != nullptr) {
     a.peaks.noise_to_control_peak = MaximiseOnGrid(w, [&](double x) {
                                       return std::abs((*controller)(x) / (1.0 + r.value(x)));
@@ -317,16 +334,31 @@ LoopAnalysis Analyze(const Response& r, const std::vector<double>& w,
   return a;
 }
 
+// A biproper loop with deadtime and |L(inf)| >= 1: a neutral delay system.
+bool IsNeutral(const Factored& f) { return f.delay_s > 0.0 && std::abs(f.at_infinity) >= 1.0; }
+
+LoopAnalysis NeutralLoop(const Factored& f) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  LoopAnalysis a;
+  a.nyquist.neutral = true;
+  a.nyquist.stable = false;
+  a.nyquist.open_loop_rhp_poles = f.open_loop.unstable;
+  a.nyquist.closed_loop_rhp_poles = -1;
+  a.peaks.Ms = a.peaks.Mt = kInf;
+  a.peaks.Ms_frequency_rad_per_s = a.peaks.Mt_frequency_rad_per_s = kInf;
+  return a;
+}
+
 }  // namespace
 
 LoopAnalysis AnalyzeLoop(const TransferFunction& loop,
                          const std::optional<TransferFunction>& controller) {
   const Factored f = Factor(loop);
-  Validate(loop, f);
+  if (IsNeutral(f)) return NeutralLoop(f);
   const std::function<std::complex<double>(double)> c = [&controller](double x) {
     return controller->Evaluate({0.0, x});
   };
-  return Analyze(ContinuousResponse(f), Grid(f), controller ? &c : nullptr);
+  return Analyze(ContinuousResponse(f), Grid(f), controller ? &c : nullptr, loop.delay_s());
 }
 
 namespace {
@@ -379,22 +411,13 @@ LoopAnalysis AnalyzeSampledLoop(const SampledPlant& plant, const DiscreteFilter&
   }
   const double Ts = plant.Ts();
   Response r;
+  r.sampled = true;
+  r.open_loop = SampledOpenLoopPoles(plant);
   std::vector<std::complex<double>> controller_poles;
-  r.integrators =
-      RootsAtOne(controller.den, &controller_poles) - RootsAtOne(controller.num, nullptr);
-  for (const auto& p : controller_poles) r.unstable_poles += std::abs(p) > 1.0 + 1e-12 ? 1 : 0;
-  const Eigen::VectorXcd eigenvalues =
-      plant.Phi().size() == 0 ? Eigen::VectorXcd()
-                              : static_cast<Eigen::VectorXcd>(plant.Phi().eigenvalues());
-  for (Eigen::Index i = 0; i < eigenvalues.size(); ++i) {
-    const std::complex<double> p = eigenvalues(i);
-    if (std::abs(p - 1.0) < 1e-9) {
-      ++r.integrators;
-    } else if (std::abs(std::abs(p) - 1.0) < 1e-12) {
-      throw InvalidInput("open-loop pole on the unit circle other than z = 1");
-    } else if (std::abs(p) > 1.0) {
-      ++r.unstable_poles;
-    }
+  r.open_loop.origin_poles += RootsAtOne(controller.den, &controller_poles);
+  r.open_loop.origin_zeros += RootsAtOne(controller.num, nullptr);
+  for (const auto& p : controller_poles) {
+    r.open_loop.unstable += std::abs(p) > 1.0 + 1e-12 ? 1 : 0;
   }
   auto value = [&plant, &controller, Ts](double w) {
     const std::complex<double> z = std::polar(1.0, w * Ts);
@@ -424,8 +447,9 @@ LoopAnalysis AnalyzeSampledLoop(const SampledPlant& plant, const DiscreteFilter&
   std::vector<double> table(w.size());
   const std::complex<double> first = value(w.front());
   const double low_sign =
-      (first * std::pow(std::complex<double>(0.0, w.front() * Ts), r.integrators)).real();
-  const double expected = -r.integrators * kPi / 2.0 - (low_sign < 0.0 ? kPi : 0.0);
+      (first * std::pow(std::complex<double>(0.0, w.front() * Ts), r.open_loop.integrators()))
+          .real();
+  const double expected = -r.open_loop.integrators() * kPi / 2.0 - (low_sign < 0.0 ? kPi : 0.0);
   table[0] = std::arg(first) + 2.0 * kPi * std::round((expected - std::arg(first)) / (2.0 * kPi));
   for (std::size_t i = 1; i < w.size(); ++i) {
     table[i] = table[i - 1] + turn(value(w[i - 1]), value(w[i]));
@@ -438,7 +462,7 @@ LoopAnalysis AnalyzeSampledLoop(const SampledPlant& plant, const DiscreteFilter&
   const std::function<std::complex<double>(double)> c = [&controller, Ts](double x) {
     return FilterAt(controller, std::polar(1.0, -x * Ts));
   };
-  return Analyze(r, w, &c);
+  return Analyze(r, w, &c, 0.0);
 }
 
 namespace {
@@ -458,7 +482,6 @@ void AddCurvePoint(LoopCurves& c, std::complex<double> L, double phase) {
 LoopCurves ComputeLoopCurves(const TransferFunction& loop, int points) {
   if (points < 2) throw InvalidInput(fmt::format("{} curve points are fewer than 2", points));
   const Factored f = Factor(loop);
-  Validate(loop, f);
   const std::vector<double> range = Grid(f);
   LoopCurves c;
   c.frequency_rad_per_s = LogSpace(range.front(), range.back(), points);

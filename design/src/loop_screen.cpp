@@ -2,7 +2,6 @@
 
 #include <fmt/format.h>
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -10,6 +9,7 @@
 #include "identune/analysis/error.h"
 #include "identune/analysis/frequency_response.h"
 #include "identune/analysis/frequency_search.h"
+#include "identune/analysis/nyquist_winding.h"
 #include "identune/design/refined_pid.h"
 
 namespace identune::design {
@@ -18,7 +18,6 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 constexpr double kPointsPerDecade = 100.0;
 constexpr double kNegligibleLoopGain = 1e-3;
-constexpr double kCos30Squared = 0.75;
 constexpr double kRefineLogTolerance = 1e-9;
 
 // C(jw) of the refined PID's feedback path in real arithmetic:
@@ -27,22 +26,6 @@ std::complex<double> ContinuousPid(double Kp, double Ti, double Td, double N, do
   const double x = w * Td / N;
   const double lag = 1.0 / (1.0 + x * x);
   return {Kp * (1.0 + N * x * x * lag), Kp * (N * x * lag - 1.0 / (w * Ti))};
-}
-
-// Whether the short step a -> b of 1 + L crosses the negative real axis, where atan2
-// jumps by 2 pi: +1 counter-clockwise (upper to lower half), -1 clockwise, else 0. The
-// halves follow atan2's sign convention so that arg(b) - arg(a) + 2 pi crossing is the
-// step's true turn.
-int CutCrossing(std::complex<double> a, std::complex<double> b) {
-  if (a.real() >= 0.0 && b.real() >= 0.0) return 0;
-  const bool a_upper = !std::signbit(a.imag()), b_upper = !std::signbit(b.imag());
-  if (a_upper == b_upper) return 0;
-  return a_upper ? 1 : -1;
-}
-
-bool TurnsFar(std::complex<double> a, std::complex<double> b) {
-  const double dot = a.real() * b.real() + a.imag() * b.imag();
-  return dot <= 0.0 || dot * dot < kCos30Squared * std::norm(a) * std::norm(b);
 }
 
 }  // namespace
@@ -56,62 +39,37 @@ LoopScreen::LoopScreen(const analysis::TransferFunction& plant, Loop loop, const
     throw InvalidInput("screen range needs finite Kp_max > 0, Ti_max > 0, Td_max >= 0");
   }
   if (!std::isfinite(N) || N <= 0.0) throw InvalidInput(fmt::format("N {} is not positive", N));
-  if (loop == Loop::kContinuous && plant.delay_s() > 0.0 && plant.is_biproper()) {
-    throw InvalidInput("a biproper plant with deadtime has a Nyquist curve that does not end");
-  }
-  // Open-loop poles: integrators, unstable ones, and the features that set the grid.
-  double scale = 1.0;
-  for (const double c : plant.den()) scale = std::max(scale, std::abs(c));
+  // Open-loop poles (the plant's and the controller's integrator) and the features that
+  // set the grid.
+  const analysis::PolynomialRoots zeros = analysis::FindRoots(plant.num());
+  const analysis::PolynomialRoots poles = analysis::FindRoots(plant.den());
   std::vector<double> features = {1.0 / range.Ti_max};
   if (plant.delay_s() > 0.0) features.push_back(1.0 / plant.delay_s());
-  for (const auto& z : plant.Zeros()) {
-    if (std::abs(z) > 1e-12 * scale) features.push_back(std::abs(z));
+  for (const auto& z : zeros.others) features.push_back(std::abs(z));
+  for (const auto& p : poles.others) features.push_back(std::abs(p));
+  open_loop_ = loop == Loop::kContinuous ? analysis::ContinuousOpenLoopPoles(zeros, poles)
+                                         : analysis::SampledOpenLoopPoles(sampled_);
+  ++open_loop_.origin_poles;  // the controller's integrator
+  if (loop == Loop::kContinuous && plant.is_biproper()) {
+    plant_at_infinity_ = std::abs(plant.num().front() / plant.den().front());
   }
-  // Exact integrators (trailing zero coefficients) are counted before root finding, which
-  // would split a double one into +-1e-8 j.
-  std::vector<double> den = plant.den();
-  while (den.size() > 1 && den.back() == 0.0) {
-    den.pop_back();
-    if (loop == Loop::kContinuous) ++integrators_;
-  }
-  for (const auto& p : analysis::TransferFunction({1.0}, den).Poles()) {
-    if (std::abs(p) <= 1e-12 * scale) {
-      if (loop == Loop::kContinuous) ++integrators_;
-      continue;
-    }
-    features.push_back(std::abs(p));
-    if (loop == Loop::kContinuous) {
-      if (std::abs(p.real()) <= 1e-12 * std::abs(p)) {
-        throw InvalidInput(fmt::format(
-            "open-loop pole {}{:+}j on the imaginary axis: only poles at s = 0 are supported",
-            p.real(), p.imag()));
-      }
-      unstable_poles_ += p.real() > 0.0 ? 1 : 0;
-    }
-  }
-  if (loop == Loop::kSampled && sampled_.state_dimension() > 0) {
-    const Eigen::VectorXcd eigenvalues = sampled_.Phi().eigenvalues();
-    for (Eigen::Index i = 0; i < eigenvalues.size(); ++i) {
-      const std::complex<double> p = eigenvalues(i);
-      if (std::abs(p - 1.0) < 1e-9) {
-        ++integrators_;
-      } else if (std::abs(std::abs(p) - 1.0) < 1e-12) {
-        throw InvalidInput("open-loop pole on the unit circle other than z = 1");
-      } else if (std::abs(p) > 1.0) {
-        ++unstable_poles_;
-      }
-    }
-  }
-  ++integrators_;  // the controller's
-
   const double lo = 1e-3 * *std::min_element(features.begin(), features.end());
   double hi = 0.0;
   if (loop == Loop::kSampled) {
     hi = kPi / Ts;
   } else {
+    // Up to where |L| < 1e-3 for every screened controller, or, for a biproper plant,
+    // where |L| is within 1e-3 of its limit |C(inf) G(inf)| (see Check).
     const double loop_gain_max = range.Kp_max * (1.0 + N);
+    const double limit = plant.is_biproper() ? plant.num().front() / plant.den().front() : 0.0;
+    const auto rational_at = [&plant](double x) {
+      const std::complex<double> jw(0.0, x);
+      return analysis::EvaluatePolynomial(plant.num(), jw) /
+             analysis::EvaluatePolynomial(plant.den(), jw);
+    };
     hi = 1e3 * *std::max_element(features.begin(), features.end());
-    for (int i = 0; i < 60 && loop_gain_max * std::abs(plant.Evaluate({0.0, hi})) >= 1e-3; ++i) {
+    for (int i = 0;
+         i < 60 && loop_gain_max * std::abs(rational_at(hi) - limit) >= kNegligibleLoopGain; ++i) {
       hi *= 3.0;
     }
   }
@@ -156,36 +114,23 @@ LoopScreen::Verdict LoopScreen::Check(double Kp, double Ti, double Td) const {
   };
   const auto at = [&](double w) { return 1.0 + ControllerAt(Kp, Ti, Td, w) * PlantAt(w); };
 
-  // Winding: total turn of 1 + L = arg(last) - arg(first) + 2 pi (cut crossings), plus the
-  // turn from w -> 0+, where L ~ K0/(j w)^n, to the first grid point.
-  int crossings = 0;
-  std::function<void(double, double, std::complex<double>, std::complex<double>, int)> subdivide =
-      [&](double a, double b, std::complex<double> va, std::complex<double> vb, int depth) {
-        if (depth < 40 && TurnsFar(va, vb)) {
-          const double m = std::sqrt(a * b);
-          const std::complex<double> vm = at(m);
-          subdivide(a, m, va, vm, depth + 1);
-          subdivide(m, b, vm, vb, depth + 1);
-          return;
-        }
-        crossings += CutCrossing(va, vb);
-      };
+  // A biproper plant with deadtime: L tends to C(inf) G(inf) e^(-j w theta), a circle of
+  // that radius. At or above 1 the loop is a neutral delay system (never stable); below,
+  // Ms includes the circle's closest approach to -1 (nyquist_winding.h, loop_analysis.h).
+  const double loop_at_infinity = plant_at_infinity_ * std::abs(Kp) * (Td > 0.0 ? 1.0 + N_ : 1.0);
+  if (plant_.delay_s() > 0.0 && loop_at_infinity >= 1.0 - kNegligibleLoopGain) return {};
+
+  // Winding of 1 + L along the grid, scanning |1 + L| for its two lowest local minima in
+  // the same pass.
   const std::size_t n = w_.size();
-  std::complex<double> previous = return_difference(0);
-  const std::complex<double> first = previous;
-  double best_norm = std::norm(previous), second_norm = HUGE_VAL;
+  double best_norm = HUGE_VAL, second_norm = HUGE_VAL;
   std::size_t best = 0, second = n;
-  double norm_before = HUGE_VAL, norm_previous = best_norm;
-  for (std::size_t i = 1; i < n; ++i) {
-    const std::complex<double> v = return_difference(i);
-    if (TurnsFar(previous, v)) {
-      subdivide(w_[i - 1], w_[i], previous, v, 0);
-    } else {
-      crossings += CutCrossing(previous, v);
-    }
-    // Local minima of |1 + L| at i - 1: keep the two lowest.
+  double norm_before = HUGE_VAL, norm_previous = HUGE_VAL;
+  std::complex<double> last;
+  const auto visit = [&](std::size_t i, std::complex<double> v) {
     const double norm = std::norm(v);
-    if (norm_previous <= norm_before && norm_previous <= norm) {
+    if (i == 0) best_norm = norm;
+    if (i > 0 && norm_previous <= norm_before && norm_previous <= norm) {
       if (norm_previous < best_norm) {
         second_norm = best_norm;
         second = best;
@@ -198,28 +143,30 @@ LoopScreen::Verdict LoopScreen::Check(double Kp, double Ti, double Td) const {
     }
     norm_before = norm_previous;
     norm_previous = norm;
-    previous = v;
-  }
+    last = v;
+  };
+  const double turn = analysis::TurnAlongGrid(w_, return_difference, at, visit);
   if (norm_previous <= norm_before && norm_previous < best_norm) {
     best_norm = norm_previous;
     best = n - 1;
   }
-
-  const std::complex<double> low =
-      first - 1.0;  // L at the first grid point; its phase starts at -n pi/2 (+ pi if K0 < 0)
-  const double low_sign =
-      (low * std::pow(std::complex<double>(0.0, w_.front()), integrators_)).real();
-  const double start = -integrators_ * kPi / 2.0 - (low_sign < 0.0 ? kPi : 0.0);
-  double lead_in = std::arg(first) - start;
-  lead_in -= 2.0 * kPi * std::round(lead_in / (2.0 * kPi));
-  const double total = lead_in + std::arg(previous) - std::arg(first) + 2.0 * kPi * crossings;
-  const double winding = (2.0 * total - integrators_ * kPi) / (2.0 * kPi);
-  const int encirclements = -static_cast<int>(std::lround(winding));
+  const int encirclements = analysis::ClockwiseEncirclements(
+      return_difference(0) - 1.0, w_.front(), open_loop_.integrators(), turn,
+      loop_ == Loop::kSampled ? std::complex<double>(1.0) : last);
 
   Verdict verdict;
-  verdict.stable = unstable_poles_ + encirclements == 0;
+  verdict.stable = open_loop_.unstable + encirclements == 0;
   verdict.Ms = 1.0 / std::sqrt(best_norm);
   verdict.Ms_frequency_rad_per_s = w_[best];
+  if (loop_ == Loop::kContinuous) {
+    // The limit w -> inf: 1 for a strictly proper loop.
+    const double limit =
+        plant_.delay_s() > 0.0 ? 1.0 / (1.0 - loop_at_infinity) : 1.0 / std::abs(last);
+    if (limit > verdict.Ms) {
+      verdict.Ms = limit;
+      verdict.Ms_frequency_rad_per_s = HUGE_VAL;
+    }
+  }
   const auto sensitivity = [&](double w) { return 1.0 / std::abs(at(w)); };
   for (const std::size_t i : {best, second}) {
     if (i == 0 || i + 1 >= n) continue;

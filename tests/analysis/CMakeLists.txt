@@ -11,4 +11,5 @@ identune_add_test(analysis_test
     continuous_loop_test.cpp
     loop_robustness_test.cpp
     state_space_test.cpp
+    nyquist_winding_test.cpp
   LIBS identune::analysis)

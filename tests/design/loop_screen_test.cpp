@@ -56,9 +56,12 @@ const Case kFirstOrder{"first order", TransferFunction({2.0}, {0.5, 1.0}, 0.2), 
 const Case kIntegrating{
     "integrating", TransferFunction({1.0}, {1.0, 1.0, 0.0}, 0.1), {30.0, 5.0, 2.0}};
 const Case kUnstable{"unstable", TransferFunction({1.0}, {1.0, -1.0}, 0.05), {20.0, 5.0, 0.3}};
+// A zero: G(inf) = 0.5, so |L(inf)| = 0.5 Kp (1 + N) reaches 1 inside the box (neutral
+// loops, which both must call unstable).
+const Case kBiproper{"biproper", TransferFunction({0.5, 1.0}, {1.0, 1.0}, 0.1), {0.4, 2.0, 0.5}};
 
 TEST(LoopScreen, AgreesWithTheLoopAnalysisOnTheContinuousLoop) {
-  for (const Case& c : {kPaperCase, kFirstOrder, kIntegrating, kUnstable}) {
+  for (const Case& c : {kPaperCase, kFirstOrder, kIntegrating, kUnstable, kBiproper}) {
     ExpectAgreement(c, LoopScreen::Loop::kContinuous, 0.001, 20);
   }
 }

@@ -45,11 +45,14 @@ json LoopJson(const analysis::LoopAnalysis& a) {
   return {{"stable", a.nyquist.stable},
           {"encirclements", a.nyquist.encirclements},
           {"open_loop_rhp_poles", a.nyquist.open_loop_rhp_poles},
-          {"closed_loop_rhp_poles", a.nyquist.closed_loop_rhp_poles},
-          {"Ms", a.peaks.Ms},
-          {"Ms_frequency_rad_per_s", a.peaks.Ms_frequency_rad_per_s},
-          {"Mt", a.peaks.Mt},
-          {"Mt_frequency_rad_per_s", a.peaks.Mt_frequency_rad_per_s},
+          {"closed_loop_rhp_poles",
+           a.nyquist.neutral ? json(nullptr) : json(a.nyquist.closed_loop_rhp_poles)},
+          {"neutral", a.nyquist.neutral},
+          {"Ms", FiniteOrNull(a.peaks.Ms)},
+          {"Ms_frequency_rad_per_s", FiniteOrNull(a.peaks.Ms_frequency_rad_per_s)},
+          {"Mt", FiniteOrNull(a.peaks.Mt)},
+          {"Mt_frequency_rad_per_s", FiniteOrNull(a.peaks.Mt_frequency_rad_per_s)},
+          {"largest_listed_gain_margin", analysis::kLargestListedGainMargin},
           {"noise_to_control_peak", FiniteOrNull(a.peaks.noise_to_control_peak)},
           {"gain_margin", FiniteOrNull(m.gain_margin)},
           {"gain_margin_db", FiniteOrNull(m.gain_margin_db)},
@@ -159,15 +162,25 @@ AnalyzeStep Analyze(const AnalyzeOptions& options) {
   }
   fmt::format_to(std::back_inserter(table), "loop ({}), deadtime exact:\n",
                  gains ? "C G" : "G alone");
-  fmt::format_to(
-      std::back_inserter(table),
-      "  Nyquist: {} ({} clockwise encirclements of -1, {} open-loop RHP poles, {} closed-loop RHP "
-      "poles)\n",
-      a.nyquist.stable ? "stable" : "UNSTABLE", a.nyquist.encirclements,
-      a.nyquist.open_loop_rhp_poles, a.nyquist.closed_loop_rhp_poles);
-  fmt::format_to(std::back_inserter(table), "  Ms {} at {} rad/s, Mt {} at {} rad/s{}\n",
-                 FormatNumber(a.peaks.Ms), FormatNumber(a.peaks.Ms_frequency_rad_per_s),
-                 FormatNumber(a.peaks.Mt), FormatNumber(a.peaks.Mt_frequency_rad_per_s),
+  if (a.nyquist.neutral) {
+    fmt::format_to(std::back_inserter(table),
+                   "  Nyquist: UNSTABLE: a neutral delay system (biproper loop with deadtime and "
+                   "|L(inf)| >= 1): infinitely many closed-loop poles at or right of the "
+                   "imaginary axis, which no margin removes; lower the high-frequency gain (a "
+                   "derivative filter, a smaller Kp)\n");
+  } else {
+    fmt::format_to(std::back_inserter(table),
+                   "  Nyquist: {} ({} clockwise encirclements of -1, {} open-loop RHP poles, {} "
+                   "closed-loop RHP poles)\n",
+                   a.nyquist.stable ? "stable" : "UNSTABLE", a.nyquist.encirclements,
+                   a.nyquist.open_loop_rhp_poles, a.nyquist.closed_loop_rhp_poles);
+  }
+  const auto at = [](double w) {
+    return std::isfinite(w) ? FormatNumber(w) + " rad/s" : std::string("w -> inf");
+  };
+  fmt::format_to(std::back_inserter(table), "  Ms {} at {}, Mt {} at {}{}\n",
+                 FormatNumber(a.peaks.Ms), at(a.peaks.Ms_frequency_rad_per_s),
+                 FormatNumber(a.peaks.Mt), at(a.peaks.Mt_frequency_rad_per_s),
                  a.peaks.noise_to_control_peak
                      ? ", noise-to-control peak " + FormatNumber(*a.peaks.noise_to_control_peak)
                      : "");

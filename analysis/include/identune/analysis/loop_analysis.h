@@ -13,14 +13,22 @@
 // logarithmic grid, 60 points per decade and denser around each feature; every sign change
 // of |L| - 1 and of the phase through -180 + 360 k, and every local maximum of |S| and
 // |T|, is then refined by bisection or golden-section search to machine precision in w.
-// A crossing that falls exactly on a grid point is recorded once. The grid ends where |L|
-// stays below 1e-3: phase crossings beyond (a deadtime makes them endless) would have gain
-// margins above 1000 (60 dB) and are not listed.
+// A crossing that falls exactly on a grid point is recorded once. Phase crossings are
+// listed where their gain margin is at most 1000 (60 dB; kLargestListedGainMargin): the
+// grid of a strictly proper loop ends where |L| stays below 1e-3, since a deadtime makes
+// crossings beyond endless. A biproper loop's grid ends where its rational part has
+// settled at L(inf); with a deadtime its Nyquist curve then circles at |L(inf)| forever,
+// so its gain margins tend to 1/|L(inf)| (the headline gain margin may be that limit, at
+// an infinite frequency) and Ms, Mt include the limits 1/(1 - |L(inf)|) and
+// |L(inf)|/(1 - |L(inf)|). The suprema Ms and Mt always include w -> inf and w -> 0+: Ms
+// >= 1 for a strictly proper loop (|S| -> 1); a peak that is only a limit has the
+// frequency +inf or 0. A neutral loop (|L(inf)| >= 1 with deadtime) is reported as such.
 //
 // Nyquist: Z = P + N, with P the open-loop poles in the right half plane and N the
 // clockwise encirclements of -1 by L(jw), w from -inf to inf, the contour indented to the
-// right of integrators at s = 0. The winding of 1 + L is tracked on the grid, subdivided
-// wherever its angle moves more than 30 degrees between neighbours.
+// right of integrators at s = 0 (zeros there need no indentation). The winding of 1 + L is
+// tracked on the grid, subdivided wherever its angle moves more than 30 degrees between
+// neighbours (nyquist_winding.h, shared with the tuner's LoopScreen).
 //
 // Conventions. Phase margins are in (-180, 180] degrees; the delay margin of a gain
 // crossing is PM [rad]/w_c with PM taken in [0, 360) degrees (the extra delay that brings
@@ -33,9 +41,13 @@
 #include <vector>
 
 #include "identune/analysis/discretization.h"
+#include "identune/analysis/nyquist_winding.h"
 #include "identune/analysis/transfer_function.h"
 
 namespace identune::analysis {
+
+/// Phase crossings with a larger gain margin (|L| < 1e-3) are not listed.
+inline constexpr double kLargestListedGainMargin = 1000.0;
 
 struct GainCrossing {
   double frequency_rad_per_s = 0.0;
@@ -59,6 +71,9 @@ struct Margins {
   std::optional<double> delay_margin_s;
 };
 
+/// Suprema over all w >= 0 of the continuous loop, limits included: a frequency is 0 or
+/// +inf where the supremum is the limit w -> 0+ (|S(0)| = 1/|1 + L(0)| without
+/// integrators) or w -> inf.
 struct Peaks {
   double Ms = 0.0;
   double Ms_frequency_rad_per_s = 0.0;
@@ -72,7 +87,12 @@ struct NyquistVerdict {
   bool stable = false;
   int encirclements = 0;  ///< clockwise encirclements of -1
   int open_loop_rhp_poles = 0;
-  int closed_loop_rhp_poles = 0;  ///< Z = P + N
+  int closed_loop_rhp_poles = 0;  ///< Z = P + N; -1 (infinitely many) when neutral
+  /// A biproper loop with deadtime and |L(inf)| >= 1 (a PID with an ideal derivative of
+  /// enough gain): a neutral delay system, with infinitely many closed-loop poles at or
+  /// right of the imaginary axis whatever the margins; stable is false, no margin is
+  /// computed and Ms, Mt are infinite.
+  bool neutral = false;
 };
 
 struct LoopAnalysis {
@@ -81,10 +101,10 @@ struct LoopAnalysis {
   NyquistVerdict nyquist;
 };
 
-/// @param loop        L(s), strictly proper when it has a deadtime
+/// @param loop        L(s), proper
 /// @param controller  C(s), for the noise-to-control peak (optional)
-/// @throws identune::InvalidInput for a biproper loop with deadtime (its Nyquist curve
-///         does not end) or open-loop poles on the imaginary axis other than s = 0.
+/// @throws identune::InvalidInput for open-loop poles on the imaginary axis other than
+///         s = 0.
 LoopAnalysis AnalyzeLoop(const TransferFunction& loop,
                          const std::optional<TransferFunction>& controller = std::nullopt);
 
@@ -97,7 +117,8 @@ struct LoopCurves {
   std::vector<double> loop_magnitude_db, loop_phase_deg;  ///< phase continuous from w -> 0+
   std::vector<double> sensitivity_db, complementary_sensitivity_db;
 };
-/// @param points  grid size, >= 2. @throws identune::InvalidInput as AnalyzeLoop.
+/// @param points  grid size, >= 2. @throws identune::InvalidInput as AnalyzeLoop. A
+///         neutral loop's curves span its features only.
 LoopCurves ComputeLoopCurves(const TransferFunction& loop, int points = 300);
 
 /// A discrete-time filter num(z^-1)/den(z^-1), coefficients in increasing powers of z^-1

@@ -9,10 +9,8 @@
 //
 // Method (as analysis/loop_analysis.h, specialised). Grid: 100 points per decade from
 // 1e-3 of the lowest feature (plant poles and zeros, 1/theta, 1/Ti_max) up to where
-// Kp_max (1 + N) |G| < 1e-3 (continuous) or to pi/Ts (sampled). Winding of 1 + L from
-// w -> 0+ (where L has the phase of its integrators) along the grid, with crossings of the
-// negative real axis counted and intervals where 1 + L turns more than 30 degrees
-// subdivided with direct evaluations; Z = P + N as in AnalyzeLoop. Ms: the two lowest
+// Kp_max (1 + N) |G - G(inf)| < 1e-3 (continuous) or to pi/Ts (sampled). Open-loop poles
+// and the winding of 1 + L are analysis/nyquist_winding.h's, as in AnalyzeLoop. Ms: the two lowest
 // local minima of |1 + L| on the grid are refined by golden-section search to 1e-9 in
 // ln w. The verdict agrees with AnalyzeLoop (tested on random controllers); the tuner
 // confirms its final answer with AnalyzeLoop itself.
@@ -22,6 +20,7 @@
 #include <vector>
 
 #include "identune/analysis/discretization.h"
+#include "identune/analysis/nyquist_winding.h"
 #include "identune/analysis/transfer_function.h"
 
 namespace identune::design {
@@ -37,21 +36,24 @@ class LoopScreen {
     double Ti_max = 1.0;  ///< [s]
     double Td_max = 1.0;  ///< [s]
   };
+  /// Default: not stable (a neutral loop, see Check).
   struct Verdict {
     bool stable = false;
     double Ms = 0.0;
-    double Ms_frequency_rad_per_s = 0.0;
+    double Ms_frequency_rad_per_s = 0.0;  ///< +inf where Ms is the limit w -> inf
   };
 
   /// @param N   derivative filter constant of every screened controller, > 0
   /// @param Ts  sample time [s] (used by kSampled only), > 0
-  /// @throws identune::InvalidInput for a biproper plant with deadtime, open-loop poles on
-  ///         the imaginary axis other than s = 0, or an invalid range, N or Ts.
+  /// @throws identune::InvalidInput for open-loop poles on the imaginary axis other than
+  ///         s = 0, or an invalid range, N or Ts.
   LoopScreen(const analysis::TransferFunction& plant, Loop loop, const Range& range, double N,
              double Ts);
 
   /// Kp != 0 finite, Ti > 0 finite, Td >= 0 finite (not validated: the tuner's box is).
-  /// Thread-safe.
+  /// A biproper plant with deadtime and |C(inf) G(inf)| >= 1 - 1e-3 is a neutral loop:
+  /// the default Verdict (not stable). Ms includes the limit w -> inf (>= 1 for a
+  /// strictly proper loop). Thread-safe.
   Verdict Check(double Kp, double Ti, double Td) const;
 
   std::size_t grid_points() const { return w_.size(); }
@@ -64,8 +66,8 @@ class LoopScreen {
   analysis::SampledPlant sampled_;
   Loop loop_;
   double N_, Ts_;
-  int integrators_ = 0;     // plant's plus the controller's one
-  int unstable_poles_ = 0;  // plant's (the controller has none)
+  analysis::OpenLoopPoles open_loop_;  // plant's, plus the controller's integrator
+  double plant_at_infinity_ = 0.0;     // |G(inf)| of a biproper continuous plant, else 0
   std::vector<double> w_;
   std::vector<std::complex<double>> plant_on_grid_;
   // Per grid point, controller factors that do not depend on the gains: continuous
