@@ -1,5 +1,5 @@
 include(${PROJECT_SOURCE_DIR}/cmake/EmbedFiles.cmake)
-include(${PROJECT_SOURCE_DIR}/cmake/FetchPlotly.cmake)
+include(${PROJECT_SOURCE_DIR}/cmake/Plotly.cmake)
 identune_embed_text(${CMAKE_CURRENT_BINARY_DIR}/default_dataset.cpp identune::cli
   DefaultDatasetCsv ${PROJECT_SOURCE_DIR}/datasets/paper-servo/data.csv
   DefaultModelJson ${PROJECT_SOURCE_DIR}/datasets/paper-servo/model.json
