@@ -13,5 +13,3 @@ identune_add_library(design
     src/synthesis_options.cpp
   PUBLIC_DEPS identune::analysis
   PRIVATE_DEPS fmt::fmt Ceres::ceres)
-# The controller must round exactly as the exported C code: no fused multiply-adds.
-target_compile_options(identune_design PRIVATE -ffp-contract=off)

@@ -7,6 +7,7 @@
 #include <cstddef>
 
 #include "identune/analysis/error.h"
+#include "identune/analysis/plant_step.h"
 
 namespace identune::analysis {
 namespace {
@@ -29,14 +30,10 @@ void Run(const SampledPlant& plant, std::span<const double> u, std::span<double>
   for (std::ptrdiff_t k = 0; k < count; ++k) {
     const double u_old = input(k - d - 1);  // u[k-d-1]
     const double u_new = input(k - d);      // u[k-d]
-    double out = D * (has_fraction ? u_old : u_new);
-    for (int i = 0; i < n; ++i) out += c[i] * x[i];
+    double out = StateOutput(n, c, x);
+    if (D != 0.0) out += D * (has_fraction ? u_old : u_new);
     y[static_cast<std::size_t>(k)] = out;
-    for (int i = 0; i < n; ++i) {
-      double value = gamma_a[i] * u_old + gamma_b[i] * u_new;
-      for (int j = 0; j < n; ++j) value += phi[i * n + j] * x[j];
-      next[i] = value;
-    }
+    AdvanceState(n, phi, gamma_a, gamma_b, x, u_old, u_new, next);
     for (int i = 0; i < n; ++i) x[i] = next[i];
   }
 }
@@ -96,6 +93,13 @@ void Simulate(const SampledPlant& plant, std::span<const double> u, std::span<do
 
 PlantStepper::PlantStepper(const SampledPlant& plant, const InitialState& initial)
     : plant_(&plant), u_before_(initial.u_before) {
+  const int states = plant.state_dimension();
+  for (int i = 0; i < states; ++i) {
+    for (int j = 0; j < states; ++j) phi_.push_back(plant.Phi()(i, j));
+    gamma_a_.push_back(plant.Gamma_a()(i));
+    gamma_b_.push_back(plant.Gamma_b()(i));
+    c_.push_back(plant.C()(i));
+  }
   const int n = plant.state_dimension();
   if (initial.x.size() != 0 && initial.x.size() != n) {
     throw InvalidInput(
@@ -119,10 +123,7 @@ double PlantStepper::Past(std::ptrdiff_t j) const {
 
 double PlantStepper::Output() const {
   const std::ptrdiff_t d = plant_->delay_samples();
-  double y = 0.0;
-  for (std::size_t i = 0; i < x_.size(); ++i) {
-    y += plant_->C()(static_cast<Eigen::Index>(i)) * x_[i];
-  }
+  double y = StateOutput(static_cast<int>(x_.size()), c_.data(), x_.data());
   if (plant_->D() != 0.0) {
     y += plant_->D() * (plant_->fractional_delay_s() > 0.0 ? Past(k_ - d - 1) : Past(k_ - d));
   }
@@ -133,14 +134,8 @@ void PlantStepper::Advance(double u) {
   const std::ptrdiff_t d = plant_->delay_samples();
   const double u_old = Past(k_ - d - 1);
   const double u_new = d == 0 ? u : Past(k_ - d);
-  const auto n = static_cast<Eigen::Index>(x_.size());
-  for (Eigen::Index i = 0; i < n; ++i) {
-    double value = plant_->Gamma_a()(i) * u_old + plant_->Gamma_b()(i) * u_new;
-    for (Eigen::Index j = 0; j < n; ++j) {
-      value += plant_->Phi()(i, j) * x_[static_cast<std::size_t>(j)];
-    }
-    next_[static_cast<std::size_t>(i)] = value;
-  }
+  AdvanceState(static_cast<int>(x_.size()), phi_.data(), gamma_a_.data(), gamma_b_.data(),
+               x_.data(), u_old, u_new, next_.data());
   x_.swap(next_);
   ring_[static_cast<std::size_t>(k_) % ring_.size()] = u;
   ++k_;

@@ -5,6 +5,7 @@
 #include <cstddef>
 
 #include "identune/analysis/error.h"
+#include "identune/analysis/plant_step.h"
 #include "identune/design/closed_loop.h"
 #include "pid_step.h"
 
@@ -83,17 +84,12 @@ double TrackingCost::Run(const PidCoefficients& coefficients) const {
     const std::size_t following = slot + 1 == ring_size ? 0 : slot + 1;
     const double u_old = ring[slot];        // u[k-d-1] (0 before the start)
     const double u_next = ring[following];  // u[k-d]  (when d > 0)
-    double y = 0.0;
-    for (int i = 0; i < n; ++i) y += c[i] * x[i];
+    double y = analysis::StateOutput(n, c, x);
     if (D != 0.0) y += D * (fraction ? u_old : (d == 0 ? 0.0 : u_next));
     const double r = reference_[k];
     const double u = detail::PidStep(coefficients, pid, r, y);
     const double u_new = d == 0 ? u : u_next;
-    for (int i = 0; i < n; ++i) {
-      double value = gamma_a[i] * u_old + gamma_b[i] * u_new;
-      for (int j = 0; j < n; ++j) value += phi[i * n + j] * x[j];
-      next[i] = value;
-    }
+    analysis::AdvanceState(n, phi, gamma_a, gamma_b, x, u_old, u_new, next);
     for (int i = 0; i < n; ++i) x[i] = next[i];
     ring[slot] = u;
     slot = following;

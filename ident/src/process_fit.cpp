@@ -17,6 +17,7 @@
 
 #include "identune/analysis/discretization.h"
 #include "identune/analysis/error.h"
+#include "identune/analysis/plant_step.h"
 #include "identune/analysis/simulation.h"
 #include "identune/analysis/zoh_kernel.h"
 
@@ -106,19 +107,15 @@ void SimulateAllPole(const T* dynamics, const T* experiment, const double* u, st
   for (std::size_t k = 0; k < count; ++k) {
     sink(k, b0 * x[N - 1] + offset);
     const auto j_old = static_cast<std::ptrdiff_t>(k) - d - 1;
-    for (int i = 0; i < N; ++i) {
-      T value = zoh.phi[i * N] * x[0];
-      for (int j = 1; j < N; ++j) value += zoh.phi[i * N + j] * x[j];
-      // Recorded inputs are plain numbers: multiplying by a double is cheaper than by a
-      // dual number, and this is the innermost loop of every fit.
-      if (j_old >= 0) {
-        value += zoh.gamma_a[i] * u[j_old] + zoh.gamma_b[i] * u[j_old + 1];
-      } else if (j_old == -1) {
-        value += zoh.gamma_a[i] * level + zoh.gamma_b[i] * u[0];
-      } else {
-        value += (zoh.gamma_a[i] + zoh.gamma_b[i]) * level;
-      }
-      next[i] = value;
+    // Recorded inputs are plain numbers: multiplying by a double is cheaper than by a
+    // dual number, and this is the innermost loop of every fit. Before the record the
+    // input is the estimated level (a dual number).
+    if (j_old >= 0) {
+      analysis::AdvanceState(N, zoh.phi.data(), zoh.gamma_a.data(), zoh.gamma_b.data(), x.data(),
+                             u[j_old], u[j_old + 1], next.data());
+    } else {
+      analysis::AdvanceState(N, zoh.phi.data(), zoh.gamma_a.data(), zoh.gamma_b.data(), x.data(),
+                             level, j_old == -1 ? static_cast<T>(u[0]) : level, next.data());
     }
     x = next;
   }

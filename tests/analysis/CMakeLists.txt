@@ -12,4 +12,5 @@ identune_add_test(analysis_test
     loop_robustness_test.cpp
     state_space_test.cpp
     nyquist_winding_test.cpp
+    random_test.cpp
   LIBS identune::analysis)

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <complex>
 #include <csignal>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -671,10 +672,11 @@ TEST_F(Cli, MechanismRefusesInfeasibleDimensionsAndBadTargets) {
 
 namespace {
 
-// Starts identune with `arguments` in `folder`, sends `signal` after `delay_ms`, and
-// returns its exit code (128 + the signal when it died of it unhandled).
+// Starts identune with `arguments` in `folder`, sends `signal` once `ready` exists (at
+// once when it is empty), and returns its exit code (128 + the signal when it died of it
+// unhandled). The wait is for an event, bounded so that a broken run cannot hang the test.
 int RunAndInterrupt(const fs::path& folder, const std::vector<std::string>& arguments, int signal,
-                    int delay_ms) {
+                    const fs::path& ready) {
   const pid_t pid = ::fork();
   if (pid == 0) {
     if (::chdir(folder.c_str()) != 0) ::_exit(126);
@@ -687,22 +689,29 @@ int RunAndInterrupt(const fs::path& folder, const std::vector<std::string>& argu
     ::execv(IDENTUNE_EXE, argv.data());
     ::_exit(127);
   }
-  ::usleep(static_cast<useconds_t>(delay_ms) * 1000);
-  ::kill(pid, signal);
   int status = 0;
+  if (!ready.empty()) {
+    for (int poll = 0; poll < 120000 && !fs::exists(folder / ready); ++poll) {
+      if (::waitpid(pid, &status, WNOHANG) == pid) {
+        return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+      }
+      const timespec pause{0, 1'000'000};  // 1 ms between looks
+      ::nanosleep(&pause, nullptr);
+    }
+  }
+  ::kill(pid, signal);
   ::waitpid(pid, &status, 0);
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
 TEST_F(Cli, InterruptedRunLeavesNoPartialFileAndSaysSo) {
+  // Interrupted at once, and while it tunes (models.json written, 600 generations to go).
   const std::vector<std::string> run = {"run", "--out", "out", "--force", "--generations", "600"};
-  int interrupted = 0;
   for (const int signal : {SIGINT, SIGTERM}) {
-    for (const int delay_ms : {40, 250, 500}) {
-      const int code = RunAndInterrupt(folder_, run, signal, delay_ms);
-      if (code == 0) continue;  // finished before the signal
-      EXPECT_EQ(code, 128 + signal) << "signal " << signal << " after " << delay_ms << " ms";
-      ++interrupted;
+    for (const char* ready : {"", "out/models.json"}) {
+      fs::remove_all(folder_ / "out");
+      const int code = RunAndInterrupt(folder_, run, signal, ready);
+      EXPECT_EQ(code, 128 + signal) << "signal " << signal << " when '" << ready << "' exists";
       if (!fs::exists(folder_ / "out")) continue;
       for (const auto& entry : fs::directory_iterator(folder_ / "out")) {
         const std::string name = entry.path().filename().string();
@@ -711,9 +720,12 @@ TEST_F(Cli, InterruptedRunLeavesNoPartialFileAndSaysSo) {
           EXPECT_NO_THROW(nlohmann::json::parse(Slurp(entry.path()))) << name << " is partial";
         }
       }
+      if (*ready != '\0') {
+        EXPECT_TRUE(fs::exists(folder_ / "out/models.json"));
+        EXPECT_FALSE(fs::exists(folder_ / "out/report.html"));
+      }
     }
   }
-  EXPECT_GE(interrupted, 2);
 }
 
 TEST_F(Cli, FullDiskIsAnErrorAndADeviceIsNeverReplaced) {

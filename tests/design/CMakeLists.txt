@@ -9,4 +9,3 @@ identune_add_test(design_test
     pid_tuner_test.cpp
     mechanism_test.cpp
   LIBS identune::design)
-target_compile_options(design_test PRIVATE -ffp-contract=off)

@@ -36,6 +36,8 @@ class PlantStepper {
   /// @throws identune::InvalidInput for a biproper plant without deadtime (y[k] would need
   ///         u[k]: an algebraic loop) or an initial state of the wrong size.
   explicit PlantStepper(const SampledPlant& plant, const InitialState& initial = {});
+  /// The stepper keeps a reference to the plant: a temporary would dangle.
+  explicit PlantStepper(SampledPlant&& plant, const InitialState& initial = {}) = delete;
 
   /// y(k Ts) for the inputs applied so far.
   double Output() const;
@@ -46,6 +48,7 @@ class PlantStepper {
   double Past(std::ptrdiff_t j) const;  // u[j] for k - d - 1 <= j < k
 
   const SampledPlant* plant_;
+  std::vector<double> phi_, gamma_a_, gamma_b_, c_;  // row-major copies for AdvanceState
   std::vector<double> x_, next_;
   std::vector<double> ring_;  // the last d + 1 inputs
   double u_before_;
