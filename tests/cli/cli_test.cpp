@@ -353,6 +353,11 @@ TEST_F(Cli, AnalyzeFollowsAReferenceProfile) {
   const Result r = Run("analyze --model model.json --pid gains.json --reference ref.csv --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("\"ise\""));
+  // The summary names the profile and its length (500 samples at 1 ms), not a unit step.
+  const Result text = Run("analyze --model model.json --pid gains.json --reference ref.csv");
+  ASSERT_EQ(text.exit_code, 0) << text.err;
+  EXPECT_THAT(text.out, HasSubstr("reference profile ref.csv, Ts 0.001 s, 0.5 s:"));
+  EXPECT_THAT(text.out, Not(HasSubstr("unit step")));
   Write("ref2.csv",
         "time,r\n0,1\n0.01,1\n0.02,1\n0.03,1\n0.04,1\n0.05,1\n0.06,1\n0.07,1\n0.08,1\n0.09,1\n0.1,"
         "1\n");

@@ -217,8 +217,10 @@ AnalyzeStep Analyze(const AnalyzeOptions& options) {
     }
     fmt::format_to(std::back_inserter(table), "\n");
   };
-  fmt::format_to(std::back_inserter(table), "unit step, Ts {} s, {} s:\n", FormatNumber(options.Ts),
-                 FormatNumber(options.horizon_s));
+  fmt::format_to(std::back_inserter(table), "{}, Ts {} s, {} s:\n",
+                 options.reference.empty() ? std::string("unit step")
+                                           : "reference profile " + options.reference,
+                 FormatNumber(options.Ts), FormatNumber(loop_options.horizon_s));
   if (closed) print_step("with controller", *closed);
   if (open) print_step("without controller (r/K fed in)", *open);
   return result;
