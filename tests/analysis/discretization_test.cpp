@@ -48,7 +48,10 @@ TEST(SampledPlant, GammaSumDoesNotDependOnTheFraction) {
   for (const double eps : {0.001, 0.005, 0.0099}) {
     const SampledPlant split(TransferFunction(base.num(), base.den(), eps), 0.01);
     EXPECT_LT(((split.Gamma_a() + split.Gamma_b()) - whole.Gamma_b()).norm(), 1e-14) << eps;
-    EXPECT_LT((split.Phi() - whole.Phi()).norm(), 1e-13) << eps;
+    // Phi comes from two different matrix exponentials (the fraction splits the block
+    // matrix): they agree to rounding, a few hundred ulps of entries up to ~1 in size
+    // (1.2e-13 seen with AVX vectorisation, 1e-13 without).
+    EXPECT_LT((split.Phi() - whole.Phi()).norm(), 5e-13) << eps;
   }
 }
 
