@@ -73,7 +73,7 @@ TEST(LoopScreen, AgreesWithTheLoopAnalysisOnTheSampledLoop) {
 }
 
 TEST(LoopScreen, PaperTable3LoopHasTheAnalysedMs) {
-  // Ms 2.36 of the paper's own controller (docs/loop analysis test), from the screen.
+  // Ms of the paper's own controller (Table 3) on Eq. 19, from the screen.
   const LoopScreen screen(kPaperCase.plant, LoopScreen::Loop::kContinuous, {3.09, 0.6, 0.1}, 10.0,
                           0.001);
   const LoopScreen::Verdict v = screen.Check(1.5396, 0.5203, 0.01808);
@@ -81,6 +81,9 @@ TEST(LoopScreen, PaperTable3LoopHasTheAnalysedMs) {
   const analysis::LoopAnalysis a =
       analysis::AnalyzeLoop(analysis::Series(paper.Feedback(), kPaperCase.plant));
   EXPECT_TRUE(v.stable);
+  // 2.3597 by the 2-million-point scan of tests/analysis/loop_analysis_test.cpp
+  // (PaperTable3LoopMsMatchesADenseScan), an independent calculation.
+  EXPECT_NEAR(v.Ms, 2.3597, 1e-4);
   EXPECT_NEAR(v.Ms, a.peaks.Ms, 1e-9 * a.peaks.Ms);
   EXPECT_NEAR(v.Ms_frequency_rad_per_s, a.peaks.Ms_frequency_rad_per_s, 1e-3);
 }
