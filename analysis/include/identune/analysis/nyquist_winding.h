@@ -105,7 +105,12 @@ double TurnAlongGrid(std::span<const double> w, const OnGrid& on_grid, const At&
   for (std::size_t i = 1; i < w.size(); ++i) {
     const std::complex<double> next = on_grid(i);
     visit(i, next);
-    subdivide(subdivide, w[i - 1], w[i], previous, next, 0);
+    // The common short step stays inline; only a far turn recurses.
+    if (TurnsFar(previous, next)) {
+      subdivide(subdivide, w[i - 1], w[i], previous, next, 0);
+    } else {
+      crossings += CutCrossing(previous, next);
+    }
     previous = next;
   }
   return std::arg(previous) - std::arg(first) + 2.0 * std::numbers::pi * crossings;
