@@ -92,14 +92,7 @@ void Simulate(const SampledPlant& plant, std::span<const double> u, std::span<do
 }
 
 PlantStepper::PlantStepper(const SampledPlant& plant, const InitialState& initial)
-    : plant_(&plant), u_before_(initial.u_before) {
-  const int states = plant.state_dimension();
-  for (int i = 0; i < states; ++i) {
-    for (int j = 0; j < states; ++j) phi_.push_back(plant.Phi()(i, j));
-    gamma_a_.push_back(plant.Gamma_a()(i));
-    gamma_b_.push_back(plant.Gamma_b()(i));
-    c_.push_back(plant.C()(i));
-  }
+    : plant_(&plant), flat_(Flatten(plant)), u_before_(initial.u_before) {
   const int n = plant.state_dimension();
   if (initial.x.size() != 0 && initial.x.size() != n) {
     throw InvalidInput(
@@ -123,7 +116,7 @@ double PlantStepper::Past(std::ptrdiff_t j) const {
 
 double PlantStepper::Output() const {
   const std::ptrdiff_t d = plant_->delay_samples();
-  double y = StateOutput(static_cast<int>(x_.size()), c_.data(), x_.data());
+  double y = StateOutput(static_cast<int>(x_.size()), flat_.c.data(), x_.data());
   if (plant_->D() != 0.0) {
     y += plant_->D() * (plant_->fractional_delay_s() > 0.0 ? Past(k_ - d - 1) : Past(k_ - d));
   }
@@ -134,8 +127,8 @@ void PlantStepper::Advance(double u) {
   const std::ptrdiff_t d = plant_->delay_samples();
   const double u_old = Past(k_ - d - 1);
   const double u_new = d == 0 ? u : Past(k_ - d);
-  AdvanceState(static_cast<int>(x_.size()), phi_.data(), gamma_a_.data(), gamma_b_.data(),
-               x_.data(), u_old, u_new, next_.data());
+  AdvanceState(static_cast<int>(x_.size()), flat_.phi.data(), flat_.gamma_a.data(),
+               flat_.gamma_b.data(), x_.data(), u_old, u_new, next_.data());
   x_.swap(next_);
   ring_[static_cast<std::size_t>(k_) % ring_.size()] = u;
   ++k_;

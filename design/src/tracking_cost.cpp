@@ -30,13 +30,7 @@ TrackingCost::TrackingCost(const analysis::TransferFunction& plant, double Ts, d
   }
   reference_ = options.reference.empty() ? std::vector<double>(options.samples(), 1.0)
                                          : std::move(options.reference);
-  const int n = plant_.state_dimension();
-  for (int i = 0; i < n; ++i) {
-    for (int j = 0; j < n; ++j) phi_.push_back(plant_.Phi()(i, j));
-    gamma_a_.push_back(plant_.Gamma_a()(i));
-    gamma_b_.push_back(plant_.Gamma_b()(i));
-    c_.push_back(plant_.C()(i));
-  }
+  flat_ = analysis::Flatten(plant_);
 }
 
 // PlantStepper's Output and Advance (analysis/simulation.cpp) and the closed loop of
@@ -69,10 +63,10 @@ double TrackingCost::Run(const PidCoefficients& coefficients) const {
     x = x_heap.data();
     next = next_heap.data();
   }
-  const double* phi = phi_.data();
-  const double* gamma_a = gamma_a_.data();
-  const double* gamma_b = gamma_b_.data();
-  const double* c = c_.data();
+  const double* phi = flat_.phi.data();
+  const double* gamma_a = flat_.gamma_a.data();
+  const double* gamma_b = flat_.gamma_b.data();
+  const double* c = flat_.c.data();
   const double D = plant_.D();
   const bool fraction = plant_.fractional_delay_s() > 0.0;
   const double Ts = plant_.Ts();

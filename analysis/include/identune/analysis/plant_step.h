@@ -19,7 +19,27 @@
 // constant and the loops unroll.
 #pragma once
 
+#include <vector>
+
+#include "identune/analysis/discretization.h"
+
 namespace identune::analysis {
+
+/// A SampledPlant's matrices as AdvanceState and StateOutput read them: Phi row-major.
+struct FlatPlant {
+  std::vector<double> phi, gamma_a, gamma_b, c;
+};
+inline FlatPlant Flatten(const SampledPlant& plant) {
+  FlatPlant flat;
+  const int n = plant.state_dimension();
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) flat.phi.push_back(plant.Phi()(i, j));
+    flat.gamma_a.push_back(plant.Gamma_a()(i));
+    flat.gamma_b.push_back(plant.Gamma_b()(i));
+    flat.c.push_back(plant.C()(i));
+  }
+  return flat;
+}
 
 /// next = Gamma_a u_old + Gamma_b u_new + Phi x, Phi row-major n x n. next != x.
 template <typename T, typename U>

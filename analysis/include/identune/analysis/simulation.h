@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "identune/analysis/discretization.h"
+#include "identune/analysis/plant_step.h"
 #include "identune/analysis/transfer_function.h"
 
 namespace identune::analysis {
@@ -48,7 +49,7 @@ class PlantStepper {
   double Past(std::ptrdiff_t j) const;  // u[j] for k - d - 1 <= j < k
 
   const SampledPlant* plant_;
-  std::vector<double> phi_, gamma_a_, gamma_b_, c_;  // row-major copies for AdvanceState
+  FlatPlant flat_;  // the matrices as AdvanceState reads them
   std::vector<double> x_, next_;
   std::vector<double> ring_;  // the last d + 1 inputs
   double u_before_;

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "identune/analysis/discretization.h"
+#include "identune/analysis/plant_step.h"
 #include "identune/analysis/transfer_function.h"
 #include "identune/design/refined_pid.h"
 
@@ -38,8 +39,7 @@ class TrackingCost {
 
   analysis::SampledPlant plant_;
   std::vector<double> reference_;
-  std::vector<double> phi_;  // row major
-  std::vector<double> gamma_a_, gamma_b_, c_;
+  analysis::FlatPlant flat_;  // the plant's matrices as analysis::AdvanceState reads them
 };
 
 }  // namespace identune::design
