@@ -54,8 +54,7 @@ design::MechanismDimensions ParseDimensions(std::string_view text, std::string_v
     }
     m.other_branch = b == "other";
   }
-  std::string why;
-  if (!m.IsValid(&why)) throw InvalidInput(fmt::format("{}: {}", source, why));
+  ThrowIfInvalid(m, source);
   return m;
 }
 
@@ -99,8 +98,7 @@ void ReadBoundsFile(const std::filesystem::path& path, design::SynthesisOptions&
   }
   if (o.contains("pitch_mm")) options.pitch_mm = RequireNumber(o, "pitch_mm", source);
   if (o.contains("input_rpm")) options.input_rpm = RequireNumber(o, "input_rpm", source);
-  std::string why;
-  if (!options.IsValid(&why)) throw InvalidInput(fmt::format("{}: {}", source, why));
+  ThrowIfInvalid(options, source);
 }
 
 std::vector<design::SpeedTarget> ReadTargetsFile(const std::filesystem::path& path) {

@@ -22,8 +22,7 @@ std::vector<double> Reference(const ClosedLoopOptions& options) {
 template <typename Controller>
 ClosedLoopResponse Run(const analysis::TransferFunction& plant, const ClosedLoopOptions& options,
                        Controller&& controller) {
-  std::string why;
-  if (!options.IsValid(&why)) throw InvalidInput(why);
+  ThrowIfInvalid(options);
   const analysis::SampledPlant sampled(plant, options.Ts);
   analysis::PlantStepper stepper(sampled);
   ClosedLoopResponse response;

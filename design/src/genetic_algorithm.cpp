@@ -126,8 +126,7 @@ int ResolveThreads(int threads) {
 GeneticResult MinimiseGenetic(std::span<const double> lower, std::span<const double> upper,
                               const GeneticCost& cost, const GeneticOptions& options,
                               const GeneticProgress& progress) {
-  std::string why;
-  if (!options.IsValid(&why)) throw InvalidInput(why);
+  ThrowIfInvalid(options);
   if (lower.empty() || lower.size() != upper.size()) {
     throw InvalidInput("bounds need the same number (>= 1) of lower and upper values");
   }

@@ -54,8 +54,7 @@ MechanismDimensions FromVector(const std::array<double, 7>& x, const SynthesisOp
 
 SynthesisResult SynthesizeMechanism(const std::vector<SpeedTarget>& targets,
                                     const SynthesisOptions& o) {
-  std::string why;
-  if (!o.IsValid(&why)) throw InvalidInput(why);
+  ThrowIfInvalid(o);
   const std::size_t unknowns = o.gamma_bounds ? 7 : 6;
   if (targets.size() < unknowns) {
     throw InvalidInput(fmt::format("{} targets are fewer than the {} unknowns (r1..r6{})",

@@ -115,8 +115,7 @@ LoopPerformance EvaluateController(const analysis::TransferFunction& plant, cons
 
 TuningResult TunePid(std::span<const analysis::TransferFunction> models,
                      const TuningOptions& options, const TuningProgress& progress) {
-  std::string why;
-  if (!options.IsValid(&why)) throw InvalidInput(why);
+  ThrowIfInvalid(options);
   if (models.empty()) throw InvalidInput("no model to tune for");
   TuningResult result;
   result.bounds = ResolveBounds(models.front(), options);

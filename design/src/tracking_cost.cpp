@@ -23,8 +23,7 @@ TrackingCost::TrackingCost(const analysis::TransferFunction& plant, double Ts, d
   options.Ts = Ts;
   options.horizon_s = horizon_s;
   options.reference = std::move(reference);
-  std::string why;
-  if (!options.IsValid(&why)) throw InvalidInput(why);
+  ThrowIfInvalid(options);
   if (plant_.D() != 0.0 && plant_.delay_samples() == 0 && plant_.fractional_delay_s() == 0.0) {
     throw InvalidInput("a biproper plant without deadtime in a sampled loop is an algebraic loop");
   }

@@ -15,8 +15,7 @@ namespace {
 constexpr double kMaxSamples = 1e8;
 
 void Validate(const ExcitationOptions& options) {
-  std::string why;
-  if (!options.IsValid(&why)) throw InvalidInput(why);
+  ThrowIfInvalid(options);
 }
 
 // Number of samples each level is held for.

@@ -97,8 +97,7 @@ bool ComparisonOptions::IsValid(std::string* why) const {
 
 Comparison FitAndCompare(const std::vector<IoData>& experiments, const ComparisonOptions& options,
                          const std::vector<IoData>& validation) {
-  std::string why;
-  if (!options.IsValid(&why)) throw InvalidInput(why);
+  ThrowIfInvalid(options);
   if (experiments.empty()) throw InvalidInput("no experiments to fit");
 
   // Estimation heads: with validation experiments, the whole records.

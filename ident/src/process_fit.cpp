@@ -868,8 +868,7 @@ ProcessFit FitProcessModel(const std::vector<IoData>& experiments,
     return true;
   }();
   (void)silenced;
-  std::string why;
-  if (!options.IsValid(&why)) throw InvalidInput(why);
+  ThrowIfInvalid(options);
   if (experiments.empty()) throw InvalidInput("no experiments to fit");
   for (std::size_t e = 0; e < experiments.size(); ++e) {
     const IoData& data = experiments[e];

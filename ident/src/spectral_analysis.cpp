@@ -190,8 +190,7 @@ EmpiricalFrequencyResponse EstimateFrequencyResponse(std::span<const SpectralRec
   if (!std::isfinite(Ts) || Ts <= 0.0) {
     throw InvalidInput(fmt::format("sample time Ts must be finite and > 0, got {}", Ts));
   }
-  std::string why;
-  if (!options.IsValid(&why)) throw InvalidInput(why);
+  ThrowIfInvalid(options);
   std::size_t total = 0, longest = 0;
   bool input_moves = false, output_moves = false;
   for (std::size_t r = 0; r < records.size(); ++r) {

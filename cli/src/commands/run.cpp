@@ -109,8 +109,7 @@ int RunMainJob(RunOptions o) {
   comparison.orders = o.orders;
   comparison.validation_fraction = o.validation_fraction;
   comparison.fit.max_delay_s = o.max_delay_s;
-  std::string why;
-  if (!comparison.IsValid(&why)) throw InvalidInput(why);
+  ThrowIfInvalid(comparison);
   const FitStep fit = FitRecordings(data, {}, names, comparison, o.frf_segment_samples);
   clock.Done("fit");
   for (const std::string& note : fit.notes) fmt::print("note: {}\n", note);

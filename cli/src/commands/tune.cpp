@@ -171,8 +171,7 @@ TuneStep Tune(TuneOptions o) {
     o.tuning.reference = ReadReferenceProfile(o.reference, o.tuning.Ts);
     o.tuning.horizon_s = static_cast<double>(o.tuning.reference.size()) * o.tuning.Ts;
   }
-  std::string why;
-  if (!o.tuning.IsValid(&why)) throw InvalidInput(why);
+  ThrowIfInvalid(o.tuning);
   std::vector<std::string> names;
   const std::vector<analysis::TransferFunction> models = Models(o, &names);
 

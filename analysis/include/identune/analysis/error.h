@@ -10,6 +10,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace identune {
 
@@ -24,5 +25,16 @@ class FileError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+
+/// The one form of "validate, then refuse": throws InvalidInput with `checked.IsValid`'s
+/// reason, prefixed by `where` ("data.csv: ...") when it is given. `T` has
+/// `bool IsValid(std::string* why) const`.
+template <typename T>
+void ThrowIfInvalid(const T& checked, std::string_view where = {}) {
+  std::string why;
+  if (checked.IsValid(&why)) return;
+  if (where.empty()) throw InvalidInput(why);
+  throw InvalidInput(std::string(where) + ": " + why);
+}
 
 }  // namespace identune
