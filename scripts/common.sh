@@ -22,6 +22,15 @@ identune_install_packages() {
     "${missing[@]}" >/dev/null
 }
 
+# Compiles through ccache when it is installed: CMake takes the launcher from these variables
+# when a build folder is configured for the first time. The base directory makes the
+# cached objects of one clone serve another clone at a different path.
+identune_use_ccache() {
+  command -v ccache >/dev/null || return 0
+  export CMAKE_C_COMPILER_LAUNCHER=ccache CMAKE_CXX_COMPILER_LAUNCHER=ccache
+  export CCACHE_BASEDIR="$PWD"
+}
+
 identune_jobs() { nproc 2>/dev/null || echo 2; }
 
 # Configures the release preset and builds one target, quietly.

@@ -8,7 +8,10 @@ cd "$(dirname "$0")/.."
 source scripts/common.sh
 # chromium: the browser test of report.html (tests/report); clang-14 and its runtime: the
 # libFuzzer targets (fuzz/).
-identune_install_packages chromium clang-14 libclang-rt-14-dev
+# ccache: a compiler cache that survives between runs on the same machine (a cold run only
+# fills it); the tidy target keeps a cache of its own (scripts/tidy-cache).
+identune_install_packages chromium clang-14 libclang-rt-14-dev ccache
+identune_use_ccache
 jobs=$(identune_jobs)
 for preset in release asan-ubsan; do
   echo "=== $preset ==="
