@@ -3,9 +3,9 @@
 #include <fmt/format.h>
 
 #include <Eigen/LU>
-#include <algorithm>
 #include <cmath>
-#include <unsupported/Eigen/MatrixFunctions>
+#include <cstddef>
+#include <vector>
 
 #include "identune/analysis/error.h"
 #include "identune/analysis/state_space.h"
@@ -15,22 +15,6 @@ namespace identune::analysis {
 namespace {
 
 constexpr double kMaxDelaySamples = 1e7;
-
-// e^(M t) of the block matrix M = [[A, B], [0, 0]] gives e^(A t) (top left) and
-// int_0^t e^(A s) ds B (top right).
-struct HoldIntegrals {
-  Eigen::MatrixXd exp_At;
-  Eigen::VectorXd integral_B;
-};
-
-HoldIntegrals Integrate(const Eigen::MatrixXd& A, const Eigen::VectorXd& B, double t) {
-  const Eigen::Index n = A.rows();
-  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(n + 1, n + 1);
-  M.topLeftCorner(n, n) = A * t;
-  M.topRightCorner(n, 1) = B * t;
-  const Eigen::MatrixXd E = M.exp();
-  return {E.topLeftCorner(n, n), E.topRightCorner(n, 1)};
-}
 
 }  // namespace
 
@@ -44,21 +28,25 @@ SampledPlant::SampledPlant(const TransferFunction& g, double Ts) : Ts_(Ts) {
         fmt::format("deadtime {} s is {:.3g} samples of Ts {} s; at most {:g} are supported",
                     g.delay_s(), delay_in_samples, Ts, kMaxDelaySamples));
   }
-  const DelaySplit split = SplitDelay(g.delay_s(), Ts);
-  delay_samples_ = split.delay_samples;
-  fractional_delay_s_ = split.fraction_s;
+  fractional_delay_s_ = SplitDelay(g.delay_s(), Ts).fraction_s;
 
+  // Phi and the Gammas depend on the monic denominator alone (zoh_kernel.h, the one
+  // definition that the fit's dual-number simulation runs too); the numerator gives C, D.
   const StateSpace ss = Realise(g);
   C_ = ss.C;
   D_ = ss.D;
-  const Eigen::MatrixXd& A = ss.A;
-  const Eigen::VectorXd& B = ss.B;
-
-  const HoldIntegrals late = Integrate(A, B, Ts - fractional_delay_s_);
-  const HoldIntegrals early = Integrate(A, B, fractional_delay_s_);
-  Phi_ = late.exp_At * early.exp_At;
-  Gamma_b_ = late.integral_B;
-  Gamma_a_ = late.exp_At * early.integral_B;
+  const int n = g.order();
+  const auto size = static_cast<std::size_t>(n);
+  const std::vector<double> a(g.den().begin() + 1, g.den().end());
+  std::vector<double> work(static_cast<std::size_t>(internal::DiscretiseWorkspaceSize(n)));
+  std::vector<double> scale(size + 1), phi(size * size), gamma_a(size), gamma_b(size);
+  delay_samples_ =
+      internal::DiscretiseCanonical(n, a.data(), g.delay_s(), Ts, work.data(), scale.data(),
+                                    phi.data(), gamma_a.data(), gamma_b.data());
+  Phi_ = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+      phi.data(), n, n);
+  Gamma_a_ = Eigen::Map<const Eigen::VectorXd>(gamma_a.data(), n);
+  Gamma_b_ = Eigen::Map<const Eigen::VectorXd>(gamma_b.data(), n);
 }
 
 std::complex<double> SampledPlant::Evaluate(std::complex<double> z) const {

@@ -18,7 +18,8 @@
 // Gamma_a = e^(A (Ts-eps)) int_0^eps e^(A s) ds B. Each integral is read off the matrix
 // exponential of the block matrix [[A, B], [0, 0]], so repeated and complex poles need no
 // special cases. The map is continuous in theta: as eps -> Ts, Gamma_b -> 0 and Gamma_a
-// tends to the whole-sample Gamma, which is what d + 1, eps = 0 gives.
+// tends to the whole-sample Gamma, which is what d + 1, eps = 0 gives. The computation is
+// zoh_kernel.h's, the one that identification's dual-number fit runs as well.
 #pragma once
 
 #include <Eigen/Core>
