@@ -98,9 +98,7 @@ PlantStepper::PlantStepper(const SampledPlant& plant, const InitialState& initia
     throw InvalidInput(
         fmt::format("initial state has {} entries, the plant {} states", initial.x.size(), n));
   }
-  if (plant.D() != 0.0 && plant.delay_samples() == 0 && plant.fractional_delay_s() == 0.0) {
-    throw InvalidInput("a biproper plant without deadtime in a sampled loop is an algebraic loop");
-  }
+  if (plant.delay_samples() == 0 && plant.fractional_delay_s() == 0.0) feedthrough_ = plant.D();
   x_.assign(static_cast<std::size_t>(n), 0.0);
   for (int i = 0; i < n && initial.x.size() != 0; ++i) {
     x_[static_cast<std::size_t>(i)] = initial.x(i);
@@ -115,9 +113,17 @@ double PlantStepper::Past(std::ptrdiff_t j) const {
 }
 
 double PlantStepper::Output() const {
+  if (feedthrough_ != 0.0) {
+    throw InvalidInput(
+        "the plant passes u[k] straight to y[k]: y[k] = FreeOutput() + feedthrough() u[k]");
+  }
+  return FreeOutput();
+}
+
+double PlantStepper::FreeOutput() const {
   const std::ptrdiff_t d = plant_->delay_samples();
   double y = StateOutput(static_cast<int>(x_.size()), flat_.c.data(), x_.data());
-  if (plant_->D() != 0.0) {
+  if (plant_->D() != 0.0 && feedthrough_ == 0.0) {
     y += plant_->D() * (plant_->fractional_delay_s() > 0.0 ? Past(k_ - d - 1) : Past(k_ - d));
   }
   return y;

@@ -9,6 +9,7 @@
 #include "identune/analysis/error.h"
 #include "identune/analysis/random.h"
 #include "identune/analysis/simulation.h"
+#include "pid_step.h"
 
 namespace identune::design {
 namespace {
@@ -18,13 +19,45 @@ std::vector<double> Reference(const ClosedLoopOptions& options) {
   return std::vector<double>(options.samples(), 1.0);
 }
 
-// Runs the loop with `controller(k, r, y) -> u` and fills the response and its metrics.
+// The refined PID (refined_pid.h's algorithm, pid_step.h) as Run drives it.
+struct PidController {
+  PidCoefficients c;
+  detail::PidState state;  // Reset(0): the plant starts at rest, so y0 = 0
+
+  double Step(double r, double y) { return detail::PidStep(c, state, r, y); }
+  double FeedthroughInput(double r, double y_read_free, double D) const {
+    return detail::FeedthroughInput(c, state, r, y_read_free, D);
+  }
+  void RequireSolvable(double D) const {
+    if (detail::FeedthroughLoopIsWellPosed(c, D)) return;
+    const bool limited = c.umin > -HUGE_VAL || c.umax < HUGE_VAL;
+    throw InvalidInput(fmt::format(
+        "the plant passes u[k] straight to y[k] (D = {}) and 1 + (Kp + bd) D = {}{}: the "
+        "sampled loop's equation for u[k] has no unique solution",
+        D, 1.0 + (c.Kp + c.bd) * D, limited ? " (output limits need it > 0)" : ""));
+  }
+};
+
+// u = r / K, without feedback.
+struct InverseGain {
+  double K;
+
+  double Step(double r, double /*y*/) const { return r / K; }
+  double FeedthroughInput(double r, double /*y_read_free*/, double /*D*/) const { return r / K; }
+  void RequireSolvable(double /*D*/) const {}
+};
+
+// Runs the loop with `controller` and fills the response and its metrics. Where the plant
+// passes u[k] straight to y[k] (PlantStepper::feedthrough), the sample's equation is
+// solved first (pid_step.h) and the controller then reads the y it implies.
 template <typename Controller>
 ClosedLoopResponse Run(const analysis::TransferFunction& plant, const ClosedLoopOptions& options,
-                       Controller&& controller) {
+                       Controller& controller) {
   ThrowIfInvalid(options);
   const analysis::SampledPlant sampled(plant, options.Ts);
   analysis::PlantStepper stepper(sampled);
+  const double D = stepper.feedthrough();
+  if (D != 0.0) controller.RequireSolvable(D);
   ClosedLoopResponse response;
   response.r = Reference(options);
   const std::size_t n = response.r.size();
@@ -35,11 +68,22 @@ ClosedLoopResponse Run(const analysis::TransferFunction& plant, const ClosedLoop
   analysis::Random random(options.seed);
   for (std::size_t k = 0; k < n; ++k) {
     const double t = static_cast<double>(k) * options.Ts;
-    const double y = stepper.Output();
-    const double measured = options.noise_sd > 0.0 ? y + options.noise_sd * random.Normal() : y;
-    const double u = controller(response.r[k], measured);
     const double disturbance =
         t >= options.load_disturbance_time_s ? options.load_disturbance : 0.0;
+    double y = 0.0, measured = 0.0;
+    if (D == 0.0) {
+      y = stepper.Output();
+      measured = options.noise_sd > 0.0 ? y + options.noise_sd * random.Normal() : y;
+    } else {
+      double y_free = stepper.FreeOutput();
+      if (disturbance != 0.0) y_free += D * disturbance;
+      const double noise = options.noise_sd > 0.0 ? options.noise_sd * random.Normal() : 0.0;
+      const double u_solved =
+          controller.FeedthroughInput(response.r[k], noise != 0.0 ? y_free + noise : y_free, D);
+      y = y_free + D * u_solved;
+      measured = noise != 0.0 ? y + noise : y;
+    }
+    const double u = controller.Step(response.r[k], measured);
     stepper.Advance(u + disturbance);
     response.time[k] = t;
     response.y[k] = y;
@@ -90,9 +134,8 @@ std::size_t ClosedLoopOptions::samples() const {
 
 ClosedLoopResponse SimulateClosedLoop(const analysis::TransferFunction& plant,
                                       const PidGains& gains, const ClosedLoopOptions& options) {
-  RefinedPid pid(gains, options.Ts);
-  pid.Reset(0.0);  // the plant starts at rest, so y0 = 0
-  return Run(plant, options, [&](double r, double y) { return pid.Step(r, y); });
+  PidController pid{Discretise(gains, options.Ts), {}};
+  return Run(plant, options, pid);
 }
 
 ClosedLoopResponse SimulateWithoutController(const analysis::TransferFunction& plant,
@@ -101,8 +144,8 @@ ClosedLoopResponse SimulateWithoutController(const analysis::TransferFunction& p
   if (!K || *K == 0.0) {
     throw InvalidInput("the plant has no finite non-zero static gain to invert");
   }
-  const double gain = *K;
-  return Run(plant, options, [gain](double r, double) { return r / gain; });
+  InverseGain controller{*K};
+  return Run(plant, options, controller);
 }
 
 }  // namespace identune::design

@@ -4,6 +4,8 @@
 // rounds exactly as the exported C header does.
 #pragma once
 
+#include <cmath>
+
 #include "identune/design/refined_pid.h"
 
 namespace identune::design::detail {
@@ -20,6 +22,32 @@ inline double PidStep(const PidCoefficients& c, PidState& s, double r, double y)
   s.I = s.I + c.bi * (r - y) + c.ao * (u - v);
   s.y_prev = y;
   return u;
+}
+
+// A plant that passes u[k] straight to y[k] (biproper, no deadtime: y = y_free + D u) closes
+// an algebraic equation with the controller, which reads y and answers at once. Before the
+// clamp, one PidStep is u = v_free - g y with
+//   v_free = Kp b r + I + ad D + bd y_prev   (its output for y = 0),  g = Kp + bd,
+// so y = y_free + D u gives u = (v_free - g y_free) / (1 + g D). Clamping that value is the
+// exact solution of u = clamp(v_free - g (y_free + D u)) when 1 + g D > 0 (the right side
+// then changes more slowly than u); when 1 + g D < 0 the clamped equation has several
+// solutions, and when 1 + g D = 0 none or infinitely many: FeedthroughLoopIsWellPosed.
+inline bool FeedthroughLoopIsWellPosed(const PidCoefficients& c, double D) {
+  const double margin = 1.0 + (c.Kp + c.bd) * D;
+  const bool limited = c.umin > -HUGE_VAL || c.umax < HUGE_VAL;
+  return limited ? margin > 0.0 : margin != 0.0;
+}
+
+// The input u[k] that solves the loop's sample equation for a controller reading
+// y_read_free + D u[k] (the free output, plus the measurement noise where there is one).
+// The caller forms y = y_free + D u and then runs PidStep on what the controller reads: its
+// u equals this one to rounding, and its state is the algorithm's own.
+inline double FeedthroughInput(const PidCoefficients& c, const PidState& s, double r,
+                               double y_read_free, double D) {
+  const double g = c.Kp + c.bd;
+  const double v_free = c.Kp * c.b * r + s.I + c.ad * s.D + c.bd * s.y_prev;
+  const double u = (v_free - g * y_read_free) / (1.0 + g * D);
+  return u < c.umin ? c.umin : (u > c.umax ? c.umax : u);
 }
 
 }  // namespace identune::design::detail

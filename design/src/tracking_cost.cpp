@@ -24,16 +24,17 @@ TrackingCost::TrackingCost(const analysis::TransferFunction& plant, double Ts, d
   options.horizon_s = horizon_s;
   options.reference = std::move(reference);
   ThrowIfInvalid(options);
-  if (plant_.D() != 0.0 && plant_.delay_samples() == 0 && plant_.fractional_delay_s() == 0.0) {
-    throw InvalidInput("a biproper plant without deadtime in a sampled loop is an algebraic loop");
+  if (plant_.delay_samples() == 0 && plant_.fractional_delay_s() == 0.0) {
+    feedthrough_ = plant_.D();
   }
   reference_ = options.reference.empty() ? std::vector<double>(options.samples(), 1.0)
                                          : std::move(options.reference);
   flat_ = analysis::Flatten(plant_);
 }
 
-// PlantStepper's Output and Advance (analysis/simulation.cpp) and the closed loop of
-// closed_loop.cpp, operation for operation, with the delay line in a ring of d + 1 inputs:
+// PlantStepper's FreeOutput and Advance (analysis/simulation.cpp) and the closed loop of
+// closed_loop.cpp, operation for operation (the feedthrough solve of pid_step.h included),
+// with the delay line in a ring of d + 1 inputs:
 // before sample k overwrites slot k mod (d+1), that slot holds u[k-d-1] and the next one
 // u[k-d].
 template <int kN>
@@ -66,7 +67,11 @@ double TrackingCost::Run(const PidCoefficients& coefficients) const {
   const double* gamma_a = flat_.gamma_a.data();
   const double* gamma_b = flat_.gamma_b.data();
   const double* c = flat_.c.data();
-  const double D = plant_.D();
+  const double D = feedthrough_ != 0.0 ? 0.0 : plant_.D();  // of the delayed input
+  const double feedthrough = feedthrough_;
+  if (feedthrough != 0.0 && !detail::FeedthroughLoopIsWellPosed(coefficients, feedthrough)) {
+    return HUGE_VAL;
+  }
   const bool fraction = plant_.fractional_delay_s() > 0.0;
   const double Ts = plant_.Ts();
   detail::PidState pid;  // Reset(0): the plant starts at rest
@@ -78,8 +83,11 @@ double TrackingCost::Run(const PidCoefficients& coefficients) const {
     const double u_old = ring[slot];        // u[k-d-1] (0 before the start)
     const double u_next = ring[following];  // u[k-d]  (when d > 0)
     double y = analysis::StateOutput(n, c, x);
-    if (D != 0.0) y += D * (fraction ? u_old : (d == 0 ? 0.0 : u_next));
+    if (D != 0.0) y += D * (fraction ? u_old : u_next);
     const double r = reference_[k];
+    if (feedthrough != 0.0) {
+      y = y + feedthrough * detail::FeedthroughInput(coefficients, pid, r, y, feedthrough);
+    }
     const double u = detail::PidStep(coefficients, pid, r, y);
     const double u_new = d == 0 ? u : u_next;
     analysis::AdvanceState(n, phi, gamma_a, gamma_b, x, u_old, u_new, next);

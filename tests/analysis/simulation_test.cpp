@@ -180,10 +180,23 @@ TEST(PlantStepper, BiproperPlantWithDelayReadsTheDelayedInput) {
   }
 }
 
-TEST(PlantStepper, RefusesAnAlgebraicLoop) {
+TEST(PlantStepper, BiproperPlantWithoutDeadtimeSplitsTheOutputAtTheCurrentInput) {
+  // (s + 2)/(s + 1) = 1 + 1/(s + 1): D = 1 reaches y[k] from u[k] itself; the batch
+  // simulation, which knows u[k], is the reference for FreeOutput() + D u[k].
   const SampledPlant plant(TransferFunction({1, 2}, {1, 1}), 0.1);
-  EXPECT_THAT([&] { PlantStepper stepper(plant); },
-              ThrowsMessage<InvalidInput>(HasSubstr("algebraic loop")));
+  std::vector<double> u(12);
+  for (std::size_t k = 0; k < u.size(); ++k) u[k] = std::cos(0.7 * static_cast<double>(k));
+  const auto batch = Simulate(plant, u);
+  PlantStepper stepper(plant);
+  EXPECT_EQ(stepper.feedthrough(), 1.0);
+  EXPECT_THAT([&] { (void)stepper.Output(); },
+              ThrowsMessage<InvalidInput>(HasSubstr("FreeOutput() + feedthrough() u[k]")));
+  for (std::size_t k = 0; k < u.size(); ++k) {
+    EXPECT_NEAR(stepper.FreeOutput() + stepper.feedthrough() * u[k], batch[k], 1e-14) << k;
+    stepper.Advance(u[k]);
+  }
+  const SampledPlant delayed(TransferFunction({1, 2}, {1, 1}, 0.25), 0.1);
+  EXPECT_EQ(PlantStepper(delayed).feedthrough(), 0.0);  // y[k] reads an earlier input
 }
 
 }  // namespace

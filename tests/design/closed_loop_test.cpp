@@ -45,6 +45,78 @@ TEST(SimulateClosedLoop, MatchesAHandWrittenSampledLoopWithWholeSampleDelay) {
   EXPECT_NEAR(response.y.back(), 1.0, 1e-3);  // integral action removes the error
 }
 
+// A static plant y = D u closes an algebraic loop with the controller's proportional part;
+// with a PI controller (b = 1, r = 1) the sample equation, solved by hand, gives
+//   u[k] = (Kp + I[k]) / (1 + Kp D),  y[k] = D u[k],  I[k+1] = I[k] + bi (1 - y[k]),
+// so y[k] = 1 - (1 - a Kp) rho^k with a = D/(1 + Kp D), rho = 1 - bi a. Here D = 2,
+// Kp = 0.5, bi = 0.5 * 0.01/0.1 = 0.05: a = 1, y[k] = 1 - 0.5 * 0.95^k (y[0] = 0.5,
+// y[1] = 0.525 by hand). Tolerance: rounding over 200 samples.
+TEST(SimulateClosedLoop, StaticPlantWithPiControllerFollowsTheClosedForm) {
+  const analysis::TransferFunction plant({2.0}, {1.0});
+  ClosedLoopOptions options;
+  options.Ts = 0.01;
+  options.horizon_s = 2.0;
+  const ClosedLoopResponse response =
+      SimulateClosedLoop(plant, PidGains(0.5, 0.1, 0.0, 1.0, 10.0), options);
+  ASSERT_EQ(response.y.size(), 200u);
+  for (std::size_t k = 0; k < response.y.size(); ++k) {
+    const double expected = 1.0 - 0.5 * std::pow(0.95, static_cast<double>(k));
+    ASSERT_NEAR(response.y[k], expected, 1e-13) << k;
+    ASSERT_NEAR(response.u[k], expected / 2.0, 1e-13) << k;
+  }
+}
+
+// G = (s + 3)/(s + 1) = 1 + 2/(s + 1) without deadtime and a P controller Kp = 2 (b = 1):
+// with x the state of 2/(s + 1)'s realisation x' = -x + u, y = 2 x + u, the ZOH gives
+// x[k+1] = phi x + gamma u (phi = e^-Ts, gamma = 1 - phi), and u = 2 (1 - 2 x - u) solves to
+// u = 2 (1 - 2 x)/3, so x[k] = (2/7)(1 - lambda^k), lambda = phi - 4 gamma/3, and
+// y[k] = 2/3 + (2/3) x[k], settling at Kp G(0)/(1 + Kp G(0)) = 6/7. Tolerance: rounding.
+TEST(SimulateClosedLoop, BiproperPlantWithoutDeadtimeWithPControllerFollowsTheClosedForm) {
+  const analysis::TransferFunction plant({1.0, 3.0}, {1.0, 1.0});
+  ClosedLoopOptions options;
+  options.Ts = 0.1;
+  options.horizon_s = 3.0;
+  const double inf = std::numeric_limits<double>::infinity();
+  const ClosedLoopResponse response =
+      SimulateClosedLoop(plant, PidGains(2.0, inf, 0.0, 1.0, 10.0), options);
+  const double phi = std::exp(-0.1), gamma = 1.0 - phi, lambda = phi - 4.0 * gamma / 3.0;
+  for (std::size_t k = 0; k < response.y.size(); ++k) {
+    const double x = 2.0 / 7.0 * (1.0 - std::pow(lambda, static_cast<double>(k)));
+    ASSERT_NEAR(response.y[k], 2.0 / 3.0 + 2.0 / 3.0 * x, 1e-13) << k;
+    ASSERT_NEAR(response.u[k], 2.0 * (1.0 - 2.0 * x) / 3.0, 1e-13) << k;
+  }
+  EXPECT_NEAR(response.y.back(), 6.0 / 7.0, 1e-3);
+}
+
+// y = 2 u under P control Kp = 10 would need u = 10/21; the limit 0.3 holds it there, so
+// y = 0.6 and the controller's v = 10 (1 - 0.6) = 4 is indeed above the limit.
+TEST(SimulateClosedLoop, StaticPlantSaturatesAtTheConsistentLimit) {
+  const double inf = std::numeric_limits<double>::infinity();
+  const ClosedLoopResponse response = SimulateClosedLoop(
+      analysis::TransferFunction({2.0}, {1.0}), PidGains(10.0, inf, 0.0, 1.0, 10.0, -0.3, 0.3), {});
+  for (std::size_t k = 0; k < response.y.size(); ++k) {
+    ASSERT_EQ(response.u[k], 0.3) << k;
+    ASSERT_NEAR(response.y[k], 0.6, 1e-15) << k;
+  }
+}
+
+TEST(SimulateClosedLoop, RefusesAFeedthroughLoopWithoutAUniqueSolution) {
+  // y = -2 u and Kp = 0.5: 1 + Kp D = 0, u = 0.5 (1 - y) + I has no solution for u.
+  EXPECT_THAT(
+      [] {
+        SimulateClosedLoop(analysis::TransferFunction({-2.0}, {1.0}),
+                           PidGains(0.5, 0.1, 0.0, 1.0, 10.0), {});
+      },
+      ThrowsMessage<InvalidInput>(HasSubstr("1 + (Kp + bd) D = 0")));
+  // 1 + Kp D = -1 with output limits: u = clamp(...) has more than one solution.
+  EXPECT_THAT(
+      [] {
+        SimulateClosedLoop(analysis::TransferFunction({-4.0}, {1.0}),
+                           PidGains(0.5, 0.1, 0.0, 1.0, 10.0, -1.0, 1.0), {});
+      },
+      ThrowsMessage<InvalidInput>(HasSubstr("output limits need it > 0")));
+}
+
 TEST(SimulateClosedLoop, PaperLoopTracksAStepWithExactDeadtime) {
   const analysis::TransferFunction plant({1778}, {1, 81.15, 1813}, 0.0188);
   const PidGains paper(1.5396, 0.5203, 0.01808, 1.6685, 10.0);

@@ -30,6 +30,8 @@ TEST(TrackingCost, IsBitIdenticalToTheClosedLoopSimulation) {
       {TransferFunction({60.0}, {1, 12, 47, 60}, 0.0071), 0.002, &paper},   // third order
       {TransferFunction({1, 2, 3, 4, 5}, {1, 4, 8, 9, 5}, 0.0105), 0.002, &paper},  // order 4
       {TransferFunction({0.5, 1.0}, {1.0, 2.0}, 0.0025), 0.001, &limited},  // biproper, delayed
+      {TransferFunction({0.5, 1.0}, {1.0, 2.0}), 0.001, &limited},  // biproper: u[k] reaches y[k]
+      {TransferFunction({0.5, 1.0}, {1.0, 2.0}), 0.001, &paper},
   };
   for (const Case& c : cases) {
     ClosedLoopOptions options;
@@ -53,6 +55,13 @@ TEST(TrackingCost, FollowsAReferenceProfile) {
   const double expected = SimulateClosedLoop(plant, paper, options).ise;
   const TrackingCost cost(plant, 0.001, 1.0, options.reference);
   EXPECT_EQ(cost.Ise(Discretise(paper, 0.001)), expected);
+}
+
+TEST(TrackingCost, FeedthroughLoopWithoutAUniqueSolutionCostsInfinity) {
+  // y = -2 u and Kp = 0.5: 1 + Kp D = 0 (SimulateClosedLoop refuses this loop).
+  const TrackingCost cost(TransferFunction({-2.0}, {1.0}), 0.01, 1.0);
+  EXPECT_EQ(cost.Ise(Discretise(PidGains(0.5, 0.1, 0.0, 1.0, 10.0), 0.01)), HUGE_VAL);
+  EXPECT_LT(cost.Ise(Discretise(PidGains(0.25, 0.1, 0.0, 1.0, 10.0), 0.01)), HUGE_VAL);
 }
 
 TEST(TrackingCost, DivergingLoopCostsInfinity) {

@@ -32,16 +32,26 @@ struct InitialState {
 
 /// The step-by-step form of Simulate, for loops that compute each input from the output
 /// (sampled-data feedback): read y[k] with Output(), then apply u[k] with Advance(u[k]).
+///
+/// A biproper plant without deadtime passes u[k] straight to y[k]: y[k] = FreeOutput() +
+/// feedthrough() u[k], with feedthrough() = D. A feedback loop then solves that equation
+/// together with its controller's (design/closed_loop.h does) before it calls Advance.
+/// Every other plant has feedthrough() = 0 and FreeOutput() = Output() = y[k].
 class PlantStepper {
  public:
-  /// @throws identune::InvalidInput for a biproper plant without deadtime (y[k] would need
-  ///         u[k]: an algebraic loop) or an initial state of the wrong size.
+  /// @throws identune::InvalidInput for an initial state of the wrong size.
   explicit PlantStepper(const SampledPlant& plant, const InitialState& initial = {});
   /// The stepper keeps a reference to the plant: a temporary would dangle.
   explicit PlantStepper(SampledPlant&& plant, const InitialState& initial = {}) = delete;
 
   /// y(k Ts) for the inputs applied so far.
+  /// @throws identune::InvalidInput when feedthrough() != 0 (y[k] needs u[k]: read
+  ///         FreeOutput() and feedthrough()).
   double Output() const;
+  /// The part of y(k Ts) that the inputs before k fix: y[k] = FreeOutput() + feedthrough() u[k].
+  double FreeOutput() const;
+  /// How much of u[k] reaches y[k]: D for a biproper plant without deadtime, else 0.
+  double feedthrough() const { return feedthrough_; }
   /// Holds u over [k Ts, (k+1) Ts) and moves to sample k + 1.
   void Advance(double u);
 
@@ -53,6 +63,7 @@ class PlantStepper {
   std::vector<double> x_, next_;
   std::vector<double> ring_;  // the last d + 1 inputs
   double u_before_;
+  double feedthrough_ = 0.0;
   std::ptrdiff_t k_ = 0;
 };
 

@@ -48,8 +48,12 @@ struct ClosedLoopResponse {
   std::optional<analysis::StepInfo> step;
 };
 
-/// @throws identune::InvalidInput for invalid options or a plant that cannot close a
-///         sampled loop (biproper without deadtime).
+/// A biproper plant without deadtime passes u[k] straight to y[k] = y_free + D u[k]; with
+/// the controller's u[k] = v_free - (Kp + bd) y[k] the sample's equation is solved in
+/// closed form (clamped to the limits), and the controller then reads that y[k].
+/// @throws identune::InvalidInput for invalid options, or for such a plant when
+///         1 + (Kp + bd) D is 0 (no unique solution), or not positive with output limits
+///         (several clamped solutions).
 ClosedLoopResponse SimulateClosedLoop(const analysis::TransferFunction& plant,
                                       const PidGains& gains, const ClosedLoopOptions& options);
 

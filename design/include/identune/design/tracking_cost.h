@@ -22,12 +22,14 @@ namespace identune::design {
 class TrackingCost {
  public:
   /// @param reference  r[k], k = 0..n-1 with n = round(horizon/Ts); empty: a unit step
-  /// @throws identune::InvalidInput as ClosedLoopOptions::IsValid and SimulateClosedLoop.
+  /// @throws identune::InvalidInput as ClosedLoopOptions::IsValid.
   TrackingCost(const analysis::TransferFunction& plant, double Ts, double horizon_s,
                std::vector<double> reference = {});
 
   /// The ISE for controller coefficients at this Ts; +infinity when the response
-  /// overflows. Thread-safe.
+  /// overflows, and where SimulateClosedLoop refuses the loop (a plant that passes u[k]
+  /// straight to y[k] and a controller for which the loop's equation has no unique
+  /// solution). Thread-safe.
   double Ise(const PidCoefficients& c) const;
 
   double Ts() const { return plant_.Ts(); }
@@ -40,6 +42,7 @@ class TrackingCost {
   analysis::SampledPlant plant_;
   std::vector<double> reference_;
   analysis::FlatPlant flat_;  // the plant's matrices as analysis::AdvanceState reads them
+  double feedthrough_ = 0.0;  // PlantStepper::feedthrough: D without deadtime, else 0
 };
 
 }  // namespace identune::design
