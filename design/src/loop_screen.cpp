@@ -11,6 +11,7 @@
 #include "identune/analysis/frequency_search.h"
 #include "identune/analysis/nyquist_winding.h"
 #include "identune/design/refined_pid.h"
+#include "pid_response.h"
 
 namespace identune::design {
 namespace {
@@ -19,14 +20,6 @@ constexpr double kPi = std::numbers::pi;
 constexpr double kPointsPerDecade = 100.0;
 constexpr double kNegligibleLoopGain = 1e-3;
 constexpr double kRefineLogTolerance = 1e-9;
-
-// C(jw) of the refined PID's feedback path in real arithmetic:
-//   1/(j w Ti) = -j/(w Ti),  j w Td/(1 + j w Td/N) = N (x^2 + j x)/(1 + x^2), x = w Td/N.
-std::complex<double> ContinuousPid(double Kp, double Ti, double Td, double N, double w) {
-  const double x = w * Td / N;
-  const double lag = 1.0 / (1.0 + x * x);
-  return {Kp * (1.0 + N * x * x * lag), Kp * (N * x * lag - 1.0 / (w * Ti))};
-}
 
 }  // namespace
 
@@ -94,10 +87,9 @@ std::complex<double> LoopScreen::PlantAt(double w) const {
 }
 
 std::complex<double> LoopScreen::ControllerAt(double Kp, double Ti, double Td, double w) const {
-  if (loop_ == Loop::kContinuous) return ContinuousPid(Kp, Ti, Td, N_, w);
-  const PidCoefficients c = Discretise(PidGains(Kp, Ti, Td, 1.0, N_), Ts_);
-  const std::complex<double> q = std::polar(1.0, -w * Ts_);
-  return c.Kp + c.bi * q / (1.0 - q) + c.bd * (1.0 - q) / (1.0 - c.ad * q);
+  if (loop_ == Loop::kContinuous) return detail::ContinuousPidAt(Kp, Ti, Td, N_, w);
+  return detail::SampledPidAt(Discretise(PidGains(Kp, Ti, Td, 1.0, N_), Ts_),
+                              std::polar(1.0, -w * Ts_));
 }
 
 LoopScreen::Verdict LoopScreen::Check(double Kp, double Ti, double Td) const {
@@ -107,9 +99,8 @@ LoopScreen::Verdict LoopScreen::Check(double Kp, double Ti, double Td) const {
   const auto return_difference = [&](std::size_t i) {
     const std::complex<double> C =
         loop_ == Loop::kContinuous
-            ? ContinuousPid(Kp, Ti, Td, N_, w_[i])
-            : c.Kp + c.bi * integral_factor_[i] +
-                  c.bd * derivative_factor_[i] / (1.0 - c.ad * z_inverse_[i]);
+            ? detail::ContinuousPidAt(Kp, Ti, Td, N_, w_[i])
+            : detail::SampledPid(c, integral_factor_[i], derivative_factor_[i], z_inverse_[i]);
     return 1.0 + C * plant_on_grid_[i];
   };
   const auto at = [&](double w) { return 1.0 + ControllerAt(Kp, Ti, Td, w) * PlantAt(w); };

@@ -2,10 +2,13 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "identune/analysis/error.h"
+#include "pid_response.h"
 #include "pid_step.h"
 
 namespace identune::design {
@@ -40,26 +43,28 @@ PidGains::PidGains(double Kp, double Ti, double Td, double b, double N, std::opt
   if (Tt_ <= 0.0) throw InvalidInput(fmt::format("Tt {} s is not positive", Tt_));
 }
 
+namespace {
+
+// A Rational in s (ascending powers) as a TransferFunction (descending powers).
+analysis::TransferFunction Descending(detail::Rational r) {
+  std::reverse(r.num.begin(), r.num.end());
+  std::reverse(r.den.begin(), r.den.end());
+  return {r.num, r.den};
+}
+
+const detail::Rational kS{{0.0, 1.0}, {1.0}};
+
+}  // namespace
+
 analysis::TransferFunction PidGains::Feedback() const {
-  const double Tf = Td_ / N_;
-  if (std::isinf(Ti_)) {
-    // No integral action: Kp (1 + Td s/(1 + Tf s)) = Kp [(Tf + Td) s + 1]/(Tf s + 1).
-    if (Td_ == 0.0) return analysis::TransferFunction({Kp_}, {1.0});
-    return analysis::TransferFunction({Kp_ * (Tf + Td_), Kp_}, {Tf, 1.0});
-  }
-  // Kp [(Ti Tf + Ti Td) s^2 + (Ti + Tf) s + 1] / [Ti Tf s^2 + Ti s], Tf = Td/N.
-  if (Td_ == 0.0) return analysis::TransferFunction({Kp_ * Ti_, Kp_}, {Ti_, 0.0});
-  return analysis::TransferFunction({Kp_ * (Ti_ * Tf + Ti_ * Td_), Kp_ * (Ti_ + Tf), Kp_},
-                                    {Ti_ * Tf, Ti_, 0.0});
+  return Descending(detail::ContinuousPidPath(Kp_, 1.0, Ti_, Td_, N_, kS));
 }
 
 analysis::TransferFunction PidGains::SetPoint() const {
-  if (std::isinf(Ti_)) {
-    if (b_ == 0.0) throw InvalidInput("the set-point path is zero: b = 0 without integral action");
-    return analysis::TransferFunction({Kp_ * b_}, {1.0});
+  if (std::isinf(Ti_) && b_ == 0.0) {
+    throw InvalidInput("the set-point path is zero: b = 0 without integral action");
   }
-  if (b_ == 0.0) return analysis::TransferFunction({Kp_}, {Ti_, 0.0});
-  return analysis::TransferFunction({Kp_ * b_ * Ti_, Kp_}, {Ti_, 0.0});
+  return Descending(detail::ContinuousPidPath(Kp_, b_, Ti_, 0.0, N_, kS));
 }
 
 PidCoefficients Discretise(const PidGains& gains, double Ts) {
@@ -80,14 +85,9 @@ PidCoefficients Discretise(const PidGains& gains, double Ts) {
 }
 
 analysis::DiscreteFilter DiscreteFeedback(const PidCoefficients& c) {
-  if (c.bi == 0.0) {
-    // [Kp (1 - ad z^-1) + bd (1 - z^-1)] / (1 - ad z^-1)
-    return {{c.Kp + c.bd, -c.Kp * c.ad - c.bd}, {1.0, -c.ad}};
-  }
-  // [Kp (1 - z^-1)(1 - ad z^-1) + bi z^-1 (1 - ad z^-1) + bd (1 - z^-1)^2]
-  //   / [(1 - z^-1)(1 - ad z^-1)]
-  return {{c.Kp + c.bd, -c.Kp * (1.0 + c.ad) + c.bi - 2.0 * c.bd, c.Kp * c.ad - c.bi * c.ad + c.bd},
-          {1.0, -(1.0 + c.ad), c.ad}};
+  const detail::Rational q{{0.0, 1.0}, {1.0}};
+  detail::Rational C = detail::SampledPid(c, q / (1.0 - q), 1.0 - q, q);
+  return {std::move(C.num), std::move(C.den)};
 }
 
 double RefinedPid::Step(double r, double y) {

@@ -1,0 +1,95 @@
+// The refined PID's feedback path C (refined_pid.h) at a point, the single definition that
+// the tuner's screen evaluates on its grid (loop_screen.cpp) and that DiscreteFeedback and
+// PidGains::Feedback expand into polynomials (refined_pid.cpp).
+//
+//   sampled, q = z^-1:  C = Kp + bi I + bd Delta / (1 - ad q),
+//                       I = q / (1 - q), Delta = 1 - q   (the screen keeps I and Delta per
+//                       grid point: they do not depend on the gains)
+//   continuous:         C = Kp (1 + 1/(Ti s) + Td s / (1 + Td s / N)); the set-point path
+//                       F = Kp (b + 1/(Ti s)) is the same form with weight b and Td = 0
+//
+// T is std::complex<double> (a frequency response) or Rational (a transfer function).
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <cstddef>
+#include <vector>
+
+#include "identune/design/refined_pid.h"
+
+namespace identune::design::detail {
+
+template <typename T>
+T SampledPid(const PidCoefficients& c, const T& integral, const T& delta, const T& q) {
+  return c.Kp + c.bi * integral + c.bd * delta / (1.0 - c.ad * q);
+}
+
+inline std::complex<double> SampledPidAt(const PidCoefficients& c, std::complex<double> q) {
+  return SampledPid(c, q / (1.0 - q), 1.0 - q, q);
+}
+
+// The continuous form at s = j w in real arithmetic (the screen's inner loop):
+//   1/(j w Ti) = -j/(w Ti),  j w Td/(1 + j w Td/N) = N (x^2 + j x)/(1 + x^2), x = w Td/N.
+inline std::complex<double> ContinuousPidAt(double Kp, double Ti, double Td, double N, double w) {
+  const double x = w * Td / N;
+  const double lag = 1.0 / (1.0 + x * x);
+  return {Kp * (1.0 + N * x * x * lag), Kp * (N * x * lag - 1.0 / (w * Ti))};
+}
+
+// The continuous paths for any T (a Rational in s: the transfer functions). The feedback
+// path is weight 1 with the derivative; the set-point path F = Kp (b + 1/(Ti s)) is weight
+// b with Td = 0. Ti = +infinity: no integral term.
+template <typename T>
+T ContinuousPidPath(double Kp, double weight, double Ti, double Td, double N, const T& s) {
+  const T integral = std::isinf(Ti) ? T{} : 1.0 / (Ti * s);
+  return Kp * (weight + integral + Td * s / (1.0 + Td / N * s));
+}
+
+// A ratio of polynomials, coefficients of ascending powers (of z^-1 as DiscreteFilter
+// holds them; of s reversed into a TransferFunction), with just the arithmetic the forms
+// above use. A term whose numerator is zero is dropped from a sum, so a PI or a P
+// controller comes out in its reduced order.
+struct Rational {
+  std::vector<double> num = {0.0}, den = {1.0};
+
+  bool is_zero() const {
+    return std::all_of(num.begin(), num.end(), [](double v) { return v == 0.0; });
+  }
+};
+
+inline std::vector<double> Multiply(const std::vector<double>& a, const std::vector<double>& b) {
+  std::vector<double> p(a.size() + b.size() - 1, 0.0);
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    for (std::size_t j = 0; j < b.size(); ++j) p[i + j] += a[i] * b[j];
+  }
+  return p;
+}
+
+inline std::vector<double> Add(const std::vector<double>& a, const std::vector<double>& b) {
+  std::vector<double> p(std::max(a.size(), b.size()), 0.0);
+  for (std::size_t i = 0; i < a.size(); ++i) p[i] += a[i];
+  for (std::size_t i = 0; i < b.size(); ++i) p[i] += b[i];
+  return p;
+}
+
+inline Rational operator+(const Rational& a, const Rational& b) {
+  if (a.is_zero()) return b;
+  if (b.is_zero()) return a;
+  if (a.den == b.den) return {Add(a.num, b.num), a.den};
+  return {Add(Multiply(a.num, b.den), Multiply(b.num, a.den)), Multiply(a.den, b.den)};
+}
+inline Rational operator*(double k, const Rational& a) {
+  Rational p = a;
+  for (double& v : p.num) v *= k;
+  return p;
+}
+inline Rational operator/(const Rational& a, const Rational& b) {
+  return {Multiply(a.num, b.den), Multiply(a.den, b.num)};
+}
+inline Rational operator+(double k, const Rational& a) { return Rational{{k}, {1.0}} + a; }
+inline Rational operator-(double k, const Rational& a) { return k + (-1.0 * a); }
+inline Rational operator/(double k, const Rational& a) { return Rational{{k}, {1.0}} / a; }
+
+}  // namespace identune::design::detail
