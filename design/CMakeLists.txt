@@ -9,6 +9,7 @@ identune_add_library(design
     src/pid_tuner.cpp
     src/firmware_header.cpp
     src/mechanism.cpp
+    src/mechanism_drive.cpp
     src/mechanism_synthesis.cpp
     src/synthesis_options.cpp
   PUBLIC_DEPS identune::analysis

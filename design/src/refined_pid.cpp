@@ -84,6 +84,22 @@ PidCoefficients Discretise(const PidGains& gains, double Ts) {
   return c;
 }
 
+void CheckSampleTime(const PidGains& gains, double Ts) {
+  Discretise(gains, Ts);
+  if (std::isfinite(gains.Ti()) && Ts >= gains.Ti()) {
+    throw InvalidInput(fmt::format(
+        "Ts {} s is not below Ti {} s: the integral would act more than fully in one sample "
+        "(bi = Kp Ts/Ti >= Kp)",
+        Ts, gains.Ti()));
+  }
+  if (gains.has_limits() && Ts >= gains.Tt()) {
+    throw InvalidInput(fmt::format(
+        "Ts {} s is not below the tracking time Tt {} s: anti-windup would over-correct "
+        "(ao = Ts/Tt >= 1)",
+        Ts, gains.Tt()));
+  }
+}
+
 analysis::DiscreteFilter DiscreteFeedback(const PidCoefficients& c) {
   const detail::Rational q{{0.0, 1.0}, {1.0}};
   detail::Rational C = detail::SampledPid(c, q / (1.0 - q), 1.0 - q, q);

@@ -8,4 +8,5 @@ identune_add_test(design_test
     tuning_rules_test.cpp
     pid_tuner_test.cpp
     mechanism_test.cpp
+    mechanism_drive_test.cpp
   LIBS identune::design)

@@ -16,26 +16,53 @@ using ::testing::ThrowsMessage;
 
 const PidGains kPaperGains(1.5396, 0.5203, 0.01808, 1.6685, 10.0);  // the paper's Table 3, N = 10
 
-TEST(Discretise, CoefficientsFollowTheDocumentedFormulas) {
-  const PidCoefficients c = Discretise(kPaperGains, 0.001);
-  EXPECT_DOUBLE_EQ(c.bi, 1.5396 * 0.001 / 0.5203);
-  EXPECT_DOUBLE_EQ(c.ad, 0.01808 / (0.01808 + 10.0 * 0.001));
-  EXPECT_DOUBLE_EQ(c.bd, 1.5396 * 10.0 * c.ad);
-  EXPECT_DOUBLE_EQ(c.ao, 0.001 / std::sqrt(0.5203 * 0.01808));
+// Round gains whose coefficients are computed by hand: Kp 2, Ti 0.5 s, Td 0.1 s, b 0.8,
+// N 10 at Ts 0.01 s: bi = 2 * 0.01/0.5 = 0.04, ad = 0.1/(0.1 + 10 * 0.01) = 0.5,
+// bd = 2 * 10 * 0.5 = 10, Tt = sqrt(0.5 * 0.1) = 0.2236067977 s, ao = 0.01/Tt = 0.04472135955.
+const PidGains kRoundGains(2.0, 0.5, 0.1, 0.8, 10.0);
+
+TEST(Discretise, CoefficientsOfRoundGainsMatchAHandCalculation) {
+  const PidCoefficients c = Discretise(kRoundGains, 0.01);
+  EXPECT_DOUBLE_EQ(c.Kp, 2.0);
+  EXPECT_DOUBLE_EQ(c.b, 0.8);
+  EXPECT_DOUBLE_EQ(c.bi, 0.04);
+  EXPECT_DOUBLE_EQ(c.ad, 0.5);
+  EXPECT_DOUBLE_EQ(c.bd, 10.0);
+  EXPECT_NEAR(c.ao, 0.04472135955, 1e-11);
   EXPECT_TRUE(std::isinf(c.umax) && c.umax > 0);
 }
 
 TEST(RefinedPid, FirstTwoStepsMatchHandCalculation) {
-  RefinedPid pid(kPaperGains, 0.001);
-  const PidCoefficients& c = pid.coefficients();
+  RefinedPid pid(kRoundGains, 0.01);
   pid.Reset(0.0);
-  // k = 0: r = 1, y = 0: P = Kp b, D = 0, u = P, then I = bi.
-  EXPECT_DOUBLE_EQ(pid.Step(1.0, 0.0), 1.5396 * 1.6685);
-  EXPECT_DOUBLE_EQ(pid.integral(), c.bi * 1.0);
-  // k = 1: y = 0.1: D = -bd 0.1, u = Kp (b - 0.1) + bi + D.
-  const double D = -c.bd * 0.1;
-  EXPECT_DOUBLE_EQ(pid.Step(1.0, 0.1), 1.5396 * (1.6685 * 1.0 - 0.1) + c.bi + D);
-  EXPECT_DOUBLE_EQ(pid.derivative(), D);
+  // k = 0: r = 1, y = 0: P = 2 * 0.8 = 1.6, D = 0, u = 1.6; then I = 0.04 * 1 = 0.04.
+  EXPECT_DOUBLE_EQ(pid.Step(1.0, 0.0), 1.6);
+  EXPECT_DOUBLE_EQ(pid.integral(), 0.04);
+  // k = 1: y = 0.1: P = 2 (0.8 - 0.1) = 1.4, D = 0.5 * 0 - 10 (0.1 - 0) = -1,
+  // u = 1.4 + 0.04 - 1 = 0.44; then I = 0.04 + 0.04 * 0.9 = 0.076.
+  EXPECT_DOUBLE_EQ(pid.Step(1.0, 0.1), 0.44);
+  EXPECT_DOUBLE_EQ(pid.derivative(), -1.0);
+  EXPECT_DOUBLE_EQ(pid.integral(), 0.076);
+}
+
+// The discrete algorithm against the continuous controller's analytic step responses,
+// sampled. A unit step in y (r = 0) gives u(t) = -Kp (1 + t/Ti + N e^(-N t/Td)); a unit
+// step in r (y = 0) gives u(t) = Kp (b + t/Ti). The integral's forward sum is exact at
+// t = k h; the backward-difference derivative gives (1 + N h/Td)^-(k+1) for e^(-N k h/Td),
+// within N h/Td (1 + 1/(2e)) = 1.2e-4 of it at h = 1e-6 s: tolerance Kp N 1.5e-4.
+TEST(RefinedPid, StepResponsesConvergeToTheContinuousController) {
+  const double h = 1e-6, Kp = 2.0, Ti = 0.5, Td = 0.1, b = 0.8, N = 10.0;
+  RefinedPid feedback(kRoundGains, h), set_point(kRoundGains, h);
+  feedback.Reset(0.0);
+  set_point.Reset(0.0);
+  for (int k = 0; k <= 300000; ++k) {
+    const double t = k * h;
+    const double u_y = feedback.Step(0.0, 1.0);
+    const double u_r = set_point.Step(1.0, 0.0);
+    if (k % 1000 != 0) continue;
+    ASSERT_NEAR(u_y, -Kp * (1.0 + t / Ti + N * std::exp(-N * t / Td)), Kp * N * 1.5e-4) << k;
+    ASSERT_NEAR(u_r, Kp * (b + t / Ti), 1e-9) << k;
+  }
 }
 
 TEST(RefinedPid, TrackingStopsTheIntegratorWindingUpWhileSaturated) {
@@ -45,9 +72,9 @@ TEST(RefinedPid, TrackingStopsTheIntegratorWindingUpWhileSaturated) {
   RefinedPid pid(limited, 0.001);
   pid.Reset(0.0);
   for (int k = 0; k < 5000; ++k) EXPECT_EQ(pid.Step(1.0, 0.0), 1.0);
-  const PidCoefficients& c = pid.coefficients();
-  EXPECT_NEAR(pid.integral(), 1.0 - 1.0 + c.bi / c.ao, 1e-9);
-  EXPECT_NEAR(pid.integral(), 0.1, 1e-9);  // I* = Kp Tt/Ti, versus 5000 bi = 10 untracked
+  // bi = 1 * 0.001/0.5 = 0.002, ao = 0.001/0.05 = 0.02: I* = bi/ao = 0.1 = Kp Tt/Ti,
+  // versus 5000 bi = 10 untracked.
+  EXPECT_NEAR(pid.integral(), 0.1, 1e-9);
 }
 
 TEST(DiscreteFeedback, IsTheTransferFunctionOfTheAlgorithm) {
@@ -77,12 +104,26 @@ TEST(PidGains, FeedbackTransferFunctionMatchesTheStandardForm) {
     EXPECT_NEAR(std::abs(C.Evaluate(s) - expected), 0.0, 1e-12 * std::abs(expected)) << w;
   }
   const std::complex<double> s(0.0, 3.0);
-  EXPECT_NEAR(std::abs(kPaperGains.SetPoint().Evaluate(s) - 1.5396 * (1.6685 + 1.0 / (0.5203 * s))), 0.0,
-              1e-12);
+  EXPECT_NEAR(std::abs(kPaperGains.SetPoint().Evaluate(s) - 1.5396 * (1.6685 + 1.0 / (0.5203 * s))),
+              0.0, 1e-12);
 }
 
 TEST(PidGains, PiControllerHasAFirstOrderFeedback) {
   EXPECT_EQ(PidGains(2.0, 1.0, 0.0, 1.0, 10.0).Feedback().order(), 1);
+}
+
+TEST(CheckSampleTime, RefusesTsNotBelowTiOrWithLimitsTt) {
+  EXPECT_NO_THROW(CheckSampleTime(kRoundGains, 0.01));
+  EXPECT_THAT([] { CheckSampleTime(kRoundGains, 0.5); },
+              ThrowsMessage<InvalidInput>(HasSubstr("Ts 0.5 s is not below Ti 0.5 s")));
+  // Tt = 0.05 s below Ti: only a controller with limits has anti-windup to over-correct.
+  const PidGains limited(1.0, 0.5, 0.0, 1.0, 10.0, -1.0, 1.0, 0.05);
+  const PidGains unlimited(1.0, 0.5, 0.0, 1.0, 10.0, std::nullopt, std::nullopt, 0.05);
+  EXPECT_THAT([&] { CheckSampleTime(limited, 0.1); },
+              ThrowsMessage<InvalidInput>(HasSubstr("Ts 0.1 s is not below the tracking time Tt")));
+  EXPECT_NO_THROW(CheckSampleTime(unlimited, 0.1));
+  EXPECT_THAT([] { CheckSampleTime(kRoundGains, 0.0); },
+              ThrowsMessage<InvalidInput>(HasSubstr("Ts 0 s is not positive")));
 }
 
 TEST(PidGains, RejectsInvalidParametersNamingThem) {

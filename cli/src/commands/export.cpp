@@ -151,18 +151,10 @@ ExportStep Export(const ExportOptions& o) {
       throw InvalidInput(fmt::format("{} with the command's limits: {}", o.gains, e.what()));
     }
   }();
-  // A sample time the discrete algorithm cannot represent sensibly.
-  if (std::isfinite(g.Ti()) && Ts >= g.Ti()) {
-    throw InvalidInput(fmt::format(
-        "{}: Ts {} s is not below Ti {} s: the integral would act more than fully in one "
-        "sample (bi = Kp Ts/Ti >= Kp)",
-        o.gains, FormatNumber(Ts), FormatNumber(g.Ti())));
-  }
-  if (g.has_limits() && Ts >= g.Tt()) {
-    throw InvalidInput(fmt::format(
-        "{}: Ts {} s is not below the tracking time Tt {} s: anti-windup would over-correct "
-        "(ao = Ts/Tt >= 1)",
-        o.gains, FormatNumber(Ts), FormatNumber(g.Tt())));
+  try {
+    design::CheckSampleTime(g, Ts);
+  } catch (const InvalidInput& e) {
+    throw InvalidInput(fmt::format("{}: {}", o.gains, e.what()));
   }
   const design::PidCoefficients c = design::Discretise(g, Ts);
   std::optional<analysis::TransferFunction> model;

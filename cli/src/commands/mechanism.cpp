@@ -20,6 +20,7 @@
 #include "gains_file.h"
 #include "identune/analysis/error.h"
 #include "identune/design/closed_loop.h"
+#include "identune/design/mechanism_drive.h"
 #include "identune/design/mechanism_synthesis.h"
 #include "mechanism_files.h"
 #include "model_file.h"
@@ -151,18 +152,13 @@ struct TrackOptions {
   int cycles = 2;
 };
 
-// The screw speed [rpm] that a motor-speed history gives: the input angle is the integral
-// (trapezoidal) of the motor speed over the gear ratio.
+// The screw speed [rpm] that a motor-speed history [rpm] gives (design/mechanism_drive.h).
 std::vector<double> ScrewSpeed(const design::MechanismDimensions& m,
                                const std::vector<double>& motor_rpm, double gear_ratio, double Ts) {
-  std::vector<double> screw(motor_rpm.size());
-  double q = 0.0;
-  for (std::size_t k = 0; k < motor_rpm.size(); ++k) {
-    if (k > 0) q += 0.5 * (motor_rpm[k - 1] + motor_rpm[k]) / gear_ratio * kRpmToRadPerS * Ts;
-    const double angle = std::fmod(std::fmod(q, 2 * kPi) + 2 * kPi, 2 * kPi);
-    const auto s = design::EvaluateMechanism(m, angle, 1.0);
-    screw[k] = s->dphi_dq * motor_rpm[k] / gear_ratio;
-  }
+  std::vector<double> motor(motor_rpm.size());
+  for (std::size_t k = 0; k < motor.size(); ++k) motor[k] = motor_rpm[k] * kRpmToRadPerS;
+  std::vector<double> screw = design::ScrewSpeedHistory(m, motor, gear_ratio, Ts);
+  for (double& v : screw) v /= kRpmToRadPerS;
   return screw;
 }
 

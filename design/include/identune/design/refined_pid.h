@@ -79,8 +79,16 @@ struct PidCoefficients {
   double umax = std::numeric_limits<double>::infinity();
 };
 
-/// @throws identune::InvalidInput unless Ts is finite and > 0.
+/// @throws identune::InvalidInput unless Ts is finite and > 0. Any such Ts is accepted: the
+/// tuner discretises candidates whose Ti may lie below Ts, and the loop judges them.
 PidCoefficients Discretise(const PidGains& gains, double Ts);
+
+/// The sample-time rules of a controller that is to run (the exported firmware): Ts < Ti,
+/// else bi = Kp Ts/Ti >= Kp and the integral acts more than fully in one sample; with output
+/// limits also Ts < Tt, else ao = Ts/Tt >= 1 and the anti-windup over-corrects.
+/// @throws identune::InvalidInput naming the rule ("Ts 0.1 s is not below Ti 0.05 s: ..."),
+///         or as Discretise.
+void CheckSampleTime(const PidGains& gains, double Ts);
 
 /// The linear part of the discrete algorithm (limits ignored) as a filter from -y to u:
 ///   C(z) = Kp + bi z^-1/(1 - z^-1) + bd (1 - z^-1)/(1 - ad z^-1),
