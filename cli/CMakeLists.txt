@@ -22,6 +22,7 @@ target_link_libraries(identune_cli_files PUBLIC
 add_executable(identune
   src/main.cpp
   src/csv_writer.cpp
+  src/flag_names.cpp
   src/models_file.cpp
   src/summary_printer.cpp
   src/text_format.cpp

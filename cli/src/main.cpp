@@ -12,6 +12,7 @@
 #include "atomic_file.h"
 #include "commands/commands.h"
 #include "exit_codes.h"
+#include "flag_names.h"
 #include "identune/analysis/error.h"
 
 namespace identune::cli {
@@ -52,13 +53,13 @@ int Main(int argc, char** argv) {
     return kUsageError;
   } catch (const InvalidInput& e) {
     // Validation inside a subcommand's parse callback (e.g. a model file named there).
-    fmt::print(stderr, "identune: {}\n", e.what());
+    fmt::print(stderr, "identune: {}\n", InFlagTerms(e.what()));
     return kInvalidInput;
   }
   try {
     return action();
   } catch (const InvalidInput& e) {
-    fmt::print(stderr, "identune: {}\n", e.what());
+    fmt::print(stderr, "identune: {}\n", InFlagTerms(e.what()));
     return kInvalidInput;
   } catch (const FileError& e) {
     fmt::print(stderr, "identune: {}\n", e.what());

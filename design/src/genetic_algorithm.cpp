@@ -225,6 +225,15 @@ GeneticResult MinimiseGenetic(std::span<const double> lower, std::span<const dou
   }
   result.best = result.final_population.front();
   result.best_cost = result.final_costs.front();
+  if (std::isfinite(result.best_cost)) {
+    result.termination = GeneticTermination::kMaxGenerations;
+    result.message = fmt::format("{} generations, {} evaluations: best cost {}",
+                                 options.generations, result.evaluations, result.best_cost);
+  } else {
+    result.termination = GeneticTermination::kNoFeasiblePoint;
+    result.message = fmt::format("{} generations, {} evaluations: no point of finite cost",
+                                 options.generations, result.evaluations);
+  }
   return result;
 }
 

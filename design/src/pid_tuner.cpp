@@ -26,8 +26,9 @@ struct ModelContext {
 analysis::LoopAnalysis ExactAnalysis(const analysis::TransferFunction& plant, const PidGains& gains,
                                      const TuningOptions& options) {
   if (options.ms_loop == LoopScreen::Loop::kSampled) {
-    return analysis::AnalyzeSampledLoop(analysis::SampledPlant(plant, options.Ts),
-                                        DiscreteFeedback(Discretise(gains, options.Ts)));
+    return analysis::AnalyzeSampledLoop(
+        analysis::SampledPlant(plant, options.closed_loop.Ts),
+        DiscreteFeedback(Discretise(gains, options.closed_loop.Ts)));
   }
   return analysis::AnalyzeLoop(analysis::Series(gains.Feedback(), plant));
 }
@@ -67,19 +68,27 @@ bool TuningOptions::IsValid(std::string* why) const {
     return false;
   };
   if (!(ms_limit > 1.0) || !std::isfinite(ms_limit)) {
-    return fail(fmt::format("Ms limit {} is not above 1 (Ms >= 1 for every loop)", ms_limit));
+    return fail(fmt::format("TuningOptions::ms_limit {} is not above 1 (Ms >= 1 for every loop)",
+                            ms_limit));
   }
-  if (!(N > 0.0) || !std::isfinite(N)) return fail(fmt::format("N {} is not positive", N));
+  if (!(N > 0.0) || !std::isfinite(N)) {
+    return fail(fmt::format("TuningOptions::N {} is not positive", N));
+  }
   if (!(b_max > 0.0) || !std::isfinite(b_max)) {
-    return fail(fmt::format("b-max {} is not positive", b_max));
+    return fail(fmt::format("TuningOptions::b_max {} is not positive", b_max));
   }
   for (const auto& [name, value] :
-       {std::pair{"kp-max", kp_max}, std::pair{"ti-max", ti_max}, std::pair{"td-max", td_max}}) {
+       {std::pair{"kp_max", kp_max}, std::pair{"ti_max", ti_max}, std::pair{"td_max", td_max}}) {
     if (value && !(*value > 0.0 && std::isfinite(*value))) {
-      return fail(fmt::format("{} {} is not positive", name, *value));
+      return fail(fmt::format("TuningOptions::{} {} is not positive", name, *value));
     }
   }
-  return ga.IsValid(why);
+  if (closed_loop.noise_sd != 0.0 || closed_loop.load_disturbance != 0.0) {
+    return fail(
+        "TuningOptions::closed_loop has measurement noise or a load disturbance: the "
+        "objective is the noise-free, undisturbed loop");
+  }
+  return closed_loop.IsValid(why) && ga.IsValid(why);
 }
 
 TuningBounds ResolveBounds(const analysis::TransferFunction& plant, const TuningOptions& options) {
@@ -92,12 +101,12 @@ TuningBounds ResolveBounds(const analysis::TransferFunction& plant, const Tuning
     if (fallback) return *fallback;
     throw InvalidInput(fmt::format(
         "the model has no phase crossover, so Ku and Tu (Eq. 15's bounds) are undefined; "
-        "give --{}",
+        "give TuningOptions::{}",
         option));
   };
-  b.kp_max = pick(options.kp_max, u.Ku, "kp-max");
-  b.ti_max = pick(options.ti_max, u.Tu_s, "ti-max");
-  b.td_max = pick(options.td_max, u.Tu_s, "td-max");
+  b.kp_max = pick(options.kp_max, u.Ku, "kp_max");
+  b.ti_max = pick(options.ti_max, u.Tu_s, "ti_max");
+  b.td_max = pick(options.td_max, u.Tu_s, "td_max");
   b.b_max = options.b_max;
   return b;
 }
@@ -108,8 +117,9 @@ LoopPerformance EvaluateController(const analysis::TransferFunction& plant, cons
   LoopPerformance p;
   p.stable = a.nyquist.stable;
   p.Ms = a.peaks.Ms;
-  const TrackingCost cost(plant, options.Ts, options.horizon_s, options.reference);
-  p.ise = cost.Ise(Discretise(gains, options.Ts));
+  const TrackingCost cost(plant, options.closed_loop.Ts, options.closed_loop.horizon_s,
+                          options.closed_loop.reference);
+  p.ise = cost.Ise(Discretise(gains, options.closed_loop.Ts));
   return p;
 }
 
@@ -124,8 +134,9 @@ TuningResult TunePid(std::span<const analysis::TransferFunction> models,
   std::vector<std::unique_ptr<ModelContext>> contexts;
   for (const auto& g : models) {
     contexts.push_back(std::make_unique<ModelContext>(
-        ModelContext{LoopScreen(g, options.ms_loop, range, options.N, options.Ts),
-                     TrackingCost(g, options.Ts, options.horizon_s, options.reference)}));
+        ModelContext{LoopScreen(g, options.ms_loop, range, options.N, options.closed_loop.Ts),
+                     TrackingCost(g, options.closed_loop.Ts, options.closed_loop.horizon_s,
+                                  options.closed_loop.reference)}));
   }
   const int threads = ResolveThreads(options.ga.threads);
   std::vector<double> lowest_ms(static_cast<std::size_t>(threads), HUGE_VAL);
@@ -144,7 +155,7 @@ TuningResult TunePid(std::span<const analysis::TransferFunction> models,
       if (v.Ms > options.ms_limit) return HUGE_VAL;
     }
     const PidCoefficients coefficients =
-        Discretise(PidGains(x[0], x[1], x[2], x[3], options.N), options.Ts);
+        Discretise(PidGains(x[0], x[1], x[2], x[3], options.N), options.closed_loop.Ts);
     double worst = 0.0, sum = 0.0;
     for (const auto& c : contexts) {
       const double ise = c->cost.Ise(coefficients);
@@ -187,7 +198,7 @@ TuningResult TunePid(std::span<const analysis::TransferFunction> models,
       ok = ok && performance.back().stable && performance.back().Ms <= options.ms_limit;
     }
     if (!ok) continue;
-    result.feasible = true;
+    result.termination = TuningTermination::kFeasibleController;
     result.gains = gains;
     result.objective = candidate_costs[i];
     result.per_model = std::move(performance);
@@ -205,8 +216,9 @@ TuningResult TunePid(std::span<const analysis::TransferFunction> models,
   }
   result.message = fmt::format(
       "no stable controller with Ms <= {} in Kp (0, {:.4g}), Ti (0, {:.4g} s), Td (0, {:.4g} s), "
-      "b (0, {:.4g}) after {} evaluations ({}); relax --ms or widen the bounds (--kp-max, "
-      "--ti-max, --td-max, --b-max)",
+      "b (0, {:.4g}) after {} evaluations ({}); relax TuningOptions::ms_limit or widen the "
+      "bounds (TuningOptions::kp_max, TuningOptions::ti_max, TuningOptions::td_max, "
+      "TuningOptions::b_max)",
       options.ms_limit, bounds.kp_max, bounds.ti_max, bounds.td_max, bounds.b_max,
       result.ga.evaluations,
       result.lowest_stable_ms

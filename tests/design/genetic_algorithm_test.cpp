@@ -27,6 +27,8 @@ TEST(MinimiseGenetic, FindsTheMinimumOfASmoothFunction) {
   // Paper settings: 100 x 200. The box is 10 wide per variable; 2.5e-3 is 0.025 % of it.
   for (std::size_t i = 0; i < 4; ++i) EXPECT_NEAR(r.best[i], kOptimum[i], 0.05) << i;
   EXPECT_LT(r.best_cost, 2.5e-3);
+  EXPECT_EQ(r.termination, GeneticTermination::kMaxGenerations);
+  EXPECT_TRUE(r.IsSolutionUsable());
   ASSERT_EQ(r.history.size(), 201u);
   for (std::size_t g = 1; g < r.history.size(); ++g) EXPECT_LE(r.history[g], r.history[g - 1]);
   EXPECT_EQ(r.history.back(), r.best_cost);
@@ -66,6 +68,17 @@ TEST(MinimiseGenetic, InfeasiblePointsNeverWin) {
   // slowly (the tuner polishes its result for that reason); 15 % is what 100 x 200 gives.
   EXPECT_GE(r.best_cost, 0.605);
   EXPECT_LT(r.best_cost, 0.605 * 1.15);
+  EXPECT_TRUE(r.IsSolutionUsable());
+}
+
+TEST(MinimiseGenetic, ReportsARunWithoutAFeasiblePointAsUnusable) {
+  GeneticOptions options;
+  options.generations = 5;
+  const GeneticResult r = MinimiseGenetic(
+      kLower, kUpper, [](std::span<const double>, int) { return HUGE_VAL; }, options);
+  EXPECT_EQ(r.termination, GeneticTermination::kNoFeasiblePoint);
+  EXPECT_FALSE(r.IsSolutionUsable());
+  EXPECT_THAT(r.message, ::testing::HasSubstr("no point of finite cost"));
 }
 
 TEST(MinimiseGenetic, KeepsEveryCandidateStrictlyInsideTheBox) {

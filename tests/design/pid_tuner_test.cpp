@@ -21,7 +21,7 @@ const TransferFunction kPaperPlant({1778}, {1, 81.15, 1813}, 0.0188);  // Eq. 19
 
 TuningOptions ShortHorizon() {
   TuningOptions options;
-  options.horizon_s = 0.5;
+  options.closed_loop.horizon_s = 0.5;
   return options;
 }
 
@@ -31,15 +31,16 @@ TuningOptions ShortHorizon() {
 double ExhaustiveBestIse(const TransferFunction& plant, const TuningOptions& options) {
   const TuningBounds b = ResolveBounds(plant, options);
   const LoopScreen screen(plant, options.ms_loop, {b.kp_max, b.ti_max, b.td_max}, options.N,
-                          options.Ts);
-  const TrackingCost cost(plant, options.Ts, options.horizon_s);
+                          options.closed_loop.Ts);
+  const TrackingCost cost(plant, options.closed_loop.Ts, options.closed_loop.horizon_s);
   const std::array<double, 4> upper = {b.kp_max, b.ti_max, b.td_max, b.b_max};
   auto f = [&](const std::array<double, 4>& x) {
     for (std::size_t i = 0; i < 4; ++i)
       if (!(x[i] > 0.0 && x[i] < upper[i])) return HUGE_VAL;
     const LoopScreen::Verdict v = screen.Check(x[0], x[1], x[2]);
     if (!v.stable || v.Ms > options.ms_limit) return HUGE_VAL;
-    return cost.Ise(Discretise(PidGains(x[0], x[1], x[2], x[3], options.N), options.Ts));
+    return cost.Ise(
+        Discretise(PidGains(x[0], x[1], x[2], x[3], options.N), options.closed_loop.Ts));
   };
   constexpr int kSide = 14;
   std::vector<std::pair<double, std::array<double, 4>>> grid;
@@ -81,7 +82,8 @@ double ExhaustiveBestIse(const TransferFunction& plant, const TuningOptions& opt
 TEST(TunePid, PaperPlantMeetsMsAndMatchesAnExhaustiveSearch) {
   const TuningOptions options = ShortHorizon();
   const TuningResult r = TunePid({&kPaperPlant, 1}, options);
-  ASSERT_TRUE(r.feasible) << r.message;
+  ASSERT_TRUE(r.IsSolutionUsable()) << r.message;
+  EXPECT_EQ(r.termination, TuningTermination::kFeasibleController);
   // Checked by the full analysis, independently of the tuner's screen.
   const analysis::LoopAnalysis a =
       analysis::AnalyzeLoop(analysis::Series(r.gains->Feedback(), kPaperPlant));
@@ -99,7 +101,7 @@ TEST(TunePid, SameSeedIsBitIdenticalForOneAndTwoThreadsAndSeedsAgree) {
   const TuningResult one = TunePid({&kPaperPlant, 1}, options);
   options.ga.threads = 2;
   const TuningResult two = TunePid({&kPaperPlant, 1}, options);
-  ASSERT_TRUE(one.feasible && two.feasible);
+  ASSERT_TRUE(one.IsSolutionUsable() && two.IsSolutionUsable());
   EXPECT_EQ(one.gains->Kp(), two.gains->Kp());
   EXPECT_EQ(one.gains->Ti(), two.gains->Ti());
   EXPECT_EQ(one.gains->Td(), two.gains->Td());
@@ -109,7 +111,7 @@ TEST(TunePid, SameSeedIsBitIdenticalForOneAndTwoThreadsAndSeedsAgree) {
   for (const std::uint64_t seed : {2u, 3u}) {
     options.ga.seed = seed;
     const TuningResult other = TunePid({&kPaperPlant, 1}, options);
-    ASSERT_TRUE(other.feasible);
+    ASSERT_TRUE(other.IsSolutionUsable());
     EXPECT_NEAR(other.objective, one.objective, 0.01 * one.objective) << "seed " << seed;
   }
 }
@@ -119,7 +121,7 @@ TEST(TunePid, BeatsZieglerNicholsAndAmigoUnderTheSameMsLimit) {
   // has a larger ISE than the GA's controller.
   const TuningOptions options = ShortHorizon();
   const TuningResult r = TunePid({&kPaperPlant, 1}, options);
-  ASSERT_TRUE(r.feasible);
+  ASSERT_TRUE(r.IsSolutionUsable());
   const RuleResult zn = ZieglerNichols(r.bounds.Ku, r.bounds.Tu_s, options.N);
   const RuleResult amigo = Amigo(ApproximateFopdt(kPaperPlant), options.N);
   for (const RuleResult* rule : {&zn, &amigo}) {
@@ -139,23 +141,24 @@ TEST(TunePid, InfeasibleLimitIsAResultThatSaysWhatToRelax) {
   // unstable pole's frequency, and the deadtime's phase lag is already large there).
   const TransferFunction unstable({1.0}, {1.0, -1.0}, 0.5);
   TuningOptions options = ShortHorizon();
-  options.horizon_s = 5.0;
-  options.Ts = 0.01;
+  options.closed_loop.horizon_s = 5.0;
+  options.closed_loop.Ts = 0.01;
   options.kp_max = 10.0;
   options.ti_max = 20.0;
   options.td_max = 2.0;
   options.ms_limit = 1.5;
   options.ga.generations = 30;
   const TuningResult r = TunePid({&unstable, 1}, options);
-  EXPECT_FALSE(r.feasible);
+  EXPECT_EQ(r.termination, TuningTermination::kNoFeasibleController);
+  EXPECT_FALSE(r.IsSolutionUsable());
   EXPECT_FALSE(r.gains);
   EXPECT_THAT(r.message, ::testing::HasSubstr("no stable controller with Ms <= 1.5"));
-  EXPECT_THAT(r.message, ::testing::HasSubstr("relax --ms or widen the bounds"));
+  EXPECT_THAT(r.message, ::testing::HasSubstr("relax TuningOptions::ms_limit or widen the bounds"));
   ASSERT_TRUE(r.lowest_stable_ms);  // some candidates stabilise it, none robustly enough
   EXPECT_GT(*r.lowest_stable_ms, 1.5);
   // The message's Ms is the limit that would have been feasible: it is.
   options.ms_limit = *r.lowest_stable_ms * 1.05;
-  EXPECT_TRUE(TunePid({&unstable, 1}, options).feasible);
+  EXPECT_TRUE(TunePid({&unstable, 1}, options).IsSolutionUsable());
 }
 
 TEST(TunePid, RobustTuningHoldsTheLimitForEveryModel) {
@@ -167,7 +170,7 @@ TEST(TunePid, RobustTuningHoldsTheLimitForEveryModel) {
   TuningOptions options = ShortHorizon();
   options.ga.generations = 80;
   const TuningResult r = TunePid(models, options);
-  ASSERT_TRUE(r.feasible);
+  ASSERT_TRUE(r.IsSolutionUsable());
   ASSERT_EQ(r.per_model.size(), 3u);
   double worst = 0.0;
   for (std::size_t m = 0; m < 3; ++m) {
@@ -186,10 +189,10 @@ TEST(TunePid, RobustTuningHoldsTheLimitForEveryModel) {
 TEST(TunePid, SampledLoopMsIsTheConstraintWhenAsked) {
   TuningOptions options = ShortHorizon();
   options.ms_loop = LoopScreen::Loop::kSampled;
-  options.Ts = 0.002;
+  options.closed_loop.Ts = 0.002;
   options.ga.generations = 60;
   const TuningResult r = TunePid({&kPaperPlant, 1}, options);
-  ASSERT_TRUE(r.feasible);
+  ASSERT_TRUE(r.IsSolutionUsable());
   const analysis::LoopAnalysis a = analysis::AnalyzeSampledLoop(
       analysis::SampledPlant(kPaperPlant, 0.002), DiscreteFeedback(Discretise(*r.gains, 0.002)));
   EXPECT_TRUE(a.nyquist.stable);
@@ -197,23 +200,48 @@ TEST(TunePid, SampledLoopMsIsTheConstraintWhenAsked) {
   EXPECT_DOUBLE_EQ(r.Ms, a.peaks.Ms);
 }
 
-TEST(ResolveBounds, DefaultsToEquation15AndExplainsMissingCrossover) {
+// Eq. 15's defaults Kp < Ku, Ti < Tu, Td < Tu for the paper's Eq. 19 plant
+// G(s) = 1778/(s^2 + 81.15 s + 1813) e^(-0.0188 s). Independent reference (scipy brentq on
+// arg G(jw) = -atan2(81.15 w, 1813 - w^2) - 0.0188 w = -pi, then Ku = 1/|G(jw)|,
+// Tu = 2 pi/w): w180 = 62.627951777 rad/s, Ku = 3.0948114256, Tu = 0.1003255755 s.
+// Tolerance 1e-7 relative: the crossover search is converged far below that.
+TEST(ResolveBounds, DefaultsToEquation15WithThePaperPlantsUltimateGainAndPeriod) {
   const TuningBounds b = ResolveBounds(kPaperPlant, TuningOptions{});
-  const analysis::UltimateGain u = analysis::ComputeUltimateGain(kPaperPlant);
-  EXPECT_DOUBLE_EQ(b.kp_max, *u.Ku);
-  EXPECT_DOUBLE_EQ(b.ti_max, *u.Tu_s);
-  EXPECT_DOUBLE_EQ(b.td_max, *u.Tu_s);
+  EXPECT_NEAR(b.kp_max, 3.0948114256, 3.0948114256 * 1e-7);
+  EXPECT_NEAR(b.ti_max, 0.1003255755, 0.1003255755 * 1e-7);
+  EXPECT_NEAR(b.td_max, 0.1003255755, 0.1003255755 * 1e-7);
   EXPECT_DOUBLE_EQ(b.b_max, 1.0);
+  ASSERT_TRUE(b.Ku && b.Tu_s);
+  EXPECT_NEAR(*b.Ku, 3.0948114256, 3.0948114256 * 1e-7);
+  EXPECT_NEAR(*b.Tu_s, 0.1003255755, 0.1003255755 * 1e-7);
+  TuningOptions given;
+  given.kp_max = 2.0;
+  given.td_max = 0.05;
+  const TuningBounds g = ResolveBounds(kPaperPlant, given);
+  EXPECT_EQ(g.kp_max, 2.0);
+  EXPECT_NEAR(g.ti_max, 0.1003255755, 0.1003255755 * 1e-7);
+  EXPECT_EQ(g.td_max, 0.05);
+}
+
+TEST(ResolveBounds, ExplainsAMissingCrossoverNamingTheOptionField) {
   EXPECT_THAT(
       [] {
         ResolveBounds(TransferFunction({1.0}, {1.0, 1.0}), TuningOptions{});
       },
-      ::testing::ThrowsMessage<InvalidInput>(::testing::HasSubstr("give --kp-max")));
+      ::testing::ThrowsMessage<InvalidInput>(::testing::HasSubstr("give TuningOptions::kp_max")));
   TuningOptions bad;
   bad.ms_limit = 0.5;
   std::string why;
   EXPECT_FALSE(bad.IsValid(&why));
-  EXPECT_THAT(why, ::testing::HasSubstr("Ms limit 0.5 is not above 1"));
+  EXPECT_THAT(why, ::testing::HasSubstr("TuningOptions::ms_limit 0.5 is not above 1"));
+  TuningOptions noisy;
+  noisy.closed_loop.noise_sd = 0.1;
+  EXPECT_FALSE(noisy.IsValid(&why));
+  EXPECT_THAT(why, ::testing::HasSubstr("noise-free"));
+  TuningOptions short_horizon;
+  short_horizon.closed_loop.horizon_s = 0.005;  // 5 samples of Ts 1 ms
+  EXPECT_FALSE(short_horizon.IsValid(&why));
+  EXPECT_THAT(why, ::testing::HasSubstr("shorter than 10 samples"));
 }
 
 }  // namespace

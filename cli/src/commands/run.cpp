@@ -146,7 +146,7 @@ int RunMainJob(RunOptions o) {
   a.order = order;
   a.pid = gains.string();
   a.Ts = tuned.Ts;
-  a.horizon_s = t.tuning.horizon_s;
+  a.horizon_s = t.tuning.closed_loop.horizon_s;
   a.sampled = true;
   const AnalyzeStep analysed = Analyze(a);
   WriteFileAtomically(analysis, analysed.analysis_json);
@@ -224,14 +224,16 @@ void AddRunCommand(CLI::App& app, Action& action) {
   c->add_option("--ms", t.tuning.ms_limit, "Largest allowed Ms")
       ->check(CLI::Range(1.0001, 100.0))
       ->capture_default_str();
-  c->add_option("--Ts", t.tuning.Ts, "Controller sample time [s] (default: the recording's)")
+  c->add_option("--Ts", t.tuning.closed_loop.Ts,
+                "Controller sample time [s] (default: the recording's)")
       ->check(kPositive);
   c->add_option("--seed", t.tuning.ga.seed, "GA seed")->capture_default_str();
   c->add_option("--population", t.tuning.ga.population, "GA population")
       ->check(CLI::Range(2, 100000));
   c->add_option("--generations", t.tuning.ga.generations, "GA generations")
       ->check(CLI::Range(0, 100000));
-  c->add_option("--horizon-s", t.tuning.horizon_s, "Simulated time of the objective [s]")
+  c->add_option("--horizon-s", t.tuning.closed_loop.horizon_s,
+                "Simulated time of the objective [s]")
       ->check(kPositive)
       ->capture_default_str();
   c->add_option("--N", t.tuning.N, "Derivative filter constant")->check(kPositive);

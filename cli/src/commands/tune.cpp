@@ -15,6 +15,7 @@
 #include "atomic_file.h"
 #include "commands.h"
 #include "exit_codes.h"
+#include "flag_names.h"
 #include "identune/analysis/error.h"
 #include "identune/analysis/process_model.h"
 #include "identune/analysis/random.h"
@@ -161,15 +162,16 @@ TuneStep Tune(TuneOptions o) {
   o.tuning.polish = !o.no_polish;
   if (!o.Ts_given) {
     // A controller runs at the rate the plant was recorded at, unless told otherwise.
-    if (const auto Ts = RecordedSampleTime(o.model)) o.tuning.Ts = *Ts;
+    if (const auto Ts = RecordedSampleTime(o.model)) o.tuning.closed_loop.Ts = *Ts;
   }
   o.tuning.ms_loop = o.ms_loop == "sampled" ? design::LoopScreen::Loop::kSampled
                                             : design::LoopScreen::Loop::kContinuous;
   o.tuning.objective = o.robust_objective == "mean" ? design::RobustObjective::kMean
                                                     : design::RobustObjective::kWorstCase;
   if (o.reference != "step") {
-    o.tuning.reference = ReadReferenceProfile(o.reference, o.tuning.Ts);
-    o.tuning.horizon_s = static_cast<double>(o.tuning.reference.size()) * o.tuning.Ts;
+    o.tuning.closed_loop.reference = ReadReferenceProfile(o.reference, o.tuning.closed_loop.Ts);
+    o.tuning.closed_loop.horizon_s =
+        static_cast<double>(o.tuning.closed_loop.reference.size()) * o.tuning.closed_loop.Ts;
   }
   ThrowIfInvalid(o.tuning);
   std::vector<std::string> names;
@@ -186,9 +188,9 @@ TuneStep Tune(TuneOptions o) {
   }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  step.Ts = o.tuning.Ts;
-  if (!r.feasible) {
-    step.message = r.message;
+  step.Ts = o.tuning.closed_loop.Ts;
+  if (!r.IsSolutionUsable()) {
+    step.message = InFlagTerms(r.message);
     return step;
   }
   step.feasible = true;
@@ -238,10 +240,10 @@ TuneStep Tune(TuneOptions o) {
   const auto& ga = o.tuning.ga;
   json root = GainsJson(g);
   root["N"] = g.N();
-  root["Ts"] = o.tuning.Ts;
+  root["Ts"] = o.tuning.closed_loop.Ts;
   root["identune"] = IDENTUNE_VERSION;
   root["objective"] = {{"ise", r.objective},
-                       {"horizon_s", o.tuning.horizon_s},
+                       {"horizon_s", o.tuning.closed_loop.horizon_s},
                        {"reference", o.reference},
                        {"robust", o.robust ? json(o.robust_objective) : json(nullptr)}};
   root["Ms"] = r.Ms;
@@ -280,10 +282,10 @@ TuneStep Tune(TuneOptions o) {
                  o.tuning.polish ? ", polished" : "");
   fmt::format_to(std::back_inserter(table), "  Kp {}  Ti {} s  Td {} s  b {}  N {}  (Ts {} s)\n",
                  FormatNumber(g.Kp()), FormatNumber(g.Ti()), FormatNumber(g.Td()),
-                 FormatNumber(g.b()), FormatNumber(g.N()), FormatNumber(o.tuning.Ts));
+                 FormatNumber(g.b()), FormatNumber(g.N()), FormatNumber(o.tuning.closed_loop.Ts));
   fmt::format_to(std::back_inserter(table),
                  "  ISE {} over {} s ({}), Ms {} ({} loop, limit {}{}), stable\n",
-                 FormatNumber(r.objective), FormatNumber(o.tuning.horizon_s),
+                 FormatNumber(r.objective), FormatNumber(o.tuning.closed_loop.horizon_s),
                  o.reference == "step" ? "unit step" : o.reference, FormatNumber(r.Ms), o.ms_loop,
                  FormatNumber(o.tuning.ms_limit), r.ms_active ? ", active" : "");
   fmt::format_to(std::back_inserter(table),
@@ -373,12 +375,12 @@ void AddTuneCommand(CLI::App& app, Action& action) {
       ->check(CLI::Range(1.0, 2.0))
       ->capture_default_str();
   c->add_option("--seed", ga.seed, "GA seed (also of --robust-samples)")->capture_default_str();
-  c->add_option("--Ts", t.Ts,
+  c->add_option("--Ts", t.closed_loop.Ts,
                 "Sample time [s] of the simulated loop (default: the recording's, from a "
                 "models.json; else 0.001)")
       ->check(kPositive)
       ->capture_default_str();
-  c->add_option("--horizon-s", t.horizon_s, "Simulated time [s] of the objective")
+  c->add_option("--horizon-s", t.closed_loop.horizon_s, "Simulated time [s] of the objective")
       ->check(kPositive)
       ->capture_default_str();
   c->add_option("--reference", o->reference, "'step' or a CSV (time,r) at --Ts")

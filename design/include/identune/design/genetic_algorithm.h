@@ -4,7 +4,7 @@
 //
 //   GeneticOptions options;                     // population 100, 200 generations, ...
 //   const GeneticResult r = MinimiseGenetic(lower, upper, cost, options);
-//   r.best; r.best_cost; r.history;
+//   if (r.IsSolutionUsable()) use(r.best);      // r.best_cost, r.history, r.message
 //
 // Encoding: Gray-coded binary, `bits` per variable, as the MATLAB GA toolbox of
 // Chipperfield et al. that GA tuning papers of the time used. Gene k of a variable maps to
@@ -50,7 +50,21 @@ struct GeneticOptions {
   bool IsValid(std::string* why) const;
 };
 
+/// How a run ended. The GA has one stopping rule, the generation count; what varies is
+/// whether it found a point of finite cost.
+enum class GeneticTermination {
+  kMaxGenerations,   ///< every generation ran; the best point's cost is finite
+  kNoFeasiblePoint,  ///< every generation ran; every point evaluated cost +infinity
+};
+
+/// The outcome, as Ceres's Solver::Summary reports one: `termination`, a one-line
+/// `message`, and IsSolutionUsable() before `best` is used.
 struct GeneticResult {
+  GeneticTermination termination = GeneticTermination::kNoFeasiblePoint;
+  std::string message;
+  /// Whether `best` has a finite cost.
+  bool IsSolutionUsable() const { return termination == GeneticTermination::kMaxGenerations; }
+
   std::vector<double> best;
   double best_cost = 0.0;
   /// history[g]: best cost after generation g (g = 0 the initial population).

@@ -5,7 +5,7 @@
 //
 //   TuningOptions options;                          // ms 1.4, Table 2 GA settings
 //   const TuningResult r = TunePid({plant}, options);
-//   if (r.feasible) use(*r.gains);                  // r.objective, r.Ms, r.active_bounds
+//   if (r.IsSolutionUsable()) use(*r.gains);        // r.objective, r.Ms, r.active_bounds
 //
 // Fitness is 1/ISE, 0 when the loop is unstable, a parameter is out of bounds or Ms > ms;
 // the GA minimises the ISE with +inf for those, which ranks identically. Bounds default
@@ -18,8 +18,9 @@
 // (default) or the mean. Feasibility is screened fast (loop_screen.h); the answer is then
 // confirmed with the full loop analysis on every model, and the first candidate of the
 // final population that passes is returned. A final local polish (compass search from the
-// GA's best, on the same cost; --no-polish turns it off) takes the answer onto the active
-// constraint, which a binary GA approaches slowly, as MATLAB ga's hybrid function does.
+// GA's best, on the same cost; off with TuningOptions::polish = false) takes the answer onto
+// the active constraint, which a binary GA approaches slowly, as MATLAB ga's hybrid
+// function does. Messages name option fields (TuningOptions::kp_max), never CLI flags.
 #pragma once
 
 #include <functional>
@@ -29,6 +30,7 @@
 #include <vector>
 
 #include "identune/analysis/transfer_function.h"
+#include "identune/design/closed_loop.h"
 #include "identune/design/genetic_algorithm.h"
 #include "identune/design/loop_screen.h"
 #include "identune/design/refined_pid.h"
@@ -40,9 +42,9 @@ enum class RobustObjective { kWorstCase, kMean };
 struct TuningOptions {
   double ms_limit = 1.4;  ///< > 1
   double N = 10.0;        ///< derivative filter, fixed, > 0
-  double Ts = 0.001;      ///< [s]
-  double horizon_s = 2.0;
-  std::vector<double> reference;                 ///< r[k] over the horizon; empty: a unit step
+  /// The loop the objective simulates (Ts, horizon_s, reference): noise-free and without
+  /// load disturbance (noise_sd and load_disturbance 0), as TrackingCost scores it.
+  ClosedLoopOptions closed_loop;
   std::optional<double> kp_max, ti_max, td_max;  ///< override Ku, Tu, Tu
   double b_max = 1.0;
   LoopScreen::Loop ms_loop = LoopScreen::Loop::kContinuous;
@@ -59,7 +61,8 @@ struct TuningBounds {
 };
 
 /// The tuner's defaults for one plant. @throws identune::InvalidInput when a bound is
-/// neither given nor defined (no phase crossover: no Ku, Tu), naming the option.
+/// neither given nor defined (no phase crossover: no Ku, Tu), naming the option field
+/// ("give TuningOptions::kp_max").
 TuningBounds ResolveBounds(const analysis::TransferFunction& plant, const TuningOptions& options);
 
 struct LoopPerformance {
@@ -78,9 +81,20 @@ struct ActiveBound {
   double bound = 0.0;
 };
 
+/// How a tuning ended.
+enum class TuningTermination {
+  kFeasibleController,    ///< a controller met every constraint on every model (confirmed
+                          ///< by the full loop analysis)
+  kNoFeasibleController,  ///< none did; `message` says what was tried and what to relax
+};
+
+/// The outcome, as Ceres's Solver::Summary reports one: check IsSolutionUsable() before
+/// `gains`.
 struct TuningResult {
-  bool feasible = false;
+  TuningTermination termination = TuningTermination::kNoFeasibleController;
   std::string message;  ///< when infeasible: what was tried and what to relax
+  /// Whether `gains` holds the tuned controller.
+  bool IsSolutionUsable() const { return termination == TuningTermination::kFeasibleController; }
   std::optional<PidGains> gains;
   double objective = 0.0;     ///< worst-case or mean ISE over the models
   double ga_objective = 0.0;  ///< the GA's own best, before the polish
