@@ -8,6 +8,7 @@
 
 #include "identune/analysis/continuous_loop.h"
 #include "identune/analysis/error.h"
+#include "identune/analysis/random.h"
 
 namespace identune::design {
 namespace {
@@ -97,6 +98,26 @@ TEST(SimulateClosedLoop, StaticPlantSaturatesAtTheConsistentLimit) {
   for (std::size_t k = 0; k < response.y.size(); ++k) {
     ASSERT_EQ(response.u[k], 0.3) << k;
     ASSERT_NEAR(response.y[k], 0.6, 1e-15) << k;
+  }
+}
+
+// y = 2 (u + d) with a load disturbance d, under P control Kp = 0.5 reading y + n
+// (n[k] = sd * Normal() of the options' seed): u = 0.5 (1 - 2 (u + d) - n) solves by hand
+// to u = 0.25 (1 - 2 d - n).
+TEST(SimulateClosedLoop, FeedthroughLoopReadsNoiseAndDisturbanceInTheSampleEquation) {
+  const double inf = std::numeric_limits<double>::infinity();
+  ClosedLoopOptions options;
+  options.noise_sd = 0.01;
+  options.seed = 7;
+  options.load_disturbance = 0.2;  // from t = 0
+  const ClosedLoopResponse response = SimulateClosedLoop(
+      analysis::TransferFunction({2.0}, {1.0}), PidGains(0.5, inf, 0.0, 1.0, 10.0), options);
+  analysis::Random noise(7);
+  for (std::size_t k = 0; k < 50; ++k) {
+    const double n = 0.01 * noise.Normal();
+    const double u = 0.25 * (1.0 - 2.0 * 0.2 - n);
+    ASSERT_NEAR(response.u[k], u, 1e-15) << k;
+    ASSERT_NEAR(response.y[k], 2.0 * (u + 0.2), 1e-15) << k;
   }
 }
 
