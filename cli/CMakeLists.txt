@@ -12,9 +12,9 @@ identune_embed_text(${CMAKE_CURRENT_BINARY_DIR}/default_dataset.cpp identune::cl
 add_library(identune_cli_files STATIC
   src/atomic_file.cpp
   src/json_util.cpp
-  src/model_file.cpp
-  src/gains_file.cpp
-  src/mechanism_files.cpp)
+  src/files/model_file.cpp
+  src/files/gains_file.cpp
+  src/files/mechanism_files.cpp)
 target_include_directories(identune_cli_files PUBLIC src)
 target_link_libraries(identune_cli_files PUBLIC
   identune::analysis identune::design nlohmann_json::nlohmann_json fmt::fmt)
@@ -22,10 +22,10 @@ target_link_libraries(identune_cli_files PUBLIC
 add_executable(identune
   src/main.cpp
   src/csv_writer.cpp
-  src/models_file.cpp
-  src/summary_printer.cpp
+  src/files/models_file.cpp
+  src/render/summary_printer.cpp
   src/text_format.cpp
-  src/comparison_printer.cpp
+  src/render/comparison_printer.cpp
   src/reference_profile.cpp
   src/progress_bar.cpp
   src/report.cpp

@@ -18,14 +18,15 @@ add_library(identune_fuzz_readers STATIC
   ${PROJECT_SOURCE_DIR}/design/src/synthesis_options.cpp
   ${PROJECT_SOURCE_DIR}/cli/src/atomic_file.cpp
   ${PROJECT_SOURCE_DIR}/cli/src/json_util.cpp
-  ${PROJECT_SOURCE_DIR}/cli/src/model_file.cpp
-  ${PROJECT_SOURCE_DIR}/cli/src/gains_file.cpp
-  ${PROJECT_SOURCE_DIR}/cli/src/mechanism_files.cpp)
+  ${PROJECT_SOURCE_DIR}/cli/src/files/model_file.cpp
+  ${PROJECT_SOURCE_DIR}/cli/src/files/gains_file.cpp
+  ${PROJECT_SOURCE_DIR}/cli/src/files/mechanism_files.cpp)
 target_include_directories(identune_fuzz_readers PUBLIC
   ${PROJECT_SOURCE_DIR}/analysis/include
   ${PROJECT_SOURCE_DIR}/ident/include
   ${PROJECT_SOURCE_DIR}/design/include
-  ${PROJECT_SOURCE_DIR}/cli/src)
+  ${PROJECT_SOURCE_DIR}/cli/src
+  ${PROJECT_SOURCE_DIR}/cli/src/files)
 target_link_libraries(identune_fuzz_readers PUBLIC
   Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json Threads::Threads)
 

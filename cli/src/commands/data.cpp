@@ -8,7 +8,7 @@
 #include "commands.h"
 #include "exit_codes.h"
 #include "identune/ident/data_summary.h"
-#include "summary_printer.h"
+#include "render/summary_printer.h"
 
 namespace identune::cli {
 namespace {

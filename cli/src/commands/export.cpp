@@ -13,7 +13,7 @@
 #include "atomic_file.h"
 #include "commands.h"
 #include "exit_codes.h"
-#include "gains_file.h"
+#include "files/gains_file.h"
 #include "identune/analysis/error.h"
 #include "identune/analysis/loop_analysis.h"
 #include "identune/design/firmware_header.h"

@@ -13,7 +13,7 @@
 
 #include "atomic_file.h"
 #include "commands.h"
-#include "comparison_printer.h"
+#include "render/comparison_printer.h"
 #include "exit_codes.h"
 #include "identune/analysis/discretization.h"
 #include "identune/analysis/error.h"
@@ -21,7 +21,7 @@
 #include "identune/ident/data_summary.h"
 #include "identune/ident/model_comparison.h"
 #include "identune/ident/spectral_analysis.h"
-#include "models_file.h"
+#include "files/models_file.h"
 #include "steps.h"
 #include "text_format.h"
 

@@ -17,12 +17,12 @@
 #include "commands.h"
 #include "csv_writer.h"
 #include "exit_codes.h"
-#include "gains_file.h"
+#include "files/gains_file.h"
 #include "identune/analysis/error.h"
 #include "identune/design/closed_loop.h"
 #include "identune/design/mechanism_synthesis.h"
-#include "mechanism_files.h"
-#include "model_file.h"
+#include "files/mechanism_files.h"
+#include "files/model_file.h"
 #include "text_format.h"
 
 namespace identune::cli {

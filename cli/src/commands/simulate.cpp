@@ -16,7 +16,7 @@
 #include "identune/analysis/error.h"
 #include "identune/analysis/simulation.h"
 #include "identune/ident/excitation.h"
-#include "model_file.h"
+#include "files/model_file.h"
 #include "text_format.h"
 
 namespace identune::cli {

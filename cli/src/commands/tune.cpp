@@ -21,7 +21,7 @@
 #include "identune/design/pid_tuner.h"
 #include "identune/design/tuning_rules.h"
 #include "json_util.h"
-#include "model_file.h"
+#include "files/model_file.h"
 #include "progress_bar.h"
 #include "reference_profile.h"
 #include "steps.h"

@@ -1,4 +1,4 @@
-#include "gains_file.h"
+#include "files/gains_file.h"
 
 #include <fmt/format.h>
 

@@ -1,4 +1,4 @@
-#include "comparison_printer.h"
+#include "render/comparison_printer.h"
 
 #include <fmt/format.h>
 

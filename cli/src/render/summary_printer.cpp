@@ -1,4 +1,4 @@
-#include "summary_printer.h"
+#include "render/summary_printer.h"
 
 #include <fmt/format.h>
 

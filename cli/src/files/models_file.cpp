@@ -1,4 +1,4 @@
-#include "models_file.h"
+#include "files/models_file.h"
 
 #include <algorithm>
 #include <cmath>

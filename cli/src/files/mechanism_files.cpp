@@ -1,4 +1,4 @@
-#include "mechanism_files.h"
+#include "files/mechanism_files.h"
 
 #include <fmt/format.h>
 

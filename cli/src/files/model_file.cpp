@@ -1,4 +1,4 @@
-#include "model_file.h"
+#include "files/model_file.h"
 
 #include <fmt/format.h>
 
