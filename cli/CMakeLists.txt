@@ -23,9 +23,14 @@ add_executable(identune
   src/main.cpp
   src/csv_writer.cpp
   src/files/models_file.cpp
+  src/files/gains_json.cpp
+  src/files/analysis_file.cpp
+  src/files/export_file.cpp
   src/render/summary_printer.cpp
   src/text_format.cpp
   src/render/comparison_printer.cpp
+  src/render/tuning_printer.cpp
+  src/render/analysis_printer.cpp
   src/reference_profile.cpp
   src/progress_bar.cpp
   src/report.cpp

@@ -33,6 +33,18 @@ std::string FormatPolynomial(const std::vector<double>& coefficients) {
 
 std::string FormatNumber(double value) { return fmt::format("{:.6g}", value); }
 
+std::string FormatOrNone(const std::optional<double>& value, std::string_view unit) {
+  return value ? FormatNumber(*value) + std::string(unit) : std::string("none");
+}
+
+std::string FormatFinite(double value, std::string_view otherwise) {
+  return std::isfinite(value) ? FormatNumber(value) : std::string(otherwise);
+}
+
+std::string FormatFinite(const std::optional<double>& value, std::string_view otherwise) {
+  return value ? FormatFinite(*value, otherwise) : std::string(otherwise);
+}
+
 std::string FormatTransferFunction(const analysis::TransferFunction& g) {
   std::string numerator = FormatPolynomial(g.num());
   if (g.num().size() > 1) numerator = "(" + numerator + ")";

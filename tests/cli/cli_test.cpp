@@ -3,13 +3,14 @@
 #include <fmt/format.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <poll.h>
+#include <sys/inotify.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cmath>
 #include <complex>
 #include <csignal>
-#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -106,7 +107,7 @@ TEST_F(Cli, UnknownOptionIsAUsageError) {
 TEST_F(Cli, SimulatedRecordingReadsBackAndMatchesTheModel) {
   Write("model.json", kPaperModel);
   const Result r =
-      Run("simulate --model model.json --input steps --Ts 0.001 --duration 2 --levels 0:5 "
+      Run("simulate --model model.json --signal steps --Ts 0.001 --duration 2 --levels 0:5 "
           "--hold 0.2 --seed 3 --out data.csv");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto data = identune::ident::ReadCsv(folder_ / "data.csv");
@@ -128,7 +129,7 @@ TEST_F(Cli, SimulatedRecordingReadsBackAndMatchesTheModel) {
 TEST_F(Cli, SimulateIsReproducibleForTheSameSeed) {
   Write("model.json", kPaperModel);
   const std::string args =
-      "simulate --model model.json --input prbs --duration 1 --noise-sd 0.02 --seed 9";
+      "simulate --model model.json --signal prbs --duration 1 --noise-sd 0.02 --seed 9";
   ASSERT_EQ(Run(args + " --out a.csv").exit_code, 0);
   ASSERT_EQ(Run(args + " --out b.csv").exit_code, 0);
   EXPECT_EQ(Slurp(folder_ / "a.csv"), Slurp(folder_ / "b.csv"));
@@ -139,7 +140,7 @@ TEST_F(Cli, SimulateDrivesModelWithARecordedInput) {
   std::string csv = "time,u\n";
   for (int k = 0; k < 50; ++k) csv += std::to_string(k * 0.01) + "," + (k >= 10 ? "1" : "0") + "\n";
   Write("input.csv", csv);
-  const Result r = Run("simulate --model model.json --input input.csv --out out.csv");
+  const Result r = Run("simulate --model model.json --signal input.csv --out out.csv");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto data = identune::ident::ReadCsv(folder_ / "out.csv");
   // Step of 1 at t = 0.1 s into 2/(0.5 s + 1): y(0.49) = 2 (1 - e^(-0.39/0.5)).
@@ -148,7 +149,7 @@ TEST_F(Cli, SimulateDrivesModelWithARecordedInput) {
 
 TEST_F(Cli, BadModelFileIsInvalidInputNamingTheFileAndLeavesNoOutput) {
   Write("model.json", R"({"num": [1], "den": [0, 1, 2]})");
-  const Result r = Run("simulate --model model.json --input steps --out data.csv");
+  const Result r = Run("simulate --model model.json --signal steps --out data.csv");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_THAT(r.err, HasSubstr("model.json: denominator leading coefficient is 0"));
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
@@ -159,30 +160,30 @@ TEST_F(Cli, ModelFileWithUnknownKeyOrTextCoefficientIsRefused) {
   Write("a.json", R"({"num": [1], "den": [1, 1], "theta": 0.1})");
   Write("b.json", R"({"num": ["x"], "den": [1, 1]})");
   Write("c.json", "{\"num\": [1],\n \"den\": [1 1]}");
-  const Result a = Run("simulate --model a.json --input steps --out o.csv");
+  const Result a = Run("simulate --model a.json --signal steps --out o.csv");
   EXPECT_EQ(a.exit_code, 2);
   EXPECT_THAT(a.err, HasSubstr("a.json: unknown key 'theta' (expected num, den, delay_s)"));
-  const Result b = Run("simulate --model b.json --input steps --out o.csv");
+  const Result b = Run("simulate --model b.json --signal steps --out o.csv");
   EXPECT_EQ(b.exit_code, 2);
   EXPECT_THAT(b.err, HasSubstr("b.json: key 'num'[0]: \"x\" is not a number"));
-  const Result c = Run("simulate --model c.json --input steps --out o.csv");
+  const Result c = Run("simulate --model c.json --signal steps --out o.csv");
   EXPECT_EQ(c.exit_code, 2);
   EXPECT_THAT(c.err, HasSubstr("c.json:2:12: not valid JSON"));
 }
 
 TEST_F(Cli, OutOfRangeOptionIsAUsageError) {
   Write("model.json", kPaperModel);
-  const Result r = Run("simulate --model model.json --input steps --Ts -1 --out o.csv");
+  const Result r = Run("simulate --model model.json --signal steps --Ts -1 --out o.csv");
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_THAT(r.err, HasSubstr("--Ts: must be > 0, got -1"));
-  const Result levels = Run("simulate --model model.json --input steps --levels 5:1 --out o.csv");
+  const Result levels = Run("simulate --model model.json --signal steps --levels 5:1 --out o.csv");
   EXPECT_EQ(levels.exit_code, 1);
   EXPECT_THAT(levels.err, HasSubstr("'5:1' is not LOW:HIGH"));
 }
 
 TEST_F(Cli, UnwritableOutputIsReportedAndLeavesNoTemporaryFile) {
   Write("model.json", kPaperModel);
-  const Result r = Run("simulate --model model.json --input steps --out missing/data.csv");
+  const Result r = Run("simulate --model model.json --signal steps --out missing/data.csv");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_THAT(r.err, HasSubstr("missing/data.csv: cannot"));
   EXPECT_THAT(Listing(), ::testing::ElementsAre("model.json"));
@@ -190,7 +191,8 @@ TEST_F(Cli, UnwritableOutputIsReportedAndLeavesNoTemporaryFile) {
 
 TEST_F(Cli, DataInfoSummarisesARecording) {
   Write("model.json", kPaperModel);
-  ASSERT_EQ(Run("simulate --model model.json --input steps --duration 5 --out d.csv").exit_code, 0);
+  ASSERT_EQ(Run("simulate --model model.json --signal steps --duration 5 --out d.csv").exit_code,
+            0);
   const Result r = Run("data info d.csv");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("d.csv: 5001 samples, Ts 0.001 s (1000 Hz), duration 5 s"));
@@ -215,7 +217,7 @@ TEST_F(Cli, DataInfoNamesFileLineAndColumnOfABadCell) {
 
 TEST_F(Cli, FitRecommendsSecondOrderForThePaperRecordingAndWritesModelsJson) {
   Write("model.json", kPaperModel);
-  ASSERT_EQ(Run("simulate --model model.json --input steps --duration 6 --noise-sd 0.02 --seed 2 "
+  ASSERT_EQ(Run("simulate --model model.json --signal steps --duration 6 --noise-sd 0.02 --seed 2 "
                 "--out d.csv")
                 .exit_code,
             0);
@@ -228,10 +230,10 @@ TEST_F(Cli, FitRecommendsSecondOrderForThePaperRecordingAndWritesModelsJson) {
   EXPECT_THAT(json, HasSubstr("\"frequency_response\""));
   EXPECT_THAT(json, Not(HasSubstr("NaN")));
   // The file is a model for every command taking --model: its selected order by default.
-  const Result s = Run("simulate --model models.json --input prbs --duration 1 --out s.csv");
+  const Result s = Run("simulate --model models.json --signal prbs --duration 1 --out s.csv");
   ASSERT_EQ(s.exit_code, 0) << s.err;
   const Result s1 =
-      Run("simulate --model models.json --order 1 --input prbs --duration 1 --out s1.csv");
+      Run("simulate --model models.json --order 1 --signal prbs --duration 1 --out s1.csv");
   EXPECT_EQ(s1.exit_code, 0) << s1.err;
   EXPECT_NE(Slurp(folder_ / "s.csv"), Slurp(folder_ / "s1.csv"));
 }
@@ -286,7 +288,7 @@ TEST_F(Cli, ShippedRecordingsFrequencyResponseMatchesTheTruePlantWhereItIsReliab
 TEST_F(Cli, FitJsonPrintsTheModelsFile) {
   Write("model.json", R"({"num": [3], "den": [0.05, 1], "delay_s": 0.01})");
   ASSERT_EQ(
-      Run("simulate --model model.json --input steps --duration 4 --noise-sd 0.01 --out d.csv")
+      Run("simulate --model model.json --signal steps --duration 4 --noise-sd 0.01 --out d.csv")
           .exit_code,
       0);
   const Result r = Run("fit d.csv --orders 1 --json --robust-loss huber:0.05");
@@ -307,7 +309,7 @@ TEST_F(Cli, FitOfAConstantInputIsInvalidInput) {
 
 TEST_F(Cli, FitOfARecordShorterThanTheDeadtimeScanIsInvalidInput) {
   Write("model.json", kPaperModel);
-  ASSERT_EQ(Run("simulate --model model.json --input steps --duration 0.5 --hold 0.05 --out d.csv")
+  ASSERT_EQ(Run("simulate --model model.json --signal steps --duration 0.5 --hold 0.05 --out d.csv")
                 .exit_code,
             0);
   const Result r = Run("fit d.csv --max-delay-s 0.5");
@@ -326,7 +328,7 @@ TEST_F(Cli, ModelsFileWithoutTheRequestedOrderIsInvalidInput) {
   Write(
       "m.json",
       R"({"models": [{"order": 1, "num": [1], "den": [1, 1], "delay_s": 0}], "selected_order": 1})");
-  const Result r = Run("simulate --model m.json --order 3 --input steps --out o.csv");
+  const Result r = Run("simulate --model m.json --order 3 --signal steps --out o.csv");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_THAT(r.err, HasSubstr("m.json: no model of order 3"));
 }
@@ -364,6 +366,34 @@ TEST_F(Cli, AnalyzeFollowsAReferenceProfile) {
   const Result bad = Run("analyze --model model.json --pid gains.json --reference ref2.csv");
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_THAT(bad.err, HasSubstr("ref2.csv: sample time 0.01 s differs from --Ts 0.001 s"));
+}
+
+TEST_F(Cli, AnalyzeAnalysesTheSampledLoopOnlyWhenAskedTo) {
+  // --Ts alone sets the simulated loop's sample time; --sampled adds the sampled loop's
+  // analysis at that Ts, and says so in the table and the help.
+  Write("model.json", kPaperModel);
+  Write("gains.json", R"({"Kp": 1.5396, "Ti": 0.5203, "Td": 0.01808, "b": 1.6685, "N": 10})");
+  const Result plain = Run("analyze --model model.json --pid gains.json --Ts 0.002 --json");
+  ASSERT_EQ(plain.exit_code, 0) << plain.err;
+  EXPECT_EQ(nlohmann::json::parse(plain.out)["sampled_loop"], nullptr);
+  const Result sampled =
+      Run("analyze --model model.json --pid gains.json --Ts 0.002 --sampled --json");
+  ASSERT_EQ(sampled.exit_code, 0) << sampled.err;
+  const nlohmann::json a = nlohmann::json::parse(sampled.out);
+  ASSERT_TRUE(a["sampled_loop"].is_object());
+  // The paper's loop is stable sampled at 2 ms too, and sampling adds phase lag, so its Ms
+  // exceeds the continuous loop's (Astrom & Wittenmark, Computer-Controlled Systems, ch. 7:
+  // the ZOH acts as a delay of about Ts/2).
+  EXPECT_TRUE(a["sampled_loop"]["stable"].get<bool>());
+  EXPECT_GT(a["sampled_loop"]["Ms"].get<double>(), a["loop"]["Ms"].get<double>());
+  const Result text = Run("analyze --model model.json --pid gains.json --Ts 0.002 --sampled");
+  EXPECT_THAT(text.out, HasSubstr("sampled loop (Ts 0.002 s"));
+  EXPECT_THAT(Run("analyze --model model.json --pid gains.json --Ts 0.002").out,
+              Not(HasSubstr("sampled loop")));
+  const Result alone = Run("analyze --model model.json --sampled");
+  EXPECT_EQ(alone.exit_code, 1);
+  EXPECT_THAT(alone.err, HasSubstr("--pid"));
+  EXPECT_THAT(Run("analyze --help").out, HasSubstr("--sampled"));
 }
 
 TEST_F(Cli, AnalyzeRefusesInvalidGainsNamingTheFileAndKey) {
@@ -457,7 +487,7 @@ TEST_F(Cli, TuneRefusesOutOfRangeSettings) {
 
 TEST_F(Cli, RobustTuneHoldsTheLimitForEveryFittedOrder) {
   Write("model.json", kPaperModel);
-  ASSERT_EQ(Run("simulate --model model.json --input steps --duration 6 --noise-sd 0.02 --seed 2 "
+  ASSERT_EQ(Run("simulate --model model.json --signal steps --duration 6 --noise-sd 0.02 --seed 2 "
                 "--out d.csv")
                 .exit_code,
             0);
@@ -564,6 +594,34 @@ TEST_F(Cli, RunWithoutArgumentsProducesEveryFileConsistently) {
   const std::string report = Slurp(folder_ / "out/report.html");
   EXPECT_THAT(report, HasSubstr(R"(<script type="application/json" id="gains-data">)"));
   EXPECT_THAT(report, Not(HasSubstr("@MODELS@")));
+}
+
+TEST_F(Cli, RunWritesTheFilesTheSeparateCommandsWrite) {
+  // `run` hands each result to the next in memory; its files are those of fit, tune,
+  // analyze and export run one after the other on the files they write, byte for byte.
+  ASSERT_EQ(Run("run --out out --generations 20 --horizon-s 0.5").exit_code, 0);
+  const std::string in_sources = "cd '" IDENTUNE_SOURCE_DIR "' && '" IDENTUNE_EXE "' ";
+  ASSERT_EQ(std::system((in_sources + "fit datasets/paper-servo/data.csv --out '" +
+                         (folder_ / "models.json").string() + "' >/dev/null")
+                            .c_str()),
+            0);
+  const Result tune =
+      Run("tune --model models.json --order 2 --generations 20 --horizon-s 0.5 --out gains.json");
+  ASSERT_EQ(tune.exit_code, 0) << tune.err;
+  const double Ts = ParseFile(folder_ / "gains.json")["Ts"].get<double>();
+  const Result analyze =
+      Run(fmt::format("analyze --model models.json --order 2 --pid gains.json --Ts {} --sampled "
+                      "--horizon-s 0.5 --out analysis.json",
+                      Ts));
+  ASSERT_EQ(analyze.exit_code, 0) << analyze.err;
+  ASSERT_EQ(Run("export gains.json --out pid_gains.h").exit_code, 0);
+  ASSERT_EQ(Run("export gains.json --format json --out pid_gains.json").exit_code, 0);
+  for (const char* f :
+       {"models.json", "gains.json", "analysis.json", "pid_gains.h", "pid_gains.json"}) {
+    const std::string separate = Slurp(folder_ / f), composed = Slurp(folder_ / "out" / f);
+    EXPECT_FALSE(separate.empty()) << f;
+    EXPECT_TRUE(separate == composed) << f << " differs between run and the separate commands";
+  }
 }
 
 TEST_F(Cli, RunRefusesAMissingFileAnExistingFolderAndUnidentifiableData) {
@@ -679,11 +737,17 @@ namespace {
 
 // Starts identune with `arguments` in `folder`, sends `signal` once `ready` exists (at
 // once when it is empty), and returns its exit code (128 + the signal when it died of it
-// unhandled). The wait is for an event, bounded so that a broken run cannot hang the test.
+// unhandled). The wait is for events, never for time: inotify reports each file created
+// or renamed into the folders on the way to `ready`, and a pipe whose write end only the
+// child holds reports its exit (end of file). poll() blocks on both, bounded so that a
+// broken run cannot hang the test.
 int RunAndInterrupt(const fs::path& folder, const std::vector<std::string>& arguments, int signal,
                     const fs::path& ready) {
+  int exit_pipe[2];
+  if (::pipe(exit_pipe) != 0) return -1;
   const pid_t pid = ::fork();
   if (pid == 0) {
+    ::close(exit_pipe[0]);
     if (::chdir(folder.c_str()) != 0) ::_exit(126);
     const int null = ::open("/dev/null", O_WRONLY);
     ::dup2(null, STDOUT_FILENO);
@@ -694,19 +758,39 @@ int RunAndInterrupt(const fs::path& folder, const std::vector<std::string>& argu
     ::execv(IDENTUNE_EXE, argv.data());
     ::_exit(127);
   }
+  ::close(exit_pipe[1]);
   int status = 0;
+  const auto exit_code = [&status] {
+    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  };
   if (!ready.empty()) {
-    for (int poll = 0; poll < 120000 && !fs::exists(folder / ready); ++poll) {
-      if (::waitpid(pid, &status, WNOHANG) == pid) {
-        return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    const int notify = ::inotify_init1(IN_CLOEXEC);
+    std::vector<fs::path> folders = {folder};
+    for (const auto& part : ready.parent_path()) folders.push_back(folders.back() / part);
+    for (;;) {
+      // Watch every folder on the way that exists by now, then look: an event after the
+      // watch is set wakes the poll below, one before it is seen by the look.
+      for (const fs::path& f : folders) {
+        if (fs::exists(f)) ::inotify_add_watch(notify, f.c_str(), IN_CREATE | IN_MOVED_TO);
       }
-      const timespec pause{0, 1'000'000};  // 1 ms between looks
-      ::nanosleep(&pause, nullptr);
+      if (fs::exists(folder / ready)) break;
+      pollfd events[2] = {{notify, POLLIN, 0}, {exit_pipe[0], POLLIN, 0}};
+      if (::poll(events, 2, 300'000) <= 0) break;
+      if (events[1].revents != 0) {  // the child has exited before `ready` appeared
+        ::close(notify);
+        ::close(exit_pipe[0]);
+        ::waitpid(pid, &status, 0);
+        return exit_code();
+      }
+      alignas(inotify_event) char buffer[4096];
+      if (::read(notify, buffer, sizeof buffer) < 0) break;
     }
+    ::close(notify);
   }
+  ::close(exit_pipe[0]);
   ::kill(pid, signal);
   ::waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return exit_code();
 }
 
 TEST_F(Cli, InterruptedRunLeavesNoPartialFileAndSaysSo) {
@@ -735,11 +819,11 @@ TEST_F(Cli, InterruptedRunLeavesNoPartialFileAndSaysSo) {
 
 TEST_F(Cli, FullDiskIsAnErrorAndADeviceIsNeverReplaced) {
   Write("model.json", kPaperModel);
-  const Result r = Run("simulate --model model.json --input prbs --duration 1 --out /dev/full");
+  const Result r = Run("simulate --model model.json --signal prbs --duration 1 --out /dev/full");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_THAT(r.err, HasSubstr("/dev/full: cannot write: No space left on device"));
   EXPECT_TRUE(fs::is_character_file("/dev/full"));
-  const Result folder = Run("simulate --model model.json --input prbs --duration 1 --out .");
+  const Result folder = Run("simulate --model model.json --signal prbs --duration 1 --out .");
   EXPECT_EQ(folder.exit_code, 2);
   EXPECT_THAT(folder.err, HasSubstr("is a folder"));
 }

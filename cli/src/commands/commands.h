@@ -7,6 +7,7 @@
 #include <functional>
 #include <string>
 
+#include "choices.h"
 #include "identune/ident/csv_reader.h"
 
 namespace identune::cli {
@@ -34,6 +35,42 @@ extern const CLI::Validator kNonNegative;
 /// refuses, see RefuseToReplace in atomic_file.h). Returns --out, for ->required().
 CLI::Option* AddOutputOptions(CLI::App& command, std::string& out, bool& force,
                               const std::string& description);
+
+/// A string choice mapped to its enum at parse time: `->transform(Choice(kLoops))`. Any
+/// other text is a usage error naming the choices ("'discrete' is not one of continuous,
+/// sampled"); the help lists them.
+template <typename E>
+CLI::Validator Choice(const ChoiceTable<E>& table) {
+  std::string names;
+  for (const auto& [name, value] : table) names += (names.empty() ? "" : ", ") + name;
+  return CLI::Validator(
+      [table, names](std::string& text) -> std::string {
+        for (const auto& [name, value] : table) {
+          if (name == text) {
+            text = std::to_string(static_cast<int>(value));
+            return {};
+          }
+        }
+        return "'" + text + "' is not one of " + names;
+      },
+      "{" + names + "}");
+}
+
+/// An option taking one of `table`'s names into `value` (its current value the default).
+template <typename E>
+CLI::Option* AddChoice(CLI::App& command, const std::string& name, E& value,
+                       const ChoiceTable<E>& table, const std::string& description) {
+  return command.add_option(name, value, description)
+      ->transform(Choice(table))
+      ->default_str(NameOf(table, value));
+}
+
+struct TuningSettings;
+/// The tuning options of `tune` and `run`, declared once: the Ms limit, the GA (Table 2),
+/// Ts, the objective's horizon and reference, N and the bounds, the constrained loop,
+/// --robust with its draws and objective, the threads, the polish and the paper's
+/// baseline. The caller sets settings.Ts_given from the parsed --Ts.
+void AddTuningOptions(CLI::App& command, TuningSettings& settings);
 
 /// --time, --input, --output and --Ts: which CSV columns hold the recording. `Ts_option`
 /// renames --Ts where the command's own --Ts means the controller's (run: --data-Ts).

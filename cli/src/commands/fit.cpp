@@ -13,15 +13,15 @@
 
 #include "atomic_file.h"
 #include "commands.h"
-#include "render/comparison_printer.h"
 #include "exit_codes.h"
+#include "files/models_file.h"
 #include "identune/analysis/discretization.h"
 #include "identune/analysis/error.h"
 #include "identune/analysis/frequency_response.h"
 #include "identune/ident/data_summary.h"
 #include "identune/ident/model_comparison.h"
 #include "identune/ident/spectral_analysis.h"
-#include "files/models_file.h"
+#include "render/comparison_printer.h"
 #include "steps.h"
 #include "text_format.h"
 
@@ -29,26 +29,6 @@ namespace identune::cli {
 namespace {
 // Log-spaced bins of the empirical estimate kept in models.json.
 constexpr int kEmpiricalPoints = 120;
-
-// One line: how many of the estimate's reliable bins each model's band test passes.
-std::string FormatAgreement(const ident::Comparison& comparison,
-                            const ident::EmpiricalFrequencyResponse& estimate, double Ts) {
-  std::string line = fmt::format(
-      "frequency response (Welch, {} segments of {} samples, {:.0f} % band): ", estimate.segments,
-      estimate.segment_samples, 100.0 * estimate.confidence);
-  for (std::size_t i = 0; i < comparison.models.size(); ++i) {
-    const auto& model = comparison.models[i].fit.model;
-    const ident::EstimateAgreement a = ident::CompareWithEstimate(
-        estimate, analysis::SampledPlant(model.ToTransferFunction(), Ts));
-    if (a.reliable_bins == 0) return line + "no reliable frequency\n";
-    line += fmt::format(
-        "{}order {} inside at {} of {} reliable frequencies (rms {:.2g} dB, "
-        "{:.2g} deg)",
-        i ? "; " : "", model.order(), a.inside_band, a.reliable_bins, a.rms_error_db,
-        a.rms_error_deg);
-  }
-  return line + "\n";
-}
 }  // namespace
 
 FitStep FitRecordings(const std::vector<ident::IoData>& data,
@@ -80,7 +60,7 @@ FitStep FitRecordings(const std::vector<ident::IoData>& data,
   const ident::Comparison& comparison = step.comparison;
   // Welch's estimate over every recording (estimation and validation parts: it is not
   // fitted to anything), with segments sized for the recommended model's response.
-  std::optional<ident::EmpiricalFrequencyResponse> empirical;
+  std::optional<ident::EmpiricalFrequencyResponse>& empirical = step.empirical;
   {
     ident::SpectralOptions spectral;
     spectral.segment_samples = frf_segment_samples;
@@ -93,6 +73,12 @@ FitStep FitRecordings(const std::vector<ident::IoData>& data,
     }
     try {
       empirical = ident::EstimateFrequencyResponse(records, data.front().Ts(), spectral);
+      // Each model's agreement with the estimate, once: models.json and the table show it.
+      for (const ident::ModelAssessment& m : comparison.models) {
+        step.agreement.push_back(ident::CompareWithEstimate(
+            *empirical,
+            analysis::SampledPlant(m.fit.model.ToTransferFunction(), data.front().Ts())));
+      }
       if (empirical->segment_limited) {
         step.notes.push_back(fmt::format(
             "the records are short for the plant's response ({} s): the frequency response "
@@ -105,14 +91,6 @@ FitStep FitRecordings(const std::vector<ident::IoData>& data,
       step.notes.push_back(fmt::format("no empirical frequency response: {}", e.what()));
     }
   }
-  std::size_t samples = 0;
-  for (const auto& d : data) samples += d.size();
-  const ModelsFileContent content{
-      files,        samples, data.front().Ts(), &comparison, empirical ? &*empirical : nullptr,
-      &data.front()};
-  step.models_json = FormatModelsFile(content);
-  step.table = FormatComparison(comparison, data);
-  if (empirical) step.table += FormatAgreement(comparison, *empirical, data.front().Ts());
   return step;
 }
 
@@ -125,7 +103,7 @@ struct FitCommandOptions {
   double validation_fraction = 0.3;
   std::optional<double> max_delay_s;
   std::string robust_loss = "none";
-  std::string initial = "estimate";
+  ident::InitialCondition initial = ident::InitialCondition::kEstimate;
   ident::CsvOptions columns;
   std::string out;
   bool force = false;
@@ -165,16 +143,20 @@ int RunFit(const FitCommandOptions& options, const ident::ComparisonOptions& com
   }
   const FitStep step = FitRecordings(data, validation, options.files, comparison_options,
                                      options.frf_segment_samples);
-  if (!options.out.empty()) WriteFileAtomically(options.out, step.models_json);
+  const std::string models_json = FormatModelsFile(ModelsContent(step, data, options.files));
+  if (!options.out.empty()) WriteFileAtomically(options.out, models_json);
   if (options.json) {
-    fmt::print("{}", step.models_json);
+    fmt::print("{}", models_json);
   } else {
     for (std::size_t i = 0; i < data.size(); ++i) {
       for (const std::string& w : ident::Summarize(data[i]).warnings) {
         fmt::print("warning: {}: {}\n", options.files[i], w);
       }
     }
-    fmt::print("{}", step.table);
+    fmt::print("{}", FormatComparison(step.comparison, data));
+    if (step.empirical) {
+      fmt::print("{}", FormatAgreement(step.comparison, *step.empirical, step.agreement));
+    }
     for (const std::string& note : step.notes) fmt::print("note: {}\n", note);
     if (!options.out.empty()) fmt::print("wrote {}\n", options.out);
   }
@@ -221,9 +203,7 @@ void AddFitCommand(CLI::App& app, Action& action) {
       ->add_option("--robust-loss", options->robust_loss,
                    "none, huber:SCALE or cauchy:SCALE (output units)")
       ->capture_default_str();
-  command->add_option("--initial", options->initial, "Initial condition: estimate, steady or rest")
-      ->check(CLI::IsMember({"estimate", "steady", "rest"}))
-      ->capture_default_str();
+  AddChoice(*command, "--initial", options->initial, kInitialConditions, "Initial condition");
   AddFrfOption(*command, options->frf_segment_samples);
   AddColumnOptions(*command, options->columns);
   AddOutputOptions(*command, options->out, options->force, "Write models.json here");
@@ -235,9 +215,7 @@ void AddFitCommand(CLI::App& app, Action& action) {
     comparison.validation_fraction = options->validate.empty() ? options->validation_fraction : 0.0;
     comparison.fit.max_delay_s = options->max_delay_s;
     ParseRobustLoss(options->robust_loss, comparison.fit);
-    comparison.fit.initial = options->initial == "steady" ? ident::InitialCondition::kSteady
-                             : options->initial == "rest" ? ident::InitialCondition::kRest
-                                                          : ident::InitialCondition::kEstimate;
+    comparison.fit.initial = options->initial;
     std::string why;
     if (!comparison.IsValid(&why)) throw CLI::ValidationError("fit", why);
     action = [options, comparison] { return RunFit(*options, comparison); };

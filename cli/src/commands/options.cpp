@@ -3,6 +3,7 @@
 #include <string>
 
 #include "commands.h"
+#include "steps.h"
 
 namespace identune::cli {
 namespace {
@@ -41,6 +42,67 @@ void AddColumnOptions(CLI::App& command, ident::CsvOptions& options, const char*
   command
       .add_option(Ts_option, options.Ts, "Sample time [s]; needed when the file has no time column")
       ->check(kPositive);
+}
+
+void AddTuningOptions(CLI::App& c, TuningSettings& s) {
+  design::TuningOptions& t = s.tuning;
+  design::GeneticOptions& ga = t.ga;
+  c.add_option("--ms", t.ms_limit, "Largest allowed Ms = max |1/(1+L)| (Eq. 17)")
+      ->check(CLI::Range(1.0001, 100.0))
+      ->capture_default_str();
+  c.add_option("--population", ga.population, "GA population (Table 2)")
+      ->check(CLI::Range(2, 100000))
+      ->capture_default_str();
+  c.add_option("--generations", ga.generations, "GA generations (Table 2)")
+      ->check(CLI::Range(0, 100000))
+      ->capture_default_str();
+  c.add_option("--crossover", ga.crossover, "Crossover probability per pair (Table 2)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  c.add_option("--mutation", ga.mutation, "Mutation probability per bit (Table 2)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  c.add_option("--selective-pressure", ga.selective_pressure,
+               "Linear-ranking selective pressure in [1, 2]; our reading of the paper's "
+               "'sensitivity 2.0' (Table 2)")
+      ->check(CLI::Range(1.0, 2.0))
+      ->capture_default_str();
+  c.add_option("--seed", ga.seed, "GA seed (also of --robust-samples)")->capture_default_str();
+  c.add_option("--Ts", t.Ts,
+               "Controller sample time [s] of the simulated loop (default: the recording's, "
+               "from a models.json; else 0.001)")
+      ->check(kPositive);
+  c.add_option("--horizon-s", t.horizon_s, "Simulated time [s] of the objective")
+      ->check(kPositive)
+      ->capture_default_str();
+  c.add_option("--reference", s.reference, "'step' or a CSV (time,r) at --Ts")
+      ->capture_default_str();
+  c.add_option("--N", t.N, "Derivative filter constant, fixed")
+      ->check(kPositive)
+      ->capture_default_str();
+  c.add_option("--b-max", t.b_max, "Upper bound of the set-point weight b")
+      ->check(kPositive)
+      ->capture_default_str();
+  c.add_option("--kp-max", t.kp_max, "Upper bound of Kp (default Ku, Eq. 15)")->check(kPositive);
+  c.add_option("--ti-max", t.ti_max, "Upper bound of Ti [s] (default Tu, Eq. 15)")
+      ->check(kPositive);
+  c.add_option("--td-max", t.td_max, "Upper bound of Td [s] (default Tu, Eq. 15)")
+      ->check(kPositive);
+  AddChoice(c, "--ms-loop", t.ms_loop, kLoops, "Loop whose Ms is constrained");
+  c.add_flag("--robust", s.robust,
+             "Tune for every model of the models.json (every fitted order) at once");
+  c.add_option("--robust-samples", s.robust_samples,
+               "With --robust: also this many parameter draws per model (from its standard "
+               "deviations)")
+      ->check(CLI::Range(0, 1000));
+  AddChoice(c, "--robust-objective", t.objective, kRobustObjectives,
+            "With --robust: worst-case or mean ISE");
+  c.add_option("--threads", ga.threads,
+               "Worker threads (0: all cores); results do not depend on it")
+      ->check(CLI::Range(0, 1024))
+      ->capture_default_str();
+  c.add_flag("--no-polish", s.no_polish, "Skip the local polish after the GA");
+  c.add_flag("--compare-paper", s.compare_paper, "Add the paper's Table 3 gains to the baselines");
 }
 
 void AddFrfOption(CLI::App& command, int& segment_samples) {

@@ -4,6 +4,8 @@
 // it runs on the recording shipped in datasets/paper-servo, compiled into the executable.
 // Writes into DIR: models.json, gains.json, analysis.json, pid_gains.h, pid_gains.json,
 // report.html and run.json (command line, version, input SHA-256s, each step's time).
+// Each step's typed result goes to the next in memory, and each file is written once from
+// the result it records: nothing written is read back.
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
@@ -21,6 +23,10 @@
 #include "commands.h"
 #include "default_dataset.h"
 #include "exit_codes.h"
+#include "files/analysis_file.h"
+#include "files/export_file.h"
+#include "files/gains_json.h"
+#include "files/models_file.h"
 #include "identune/analysis/error.h"
 #include "identune/ident/csv_reader.h"
 #include "identune/ident/data_summary.h"
@@ -45,7 +51,7 @@ struct RunOptions {
   double validation_fraction = 0.3;
   std::optional<double> max_delay_s;
   int frf_segment_samples = 0;
-  TuneOptions tune;
+  TuningSettings tuning;
 };
 
 class StepClock {
@@ -63,7 +69,7 @@ class StepClock {
   std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
 };
 
-int RunMainJob(RunOptions o) {
+int RunMainJob(const RunOptions& o) {
   const fs::path dir = o.out;
   if (fs::exists(dir) && !o.force) {
     throw InvalidInput(fmt::format(
@@ -123,41 +129,44 @@ int RunMainJob(RunOptions o) {
                  analysis = dir / "analysis.json", header = dir / "pid_gains.h",
                  header_json = dir / "pid_gains.json", report = dir / "report.html",
                  run = dir / "run.json";
-  WriteFileAtomically(models, fit.models_json);
+  const std::string models_json = FormatModelsFile(ModelsContent(fit, data, names));
+  WriteFileAtomically(models, models_json);
 
   const int order = selected.fit.model.order();
   fmt::print("model: order {} recommended ({})\n", order, fit.comparison.reason);
-  TuneOptions& t = o.tune;
-  t.model = models.string();
-  t.model_name = "models.json";  // beside gains.json, wherever the folder goes
-  t.order = order;
-  fmt::print("tune: GA {} x {}, Ms <= {}\n", t.tuning.ga.population, t.tuning.ga.generations,
-             FormatNumber(t.tuning.ms_limit));
-  const TuneStep tuned = Tune(t);
+  const TuningSettings& settings = o.tuning;
+  fmt::print("tune: GA {} x {}, Ms <= {}\n", settings.tuning.ga.population,
+             settings.tuning.ga.generations, FormatNumber(settings.tuning.ms_limit));
+  // A controller runs at the rate the plant was recorded at, unless told otherwise; the
+  // models as models.json holds them, named as it lies beside gains.json.
+  const design::TuningOptions tuning = ResolveTuning(settings, data.front().Ts());
+  const PlantSet plants = PlantsOf(fit.comparison, order, "models.json");
+  const TuneStep tuned = Tune(plants, tuning, settings);
   clock.Done("tune");
-  if (!tuned.feasible) {
-    fmt::print(stderr, "identune: {}\n", tuned.message);
+  if (!tuned.result.feasible) {
+    fmt::print(stderr, "identune: {}\n", tuned.result.message);
     return kNumericalFailure;
   }
-  WriteFileAtomically(gains, tuned.gains_json);
+  const design::PidGains& pid = *tuned.result.gains;
+  nlohmann::json gains_object = GainsObject(tuned);
+  const std::string gains_json = FormatJson(gains_object, 1) + "\n";
+  WriteFileAtomically(gains, gains_json);
 
   AnalyzeOptions a;
-  a.model = models.string();
-  a.order = order;
-  a.pid = gains.string();
-  a.Ts = tuned.Ts;
-  a.horizon_s = t.tuning.horizon_s;
+  a.Ts = tuning.Ts;
+  a.horizon_s = tuning.horizon_s;
+  if (settings.reference != "step") a.reference = settings.reference;
   a.sampled = true;
-  const AnalyzeStep analysed = Analyze(a);
-  WriteFileAtomically(analysis, analysed.analysis_json);
+  const AnalyzeStep analysed = Analyze(plants.nominal, pid, a);
+  const std::string analysis_json = FormatAnalysisFile(analysed);
+  WriteFileAtomically(analysis, analysis_json);
   clock.Done("analyze");
 
-  ExportOptions e;
-  e.gains = gains.string();
-  e.format = "c";
-  WriteFileAtomically(header, Export(e).text);
-  e.format = "json";
-  WriteFileAtomically(header_json, Export(e).text);
+  // The export of the gains just tuned, with the analysis just made for its provenance.
+  const GainsDocument document{pid, tuning.Ts, false, std::move(gains_object), gains.string()};
+  const ExportStep exported = Export(document, ExportOptions{}, analysed.loop);
+  WriteFileAtomically(header, FormatExportHeader(exported));
+  WriteFileAtomically(header_json, FormatExportJson(exported));
   clock.Done("export");
 
   json record = {{"identune", IDENTUNE_VERSION},
@@ -168,30 +177,26 @@ int RunMainJob(RunOptions o) {
                   {"models.json", "gains.json", "analysis.json", "pid_gains.h", "pid_gains.json",
                    "report.html", "run.json"}},
                  {"steps", steps}};
-  WriteFileAtomically(report, BuildReport({fit.models_json, tuned.gains_json,
-                                           analysed.analysis_json, FormatJson(record, 1)}));
+  WriteFileAtomically(report,
+                      BuildReport({models_json, gains_json, analysis_json, FormatJson(record, 1)}));
   clock.Done("report");
   record["steps"] = steps;
   WriteFileAtomically(run, FormatJson(record, 1) + "\n");
 
-  // The summary.
-  const json g = json::parse(tuned.gains_json), an = json::parse(analysed.analysis_json);
-  auto number = [](const json& v) {
-    return v.is_number() ? FormatNumber(v.get<double>()) : std::string("none");
-  };
+  // The summary, from the results themselves.
+  const analysis::LoopAnalysis& loop = analysed.loop;
   fmt::print("\nselected model: order {}, G(s) = {}, fit {} % (validation)\n", order,
              FormatTransferFunction(selected.fit.model.ToTransferFunction()),
-             selected.fit_validation_percent ? FormatNumber(*selected.fit_validation_percent)
-                                             : std::string("n/a"));
-  fmt::print("gains: Kp {}, Ti {} s, Td {} s, b {}, N {} (Ts {} s)\n", number(g["Kp"]),
-             number(g["Ti"]), number(g["Td"]), number(g["b"]), number(g["N"]),
-             FormatNumber(tuned.Ts));
-  const json& loop = an["loop"];
+             FormatFinite(selected.fit_validation_percent, "n/a"));
+  fmt::print("gains: Kp {}, Ti {} s, Td {} s, b {}, N {} (Ts {} s)\n", FormatFinite(pid.Kp()),
+             FormatFinite(pid.Ti()), FormatFinite(pid.Td()), FormatFinite(pid.b()),
+             FormatFinite(pid.N()), FormatNumber(tuning.Ts));
   fmt::print("ISE {}, Ms {} (limit {}), gain margin {}, phase margin {} deg, delay margin {} s\n",
-             number(g["objective"]["ise"]), number(loop["Ms"]), FormatNumber(t.tuning.ms_limit),
-             number(loop["gain_margin"]), number(loop["phase_margin_deg"]),
-             number(loop["delay_margin_s"]));
-  for (const auto& w : g["warnings"]) fmt::print("warning: {}\n", w.get<std::string>());
+             FormatFinite(tuned.result.objective), FormatFinite(loop.peaks.Ms),
+             FormatNumber(tuning.ms_limit), FormatFinite(loop.margins.gain_margin),
+             FormatFinite(loop.margins.phase_margin_deg),
+             FormatFinite(loop.margins.delay_margin_s));
+  for (const auto& w : tuned.warnings) fmt::print("warning: {}\n", w);
   fmt::print(
       "\nwrote {}/: models.json gains.json analysis.json pid_gains.h pid_gains.json run.json\n",
       dir.string());
@@ -220,33 +225,9 @@ void AddRunCommand(CLI::App& app, Action& action) {
   c->add_option("--max-delay-s", o->max_delay_s, "Largest deadtime scanned [s]")
       ->check(kNonNegative);
   AddFrfOption(*c, o->frf_segment_samples);
-  auto& t = o->tune;
-  c->add_option("--ms", t.tuning.ms_limit, "Largest allowed Ms")
-      ->check(CLI::Range(1.0001, 100.0))
-      ->capture_default_str();
-  c->add_option("--Ts", t.tuning.Ts, "Controller sample time [s] (default: the recording's)")
-      ->check(kPositive);
-  c->add_option("--seed", t.tuning.ga.seed, "GA seed")->capture_default_str();
-  c->add_option("--population", t.tuning.ga.population, "GA population")
-      ->check(CLI::Range(2, 100000));
-  c->add_option("--generations", t.tuning.ga.generations, "GA generations")
-      ->check(CLI::Range(0, 100000));
-  c->add_option("--horizon-s", t.tuning.horizon_s, "Simulated time of the objective [s]")
-      ->check(kPositive)
-      ->capture_default_str();
-  c->add_option("--N", t.tuning.N, "Derivative filter constant")->check(kPositive);
-  c->add_option("--b-max", t.tuning.b_max, "Upper bound of b")->check(kPositive);
-  c->add_option("--kp-max", t.tuning.kp_max, "Upper bound of Kp")->check(kPositive);
-  c->add_option("--ti-max", t.tuning.ti_max, "Upper bound of Ti [s]")->check(kPositive);
-  c->add_option("--td-max", t.tuning.td_max, "Upper bound of Td [s]")->check(kPositive);
-  c->add_option("--ms-loop", t.ms_loop, "Loop whose Ms is constrained")
-      ->check(CLI::IsMember({"continuous", "sampled"}));
-  c->add_flag("--robust", t.robust, "Tune for every fitted order at once");
-  c->add_option("--threads", t.tuning.ga.threads, "Worker threads (0: all cores)")
-      ->check(CLI::Range(0, 1024));
-  c->add_flag("--compare-paper", t.compare_paper, "Add the paper's Table 3 to the baselines");
+  AddTuningOptions(*c, o->tuning);
   c->callback([&action, o, c] {
-    o->tune.Ts_given = c->count("--Ts") > 0;
+    o->tuning.Ts_given = c->count("--Ts") > 0;
     std::sort(o->orders.begin(), o->orders.end());
     action = [o] { return RunMainJob(*o); };
   });

@@ -13,10 +13,10 @@
 #include "commands.h"
 #include "csv_writer.h"
 #include "exit_codes.h"
+#include "files/model_file.h"
 #include "identune/analysis/error.h"
 #include "identune/analysis/simulation.h"
 #include "identune/ident/excitation.h"
-#include "files/model_file.h"
 #include "text_format.h"
 
 namespace identune::cli {
@@ -25,7 +25,7 @@ namespace {
 struct SimulateOptions {
   std::string model;
   std::optional<int> order;
-  std::string input;
+  std::string signal;  ///< steps, prbs or a CSV file
   std::string out;
   bool force = false;
   ident::ExcitationOptions excitation;
@@ -54,9 +54,9 @@ int RunSimulate(SimulateOptions options) {
   const analysis::TransferFunction g = ReadModelFile(options.model, options.order);
   std::vector<double> u;
   double Ts = options.excitation.Ts;
-  if (options.input == "steps" || options.input == "prbs") {
-    u = options.input == "steps" ? ident::MultiLevelSteps(options.excitation)
-                                 : ident::Prbs(options.excitation);
+  if (options.signal == "steps" || options.signal == "prbs") {
+    u = options.signal == "steps" ? ident::MultiLevelSteps(options.excitation)
+                                  : ident::Prbs(options.excitation);
   } else {
     // Only the input column is needed: reading it as both signals reuses the reader's
     // checks (numbers, uniform sampling) without demanding an output column.
@@ -64,7 +64,7 @@ int RunSimulate(SimulateOptions options) {
     columns.time_column = options.time_column;
     columns.input_column = options.input_column;
     columns.output_column = options.input_column;
-    const ident::IoData recording = ident::ReadCsv(options.input, columns);
+    const ident::IoData recording = ident::ReadCsv(options.signal, columns);
     u = recording.u();
     Ts = recording.Ts();
   }
@@ -106,9 +106,9 @@ void AddSimulateCommand(CLI::App& app, Action& action) {
   command->add_option("--order", options->order, "With a models.json: the order to use")
       ->check(CLI::Range(1, 3));
   command
-      ->add_option("--input", options->input,
-                   "steps (multi-level random steps), prbs (maximum-length binary sequence) or a "
-                   "CSV file whose input column drives the model")
+      ->add_option("--signal", options->signal,
+                   "The input signal: steps (multi-level random steps), prbs (maximum-length "
+                   "binary sequence) or a CSV file whose input column drives the model")
       ->required();
   AddOutputOptions(*command, options->out, options->force, "Output CSV (time,u,y)")->required();
   command->add_option("--Ts", options->excitation.Ts, "Sample time [s] of steps/prbs")
@@ -131,10 +131,10 @@ void AddSimulateCommand(CLI::App& app, Action& action) {
       ->capture_default_str();
   command
       ->add_option("--input-column", options->input_column,
-                   "Input column when --input is a CSV file")
+                   "Input column when --signal is a CSV file")
       ->capture_default_str();
   command
-      ->add_option("--time-column", options->time_column, "Time column when --input is a CSV file")
+      ->add_option("--time-column", options->time_column, "Time column when --signal is a CSV file")
       ->capture_default_str();
   command->callback([&action, options] {
     ParseLevels(options->levels, options->excitation);

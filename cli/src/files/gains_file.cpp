@@ -10,8 +10,7 @@
 
 namespace identune::cli {
 
-design::PidGains ParseGains(std::string_view text, std::string_view source) {
-  const nlohmann::json object = ParseJsonObject(text, source);
+GainsDocument GainsDocumentOf(nlohmann::json object, std::string_view source) {
   // The tuner's provenance keys (pid_tuner's gains.json) are allowed and ignored here.
   RequireOnlyKeys(object,
                   {"Kp",       "Ti",        "Td",     "b",        "N",         "umin",
@@ -23,23 +22,46 @@ design::PidGains ParseGains(std::string_view text, std::string_view source) {
     if (!object.contains(key)) return std::nullopt;
     return RequireNumber(object, key, source);
   };
-  if (const auto Ts = optional("Ts"); Ts && !(*Ts > 0.0)) {
+  const std::optional<double> Ts = optional("Ts");
+  if (Ts && !(*Ts > 0.0)) {
     throw InvalidInput(fmt::format("{}: key 'Ts': {} s is not positive", source, *Ts));
   }
   const double Td = optional("Td").value_or(0.0);
   const double b = optional("b").value_or(1.0);
   const double N = optional("N").value_or(10.0);
   try {
-    return design::PidGains(RequireNumber(object, "Kp", source),
-                            RequireNumber(object, "Ti", source), Td, b, N, optional("umin"),
-                            optional("umax"), optional("Tt"));
+    design::PidGains gains(RequireNumber(object, "Kp", source), RequireNumber(object, "Ti", source),
+                           Td, b, N, optional("umin"), optional("umax"), optional("Tt"));
+    const bool has_Tt = object.contains("Tt");
+    return GainsDocument{gains, Ts, has_Tt, std::move(object), std::string(source)};
   } catch (const InvalidInput& e) {
     throw InvalidInput(fmt::format("{}: {}", source, e.what()));
   }
 }
 
+GainsDocument ParseGainsDocument(std::string_view text, std::string_view source) {
+  return GainsDocumentOf(ParseJsonObject(text, source), source);
+}
+
+design::PidGains ParseGains(std::string_view text, std::string_view source) {
+  return ParseGainsDocument(text, source).gains;
+}
+
 design::PidGains ReadGainsFile(const std::filesystem::path& path) {
   return ParseGains(ReadFile(path), path.string());
+}
+
+std::optional<analysis::TransferFunction> RecordedModel(const GainsDocument& file) {
+  if (!file.object.contains("model") || !file.object["model"].is_object()) return std::nullopt;
+  const nlohmann::json& m = file.object["model"];
+  const std::string where = file.source + ": model";
+  try {
+    return analysis::TransferFunction(RequireNumberArray(m, "num", where),
+                                      RequireNumberArray(m, "den", where),
+                                      RequireNumber(m, "delay_s", where));
+  } catch (const InvalidInput& e) {
+    throw InvalidInput(fmt::format("{}: key 'model': {}", file.source, e.what()));
+  }
 }
 
 }  // namespace identune::cli

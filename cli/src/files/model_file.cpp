@@ -62,8 +62,10 @@ analysis::TransferFunction ReadModelFile(const std::filesystem::path& path,
 }
 
 std::vector<ModelEntry> ReadModelSet(const std::filesystem::path& path) {
-  const std::string text = ReadFile(path);
-  const std::string source = path.string();
+  return ParseModelSet(ReadFile(path), path.string());
+}
+
+std::vector<ModelEntry> ParseModelSet(std::string_view text, std::string_view source) {
   const nlohmann::json object = ParseJsonObject(text, source);
   if (!object.contains("models")) {
     const analysis::TransferFunction g = ParseModel(text, source);
@@ -101,11 +103,15 @@ std::vector<ModelEntry> ReadModelSet(const std::filesystem::path& path) {
 }
 
 std::optional<double> RecordedSampleTime(const std::filesystem::path& path) {
-  const nlohmann::json object = ParseJsonObject(ReadFile(path), path.string());
+  return RecordedSampleTime(ReadFile(path), path.string());
+}
+
+std::optional<double> RecordedSampleTime(std::string_view text, std::string_view source) {
+  const nlohmann::json object = ParseJsonObject(text, source);
   if (!object.contains("data") || !object["data"].is_object()) return std::nullopt;
-  const double Ts = RequireNumber(object["data"], "Ts_s", path.string() + ": data");
+  const double Ts = RequireNumber(object["data"], "Ts_s", std::string(source) + ": data");
   if (!(Ts > 0.0)) {
-    throw InvalidInput(fmt::format("{}: data: key 'Ts_s': {} is not positive", path.string(), Ts));
+    throw InvalidInput(fmt::format("{}: data: key 'Ts_s': {} is not positive", source, Ts));
   }
   return Ts;
 }

@@ -3,6 +3,7 @@
 // "delay_s" may be omitted (no deadtime); any other key is refused so that a misspelt one
 // ("theta", "delay") does not silently mean "no deadtime". A models.json written by
 // `identune fit` is accepted too: its selected model, or the one of the requested order.
+// The writer of models.json is files/models_file.h.
 #pragma once
 
 #include <filesystem>
@@ -43,10 +44,12 @@ struct ModelEntry {
 /// Every model of a models.json, in file order; a single model file gives one entry
 /// without parameters. @throws as ReadModelFile.
 std::vector<ModelEntry> ReadModelSet(const std::filesystem::path& path);
+std::vector<ModelEntry> ParseModelSet(std::string_view text, std::string_view source);
 
 /// The recording's sample time of a models.json ("data": {"Ts_s"}), the natural Ts for a
 /// controller of that plant; std::nullopt for a single model file.
 std::optional<double> RecordedSampleTime(const std::filesystem::path& path);
+std::optional<double> RecordedSampleTime(std::string_view text, std::string_view source);
 
 /// The JSON text of a model file for `g` (full double precision).
 std::string FormatModel(const analysis::TransferFunction& g);

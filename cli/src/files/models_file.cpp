@@ -7,6 +7,7 @@
 #include <numbers>
 #include <string>
 
+#include "choices.h"
 #include "identune/analysis/frequency_response.h"
 #include "json_util.h"
 
@@ -19,18 +20,6 @@ json Numbers(const std::vector<double>& values) {
   json array = json::array();
   for (const double v : values) array.push_back(FiniteOrNull(v));
   return array;
-}
-
-const char* InitialName(ident::InitialCondition initial) {
-  switch (initial) {
-    case ident::InitialCondition::kEstimate:
-      return "estimate";
-    case ident::InitialCondition::kSteady:
-      return "steady";
-    case ident::InitialCondition::kRest:
-      return "rest";
-  }
-  return "estimate";
 }
 
 json ModelJson(const ident::ModelAssessment& m, const std::vector<std::string>& files) {
@@ -95,14 +84,15 @@ json FrequencyResponseJson(const ModelsFileContent& content) {
                2.0 * std::numbers::pi / (static_cast<double>(content.samples) * content.Ts));
   const std::vector<double> w = analysis::LogSpace(std::max(w_low, nyquist * 1e-5), nyquist, 200);
   json per_model = json::object(), agreement = json::object();
-  for (const auto& m : c.models) {
+  for (std::size_t i = 0; i < c.models.size(); ++i) {
+    const ident::ModelAssessment& m = c.models[i];
     const analysis::SampledPlant plant(m.fit.model.ToTransferFunction(), content.Ts);
     const analysis::Bode bode = analysis::BodeResponse(plant, w);
     std::vector<double> db(bode.magnitude.size());
     for (std::size_t i = 0; i < db.size(); ++i) db[i] = 20.0 * std::log10(bode.magnitude[i]);
     const std::string order = std::to_string(m.fit.model.order());
     per_model[order] = {{"magnitude_db", Numbers(db)}, {"phase_deg", Numbers(bode.phase_deg)}};
-    const ident::EstimateAgreement a = ident::CompareWithEstimate(e, plant);
+    const ident::EstimateAgreement& a = (*content.agreement)[i];
     agreement[order] = {{"reliable_bins", a.reliable_bins},
                         {"inside_band", a.inside_band},
                         {"rms_error_db", FiniteOrNull(a.rms_error_db)},
@@ -134,6 +124,42 @@ json FrequencyResponseJson(const ModelsFileContent& content) {
 }
 
 }  // namespace
+
+ModelsFileContent ModelsContent(const FitStep& step, const std::vector<ident::IoData>& data,
+                                const std::vector<std::string>& files) {
+  std::size_t samples = 0;
+  for (const auto& d : data) samples += d.size();
+  return {files,
+          samples,
+          data.front().Ts(),
+          &step.comparison,
+          step.empirical ? &*step.empirical : nullptr,
+          &step.agreement,
+          &data.front()};
+}
+
+ModelEntry EntryOf(const ident::ModelAssessment& m) {
+  ModelEntry entry{m.fit.model.order(), m.fit.model.ToTransferFunction(), {}, {}, std::nullopt};
+  auto keep = [](std::map<std::string, double>& into, const std::string& name,
+                 const std::optional<double>& v) {
+    if (v && std::isfinite(*v)) into[name] = *v;
+  };
+  for (const auto& p : m.fit.parameters) {
+    keep(entry.parameters, p.name, p.value);
+    keep(entry.stddev, p.name, p.stddev);
+  }
+  const ident::ExperimentFit& first = m.fit.experiments.front();
+  keep(entry.parameters, "output_offset", first.output_offset);
+  keep(entry.stddev, "output_offset", first.output_offset_stddev);
+  keep(entry.parameters, "initial_input_level", first.initial_input_level);
+  keep(entry.stddev, "initial_input_level", first.initial_input_level_stddev);
+  // As the reader takes it: the validation fit when recorded, else the estimation one.
+  for (const std::optional<double> fit :
+       {std::optional<double>(m.fit_estimation_percent), m.fit_validation_percent}) {
+    if (fit && std::isfinite(*fit)) entry.fit_percent = *fit;
+  }
+  return entry;
+}
 
 std::string FormatModelsFile(const ModelsFileContent& content) {
   const ident::Comparison& c = *content.comparison;

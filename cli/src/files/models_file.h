@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "commands/steps.h"
+#include "files/model_file.h"
 #include "identune/ident/io_data.h"
 #include "identune/ident/model_comparison.h"
 #include "identune/ident/spectral_analysis.h"
@@ -19,13 +21,25 @@ struct ModelsFileContent {
   std::size_t samples = 0;
   double Ts = 0.0;
   const ident::Comparison* comparison = nullptr;
-  const ident::EmpiricalFrequencyResponse* empirical = nullptr;  ///< absent: no "frequency_response"
+  const ident::EmpiricalFrequencyResponse* empirical =
+      nullptr;  ///< absent: no "frequency_response"
+  /// With `empirical`: each model's agreement with it, in the order of comparison->models.
+  const std::vector<ident::EstimateAgreement>* agreement = nullptr;
   /// The first recording: its series, and every order's simulated output on it, go into
   /// "recording" for the report (every `stride`-th sample, at most 4000 points).
   const ident::IoData* first_recording = nullptr;
 };
 
+/// What `fit` writes for `step` on `data` (the estimation recordings, named by `files`).
+/// The result points into its arguments.
+ModelsFileContent ModelsContent(const FitStep& step, const std::vector<ident::IoData>& data,
+                                const std::vector<std::string>& files);
+
 /// The JSON text (pretty-printed, ending in a newline); never contains NaN or Inf.
 std::string FormatModelsFile(const ModelsFileContent& content);
+
+/// A model of the comparison as its models.json entry reads back (ReadModelSet): the same
+/// doubles, since every number is written in round-trip form, and only finite ones.
+ModelEntry EntryOf(const ident::ModelAssessment& m);
 
 }  // namespace identune::cli

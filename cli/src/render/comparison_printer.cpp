@@ -59,4 +59,22 @@ std::string FormatComparison(const ident::Comparison& c, const std::vector<ident
   return fmt::to_string(out);
 }
 
+std::string FormatAgreement(const ident::Comparison& c,
+                            const ident::EmpiricalFrequencyResponse& estimate,
+                            const std::vector<ident::EstimateAgreement>& agreement) {
+  std::string line = fmt::format(
+      "frequency response (Welch, {} segments of {} samples, {:.0f} % band): ", estimate.segments,
+      estimate.segment_samples, 100.0 * estimate.confidence);
+  for (std::size_t i = 0; i < c.models.size(); ++i) {
+    const ident::EstimateAgreement& a = agreement[i];
+    if (a.reliable_bins == 0) return line + "no reliable frequency\n";
+    line += fmt::format(
+        "{}order {} inside at {} of {} reliable frequencies (rms {:.2g} dB, "
+        "{:.2g} deg)",
+        i ? "; " : "", c.models[i].fit.model.order(), a.inside_band, a.reliable_bins,
+        a.rms_error_db, a.rms_error_deg);
+  }
+  return line + "\n";
+}
+
 }  // namespace identune::cli

@@ -1,0 +1,56 @@
+#include "files/export_file.h"
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "choices.h"
+#include "json_util.h"
+
+namespace identune::cli {
+
+std::string FormatExportHeader(const ExportStep& step) {
+  design::HeaderOptions header;
+  header.type = step.type;
+  header.prefix = step.prefix;
+  header.provenance = step.provenance_lines;
+  return design::FormatCHeader(step.coefficients, header);
+}
+
+std::string FormatExportJson(const ExportStep& step) {
+  using nlohmann::json;
+  const design::PidCoefficients& c = step.coefficients;
+  const design::PidGains& g = step.gains;
+  // Values as the firmware's type holds them: rounded to float for --type float.
+  auto value = [&](double v) {
+    if (!std::isfinite(v)) return json(nullptr);
+    return step.type == design::RealType::kFloat ? json(static_cast<double>(static_cast<float>(v)))
+                                                 : json(v);
+  };
+  json root = {{"identune", IDENTUNE_VERSION},
+               {"type", RealTypeName(step.type)},
+               {"prefix", step.prefix},
+               {"Ts", step.Ts},
+               {"coefficients",
+                {{"Kp", value(c.Kp)},
+                 {"b", value(c.b)},
+                 {"bi", value(c.bi)},
+                 {"ad", value(c.ad)},
+                 {"bd", value(c.bd)},
+                 {"ao", value(c.ao)},
+                 {"umin", value(c.umin)},
+                 {"umax", value(c.umax)}}},
+               {"gains",
+                {{"Kp", g.Kp()},
+                 {"Ti", FiniteOrNull(g.Ti())},
+                 {"Td", g.Td()},
+                 {"b", g.b()},
+                 {"N", g.N()},
+                 {"Tt", FiniteOrNull(g.Tt())},
+                 {"umin", FiniteOrNull(g.umin())},
+                 {"umax", FiniteOrNull(g.umax())}}},
+               {"provenance", step.provenance}};
+  root["provenance"]["lines"] = step.provenance_lines;
+  return FormatJson(root, 1) + "\n";
+}
+
+}  // namespace identune::cli

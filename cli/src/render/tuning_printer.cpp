@@ -1,0 +1,63 @@
+#include "render/tuning_printer.h"
+
+#include <fmt/format.h>
+
+#include <iterator>
+
+#include "choices.h"
+#include "text_format.h"
+
+namespace identune::cli {
+
+std::string FormatTuning(const TuneStep& step) {
+  const design::TuningResult& r = step.result;
+  const design::TuningOptions& t = step.tuning;
+  const design::PidGains& g = *r.gains;
+  const auto& ga = t.ga;
+  std::string table;
+  const auto out = std::back_inserter(table);
+  fmt::format_to(out, "tuned refined PID (GA {} x {}, seed {}, {} evaluations, {:.2f} s{}):\n",
+                 ga.population, ga.generations, ga.seed, r.ga.evaluations, step.seconds,
+                 t.polish ? ", polished" : "");
+  fmt::format_to(out, "  Kp {}  Ti {} s  Td {} s  b {}  N {}  (Ts {} s)\n", FormatNumber(g.Kp()),
+                 FormatNumber(g.Ti()), FormatNumber(g.Td()), FormatNumber(g.b()),
+                 FormatNumber(g.N()), FormatNumber(t.Ts));
+  const std::string& reference = step.settings.reference;
+  fmt::format_to(out, "  ISE {} over {} s ({}), Ms {} ({} loop, limit {}{}), stable\n",
+                 FormatNumber(r.objective), FormatNumber(t.horizon_s),
+                 reference == "step" ? "unit step" : reference, FormatNumber(r.Ms),
+                 LoopName(t.ms_loop), FormatNumber(t.ms_limit), r.ms_active ? ", active" : "");
+  fmt::format_to(out, "  bounds: Kp (0, {}), Ti (0, {} s), Td (0, {} s), b (0, {})\n",
+                 FormatNumber(r.bounds.kp_max), FormatNumber(r.bounds.ti_max),
+                 FormatNumber(r.bounds.td_max), FormatNumber(r.bounds.b_max));
+  for (const auto& w : step.warnings) fmt::format_to(out, "  warning: {}\n", w);
+  if (r.per_model.size() > 1) {
+    fmt::format_to(out, "robust ({} over {} models):\n", RobustObjectiveName(t.objective),
+                   r.per_model.size());
+    for (std::size_t m = 0; m < r.per_model.size(); ++m) {
+      fmt::format_to(out, "  {:<20} ISE {:<12} Ms {}\n", step.names[m],
+                     FormatFinite(r.per_model[m].ise, "inf"), FormatNumber(r.per_model[m].Ms));
+    }
+  }
+  fmt::format_to(out, "baselines on the {} model (same objective, same Ms):\n", step.names.front());
+  fmt::format_to(out, "  {:<16} {:>10} {:>10} {:>10} {:>8} {:>12} {:>7}\n", "rule", "Kp", "Ti [s]",
+                 "Td [s]", "b", "ISE", "Ms");
+  auto row = [&](const std::string& label, const design::PidGains& p, double ise, double ms,
+                 bool stable) {
+    fmt::format_to(out, "  {:<16} {:>10} {:>10} {:>10} {:>8} {:>12} {:>7}{}\n", label,
+                   FormatNumber(p.Kp()), FormatNumber(p.Ti()), FormatNumber(p.Td()),
+                   FormatNumber(p.b()), FormatFinite(ise, "inf"), FormatNumber(ms),
+                   !stable ? "  unstable" : (ms > t.ms_limit ? "  > limit" : ""));
+  };
+  row("GA", g, r.per_model.front().ise, r.per_model.front().Ms, true);
+  for (const BaselineRow& b : step.baselines) {
+    if (b.gains) {
+      row(b.label, *b.gains, b.performance.ise, b.performance.Ms, b.performance.stable);
+    } else {
+      fmt::format_to(out, "  {:<16} n/a: {}\n", b.label, b.note);
+    }
+  }
+  return table;
+}
+
+}  // namespace identune::cli
