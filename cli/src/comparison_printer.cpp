@@ -27,8 +27,13 @@ std::string FormatComparison(const ident::Comparison& c, const std::vector<ident
       FormatNumber(data.front().Ts()), c.estimation_samples, c.validation_samples);
   for (std::size_t i = 0; i < c.models.size(); ++i) {
     const ident::ModelAssessment& m = c.models[i];
-    add("\norder {}{}: {}\n", m.fit.model.order(), i == c.selected_index ? " (recommended)" : "",
-        FormatTransferFunction(m.fit.model.ToTransferFunction()));
+    if (!m.fit.model) {
+      add("\norder {}: no model ({}: {})\n", m.order, ident::ToString(m.fit.termination),
+          m.fit.message);
+      continue;
+    }
+    add("\norder {}{}: {}\n", m.order, i == c.selected_index ? " (recommended)" : "",
+        FormatTransferFunction(m.fit.model->ToTransferFunction()));
     std::string parameters;
     for (const auto& p : m.fit.parameters) {
       parameters += fmt::format("  {} {}", p.name, PlusMinus(p.value, p.stddev));
@@ -51,7 +56,7 @@ std::string FormatComparison(const ident::Comparison& c, const std::vector<ident
         "outside "
         "the 99 % band\n",
         m.residuals.autocorrelation_lags_outside, m.residuals.cross_correlation_lags_outside);
-    add("  solver: {}, {} iterations; {}\n", m.fit.termination, m.fit.iterations,
+    add("  solver: {}, {} iterations; {}\n", ident::ToString(m.fit.termination), m.fit.iterations,
         m.fit.initial_condition_note);
   }
   add("\nrecommended: {}\n", c.reason);

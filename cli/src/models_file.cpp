@@ -33,18 +33,29 @@ const char* InitialName(ident::InitialCondition initial) {
   return "estimate";
 }
 
+// {"parameters": [names], "matrix": [[...], ...]}: the covariance of the model's
+// parameters in that order (ident/process_fit.h); null when it could not be computed.
+json CovarianceJson(const ident::ProcessFit& fit) {
+  if (fit.covariance.empty()) return nullptr;
+  json names = json::array(), matrix = json::array();
+  for (const auto& p : fit.parameters) names.push_back(p.name);
+  for (const auto& row : fit.covariance) matrix.push_back(Numbers(row));
+  return {{"parameters", names}, {"matrix", matrix}};
+}
+
 json ModelJson(const ident::ModelAssessment& m, const std::vector<std::string>& files) {
-  const analysis::TransferFunction g = m.fit.model.ToTransferFunction();
   json parameters = json::object(), stddev = json::object();
   for (const auto& p : m.fit.parameters) {
     parameters[p.name] = FiniteOrNull(p.value);
     stddev[p.name] = FiniteOrNull(p.stddev);
   }
-  const ident::ExperimentFit& first = m.fit.experiments.front();
-  parameters["output_offset"] = FiniteOrNull(first.output_offset);
-  stddev["output_offset"] = FiniteOrNull(first.output_offset_stddev);
-  parameters["initial_input_level"] = FiniteOrNull(first.initial_input_level);
-  stddev["initial_input_level"] = FiniteOrNull(first.initial_input_level_stddev);
+  if (!m.fit.experiments.empty()) {
+    const ident::ExperimentFit& first = m.fit.experiments.front();
+    parameters["output_offset"] = FiniteOrNull(first.output_offset);
+    stddev["output_offset"] = FiniteOrNull(first.output_offset_stddev);
+    parameters["initial_input_level"] = FiniteOrNull(first.initial_input_level);
+    stddev["initial_input_level"] = FiniteOrNull(first.initial_input_level_stddev);
+  }
   json experiments = json::array();
   for (std::size_t e = 0; e < m.fit.experiments.size(); ++e) {
     const auto& x = m.fit.experiments[e];
@@ -56,13 +67,22 @@ json ModelJson(const ident::ModelAssessment& m, const std::vector<std::string>& 
          {"initial_input_level_stddev", FiniteOrNull(x.initial_input_level_stddev)},
          {"initial", InitialName(x.initial)}});
   }
+  // No model (the fit failed): null transfer function.
+  json num = nullptr, den = nullptr, delay_s = nullptr;
+  if (m.fit.model) {
+    const analysis::TransferFunction g = m.fit.model->ToTransferFunction();
+    num = Numbers(g.num());
+    den = Numbers(g.den());
+    delay_s = FiniteOrNull(g.delay_s());
+  }
   return {
-      {"order", m.fit.model.order()},
-      {"num", Numbers(g.num())},
-      {"den", Numbers(g.den())},
-      {"delay_s", FiniteOrNull(g.delay_s())},
+      {"order", m.order},
+      {"num", num},
+      {"den", den},
+      {"delay_s", delay_s},
       {"parameters", parameters},
       {"stddev", stddev},
+      {"covariance", CovarianceJson(m.fit)},
       {"experiments", experiments},
       {"fit_percent",
        {{"estimation", FiniteOrNull(m.fit_estimation_percent)},
@@ -76,8 +96,8 @@ json ModelJson(const ident::ModelAssessment& m, const std::vector<std::string>& 
        {{"autocorrelation_lags_outside_99", m.residuals.autocorrelation_lags_outside},
         {"cross_correlation_lags_outside_99", m.residuals.cross_correlation_lags_outside}}},
       {"solver",
-       {{"termination", m.fit.termination},
-        {"converged", m.fit.converged},
+       {{"termination", ident::ToString(m.fit.termination)},
+        {"converged", m.fit.termination == ident::FitTermination::kConvergence},
         {"iterations", m.fit.iterations},
         {"final_cost", FiniteOrNull(m.fit.final_cost)},
         {"initial_condition", m.fit.initial_condition_note}}},
@@ -96,11 +116,12 @@ json FrequencyResponseJson(const ModelsFileContent& content) {
   const std::vector<double> w = analysis::LogSpace(std::max(w_low, nyquist * 1e-5), nyquist, 200);
   json per_model = json::object(), agreement = json::object();
   for (const auto& m : c.models) {
-    const analysis::SampledPlant plant(m.fit.model.ToTransferFunction(), content.Ts);
+    if (!m.fit.model) continue;
+    const analysis::SampledPlant plant(m.fit.model->ToTransferFunction(), content.Ts);
     const analysis::Bode bode = analysis::BodeResponse(plant, w);
     std::vector<double> db(bode.magnitude.size());
     for (std::size_t i = 0; i < db.size(); ++i) db[i] = 20.0 * std::log10(bode.magnitude[i]);
-    const std::string order = std::to_string(m.fit.model.order());
+    const std::string order = std::to_string(m.order);
     per_model[order] = {{"magnitude_db", Numbers(db)}, {"phase_deg", Numbers(bode.phase_deg)}};
     const ident::EstimateAgreement a = ident::CompareWithEstimate(e, plant);
     agreement[order] = {{"reliable_bins", a.reliable_bins},
@@ -148,7 +169,7 @@ std::string FormatModelsFile(const ModelsFileContent& content) {
         {"estimation_samples", c.estimation_samples},
         {"validation_samples", c.validation_samples}}},
       {"models", models},
-      {"selected_order", c.models[c.selected_index].fit.model.order()},
+      {"selected_order", c.models[c.selected_index].order},
       {"selection_reason", c.reason},
       {"warnings", c.warnings},
   };
@@ -165,7 +186,8 @@ std::string FormatModelsFile(const ModelsFileContent& content) {
     for (std::size_t k = 0; k < d.size(); ++k) time[k] = static_cast<double>(k) * d.Ts();
     json simulated = json::object(), residuals = json::object();
     for (const auto& m : c.models) {
-      const std::string order = std::to_string(m.fit.model.order());
+      if (!m.fit.model) continue;
+      const std::string order = std::to_string(m.order);
       simulated[order] = every(ident::SimulateFit(m.fit, 0, d));
       residuals[order] = {{"autocorrelation", Numbers(m.residuals.autocorrelation)},
                           {"band_99", FiniteOrNull(m.residuals.band_99)}};

@@ -1,8 +1,10 @@
 // models.json, written by `identune fit` and read by every command taking --model:
 //   {"identune": VERSION, "data": {...}, "models": [{"order": 2, "num", "den", "delay_s",
-//    "parameters", "stddev", "fit_percent", "mse", "aic", "aicc", "bic", "fpe", "residuals",
-//    "solver"}, ...], "selected_order": 2, "frequency_response": {...}}
-// Absent quantities (no validation data, no covariance) are JSON null.
+//    "parameters", "stddev", "covariance", "fit_percent", "mse", "aic", "aicc", "bic", "fpe",
+//    "residuals", "solver"}, ...], "selected_order": 2, "frequency_response": {...}}
+// "covariance": {"parameters": ["b0", "a1", "a0", "delay_s"], "matrix": [[...], ...]}, the
+// fitted parameters' covariance in that order. Absent quantities (no validation data, no
+// covariance, no model: num, den and delay_s of a failed fit) are JSON null.
 #pragma once
 
 #include <string>

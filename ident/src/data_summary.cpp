@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "identune/analysis/error.h"
+
 namespace identune::ident {
 namespace {
 
@@ -168,6 +170,15 @@ DataSummary Summarize(const IoData& data) {
         data.Ts()));
   }
   return summary;
+}
+
+void ThrowIfUnidentifiable(const DataSummary& summary) {
+  if (summary.saturated_share > kMaxSaturatedShare) {
+    throw InvalidInput(fmt::format(
+        "the output sits at its limit in {:.0f} % of the samples: a record saturated for most of "
+        "its length cannot be identified; record again with a smaller input amplitude",
+        100.0 * summary.saturated_share));
+  }
 }
 
 }  // namespace identune::ident

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <span>
 
@@ -89,10 +90,7 @@ bool ComparisonOptions::IsValid(std::string* why) const {
   if (!(validation_fraction >= 0.0 && validation_fraction <= 0.9)) {
     return fail(fmt::format("validation fraction {} is not in [0, 0.9]", validation_fraction));
   }
-  ProcessFitOptions check = fit;
-  check.seed = nullptr;
-  check.estimation_samples.reset();
-  return check.IsValid(why);
+  return fit.IsValid(why);
 }
 
 Comparison FitAndCompare(const std::vector<IoData>& experiments, const ComparisonOptions& options,
@@ -126,12 +124,23 @@ Comparison FitAndCompare(const std::vector<IoData>& experiments, const Compariso
   for (const int order : options.orders) {
     ProcessFitOptions fit_options = options.fit;
     fit_options.order = order;
-    fit_options.estimation_samples = held_out ? std::optional<std::size_t>(head) : std::nullopt;
-    fit_options.seed =
-        seed != nullptr && seed->model.order() + 1 == order && seed->converged ? seed : nullptr;
+    FitRequest request;
+    request.estimation_samples = held_out ? std::optional<std::size_t>(head) : std::nullopt;
+    request.seed = seed != nullptr && seed->model && seed->model->order() + 1 == order &&
+                           seed->termination == FitTermination::kConvergence
+                       ? seed
+                       : nullptr;
     ModelAssessment assessment;
-    assessment.fit = FitProcessModel(experiments, fit_options);
+    assessment.order = order;
+    assessment.fit = FitProcessModel(experiments, fit_options, request);
     const ProcessFit& fit = assessment.fit;
+    if (!fit.model) {
+      // Nothing to score: the assessment says so with its fit's termination.
+      assessment.fit_estimation_percent = std::numeric_limits<double>::quiet_NaN();
+      comparison.models.push_back(std::move(assessment));
+      seed = nullptr;
+      continue;
+    }
 
     std::vector<std::vector<double>> simulated;
     for (std::size_t e = 0; e < experiments.size(); ++e) {
@@ -178,10 +187,10 @@ Comparison FitAndCompare(const std::vector<IoData>& experiments, const Compariso
   const auto& models = comparison.models;
   std::optional<std::size_t> chosen;
   for (std::size_t n = 0; n < models.size() && !chosen; ++n) {
-    if (!models[n].fit.converged) continue;
+    if (models[n].fit.termination != FitTermination::kConvergence) continue;
     bool beaten = false;
     for (std::size_t m = n + 1; m < models.size() && !beaten; ++m) {
-      if (!models[m].fit.converged) continue;
+      if (models[m].fit.termination != FitTermination::kConvergence) continue;
       const bool lower_bic = models[m].criteria.bic < models[n].criteria.bic;
       if (models[n].fit_validation_percent && models[m].fit_validation_percent) {
         const double error_n = 100.0 - *models[n].fit_validation_percent;
@@ -201,7 +210,7 @@ Comparison FitAndCompare(const std::vector<IoData>& experiments, const Compariso
   }
   comparison.selected_index = *chosen;
   const ModelAssessment& best = models[*chosen];
-  const int order = best.fit.model.order();
+  const int order = best.order;
   if (*chosen + 1 < models.size()) {
     comparison.reason =
         best.fit_validation_percent
@@ -226,13 +235,14 @@ Comparison FitAndCompare(const std::vector<IoData>& experiments, const Compariso
   }
   const double nyquist = std::numbers::pi / experiments.front().Ts();
   for (const ModelAssessment& m : models) {
-    for (const auto& pole : m.fit.model.ToTransferFunction().Poles()) {
+    if (!m.fit.model) continue;
+    for (const auto& pole : m.fit.model->ToTransferFunction().Poles()) {
       if (std::abs(pole) > nyquist) {
         comparison.warnings.push_back(
             fmt::format("order {} has a pole at {:.3g} rad/s, beyond the Nyquist frequency {:.3g} "
                         "rad/s: the data "
                         "do not support that order",
-                        m.fit.model.order(), std::abs(pole), nyquist));
+                        m.order, std::abs(pole), nyquist));
         break;
       }
     }

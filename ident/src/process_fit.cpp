@@ -2,7 +2,6 @@
 
 #include <ceres/ceres.h>
 #include <fmt/format.h>
-#include <glog/logging.h>
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -13,21 +12,13 @@
 #include <numbers>
 #include <numeric>
 #include <thread>
+#include <type_traits>
 #include <utility>
 
 #include "identune/analysis/discretization.h"
 #include "identune/analysis/error.h"
-#include "identune/analysis/plant_step.h"
 #include "identune/analysis/simulation.h"
-#include "identune/analysis/zoh_kernel.h"
-
-namespace identune::analysis {
-// Dual numbers pass through the generic ZOH kernel; their value is the real part.
-template <typename T, int N>
-struct ScalarValue<ceres::Jet<T, N>> {
-  static double Of(const ceres::Jet<T, N>& value) { return value.a; }
-};
-}  // namespace identune::analysis
+#include "model_structures.h"
 
 namespace identune::ident {
 namespace {
@@ -45,81 +36,12 @@ constexpr std::size_t kStageGrowth = 10;  // prefix growth between refinement st
 constexpr int kFinalMaxIterations = 50;   // from the coarse optimum, a few are usually enough
 
 // ---------------------------------------------------------------------------------------
-// Internal parameters. Dynamics block (size N + 2): [K, p1..pN, theta in samples].
-// Experiment block (size 2): [u_pre, offset].
+// Internal parameters: a dynamics block per structure (model_structures.h), one block
+// per experiment [u_pre, offset].
 
-template <int N>
-constexpr int DynamicsSize() {
-  return N + 2;
-}
-
-// Monic denominator a1..aN from the internal p1..pN (see the header: stable by construction).
-template <typename T, int N>
-std::array<T, N> Denominator(const T* p) {
-  using std::exp;
-  std::array<T, N> a{};
-  if constexpr (N == 1) {
-    a[0] = exp(-p[0]);  // 1/tau, tau = e^p1
-  } else if constexpr (N == 2) {
-    a[0] = exp(p[0]);
-    a[1] = exp(p[1]);
-  } else {
-    a[0] = exp(p[0]);
-    a[2] = exp(p[2]);
-    a[1] = a[2] / a[0] + exp(p[1]);
-  }
-  return a;
-}
-
-// The inverse map, for starts given as coefficients. Requires a stable denominator.
-template <int N>
-std::array<double, N> InternalFromDenominator(const std::array<double, N>& a) {
-  std::array<double, N> p{};
-  if constexpr (N == 1) {
-    p[0] = -std::log(a[0]);
-  } else if constexpr (N == 2) {
-    p[0] = std::log(a[0]);
-    p[1] = std::log(a[1]);
-  } else {
-    p[0] = std::log(a[0]);
-    p[2] = std::log(a[2]);
-    p[1] = std::log(std::max(a[1] - a[2] / a[0], 1e-12 * a[1]));
-  }
-  return p;
-}
-
-// Output-error simulation of one experiment: y_model[k] = b0 x_N[k] + offset for
-// k < count, the state starting at the steady state of u_pre. `sink(k, y_model)`.
-template <typename T, int N, typename Sink>
-void SimulateAllPole(const T* dynamics, const T* experiment, const double* u, std::size_t count,
-                     double Ts, Sink&& sink) {
-  const std::array<T, N> a = Denominator<T, N>(dynamics + 1);
-  const T b0 = dynamics[0] * a[N - 1];
-  const T theta_s = dynamics[N + 1] * Ts;
-  const analysis::AllPoleZoh<T, N> zoh = analysis::DiscretiseAllPole<T, N>(a, theta_s, Ts);
-  const T& level = experiment[0];
-  const T& offset = experiment[1];
-  std::array<T, N> x{};
-  for (int i = 0; i < N; ++i) x[i] = static_cast<T>(0.0);
-  x[N - 1] = level / a[N - 1];  // continuous steady state of the canonical form
-  const auto d = static_cast<std::ptrdiff_t>(zoh.delay_samples);
-  std::array<T, N> next{};
-  for (std::size_t k = 0; k < count; ++k) {
-    sink(k, b0 * x[N - 1] + offset);
-    const auto j_old = static_cast<std::ptrdiff_t>(k) - d - 1;
-    // Recorded inputs are plain numbers: multiplying by a double is cheaper than by a
-    // dual number, and this is the innermost loop of every fit. Before the record the
-    // input is the estimated level (a dual number).
-    if (j_old >= 0) {
-      analysis::AdvanceState(N, zoh.phi.data(), zoh.gamma_a.data(), zoh.gamma_b.data(), x.data(),
-                             u[j_old], u[j_old + 1], next.data());
-    } else {
-      analysis::AdvanceState(N, zoh.phi.data(), zoh.gamma_a.data(), zoh.gamma_b.data(), x.data(),
-                             level, j_old == -1 ? static_cast<T>(u[0]) : level, next.data());
-    }
-    x = next;
-  }
-}
+constexpr int kLevel = 0;   // u_pre, the input level held before the record
+constexpr int kOffset = 1;  // the output offset
+constexpr int kExperimentSize = 2;
 
 struct LossShape {
   RobustLoss loss = RobustLoss::kNone;
@@ -158,42 +80,42 @@ T Shape(const T& r, const LossShape& shape) {
 // Written as a CostFunction rather than an AutoDiffCostFunction because that one would
 // allocate an array of Jets the size of the record at every evaluation; here each sample's
 // Jet goes straight into Ceres' own (reused) residual and Jacobian buffers.
-template <int N>
+template <typename Structure>
 class OutputErrorCost final : public ceres::CostFunction {
  public:
+  static constexpr int P = Structure::kSize;
+  static constexpr int kBlocks = P + kExperimentSize;  // dual components: both blocks
+  using Dual = ceres::Jet<double, kBlocks>;
+
   OutputErrorCost(const double* u, const double* y, std::size_t count, double Ts, LossShape shape)
       : u_(u), y_(y), count_(count), Ts_(Ts), shape_(shape) {
     set_num_residuals(static_cast<int>(count));
-    mutable_parameter_block_sizes()->push_back(DynamicsSize<N>());
-    mutable_parameter_block_sizes()->push_back(2);
+    mutable_parameter_block_sizes()->push_back(P);
+    mutable_parameter_block_sizes()->push_back(kExperimentSize);
   }
 
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override {
+    const double* dynamics_in = parameters[0];
+    const double* experiment_in = parameters[1];
     if (jacobians == nullptr) {
-      SimulateAllPole<double, N>(
-          parameters[0], parameters[1], u_, count_, Ts_,
+      Structure::Simulate(
+          dynamics_in, experiment_in[kLevel], experiment_in[kOffset], u_, count_, Ts_,
           [&](std::size_t k, double model) { residuals[k] = Shape(y_[k] - model, shape_); });
       return true;
     }
-    constexpr int P = DynamicsSize<N>();
-    using Dual = ceres::Jet<double, P + 2>;
-    std::array<Dual, P> dynamics;
-    std::array<Dual, 2> experiment;
-    for (int i = 0; i < P; ++i) dynamics[i] = Dual(parameters[0][i], i);
-    for (int i = 0; i < 2; ++i) experiment[i] = Dual(parameters[1][i], P + i);
-    SimulateAllPole<Dual, N>(dynamics.data(), experiment.data(), u_, count_, Ts_,
-                             [&](std::size_t k, const Dual& model) {
-                               const Dual r = Shape(Dual(y_[k]) - model, shape_);
-                               residuals[k] = r.a;
-                               if (jacobians[0] != nullptr) {
-                                 for (int i = 0; i < P; ++i) jacobians[0][k * P + i] = r.v[i];
-                               }
-                               if (jacobians[1] != nullptr) {
-                                 jacobians[1][k * 2] = r.v[P];
-                                 jacobians[1][k * 2 + 1] = r.v[P + 1];
-                               }
-                             });
+    SimulateDual(dynamics_in, experiment_in, [&](std::size_t k, const Dual& model) {
+      const Dual r = Shape(Dual(y_[k]) - model, shape_);
+      residuals[k] = r.a;
+      if (jacobians[0] != nullptr) {
+        for (int i = 0; i < P; ++i) jacobians[0][k * P + i] = r.v[i];
+      }
+      if (jacobians[1] != nullptr) {
+        for (int i = 0; i < kExperimentSize; ++i) {
+          jacobians[1][k * kExperimentSize + i] = r.v[P + i];
+        }
+      }
+    });
     return true;
   }
 
@@ -201,28 +123,31 @@ class OutputErrorCost final : public ceres::CostFunction {
   /// experiment's two rows at `experiment_row` (the column order of the compact problem).
   void AccumulateNormalMatrix(const double* dynamics_in, const double* experiment_in,
                               Eigen::MatrixXd& normal, Eigen::Index experiment_row) const {
-    constexpr int P = DynamicsSize<N>();
-    using Dual = ceres::Jet<double, P + 2>;
-    std::array<Dual, P> dynamics;
-    std::array<Dual, 2> experiment;
-    for (int i = 0; i < P; ++i) dynamics[i] = Dual(dynamics_in[i], i);
-    for (int i = 0; i < 2; ++i) experiment[i] = Dual(experiment_in[i], P + i);
-    Eigen::Matrix<double, P + 2, P + 2> sum = Eigen::Matrix<double, P + 2, P + 2>::Zero();
-    SimulateAllPole<Dual, N>(dynamics.data(), experiment.data(), u_, count_, Ts_,
-                             [&](std::size_t k, const Dual& model) {
-                               const Dual r = Shape(Dual(y_[k]) - model, shape_);
-                               sum.noalias() += r.v * r.v.transpose();
-                             });
-    std::array<Eigen::Index, P + 2> row{};
+    Eigen::Matrix<double, kBlocks, kBlocks> sum = Eigen::Matrix<double, kBlocks, kBlocks>::Zero();
+    SimulateDual(dynamics_in, experiment_in, [&](std::size_t k, const Dual& model) {
+      const Dual r = Shape(Dual(y_[k]) - model, shape_);
+      sum.noalias() += r.v * r.v.transpose();
+    });
+    std::array<Eigen::Index, kBlocks> row{};
     for (int i = 0; i < P; ++i) row[i] = i;
-    row[P] = experiment_row;
-    row[P + 1] = experiment_row + 1;
-    for (int i = 0; i < P + 2; ++i) {
-      for (int j = 0; j < P + 2; ++j) normal(row[i], row[j]) += sum(i, j);
+    for (int i = 0; i < kExperimentSize; ++i) row[P + i] = experiment_row + i;
+    for (int i = 0; i < kBlocks; ++i) {
+      for (int j = 0; j < kBlocks; ++j) normal(row[i], row[j]) += sum(i, j);
     }
   }
 
  private:
+  // The simulation in dual numbers, one component per parameter of both blocks.
+  template <typename Sink>
+  void SimulateDual(const double* dynamics_in, const double* experiment_in, Sink&& sink) const {
+    std::array<Dual, P> dynamics;
+    std::array<Dual, kExperimentSize> experiment;
+    for (int i = 0; i < P; ++i) dynamics[i] = Dual(dynamics_in[i], i);
+    for (int i = 0; i < kExperimentSize; ++i) experiment[i] = Dual(experiment_in[i], P + i);
+    Structure::Simulate(dynamics.data(), experiment[kLevel], experiment[kOffset], u_, count_, Ts_,
+                        sink);
+  }
+
   const double* u_;
   const double* y_;
   std::size_t count_;
@@ -231,15 +156,15 @@ class OutputErrorCost final : public ceres::CostFunction {
 };
 
 // Plain SSR of one experiment for given parameters (double path).
-template <int N>
+template <typename Structure>
 double SumSquares(const double* dynamics, const double* experiment, const IoData& data,
                   std::size_t count) {
   double sum = 0.0;
-  SimulateAllPole<double, N>(dynamics, experiment, data.u().data(), count, data.Ts(),
-                             [&](std::size_t k, double model) {
-                               const double r = data.y()[k] - model;
-                               sum += r * r;
-                             });
+  Structure::Simulate(dynamics, experiment[kLevel], experiment[kOffset], data.u().data(), count,
+                      data.Ts(), [&](std::size_t k, double model) {
+                        const double r = data.y()[k] - model;
+                        sum += r * r;
+                      });
   return std::isfinite(sum) ? sum : std::numeric_limits<double>::infinity();
 }
 
@@ -247,7 +172,7 @@ double SumSquares(const double* dynamics, const double* experiment, const IoData
 
 struct Start {
   std::vector<double> dynamics;
-  std::vector<std::array<double, 2>> experiments;
+  std::vector<std::array<double, kExperimentSize>> experiments;
   double cost = std::numeric_limits<double>::infinity();
 };
 
@@ -311,14 +236,16 @@ std::vector<Start> ScanDelays(const std::vector<IoData>& experiments,
     const double K = theta(1) / (1.0 - a);
     if (!std::isfinite(K) || !std::isfinite(tau) || K == 0.0) continue;
     Start start;
-    start.dynamics = {K, std::log(tau), static_cast<double>(d)};
+    start.dynamics = structures::FirstOrderLag::Dynamics(K, tau, static_cast<double>(d));
     start.cost = 0.0;
     for (std::size_t e = 0; e < experiments.size(); ++e) {
       const double offset = theta(2 + static_cast<Eigen::Index>(e)) / (1.0 - a);
-      const std::array<double, 2> block = {InitialLevel(initial, experiments[e], K, offset),
-                                           offset};
+      std::array<double, kExperimentSize> block{};
+      block[kLevel] = InitialLevel(initial, experiments[e], K, offset);
+      block[kOffset] = offset;
       start.experiments.push_back(block);
-      start.cost += SumSquares<1>(start.dynamics.data(), block.data(), experiments[e], counts[e]);
+      start.cost += SumSquares<structures::FirstOrderLag>(start.dynamics.data(), block.data(),
+                                                          experiments[e], counts[e]);
     }
     if (std::isfinite(start.cost)) candidates.push_back(std::move(start));
   }
@@ -328,38 +255,51 @@ std::vector<Start> ScanDelays(const std::vector<IoData>& experiments,
   return candidates;
 }
 
-// Starts of order N from a fit of order N - 1: an extra pole five times faster than the
-// fastest one, with and without moving that pole's lag out of the deadtime.
-template <int N>
-std::vector<Start> StartsFromLowerOrder(const ProcessFit& lower, double Ts) {
-  const std::vector<double>& den = lower.model.den();  // monic, order N - 1
-  double fastest = 0.0;
-  for (const auto& pole : lower.model.ToTransferFunction().Poles()) {
-    fastest = std::max(fastest, std::abs(pole));
-  }
-  const double p = 5.0 * std::max(fastest, 1e-6);
-  // (s^(N-1) + c1 s^(N-2) + ... ) (s + p)
-  std::array<double, N> a{};
-  for (int i = 0; i < N; ++i) {
-    const double c_i =
-        i + 1 < static_cast<int>(den.size()) ? den[static_cast<std::size_t>(i) + 1] : 0.0;
-    const double c_prev = den[static_cast<std::size_t>(i)];
-    a[i] = c_i + p * c_prev;
-  }
-  const std::array<double, N> internal = InternalFromDenominator<N>(a);
-  const double K = *lower.model.StaticGain();
+// Starts of a structure from a fitted model of the structure below it (its Lower), with
+// that fit's experiment blocks.
+template <typename Structure>
+std::vector<Start> StartsFromLower(const analysis::ProcessModel& lower,
+                                   const std::vector<std::array<double, kExperimentSize>>& blocks,
+                                   double Ts) {
   std::vector<Start> starts;
-  for (const double shift_s : {0.0, 1.0 / p}) {
+  for (std::vector<double>& dynamics : Structure::StartsFrom(lower, Ts)) {
     Start start;
-    start.dynamics.push_back(K);
-    start.dynamics.insert(start.dynamics.end(), internal.begin(), internal.end());
-    start.dynamics.push_back(std::max(0.0, lower.model.theta() - shift_s) / Ts);
-    for (const ExperimentFit& e : lower.experiments) {
-      start.experiments.push_back({e.initial_input_level, e.output_offset});
-    }
+    start.dynamics = std::move(dynamics);
+    start.experiments = blocks;
     starts.push_back(std::move(start));
   }
   return starts;
+}
+
+std::vector<std::array<double, kExperimentSize>> Blocks(const ProcessFit& fit) {
+  std::vector<std::array<double, kExperimentSize>> blocks;
+  for (const ExperimentFit& e : fit.experiments) {
+    std::array<double, kExperimentSize> block{};
+    block[kLevel] = e.initial_input_level;
+    block[kOffset] = e.output_offset;
+    blocks.push_back(block);
+  }
+  return blocks;
+}
+
+// Order-1 starts of the deadtime scan lifted to Structure through every structure between:
+// the deadtime shift (StartsFrom's second start) is tried at the first lift only, later
+// lifts keep the deadtime.
+template <typename Structure>
+std::vector<Start> LiftScanStart(const Start& scanned, double Ts) {
+  using Lower = typename Structure::Lower;
+  if constexpr (std::is_same_v<Lower, structures::FirstOrderLag>) {
+    return StartsFromLower<Structure>(Lower::Model(scanned.dynamics.data(), Ts),
+                                      scanned.experiments, Ts);
+  } else {
+    std::vector<Start> lifted;
+    for (const Start& below : LiftScanStart<Lower>(scanned, Ts)) {
+      lifted.push_back(std::move(StartsFromLower<Structure>(
+          Lower::Model(below.dynamics.data(), Ts), below.experiments, Ts)
+                                     .front()));
+    }
+    return lifted;
+  }
 }
 
 // r = R x with R^T R = J^T J: the same normal matrix as the output-error problem in a few
@@ -403,46 +343,59 @@ struct Refined {
   std::vector<std::optional<Eigen::Matrix2d>> experiment_covariance;
 };
 
-template <int N>
+
+// Ceres' DENSE_SVD covariance refuses a Jacobian whose smallest singular value is below
+// sqrt(min_reciprocal_condition_number) of its largest, and says so through glog. The same
+// test on the same matrix, made first, keeps that message off the user's terminal without
+// touching glog's process-wide flags: a refused matrix is not handed to Ceres at all.
+bool RankDeficient(const Eigen::MatrixXd& jacobian, double min_reciprocal_condition_number) {
+  const Eigen::BDCSVD<Eigen::MatrixXd> svd(jacobian, Eigen::ComputeThinU | Eigen::ComputeThinV);
+  const Eigen::VectorXd& singular = svd.singularValues();
+  const double min_ratio = std::sqrt(min_reciprocal_condition_number);
+  for (Eigen::Index i = 0; i < singular.size(); ++i) {
+    if (singular[i] / singular[0] < min_ratio) return true;
+  }
+  return false;
+}
+
+template <typename Structure>
 Refined Refine(const std::vector<IoData>& experiments, const std::vector<std::size_t>& counts,
                Start start, const std::vector<InitialCondition>& initial,
                const ProcessFitOptions& options, double max_delay_samples, bool with_covariance) {
+  constexpr int P = Structure::kSize;
+  constexpr int kDelay = Structure::kDelaySamples;
   Refined refined;
   refined.parameters = std::move(start);
   std::vector<double>& dynamics = refined.parameters.dynamics;
-  dynamics[N + 1] = std::clamp(dynamics[N + 1], 0.0, max_delay_samples);
+  dynamics[kDelay] = std::clamp(dynamics[kDelay], 0.0, max_delay_samples);
   ceres::Problem problem;
   const LossShape shape{options.loss, options.loss_scale};
-  std::vector<const OutputErrorCost<N>*> costs;  // owned by `problem`
+  std::vector<const OutputErrorCost<Structure>*> costs;  // owned by `problem`
   for (std::size_t e = 0; e < experiments.size(); ++e) {
-    auto* cost = new OutputErrorCost<N>(experiments[e].u().data(), experiments[e].y().data(),
-                                        counts[e], experiments[e].Ts(), shape);
+    auto* cost = new OutputErrorCost<Structure>(
+        experiments[e].u().data(), experiments[e].y().data(), counts[e], experiments[e].Ts(), shape);
     costs.push_back(cost);
     double* block = refined.parameters.experiments[e].data();
     problem.AddResidualBlock(cost, nullptr, dynamics.data(), block);
     if (initial[e] != InitialCondition::kEstimate) {
-      block[0] = initial[e] == InitialCondition::kRest ? 0.0 : experiments[e].u().front();
-      problem.SetManifold(block, new ceres::SubsetManifold(2, {0}));
+      block[kLevel] = initial[e] == InitialCondition::kRest ? 0.0 : experiments[e].u().front();
+      problem.SetManifold(block, new ceres::SubsetManifold(kExperimentSize, {kLevel}));
     }
   }
-  problem.SetParameterLowerBound(dynamics.data(), N + 1, 0.0);
-  problem.SetParameterUpperBound(dynamics.data(), N + 1, max_delay_samples);
-  // Poles far beyond the Nyquist frequency are invisible in sampled data: an unneeded
-  // extra order drifts there along a flat valley, one slow iteration after another. Cap
-  // the coefficients at those of poles at ten times the Nyquist frequency.
+  problem.SetParameterLowerBound(dynamics.data(), kDelay, 0.0);
+  problem.SetParameterUpperBound(dynamics.data(), kDelay, max_delay_samples);
+  // The structure's bounds on its poles, for poles up to ten times the Nyquist frequency;
+  // a start outside them is moved onto them.
   const double w_max = kPoleLimitOverNyquist * std::numbers::pi / experiments.front().Ts();
-  for (int i = 0; i < N; ++i) {
-    double& p = dynamics[static_cast<std::size_t>(i) + 1];
-    if constexpr (N == 1) {
-      const double lower = -std::log(w_max);  // tau >= 1/w_max
-      p = std::max(p, lower);
-      problem.SetParameterLowerBound(dynamics.data(), 1, lower);
-    } else {
-      // a_(i+1) <= C(N, i+1) w_max^(i+1): the coefficient of N poles at w_max.
-      const double binomial = N == 2 ? (i == 0 ? 2.0 : 1.0) : (i == 2 ? 1.0 : 3.0);
-      const double upper = std::log(binomial) + (i + 1) * std::log(w_max);
-      p = std::min(p, upper);
-      problem.SetParameterUpperBound(dynamics.data(), i + 1, upper);
+  for (const structures::Bound& bound : Structure::Bounds(w_max)) {
+    double& p = dynamics[static_cast<std::size_t>(bound.index)];
+    if (std::isfinite(bound.lower)) {
+      p = std::max(p, bound.lower);
+      problem.SetParameterLowerBound(dynamics.data(), bound.index, bound.lower);
+    }
+    if (std::isfinite(bound.upper)) {
+      p = std::min(p, bound.upper);
+      problem.SetParameterUpperBound(dynamics.data(), bound.index, bound.upper);
     }
   }
 
@@ -457,25 +410,27 @@ Refined Refine(const std::vector<IoData>& experiments, const std::vector<std::si
   solver.function_tolerance = 1e-10;
   solver.parameter_tolerance = 1e-10;
   solver.gradient_tolerance = 1e-14;
+  // One thread per solve: the hypotheses run side by side instead (FitStructure).
   solver.num_threads = 1;
+  // Per solve, nothing printed: no progress lines, no per-iteration log.
   solver.logging_type = ceres::SILENT;
+  solver.minimizer_progress_to_stdout = false;
   ceres::Solve(solver, &problem, &refined.summary);
 
   refined.parameters.cost = 0.0;
   for (std::size_t e = 0; e < experiments.size(); ++e) {
-    refined.parameters.cost += SumSquares<N>(
+    refined.parameters.cost += SumSquares<Structure>(
         dynamics.data(), refined.parameters.experiments[e].data(), experiments[e], counts[e]);
   }
 
   if (!with_covariance) return refined;
 
   // The normal matrix of the solved problem, streamed sample by sample, then factored.
-  constexpr int P = DynamicsSize<N>();
-  const Eigen::Index columns = P + 2 * static_cast<Eigen::Index>(experiments.size());
+  const Eigen::Index columns = P + kExperimentSize * static_cast<Eigen::Index>(experiments.size());
   Eigen::MatrixXd normal = Eigen::MatrixXd::Zero(columns, columns);
   for (std::size_t e = 0; e < experiments.size(); ++e) {
     costs[e]->AccumulateNormalMatrix(dynamics.data(), refined.parameters.experiments[e].data(),
-                                     normal, P + 2 * static_cast<Eigen::Index>(e));
+                                     normal, P + kExperimentSize * static_cast<Eigen::Index>(e));
   }
   // R = Lambda^(1/2) V^T (symmetric eigendecomposition: defined for a singular matrix too,
   // which ceres::Covariance then reports as rank deficient).
@@ -486,11 +441,32 @@ Refined Refine(const std::vector<IoData>& experiments, const std::vector<std::si
   // single block keeps the arithmetic, and so the result, the same from run to run.
   std::vector<double> all(dynamics.begin(), dynamics.end());
   std::vector<int> fixed;
+  std::vector<Eigen::Index> free_columns;
+  for (Eigen::Index c = 0; c < P; ++c) free_columns.push_back(c);
   for (std::size_t e = 0; e < experiments.size(); ++e) {
     const auto& block = refined.parameters.experiments[e];
-    if (initial[e] != InitialCondition::kEstimate) fixed.push_back(static_cast<int>(all.size()));
+    const auto at = static_cast<Eigen::Index>(all.size());
+    for (int i = 0; i < kExperimentSize; ++i) {
+      const bool is_fixed = i == kLevel && initial[e] != InitialCondition::kEstimate;
+      if (is_fixed) {
+        fixed.push_back(static_cast<int>(at + i));
+      } else {
+        free_columns.push_back(at + i);
+      }
+    }
     all.insert(all.end(), block.begin(), block.end());
   }
+  refined.experiment_covariance.resize(experiments.size());
+  ceres::Covariance::Options covariance_options;
+  covariance_options.algorithm_type = ceres::DENSE_SVD;
+  covariance_options.num_threads = 1;
+  // Ceres' test in tangent space (the fixed levels' columns dropped), made here first; a
+  // matrix that passes it is never truncated (null_space_rank -1 only silences the test).
+  if (RankDeficient(root(Eigen::placeholders::all, free_columns),
+                    covariance_options.min_reciprocal_condition_number)) {
+    return refined;
+  }
+  covariance_options.null_space_rank = -1;
   ceres::Problem compact;
   compact.AddResidualBlock(
       new NormalEquationResidual(std::move(root), {static_cast<int>(all.size())}), nullptr,
@@ -499,11 +475,7 @@ Refined Refine(const std::vector<IoData>& experiments, const std::vector<std::si
     compact.SetManifold(all.data(), new ceres::SubsetManifold(static_cast<int>(all.size()), fixed));
   }
 
-  ceres::Covariance::Options covariance_options;
-  covariance_options.algorithm_type = ceres::DENSE_SVD;
-  covariance_options.num_threads = 1;
   ceres::Covariance covariance(covariance_options);
-  refined.experiment_covariance.resize(experiments.size());
   const std::vector<std::pair<const double*, const double*>> blocks = {{all.data(), all.data()}};
   if (covariance.Compute(blocks, &compact)) {
     Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> c(all.size(),
@@ -511,86 +483,41 @@ Refined Refine(const std::vector<IoData>& experiments, const std::vector<std::si
     covariance.GetCovarianceBlock(all.data(), all.data(), c.data());
     refined.dynamics_covariance = c.topLeftCorner(P, P);
     for (std::size_t e = 0; e < experiments.size(); ++e) {
-      const Eigen::Index at = P + 2 * static_cast<Eigen::Index>(e);
-      refined.experiment_covariance[e] = c.block<2, 2>(at, at);
+      const Eigen::Index at = P + kExperimentSize * static_cast<Eigen::Index>(e);
+      refined.experiment_covariance[e] = c.block<kExperimentSize, kExperimentSize>(at, at);
     }
   }
   return refined;
 }
 
-// Reported parameters (num/den form) and the Jacobian of the map from the internal ones.
-template <int N>
-std::vector<Parameter> Report(const std::vector<double>& dynamics, double Ts,
-                              const std::optional<Eigen::MatrixXd>& covariance, double variance) {
-  constexpr int P = DynamicsSize<N>();
-  const std::array<double, N> a = Denominator<double, N>(dynamics.data() + 1);
-  const double K = dynamics[0];
-  std::vector<Parameter> parameters;
-  Eigen::MatrixXd jacobian = Eigen::MatrixXd::Zero(N + 2, P);  // rows: reported
-  if constexpr (N == 1) {
-    const double tau = std::exp(dynamics[1]);
-    parameters = {{"K", K, {}}, {"tau", tau, {}}};
-    jacobian(0, 0) = 1.0;
-    jacobian(1, 1) = tau;
-  } else {
-    const double a0 = a[N - 1];
-    parameters.push_back({"b0", K * a0, {}});
-    // d b0 = a0 dK + K d a0
-    jacobian(0, 0) = a0;
-    const char* names[] = {"a2", "a1", "a0"};
-    for (int i = 0; i < N; ++i) parameters.push_back({names[3 - N + i], a[i], {}});
-    if constexpr (N == 2) {
-      jacobian(1, 1) = a[0];
-      jacobian(2, 2) = a[1];
-      jacobian(0, 2) = K * a[1];
-    } else {
-      const double e2 = a[1] - a[2] / a[0];  // e^p2
-      jacobian(1, 1) = a[0];                 // a2 = e^p1
-      jacobian(2, 1) = -a[2] / a[0];         // a1 = a0/a2 + e^p2
-      jacobian(2, 2) = e2;
-      jacobian(2, 3) = a[2] / a[0];
-      jacobian(3, 3) = a[2];  // a0 = e^p3
-      jacobian(0, 3) = K * a[2];
+// The reported parameters with their covariance (the structure's Jacobian carries the raw
+// covariance over: delta method) and standard deviations.
+template <typename Structure>
+void Report(const std::vector<double>& dynamics, double Ts,
+            const std::optional<Eigen::MatrixXd>& covariance, double variance, ProcessFit& fit) {
+  const structures::Reported reported = Structure::Report(dynamics.data(), Ts);
+  const auto count = static_cast<Eigen::Index>(reported.values.size());
+  for (Eigen::Index i = 0; i < count; ++i) {
+    fit.parameters.push_back({std::string(Structure::kNames[static_cast<std::size_t>(i)]),
+                              reported.values[static_cast<std::size_t>(i)],
+                              {}});
+  }
+  if (!covariance) return;
+  const Eigen::MatrixXd& jacobian = reported.jacobian;
+  const Eigen::MatrixXd matrix = jacobian * *covariance * jacobian.transpose() * variance;
+  for (Eigen::Index i = 0; i < count; ++i) {
+    const double v = matrix(i, i);
+    if (std::isfinite(v) && v >= 0.0) {
+      fit.parameters[static_cast<std::size_t>(i)].stddev = std::sqrt(v);
     }
   }
-  parameters.push_back({"delay_s", dynamics[N + 1] * Ts, {}});
-  jacobian(N + 1, N + 1) = Ts;
-  if (covariance) {
-    const Eigen::MatrixXd reported = jacobian * *covariance * jacobian.transpose() * variance;
-    for (int i = 0; i < N + 2; ++i) {
-      const double v = reported(i, i);
-      if (std::isfinite(v) && v >= 0.0) {
-        parameters[static_cast<std::size_t>(i)].stddev = std::sqrt(v);
-      }
+  if (!matrix.allFinite()) return;
+  fit.covariance.assign(static_cast<std::size_t>(count), {});
+  for (Eigen::Index i = 0; i < count; ++i) {
+    for (Eigen::Index j = 0; j < count; ++j) {
+      fit.covariance[static_cast<std::size_t>(i)].push_back(matrix(i, j));
     }
   }
-  return parameters;
-}
-
-template <int N>
-analysis::ProcessModel ModelOf(const std::vector<double>& dynamics, double Ts) {
-  const std::array<double, N> a = Denominator<double, N>(dynamics.data() + 1);
-  const double theta = dynamics[N + 1] * Ts;
-  if constexpr (N == 1) {
-    return analysis::ProcessModel::FirstOrder(dynamics[0], std::exp(dynamics[1]), theta);
-  }
-  if constexpr (N == 2) {
-    return analysis::ProcessModel::SecondOrder(dynamics[0] * a[1], a[0], a[1], theta);
-  }
-  if constexpr (N == 3) {
-    return analysis::ProcessModel::ThirdOrder(dynamics[0] * a[2], a[0], a[1], a[2], theta);
-  }
-}
-
-// A start seen as a fit of order N, to seed the order above from it.
-template <int N>
-ProcessFit AsFit(const Start& start, double Ts, InitialCondition initial) {
-  ProcessFit fit;
-  fit.model = ModelOf<N>(start.dynamics, Ts);
-  for (const auto& block : start.experiments) {
-    fit.experiments.push_back({block[1], block[0], {}, {}, initial});
-  }
-  return fit;
 }
 
 const char* InitialName(InitialCondition initial) {
@@ -607,17 +534,17 @@ const char* InitialName(InitialCondition initial) {
 
 // Implausible estimated start: the slowest time constant longer than the record, or a
 // pre-record level far outside the recorded input range.
-template <int N>
+template <typename Structure>
 std::string Implausibility(const Refined& refined, const Refined* fixed,
                            const std::vector<IoData>& experiments) {
   const analysis::ProcessModel model =
-      ModelOf<N>(refined.parameters.dynamics, experiments.front().Ts());
-  // dynamics[0] is the static gain K in every order.
-  if (fixed != nullptr && refined.parameters.dynamics[0] * fixed->parameters.dynamics[0] < 0.0) {
+      Structure::Model(refined.parameters.dynamics.data(), experiments.front().Ts());
+  const double K = refined.parameters.dynamics[Structure::kGain];
+  if (fixed != nullptr && K * fixed->parameters.dynamics[Structure::kGain] < 0.0) {
     return fmt::format(
         "the estimated level needs a static gain of {:.3g}, of the opposite sign "
         "to the {:.3g} of the fixed hypothesis",
-        refined.parameters.dynamics[0], fixed->parameters.dynamics[0]);
+        K, fixed->parameters.dynamics[Structure::kGain]);
   }
   double slowest = 0.0;
   for (const auto& pole : model.ToTransferFunction().Poles()) {
@@ -630,7 +557,7 @@ std::string Implausibility(const Refined& refined, const Refined* fixed,
   for (std::size_t e = 0; e < experiments.size(); ++e) {
     const auto [lo, hi] = std::minmax_element(experiments[e].u().begin(), experiments[e].u().end());
     const double range = *hi - *lo;
-    const double level = refined.parameters.experiments[e][0];
+    const double level = refined.parameters.experiments[e][kLevel];
     if (level < *lo - range || level > *hi + range) {
       return fmt::format("the estimated pre-record level {:.3g} lies far outside the input range",
                          level);
@@ -639,21 +566,44 @@ std::string Implausibility(const Refined& refined, const Refined* fixed,
   return {};
 }
 
-template <int N>
-ProcessFit FitOrder(const std::vector<IoData>& experiments, const ProcessFitOptions& options) {
+FitTermination TerminationOf(ceres::TerminationType type) {
+  switch (type) {
+    case ceres::CONVERGENCE:
+    case ceres::USER_SUCCESS:
+      return FitTermination::kConvergence;
+    case ceres::NO_CONVERGENCE:
+      return FitTermination::kNoConvergence;
+    case ceres::FAILURE:
+    case ceres::USER_FAILURE:
+      return FitTermination::kFailure;
+  }
+  return FitTermination::kFailure;
+}
+
+ProcessFit NoStart() {
+  ProcessFit fit;
+  fit.termination = FitTermination::kNoStart;
+  fit.message = "the deadtime scan found no usable start";
+  return fit;
+}
+
+template <typename Structure>
+ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFitOptions& options,
+                        const FitRequest& request) {
+  constexpr int P = Structure::kSize;
   const double Ts = experiments.front().Ts();
   std::vector<std::size_t> counts;
   std::size_t shortest = std::numeric_limits<std::size_t>::max();
   for (const IoData& data : experiments) {
     const std::size_t count =
-        std::min(options.estimation_samples.value_or(data.size()), data.size());
+        std::min(request.estimation_samples.value_or(data.size()), data.size());
     counts.push_back(count);
     shortest = std::min(shortest, count);
   }
   const double max_delay_s =
       options.max_delay_s.value_or(kDefaultDelayFraction * static_cast<double>(shortest) * Ts);
   const double max_delay_samples = max_delay_s / Ts;
-  if (static_cast<double>(shortest) < max_delay_samples + 10.0 * (N + 2)) {
+  if (static_cast<double>(shortest) < max_delay_samples + 10.0 * P) {
     throw InvalidInput(
         fmt::format("the estimation record ({} samples) is too short for a deadtime scan up to "
                     "{:.4g} s ({:.4g} "
@@ -666,10 +616,11 @@ ProcessFit FitOrder(const std::vector<IoData>& experiments, const ProcessFitOpti
       static_cast<std::size_t>(std::max<double>(kCoarseSamples, 4.0 * max_delay_samples));
   for (std::size_t e = 0; e < counts.size(); ++e) coarse[e] = std::min(counts[e], coarse_length);
 
+  const ProcessFit* seed = request.seed;
   // Hypotheses for the initial condition: the one asked for; with kEstimate also the two
   // fixed ones, to fall back on when the estimate is implausible.
   std::vector<InitialCondition> hypotheses = {options.initial};
-  if (options.initial == InitialCondition::kEstimate && options.seed == nullptr) {
+  if (options.initial == InitialCondition::kEstimate && seed == nullptr) {
     hypotheses = {InitialCondition::kEstimate, InitialCondition::kRest, InitialCondition::kSteady};
   }
 
@@ -686,28 +637,21 @@ ProcessFit FitOrder(const std::vector<IoData>& experiments, const ProcessFitOpti
     const InitialCondition hypothesis = hypotheses[index];
     std::vector<InitialCondition> initial(experiments.size(), hypothesis);
     std::vector<Start> starts;
-    if (options.seed != nullptr) {
+    if (seed != nullptr) {
       for (std::size_t e = 0; e < experiments.size(); ++e) {
-        initial[e] = options.seed->experiments[e].initial;
+        initial[e] = seed->experiments[e].initial;
       }
-      if constexpr (N > 1) starts = StartsFromLowerOrder<N>(*options.seed, Ts);
+      if constexpr (!std::is_void_v<typename Structure::Lower>) {
+        starts = StartsFromLower<Structure>(*seed->model, Blocks(*seed), Ts);
+      }
     }
     if (starts.empty()) {
       starts = ScanDelays(experiments, coarse, static_cast<int>(std::floor(max_delay_samples)),
                           hypothesis);
-      if constexpr (N > 1) {
-        // Lift the order-1 starts: an extra pole five times faster.
+      if constexpr (!std::is_void_v<typename Structure::Lower>) {
         std::vector<Start> lifted;
         for (const Start& s : starts) {
-          const ProcessFit first = AsFit<1>(s, Ts, hypothesis);
-          for (const Start& second : StartsFromLowerOrder<2>(first, Ts)) {
-            if constexpr (N == 2) {
-              lifted.push_back(second);
-            } else {
-              lifted.push_back(
-                  StartsFromLowerOrder<3>(AsFit<2>(second, Ts, hypothesis), Ts).front());
-            }
-          }
+          for (Start& l : LiftScanStart<Structure>(s, Ts)) lifted.push_back(std::move(l));
         }
         starts = std::move(lifted);
       }
@@ -718,56 +662,58 @@ ProcessFit FitOrder(const std::vector<IoData>& experiments, const ProcessFitOpti
     best.refined.parameters.cost = std::numeric_limits<double>::infinity();
     best.initial = initial;
     for (Start& start : starts) {
-      Refined refined = Refine<N>(experiments, coarse, std::move(start), initial, options,
-                                  max_delay_samples, /*with_covariance=*/false);
+      Refined refined = Refine<Structure>(experiments, coarse, std::move(start), initial, options,
+                                          max_delay_samples, /*with_covariance=*/false);
       best.iterations += static_cast<int>(refined.summary.iterations.size());
       if (refined.parameters.cost < best.refined.parameters.cost) best.refined = std::move(refined);
     }
     outcomes[index] = std::move(best);
   };
   {
+    // Worker t solves hypotheses t, t + threads, ...; the calling thread is worker 0.
+    const std::size_t threads =
+        std::min(hypotheses.size(), static_cast<std::size_t>(options.num_threads));
+    auto work = [&](std::size_t worker) {
+      for (std::size_t i = worker; i < hypotheses.size(); i += threads) solve_hypothesis(i);
+    };
     std::vector<std::jthread> workers;
-    for (std::size_t i = 1; i < hypotheses.size(); ++i) workers.emplace_back(solve_hypothesis, i);
-    solve_hypothesis(0);
+    for (std::size_t t = 1; t < threads; ++t) workers.emplace_back(work, t);
+    work(0);
   }
 
-  ProcessFit fit;
   if (std::none_of(outcomes.begin(), outcomes.end(), [](const Outcome& o) { return o.valid; })) {
-    fit.converged = false;
-    fit.termination = "NO_START";
-    fit.message = "the deadtime scan found no usable start";
-    return fit;
+    return NoStart();
   }
   std::size_t chosen = 0;
   const auto cost = [&](std::size_t i) {
     return outcomes[i].valid ? outcomes[i].refined.parameters.cost
                              : std::numeric_limits<double>::infinity();
   };
+  std::string initial_condition_note;
   if (hypotheses.size() > 1) {
     // Slots: estimate, rest, steady. The estimate wins unless implausible (or absent);
     // otherwise the better fixed hypothesis.
     const std::size_t fixed = cost(2) < cost(1) ? 2 : 1;
     const Refined* fixed_fit = outcomes[fixed].valid ? &outcomes[fixed].refined : nullptr;
-    const std::string why = outcomes[0].valid
-                                ? Implausibility<N>(outcomes[0].refined, fixed_fit, experiments)
-                                : std::string("the scan found no start for it");
+    const std::string why =
+        outcomes[0].valid ? Implausibility<Structure>(outcomes[0].refined, fixed_fit, experiments)
+                          : std::string("the scan found no start for it");
     if (why.empty()) {
-      fit.initial_condition_note =
+      initial_condition_note =
           fmt::format("initial condition estimated (SSR {:.4g}; rest {:.4g}, steady {:.4g})",
                       cost(0), cost(1), cost(2));
     } else {
       chosen = fixed;
-      fit.initial_condition_note =
+      initial_condition_note =
           fmt::format("initial condition '{}' used: {}", InitialName(hypotheses[fixed]), why);
     }
   } else {
-    fit.initial_condition_note =
+    initial_condition_note =
         fmt::format("initial condition '{}'", InitialName(outcomes[0].initial.front()));
   }
   if (!outcomes[chosen].valid) {
-    fit.converged = false;
-    fit.termination = "NO_START";
-    fit.message = "the deadtime scan found no usable start";
+    ProcessFit fit = NoStart();
+    fit.initial_condition_note = std::move(initial_condition_note);
     return fit;
   }
   Outcome& outcome = outcomes[chosen];
@@ -782,48 +728,52 @@ ProcessFit FitOrder(const std::vector<IoData>& experiments, const ProcessFitOpti
       whole = whole && stage[e] == counts[e];
     }
     if (whole) break;
-    Refined step = Refine<N>(experiments, stage, parameters, outcome.initial, options,
-                             max_delay_samples, /*with_covariance=*/false);
+    Refined step = Refine<Structure>(experiments, stage, parameters, outcome.initial, options,
+                                     max_delay_samples, /*with_covariance=*/false);
     outcome.iterations += static_cast<int>(step.summary.iterations.size());
     parameters = std::move(step.parameters);
   }
-  const Refined refined = Refine<N>(experiments, counts, std::move(parameters), outcome.initial,
-                                    options, max_delay_samples, /*with_covariance=*/true);
+  const Refined refined =
+      Refine<Structure>(experiments, counts, std::move(parameters), outcome.initial, options,
+                        max_delay_samples, /*with_covariance=*/true);
   outcome.iterations += static_cast<int>(refined.summary.iterations.size());
   const std::vector<double>& dynamics = refined.parameters.dynamics;
 
-  fit.model = ModelOf<N>(dynamics, Ts);
+  ProcessFit fit;
+  fit.initial_condition_note = std::move(initial_condition_note);
+  const ceres::Solver::Summary& summary = refined.summary;
+  fit.termination = TerminationOf(summary.termination_type);
+  fit.message = summary.message;
+  fit.iterations = 0;
+  for (const Outcome& o : outcomes) fit.iterations += o.iterations;
+  fit.final_cost = summary.final_cost;
   fit.estimation_samples = std::accumulate(counts.begin(), counts.end(), std::size_t{0});
-  int free_parameters = N + 2;
+  int free_parameters = P;
   for (const InitialCondition c : outcome.initial) {
     free_parameters += c == InitialCondition::kEstimate ? 2 : 1;
   }
   fit.free_parameters = free_parameters;
   fit.sum_squared_residuals = refined.parameters.cost;
+  if (!fit.IsSolutionUsable()) return fit;  // a failed solve: no model
+
+  fit.model = Structure::Model(dynamics.data(), Ts);
   const double dof = static_cast<double>(fit.estimation_samples) - free_parameters;
   const double variance = dof > 0 ? fit.sum_squared_residuals / dof : 0.0;
-  fit.parameters = Report<N>(dynamics, Ts, refined.dynamics_covariance, variance);
+  Report<Structure>(dynamics, Ts, refined.dynamics_covariance, variance, fit);
   for (std::size_t e = 0; e < experiments.size(); ++e) {
     ExperimentFit experiment;
-    experiment.initial_input_level = refined.parameters.experiments[e][0];
-    experiment.output_offset = refined.parameters.experiments[e][1];
+    experiment.initial_input_level = refined.parameters.experiments[e][kLevel];
+    experiment.output_offset = refined.parameters.experiments[e][kOffset];
     experiment.initial = outcome.initial[e];
     if (refined.experiment_covariance[e]) {
       const Eigen::Matrix2d c = *refined.experiment_covariance[e] * variance;
-      if (c(1, 1) >= 0) experiment.output_offset_stddev = std::sqrt(c(1, 1));
-      if (outcome.initial[e] == InitialCondition::kEstimate && c(0, 0) >= 0) {
-        experiment.initial_input_level_stddev = std::sqrt(c(0, 0));
+      if (c(kOffset, kOffset) >= 0) experiment.output_offset_stddev = std::sqrt(c(kOffset, kOffset));
+      if (outcome.initial[e] == InitialCondition::kEstimate && c(kLevel, kLevel) >= 0) {
+        experiment.initial_input_level_stddev = std::sqrt(c(kLevel, kLevel));
       }
     }
     fit.experiments.push_back(experiment);
   }
-  const ceres::Solver::Summary& summary = refined.summary;
-  fit.converged = summary.termination_type == ceres::CONVERGENCE;
-  fit.termination = ceres::TerminationTypeToString(summary.termination_type);
-  fit.message = summary.message;
-  fit.iterations = 0;
-  for (const Outcome& o : outcomes) fit.iterations += o.iterations;
-  fit.final_cost = summary.final_cost;
   return fit;
 }
 
@@ -834,7 +784,9 @@ bool ProcessFitOptions::IsValid(std::string* why) const {
     if (why != nullptr) *why = std::move(message);
     return false;
   };
-  if (order < 1 || order > 3) return fail(fmt::format("order {} is not 1, 2 or 3", order));
+  if (!structures::IsKnownOrder(order)) {
+    return fail(fmt::format("order {} is not 1, 2 or 3", order));
+  }
   if (max_delay_s && !(std::isfinite(*max_delay_s) && *max_delay_s >= 0.0)) {
     return fail(fmt::format("max delay {} s is not finite and >= 0", *max_delay_s));
   }
@@ -842,34 +794,51 @@ bool ProcessFitOptions::IsValid(std::string* why) const {
     return fail(fmt::format("robust loss scale {} is not positive", loss_scale));
   }
   if (max_iterations < 1) return fail(fmt::format("max iterations {} is below 1", max_iterations));
-  if (estimation_samples && *estimation_samples < IoData::kMinSamples) {
-    return fail(fmt::format("estimation samples {} are fewer than {}", *estimation_samples,
-                            IoData::kMinSamples));
-  }
-  if (seed != nullptr && seed->model.order() + 1 != order) {
-    return fail(fmt::format("a seed of order {} cannot start a fit of order {}",
-                            seed->model.order(), order));
-  }
+  if (num_threads < 1) return fail(fmt::format("num_threads {} is below 1", num_threads));
   return true;
 }
 
+std::string_view ToString(FitTermination termination) {
+  switch (termination) {
+    case FitTermination::kConvergence:
+      return "CONVERGENCE";
+    case FitTermination::kNoConvergence:
+      return "NO_CONVERGENCE";
+    case FitTermination::kFailure:
+      return "FAILURE";
+    case FitTermination::kNoStart:
+      return "NO_START";
+  }
+  return "FAILURE";
+}
+
+bool ProcessFit::IsSolutionUsable() const {
+  return termination == FitTermination::kConvergence ||
+         termination == FitTermination::kNoConvergence;
+}
+
 std::string ProcessFit::BriefReport() const {
+  if (!model) return fmt::format("no model: {}: {}", ToString(termination), message);
   return fmt::format("order {}: {} after {} iterations, SSR {:.6g} over {} samples; {}",
-                     model.order(), termination, iterations, sum_squared_residuals,
+                     model->order(), ToString(termination), iterations, sum_squared_residuals,
                      estimation_samples, initial_condition_note);
 }
 
 ProcessFit FitProcessModel(const std::vector<IoData>& experiments,
-                           const ProcessFitOptions& options) {
-  // Library code never prints: keep Ceres' glog warnings (e.g. a rank-deficient covariance,
-  // which is reported here as absent standard deviations) off the user's terminal.
-  static const bool silenced = [] {
-    FLAGS_minloglevel = google::GLOG_FATAL;
-    return true;
-  }();
-  (void)silenced;
+                           const ProcessFitOptions& options, const FitRequest& request) {
   ThrowIfInvalid(options);
   if (experiments.empty()) throw InvalidInput("no experiments to fit");
+  if (request.estimation_samples && *request.estimation_samples < IoData::kMinSamples) {
+    throw InvalidInput(fmt::format("estimation samples {} are fewer than {}",
+                                   *request.estimation_samples, IoData::kMinSamples));
+  }
+  if (const ProcessFit* seed = request.seed; seed != nullptr) {
+    if (!seed->model) throw InvalidInput("the seed fit has no model");
+    if (seed->model->order() + 1 != options.order) {
+      throw InvalidInput(fmt::format("a seed of order {} cannot start a fit of order {}",
+                                     seed->model->order(), options.order));
+    }
+  }
   for (std::size_t e = 0; e < experiments.size(); ++e) {
     const IoData& data = experiments[e];
     if (std::abs(data.Ts() - experiments.front().Ts()) > 1e-9 * experiments.front().Ts()) {
@@ -882,26 +851,24 @@ ProcessFit FitProcessModel(const std::vector<IoData>& experiments,
       throw InvalidInput(fmt::format(
           "experiment {}: the input never changes ({}): nothing to identify", e + 1, *lo));
     }
-    if (options.seed != nullptr && options.seed->experiments.size() != experiments.size()) {
+    if (request.seed != nullptr && request.seed->experiments.size() != experiments.size()) {
       throw InvalidInput("the seed fit has a different number of experiments");
     }
   }
-  switch (options.order) {
-    case 1:
-      return FitOrder<1>(experiments, options);
-    case 2:
-      return FitOrder<2>(experiments, options);
-    default:
-      return FitOrder<3>(experiments, options);
-  }
+  return structures::WithStructure<ProcessFit>(options.order, [&](auto structure) {
+    return FitStructure<decltype(structure)>(experiments, options, request);
+  });
 }
 
 std::vector<double> SimulateFit(const ProcessFit& fit, std::size_t experiment, const IoData& data) {
+  if (!fit.model) {
+    throw InvalidInput(fmt::format("the fit has no model to simulate ({})", ToString(fit.termination)));
+  }
   if (experiment >= fit.experiments.size()) {
     throw InvalidInput(fmt::format("experiment {} is not in the fit ({} experiments)",
                                    experiment + 1, fit.experiments.size()));
   }
-  const analysis::SampledPlant plant(fit.model.ToTransferFunction(), data.Ts());
+  const analysis::SampledPlant plant(fit.model->ToTransferFunction(), data.Ts());
   const ExperimentFit& e = fit.experiments[experiment];
   analysis::InitialState start;
   start.u_before = e.initial_input_level;

@@ -10,6 +10,7 @@
 #include <random>
 #include <vector>
 
+#include "identune/analysis/error.h"
 #include "identune/ident/io_data.h"
 
 namespace identune::ident {
@@ -149,6 +150,31 @@ TEST(Summarize, WarnsWhenTheOutputIsSaturatedAtItsMinimum) {
   for (double& y : e.y) y = std::max(y, limit);
   const DataSummary summary = Summarize(ToIoData(std::move(e), Ts));
   EXPECT_THAT(summary.warnings, Contains(HasSubstr("sits exactly at its minimum")));
+}
+
+TEST(ThrowIfUnidentifiable, RefusesAnOutputAtItsLimitInMostSamples) {
+  // Clipped at its median, a step response sits at the limit in about half its samples;
+  // at the 30th percentile in about 70 %: refused above kMaxSaturatedShare (50 %).
+  const double Ts = 0.001;
+  for (const auto& [percent, refused] : {std::pair{50, false}, std::pair{30, true}}) {
+    Experiment e = SimulateFirstOrder(0.05, Ts, 5000, 200);
+    std::vector<double> sorted = e.y;
+    std::sort(sorted.begin(), sorted.end());
+    const double limit = sorted[sorted.size() * static_cast<std::size_t>(percent) / 100 + 1];
+    for (double& y : e.y) y = std::min(y, limit);
+    const DataSummary summary = Summarize(ToIoData(std::move(e), Ts));
+    if (refused) {
+      EXPECT_GT(summary.saturated_share, 0.6);
+      EXPECT_THAT([&] { ThrowIfUnidentifiable(summary); },
+                  ::testing::ThrowsMessage<InvalidInput>(AllOf(
+                      HasSubstr(fmt::format("sits at its limit in {:.0f} % of the samples",
+                                            100.0 * summary.saturated_share)),
+                      HasSubstr("cannot be identified"))));
+    } else {
+      EXPECT_LE(summary.saturated_share, 0.5);
+      EXPECT_NO_THROW(ThrowIfUnidentifiable(summary));
+    }
+  }
 }
 
 TEST(Summarize, DoesNotWarnAboutSaturationBelowFivePercentOfSamples) {

@@ -26,7 +26,7 @@ TEST(FitAndCompare, SelectsSecondOrderForThePaperPlantAndMatchesTheTrueModelsVal
   const IoData data = Record(truth, 0.001, 10.0, 0.02, 1);
   const Comparison c = FitAndCompare({data}, {});
   ASSERT_EQ(c.models.size(), 3u);
-  EXPECT_EQ(c.models[c.selected_index].fit.model.order(), 2) << c.reason;
+  EXPECT_EQ(c.models[c.selected_index].fit.model->order(), 2) << c.reason;
   EXPECT_EQ(c.estimation_samples, 7001u);
   EXPECT_EQ(c.validation_samples, 3000u);
   // The true model's validation fit on the same tail (it starts at rest, as the data).
@@ -41,14 +41,14 @@ TEST(FitAndCompare, SelectsSecondOrderForThePaperPlantAndMatchesTheTrueModelsVal
 TEST(FitAndCompare, SelectsFirstOrderForAFirstOrderPlant) {
   const TransferFunction truth({3.0}, {0.05, 1.0}, 0.012);
   const Comparison c = FitAndCompare({Record(truth, 0.001, 10.0, 0.02, 2)}, {});
-  EXPECT_EQ(c.models[c.selected_index].fit.model.order(), 1) << c.reason;
+  EXPECT_EQ(c.models[c.selected_index].fit.model->order(), 1) << c.reason;
 }
 
 TEST(FitAndCompare, SelectsThirdOrderForAThirdOrderPlant) {
   // (s + 20)^3 with a gain of 2 and 10 ms deadtime.
   const TransferFunction truth({16000}, {1, 60, 1200, 8000}, 0.01);
   const Comparison c = FitAndCompare({Record(truth, 0.001, 10.0, 0.005, 3)}, {});
-  EXPECT_EQ(c.models[c.selected_index].fit.model.order(), 3) << c.reason;
+  EXPECT_EQ(c.models[c.selected_index].fit.model->order(), 3) << c.reason;
 }
 
 TEST(FitAndCompare, ScoresExplicitValidationExperiments) {

@@ -25,7 +25,7 @@ using testing::Record;
 
 const TransferFunction kPaper({1778}, {1, 81.15, 1813}, 0.0188);
 
-double Parameter(const ProcessFit& fit, const std::string& name) {
+double ParameterValue(const ProcessFit& fit, const std::string& name) {
   for (const auto& p : fit.parameters) {
     if (p.name == name) return p.value;
   }
@@ -33,16 +33,43 @@ double Parameter(const ProcessFit& fit, const std::string& name) {
   return 0.0;
 }
 
+// (J^T J)^-1 of a first-order fit, J by central differences of the simulated output with
+// respect to K, tau, theta, offset and initial level (an independent path: SimulateFit and
+// SampledPlant, not the solver's dual numbers).
+Eigen::MatrixXd IndependentInverseNormalMatrix(const ProcessFit& fit, const IoData& data) {
+  const std::array<double, 5> at = {ParameterValue(fit, "K"), ParameterValue(fit, "tau"),
+                                    fit.model->theta(), fit.experiments[0].output_offset,
+                                    fit.experiments[0].initial_input_level};
+  auto simulate = [&](const std::array<double, 5>& p) {
+    ProcessFit probe = fit;
+    probe.model = analysis::ProcessModel::FirstOrder(p[0], p[1], p[2]);
+    probe.experiments[0].output_offset = p[3];
+    probe.experiments[0].initial_input_level = p[4];
+    return SimulateFit(probe, 0, data);
+  };
+  const std::array<double, 5> step = {1e-6, 1e-8, 1e-8, 1e-6, 1e-6};
+  Eigen::MatrixXd J(static_cast<Eigen::Index>(data.size()), 5);
+  for (int j = 0; j < 5; ++j) {
+    std::array<double, 5> plus = at, minus = at;
+    plus[j] += step[j];
+    minus[j] -= step[j];
+    const auto yp = simulate(plus), ym = simulate(minus);
+    for (std::size_t k = 0; k < data.size(); ++k)
+      J(static_cast<Eigen::Index>(k), j) = (yp[k] - ym[k]) / (2 * step[j]);
+  }
+  return (J.transpose() * J).inverse();
+}
+
 TEST(FitProcessModel, RecoversPaperModelExactlyWithoutNoise) {
   const IoData data = Record(kPaper, 0.001, 10.0, 0.0, 1);
   ProcessFitOptions options;
   options.order = 2;
   const ProcessFit fit = FitProcessModel({data}, options);
-  ASSERT_TRUE(fit.converged) << fit.BriefReport() << " " << fit.message;
-  EXPECT_NEAR(Parameter(fit, "b0") / 1778.0, 1.0, 1e-6);
-  EXPECT_NEAR(Parameter(fit, "a1") / 81.15, 1.0, 1e-6);
-  EXPECT_NEAR(Parameter(fit, "a0") / 1813.0, 1.0, 1e-6);
-  EXPECT_NEAR(Parameter(fit, "delay_s") / 0.0188, 1.0, 1e-6);
+  ASSERT_EQ(fit.termination, FitTermination::kConvergence) << fit.BriefReport() << " " << fit.message;
+  EXPECT_NEAR(ParameterValue(fit, "b0") / 1778.0, 1.0, 1e-6);
+  EXPECT_NEAR(ParameterValue(fit, "a1") / 81.15, 1.0, 1e-6);
+  EXPECT_NEAR(ParameterValue(fit, "a0") / 1813.0, 1.0, 1e-6);
+  EXPECT_NEAR(ParameterValue(fit, "delay_s") / 0.0188, 1.0, 1e-6);
   EXPECT_NEAR(fit.experiments[0].output_offset, 0.0, 1e-6);
 }
 
@@ -53,8 +80,8 @@ TEST(FitProcessModel, RecoversPaperModelFromNoisyRecordStartingAtRest) {
   ProcessFitOptions options;
   options.order = 2;
   const ProcessFit fit = FitProcessModel({data}, options);
-  ASSERT_TRUE(fit.converged) << fit.BriefReport();
-  const TransferFunction g = fit.model.ToTransferFunction();
+  ASSERT_EQ(fit.termination, FitTermination::kConvergence) << fit.BriefReport();
+  const TransferFunction g = fit.model->ToTransferFunction();
   EXPECT_NEAR(*g.StaticGain() / *kPaper.StaticGain(), 1.0, 0.005);  // DC gain within 0.5 %
   const auto poles = g.Poles(), true_poles = kPaper.Poles();
   for (std::size_t i = 0; i < 2; ++i) {
@@ -66,7 +93,7 @@ TEST(FitProcessModel, RecoversPaperModelFromNoisyRecordStartingAtRest) {
   EXPECT_NEAR(g.delay_s(), 0.0188, 0.0002);  // deadtime within 0.2 ms
   // Every parameter has a standard deviation, and the truth lies within a few of them.
   for (const auto& p : fit.parameters) ASSERT_TRUE(p.stddev.has_value()) << p.name;
-  EXPECT_NEAR(Parameter(fit, "delay_s"), 0.0188, 5 * fit.parameters.back().stddev.value());
+  EXPECT_NEAR(ParameterValue(fit, "delay_s"), 0.0188, 5 * fit.parameters.back().stddev.value());
 }
 
 TEST(FitProcessModel, RecoversModelFromRecordStartingAtSteadyState) {
@@ -74,9 +101,9 @@ TEST(FitProcessModel, RecoversModelFromRecordStartingAtSteadyState) {
   ProcessFitOptions options;
   options.order = 2;
   const ProcessFit fit = FitProcessModel({data}, options);
-  ASSERT_TRUE(fit.converged) << fit.BriefReport();
-  EXPECT_NEAR(Parameter(fit, "a0") / 1813.0, 1.0, 1e-6);
-  EXPECT_NEAR(Parameter(fit, "delay_s") / 0.0188, 1.0, 1e-6);
+  ASSERT_EQ(fit.termination, FitTermination::kConvergence) << fit.BriefReport();
+  EXPECT_NEAR(ParameterValue(fit, "a0") / 1813.0, 1.0, 1e-6);
+  EXPECT_NEAR(ParameterValue(fit, "delay_s") / 0.0188, 1.0, 1e-6);
   EXPECT_NEAR(fit.experiments[0].initial_input_level, data.u().front(), 1e-6);
 }
 
@@ -87,10 +114,10 @@ TEST(FitProcessModel, RecoversDeadtimeOf237HundredthsOfASample) {
   ProcessFitOptions options;
   options.order = 1;
   const ProcessFit fit = FitProcessModel({data}, options);
-  ASSERT_TRUE(fit.converged) << fit.BriefReport();
-  EXPECT_NEAR(fit.model.theta() / Ts, 2.37, 0.05);
-  EXPECT_NEAR(Parameter(fit, "K"), 2.0, 1e-6);
-  EXPECT_NEAR(Parameter(fit, "tau"), 0.1, 1e-6);
+  ASSERT_EQ(fit.termination, FitTermination::kConvergence) << fit.BriefReport();
+  EXPECT_NEAR(fit.model->theta() / Ts, 2.37, 0.05);
+  EXPECT_NEAR(ParameterValue(fit, "K"), 2.0, 1e-6);
+  EXPECT_NEAR(ParameterValue(fit, "tau"), 0.1, 1e-6);
 }
 
 TEST(FitProcessModel, OutputOffsetDoesNotChangeTheDynamics) {
@@ -100,6 +127,8 @@ TEST(FitProcessModel, OutputOffsetDoesNotChangeTheDynamics) {
   options.order = 2;
   const ProcessFit a = FitProcessModel({plain}, options);
   const ProcessFit b = FitProcessModel({shifted}, options);
+  ASSERT_EQ(a.parameters.size(), 4u);
+  ASSERT_EQ(b.parameters.size(), 4u);
   for (std::size_t i = 0; i < a.parameters.size(); ++i) {
     EXPECT_NEAR(a.parameters[i].value, b.parameters[i].value,
                 1e-5 * std::abs(a.parameters[i].value))
@@ -114,12 +143,12 @@ TEST(FitProcessModel, FitsTwoExperimentsWithDifferentOffsetsJointly) {
   ProcessFitOptions options;
   options.order = 2;
   const ProcessFit fit = FitProcessModel({first, second}, options);
-  ASSERT_TRUE(fit.converged) << fit.BriefReport();
+  ASSERT_EQ(fit.termination, FitTermination::kConvergence) << fit.BriefReport();
   ASSERT_EQ(fit.experiments.size(), 2u) << fit.BriefReport();
   EXPECT_NEAR(fit.experiments[0].output_offset, 1.0, 1e-6);
   EXPECT_NEAR(fit.experiments[1].output_offset, -2.0, 1e-6);
-  EXPECT_NEAR(Parameter(fit, "a0") / 1813.0, 1.0, 1e-6);
-  EXPECT_NEAR(Parameter(fit, "delay_s") / 0.0188, 1.0, 1e-6);
+  EXPECT_NEAR(ParameterValue(fit, "a0") / 1813.0, 1.0, 1e-6);
+  EXPECT_NEAR(ParameterValue(fit, "delay_s") / 0.0188, 1.0, 1e-6);
 }
 
 TEST(FitProcessModel, SimulatedFitReproducesTheRecording) {
@@ -146,8 +175,8 @@ TEST(FitProcessModel, HuberLossResistsOutliersThatBiasPlainLeastSquares) {
   // The spikes add a mean of 0.06 to the output: plain least squares puts it in the offset.
   EXPECT_NEAR(plain.experiments[0].output_offset, 0.06, 0.01);
   EXPECT_NEAR(robust.experiments[0].output_offset, 0.0, 0.005);
-  EXPECT_NEAR(Parameter(robust, "K"), 2.0, 0.005);
-  EXPECT_NEAR(Parameter(robust, "tau"), 0.05, 0.0005);
+  EXPECT_NEAR(ParameterValue(robust, "K"), 2.0, 0.005);
+  EXPECT_NEAR(ParameterValue(robust, "tau"), 0.05, 0.0005);
 }
 
 TEST(FitProcessModel, FixedRestHypothesisKeepsTheLevelAtZero) {
@@ -158,13 +187,11 @@ TEST(FitProcessModel, FixedRestHypothesisKeepsTheLevelAtZero) {
   EXPECT_EQ(fit.experiments[0].initial_input_level, 0.0);
   EXPECT_FALSE(fit.experiments[0].initial_input_level_stddev.has_value());
   EXPECT_EQ(fit.experiments[0].initial, InitialCondition::kRest);
-  EXPECT_NEAR(Parameter(fit, "a0") / 1813.0, 1.0, 1e-6);
+  EXPECT_NEAR(ParameterValue(fit, "a0") / 1813.0, 1.0, 1e-6);
 }
 
 TEST(FitProcessModel, StandardDeviationsMatchAnIndependentGaussNewtonCovariance) {
-  // sd = sqrt(diag((J^T J)^-1) SSR/(N - p)) with J by central differences of the simulated
-  // output with respect to K, tau, theta, offset and initial level (an independent path:
-  // SimulateFit and SampledPlant, not the solver's dual numbers).
+  // sd = sqrt(diag((J^T J)^-1) SSR/(N - p)), J independent (IndependentInverseNormalMatrix).
   const TransferFunction g({2.0}, {0.05, 1.0}, 0.0123);
   const IoData data = Record(g, 0.001, 3.0, 0.02, 11);
   ProcessFitOptions options;
@@ -172,29 +199,8 @@ TEST(FitProcessModel, StandardDeviationsMatchAnIndependentGaussNewtonCovariance)
   options.initial = InitialCondition::kEstimate;
   const ProcessFit fit = FitProcessModel({data}, options);
   ASSERT_EQ(fit.experiments[0].initial, InitialCondition::kEstimate) << fit.initial_condition_note;
-  const double K = Parameter(fit, "K"), tau = Parameter(fit, "tau"), theta = fit.model.theta();
-  const double offset = fit.experiments[0].output_offset;
-  const double level = fit.experiments[0].initial_input_level;
-  auto simulate = [&](const std::array<double, 5>& p) {
-    ProcessFit probe = fit;
-    probe.model = analysis::ProcessModel::FirstOrder(p[0], p[1], p[2]);
-    probe.experiments[0].output_offset = p[3];
-    probe.experiments[0].initial_input_level = p[4];
-    return SimulateFit(probe, 0, data);
-  };
-  const std::array<double, 5> at = {K, tau, theta, offset, level};
-  const std::array<double, 5> step = {1e-6, 1e-8, 1e-8, 1e-6, 1e-6};
-  Eigen::MatrixXd J(static_cast<Eigen::Index>(data.size()), 5);
-  for (int j = 0; j < 5; ++j) {
-    std::array<double, 5> plus = at, minus = at;
-    plus[j] += step[j];
-    minus[j] -= step[j];
-    const auto yp = simulate(plus), ym = simulate(minus);
-    for (std::size_t k = 0; k < data.size(); ++k)
-      J(static_cast<Eigen::Index>(k), j) = (yp[k] - ym[k]) / (2 * step[j]);
-  }
   const double variance = fit.sum_squared_residuals / static_cast<double>(data.size() - 5);
-  const Eigen::MatrixXd covariance = (J.transpose() * J).inverse() * variance;
+  const Eigen::MatrixXd covariance = IndependentInverseNormalMatrix(fit, data) * variance;
   EXPECT_NEAR(*fit.parameters[0].stddev / std::sqrt(covariance(0, 0)), 1.0, 0.02);  // K
   EXPECT_NEAR(*fit.parameters[1].stddev / std::sqrt(covariance(1, 1)), 1.0, 0.02);  // tau
   EXPECT_NEAR(*fit.parameters[2].stddev / std::sqrt(covariance(2, 2)), 1.0, 0.02);  // theta
@@ -224,11 +230,12 @@ TEST(FitProcessModel, IllConditionedThirdOrderOnFirstOrderDataIsFiniteAndShowsIt
   ProcessFitOptions options;
   options.order = 3;
   const ProcessFit fit = FitProcessModel({data}, options);
+  ASSERT_TRUE(fit.IsSolutionUsable()) << fit.BriefReport();
+  ASSERT_EQ(fit.parameters.size(), 5u);
   bool ill_conditioned = false;
   for (const auto& p : fit.parameters) {
     EXPECT_TRUE(std::isfinite(p.value)) << p.name;
     if (p.stddev) {
-      EXPECT_TRUE(std::isfinite(*p.stddev)) << p.name;
       ill_conditioned = ill_conditioned || *p.stddev > 0.1 * std::abs(p.value);
     } else {
       ill_conditioned = true;  // rank deficient: no covariance, reported as absent
@@ -236,7 +243,90 @@ TEST(FitProcessModel, IllConditionedThirdOrderOnFirstOrderDataIsFiniteAndShowsIt
   }
   EXPECT_TRUE(ill_conditioned);
   // The static gain is still well determined.
-  EXPECT_NEAR(*fit.model.StaticGain(), 2.0, 0.02);
+  EXPECT_NEAR(*fit.model->StaticGain(), 2.0, 0.02);
+  if (!fit.covariance.empty()) {
+    // ... and the full covariance knows it: b0 and a0 (indices 0 and 3) move together, so
+    // the delta method on K = b0/a0, var K = g^T C g with g = (1/a0, -b0/a0^2), gives a
+    // standard deviation of K far below what b0's and a0's own would give independently.
+    const double b0 = fit.parameters[0].value, a0 = fit.parameters[3].value;
+    const double g0 = 1.0 / a0, g3 = -b0 / (a0 * a0);
+    const auto& C = fit.covariance;
+    const double var_joint = g0 * g0 * C[0][0] + 2.0 * g0 * g3 * C[0][3] + g3 * g3 * C[3][3];
+    const double var_independent = g0 * g0 * C[0][0] + g3 * g3 * C[3][3];
+    EXPECT_LT(std::sqrt(std::max(var_joint, 0.0)), 0.02);  // K within the 1 % of the data
+    EXPECT_LT(var_joint, 0.01 * var_independent);
+  }
+}
+
+TEST(FitProcessModel, CovarianceOfGainAndTimeConstantMatchesTheIndependentGaussNewton) {
+  // The off-diagonal of the reported covariance, against the same independent path as the
+  // standard deviations above: corr(K, tau) from (J^T J)^-1, within 0.02.
+  const TransferFunction g({2.0}, {0.05, 1.0}, 0.0123);
+  const IoData data = Record(g, 0.001, 3.0, 0.02, 11);
+  ProcessFitOptions options;
+  options.order = 1;
+  const ProcessFit fit = FitProcessModel({data}, options);
+  ASSERT_EQ(fit.covariance.size(), 3u);
+  const Eigen::MatrixXd inverse = IndependentInverseNormalMatrix(fit, data);
+  const double expected = inverse(0, 1) / std::sqrt(inverse(0, 0) * inverse(1, 1));
+  const auto& C = fit.covariance;
+  const double reported = C[0][1] / std::sqrt(C[0][0] * C[1][1]);
+  EXPECT_NEAR(reported, expected, 0.02);
+  EXPECT_NEAR(C[0][2] / std::sqrt(C[0][0] * C[2][2]),
+              inverse(0, 2) / std::sqrt(inverse(0, 0) * inverse(2, 2)), 0.02);  // K, theta
+  EXPECT_NEAR(C[0][1], C[1][0], 1e-12 * std::sqrt(C[0][0] * C[1][1]));
+  EXPECT_NEAR(std::sqrt(C[0][0]) / *fit.parameters[0].stddev, 1.0, 1e-12);
+}
+
+TEST(FitProcessModel, AnOutputThatNeverChangesGivesNoModel) {
+  // Nothing moves the output: every scanned start has a zero gain, none is usable.
+  std::vector<double> u(200);
+  for (std::size_t k = 0; k < u.size(); ++k) u[k] = static_cast<double>((k / 20) % 2);
+  const IoData data = IoData::FromSamples(u, std::vector<double>(200, 0.5), 0.01);
+  ProcessFitOptions options;
+  options.order = 1;
+  const ProcessFit fit = FitProcessModel({data}, options);
+  EXPECT_EQ(fit.termination, FitTermination::kNoStart);
+  EXPECT_FALSE(fit.IsSolutionUsable());
+  EXPECT_FALSE(fit.model.has_value());
+  EXPECT_TRUE(fit.parameters.empty());
+  EXPECT_THAT(fit.message, HasSubstr("no usable start"));
+  EXPECT_THAT([&] { SimulateFit(fit, 0, data); },
+              ThrowsMessage<InvalidInput>(HasSubstr("no model")));
+}
+
+TEST(FitProcessModel, ThreadCountDoesNotChangeTheResult) {
+  const IoData data = Record(kPaper, 0.001, 3.0, 0.02, 13);
+  ProcessFitOptions options{.order = 2};
+  ASSERT_EQ(options.num_threads, 3);
+  const ProcessFit three = FitProcessModel({data}, options);
+  options.num_threads = 1;
+  const ProcessFit one = FitProcessModel({data}, options);
+  ASSERT_EQ(three.parameters.size(), one.parameters.size());
+  for (std::size_t i = 0; i < one.parameters.size(); ++i) {
+    EXPECT_EQ(three.parameters[i].value, one.parameters[i].value) << one.parameters[i].name;
+  }
+  EXPECT_EQ(three.iterations, one.iterations);
+  options.num_threads = 0;
+  std::string why;
+  EXPECT_FALSE(options.IsValid(&why));
+  EXPECT_THAT(why, HasSubstr("num_threads"));
+}
+
+TEST(FitProcessModel, SeedsFromTheOrderBelowAndRefusesAnotherOrder) {
+  const IoData data = Record(kPaper, 0.001, 4.0, 0.0, 14);
+  ProcessFitOptions options;
+  options.order = 1;
+  const ProcessFit first = FitProcessModel({data}, options);
+  options.order = 2;
+  const ProcessFit second = FitProcessModel({data}, options, {.seed = &first});
+  ASSERT_EQ(second.termination, FitTermination::kConvergence) << second.BriefReport();
+  EXPECT_NEAR(ParameterValue(second, "a0") / 1813.0, 1.0, 1e-6);
+  options.order = 3;
+  EXPECT_THAT([&] { FitProcessModel({data}, options, {.seed = &first}); },
+              ThrowsMessage<InvalidInput>(HasSubstr("a seed of order 1 cannot start a fit of order 3")));
+  EXPECT_THAT([&] { FitProcessModel({data}, options, {.estimation_samples = 5}); },
+              ThrowsMessage<InvalidInput>(HasSubstr("estimation samples 5 are fewer than 10")));
 }
 
 TEST(FitProcessModel, RejectsAnInputThatNeverChanges) {

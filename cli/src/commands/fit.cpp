@@ -38,13 +38,14 @@ std::string FormatAgreement(const ident::Comparison& comparison,
       estimate.segment_samples, 100.0 * estimate.confidence);
   for (std::size_t i = 0; i < comparison.models.size(); ++i) {
     const auto& model = comparison.models[i].fit.model;
+    if (!model) continue;
     const ident::EstimateAgreement a = ident::CompareWithEstimate(
-        estimate, analysis::SampledPlant(model.ToTransferFunction(), Ts));
+        estimate, analysis::SampledPlant(model->ToTransferFunction(), Ts));
     if (a.reliable_bins == 0) return line + "no reliable frequency\n";
     line += fmt::format(
         "{}order {} inside at {} of {} reliable frequencies (rms {:.2g} dB, "
         "{:.2g} deg)",
-        i ? "; " : "", model.order(), a.inside_band, a.reliable_bins, a.rms_error_db,
+        i ? "; " : "", model->order(), a.inside_band, a.reliable_bins, a.rms_error_db,
         a.rms_error_deg);
   }
   return line + "\n";
@@ -57,13 +58,10 @@ FitStep FitRecordings(const std::vector<ident::IoData>& data,
                       const ident::ComparisonOptions& options, int frf_segment_samples) {
   FitStep step;
   for (std::size_t i = 0; i < data.size(); ++i) {
-    const ident::DataSummary summary = ident::Summarize(data[i]);
-    if (summary.saturated_share > 0.5) {
-      throw InvalidInput(fmt::format(
-          "{}: the output sits at its limit in {:.0f} % of the samples: a record saturated for "
-          "most of its length cannot be identified; record again with a smaller input "
-          "amplitude",
-          i < files.size() ? files[i] : std::string("recording"), 100.0 * summary.saturated_share));
+    try {
+      ident::ThrowIfUnidentifiable(ident::Summarize(data[i]));
+    } catch (const InvalidInput& e) {
+      throw InvalidInput(fmt::format("{}: {}", i < files.size() ? files[i] : "recording", e.what()));
     }
   }
   try {
@@ -81,12 +79,14 @@ FitStep FitRecordings(const std::vector<ident::IoData>& data,
   // Welch's estimate over every recording (estimation and validation parts: it is not
   // fitted to anything), with segments sized for the recommended model's response.
   std::optional<ident::EmpiricalFrequencyResponse> empirical;
-  {
+  const auto& selected_model = comparison.models[comparison.selected_index].fit.model;
+  if (!selected_model) {
+    step.notes.push_back("no empirical frequency response: no model to size its segments");
+  } else {
     ident::SpectralOptions spectral;
     spectral.segment_samples = frf_segment_samples;
     spectral.points = kEmpiricalPoints;
-    spectral.response_length_s = ident::ResponseLengthS(
-        comparison.models[comparison.selected_index].fit.model.ToTransferFunction());
+    spectral.response_length_s = ident::ResponseLengthS(selected_model->ToTransferFunction());
     std::vector<ident::SpectralRecord> records;
     for (const auto* set : {&data, &validation}) {
       for (const ident::IoData& d : *set) records.push_back({d.u(), d.y()});
@@ -179,7 +179,7 @@ int RunFit(const FitCommandOptions& options, const ident::ComparisonOptions& com
     if (!options.out.empty()) fmt::print("wrote {}\n", options.out);
   }
   const ident::ModelAssessment& selected = step.comparison.models[step.comparison.selected_index];
-  if (!selected.fit.converged) {
+  if (selected.fit.termination != ident::FitTermination::kConvergence) {
     fmt::print(stderr, "identune: no model order converged ({})\n", selected.fit.message);
     return kNumericalFailure;
   }

@@ -114,7 +114,7 @@ int RunMainJob(RunOptions o) {
   clock.Done("fit");
   for (const std::string& note : fit.notes) fmt::print("note: {}\n", note);
   const ident::ModelAssessment& selected = fit.comparison.models[fit.comparison.selected_index];
-  if (!selected.fit.converged) {
+  if (selected.fit.termination != ident::FitTermination::kConvergence) {
     fmt::print(stderr, "identune: no model order converged ({})\n", selected.fit.message);
     return kNumericalFailure;
   }
@@ -125,7 +125,7 @@ int RunMainJob(RunOptions o) {
                  run = dir / "run.json";
   WriteFileAtomically(models, fit.models_json);
 
-  const int order = selected.fit.model.order();
+  const int order = selected.order;
   fmt::print("model: order {} recommended ({})\n", order, fit.comparison.reason);
   TuneOptions& t = o.tune;
   t.model = models.string();
@@ -180,7 +180,7 @@ int RunMainJob(RunOptions o) {
     return v.is_number() ? FormatNumber(v.get<double>()) : std::string("none");
   };
   fmt::print("\nselected model: order {}, G(s) = {}, fit {} % (validation)\n", order,
-             FormatTransferFunction(selected.fit.model.ToTransferFunction()),
+             FormatTransferFunction(selected.fit.model->ToTransferFunction()),
              selected.fit_validation_percent ? FormatNumber(*selected.fit_validation_percent)
                                              : std::string("n/a"));
   fmt::print("gains: Kp {}, Ti {} s, Td {} s, b {}, N {} (Ts {} s)\n", number(g["Kp"]),

@@ -72,6 +72,9 @@ struct DataSummary {
 /// Share of samples [0, 1] exactly at the output minimum or maximum from which the output
 /// is reported as saturated.
 inline constexpr double kSaturationShare = 0.05;
+/// Share of samples [0, 1] at the output minimum or maximum above which a recording cannot
+/// be identified (ThrowIfUnidentifiable): the output hardly carries the plant's response.
+inline constexpr double kMaxSaturatedShare = 0.5;
 /// Fewest quantisation levels (range / quantum) below which the output is reported as
 /// quantised.
 inline constexpr double kMinQuantisationLevels = 200.0;
@@ -97,5 +100,13 @@ inline constexpr double kMaxSamplesPerTimeConstant = 2000.0;
 ///   - Ts >= 1 s and every time stamp is an integer: the time column is probably in
 ///     milliseconds or sample numbers.
 DataSummary Summarize(const IoData& data);
+
+/// Refuses a recording that no model fit can use: one whose output sits at its limit in
+/// more than kMaxSaturatedShare of the samples (summary.saturated_share). A fit would
+/// model the limit, not the plant.
+/// @throws identune::InvalidInput "the output sits at its limit in 90 % of the samples: a
+///   record saturated for most of its length cannot be identified; record again with a
+///   smaller input amplitude".
+void ThrowIfUnidentifiable(const DataSummary& summary);
 
 }  // namespace identune::ident

@@ -19,6 +19,7 @@
 // clearly beats n when on validation data it removes more than 10 % of n's remaining error
 // (100 - fit_m < 0.9 (100 - fit_n)) and also has the lower BIC on estimation data. Without
 // validation data the BIC alone decides. Orders that did not converge are not recommended.
+// Each order is seeded from the one below when that one converged.
 #pragma once
 
 #include <optional>
@@ -37,13 +38,15 @@ struct ComparisonOptions {
   /// Share of each record held out for validation, in [0, 0.9]; 0: no validation. Ignored
   /// when validation experiments are given.
   double validation_fraction = 0.3;
-  /// Fit options shared by every order (order, estimation_samples and seed are set per fit).
+  /// Fit options shared by every order (the order is set per fit).
   ProcessFitOptions fit;
 
   bool IsValid(std::string* why) const;
 };
 
 struct ModelAssessment {
+  int order = 0;  ///< the order fitted (also when the fit has no model)
+  /// Without a model (!fit.IsSolutionUsable()) the scores below are NaN, absent or empty.
   ProcessFit fit;
   double fit_estimation_percent = 0.0;
   std::optional<double> fit_validation_percent;  ///< absent without validation data

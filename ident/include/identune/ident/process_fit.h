@@ -5,7 +5,7 @@
 //
 //   ProcessFitOptions options;                         // order 2, deadtime <= 20 % record
 //   const ProcessFit fit = FitProcessModel({data}, options);
-//   if (fit.converged) use(fit.model);                 // fit.model.ToTransferFunction()
+//   if (fit.IsSolutionUsable()) use(*fit.model);       // fit.model->ToTransferFunction()
 //
 // Model:  y[k] = G(u)[k] + offset_e, per experiment e, where G starts at the steady state
 // of a constant input level u_pre,e held before the record (the delay line holds it too):
@@ -23,6 +23,9 @@
 // variance SSR/(N - p); it is computed on a compact problem with the same normal matrix
 // (streamed sample by sample), so a 10^6-sample record needs no dense copy of its Jacobian.
 //
+// The structures (their parameters, transforms, reports and starts) are defined once each
+// in ident/src/model_structures.h.
+//
 // Deadtime is where local solvers fail, so the start is found globally: a scan over whole
 // sample delays in [0, max_delay] with a linear first-order ARX fit at each, each scored by
 // its true simulation error; Ceres then refines the best starts and keeps the best result.
@@ -36,6 +39,7 @@
 #include <cstddef>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "identune/analysis/process_model.h"
@@ -58,20 +62,40 @@ enum class RobustLoss { kNone, kHuber, kCauchy };
 struct ProcessFitOptions {
   int order = 2;  ///< 1, 2 or 3
   /// Largest deadtime considered [s]; unset: 20 % of the shortest estimation record.
-  std::optional<double> max_delay_s;
+  std::optional<double> max_delay_s{};
   InitialCondition initial = InitialCondition::kEstimate;
   RobustLoss loss = RobustLoss::kNone;
   double loss_scale = 0.1;  ///< residual size [output unit] where the robust loss bends, > 0
-  /// Samples of each experiment used for estimation: the first `estimation_samples`
-  /// (unset: all). The rest is validation data, scored by the caller.
-  std::optional<std::size_t> estimation_samples;
   int max_iterations = 200;  ///< Ceres iterations per start, >= 1
-  /// A previous fit to start from (an order-1 fit seeds order 2, order 2 seeds order 3)
-  /// instead of the deadtime scan.
-  const ProcessFit* seed = nullptr;
+  /// Threads that solve the initial-condition hypotheses (three with kEstimate, else one)
+  /// side by side, >= 1. The result does not depend on it.
+  int num_threads = 3;
 
   bool IsValid(std::string* why) const;
 };
+
+/// The inputs of one fit besides the data and the settings.
+struct FitRequest {
+  /// Samples of each experiment used for estimation: the first `estimation_samples`
+  /// (unset: all), at least IoData::kMinSamples. The rest is validation data, scored by the
+  /// caller.
+  std::optional<std::size_t> estimation_samples{};
+  /// A previous fit to start from instead of the deadtime scan: a usable fit of the order
+  /// below (order 1 seeds order 2, order 2 seeds order 3) on the same experiments. Not owned;
+  /// read during the call only.
+  const ProcessFit* seed = nullptr;
+};
+
+/// How a fit ended, as Ceres' Solver::Summary::termination_type.
+enum class FitTermination {
+  kConvergence,    ///< the solver's tolerances were met
+  kNoConvergence,  ///< the iteration limit came first: the model is usable, maybe not optimal
+  kFailure,        ///< the solver failed numerically: no model
+  kNoStart,        ///< the deadtime scan found no usable start (e.g. a constant output): no model
+};
+
+/// "CONVERGENCE", "NO_CONVERGENCE", "FAILURE" or "NO_START".
+std::string_view ToString(FitTermination termination);
 
 /// One experiment's own parameters.
 struct ExperimentFit {
@@ -91,11 +115,16 @@ struct Parameter {
 };
 
 struct ProcessFit {
-  analysis::ProcessModel model = analysis::ProcessModel::FirstOrder(1.0, 1.0, 0.0);
-  std::vector<Parameter> parameters;       ///< the model's, in the order of the header
+  /// The fitted model; absent unless IsSolutionUsable() (then also `parameters`,
+  /// `experiments` and `covariance` are empty).
+  std::optional<analysis::ProcessModel> model;
+  std::vector<Parameter> parameters;  ///< the model's, in the order of the header
+  /// Covariance of `parameters` (rows and columns in their order; its diagonal holds the
+  /// squared standard deviations): the raw parameters' covariance carried over by the
+  /// delta method. Empty when it could not be computed (a rank-deficient problem).
+  std::vector<std::vector<double>> covariance;
   std::vector<ExperimentFit> experiments;  ///< one per input experiment
-  bool converged = false;
-  std::string termination;             ///< Ceres' termination type, e.g. CONVERGENCE
+  FitTermination termination = FitTermination::kFailure;
   std::string message;                 ///< why the solver stopped, or what failed
   int iterations = 0;                  ///< over all refined starts
   double final_cost = 0.0;             ///< 1/2 sum of squared (loss-shaped) residuals
@@ -104,17 +133,22 @@ struct ProcessFit {
   int free_parameters = 0;             ///< p, for criteria and the variance estimate
   std::string initial_condition_note;  ///< which hypothesis won, and why
 
+  /// A model came out: kConvergence or kNoConvergence (as Ceres' IsSolutionUsable).
+  bool IsSolutionUsable() const;
   std::string BriefReport() const;
 };
 
 /// Fits one order. @throws identune::InvalidInput for invalid options, no experiments,
-/// experiments with different Ts, an input that never changes, or an estimation record
-/// too short for the deadtime scan. Non-convergence is reported in the result.
+/// experiments with different Ts, an input that never changes, an estimation record
+/// too short for the deadtime scan, fewer than IoData::kMinSamples estimation samples, or
+/// a seed without a model, of another order than the one below, or on other experiments.
+/// Non-convergence and failure are reported in the result.
 ProcessFit FitProcessModel(const std::vector<IoData>& experiments,
-                           const ProcessFitOptions& options);
+                           const ProcessFitOptions& options, const FitRequest& request = {});
 
 /// The model's simulated output for a whole experiment, with the experiment's offset and
-/// initial level from `fit` (index `experiment`).
+/// initial level from `fit` (index `experiment`). @throws identune::InvalidInput when the
+/// fit has no model or no such experiment.
 std::vector<double> SimulateFit(const ProcessFit& fit, std::size_t experiment, const IoData& data);
 
 }  // namespace identune::ident
