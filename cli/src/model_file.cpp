@@ -27,6 +27,38 @@ analysis::TransferFunction ModelFromObject(const nlohmann::json& object, std::st
   }
 }
 
+// "covariance": {"parameters": [names], "matrix": [[numbers]]} (null or absent: none).
+void ReadCovariance(const nlohmann::json& model, const std::string& where, ModelEntry& entry) {
+  if (!model.contains("covariance") || model["covariance"].is_null()) return;
+  const nlohmann::json& c = model["covariance"];
+  const std::string at = where + ": key 'covariance'";
+  if (!c.is_object() || !c.contains("parameters") || !c["parameters"].is_array() ||
+      !c.contains("matrix") || !c["matrix"].is_array()) {
+    throw InvalidInput(fmt::format("{}: expected {{\"parameters\": [...], \"matrix\": [[...]]}}", at));
+  }
+  for (const auto& name : c["parameters"]) {
+    if (!name.is_string()) throw InvalidInput(fmt::format("{}: parameters: expected names", at));
+    entry.covariance_names.push_back(name.get<std::string>());
+  }
+  const std::size_t n = entry.covariance_names.size();
+  if (c["matrix"].size() != n) {
+    throw InvalidInput(fmt::format("{}: matrix: {} rows for {} parameters", at, c["matrix"].size(), n));
+  }
+  for (const auto& row : c["matrix"]) {
+    std::vector<double> values;
+    if (row.is_array()) {
+      for (const auto& v : row) {
+        if (!v.is_number()) break;
+        values.push_back(v.get<double>());
+      }
+    }
+    if (values.size() != n) {
+      throw InvalidInput(fmt::format("{}: matrix: expected rows of {} numbers", at, n));
+    }
+    entry.covariance.push_back(std::move(values));
+  }
+}
+
 }  // namespace
 
 analysis::TransferFunction ParseModel(std::string_view text, std::string_view source,
@@ -75,6 +107,7 @@ std::vector<ModelEntry> ReadModelSet(const std::filesystem::path& path) {
   for (std::size_t i = 0; i < models.size(); ++i) {
     const std::string where = fmt::format("{}: models[{}]", source, i);
     if (!models[i].is_object()) throw InvalidInput(fmt::format("{}: expected an object", where));
+    if (models[i].contains("num") && models[i]["num"].is_null()) continue;  // a failed fit
     ModelEntry entry{static_cast<int>(RequireNumber(models[i], "order", where)),
                      ModelFromObject(models[i], where, /*strict_keys=*/false),
                      {},
@@ -95,6 +128,7 @@ std::vector<ModelEntry> ReadModelSet(const std::filesystem::path& path) {
         }
       }
     }
+    ReadCovariance(models[i], where, entry);
     entries.push_back(std::move(entry));
   }
   return entries;

@@ -38,10 +38,15 @@ struct ModelEntry {
   std::map<std::string, double> parameters, stddev;
   /// Fit % on the validation data, else on the estimation data (absent: not recorded).
   std::optional<double> fit_percent;
+  /// The parameters' covariance ("covariance"): its parameter names and the matrix in
+  /// their order; empty when the file has none (a failed covariance, or a file written
+  /// before models.json carried it).
+  std::vector<std::string> covariance_names{};
+  std::vector<std::vector<double>> covariance{};
 };
 
-/// Every model of a models.json, in file order; a single model file gives one entry
-/// without parameters. @throws as ReadModelFile.
+/// Every model of a models.json, in file order (fits without a model left out); a single
+/// model file gives one entry without parameters. @throws as ReadModelFile.
 std::vector<ModelEntry> ReadModelSet(const std::filesystem::path& path);
 
 /// The recording's sample time of a models.json ("data": {"Ts_s"}), the natural Ts for a

@@ -16,10 +16,10 @@
 #include "commands.h"
 #include "exit_codes.h"
 #include "identune/analysis/error.h"
-#include "identune/analysis/process_model.h"
 #include "identune/analysis/random.h"
 #include "identune/design/pid_tuner.h"
 #include "identune/design/tuning_rules.h"
+#include "identune/ident/model_draws.h"
 #include "json_util.h"
 #include "model_file.h"
 #include "progress_bar.h"
@@ -32,42 +32,39 @@ namespace {
 
 using nlohmann::json;
 
-// A parameter set drawn from N(value, stddev^2) per parameter, independently: models.json
-// carries standard deviations, not correlations. Draws that leave the model class (tau <=
-// 0, a negative deadtime, an unstable denominator) are redrawn.
-std::optional<analysis::TransferFunction> Draw(const ModelEntry& e, analysis::Random& random) {
-  auto value = [&](const char* name) {
-    const auto p = e.parameters.find(name);
-    if (p == e.parameters.end()) throw InvalidInput(fmt::format("parameter {} missing", name));
-    const auto s = e.stddev.find(name);
-    return p->second + (s == e.stddev.end() ? 0.0 : s->second * random.Normal());
-  };
-  for (int attempt = 0; attempt < 100; ++attempt) {
-    try {
-      const double theta = value("delay_s");
-      if (theta < 0.0) continue;
-      analysis::ProcessModel m = analysis::ProcessModel::FirstOrder(1.0, 1.0, 0.0);
-      if (e.order == 1) {
-        m = analysis::ProcessModel::FirstOrder(value("K"), value("tau"), theta);
-      } else if (e.order == 2) {
-        m = analysis::ProcessModel::SecondOrder(value("b0"), value("a1"), value("a0"), theta);
-      } else {
-        m = analysis::ProcessModel::ThirdOrder(value("b0"), value("a2"), value("a1"), value("a0"),
-                                               theta);
-      }
-      const analysis::TransferFunction g = m.ToTransferFunction();
-      bool stable = true;
-      for (const auto& p : g.Poles()) stable = stable && p.real() < 0.0;
-      if (stable) return g;
-    } catch (const InvalidInput&) {
-      // outside the class (e.g. tau <= 0): draw again
+// The fitted parameters of a models.json entry as ident draws them: with the file's
+// covariance when it has one, else each parameter independently from its stddev.
+ident::FittedParameters Fitted(const ModelEntry& e, const std::string& file,
+                               std::vector<std::string>* warnings) {
+  ident::FittedParameters fitted;
+  fitted.order = e.order;
+  if (e.covariance.empty()) {
+    warnings->push_back(fmt::format(
+        "{}: order {} has no covariance (a models.json from an older identune, or a fit whose "
+        "covariance could not be computed): its draws take each parameter independently from "
+        "its standard deviation",
+        file, e.order));
+    for (const auto& [name, value] : e.parameters) {
+      const auto s = e.stddev.find(name);
+      fitted.parameters.push_back(
+          {name, value, s == e.stddev.end() ? std::nullopt : std::optional<double>(s->second)});
     }
+    return fitted;
   }
-  return std::nullopt;
+  for (const std::string& name : e.covariance_names) {
+    const auto p = e.parameters.find(name);
+    if (p == e.parameters.end()) {
+      throw InvalidInput(fmt::format("{}: order {}: the covariance names {}, which has no value",
+                                     file, e.order, name));
+    }
+    fitted.parameters.push_back({name, p->second, std::nullopt});
+  }
+  fitted.covariance = e.covariance;
+  return fitted;
 }
 
-std::vector<analysis::TransferFunction> Models(const TuneOptions& o,
-                                               std::vector<std::string>* names) {
+std::vector<analysis::TransferFunction> Models(const TuneOptions& o, std::vector<std::string>* names,
+                                               std::vector<std::string>* warnings) {
   if (!o.robust) {
     names->push_back(o.order ? fmt::format("order {}", *o.order) : "nominal");
     return {ReadModelFile(o.model, o.order)};
@@ -90,11 +87,16 @@ std::vector<analysis::TransferFunction> Models(const TuneOptions& o,
           "from identune fit)",
           o.model));
     }
-    for (int s = 0; s < o.robust_samples; ++s) {
-      if (const auto g = Draw(e, random)) {
-        models.push_back(*g);
-        names->push_back(fmt::format("order {} draw {}", e.order, s + 1));
-      }
+    if (o.robust_samples == 0) continue;
+    ident::ModelDraws draws;
+    try {
+      draws = ident::DrawModels(Fitted(e, o.model, warnings), o.robust_samples, random);
+    } catch (const InvalidInput& error) {
+      throw InvalidInput(fmt::format("{}: order {}: {}", o.model, e.order, error.what()));
+    }
+    for (std::size_t s = 0; s < draws.models.size(); ++s) {
+      models.push_back(draws.models[s].ToTransferFunction());
+      names->push_back(fmt::format("order {} draw {}", e.order, s + 1));
     }
   }
   return models;
@@ -173,7 +175,8 @@ TuneStep Tune(TuneOptions o) {
   }
   ThrowIfInvalid(o.tuning);
   std::vector<std::string> names;
-  const std::vector<analysis::TransferFunction> models = Models(o, &names);
+  std::vector<std::string> warnings;
+  const std::vector<analysis::TransferFunction> models = Models(o, &names, &warnings);
 
   const auto start = std::chrono::steady_clock::now();
   design::TuningResult r;
@@ -195,7 +198,6 @@ TuneStep Tune(TuneOptions o) {
   const design::PidGains& g = *r.gains;
   const std::vector<BaselineRow> baselines = Baselines(models.front(), r, o);
 
-  std::vector<std::string> warnings;
   json active = json::array();
   for (const auto& a : r.active_bounds) {
     const std::string option = a.parameter == "Kp"   ? "--kp-max"
