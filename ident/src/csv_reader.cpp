@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "identune/analysis/error.h"
+#include "uniform_sampling.h"
 
 namespace identune::ident {
 namespace {
@@ -265,7 +266,7 @@ void CheckOptions(const CsvOptions& options) {
   }
   if (options.Ts && !(std::isfinite(*options.Ts) && *options.Ts > 0.0)) {
     throw InvalidInput(
-        fmt::format("CSV options: Ts must be positive and finite, got {} s", *options.Ts));
+        fmt::format("CsvOptions::Ts must be positive and finite, got {} s", *options.Ts));
   }
 }
 
@@ -345,11 +346,12 @@ IoData ParseCsv(std::string_view text, std::string_view source_name, const CsvOp
   if (!has_time && !options.Ts) {
     if (options.time_column.empty()) {
       throw InvalidInput(fmt::format(
-          "{}: no time column selected and no sample time given: --Ts is needed", source_name));
+          "{}: no time column selected and no sample time given: CsvOptions::Ts is needed",
+          source_name));
     }
     throw InvalidInput(
-        fmt::format("{}: column '{}' not found (header has: {}) and no sample time given: --Ts "
-                    "is needed to time the samples as k * Ts",
+        fmt::format("{}: column '{}' not found (header has: {}) and no sample time given: "
+                    "CsvOptions::Ts is needed to time the samples as k * Ts",
                     source_name, options.time_column, ListNames(header)));
   }
 
@@ -439,22 +441,14 @@ IoData ParseCsv(std::string_view text, std::string_view source_name, const CsvOp
 
   // IoData checks uniform sampling too, but only here are the line numbers known.
   if (has_time) {
-    std::vector<double> steps(n - 1);
-    for (std::size_t k = 1; k < n; ++k) steps[k - 1] = time[k] - time[k - 1];
-    const auto middle = steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2);
-    std::nth_element(steps.begin(), middle, steps.end());
-    const double median_step = *middle;
-    for (std::size_t k = 1; k < n; ++k) {
-      const double step = time[k] - time[k - 1];
-      if (std::abs(step - median_step) > IoData::kSamplingTolerance * median_step) {
-        throw InvalidInput(
-            fmt::format("{}: sampling is not uniform: step {:.6g} s at line {} differs from the "
-                        "median step {:.6g} s by more than 1 %",
-                        source_name, step, row_lines[k], median_step));
-      }
+    if (const auto bad = FindNonUniformStep(time)) {
+      throw InvalidInput(
+          fmt::format("{}: sampling is not uniform: step {:.6g} s at line {} differs from the "
+                      "median step {:.6g} s by more than 1 %",
+                      source_name, bad->step, row_lines[bad->index], bad->median_step));
     }
-    const double mean_step = (time.back() - time.front()) / static_cast<double>(n - 1);
-    if (options.Ts && std::abs(*options.Ts - mean_step) > IoData::kSamplingTolerance * mean_step) {
+    const double mean_step = MeanStep(time);
+    if (options.Ts && !AgreesWithMeanStep(*options.Ts, mean_step)) {
       throw InvalidInput(fmt::format(
           "{}: the given Ts {:.6g} s disagrees with the time column's sample time {:.6g} s by "
           "more than 1 %",
@@ -470,8 +464,7 @@ IoData ParseCsv(std::string_view text, std::string_view source_name, const CsvOp
   labels.output_unit = header[static_cast<std::size_t>(output_index)].unit;
   try {
     if (!has_time) return IoData::FromSamples(std::move(u), std::move(y), *options.Ts, labels);
-    const double Ts =
-        options.Ts ? *options.Ts : (time.back() - time.front()) / static_cast<double>(n - 1);
+    const double Ts = options.Ts ? *options.Ts : MeanStep(time);
     return IoData(std::move(time), std::move(u), std::move(y), Ts, std::move(labels));
   } catch (const InvalidInput& error) {
     // The checks above should have caught everything; keep the source in any message.

@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "identune/analysis/error.h"
+#include "uniform_sampling.h"
 
 namespace identune::ident {
 namespace {
@@ -29,6 +30,29 @@ void CheckTs(double Ts) {
 
 }  // namespace
 
+std::optional<NonUniformStep> FindNonUniformStep(const std::vector<double>& time) {
+  std::vector<double> steps(time.size() - 1);
+  for (std::size_t k = 1; k < time.size(); ++k) steps[k - 1] = time[k] - time[k - 1];
+  const auto middle = steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2);
+  std::nth_element(steps.begin(), middle, steps.end());
+  const double median_step = *middle;
+  for (std::size_t k = 1; k < time.size(); ++k) {
+    const double step = time[k] - time[k - 1];
+    if (std::abs(step - median_step) > IoData::kSamplingTolerance * median_step) {
+      return NonUniformStep{k, step, median_step};
+    }
+  }
+  return std::nullopt;
+}
+
+double MeanStep(const std::vector<double>& time) {
+  return (time.back() - time.front()) / static_cast<double>(time.size() - 1);
+}
+
+bool AgreesWithMeanStep(double Ts, double mean_step) {
+  return std::abs(Ts - mean_step) <= IoData::kSamplingTolerance * mean_step;
+}
+
 IoData::IoData(std::vector<double> time, std::vector<double> u, std::vector<double> y, double Ts,
                IoDataLabels labels)
     : time_(std::move(time)), u_(std::move(u)), y_(std::move(y)), labels_(std::move(labels)) {
@@ -46,32 +70,24 @@ IoData::IoData(std::vector<double> time, std::vector<double> u, std::vector<doub
   CheckFinite(y_, "y");
   CheckTs(Ts);
 
-  std::vector<double> steps(n - 1);
   for (std::size_t k = 1; k < n; ++k) {
     if (!(time_[k] > time_[k - 1])) {
       throw InvalidInput(fmt::format(
           "time is not strictly increasing: time[{}] = {} is not greater than time[{}] = {}", k,
           time_[k], k - 1, time_[k - 1]));
     }
-    steps[k - 1] = time_[k] - time_[k - 1];
   }
-  const auto middle = steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2);
-  std::nth_element(steps.begin(), middle, steps.end());
-  const double median_step = *middle;
-  for (std::size_t k = 1; k < n; ++k) {
-    const double step = time_[k] - time_[k - 1];
-    if (std::abs(step - median_step) > kSamplingTolerance * median_step) {
-      throw InvalidInput(fmt::format(
-          "sampling is not uniform: step time[{}] - time[{}] = {:.6g} s differs from the median "
-          "step {:.6g} s by more than 1 %",
-          k, k - 1, step, median_step));
-    }
+  if (const auto bad = FindNonUniformStep(time_)) {
+    throw InvalidInput(fmt::format(
+        "sampling is not uniform: step time[{}] - time[{}] = {:.6g} s differs from the median "
+        "step {:.6g} s by more than 1 %",
+        bad->index, bad->index - 1, bad->step, bad->median_step));
   }
 
   // Every step lies within 1 % of the median, so the mean step does too; Ts is checked
   // against the mean because that is the value Ts() reports.
-  const double mean_step = (time_.back() - time_.front()) / static_cast<double>(n - 1);
-  if (std::abs(Ts - mean_step) > kSamplingTolerance * mean_step) {
+  const double mean_step = MeanStep(time_);
+  if (!AgreesWithMeanStep(Ts, mean_step)) {
     throw InvalidInput(fmt::format(
         "Ts {:.6g} s is inconsistent with the time vector, whose mean step is {:.6g} s: they "
         "differ by more than 1 %",

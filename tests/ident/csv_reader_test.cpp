@@ -228,7 +228,7 @@ TEST(CsvReader, RequiresTsWhenThereIsNoTimeColumn) {
   EXPECT_THAT([] { Parse("u,y\n1,2\n"); },
               ThrowsMessage<InvalidInput>(
                   AllOf(StartsWith("x.csv: column 'time' not found (header has: u, y)"),
-                        HasSubstr("--Ts is needed"))));
+                        HasSubstr("CsvOptions::Ts is needed"))));
 }
 
 TEST(CsvReader, IgnoresTheTimeColumnWhenItsNameIsEmpty) {

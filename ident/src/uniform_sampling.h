@@ -1,0 +1,30 @@
+// The sampling rules of IoData (io_data.h) in one place, for IoData itself and for the CSV
+// reader, which checks them first because only it knows the line numbers to name.
+#pragma once
+
+#include <cstddef>
+#include <optional>
+#include <vector>
+
+namespace identune::ident {
+
+/// A step time[index] - time[index - 1] off the median step by more than
+/// IoData::kSamplingTolerance of it.
+struct NonUniformStep {
+  std::size_t index = 0;
+  double step = 0.0;         ///< [s]
+  double median_step = 0.0;  ///< [s]
+};
+
+/// The first non-uniform step; std::nullopt when the sampling is uniform. Requires at least
+/// two time stamps.
+std::optional<NonUniformStep> FindNonUniformStep(const std::vector<double>& time);
+
+/// (time.back() - time.front()) / (n - 1): the sample time an IoData reports. Requires at
+/// least two time stamps.
+double MeanStep(const std::vector<double>& time);
+
+/// A given sample time within IoData::kSamplingTolerance of the time vector's mean step.
+bool AgreesWithMeanStep(double Ts, double mean_step);
+
+}  // namespace identune::ident
