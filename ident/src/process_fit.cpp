@@ -462,7 +462,7 @@ Refined Refine(const std::vector<IoData>& experiments, const std::vector<std::si
   covariance_options.num_threads = 1;
   // Ceres' test in tangent space (the fixed levels' columns dropped), made here first; a
   // matrix that passes it is never truncated (null_space_rank -1 only silences the test).
-  if (RankDeficient(root(Eigen::placeholders::all, free_columns),
+  if (RankDeficient(root(Eigen::all, free_columns),
                     covariance_options.min_reciprocal_condition_number)) {
     return refined;
   }
