@@ -37,13 +37,11 @@ FitStep FitRecordings(const std::vector<ident::IoData>& data,
                       const ident::ComparisonOptions& options, int frf_segment_samples) {
   FitStep step;
   for (std::size_t i = 0; i < data.size(); ++i) {
-    const ident::DataSummary summary = ident::Summarize(data[i]);
-    if (summary.saturated_share > 0.5) {
-      throw InvalidInput(fmt::format(
-          "{}: the output sits at its limit in {:.0f} % of the samples: a record saturated for "
-          "most of its length cannot be identified; record again with a smaller input "
-          "amplitude",
-          i < files.size() ? files[i] : std::string("recording"), 100.0 * summary.saturated_share));
+    try {
+      ident::ThrowIfUnidentifiable(ident::Summarize(data[i]));
+    } catch (const InvalidInput& e) {
+      throw InvalidInput(
+          fmt::format("{}: {}", i < files.size() ? files[i] : "recording", e.what()));
     }
   }
   try {
@@ -61,23 +59,28 @@ FitStep FitRecordings(const std::vector<ident::IoData>& data,
   // Welch's estimate over every recording (estimation and validation parts: it is not
   // fitted to anything), with segments sized for the recommended model's response.
   std::optional<ident::EmpiricalFrequencyResponse>& empirical = step.empirical;
-  {
+  const auto& selected_model = comparison.models[comparison.selected_index].fit.model;
+  if (!selected_model) {
+    step.notes.push_back("no empirical frequency response: no model to size its segments");
+  } else {
     ident::SpectralOptions spectral;
     spectral.segment_samples = frf_segment_samples;
     spectral.points = kEmpiricalPoints;
-    spectral.response_length_s = ident::ResponseLengthS(
-        comparison.models[comparison.selected_index].fit.model.ToTransferFunction());
+    spectral.response_length_s = ident::ResponseLengthS(selected_model->ToTransferFunction());
     std::vector<ident::SpectralRecord> records;
     for (const auto* set : {&data, &validation}) {
       for (const ident::IoData& d : *set) records.push_back({d.u(), d.y()});
     }
     try {
       empirical = ident::EstimateFrequencyResponse(records, data.front().Ts(), spectral);
-      // Each model's agreement with the estimate, once: models.json and the table show it.
+      // Each model's agreement with the estimate, once: models.json and the table show it
+      // (an empty one for a fit without a model, which neither shows).
       for (const ident::ModelAssessment& m : comparison.models) {
-        step.agreement.push_back(ident::CompareWithEstimate(
-            *empirical,
-            analysis::SampledPlant(m.fit.model.ToTransferFunction(), data.front().Ts())));
+        step.agreement.push_back(
+            m.fit.model ? ident::CompareWithEstimate(
+                              *empirical, analysis::SampledPlant(m.fit.model->ToTransferFunction(),
+                                                                 data.front().Ts()))
+                        : ident::EstimateAgreement{});
       }
       if (empirical->segment_limited) {
         step.notes.push_back(fmt::format(
@@ -161,7 +164,7 @@ int RunFit(const FitCommandOptions& options, const ident::ComparisonOptions& com
     if (!options.out.empty()) fmt::print("wrote {}\n", options.out);
   }
   const ident::ModelAssessment& selected = step.comparison.models[step.comparison.selected_index];
-  if (!selected.fit.converged) {
+  if (selected.fit.termination != ident::FitTermination::kConvergence) {
     fmt::print(stderr, "identune: no model order converged ({})\n", selected.fit.message);
     return kNumericalFailure;
   }

@@ -121,7 +121,7 @@ int RunMainJob(const RunOptions& o) {
   clock.Done("fit");
   for (const std::string& note : fit.notes) fmt::print("note: {}\n", note);
   const ident::ModelAssessment& selected = fit.comparison.models[fit.comparison.selected_index];
-  if (!selected.fit.converged) {
+  if (selected.fit.termination != ident::FitTermination::kConvergence) {
     fmt::print(stderr, "identune: no model order converged ({})\n", selected.fit.message);
     return kNumericalFailure;
   }
@@ -133,7 +133,7 @@ int RunMainJob(const RunOptions& o) {
   const std::string models_json = FormatModelsFile(ModelsContent(fit, data, names));
   WriteFileAtomically(models, models_json);
 
-  const int order = selected.fit.model.order();
+  const int order = selected.order;
   fmt::print("model: order {} recommended ({})\n", order, fit.comparison.reason);
   const TuningSettings& settings = o.tuning;
   fmt::print("tune: GA {} x {}, Ms <= {}\n", settings.tuning.ga.population,
@@ -188,7 +188,7 @@ int RunMainJob(const RunOptions& o) {
   // The summary, from the results themselves.
   const analysis::LoopAnalysis& loop = analysed.loop;
   fmt::print("\nselected model: order {}, G(s) = {}, fit {} % (validation)\n", order,
-             FormatTransferFunction(selected.fit.model.ToTransferFunction()),
+             FormatTransferFunction(selected.fit.model->ToTransferFunction()),
              FormatFinite(selected.fit_validation_percent, "n/a"));
   fmt::print("gains: Kp {}, Ti {} s, Td {} s, b {}, N {} (Ts {} s)\n", FormatFinite(pid.Kp()),
              FormatFinite(pid.Ti()), FormatFinite(pid.Td()), FormatFinite(pid.b()),

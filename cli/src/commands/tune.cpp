@@ -23,6 +23,7 @@
 #include "identune/analysis/random.h"
 #include "identune/design/pid_tuner.h"
 #include "identune/design/tuning_rules.h"
+#include "identune/ident/model_draws.h"
 #include "progress_bar.h"
 #include "reference_profile.h"
 #include "render/tuning_printer.h"
@@ -32,43 +33,41 @@
 namespace identune::cli {
 namespace {
 
-// A parameter set drawn from N(value, stddev^2) per parameter, independently: models.json
-// carries standard deviations, not correlations. Draws that leave the model class (tau <=
-// 0, a negative deadtime, an unstable denominator) are redrawn.
-std::optional<analysis::TransferFunction> Draw(const ModelEntry& e, analysis::Random& random) {
-  auto value = [&](const char* name) {
-    const auto p = e.parameters.find(name);
-    if (p == e.parameters.end()) throw InvalidInput(fmt::format("parameter {} missing", name));
-    const auto s = e.stddev.find(name);
-    return p->second + (s == e.stddev.end() ? 0.0 : s->second * random.Normal());
-  };
-  for (int attempt = 0; attempt < 100; ++attempt) {
-    try {
-      const double theta = value("delay_s");
-      if (theta < 0.0) continue;
-      analysis::ProcessModel m = analysis::ProcessModel::FirstOrder(1.0, 1.0, 0.0);
-      if (e.order == 1) {
-        m = analysis::ProcessModel::FirstOrder(value("K"), value("tau"), theta);
-      } else if (e.order == 2) {
-        m = analysis::ProcessModel::SecondOrder(value("b0"), value("a1"), value("a0"), theta);
-      } else {
-        m = analysis::ProcessModel::ThirdOrder(value("b0"), value("a2"), value("a1"), value("a0"),
-                                               theta);
-      }
-      const analysis::TransferFunction g = m.ToTransferFunction();
-      bool stable = true;
-      for (const auto& p : g.Poles()) stable = stable && p.real() < 0.0;
-      if (stable) return g;
-    } catch (const InvalidInput&) {
-      // outside the class (e.g. tau <= 0): draw again
+// The fitted parameters of a models.json entry as ident draws them: with the file's
+// covariance when it has one, else each parameter independently from its stddev.
+ident::FittedParameters Fitted(const ModelEntry& e, const std::string& file,
+                               std::vector<std::string>* warnings) {
+  ident::FittedParameters fitted;
+  fitted.order = e.order;
+  if (e.covariance.empty()) {
+    warnings->push_back(fmt::format(
+        "{}: order {} has no covariance (a models.json from an older identune, or a fit whose "
+        "covariance could not be computed): its draws take each parameter independently from "
+        "its standard deviation",
+        file, e.order));
+    for (const auto& [name, value] : e.parameters) {
+      const auto s = e.stddev.find(name);
+      fitted.parameters.push_back(
+          {name, value, s == e.stddev.end() ? std::nullopt : std::optional<double>(s->second)});
     }
+    return fitted;
   }
-  return std::nullopt;
+  for (const std::string& name : e.covariance_names) {
+    const auto p = e.parameters.find(name);
+    if (p == e.parameters.end()) {
+      throw InvalidInput(fmt::format("{}: order {}: the covariance names {}, which has no value",
+                                     file, e.order, name));
+    }
+    fitted.parameters.push_back({name, p->second, std::nullopt});
+  }
+  fitted.covariance = e.covariance;
+  return fitted;
 }
 
 // The models tuned for, nominal first, and their names.
 void Models(const PlantSet& plants, const TuningSettings& s, std::uint64_t seed,
-            std::vector<analysis::TransferFunction>* models, std::vector<std::string>* names) {
+            std::vector<analysis::TransferFunction>* models, std::vector<std::string>* names,
+            std::vector<std::string>* warnings) {
   if (!s.robust) {
     names->push_back(plants.order ? fmt::format("order {}", *plants.order) : "nominal");
     models->push_back(plants.nominal);
@@ -90,11 +89,16 @@ void Models(const PlantSet& plants, const TuningSettings& s, std::uint64_t seed,
           "from identune fit)",
           plants.name));
     }
-    for (int k = 0; k < s.robust_samples; ++k) {
-      if (const auto g = Draw(e, random)) {
-        models->push_back(*g);
-        names->push_back(fmt::format("order {} draw {}", e.order, k + 1));
-      }
+    if (s.robust_samples == 0) continue;
+    ident::ModelDraws draws;
+    try {
+      draws = ident::DrawModels(Fitted(e, plants.name, warnings), s.robust_samples, random);
+    } catch (const InvalidInput& error) {
+      throw InvalidInput(fmt::format("{}: order {}: {}", plants.name, e.order, error.what()));
+    }
+    for (std::size_t k = 0; k < draws.models.size(); ++k) {
+      models->push_back(draws.models[k].ToTransferFunction());
+      names->push_back(fmt::format("order {} draw {}", e.order, k + 1));
     }
   }
 }
@@ -176,7 +180,9 @@ design::TuningOptions ResolveTuning(const TuningSettings& s, std::optional<doubl
 
 PlantSet PlantsOf(const ident::Comparison& comparison, int order, std::string name) {
   std::vector<ModelEntry> entries;
-  for (const ident::ModelAssessment& m : comparison.models) entries.push_back(EntryOf(m));
+  for (const ident::ModelAssessment& m : comparison.models) {
+    if (m.fit.model) entries.push_back(EntryOf(m));  // a failed fit is not in the file either
+  }
   const auto nominal = std::find_if(entries.begin(), entries.end(),
                                     [&](const ModelEntry& e) { return e.order == order; });
   if (nominal == entries.end()) {
@@ -190,7 +196,7 @@ PlantSet PlantsOf(const ident::Comparison& comparison, int order, std::string na
 TuneStep Tune(const PlantSet& plants, const design::TuningOptions& tuning,
               const TuningSettings& settings) {
   TuneStep step{{}, tuning, settings, {}, {}, {}, {}, plants.nominal_fit_percent, plants.name, 0.0};
-  Models(plants, settings, tuning.ga.seed, &step.models, &step.names);
+  Models(plants, settings, tuning.ga.seed, &step.models, &step.names, &step.warnings);
   const auto start = std::chrono::steady_clock::now();
   {
     ProgressBar bar("tune", settings.progress ? tuning.ga.generations : -1);
@@ -202,7 +208,7 @@ TuneStep Tune(const PlantSet& plants, const design::TuningOptions& tuning,
   step.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (!step.result.IsSolutionUsable()) return step;
   step.baselines = Baselines(step.models.front(), step.result, tuning, settings.compare_paper);
-  step.warnings = BoundWarnings(step.result);
+  for (std::string& w : BoundWarnings(step.result)) step.warnings.push_back(std::move(w));
   return step;
 }
 

@@ -1,5 +1,7 @@
 #include "files/models_file.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -8,6 +10,7 @@
 #include <string>
 
 #include "choices.h"
+#include "identune/analysis/error.h"
 #include "identune/analysis/frequency_response.h"
 #include "json_util.h"
 
@@ -22,18 +25,29 @@ json Numbers(const std::vector<double>& values) {
   return array;
 }
 
+// {"parameters": [names], "matrix": [[...], ...]}: the covariance of the model's
+// parameters in that order (ident/process_fit.h); null when it could not be computed.
+json CovarianceJson(const ident::ProcessFit& fit) {
+  if (fit.covariance.empty()) return nullptr;
+  json names = json::array(), matrix = json::array();
+  for (const auto& p : fit.parameters) names.push_back(p.name);
+  for (const auto& row : fit.covariance) matrix.push_back(Numbers(row));
+  return {{"parameters", names}, {"matrix", matrix}};
+}
+
 json ModelJson(const ident::ModelAssessment& m, const std::vector<std::string>& files) {
-  const analysis::TransferFunction g = m.fit.model.ToTransferFunction();
   json parameters = json::object(), stddev = json::object();
   for (const auto& p : m.fit.parameters) {
     parameters[p.name] = FiniteOrNull(p.value);
     stddev[p.name] = FiniteOrNull(p.stddev);
   }
-  const ident::ExperimentFit& first = m.fit.experiments.front();
-  parameters["output_offset"] = FiniteOrNull(first.output_offset);
-  stddev["output_offset"] = FiniteOrNull(first.output_offset_stddev);
-  parameters["initial_input_level"] = FiniteOrNull(first.initial_input_level);
-  stddev["initial_input_level"] = FiniteOrNull(first.initial_input_level_stddev);
+  if (!m.fit.experiments.empty()) {
+    const ident::ExperimentFit& first = m.fit.experiments.front();
+    parameters["output_offset"] = FiniteOrNull(first.output_offset);
+    stddev["output_offset"] = FiniteOrNull(first.output_offset_stddev);
+    parameters["initial_input_level"] = FiniteOrNull(first.initial_input_level);
+    stddev["initial_input_level"] = FiniteOrNull(first.initial_input_level_stddev);
+  }
   json experiments = json::array();
   for (std::size_t e = 0; e < m.fit.experiments.size(); ++e) {
     const auto& x = m.fit.experiments[e];
@@ -45,13 +59,22 @@ json ModelJson(const ident::ModelAssessment& m, const std::vector<std::string>& 
          {"initial_input_level_stddev", FiniteOrNull(x.initial_input_level_stddev)},
          {"initial", InitialName(x.initial)}});
   }
+  // No model (the fit failed): null transfer function.
+  json num = nullptr, den = nullptr, delay_s = nullptr;
+  if (m.fit.model) {
+    const analysis::TransferFunction g = m.fit.model->ToTransferFunction();
+    num = Numbers(g.num());
+    den = Numbers(g.den());
+    delay_s = FiniteOrNull(g.delay_s());
+  }
   return {
-      {"order", m.fit.model.order()},
-      {"num", Numbers(g.num())},
-      {"den", Numbers(g.den())},
-      {"delay_s", FiniteOrNull(g.delay_s())},
+      {"order", m.order},
+      {"num", num},
+      {"den", den},
+      {"delay_s", delay_s},
       {"parameters", parameters},
       {"stddev", stddev},
+      {"covariance", CovarianceJson(m.fit)},
       {"experiments", experiments},
       {"fit_percent",
        {{"estimation", FiniteOrNull(m.fit_estimation_percent)},
@@ -65,8 +88,8 @@ json ModelJson(const ident::ModelAssessment& m, const std::vector<std::string>& 
        {{"autocorrelation_lags_outside_99", m.residuals.autocorrelation_lags_outside},
         {"cross_correlation_lags_outside_99", m.residuals.cross_correlation_lags_outside}}},
       {"solver",
-       {{"termination", m.fit.termination},
-        {"converged", m.fit.converged},
+       {{"termination", ident::ToString(m.fit.termination)},
+        {"converged", m.fit.termination == ident::FitTermination::kConvergence},
         {"iterations", m.fit.iterations},
         {"final_cost", FiniteOrNull(m.fit.final_cost)},
         {"initial_condition", m.fit.initial_condition_note}}},
@@ -86,11 +109,12 @@ json FrequencyResponseJson(const ModelsFileContent& content) {
   json per_model = json::object(), agreement = json::object();
   for (std::size_t i = 0; i < c.models.size(); ++i) {
     const ident::ModelAssessment& m = c.models[i];
-    const analysis::SampledPlant plant(m.fit.model.ToTransferFunction(), content.Ts);
+    if (!m.fit.model) continue;
+    const analysis::SampledPlant plant(m.fit.model->ToTransferFunction(), content.Ts);
     const analysis::Bode bode = analysis::BodeResponse(plant, w);
     std::vector<double> db(bode.magnitude.size());
     for (std::size_t i = 0; i < db.size(); ++i) db[i] = 20.0 * std::log10(bode.magnitude[i]);
-    const std::string order = std::to_string(m.fit.model.order());
+    const std::string order = std::to_string(m.order);
     per_model[order] = {{"magnitude_db", Numbers(db)}, {"phase_deg", Numbers(bode.phase_deg)}};
     const ident::EstimateAgreement& a = (*content.agreement)[i];
     agreement[order] = {{"reliable_bins", a.reliable_bins},
@@ -139,7 +163,8 @@ ModelsFileContent ModelsContent(const FitStep& step, const std::vector<ident::Io
 }
 
 ModelEntry EntryOf(const ident::ModelAssessment& m) {
-  ModelEntry entry{m.fit.model.order(), m.fit.model.ToTransferFunction(), {}, {}, std::nullopt};
+  if (!m.fit.model) throw InvalidInput(fmt::format("order {}: the fit gave no model", m.order));
+  ModelEntry entry{m.fit.model->order(), m.fit.model->ToTransferFunction(), {}, {}, std::nullopt};
   auto keep = [](std::map<std::string, double>& into, const std::string& name,
                  const std::optional<double>& v) {
     if (v && std::isfinite(*v)) into[name] = *v;
@@ -153,6 +178,10 @@ ModelEntry EntryOf(const ident::ModelAssessment& m) {
   keep(entry.stddev, "output_offset", first.output_offset_stddev);
   keep(entry.parameters, "initial_input_level", first.initial_input_level);
   keep(entry.stddev, "initial_input_level", first.initial_input_level_stddev);
+  if (!m.fit.covariance.empty()) {
+    for (const auto& p : m.fit.parameters) entry.covariance_names.push_back(p.name);
+    entry.covariance = m.fit.covariance;
+  }
   // As the reader takes it: the validation fit when recorded, else the estimation one.
   for (const std::optional<double> fit :
        {std::optional<double>(m.fit_estimation_percent), m.fit_validation_percent}) {
@@ -174,7 +203,7 @@ std::string FormatModelsFile(const ModelsFileContent& content) {
         {"estimation_samples", c.estimation_samples},
         {"validation_samples", c.validation_samples}}},
       {"models", models},
-      {"selected_order", c.models[c.selected_index].fit.model.order()},
+      {"selected_order", c.models[c.selected_index].order},
       {"selection_reason", c.reason},
       {"warnings", c.warnings},
   };
@@ -191,7 +220,8 @@ std::string FormatModelsFile(const ModelsFileContent& content) {
     for (std::size_t k = 0; k < d.size(); ++k) time[k] = static_cast<double>(k) * d.Ts();
     json simulated = json::object(), residuals = json::object();
     for (const auto& m : c.models) {
-      const std::string order = std::to_string(m.fit.model.order());
+      if (!m.fit.model) continue;
+      const std::string order = std::to_string(m.order);
       simulated[order] = every(ident::SimulateFit(m.fit, 0, d));
       residuals[order] = {{"autocorrelation", Numbers(m.residuals.autocorrelation)},
                           {"band_99", FiniteOrNull(m.residuals.band_99)}};

@@ -1,8 +1,10 @@
 // models.json, written by `identune fit` and read by every command taking --model:
 //   {"identune": VERSION, "data": {...}, "models": [{"order": 2, "num", "den", "delay_s",
-//    "parameters", "stddev", "fit_percent", "mse", "aic", "aicc", "bic", "fpe", "residuals",
-//    "solver"}, ...], "selected_order": 2, "frequency_response": {...}}
-// Absent quantities (no validation data, no covariance) are JSON null.
+//    "parameters", "stddev", "covariance", "fit_percent", "mse", "aic", "aicc", "bic", "fpe",
+//    "residuals", "solver"}, ...], "selected_order": 2, "frequency_response": {...}}
+// "covariance": {"parameters": ["b0", "a1", "a0", "delay_s"], "matrix": [[...], ...]}, the
+// fitted parameters' covariance in that order. Absent quantities (no validation data, no
+// covariance, no model: num, den and delay_s of a failed fit) are JSON null.
 #pragma once
 
 #include <string>
@@ -40,6 +42,7 @@ std::string FormatModelsFile(const ModelsFileContent& content);
 
 /// A model of the comparison as its models.json entry reads back (ReadModelSet): the same
 /// doubles, since every number is written in round-trip form, and only finite ones.
+/// @throws InvalidInput for a fit without a model (the file leaves it out).
 ModelEntry EntryOf(const ident::ModelAssessment& m);
 
 }  // namespace identune::cli
