@@ -29,7 +29,7 @@ BENCHMARK(BM_TunePaperSettings)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->
 void BM_TrackingCost2s(benchmark::State& state) {
   const identune::design::TrackingCost cost(kPaper, 0.001, 2.0);
   const auto c =
-      identune::design::Discretise(identune::design::PidGains(0.86, 0.04, 0.014, 1.0, 10.0), 0.001);
+      identune::design::Discretize(identune::design::PidGains(0.86, 0.04, 0.014, 1.0, 10.0), 0.001);
   for (auto _ : state) benchmark::DoNotOptimize(cost.Ise(c));
 }
 BENCHMARK(BM_TrackingCost2s)->Unit(benchmark::kMicrosecond);

@@ -21,9 +21,9 @@ class Loop {
  public:
   Loop(const TransferFunction& plant, const TransferFunction& feedback,
        const TransferFunction& setpoint)
-      : c_(Realise(feedback)),
-        f_(Realise(setpoint)),
-        g_(Realise(plant)),
+      : c_(Realize(feedback)),
+        f_(Realize(setpoint)),
+        g_(Realize(plant)),
         delayed_(plant.delay_s() > 0.0),
         nc_(c_.state_dimension()),
         nf_(f_.state_dimension()),

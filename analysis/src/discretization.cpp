@@ -32,16 +32,16 @@ SampledPlant::SampledPlant(const TransferFunction& g, double Ts) : Ts_(Ts) {
 
   // Phi and the Gammas depend on the monic denominator alone (zoh_kernel.h, the one
   // definition that the fit's dual-number simulation runs too); the numerator gives C, D.
-  const StateSpace ss = Realise(g);
+  const StateSpace ss = Realize(g);
   C_ = ss.C;
   D_ = ss.D;
   const int n = g.order();
   const auto size = static_cast<std::size_t>(n);
   const std::vector<double> a(g.den().begin() + 1, g.den().end());
-  std::vector<double> work(static_cast<std::size_t>(internal::DiscretiseWorkspaceSize(n)));
+  std::vector<double> work(static_cast<std::size_t>(internal::DiscretizeWorkspaceSize(n)));
   std::vector<double> scale(size + 1), phi(size * size), gamma_a(size), gamma_b(size);
   delay_samples_ =
-      internal::DiscretiseCanonical(n, a.data(), g.delay_s(), Ts, work.data(), scale.data(),
+      internal::DiscretizeCanonical(n, a.data(), g.delay_s(), Ts, work.data(), scale.data(),
                                     phi.data(), gamma_a.data(), gamma_b.data());
   Phi_ = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
       phi.data(), n, n);

@@ -17,7 +17,7 @@ double BisectFrequency(const std::function<bool(double)>& above, double a, doubl
   return 0.5 * (a + b);
 }
 
-double MaximiseFrequency(const std::function<double(double)>& g, double a, double b,
+double MaximizeFrequency(const std::function<double(double)>& g, double a, double b,
                          double log_tolerance) {
   const double r = (std::sqrt(5.0) - 1.0) / 2.0;
   double x = std::log(a), y = std::log(b);

@@ -170,7 +170,7 @@ struct Peak {
   double frequency = 0.0;
 };
 
-Peak MaximiseOnGrid(const std::vector<double>& w, const std::function<double(double)>& g) {
+Peak MaximizeOnGrid(const std::vector<double>& w, const std::function<double(double)>& g) {
   std::vector<double> values(w.size());
   for (std::size_t i = 0; i < w.size(); ++i) values[i] = g(w[i]);
   Peak best{values.front(), w.front()};
@@ -179,7 +179,7 @@ Peak MaximiseOnGrid(const std::vector<double>& w, const std::function<double(dou
     const bool right = i + 1 == w.size() || values[i] >= values[i + 1];
     if (!left || !right) continue;
     double at = w[i];
-    if (i > 0 && i + 1 < w.size()) at = MaximiseFrequency(g, w[i - 1], w[i + 1]);
+    if (i > 0 && i + 1 < w.size()) at = MaximizeFrequency(g, w[i - 1], w[i + 1]);
     const double value = std::max(g(at), values[i]);
     if (value > best.value) best = {value, value == values[i] ? w[i] : at};
   }
@@ -272,8 +272,8 @@ LoopAnalysis Analyze(const Response& r, const std::vector<double>& w,
                      double delay_s) {
   LoopAnalysis a;
   a.margins = ComputeMargins(r, w);
-  const Peak s = MaximiseOnGrid(w, [&](double x) { return 1.0 / std::abs(1.0 + r.value(x)); });
-  const Peak t = MaximiseOnGrid(w, [&](double x) {
+  const Peak s = MaximizeOnGrid(w, [&](double x) { return 1.0 / std::abs(1.0 + r.value(x)); });
+  const Peak t = MaximizeOnGrid(w, [&](double x) {
     const std::complex<double> L = r.value(x);
     return std::abs(L / (1.0 + L));
   });
@@ -326,7 +326,7 @@ LoopAnalysis Analyze(const Response& r, const std::vector<double>& w,
     }
   }
   if (controller != nullptr) {
-    a.peaks.noise_to_control_peak = MaximiseOnGrid(w, [&](double x) {
+    a.peaks.noise_to_control_peak = MaximizeOnGrid(w, [&](double x) {
                                       return std::abs((*controller)(x) / (1.0 + r.value(x)));
                                     }).value;
   }

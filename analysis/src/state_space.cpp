@@ -6,7 +6,7 @@
 
 namespace identune::analysis {
 
-StateSpace Realise(const TransferFunction& g) {
+StateSpace Realize(const TransferFunction& g) {
   const int n = g.order();
   const std::vector<double>& den = g.den();
   std::vector<double> num(den.size(), 0.0);  // numerator padded to n + 1 coefficients

@@ -134,7 +134,7 @@ std::size_t ClosedLoopOptions::samples() const {
 
 ClosedLoopResponse SimulateClosedLoop(const analysis::TransferFunction& plant,
                                       const PidGains& gains, const ClosedLoopOptions& options) {
-  PidController pid{Discretise(gains, options.Ts), {}};
+  PidController pid{Discretize(gains, options.Ts), {}};
   return Run(plant, options, pid);
 }
 

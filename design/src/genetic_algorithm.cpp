@@ -123,7 +123,7 @@ int ResolveThreads(int threads) {
   return std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
 }
 
-GeneticResult MinimiseGenetic(std::span<const double> lower, std::span<const double> upper,
+GeneticResult MinimizeGenetic(std::span<const double> lower, std::span<const double> upper,
                               const GeneticCost& cost, const GeneticOptions& options,
                               const GeneticProgress& progress) {
   ThrowIfInvalid(options);

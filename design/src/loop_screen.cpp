@@ -26,17 +26,17 @@ constexpr double kRefineLogTolerance = 1e-9;
 LoopScreen::LoopScreen(const analysis::TransferFunction& plant, Loop loop, const Range& range,
                        double N, double Ts)
     : plant_(plant), sampled_(plant, Ts), loop_(loop), N_(N), Ts_(Ts) {
-  if (!(range.Kp_max > 0.0 && range.Ti_max > 0.0 && range.Td_max >= 0.0) ||
-      !std::isfinite(range.Kp_max) || !std::isfinite(range.Ti_max) ||
-      !std::isfinite(range.Td_max)) {
-    throw InvalidInput("screen range needs finite Kp_max > 0, Ti_max > 0, Td_max >= 0");
+  if (!(range.kp_max > 0.0 && range.ti_max > 0.0 && range.td_max >= 0.0) ||
+      !std::isfinite(range.kp_max) || !std::isfinite(range.ti_max) ||
+      !std::isfinite(range.td_max)) {
+    throw InvalidInput("screen range needs finite kp_max > 0, ti_max > 0, td_max >= 0");
   }
   if (!std::isfinite(N) || N <= 0.0) throw InvalidInput(fmt::format("N {} is not positive", N));
   // Open-loop poles (the plant's and the controller's integrator) and the features that
   // set the grid.
   const analysis::PolynomialRoots zeros = analysis::FindRoots(plant.num());
   const analysis::PolynomialRoots poles = analysis::FindRoots(plant.den());
-  std::vector<double> features = {1.0 / range.Ti_max};
+  std::vector<double> features = {1.0 / range.ti_max};
   if (plant.delay_s() > 0.0) features.push_back(1.0 / plant.delay_s());
   for (const auto& z : zeros.others) features.push_back(std::abs(z));
   for (const auto& p : poles.others) features.push_back(std::abs(p));
@@ -53,7 +53,7 @@ LoopScreen::LoopScreen(const analysis::TransferFunction& plant, Loop loop, const
   } else {
     // Up to where |L| < 1e-3 for every screened controller, or, for a biproper plant,
     // where |L| is within 1e-3 of its limit |C(inf) G(inf)| (see Check).
-    const double loop_gain_max = range.Kp_max * (1.0 + N);
+    const double loop_gain_max = range.kp_max * (1.0 + N);
     const double limit = plant.is_biproper() ? plant.num().front() / plant.den().front() : 0.0;
     const auto rational_at = [&plant](double x) {
       const std::complex<double> jw(0.0, x);
@@ -88,14 +88,14 @@ std::complex<double> LoopScreen::PlantAt(double w) const {
 
 std::complex<double> LoopScreen::ControllerAt(double Kp, double Ti, double Td, double w) const {
   if (loop_ == Loop::kContinuous) return detail::ContinuousPidAt(Kp, Ti, Td, N_, w);
-  return detail::SampledPidAt(Discretise(PidGains(Kp, Ti, Td, 1.0, N_), Ts_),
+  return detail::SampledPidAt(Discretize(PidGains(Kp, Ti, Td, 1.0, N_), Ts_),
                               std::polar(1.0, -w * Ts_));
 }
 
 LoopScreen::Verdict LoopScreen::Check(double Kp, double Ti, double Td) const {
   // The sampled controller's coefficients do not change along the grid: compute once.
   PidCoefficients c;
-  if (loop_ == Loop::kSampled) c = Discretise(PidGains(Kp, Ti, Td, 1.0, N_), Ts_);
+  if (loop_ == Loop::kSampled) c = Discretize(PidGains(Kp, Ti, Td, 1.0, N_), Ts_);
   const auto return_difference = [&](std::size_t i) {
     const std::complex<double> C =
         loop_ == Loop::kContinuous
@@ -162,7 +162,7 @@ LoopScreen::Verdict LoopScreen::Check(double Kp, double Ti, double Td) const {
   for (const std::size_t i : {best, second}) {
     if (i == 0 || i + 1 >= n) continue;
     const double w =
-        analysis::MaximiseFrequency(sensitivity, w_[i - 1], w_[i + 1], kRefineLogTolerance);
+        analysis::MaximizeFrequency(sensitivity, w_[i - 1], w_[i + 1], kRefineLogTolerance);
     const double value = sensitivity(w);
     if (value > verdict.Ms) {
       verdict.Ms = value;

@@ -28,7 +28,7 @@ analysis::LoopAnalysis ExactAnalysis(const analysis::TransferFunction& plant, co
   if (options.ms_loop == LoopScreen::Loop::kSampled) {
     return analysis::AnalyzeSampledLoop(
         analysis::SampledPlant(plant, options.closed_loop.Ts),
-        DiscreteFeedback(Discretise(gains, options.closed_loop.Ts)));
+        DiscreteFeedback(Discretize(gains, options.closed_loop.Ts)));
   }
   return analysis::AnalyzeLoop(analysis::Series(gains.Feedback(), plant));
 }
@@ -119,7 +119,7 @@ LoopPerformance EvaluateController(const analysis::TransferFunction& plant, cons
   p.Ms = a.peaks.Ms;
   const TrackingCost cost(plant, options.closed_loop.Ts, options.closed_loop.horizon_s,
                           options.closed_loop.reference);
-  p.ise = cost.Ise(Discretise(gains, options.closed_loop.Ts));
+  p.ise = cost.Ise(Discretize(gains, options.closed_loop.Ts));
   return p;
 }
 
@@ -155,7 +155,7 @@ TuningResult TunePid(std::span<const analysis::TransferFunction> models,
       if (v.Ms > options.ms_limit) return HUGE_VAL;
     }
     const PidCoefficients coefficients =
-        Discretise(PidGains(x[0], x[1], x[2], x[3], options.N), options.closed_loop.Ts);
+        Discretize(PidGains(x[0], x[1], x[2], x[3], options.N), options.closed_loop.Ts);
     double worst = 0.0, sum = 0.0;
     for (const auto& c : contexts) {
       const double ise = c->cost.Ise(coefficients);
@@ -169,7 +169,7 @@ TuningResult TunePid(std::span<const analysis::TransferFunction> models,
 
   GeneticOptions ga = options.ga;
   ga.threads = threads;
-  result.ga = MinimiseGenetic(lower, upper, cost, ga, progress);
+  result.ga = MinimizeGenetic(lower, upper, cost, ga, progress);
   result.ga_objective = result.ga.best_cost;
   const double lowest = *std::min_element(lowest_ms.begin(), lowest_ms.end());
   if (std::isfinite(lowest)) result.lowest_stable_ms = lowest;

@@ -67,7 +67,7 @@ analysis::TransferFunction PidGains::SetPoint() const {
   return Descending(detail::ContinuousPidPath(Kp_, b_, Ti_, 0.0, N_, kS));
 }
 
-PidCoefficients Discretise(const PidGains& gains, double Ts) {
+PidCoefficients Discretize(const PidGains& gains, double Ts) {
   if (!std::isfinite(Ts) || Ts <= 0.0) {
     throw InvalidInput(fmt::format("Ts {} s is not positive", Ts));
   }
@@ -85,7 +85,7 @@ PidCoefficients Discretise(const PidGains& gains, double Ts) {
 }
 
 void CheckSampleTime(const PidGains& gains, double Ts) {
-  Discretise(gains, Ts);
+  Discretize(gains, Ts);
   if (std::isfinite(gains.Ti()) && Ts >= gains.Ti()) {
     throw InvalidInput(fmt::format(
         "Ts {} s is not below Ti {} s: the integral would act more than fully in one sample "

@@ -30,7 +30,7 @@ Fopdt ApproximateFopdt(const analysis::TransferFunction& plant) {
     throw InvalidInput("the plant has no finite non-zero static gain (integrating or zero)");
   }
   if (plant.order() == 1 && plant.num().size() == 1) {
-    const double a = plant.den()[1];  // den = s + 1/T
+    const double a = plant.den()[1];  // den = s + 1/tau
     return {*K, 1.0 / a, plant.delay_s(), "exact (first-order model)"};
   }
   double slowest = HUGE_VAL;
@@ -46,8 +46,8 @@ Fopdt ApproximateFopdt(const analysis::TransferFunction& plant) {
   if (!t28 || !t63) {
     throw InvalidInput("the step response does not rise through 28 % and 63 % of its final value");
   }
-  const double T = 1.5 * (*t63 - *t28);
-  return {*K, T, std::max(0.0, *t63 - T), "two-point (t28, t63)"};
+  const double tau = 1.5 * (*t63 - *t28);
+  return {*K, tau, std::max(0.0, *t63 - tau), "two-point (t28, t63)"};
 }
 
 RuleResult ZieglerNichols(std::optional<double> Ku, std::optional<double> Tu_s, double N) {
@@ -56,22 +56,22 @@ RuleResult ZieglerNichols(std::optional<double> Ku, std::optional<double> Tu_s, 
 }
 
 RuleResult Amigo(const Fopdt& m, double N) {
-  if (!(m.L > 0.0)) return {std::nullopt, "AMIGO needs a deadtime L > 0"};
-  const double Kp = (0.2 + 0.45 * m.T / m.L) / m.K;
-  const double Ti = (0.4 * m.L + 0.8 * m.T) / (m.L + 0.1 * m.T) * m.L;
-  const double Td = 0.5 * m.L * m.T / (0.3 * m.L + m.T);
-  const double tau = m.L / (m.L + m.T);
-  return {PidGains(Kp, Ti, Td, tau <= 0.5 ? 0.0 : 1.0, N),
-          fmt::format("FOPDT K {:.4g}, T {:.4g} s, L {:.4g} s ({})", m.K, m.T, m.L, m.method)};
+  if (!(m.theta > 0.0)) return {std::nullopt, "AMIGO needs a deadtime theta > 0"};
+  const double Kp = (0.2 + 0.45 * m.tau / m.theta) / m.K;
+  const double Ti = (0.4 * m.theta + 0.8 * m.tau) / (m.theta + 0.1 * m.tau) * m.theta;
+  const double Td = 0.5 * m.theta * m.tau / (0.3 * m.theta + m.tau);
+  const double relative_delay = m.theta / (m.theta + m.tau);
+  return {PidGains(Kp, Ti, Td, relative_delay <= 0.5 ? 0.0 : 1.0, N),
+          fmt::format("FOPDT K {:.4g}, tau {:.4g} s, theta {:.4g} s ({})", m.K, m.tau, m.theta, m.method)};
 }
 
 RuleResult Simc(const Fopdt& m, double N) {
-  if (!(m.L > 0.0)) return {std::nullopt, "SIMC with tau_c = L needs a deadtime L > 0"};
-  const double tau_c = m.L;
-  const double Kp = m.T / (m.K * (tau_c + m.L));
-  const double Ti = std::min(m.T, 4.0 * (tau_c + m.L));
+  if (!(m.theta > 0.0)) return {std::nullopt, "SIMC with tau_c = theta needs a deadtime theta > 0"};
+  const double tau_c = m.theta;
+  const double Kp = m.tau / (m.K * (tau_c + m.theta));
+  const double Ti = std::min(m.tau, 4.0 * (tau_c + m.theta));
   return {PidGains(Kp, Ti, 0.0, 1.0, N),
-          fmt::format("PI, tau_c = L, FOPDT K {:.4g}, T {:.4g} s, L {:.4g} s ({})", m.K, m.T, m.L,
+          fmt::format("PI, tau_c = theta, FOPDT K {:.4g}, tau {:.4g} s, theta {:.4g} s ({})", m.K, m.tau, m.theta,
                       m.method)};
 }
 

@@ -80,7 +80,7 @@ double AddSaturationWarning(const IoData& data, double level, std::string_view w
   return share;
 }
 
-void AddQuantisationWarning(const IoData& data, const SignalStatistics& output,
+void AddQuantizationWarning(const IoData& data, const SignalStatistics& output,
                             std::vector<std::string>* warnings) {
   std::vector<double> sorted = data.y();
   std::sort(sorted.begin(), sorted.end());
@@ -134,7 +134,7 @@ DataSummary Summarize(const IoData& data) {
     summary.saturated_share =
         std::max(AddSaturationWarning(data, summary.output.max, "maximum", &warnings),
                  AddSaturationWarning(data, summary.output.min, "minimum", &warnings));
-    AddQuantisationWarning(data, summary.output, &warnings);
+    AddQuantizationWarning(data, summary.output, &warnings);
   }
 
   if (!input_constant && !output_constant) {

@@ -90,7 +90,7 @@ struct AllPoleLag {
     const std::array<T, N> a = Lag::template Denominator<T>(dynamics + kFirstPole);
     const T b0 = dynamics[kGain] * a[N - 1];
     const T theta_s = dynamics[kDelaySamples] * Ts;
-    const analysis::AllPoleZoh<T, N> zoh = analysis::DiscretiseAllPole<T, N>(a, theta_s, Ts);
+    const analysis::AllPoleZoh<T, N> zoh = analysis::DiscretizeAllPole<T, N>(a, theta_s, Ts);
     std::array<T, N> x{};
     for (int i = 0; i < N; ++i) x[i] = static_cast<T>(0.0);
     x[N - 1] = level / a[N - 1];  // continuous steady state of the canonical form

@@ -8,10 +8,10 @@
 namespace identune::analysis {
 namespace {
 
-TEST(Realise, ReproducesTheTransferFunctionAtComplexPoints) {
+TEST(Realize, ReproducesTheTransferFunctionAtComplexPoints) {
   // C (sI - A)^-1 B + D must equal num/den; checked at points off the poles.
   const TransferFunction g({2.0, -1.0, 3.0, 4.0}, {1.0, 5.0, 2.0, 7.0});  // biproper
-  const StateSpace ss = Realise(g);
+  const StateSpace ss = Realize(g);
   ASSERT_EQ(ss.state_dimension(), 3);
   for (const std::complex<double> s : {std::complex<double>(0.3, 1.0), {-2.0, 0.5}, {0.0, 9.0}}) {
     const Eigen::MatrixXcd resolvent =
@@ -23,8 +23,8 @@ TEST(Realise, ReproducesTheTransferFunctionAtComplexPoints) {
   }
 }
 
-TEST(Realise, StaticGainHasNoStates) {
-  const StateSpace ss = Realise(TransferFunction({3.0}, {2.0}));
+TEST(Realize, StaticGainHasNoStates) {
+  const StateSpace ss = Realize(TransferFunction({3.0}, {2.0}));
   EXPECT_EQ(ss.state_dimension(), 0);
   EXPECT_DOUBLE_EQ(ss.D, 1.5);
 }

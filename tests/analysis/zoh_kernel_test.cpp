@@ -68,7 +68,7 @@ void ExpectSecondOrderZoh(std::complex<double> l1, std::complex<double> l2, doub
                           int d) {
   const double eps = theta - d * Ts;
   const std::array<double, 2> a = {-(l1 + l2).real(), (l1 * l2).real()};
-  const auto zoh = DiscretiseAllPole<double, 2>(a, theta, Ts);
+  const auto zoh = DiscretizeAllPole<double, 2>(a, theta, Ts);
   EXPECT_EQ(zoh.delay_samples, d);
   const SecondOrderHold whole = SecondOrderClosedForm(l1, l2, Ts);
   const SecondOrderHold late = SecondOrderClosedForm(l1, l2, Ts - eps);
@@ -82,11 +82,11 @@ void ExpectSecondOrderZoh(std::complex<double> l1, std::complex<double> l2, doub
   }
 }
 
-TEST(DiscretiseAllPole, FirstOrderMatchesTheClosedFormToRounding) {
+TEST(DiscretizeAllPole, FirstOrderMatchesTheClosedFormToRounding) {
   // 1/(s + 1/tau): Phi = e^(-Ts/tau), Gamma_b = tau (1 - e^(-(Ts - eps)/tau)),
   // Gamma_a = e^(-(Ts - eps)/tau) tau (1 - e^(-eps/tau)).
   const double tau = 0.05, Ts = 0.01, eps = 0.004;
-  const auto zoh = DiscretiseAllPole<double, 1>({1.0 / tau}, 3 * Ts + eps, Ts);
+  const auto zoh = DiscretizeAllPole<double, 1>({1.0 / tau}, 3 * Ts + eps, Ts);
   EXPECT_EQ(zoh.delay_samples, 3);
   ExpectZohEntry(zoh.phi[0], std::exp(-Ts / tau), "Phi");
   ExpectZohEntry(zoh.gamma_b[0], -tau * std::expm1(-(Ts - eps) / tau), "Gamma_b");
@@ -94,30 +94,30 @@ TEST(DiscretiseAllPole, FirstOrderMatchesTheClosedFormToRounding) {
                  "Gamma_a");
 }
 
-TEST(DiscretiseAllPole, SecondOrderWithRealPolesMatchesSylvestersFormula) {
+TEST(DiscretizeAllPole, SecondOrderWithRealPolesMatchesSylvestersFormula) {
   // (s + 10)(s + 40), theta = 2.6 samples of 10 ms.
   ExpectSecondOrderZoh({-10.0, 0.0}, {-40.0, 0.0}, 0.026, 0.01, 2);
 }
 
-TEST(DiscretiseAllPole, PaperPlantWithComplexPolesMatchesSylvestersFormula) {
+TEST(DiscretizeAllPole, PaperPlantWithComplexPolesMatchesSylvestersFormula) {
   // s^2 + 81.15 s + 1813 (Eq. 19): poles -40.575 +- 12.910 j; theta 18.5 samples of 1 ms.
   const double sigma = 81.15 / 2, omega = std::sqrt(1813.0 - sigma * sigma);
   ExpectSecondOrderZoh({-sigma, omega}, {-sigma, -omega}, 0.0185, 0.001, 18);
 }
 
-TEST(DiscretiseAllPole, StiffPaperPlantAtALongSampleTimeMatchesTheClosedForm) {
+TEST(DiscretizeAllPole, StiffPaperPlantAtALongSampleTimeMatchesTheClosedForm) {
   // At Ts = 50 ms, ||A Ts|| ~ 90 (the unbalanced companion form needed seven halvings).
   const double sigma = 81.15 / 2, omega = std::sqrt(1813.0 - sigma * sigma);
   ExpectSecondOrderZoh({-sigma, omega}, {-sigma, -omega}, 0.0188, 0.05, 0);
 }
 
-// SampledPlant runs the same kernel: its matrices are DiscretiseAllPole's to the bit, so
+// SampledPlant runs the same kernel: its matrices are DiscretizeAllPole's to the bit, so
 // the fit's simulation and Simulate discretise identically by construction. A numerator,
 // biproper included, changes only C and D.
-TEST(DiscretiseAllPole, IsBitIdenticalToSampledPlant) {
+TEST(DiscretizeAllPole, IsBitIdenticalToSampledPlant) {
   const std::array<double, 3> a = {60.0, 1100.0, 6000.0};
   for (const double theta : {0.0237, 0.003, 0.0}) {
-    const auto zoh = DiscretiseAllPole<double, 3>(a, theta, 0.001);
+    const auto zoh = DiscretizeAllPole<double, 3>(a, theta, 0.001);
     for (const TransferFunction& g : {TransferFunction({6000}, {1, 60, 1100, 6000}, theta),
                                       TransferFunction({2, 1, 3, 5}, {1, 60, 1100, 6000}, theta)}) {
       const SampledPlant plant(g, 0.001);
@@ -140,9 +140,9 @@ TEST(SplitDelay, SnapsAQuotientJustBelowAWholeNumber) {
   EXPECT_NEAR(other.fraction_s, 0.0037, 1e-15);
 }
 
-TEST(DiscretiseAllPole, SnappedDelayHasNoFractionalHold) {
+TEST(DiscretizeAllPole, SnappedDelayHasNoFractionalHold) {
   // theta/Ts = 2.9999999999999996: three whole samples and eps exactly 0, as SampledPlant.
-  const auto zoh = DiscretiseAllPole<double, 1>({20.0}, 0.3, 0.1);
+  const auto zoh = DiscretizeAllPole<double, 1>({20.0}, 0.3, 0.1);
   EXPECT_EQ(zoh.delay_samples, 3);
   EXPECT_EQ(zoh.gamma_a[0], 0.0);
   ExpectZohEntry(zoh.gamma_b[0], -std::expm1(-20.0 * 0.1) / 20.0, "Gamma_b");

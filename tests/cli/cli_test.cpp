@@ -560,7 +560,7 @@ TEST_F(Cli, RunWithoutArgumentsProducesEveryFileConsistently) {
   const identune::design::PidGains g(gains["Kp"].get<double>(), gains["Ti"].get<double>(),
                                      gains["Td"].get<double>(), gains["b"].get<double>(),
                                      gains["N"].get<double>());
-  const auto c = identune::design::Discretise(g, gains["Ts"].get<double>());
+  const auto c = identune::design::Discretize(g, gains["Ts"].get<double>());
   const std::vector<std::string> literals = HeaderLiterals(Slurp(folder_ / "out/pid_gains.h"));
   ASSERT_EQ(literals.size(), 8u);
   const double expected[] = {c.Kp, c.b, c.bi, c.ad, c.bd, c.ao};

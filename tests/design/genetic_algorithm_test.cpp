@@ -21,8 +21,8 @@ double Sphere(std::span<const double> x, int) {
   return sum;
 }
 
-TEST(MinimiseGenetic, FindsTheMinimumOfASmoothFunction) {
-  const GeneticResult r = MinimiseGenetic(kLower, kUpper, Sphere, GeneticOptions{});
+TEST(MinimizeGenetic, FindsTheMinimumOfASmoothFunction) {
+  const GeneticResult r = MinimizeGenetic(kLower, kUpper, Sphere, GeneticOptions{});
   ASSERT_EQ(r.best.size(), 4u);
   // Paper settings: 100 x 200. The box is 10 wide per variable; 2.5e-3 is 0.025 % of it.
   for (std::size_t i = 0; i < 4; ++i) EXPECT_NEAR(r.best[i], kOptimum[i], 0.05) << i;
@@ -38,30 +38,30 @@ TEST(MinimiseGenetic, FindsTheMinimumOfASmoothFunction) {
   EXPECT_GT(r.evaluations, 100u * 50u);
 }
 
-TEST(MinimiseGenetic, IsBitIdenticalForAnyNumberOfThreads) {
+TEST(MinimizeGenetic, IsBitIdenticalForAnyNumberOfThreads) {
   GeneticOptions options;
   options.generations = 60;
   options.threads = 1;
-  const GeneticResult one = MinimiseGenetic(kLower, kUpper, Sphere, options);
+  const GeneticResult one = MinimizeGenetic(kLower, kUpper, Sphere, options);
   options.threads = 2;
-  const GeneticResult two = MinimiseGenetic(kLower, kUpper, Sphere, options);
+  const GeneticResult two = MinimizeGenetic(kLower, kUpper, Sphere, options);
   options.threads = 5;
-  const GeneticResult five = MinimiseGenetic(kLower, kUpper, Sphere, options);
+  const GeneticResult five = MinimizeGenetic(kLower, kUpper, Sphere, options);
   EXPECT_EQ(one.best, two.best);
   EXPECT_EQ(one.history, two.history);
   EXPECT_EQ(one.best, five.best);
   EXPECT_EQ(one.evaluations, five.evaluations);
   options.seed = 2;
-  EXPECT_NE(MinimiseGenetic(kLower, kUpper, Sphere, options).best, one.best);
+  EXPECT_NE(MinimizeGenetic(kLower, kUpper, Sphere, options).best, one.best);
 }
 
-TEST(MinimiseGenetic, InfeasiblePointsNeverWin) {
+TEST(MinimizeGenetic, InfeasiblePointsNeverWin) {
   // The unconstrained optimum is excluded: x0 + x1 must stay below -2 (there the best is
   // on the line x0 + x1 = -2).
   auto constrained = [](std::span<const double> x, int w) {
     return x[0] + x[1] < -2.0 ? Sphere(x, w) : HUGE_VAL;
   };
-  const GeneticResult r = MinimiseGenetic(kLower, kUpper, constrained, GeneticOptions{});
+  const GeneticResult r = MinimizeGenetic(kLower, kUpper, constrained, GeneticOptions{});
   EXPECT_LT(r.best[0] + r.best[1], -2.0);
   // Squared distance of the optimum to the line: ((0.3 - 1.2 + 2)/sqrt(2))^2 = 0.605, a
   // lower bound for every feasible point. A binary GA approaches an active constraint
@@ -71,41 +71,41 @@ TEST(MinimiseGenetic, InfeasiblePointsNeverWin) {
   EXPECT_TRUE(r.IsSolutionUsable());
 }
 
-TEST(MinimiseGenetic, ReportsARunWithoutAFeasiblePointAsUnusable) {
+TEST(MinimizeGenetic, ReportsARunWithoutAFeasiblePointAsUnusable) {
   GeneticOptions options;
   options.generations = 5;
-  const GeneticResult r = MinimiseGenetic(
+  const GeneticResult r = MinimizeGenetic(
       kLower, kUpper, [](std::span<const double>, int) { return HUGE_VAL; }, options);
   EXPECT_EQ(r.termination, GeneticTermination::kNoFeasiblePoint);
   EXPECT_FALSE(r.IsSolutionUsable());
   EXPECT_THAT(r.message, ::testing::HasSubstr("no point of finite cost"));
 }
 
-TEST(MinimiseGenetic, KeepsEveryCandidateStrictlyInsideTheBox) {
+TEST(MinimizeGenetic, KeepsEveryCandidateStrictlyInsideTheBox) {
   const std::array<double, 1> lower = {0.0}, upper = {1.0};
   GeneticOptions options;
   options.bits = 2;  // levels at 1/8, 3/8, 5/8, 7/8
-  const GeneticResult r = MinimiseGenetic(
+  const GeneticResult r = MinimizeGenetic(
       lower, upper, [](std::span<const double> x, int) { return x[0]; }, options);
   EXPECT_DOUBLE_EQ(r.best[0], 0.125);
 }
 
-TEST(MinimiseGenetic, RethrowsTheCostsExceptionAndRejectsBadOptions) {
+TEST(MinimizeGenetic, RethrowsTheCostsExceptionAndRejectsBadOptions) {
   GeneticOptions options;
   options.threads = 2;
   EXPECT_THAT(
       [&] {
-        MinimiseGenetic(
+        MinimizeGenetic(
             kLower, kUpper,
             [](std::span<const double>, int) -> double { throw InvalidInput("bad"); }, options);
       },
       ::testing::ThrowsMessage<InvalidInput>(::testing::StrEq("bad")));
   options.population = 1;
   EXPECT_THAT(
-      [&] { MinimiseGenetic(kLower, kUpper, Sphere, options); },
+      [&] { MinimizeGenetic(kLower, kUpper, Sphere, options); },
       ::testing::ThrowsMessage<InvalidInput>(::testing::HasSubstr("population 1 is below 2")));
   const std::array<double, 4> inverted = {5, 5, 5, 5};
-  EXPECT_THAT([&] { MinimiseGenetic(inverted, kLower, Sphere, GeneticOptions{}); },
+  EXPECT_THAT([&] { MinimizeGenetic(inverted, kLower, Sphere, GeneticOptions{}); },
               ::testing::ThrowsMessage<InvalidInput>(::testing::HasSubstr("variable 0: bounds")));
 }
 

@@ -29,16 +29,16 @@ void ExpectAgreement(const Case& c, LoopScreen::Loop loop, double Ts, int stable
   analysis::Random random(7);
   int stable = 0, unstable = 0;
   for (int trial = 0; trial < 120; ++trial) {
-    const double Kp = c.range.Kp_max * random.Uniform();
-    const double Ti = c.range.Ti_max * (0.02 + 0.98 * random.Uniform());
-    const double Td = c.range.Td_max * random.Uniform();
+    const double Kp = c.range.kp_max * random.Uniform();
+    const double Ti = c.range.ti_max * (0.02 + 0.98 * random.Uniform());
+    const double Td = c.range.td_max * random.Uniform();
     const PidGains gains(Kp, Ti, Td, 1.0, N);
     const LoopScreen::Verdict v = screen.Check(Kp, Ti, Td);
     const analysis::LoopAnalysis a =
         loop == LoopScreen::Loop::kContinuous
             ? analysis::AnalyzeLoop(analysis::Series(gains.Feedback(), c.plant))
             : analysis::AnalyzeSampledLoop(analysis::SampledPlant(c.plant, Ts),
-                                           DiscreteFeedback(Discretise(gains, Ts)));
+                                           DiscreteFeedback(Discretize(gains, Ts)));
     ASSERT_EQ(v.stable, a.nyquist.stable) << c.name << " Kp " << Kp << " Ti " << Ti << " Td " << Td;
     (v.stable ? stable : unstable)++;
     if (v.stable) {

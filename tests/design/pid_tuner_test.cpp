@@ -40,7 +40,7 @@ double ExhaustiveBestIse(const TransferFunction& plant, const TuningOptions& opt
     const LoopScreen::Verdict v = screen.Check(x[0], x[1], x[2]);
     if (!v.stable || v.Ms > options.ms_limit) return HUGE_VAL;
     return cost.Ise(
-        Discretise(PidGains(x[0], x[1], x[2], x[3], options.N), options.closed_loop.Ts));
+        Discretize(PidGains(x[0], x[1], x[2], x[3], options.N), options.closed_loop.Ts));
   };
   constexpr int kSide = 14;
   std::vector<std::pair<double, std::array<double, 4>>> grid;
@@ -194,7 +194,7 @@ TEST(TunePid, SampledLoopMsIsTheConstraintWhenAsked) {
   const TuningResult r = TunePid({&kPaperPlant, 1}, options);
   ASSERT_TRUE(r.IsSolutionUsable());
   const analysis::LoopAnalysis a = analysis::AnalyzeSampledLoop(
-      analysis::SampledPlant(kPaperPlant, 0.002), DiscreteFeedback(Discretise(*r.gains, 0.002)));
+      analysis::SampledPlant(kPaperPlant, 0.002), DiscreteFeedback(Discretize(*r.gains, 0.002)));
   EXPECT_TRUE(a.nyquist.stable);
   EXPECT_LE(a.peaks.Ms, 1.4);
   EXPECT_DOUBLE_EQ(r.Ms, a.peaks.Ms);

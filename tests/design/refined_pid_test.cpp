@@ -21,8 +21,8 @@ const PidGains kPaperGains(1.5396, 0.5203, 0.01808, 1.6685, 10.0);  // the paper
 // bd = 2 * 10 * 0.5 = 10, Tt = sqrt(0.5 * 0.1) = 0.2236067977 s, ao = 0.01/Tt = 0.04472135955.
 const PidGains kRoundGains(2.0, 0.5, 0.1, 0.8, 10.0);
 
-TEST(Discretise, CoefficientsOfRoundGainsMatchAHandCalculation) {
-  const PidCoefficients c = Discretise(kRoundGains, 0.01);
+TEST(Discretize, CoefficientsOfRoundGainsMatchAHandCalculation) {
+  const PidCoefficients c = Discretize(kRoundGains, 0.01);
   EXPECT_DOUBLE_EQ(c.Kp, 2.0);
   EXPECT_DOUBLE_EQ(c.b, 0.8);
   EXPECT_DOUBLE_EQ(c.bi, 0.04);
@@ -80,7 +80,7 @@ TEST(RefinedPid, TrackingStopsTheIntegratorWindingUpWhileSaturated) {
 TEST(DiscreteFeedback, IsTheTransferFunctionOfTheAlgorithm) {
   // Drive the algorithm with r = 0 and an impulse in y: u[k] is then the impulse response
   // of -C(z); compare with the filter's own impulse response by long division.
-  const PidCoefficients c = Discretise(kPaperGains, 0.001);
+  const PidCoefficients c = Discretize(kPaperGains, 0.001);
   const analysis::DiscreteFilter f = DiscreteFeedback(c);
   RefinedPid pid(c);
   pid.Reset(0.0);
@@ -133,7 +133,7 @@ TEST(PidGains, RejectsInvalidParametersNamingThem) {
               ThrowsMessage<InvalidInput>(HasSubstr("N 0 is not positive")));
   EXPECT_THAT([] { PidGains(1.0, 1.0, 0.0, 1.0, 10.0, 5.0, 1.0); },
               ThrowsMessage<InvalidInput>(HasSubstr("umin 5 is not below umax 1")));
-  EXPECT_THAT([] { Discretise(PidGains(1.0, 1.0, 0.0, 1.0, 10.0), -1.0); },
+  EXPECT_THAT([] { Discretize(PidGains(1.0, 1.0, 0.0, 1.0, 10.0), -1.0); },
               ThrowsMessage<InvalidInput>(HasSubstr("Ts -1 s is not positive")));
 }
 

@@ -39,7 +39,7 @@ TEST(TrackingCost, IsBitIdenticalToTheClosedLoopSimulation) {
     options.horizon_s = 1.5;
     const double expected = SimulateClosedLoop(c.plant, *c.gains, options).ise;
     const TrackingCost cost(c.plant, c.Ts, 1.5);
-    EXPECT_EQ(cost.Ise(Discretise(*c.gains, c.Ts)), expected) << c.plant.order();
+    EXPECT_EQ(cost.Ise(Discretize(*c.gains, c.Ts)), expected) << c.plant.order();
     EXPECT_GT(expected, 0.0);
   }
 }
@@ -54,20 +54,20 @@ TEST(TrackingCost, FollowsAReferenceProfile) {
     options.reference[k] = std::sin(0.01 * static_cast<double>(k));
   const double expected = SimulateClosedLoop(plant, paper, options).ise;
   const TrackingCost cost(plant, 0.001, 1.0, options.reference);
-  EXPECT_EQ(cost.Ise(Discretise(paper, 0.001)), expected);
+  EXPECT_EQ(cost.Ise(Discretize(paper, 0.001)), expected);
 }
 
 TEST(TrackingCost, FeedthroughLoopWithoutAUniqueSolutionCostsInfinity) {
   // y = -2 u and Kp = 0.5: 1 + Kp D = 0 (SimulateClosedLoop refuses this loop).
   const TrackingCost cost(TransferFunction({-2.0}, {1.0}), 0.01, 1.0);
-  EXPECT_EQ(cost.Ise(Discretise(PidGains(0.5, 0.1, 0.0, 1.0, 10.0), 0.01)), HUGE_VAL);
-  EXPECT_LT(cost.Ise(Discretise(PidGains(0.25, 0.1, 0.0, 1.0, 10.0), 0.01)), HUGE_VAL);
+  EXPECT_EQ(cost.Ise(Discretize(PidGains(0.5, 0.1, 0.0, 1.0, 10.0), 0.01)), HUGE_VAL);
+  EXPECT_LT(cost.Ise(Discretize(PidGains(0.25, 0.1, 0.0, 1.0, 10.0), 0.01)), HUGE_VAL);
 }
 
 TEST(TrackingCost, DivergingLoopCostsInfinity) {
   const TransferFunction plant({1.0}, {1.0, -1.0}, 0.5);  // unstable, long delay
   const TrackingCost cost(plant, 0.01, 200.0);
-  EXPECT_EQ(cost.Ise(Discretise(PidGains(50.0, 0.1, 0.0, 1.0, 10.0), 0.01)), HUGE_VAL);
+  EXPECT_EQ(cost.Ise(Discretize(PidGains(50.0, 0.1, 0.0, 1.0, 10.0), 0.01)), HUGE_VAL);
 }
 
 TEST(TrackingCost, RejectsInvalidOptions) {

@@ -47,8 +47,8 @@ TEST(Simc, TightPiSetting) {
 TEST(ApproximateFopdt, FirstOrderModelIsTakenAsIs) {
   const Fopdt m = ApproximateFopdt(TransferFunction({2.0}, {0.5, 1.0}, 0.1));
   EXPECT_DOUBLE_EQ(m.K, 2.0);
-  EXPECT_DOUBLE_EQ(m.T, 0.5);
-  EXPECT_DOUBLE_EQ(m.L, 0.1);
+  EXPECT_DOUBLE_EQ(m.tau, 0.5);
+  EXPECT_DOUBLE_EQ(m.theta, 0.1);
 }
 
 TEST(ApproximateFopdt, TwoPointMethodRecoversANearlyFirstOrderPlant) {
@@ -58,8 +58,8 @@ TEST(ApproximateFopdt, TwoPointMethodRecoversANearlyFirstOrderPlant) {
   const TransferFunction g({300.0}, {1.0, 101.0, 100.0}, 0.5);
   const Fopdt m = ApproximateFopdt(g);
   EXPECT_NEAR(m.K, 3.0, 1e-12);
-  EXPECT_NEAR(m.T, 1.0, 0.01);
-  EXPECT_NEAR(m.L, 0.51, 0.02);
+  EXPECT_NEAR(m.tau, 1.0, 0.01);
+  EXPECT_NEAR(m.theta, 0.51, 0.02);
 }
 
 TEST(ApproximateFopdt, RefusesIntegratingAndUnstablePlants) {

@@ -51,9 +51,9 @@ AnalyzeStep Analyze(const analysis::TransferFunction& plant,
   if (options.sampled && gains) {
     const analysis::SampledPlant sampled_plant(plant, options.Ts);
     s.sampled = analysis::AnalyzeSampledLoop(
-        sampled_plant, design::DiscreteFeedback(design::Discretise(*gains, options.Ts)));
+        sampled_plant, design::DiscreteFeedback(design::Discretize(*gains, options.Ts)));
     s.sampled_curves = analysis::ComputeSampledLoopCurves(
-        sampled_plant, design::DiscreteFeedback(design::Discretise(*gains, options.Ts)));
+        sampled_plant, design::DiscreteFeedback(design::Discretize(*gains, options.Ts)));
   }
   design::ClosedLoopOptions loop_options;
   loop_options.Ts = options.Ts;

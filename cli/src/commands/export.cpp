@@ -148,7 +148,7 @@ ExportStep Export(const GainsDocument& file, const ExportOptions& o,
   } catch (const InvalidInput& e) {
     throw InvalidInput(fmt::format("{}: {}", source, e.what()));
   }
-  ExportStep step{g, design::Discretise(g, Ts), Ts, o.type, o.prefix, {}, json::object(), note};
+  ExportStep step{g, design::Discretize(g, Ts), Ts, o.type, o.prefix, {}, json::object(), note};
   Describe(file.object, RecordedModel(file), analysis, step);
   return step;
 }

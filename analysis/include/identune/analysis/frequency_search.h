@@ -14,7 +14,7 @@ double BisectFrequency(const std::function<bool(double)>& above, double a, doubl
 
 /// The maximiser of g on [a, b], 0 < a < b, g unimodal there: golden-section search in
 /// log w, until the bracket is narrower than `log_tolerance` in ln w.
-double MaximiseFrequency(const std::function<double(double)>& g, double a, double b,
+double MaximizeFrequency(const std::function<double(double)>& g, double a, double b,
                          double log_tolerance = 1e-14);
 
 }  // namespace identune::analysis

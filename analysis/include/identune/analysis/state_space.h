@@ -2,7 +2,7 @@
 // simulations and discretisations integrate it. The deadtime is not part of it: callers
 // apply it to the input, u(t - theta), exactly.
 //
-//   const StateSpace ss = Realise(g);   // x' = A x + B u,  y = C x + D u
+//   const StateSpace ss = Realize(g);   // x' = A x + B u,  y = C x + D u
 //
 // Controllable canonical form of the monic den(s) = s^n + a1 s^(n-1) + ... + an:
 // A has -a1..-an in its first row and ones on the subdiagonal, B = e1, and C, D carry the
@@ -25,6 +25,6 @@ struct StateSpace {
 };
 
 /// The controllable canonical realisation of num(s)/den(s); a static gain gives n = 0.
-StateSpace Realise(const TransferFunction& g);
+StateSpace Realize(const TransferFunction& g);
 
 }  // namespace identune::analysis

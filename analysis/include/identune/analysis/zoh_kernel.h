@@ -2,11 +2,11 @@
 // discretization.h, written for any scalar type: double, or a dual number such as
 // ceres::Jet, so that identification can differentiate the simulated output exactly with
 // respect to the model parameters and the deadtime. SampledPlant (any order, double) and
-// DiscretiseAllPole (the all-pole process models, order N fixed at compile time) both run
+// DiscretizeAllPole (the all-pole process models, order N fixed at compile time) both run
 // it, so the fit's simulation and Simulate discretise identically by construction.
 //
 //   const std::array<double, 2> a = {81.15, 1813.0};          // s^2 + a1 s + a2
-//   const auto zoh = DiscretiseAllPole<double, 2>(a, 0.0188, 0.001);
+//   const auto zoh = DiscretizeAllPole<double, 2>(a, 0.0188, 0.001);
 //
 // Math (discretization.h): controllable canonical form of the monic denominator,
 // theta = d Ts + eps, integrals read off e^([[A, B], [0, 0]] t). Phi and the Gammas
@@ -72,7 +72,7 @@ struct AllPoleZoh {
 namespace internal {
 
 // The kernel works on caller-provided row-major storage with the order n given at run
-// time, so that one definition serves both callers: DiscretiseAllPole (N fixed at compile
+// time, so that one definition serves both callers: DiscretizeAllPole (N fixed at compile
 // time, std::array storage, dual numbers) and SampledPlant (any order, double). The
 // operations and their order are the same for both, so equal inputs give equal bits.
 
@@ -191,14 +191,14 @@ inline void HoldIntegrals(int n, const T* a, const T& t, T* work, double* scale,
   }
 }
 
-// Workspace of DiscretiseCanonical for order n.
-constexpr int DiscretiseWorkspaceSize(int n) { return HoldWorkspaceSize(n) + 2 * n * n + 2 * n; }
+// Workspace of DiscretizeCanonical for order n.
+constexpr int DiscretizeWorkspaceSize(int n) { return HoldWorkspaceSize(n) + 2 * n * n + 2 * n; }
 
 // The fractional-delay ZOH of the canonical realisation of the monic denominator a1..an:
 // Phi (n x n, row-major), Gamma_a, Gamma_b as in discretization.h. Returns d, the whole
-// samples of deadtime. `work` has DiscretiseWorkspaceSize(n) entries, `scale` n + 1.
+// samples of deadtime. `work` has DiscretizeWorkspaceSize(n) entries, `scale` n + 1.
 template <typename T>
-inline int DiscretiseCanonical(int n, const T* a, const T& theta_s, double Ts, T* work,
+inline int DiscretizeCanonical(int n, const T* a, const T& theta_s, double Ts, T* work,
                                double* scale, T* phi, T* gamma_a, T* gamma_b) {
   const DelaySplit split = SplitDelay(ScalarValue<T>::Of(theta_s), Ts);
   // Value exactly split.fraction_s (0 where SplitDelay snaps or clamps, so that a dual
@@ -226,12 +226,12 @@ inline int DiscretiseCanonical(int n, const T* a, const T& theta_s, double Ts, T
 /// @param theta_s deadtime [s], value >= 0
 /// @param Ts      sample time [s] > 0
 template <typename T, int N>
-AllPoleZoh<T, N> DiscretiseAllPole(const std::array<T, N>& a, const T& theta_s, double Ts) {
-  std::array<T, static_cast<std::size_t>(internal::DiscretiseWorkspaceSize(N))> work;
+AllPoleZoh<T, N> DiscretizeAllPole(const std::array<T, N>& a, const T& theta_s, double Ts) {
+  std::array<T, static_cast<std::size_t>(internal::DiscretizeWorkspaceSize(N))> work;
   std::array<double, N + 1> scale;
   AllPoleZoh<T, N> zoh;
   zoh.delay_samples =
-      internal::DiscretiseCanonical(N, a.data(), theta_s, Ts, work.data(), scale.data(),
+      internal::DiscretizeCanonical(N, a.data(), theta_s, Ts, work.data(), scale.data(),
                                     zoh.phi.data(), zoh.gamma_a.data(), zoh.gamma_b.data());
   return zoh;
 }

@@ -6,7 +6,7 @@
 //
 //   HeaderOptions options;                     // float, prefix "identune"
 //   options.provenance = {"model: ...", ...};  // the comment block's lines
-//   std::string text = FormatCHeader(Discretise(gains, Ts), options);
+//   std::string text = FormatCHeader(Discretize(gains, Ts), options);
 //
 // The header needs only <float.h> (absent limits are -FLT_MAX/FLT_MAX or the DBL_ ones) and
 // compiles warning-free as C99 and C++ under -Wall -Wextra -Wpedantic -Wconversion. Every

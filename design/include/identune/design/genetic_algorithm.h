@@ -3,7 +3,7 @@
 // function on top of it.
 //
 //   GeneticOptions options;                     // population 100, 200 generations, ...
-//   const GeneticResult r = MinimiseGenetic(lower, upper, cost, options);
+//   const GeneticResult r = MinimizeGenetic(lower, upper, cost, options);
 //   if (r.IsSolutionUsable()) use(r.best);      // r.best_cost, r.history, r.message
 //
 // Encoding: Gray-coded binary, `bits` per variable, as the MATLAB GA toolbox of
@@ -82,12 +82,12 @@ using GeneticCost = std::function<double(std::span<const double> x, int worker)>
 /// Called on the calling thread after each generation (0 = the initial population).
 using GeneticProgress = std::function<void(int generation, double best_cost)>;
 
-/// Worker threads MinimiseGenetic uses for `threads` (0: hardware concurrency).
+/// Worker threads MinimizeGenetic uses for `threads` (0: hardware concurrency).
 int ResolveThreads(int threads);
 
 /// @throws identune::InvalidInput for invalid options or bounds (finite, lower < upper,
 ///         same length >= 1); rethrows what `cost` throws.
-GeneticResult MinimiseGenetic(std::span<const double> lower, std::span<const double> upper,
+GeneticResult MinimizeGenetic(std::span<const double> lower, std::span<const double> upper,
                               const GeneticCost& cost, const GeneticOptions& options,
                               const GeneticProgress& progress = {});
 

@@ -8,8 +8,8 @@
 //   const LoopScreen::Verdict v = screen.Check(Kp, Ti, Td);   // v.stable, v.Ms
 //
 // Method (as analysis/loop_analysis.h, specialised). Grid: 100 points per decade from
-// 1e-3 of the lowest feature (plant poles and zeros, 1/theta, 1/Ti_max) up to where
-// Kp_max (1 + N) |G - G(inf)| < 1e-3 (continuous) or to pi/Ts (sampled). Open-loop poles
+// 1e-3 of the lowest feature (plant poles and zeros, 1/theta, 1/ti_max) up to where
+// kp_max (1 + N) |G - G(inf)| < 1e-3 (continuous) or to pi/Ts (sampled). Open-loop poles
 // and the winding of 1 + L are analysis/nyquist_winding.h's, as in AnalyzeLoop. Ms: the two lowest
 // local minima of |1 + L| on the grid are refined by golden-section search to 1e-9 in
 // ln w. The verdict agrees with AnalyzeLoop (tested on random controllers); the tuner
@@ -28,13 +28,13 @@ namespace identune::design {
 class LoopScreen {
  public:
   /// kContinuous: C(s) of refined_pid.h with the plant and its exact deadtime.
-  /// kSampled: the discrete algorithm (Discretise) with the exact ZOH plant at Ts.
+  /// kSampled: the discrete algorithm (Discretize) with the exact ZOH plant at Ts.
   enum class Loop { kContinuous, kSampled };
   /// The largest gains the screened controllers will have (> 0); they set the grid.
   struct Range {
-    double Kp_max = 1.0;
-    double Ti_max = 1.0;  ///< [s]
-    double Td_max = 1.0;  ///< [s]
+    double kp_max = 1.0;
+    double ti_max = 1.0;  ///< [s]
+    double td_max = 1.0;  ///< [s]
   };
   /// Default: not stable (a neutral loop, see Check).
   struct Verdict {

@@ -81,13 +81,13 @@ struct PidCoefficients {
 
 /// @throws identune::InvalidInput unless Ts is finite and > 0. Any such Ts is accepted: the
 /// tuner discretises candidates whose Ti may lie below Ts, and the loop judges them.
-PidCoefficients Discretise(const PidGains& gains, double Ts);
+PidCoefficients Discretize(const PidGains& gains, double Ts);
 
 /// The sample-time rules of a controller that is to run (the exported firmware): Ts < Ti,
 /// else bi = Kp Ts/Ti >= Kp and the integral acts more than fully in one sample; with output
 /// limits also Ts < Tt, else ao = Ts/Tt >= 1 and the anti-windup over-corrects.
 /// @throws identune::InvalidInput naming the rule ("Ts 0.1 s is not below Ti 0.05 s: ..."),
-///         or as Discretise.
+///         or as Discretize.
 void CheckSampleTime(const PidGains& gains, double Ts);
 
 /// The linear part of the discrete algorithm (limits ignored) as a filter from -y to u:
@@ -98,7 +98,7 @@ analysis::DiscreteFilter DiscreteFeedback(const PidCoefficients& c);
 /// The controller's state and one-sample step.
 class RefinedPid {
  public:
-  RefinedPid(const PidGains& gains, double Ts) : c_(Discretise(gains, Ts)) {}
+  RefinedPid(const PidGains& gains, double Ts) : c_(Discretize(gains, Ts)) {}
   explicit RefinedPid(const PidCoefficients& coefficients) : c_(coefficients) {}
 
   /// I = 0, D = 0, y_prev = y0.

@@ -3,7 +3,7 @@
 // deadtime, from rest, no noise, no disturbance), computed without storing the response.
 //
 //   const TrackingCost cost(plant, 0.001, 2.0);            // unit step, 2 s at 1 ms
-//   double ise = cost.Ise(Discretise(gains, 0.001));
+//   double ise = cost.Ise(Discretize(gains, 0.001));
 //
 // It is the same arithmetic in the same order as SimulateClosedLoop (the test compares bit
 // for bit), specialised for plants of order 1 to 3 and without allocation: the tuner

@@ -3,15 +3,16 @@
 //   Ziegler-Nichols (ultimate-sensitivity method, 1942), from Ku and Tu:
 //     Kp = 0.6 Ku,  Ti = Tu/2,  Td = Tu/8,  b = 1
 //   AMIGO PID (Astrom & Hagglund, Advanced PID Control, 2006, Sec. 7.6), from a first-order
-//   plus deadtime model K e^(-L s)/(T s + 1), tau = L/(L + T):
-//     Kp = (0.2 + 0.45 T/L)/K,  Ti = (0.4 L + 0.8 T)/(L + 0.1 T) L,  Td = 0.5 L T/(0.3 L + T),
-//     b = 0 for tau <= 0.5, 1 otherwise
-//   SIMC PI (Skogestad, J. Process Control 13, 2003), tight setting tau_c = L:
-//     Kp = T/(K (tau_c + L)),  Ti = min(T, 4 (tau_c + L)),  Td = 0,  b = 1
+//   plus deadtime model K e^(-theta s)/(tau s + 1) (the books write L for theta and T for
+//   tau), with the relative delay r = theta/(theta + tau):
+//     Kp = (0.2 + 0.45 tau/theta)/K,  Ti = (0.4 theta + 0.8 tau)/(theta + 0.1 tau) theta,
+//     Td = 0.5 theta tau/(0.3 theta + tau),  b = 0 for r <= 0.5, 1 otherwise
+//   SIMC PI (Skogestad, J. Process Control 13, 2003), tight setting tau_c = theta:
+//     Kp = tau/(K (tau_c + theta)),  Ti = min(tau, 4 (tau_c + theta)),  Td = 0,  b = 1
 //
 // Higher-order models are reduced to first order plus deadtime by Smith's two-point method
 // on the exact step response: t28 and t63, the times at which it reaches 28.3 % and 63.2 %
-// of its final value, give T = 1.5 (t63 - t28) and L = t63 - T (at least 0).
+// of its final value, give tau = 1.5 (t63 - t28) and theta = t63 - tau (at least 0).
 #pragma once
 
 #include <optional>
@@ -24,8 +25,8 @@ namespace identune::design {
 
 struct Fopdt {
   double K = 0.0;      ///< static gain
-  double T = 0.0;      ///< time constant [s]
-  double L = 0.0;      ///< deadtime [s]
+  double tau = 0.0;    ///< time constant [s]
+  double theta = 0.0;  ///< deadtime [s]
   std::string method;  ///< "exact (first-order model)" or "two-point (t28, t63)"
 };
 
