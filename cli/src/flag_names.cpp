@@ -7,20 +7,30 @@
 namespace identune::cli {
 namespace {
 
-// Field (as the libraries write it) -> flag.
-constexpr std::array<std::pair<std::string_view, std::string_view>, 6> kFlags = {{
-    {"TuningOptions::ms_limit", "--ms"},
-    {"TuningOptions::kp_max", "--kp-max"},
-    {"TuningOptions::ti_max", "--ti-max"},
-    {"TuningOptions::td_max", "--td-max"},
-    {"TuningOptions::b_max", "--b-max"},
-    {"TuningOptions::N", "--N"},
+struct FlagName {
+  std::string_view field;    ///< as the libraries write it
+  std::string_view flag;     ///< the option that sets it
+  std::string_view command;  ///< only in this subcommand (empty: in all)
+};
+
+// The more specific rows first: `run` reads its recording's sample time from --data-Ts
+// (its --Ts is the controller's).
+constexpr std::array<FlagName, 8> kFlags = {{
+    {"CsvOptions::Ts", "--data-Ts", "run"},
+    {"CsvOptions::Ts", "--Ts", ""},
+    {"TuningOptions::ms_limit", "--ms", ""},
+    {"TuningOptions::kp_max", "--kp-max", ""},
+    {"TuningOptions::ti_max", "--ti-max", ""},
+    {"TuningOptions::td_max", "--td-max", ""},
+    {"TuningOptions::b_max", "--b-max", ""},
+    {"TuningOptions::N", "--N", ""},
 }};
 
 }  // namespace
 
-std::string InFlagTerms(std::string message) {
-  for (const auto& [field, flag] : kFlags) {
+std::string InFlagTerms(std::string message, std::string_view command) {
+  for (const auto& [field, flag, only_in] : kFlags) {
+    if (!only_in.empty() && only_in != command) continue;
     for (std::size_t at = message.find(field); at != std::string::npos;
          at = message.find(field, at + flag.size())) {
       message.replace(at, field.size(), flag);

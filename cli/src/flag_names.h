@@ -4,10 +4,12 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 
 namespace identune::cli {
 
-/// `message` with every option field of the table replaced by its flag.
-std::string InFlagTerms(std::string message);
+/// `message` with every option field of the table replaced by the flag that sets it in
+/// subcommand `command` (e.g. "run"; empty: the flag most commands use).
+std::string InFlagTerms(std::string message, std::string_view command = {});
 
 }  // namespace identune::cli

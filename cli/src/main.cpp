@@ -39,6 +39,11 @@ int Main(int argc, char** argv) {
   AddReportCommand(app, action);
   AddMechanismCommand(app, action);
   AddRunCommand(app, action);
+  // The subcommand that was given, for messages in its own flags' terms.
+  auto command = [&app] {
+    const auto parsed = app.get_subcommands();
+    return parsed.empty() ? std::string() : parsed.front()->get_name();
+  };
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -53,13 +58,13 @@ int Main(int argc, char** argv) {
     return kUsageError;
   } catch (const InvalidInput& e) {
     // Validation inside a subcommand's parse callback (e.g. a model file named there).
-    fmt::print(stderr, "identune: {}\n", InFlagTerms(e.what()));
+    fmt::print(stderr, "identune: {}\n", InFlagTerms(e.what(), command()));
     return kInvalidInput;
   }
   try {
     return action();
   } catch (const InvalidInput& e) {
-    fmt::print(stderr, "identune: {}\n", InFlagTerms(e.what()));
+    fmt::print(stderr, "identune: {}\n", InFlagTerms(e.what(), command()));
     return kInvalidInput;
   } catch (const FileError& e) {
     fmt::print(stderr, "identune: {}\n", e.what());

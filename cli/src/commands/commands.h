@@ -8,6 +8,7 @@
 #include <string>
 
 #include "choices.h"
+#include "flag_names.h"
 #include "identune/ident/csv_reader.h"
 
 namespace identune::cli {
@@ -35,6 +36,14 @@ extern const CLI::Validator kNonNegative;
 /// refuses, see RefuseToReplace in atomic_file.h). Returns --out, for ->required().
 CLI::Option* AddOutputOptions(CLI::App& command, std::string& out, bool& force,
                               const std::string& description);
+
+/// Options that break a library's rule, refused as a usage error of `command` (exit 1) in
+/// the terms of its flags. `T` has `bool IsValid(std::string* why) const`.
+template <typename T>
+void RefuseInvalidOptions(const T& options, const std::string& command) {
+  std::string why;
+  if (!options.IsValid(&why)) throw CLI::ValidationError(command, InFlagTerms(why, command));
+}
 
 /// A string choice mapped to its enum at parse time: `->transform(Choice(kLoops))`. Any
 /// other text is a usage error naming the choices ("'discrete' is not one of continuous,

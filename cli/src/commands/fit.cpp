@@ -219,8 +219,7 @@ void AddFitCommand(CLI::App& app, Action& action) {
     comparison.fit.max_delay_s = options->max_delay_s;
     ParseRobustLoss(options->robust_loss, comparison.fit);
     comparison.fit.initial = options->initial;
-    std::string why;
-    if (!comparison.IsValid(&why)) throw CLI::ValidationError("fit", why);
+    RefuseInvalidOptions(comparison, "fit");
     action = [options, comparison] { return RunFit(*options, comparison); };
   });
 }

@@ -18,12 +18,12 @@
 #include "csv_writer.h"
 #include "exit_codes.h"
 #include "files/gains_file.h"
+#include "files/mechanism_files.h"
+#include "files/model_file.h"
 #include "identune/analysis/error.h"
 #include "identune/design/closed_loop.h"
 #include "identune/design/mechanism_drive.h"
 #include "identune/design/mechanism_synthesis.h"
-#include "files/mechanism_files.h"
-#include "files/model_file.h"
 #include "text_format.h"
 
 namespace identune::cli {
@@ -42,23 +42,27 @@ void RequireAssembly(const design::MechanismDimensions& m, const std::string& so
   }
 }
 
-// --branch overrides the dimensions file's branch.
-design::MechanismDimensions ReadDims(const std::string& path, const std::string& branch) {
+// --branch: which assembly branch, or the dimensions file's when not given.
+enum class Branch { kFromFile, kLeading, kOther };
+const ChoiceTable<Branch> kBranches = {{"leading", Branch::kLeading}, {"other", Branch::kOther}};
+
+design::MechanismDimensions ReadDims(const std::string& path, Branch branch) {
   design::MechanismDimensions m = ReadDimensionsFile(path);
-  if (!branch.empty()) m.other_branch = branch == "other";
+  if (branch != Branch::kFromFile) m.other_branch = branch == Branch::kOther;
   return m;
 }
 
-void AddBranchOption(CLI::App& command, std::string& branch) {
+void AddBranchOption(CLI::App& command, Branch& branch) {
   command
       .add_option("--branch", branch,
                   "Assembly branch: leading (output link leads the input at q = 0) or other; "
                   "default the dimensions file's")
-      ->check(CLI::IsMember({"leading", "other"}));
+      ->transform(Choice(kBranches));
 }
 
 struct AnalyzeMechanismOptions {
-  std::string dims, out, branch;
+  std::string dims, out;
+  Branch branch = Branch::kFromFile;
   bool force = false;
   double input_rpm = 60.0;
   int points = 360;
@@ -145,7 +149,8 @@ int RunSynthesize(const SynthesizeOptions& o) {
 }
 
 struct TrackOptions {
-  std::string dims, model, pid, out, branch;
+  std::string dims, model, pid, out;
+  Branch branch = Branch::kFromFile;
   bool force = false;
   std::optional<int> order;
   double input_rpm = 60.0, gear_ratio = 10.0, Ts = 0.001, speed_scale = 1.0;

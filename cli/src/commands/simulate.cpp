@@ -138,8 +138,7 @@ void AddSimulateCommand(CLI::App& app, Action& action) {
       ->capture_default_str();
   command->callback([&action, options] {
     ParseLevels(options->levels, options->excitation);
-    std::string why;
-    if (!options->excitation.IsValid(&why)) throw CLI::ValidationError("simulate", why);
+    RefuseInvalidOptions(options->excitation, "simulate");
     action = [options] { return RunSimulate(*options); };
   });
 }
