@@ -16,8 +16,9 @@ std::vector<double> ScrewSpeedHistory(const MechanismDimensions& m,
   if (!std::isfinite(gear_ratio) || gear_ratio <= 0.0) {
     throw InvalidInput(fmt::format("gear ratio {} is not positive", gear_ratio));
   }
-  if (!std::isfinite(Ts) || Ts <= 0.0)
+  if (!std::isfinite(Ts) || Ts <= 0.0) {
     throw InvalidInput(fmt::format("Ts {} s is not positive", Ts));
+  }
   constexpr double kTurn = 2.0 * std::numbers::pi;
   std::vector<double> screw(motor_speed_rad_per_s.size());
   double q = 0.0;

@@ -227,8 +227,8 @@ inline int DiscretizeCanonical(int n, const T* a, const T& theta_s, double Ts, T
 /// @param Ts      sample time [s] > 0
 template <typename T, int N>
 AllPoleZoh<T, N> DiscretizeAllPole(const std::array<T, N>& a, const T& theta_s, double Ts) {
-  std::array<T, static_cast<std::size_t>(internal::DiscretizeWorkspaceSize(N))> work;
-  std::array<double, N + 1> scale;
+  std::array<T, static_cast<std::size_t>(internal::DiscretizeWorkspaceSize(N))> work{};
+  std::array<double, N + 1> scale{};
   AllPoleZoh<T, N> zoh;
   zoh.delay_samples =
       internal::DiscretizeCanonical(N, a.data(), theta_s, Ts, work.data(), scale.data(),
