@@ -11,5 +11,6 @@ identune_add_library(analysis
     src/frequency_search.cpp
     src/loop_analysis.cpp
     src/nyquist_winding.cpp
+    src/input_map.cpp
   PUBLIC_DEPS Eigen3::Eigen
   PRIVATE_DEPS fmt::fmt)

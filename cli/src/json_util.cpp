@@ -66,6 +66,16 @@ double RequireNumber(const nlohmann::json& object, const std::string& key,
   return value;
 }
 
+int RequireInteger(const nlohmann::json& object, const std::string& key, std::string_view source,
+                   int lo, int hi) {
+  const double value = RequireNumber(object, key, source);
+  if (value != std::floor(value) || value < lo || value > hi) {
+    throw InvalidInput(fmt::format("{}: key '{}': {} is not a whole number from {} to {}", source,
+                                   key, value, lo, hi));
+  }
+  return static_cast<int>(value);
+}
+
 std::vector<double> RequireNumberArray(const nlohmann::json& object, const std::string& key,
                                        std::string_view source) {
   const auto it = object.find(key);

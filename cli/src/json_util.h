@@ -21,6 +21,11 @@ void RequireOnlyKeys(const nlohmann::json& object, const std::vector<std::string
 /// The number at `key`; @throws naming the key when absent or not a finite number.
 double RequireNumber(const nlohmann::json& object, const std::string& key, std::string_view source);
 
+/// The whole number at `key` within [lo, hi]; @throws naming the key when absent, not a
+/// number, fractional or out of range (so a huge value never reaches an int conversion).
+int RequireInteger(const nlohmann::json& object, const std::string& key, std::string_view source,
+                   int lo, int hi);
+
 /// The array of numbers at `key`, non-empty; @throws naming the key and index.
 std::vector<double> RequireNumberArray(const nlohmann::json& object, const std::string& key,
                                        std::string_view source);

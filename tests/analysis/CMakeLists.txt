@@ -13,4 +13,5 @@ identune_add_test(analysis_test
     state_space_test.cpp
     nyquist_winding_test.cpp
     random_test.cpp
+    input_map_test.cpp
   LIBS identune::analysis)

@@ -13,6 +13,10 @@ namespace identune::cli {
 
 namespace {
 
+// The largest order a models file may name; far above any fitted structure, small enough that a
+// fuzzed or corrupted number never overflows an int.
+constexpr int kMaxFileOrder = 1000;
+
 analysis::TransferFunction ModelFromObject(const nlohmann::json& object, std::string_view source,
                                            bool strict_keys) {
   if (strict_keys) RequireOnlyKeys(object, {"num", "den", "delay_s"}, source);
@@ -77,11 +81,11 @@ analysis::TransferFunction ParseModel(std::string_view text, std::string_view so
     throw InvalidInput(fmt::format("{}: key 'models': expected a non-empty array", source));
   }
   const int wanted =
-      order ? *order : static_cast<int>(RequireNumber(object, "selected_order", source));
+      order ? *order : RequireInteger(object, "selected_order", source, 0, kMaxFileOrder);
   for (std::size_t i = 0; i < models.size(); ++i) {
     const std::string where = fmt::format("{}: models[{}]", source, i);
     if (!models[i].is_object()) throw InvalidInput(fmt::format("{}: expected an object", where));
-    if (static_cast<int>(RequireNumber(models[i], "order", where)) == wanted) {
+    if (RequireInteger(models[i], "order", where, 0, kMaxFileOrder) == wanted) {
       return ModelFromObject(models[i], where, /*strict_keys=*/false);
     }
   }
@@ -110,7 +114,7 @@ std::vector<ModelEntry> ParseModelSet(std::string_view text, std::string_view so
     const std::string where = fmt::format("{}: models[{}]", source, i);
     if (!models[i].is_object()) throw InvalidInput(fmt::format("{}: expected an object", where));
     if (models[i].contains("num") && models[i]["num"].is_null()) continue;  // a failed fit
-    ModelEntry entry{static_cast<int>(RequireNumber(models[i], "order", where)),
+    ModelEntry entry{RequireInteger(models[i], "order", where, 0, kMaxFileOrder),
                      ModelFromObject(models[i], where, /*strict_keys=*/false),
                      {},
                      {},
