@@ -162,7 +162,7 @@ TEST_F(Cli, ModelFileWithUnknownKeyOrTextCoefficientIsRefused) {
   Write("c.json", "{\"num\": [1],\n \"den\": [1 1]}");
   const Result a = Run("simulate --model a.json --signal steps --out o.csv");
   EXPECT_EQ(a.exit_code, 2);
-  EXPECT_THAT(a.err, HasSubstr("a.json: unknown key 'theta' (expected num, den, delay_s)"));
+  EXPECT_THAT(a.err, HasSubstr("a.json: unknown key 'theta' (expected num, den, delay_s, input)"));
   const Result b = Run("simulate --model b.json --signal steps --out o.csv");
   EXPECT_EQ(b.exit_code, 2);
   EXPECT_THAT(b.err, HasSubstr("b.json: key 'num'[0]: \"x\" is not a number"));

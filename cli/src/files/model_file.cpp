@@ -17,9 +17,7 @@ namespace {
 // fuzzed or corrupted number never overflows an int.
 constexpr int kMaxFileOrder = 1000;
 
-analysis::TransferFunction ModelFromObject(const nlohmann::json& object, std::string_view source,
-                                           bool strict_keys) {
-  if (strict_keys) RequireOnlyKeys(object, {"num", "den", "delay_s"}, source);
+analysis::TransferFunction ModelFromObject(const nlohmann::json& object, std::string_view source) {
   std::vector<double> num = RequireNumberArray(object, "num", source);
   std::vector<double> den = RequireNumberArray(object, "den", source);
   const double delay_s =
@@ -32,6 +30,38 @@ analysis::TransferFunction ModelFromObject(const nlohmann::json& object, std::st
 }
 
 // "covariance": {"parameters": [names], "matrix": [[numbers]]} (null or absent: none).
+// "input": {"offset": u0, "deadzone": {"lower": c_lo, "upper": c_hi, "assumed_symmetric": b}},
+// both parts optional (absent or null: no offset, no dead zone).
+analysis::InputMap InputFromObject(const nlohmann::json& model, std::string_view where) {
+  analysis::InputMap input;
+  if (!model.contains("input") || model["input"].is_null()) return input;
+  const nlohmann::json& object = model["input"];
+  const std::string at = fmt::format("{}: key 'input'", where);
+  if (!object.is_object()) throw InvalidInput(fmt::format("{}: expected an object", at));
+  RequireOnlyKeys(object, {"offset", "deadzone"}, at);
+  if (object.contains("offset") && !object["offset"].is_null()) {
+    input.offset = RequireNumber(object, "offset", at);
+  }
+  if (object.contains("deadzone") && !object["deadzone"].is_null()) {
+    const nlohmann::json& dz = object["deadzone"];
+    const std::string dz_at = at + ": key 'deadzone'";
+    if (!dz.is_object()) throw InvalidInput(fmt::format("{}: expected an object", dz_at));
+    RequireOnlyKeys(dz, {"lower", "upper", "assumed_symmetric"}, dz_at);
+    analysis::DeadZone zone;
+    zone.lower = RequireNumber(dz, "lower", dz_at);
+    zone.upper = RequireNumber(dz, "upper", dz_at);
+    if (dz.contains("assumed_symmetric")) {
+      if (!dz["assumed_symmetric"].is_boolean()) {
+        throw InvalidInput(fmt::format("{}: key 'assumed_symmetric': expected true or false", dz_at));
+      }
+      zone.assumed_symmetric = dz["assumed_symmetric"].get<bool>();
+    }
+    input.deadzone = zone;
+  }
+  ThrowIfInvalid(input, at);
+  return input;
+}
+
 void ReadCovariance(const nlohmann::json& model, const std::string& where, ModelEntry& entry) {
   if (!model.contains("covariance") || model["covariance"].is_null()) return;
   const nlohmann::json& c = model["covariance"];
@@ -63,18 +93,19 @@ void ReadCovariance(const nlohmann::json& model, const std::string& where, Model
   }
 }
 
-}  // namespace
+// The selected model's JSON object and its location for messages ("f.json: models[1]").
+struct SelectedModel {
+  nlohmann::json object;
+  std::string where;
+  bool single = false;  // a {"num", "den", "delay_s"[, "input"]} file
+};
 
-analysis::TransferFunction ParseModel(std::string_view text, std::string_view source,
-                                      std::optional<int> order) {
-  const nlohmann::json object = ParseJsonObject(text, source);
+SelectedModel SelectModel(std::string_view text, std::string_view source,
+                          std::optional<int> order) {
+  nlohmann::json object = ParseJsonObject(text, source);
   if (!object.contains("models")) {
-    analysis::TransferFunction g = ModelFromObject(object, source, /*strict_keys=*/true);
-    if (order && *order != g.order()) {
-      throw InvalidInput(fmt::format("{}: the model has order {}, not the requested {}", source,
-                                     g.order(), *order));
-    }
-    return g;
+    RequireOnlyKeys(object, {"num", "den", "delay_s", "input"}, source);
+    return {std::move(object), std::string(source), true};
   }
   const nlohmann::json& models = object["models"];
   if (!models.is_array() || models.empty()) {
@@ -83,13 +114,35 @@ analysis::TransferFunction ParseModel(std::string_view text, std::string_view so
   const int wanted =
       order ? *order : RequireInteger(object, "selected_order", source, 0, kMaxFileOrder);
   for (std::size_t i = 0; i < models.size(); ++i) {
-    const std::string where = fmt::format("{}: models[{}]", source, i);
+    std::string where = fmt::format("{}: models[{}]", source, i);
     if (!models[i].is_object()) throw InvalidInput(fmt::format("{}: expected an object", where));
     if (RequireInteger(models[i], "order", where, 0, kMaxFileOrder) == wanted) {
-      return ModelFromObject(models[i], where, /*strict_keys=*/false);
+      return {models[i], std::move(where), false};
     }
   }
   throw InvalidInput(fmt::format("{}: no model of order {}", source, wanted));
+}
+
+}  // namespace
+
+analysis::TransferFunction ParseModel(std::string_view text, std::string_view source,
+                                      std::optional<int> order) {
+  return ParsePlant(text, source, order).model;
+}
+
+Plant ParsePlant(std::string_view text, std::string_view source, std::optional<int> order) {
+  const SelectedModel selected = SelectModel(text, source, order);
+  Plant plant{ModelFromObject(selected.object, selected.where),
+              InputFromObject(selected.object, selected.where)};
+  if (selected.single && order && *order != plant.model.order()) {
+    throw InvalidInput(fmt::format("{}: the model has order {}, not the requested {}", source,
+                                   plant.model.order(), *order));
+  }
+  return plant;
+}
+
+Plant ReadPlantFile(const std::filesystem::path& path, std::optional<int> order) {
+  return ParsePlant(ReadFile(path), path.string(), order);
 }
 
 analysis::TransferFunction ReadModelFile(const std::filesystem::path& path,
@@ -104,8 +157,9 @@ std::vector<ModelEntry> ReadModelSet(const std::filesystem::path& path) {
 std::vector<ModelEntry> ParseModelSet(std::string_view text, std::string_view source) {
   const nlohmann::json object = ParseJsonObject(text, source);
   if (!object.contains("models")) {
-    const analysis::TransferFunction g = ParseModel(text, source);
-    return {ModelEntry{g.order(), g, {}, {}, std::nullopt}};
+    Plant plant = ParsePlant(text, source);
+    ModelEntry entry{plant.model.order(), std::move(plant.model), plant.input};
+    return {std::move(entry)};
   }
   ParseModel(text, source);  // validates the selected model and the array's shape
   std::vector<ModelEntry> entries;
@@ -115,10 +169,7 @@ std::vector<ModelEntry> ParseModelSet(std::string_view text, std::string_view so
     if (!models[i].is_object()) throw InvalidInput(fmt::format("{}: expected an object", where));
     if (models[i].contains("num") && models[i]["num"].is_null()) continue;  // a failed fit
     ModelEntry entry{RequireInteger(models[i], "order", where, 0, kMaxFileOrder),
-                     ModelFromObject(models[i], where, /*strict_keys=*/false),
-                     {},
-                     {},
-                     std::nullopt};
+                     ModelFromObject(models[i], where), InputFromObject(models[i], where)};
     if (models[i].contains("fit_percent") && models[i]["fit_percent"].is_object()) {
       for (const char* which : {"estimation", "validation"}) {
         const auto& v = models[i]["fit_percent"].value(which, nlohmann::json());

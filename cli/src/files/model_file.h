@@ -1,6 +1,8 @@
 // Model files: a transfer function with deadtime as JSON,
 //   {"num": [1778], "den": [1, 81.15, 1813], "delay_s": 0.0188}
-// "delay_s" may be omitted (no deadtime); any other key is refused so that a misspelt one
+// optionally with the input characteristic in front of it (analysis/input_map.h),
+//   "input": {"offset": u0, "deadzone": {"lower": c_lo, "upper": c_hi, "assumed_symmetric": false}}
+// "delay_s" and "input" may be omitted (no deadtime; a linear model); any other key is refused so that a misspelt one
 // ("theta", "delay") does not silently mean "no deadtime". A models.json written by
 // `identune fit` is accepted too: its selected model, or the one of the requested order.
 // The writer of models.json is files/models_file.h.
@@ -13,6 +15,7 @@
 #include <string_view>
 #include <vector>
 
+#include "identune/analysis/input_map.h"
 #include "identune/analysis/transfer_function.h"
 
 namespace identune::cli {
@@ -30,15 +33,27 @@ analysis::TransferFunction ReadModelFile(const std::filesystem::path& path,
 analysis::TransferFunction ParseModel(std::string_view text, std::string_view source,
                                       std::optional<int> order = std::nullopt);
 
+/// A model as the plant a controller drives: the linear part and its input characteristic.
+struct Plant {
+  analysis::TransferFunction model;
+  analysis::InputMap input;  ///< identity for a linear model
+};
+
+/// As ReadModelFile, with the model's "input" (offset, dead zone) when it has one.
+Plant ReadPlantFile(const std::filesystem::path& path, std::optional<int> order = std::nullopt);
+Plant ParsePlant(std::string_view text, std::string_view source,
+                 std::optional<int> order = std::nullopt);
+
 /// One model of a model set: its order, transfer function and, from a models.json, the
 /// fitted parameters with their standard deviations (names as process_fit.h: K, tau, b0,
 /// a2, a1, a0, delay_s; a parameter without a standard deviation is absent from `stddev`).
 struct ModelEntry {
   int order = 0;
   analysis::TransferFunction model;
-  std::map<std::string, double> parameters, stddev;
+  analysis::InputMap input{};  ///< "input" (offset, dead zone); identity when absent
+  std::map<std::string, double> parameters{}, stddev{};
   /// Fit % on the validation data, else on the estimation data (absent: not recorded).
-  std::optional<double> fit_percent;
+  std::optional<double> fit_percent{};
   /// The parameters' covariance ("covariance"): its parameter names and the matrix in
   /// their order; empty when the file has none (a failed covariance, or a file written
   /// before models.json carried it).

@@ -164,7 +164,7 @@ ModelsFileContent ModelsContent(const FitStep& step, const std::vector<ident::Io
 
 ModelEntry EntryOf(const ident::ModelAssessment& m) {
   if (!m.fit.model) throw InvalidInput(fmt::format("order {}: the fit gave no model", m.order));
-  ModelEntry entry{m.fit.model->order(), m.fit.model->ToTransferFunction(), {}, {}, std::nullopt};
+  ModelEntry entry{m.fit.model->order(), m.fit.model->ToTransferFunction()};
   auto keep = [](std::map<std::string, double>& into, const std::string& name,
                  const std::optional<double>& v) {
     if (v && std::isfinite(*v)) into[name] = *v;
