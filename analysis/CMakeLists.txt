@@ -12,5 +12,6 @@ identune_add_library(analysis
     src/loop_analysis.cpp
     src/nyquist_winding.cpp
     src/input_map.cpp
+    src/process_structure.cpp
   PUBLIC_DEPS Eigen3::Eigen
   PRIVATE_DEPS fmt::fmt)

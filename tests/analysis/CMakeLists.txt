@@ -14,4 +14,5 @@ identune_add_test(analysis_test
     nyquist_winding_test.cpp
     random_test.cpp
     input_map_test.cpp
+    process_structure_test.cpp
   LIBS identune::analysis)
