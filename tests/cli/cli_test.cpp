@@ -147,6 +147,37 @@ TEST_F(Cli, SimulateDrivesModelWithARecordedInput) {
   EXPECT_NEAR(data.y().back(), 2.0 * (1.0 - std::exp(-0.39 / 0.5)), 1e-9);
 }
 
+TEST_F(Cli, SimulateDrivesTheLinearPartThroughTheInputOffsetAndDeadZone) {
+  // v = dz(u - 0.5) with thresholds -1, 1: u = 1.2 (w = 0.7) stays inside the dead zone,
+  // u = 3.5 gives v = 3.5 - 0.5 - 1 = 2.
+  Write("model.json",
+        R"({"num": [2], "den": [0.5, 1], "input": {"offset": 0.5, "deadzone": {"lower": -1, "upper": 1}}})");
+  std::string csv = "time,u\n";
+  for (int k = 0; k < 50; ++k) {
+    csv += std::to_string(k * 0.01) + "," + (k < 10 ? "0" : k < 30 ? "1.2" : "3.5") + "\n";
+  }
+  Write("input.csv", csv);
+  const Result r = Run("simulate --model model.json --signal input.csv --out out.csv");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto data = identune::ident::ReadCsv(folder_ / "out.csv");
+  for (std::size_t k = 0; k <= 30; ++k) EXPECT_EQ(data.y()[k], 0.0) << k;
+  // A step of 2 at t = 0.30 s into 2/(0.5 s + 1): y(0.49) = 4 (1 - e^(-0.19/0.5)).
+  EXPECT_NEAR(data.y().back(), 4.0 * (1.0 - std::exp(-0.19 / 0.5)), 1e-9);
+}
+
+TEST_F(Cli, SimulateIntegratesTheInputMinusItsOffset) {
+  // 2 (u - 0.25)/s under ZOH: y[49] = 2 Ts sum_(j<49) (u_j - 0.25) = 0.02 (10 (-0.25) + 39 (0.75)).
+  Write("model.json", R"({"num": [2], "den": [1, 0], "input": {"offset": 0.25}})");
+  std::string csv = "time,u\n";
+  for (int k = 0; k < 50; ++k) csv += std::to_string(k * 0.01) + "," + (k >= 10 ? "1" : "0") + "\n";
+  Write("input.csv", csv);
+  const Result r = Run("simulate --model model.json --signal input.csv --out out.csv");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto data = identune::ident::ReadCsv(folder_ / "out.csv");
+  EXPECT_NEAR(data.y().back(), 0.535, 1e-12);
+  EXPECT_NEAR(data.y()[10], -0.05, 1e-12);
+}
+
 TEST_F(Cli, BadModelFileIsInvalidInputNamingTheFileAndLeavesNoOutput) {
   Write("model.json", R"({"num": [1], "den": [0, 1, 2]})");
   const Result r = Run("simulate --model model.json --signal steps --out data.csv");

@@ -1,4 +1,5 @@
-// identune simulate: the response of a model to a designed or recorded input, with
+// identune simulate: the response of a model (its linear part behind its input offset and
+// dead zone, when the model file has them) to a designed or recorded input, with
 // optional measurement noise, written as a recording (time,u,y) that every other command
 // reads. This is how the shipped default dataset was made (datasets/README.md).
 #include <fmt/format.h>
@@ -51,7 +52,7 @@ void ParseLevels(const std::string& text, ident::ExcitationOptions& excitation) 
 
 int RunSimulate(SimulateOptions options) {
   RefuseToReplace(options.out, options.force);
-  const analysis::TransferFunction g = ReadModelFile(options.model, options.order);
+  const Plant model = ReadPlantFile(options.model, options.order);
   std::vector<double> u;
   double Ts = options.excitation.Ts;
   if (options.signal == "steps" || options.signal == "prbs") {
@@ -68,8 +69,12 @@ int RunSimulate(SimulateOptions options) {
     u = recording.u();
     Ts = recording.Ts();
   }
-  const analysis::SampledPlant plant(g, Ts);
-  std::vector<double> y = analysis::Simulate(plant, u);
+  // The linear part is driven through the model's input characteristic, v = dz(u - u0)
+  // (input_map.h); the file records u, what the drive was commanded.
+  std::vector<double> v(u.size());
+  for (std::size_t k = 0; k < u.size(); ++k) v[k] = model.input(u[k]);
+  const analysis::SampledPlant plant(model.model, Ts);
+  std::vector<double> y = analysis::Simulate(plant, v);
   for (std::size_t k = 0; k < y.size(); ++k) {
     if (!std::isfinite(y[k])) {
       fmt::print(stderr,
