@@ -178,6 +178,26 @@ TEST_F(Cli, SimulateIntegratesTheInputMinusItsOffset) {
   EXPECT_NEAR(data.y()[10], -0.05, 1e-12);
 }
 
+TEST_F(Cli, ModelsFileSelectsByIndexWhereTwoEntriesShareAnOrder) {
+  // P1D and P1DI both have order 1: "selected_model" names the integrating one, --order 1
+  // takes the first entry of that order.
+  Write("models.json", R"({"models": [
+      {"order": 1, "structure": "P1D", "num": [1], "den": [1, 1], "delay_s": 0},
+      {"order": 1, "structure": "P1DI", "num": [2], "den": [1, 1, 0], "delay_s": 0}],
+    "selected_order": 1, "selected_structure": "P1DI", "selected_model": 1})");
+  std::string csv = "time,u\n";
+  for (int k = 0; k < 400; ++k) csv += std::to_string(k * 0.01) + ",1\n";
+  Write("input.csv", csv);
+  ASSERT_EQ(Run("simulate --model models.json --signal input.csv --out i.csv").exit_code, 0);
+  ASSERT_EQ(Run("simulate --model models.json --order 1 --signal input.csv --out l.csv").exit_code,
+            0);
+  // 2/(s (s + 1)) ramps at 2 per second once settled; 1/(s + 1) settles at 1.
+  const double t = 3.99;
+  EXPECT_NEAR(identune::ident::ReadCsv(folder_ / "i.csv").y().back(),
+              2.0 * (t - 1.0 + std::exp(-t)), 1e-9);
+  EXPECT_NEAR(identune::ident::ReadCsv(folder_ / "l.csv").y().back(), 1.0 - std::exp(-t), 1e-9);
+}
+
 TEST_F(Cli, BadModelFileIsInvalidInputNamingTheFileAndLeavesNoOutput) {
   Write("model.json", R"({"num": [1], "den": [0, 1, 2]})");
   const Result r = Run("simulate --model model.json --signal steps --out data.csv");

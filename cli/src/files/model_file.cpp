@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
 
@@ -16,6 +17,8 @@ namespace {
 // The largest order a models file may name; far above any fitted structure, small enough that a
 // fuzzed or corrupted number never overflows an int.
 constexpr int kMaxFileOrder = 1000;
+// The most models a models file may hold (an index beyond it is refused, never converted).
+constexpr std::size_t kMaxFileModels = 100000;
 
 analysis::TransferFunction ModelFromObject(const nlohmann::json& object, std::string_view source) {
   std::vector<double> num = RequireNumberArray(object, "num", source);
@@ -110,6 +113,18 @@ SelectedModel SelectModel(std::string_view text, std::string_view source,
   const nlohmann::json& models = object["models"];
   if (!models.is_array() || models.empty()) {
     throw InvalidInput(fmt::format("{}: key 'models': expected a non-empty array", source));
+  }
+  // The recommended entry by index ("selected_model", since a P1D with and without a dead
+  // zone share an order); files written before it name only "selected_order".
+  if (!order && object.contains("selected_model")) {
+    const int last = static_cast<int>(std::min<std::size_t>(models.size(), kMaxFileModels)) - 1;
+    const auto index =
+        static_cast<std::size_t>(RequireInteger(object, "selected_model", source, 0, last));
+    std::string where = fmt::format("{}: models[{}]", source, index);
+    if (!models[index].is_object()) {
+      throw InvalidInput(fmt::format("{}: expected an object", where));
+    }
+    return {models[index], std::move(where), false};
   }
   const int wanted =
       order ? *order : RequireInteger(object, "selected_order", source, 0, kMaxFileOrder);

@@ -2,9 +2,11 @@
 //   {"num": [1778], "den": [1, 81.15, 1813], "delay_s": 0.0188}
 // optionally with the input characteristic in front of it (analysis/input_map.h),
 //   "input": {"offset": u0, "deadzone": {"lower": c_lo, "upper": c_hi, "assumed_symmetric": false}}
-// "delay_s" and "input" may be omitted (no deadtime; a linear model); any other key is refused so that a misspelt one
-// ("theta", "delay") does not silently mean "no deadtime". A models.json written by
-// `identune fit` is accepted too: its selected model, or the one of the requested order.
+// "delay_s" and "input" may be omitted (no deadtime; a linear model); any other key is
+// refused so that a misspelt one ("theta", "delay") does not silently mean "no deadtime".
+// A models.json written by `identune fit` is accepted too: its selected model (the entry
+// "selected_model" names, or in older files the one of "selected_order"), or the first
+// entry of the requested order.
 // The writer of models.json is files/models_file.h.
 #pragma once
 
@@ -24,7 +26,7 @@ namespace identune::cli {
 ///   "model.json: key 'den': expected an array of numbers",
 ///   "model.json: denominator leading coefficient is 0";
 ///   identune::FileError if the file cannot be read.
-/// @param order  with a models.json, the order to take (default: its selected_order);
+/// @param order  with a models.json, the order to take (default: its selected model);
 ///               with a single model, its order must match when given.
 analysis::TransferFunction ReadModelFile(const std::filesystem::path& path,
                                          std::optional<int> order = std::nullopt);
