@@ -6,6 +6,9 @@
 #include <CLI/CLI.hpp>
 #include <functional>
 #include <string>
+#include <vector>
+
+#include "identune/analysis/process_structure.h"
 
 #include "choices.h"
 #include "flag_names.h"
@@ -85,6 +88,24 @@ void AddTuningOptions(CLI::App& command, TuningSettings& settings);
 /// renames --Ts where the command's own --Ts means the controller's (run: --data-Ts).
 void AddColumnOptions(CLI::App& command, ident::CsvOptions& options,
                       const char* Ts_option = "--Ts");
+
+/// The candidate structures of `fit` and `run`, as typed.
+struct StructureSettings {
+  /// --structures: "auto", or codes checked at parse time ("P2DZ,P1DI").
+  std::vector<std::string> structures = {"auto"};
+  /// --orders: the shorthand P{N}D for each N (as before structures existed); given, it
+  /// replaces --structures.
+  std::vector<int> orders;
+};
+
+/// --structures LIST|auto and --orders N,...; the help states what auto fits.
+void AddStructureOptions(CLI::App& command, StructureSettings& settings);
+
+/// The structures to fit, simplest first: --orders' P{N}D, the codes given, or with auto
+/// the all-pole P1D, P2D, P3D, and the integrating P0DI, P1DI, P2DI when the data look
+/// integrating. Duplicates are fitted once.
+std::vector<analysis::ProcessStructure> ResolveStructures(const StructureSettings& settings,
+                                                          bool looks_integrating);
 
 /// --frf-segment L: the Welch segment length of the empirical frequency response [samples],
 /// 0 (default) for the resolution rule; the help states the rule.

@@ -1,4 +1,5 @@
 // Options and checks shared by the subcommands (declared in commands.h).
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -103,6 +104,53 @@ void AddTuningOptions(CLI::App& c, TuningSettings& s) {
       ->capture_default_str();
   c.add_flag("--no-polish", s.no_polish, "Skip the local polish after the GA");
   c.add_flag("--compare-paper", s.compare_paper, "Add the paper's Table 3 gains to the baselines");
+}
+
+void AddStructureOptions(CLI::App& command, StructureSettings& settings) {
+  const CLI::Validator code(
+      [](std::string& text) -> std::string {
+        if (text == "auto" || analysis::ProcessStructure::Parse(text)) return {};
+        return "'" + text +
+               "' is not auto or a structure (P1D, P2D, P3D, P1DZ, P2DZ, P3DZ, P0DI, P1DI, P2DI)";
+      },
+      "STRUCTURE");
+  auto* structures =
+      command
+          .add_option("--structures", settings.structures,
+                      "Structures to fit, MATLAB's process-model codes: P + poles + D (deadtime) "
+                      "+ Z (a zero) + I (an integrator), e.g. P2DZ,P1DI; auto: P1D, P2D, P3D, and "
+                      "P0DI, P1DI, P2DI when the output ramps under constant input")
+          ->delimiter(',')
+          ->check(code)
+          ->capture_default_str();
+  command.add_option("--orders", settings.orders, "Shorthand for --structures P{N}D, e.g. 1,2,3")
+      ->delimiter(',')
+      ->check(CLI::Range(1, 3))
+      ->excludes(structures);
+}
+
+std::vector<analysis::ProcessStructure> ResolveStructures(const StructureSettings& settings,
+                                                          bool looks_integrating) {
+  std::vector<analysis::ProcessStructure> chosen;
+  auto add = [&chosen](const analysis::ProcessStructure& s) {
+    if (std::find(chosen.begin(), chosen.end(), s) == chosen.end()) chosen.push_back(s);
+  };
+  if (!settings.orders.empty()) {
+    std::vector<int> orders = settings.orders;
+    std::sort(orders.begin(), orders.end());
+    for (const int n : orders) add({n, false, false});
+    return chosen;
+  }
+  for (const std::string& text : settings.structures) {
+    if (text != "auto") {
+      add(*analysis::ProcessStructure::Parse(text));
+      continue;
+    }
+    for (const analysis::ProcessStructure& s : analysis::AllProcessStructures()) {
+      if (!s.zero && (!s.integrator || looks_integrating)) add(s);
+    }
+  }
+  return chosen;
 }
 
 void AddFrfOption(CLI::App& command, int& segment_samples) {
