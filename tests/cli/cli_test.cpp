@@ -280,6 +280,20 @@ TEST_F(Cli, FitRecommendsSecondOrderForThePaperRecordingAndWritesModelsJson) {
   EXPECT_THAT(json, HasSubstr("\"selected_order\": 2"));
   EXPECT_THAT(json, HasSubstr("\"frequency_response\""));
   EXPECT_THAT(json, Not(HasSubstr("NaN")));
+  // The keys of the model family beside the old ones: each entry's code, the recommended
+  // entry by index and by code, and per-model series keyed by the order as before.
+  const nlohmann::json parsed = nlohmann::json::parse(json);
+  ASSERT_EQ(parsed["models"].size(), 3U);
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(parsed["models"][i]["structure"], fmt::format("P{}D", i + 1));
+    EXPECT_EQ(parsed["models"][i]["order"], i + 1);
+    EXPECT_TRUE(parsed["models"][i]["input"].is_null());
+  }
+  EXPECT_EQ(parsed["selected_structure"], "P2D");
+  EXPECT_EQ(parsed["selected_model"], 1);
+  EXPECT_EQ(parsed["selected_key"], "2");
+  EXPECT_TRUE(parsed["recording"]["simulated"].contains("2"));
+  EXPECT_TRUE(parsed["frequency_response"]["models"].contains("3"));
   // The file is a model for every command taking --model: its selected order by default.
   const Result s = Run("simulate --model models.json --signal prbs --duration 1 --out s.csv");
   ASSERT_EQ(s.exit_code, 0) << s.err;

@@ -65,6 +65,26 @@ analysis::InputMap InputFromObject(const nlohmann::json& model, std::string_view
   return input;
 }
 
+// "structure": a code whose order is the entry's "order"; absent or null: none recorded.
+std::optional<analysis::ProcessStructure> StructureFromObject(const nlohmann::json& model,
+                                                              std::string_view where, int order) {
+  if (!model.contains("structure") || model["structure"].is_null()) return std::nullopt;
+  const nlohmann::json& code = model["structure"];
+  const auto structure = code.is_string()
+                             ? analysis::ProcessStructure::Parse(code.get<std::string>())
+                             : std::nullopt;
+  if (!structure) {
+    throw InvalidInput(fmt::format("{}: key 'structure': {} is not a process-model structure "
+                                   "(P1D..P3D, P1DZ..P3DZ, P0DI..P2DI)",
+                                   where, code.dump()));
+  }
+  if (structure->order() != order) {
+    throw InvalidInput(fmt::format("{}: key 'structure': {} has order {}, not the entry's {}",
+                                   where, structure->Code(), structure->order(), order));
+  }
+  return structure;
+}
+
 void ReadCovariance(const nlohmann::json& model, const std::string& where, ModelEntry& entry) {
   if (!model.contains("covariance") || model["covariance"].is_null()) return;
   const nlohmann::json& c = model["covariance"];
@@ -149,6 +169,10 @@ Plant ParsePlant(std::string_view text, std::string_view source, std::optional<i
   const SelectedModel selected = SelectModel(text, source, order);
   Plant plant{ModelFromObject(selected.object, selected.where),
               InputFromObject(selected.object, selected.where)};
+  if (!selected.single) {  // refuses a structure that contradicts the entry's order
+    StructureFromObject(selected.object, selected.where,
+                        RequireInteger(selected.object, "order", selected.where, 0, kMaxFileOrder));
+  }
   if (selected.single && order && *order != plant.model.order()) {
     throw InvalidInput(fmt::format("{}: the model has order {}, not the requested {}", source,
                                    plant.model.order(), *order));
@@ -185,6 +209,7 @@ std::vector<ModelEntry> ParseModelSet(std::string_view text, std::string_view so
     if (models[i].contains("num") && models[i]["num"].is_null()) continue;  // a failed fit
     ModelEntry entry{RequireInteger(models[i], "order", where, 0, kMaxFileOrder),
                      ModelFromObject(models[i], where), InputFromObject(models[i], where)};
+    entry.structure = StructureFromObject(models[i], where, entry.order);
     if (models[i].contains("fit_percent") && models[i]["fit_percent"].is_object()) {
       for (const char* which : {"estimation", "validation"}) {
         const auto& v = models[i]["fit_percent"].value(which, nlohmann::json());

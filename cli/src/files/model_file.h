@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "identune/analysis/input_map.h"
+#include "identune/analysis/process_structure.h"
 #include "identune/analysis/transfer_function.h"
 
 namespace identune::cli {
@@ -53,6 +54,8 @@ struct ModelEntry {
   int order = 0;
   analysis::TransferFunction model;
   analysis::InputMap input{};  ///< "input" (offset, dead zone); identity when absent
+  /// "structure" ("P2DZ"); absent in a single-model file or an older models.json.
+  std::optional<analysis::ProcessStructure> structure{};
   std::map<std::string, double> parameters{}, stddev{};
   /// Fit % on the validation data, else on the estimation data (absent: not recorded).
   std::optional<double> fit_percent{};

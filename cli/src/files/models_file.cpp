@@ -35,6 +35,29 @@ json CovarianceJson(const ident::ProcessFit& fit) {
   return {{"parameters", names}, {"matrix", matrix}};
 }
 
+// The structure fitted and the input characteristic of its model (identity without one).
+analysis::ProcessStructure StructureOf(const ident::ModelAssessment& m) {
+  return {m.order, false, false};
+}
+analysis::InputMap InputOf(const ident::ModelAssessment& m) {
+  (void)m;
+  return {};
+}
+
+// "input": {"offset": u0, "deadzone": {...}}, each part present only where the model has it;
+// null for a linear model (model_file.h reads it back).
+json InputJson(const analysis::InputMap& input) {
+  if (input.IsIdentity()) return nullptr;
+  json object = json::object();
+  if (input.offset != 0.0) object["offset"] = FiniteOrNull(input.offset);
+  if (input.deadzone) {
+    object["deadzone"] = {{"lower", FiniteOrNull(input.deadzone->lower)},
+                          {"upper", FiniteOrNull(input.deadzone->upper)},
+                          {"assumed_symmetric", input.deadzone->assumed_symmetric}};
+  }
+  return object;
+}
+
 json ModelJson(const ident::ModelAssessment& m, const std::vector<std::string>& files) {
   json parameters = json::object(), stddev = json::object();
   for (const auto& p : m.fit.parameters) {
@@ -68,7 +91,9 @@ json ModelJson(const ident::ModelAssessment& m, const std::vector<std::string>& 
     delay_s = FiniteOrNull(g.delay_s());
   }
   return {
-      {"order", m.order},
+      {"order", StructureOf(m).order()},
+      {"structure", StructureOf(m).Code()},
+      {"input", m.fit.model ? InputJson(InputOf(m)) : json(nullptr)},
       {"num", num},
       {"den", den},
       {"delay_s", delay_s},
@@ -114,10 +139,10 @@ json FrequencyResponseJson(const ModelsFileContent& content) {
     const analysis::Bode bode = analysis::BodeResponse(plant, w);
     std::vector<double> db(bode.magnitude.size());
     for (std::size_t i = 0; i < db.size(); ++i) db[i] = 20.0 * std::log10(bode.magnitude[i]);
-    const std::string order = std::to_string(m.order);
-    per_model[order] = {{"magnitude_db", Numbers(db)}, {"phase_deg", Numbers(bode.phase_deg)}};
+    const std::string key = ModelKey(m);
+    per_model[key] = {{"magnitude_db", Numbers(db)}, {"phase_deg", Numbers(bode.phase_deg)}};
     const ident::EstimateAgreement& a = (*content.agreement)[i];
-    agreement[order] = {{"reliable_bins", a.reliable_bins},
+    agreement[key] = {{"reliable_bins", a.reliable_bins},
                         {"inside_band", a.inside_band},
                         {"rms_error_db", FiniteOrNull(a.rms_error_db)},
                         {"rms_error_deg", FiniteOrNull(a.rms_error_deg)}};
@@ -149,6 +174,12 @@ json FrequencyResponseJson(const ModelsFileContent& content) {
 
 }  // namespace
 
+std::string ModelKey(const ident::ModelAssessment& m) {
+  const analysis::ProcessStructure s = StructureOf(m);
+  const bool all_pole_linear = !s.zero && !s.integrator && !InputOf(m).deadzone;
+  return all_pole_linear ? std::to_string(s.order()) : s.Code() + (InputOf(m).deadzone ? "+DZ" : "");
+}
+
 ModelsFileContent ModelsContent(const FitStep& step, const std::vector<ident::IoData>& data,
                                 const std::vector<std::string>& files) {
   std::size_t samples = 0;
@@ -164,7 +195,8 @@ ModelsFileContent ModelsContent(const FitStep& step, const std::vector<ident::Io
 
 ModelEntry EntryOf(const ident::ModelAssessment& m) {
   if (!m.fit.model) throw InvalidInput(fmt::format("order {}: the fit gave no model", m.order));
-  ModelEntry entry{m.fit.model->order(), m.fit.model->ToTransferFunction()};
+  ModelEntry entry{m.fit.model->order(), m.fit.model->ToTransferFunction(), InputOf(m)};
+  entry.structure = StructureOf(m);
   auto keep = [](std::map<std::string, double>& into, const std::string& name,
                  const std::optional<double>& v) {
     if (v && std::isfinite(*v)) into[name] = *v;
@@ -203,7 +235,10 @@ std::string FormatModelsFile(const ModelsFileContent& content) {
         {"estimation_samples", c.estimation_samples},
         {"validation_samples", c.validation_samples}}},
       {"models", models},
-      {"selected_order", c.models[c.selected_index].order},
+      {"selected_order", StructureOf(c.models[c.selected_index]).order()},
+      {"selected_structure", StructureOf(c.models[c.selected_index]).Code()},
+      {"selected_model", c.selected_index},
+      {"selected_key", ModelKey(c.models[c.selected_index])},
       {"selection_reason", c.reason},
       {"warnings", c.warnings},
   };
@@ -221,9 +256,9 @@ std::string FormatModelsFile(const ModelsFileContent& content) {
     json simulated = json::object(), residuals = json::object();
     for (const auto& m : c.models) {
       if (!m.fit.model) continue;
-      const std::string order = std::to_string(m.order);
-      simulated[order] = every(ident::SimulateFit(m.fit, 0, d));
-      residuals[order] = {{"autocorrelation", Numbers(m.residuals.autocorrelation)},
+      const std::string key = ModelKey(m);
+      simulated[key] = every(ident::SimulateFit(m.fit, 0, d));
+      residuals[key] = {{"autocorrelation", Numbers(m.residuals.autocorrelation)},
                           {"band_99", FiniteOrNull(m.residuals.band_99)}};
     }
     root["recording"] = {{"file", content.files.empty() ? "" : content.files.front()},

@@ -1,7 +1,12 @@
 // models.json, written by `identune fit` and read by every command taking --model:
-//   {"identune": VERSION, "data": {...}, "models": [{"order": 2, "num", "den", "delay_s",
-//    "parameters", "stddev", "covariance", "fit_percent", "mse", "aic", "aicc", "bic", "fpe",
-//    "residuals", "solver"}, ...], "selected_order": 2, "frequency_response": {...}}
+//   {"identune": VERSION, "data": {...}, "models": [{"order": 2, "structure": "P2D",
+//    "input", "num", "den", "delay_s", "parameters", "stddev", "covariance", "fit_percent",
+//    "mse", "aic", "aicc", "bic", "fpe", "residuals", "solver"}, ...], "selected_order": 2,
+//    "selected_structure": "P2D", "selected_model": 1, "selected_key": "2",
+//    "frequency_response": {...}}
+// "order" is the number in the structure's code (P1DI has order 1); num/den are the whole
+// linear part (an integrator included); "input" is the input offset and dead zone in front
+// of it (model_file.h), null for a linear model; "selected_model" indexes "models".
 // "covariance": {"parameters": ["b0", "a1", "a0", "delay_s"], "matrix": [[...], ...]}, the
 // fitted parameters' covariance in that order. Absent quantities (no validation data, no
 // covariance, no model: num, den and delay_s of a failed fit) are JSON null.
@@ -39,6 +44,12 @@ ModelsFileContent ModelsContent(const FitStep& step, const std::vector<ident::Io
 
 /// The JSON text (pretty-printed, ending in a newline); never contains NaN or Inf.
 std::string FormatModelsFile(const ModelsFileContent& content);
+
+/// The key of a model in models.json's per-model series ("recording"'s "simulated" and
+/// "residuals", "frequency_response"'s "models" and "agreement"): the order ("2") for the
+/// linear all-pole structures, as before structures existed, else the code ("P1DI", with
+/// "+DZ" behind a dead zone). The top-level "selected_key" names the recommended one.
+std::string ModelKey(const ident::ModelAssessment& m);
 
 /// A model of the comparison as its models.json entry reads back (ReadModelSet): the same
 /// doubles, since every number is written in round-trip form, and only finite ones.
