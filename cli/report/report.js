@@ -61,7 +61,7 @@
   var files = (models.data && models.data.files) || [];
   document.getElementById('subtitle').textContent =
     'identune ' + (models.identune || '') + ' · ' + files.join(', ') +
-    ' · selected order ' + models.selected_order;
+    ' · selected ' + (models.selected_structure || 'order ' + models.selected_order);
   if (rec) {
     var split = rec.estimation_samples * (models.data.Ts_s || 0);
     document.getElementById('data-summary').textContent =
@@ -82,9 +82,16 @@
   }
 
   // ---- 2. Models
-  var selectedIndex = 0;
+  // A model's name: its structure code; files written before structures name orders, and
+  // the per-model series are keyed by the order for the linear all-pole structures.
+  function structureOf(m) { return m.structure || 'P' + m.order + 'D'; }
+  function keyName(key) { return /^[0-9]+$/.test(key) ? 'P' + key + 'D' : key; }
+  var selectedIndex = models.selected_model;
+  if (selectedIndex === undefined) {
+    selectedIndex = 0;
+    models.models.forEach(function (m, i) { if (m.order === models.selected_order) selectedIndex = i; });
+  }
   var rows = models.models.map(function (m, i) {
-    if (m.order === models.selected_order) selectedIndex = i;
     var params = Object.keys(m.parameters).filter(function (k) {
       return k !== 'output_offset' && k !== 'initial_input_level' && k !== 'delay_s';
     }).map(function (k) {
@@ -92,13 +99,13 @@
       return k + ' ' + fmt(m.parameters[k]) + (sd === null || sd === undefined ? '' : ' ± ' + fmt(sd));
     }).join(', ');
     var p = 'models[' + i + '].';
-    return [m.order + (m.order === models.selected_order ? ' (recommended)' : ''), params,
+    return [structureOf(m) + (i === selectedIndex ? ' (recommended)' : ''), params,
             cell(m.delay_s, p + 'delay_s'), cell(m.fit_percent.estimation, p + 'fit_percent.estimation'),
             cell(m.fit_percent.validation, p + 'fit_percent.validation'), cell(m.aic, p + 'aic'),
             cell(m.bic, p + 'bic'), cell(m.fpe, p + 'fpe'),
             m.residuals.autocorrelation_lags_outside_99 + ' / ' + m.residuals.cross_correlation_lags_outside_99];
   });
-  table('models-table', ['order', 'parameters ± sd', 'deadtime [s]', 'fit % est.', 'fit % val.',
+  table('models-table', ['structure', 'parameters ± sd', 'deadtime [s]', 'fit % est.', 'fit % val.',
                          'AIC', 'BIC', 'FPE', 'lags outside 99 % (auto / cross)'], rows, selectedIndex);
   document.getElementById('models-reason').textContent = 'Recommendation: ' + (models.selection_reason || '');
   if (rec) {
@@ -106,7 +113,7 @@
     var cut = function (v) { return v.slice(start); };
     var traces = [line(cut(rec.time_s), cut(rec.y), 'measured', { line: { color: '#000', width: 1 } })];
     Object.keys(rec.simulated).forEach(function (order, i) {
-      traces.push(line(cut(rec.time_s), cut(rec.simulated[order]), 'order ' + order,
+      traces.push(line(cut(rec.time_s), cut(rec.simulated[order]), keyName(order),
                        { line: { color: colors[(i + 1) % colors.length], width: 1.5 } }));
     });
     plot('chart-validation', traces, { title: 'Validation data: measured and simulated output',
@@ -116,7 +123,7 @@
       var r = rec.residuals[order];
       band = r.band_99 || band;
       res.push({ x: r.autocorrelation.map(function (_, k) { return k; }), y: r.autocorrelation,
-                 name: 'order ' + order, type: 'scatter', mode: 'lines+markers',
+                 name: keyName(order), type: 'scatter', mode: 'lines+markers',
                  marker: { size: 3 }, line: { color: colors[(i + 1) % colors.length] } });
     });
     var lags = res.length ? res[0].x.length - 1 : 1;
@@ -181,14 +188,14 @@
     var rows = [];
     Object.keys(fr.models).forEach(function (order, i) {
       var c = colors[(i + 1) % colors.length], m = fr.models[order];
-      bode.push(line(wm, m.magnitude_db, 'order ' + order, { type: 'scatter', line: { color: c } }));
-      bode.push(line(wm, m.phase_deg, 'order ' + order, { type: 'scatter', line: { color: c },
+      bode.push(line(wm, m.magnitude_db, keyName(order), { type: 'scatter', line: { color: c } }));
+      bode.push(line(wm, m.phase_deg, keyName(order), { type: 'scatter', line: { color: c },
                      xaxis: 'x2', yaxis: 'y2', showlegend: false }));
       wm.forEach(function (w, k) {
         if (w <= wTop) { widen(magRange, m.magnitude_db[k]); widen(phRange, m.phase_deg[k]); }
       });
       var a = fr.agreement[order], key = 'frequency_response.agreement.' + order + '.';
-      rows.push(['order ' + order, cell(a.inside_band, key + 'inside_band'),
+      rows.push([keyName(order), cell(a.inside_band, key + 'inside_band'),
                  cell(a.reliable_bins, key + 'reliable_bins'), cell(a.rms_error_db, key + 'rms_error_db'),
                  cell(a.rms_error_deg, key + 'rms_error_deg')]);
     });
@@ -208,8 +215,9 @@
       yaxis3: { title: 'coherence', range: [0, 1.05] }
     });
     table('frequency-table', ['model', 'inside the ' + band, 'of reliable bins', 'rms error [dB]',
-                              'rms error [deg]'], rows, models.selected_order !== undefined ?
-          Object.keys(fr.models).indexOf(String(models.selected_order)) : undefined);
+                              'rms error [deg]'], rows,
+          Object.keys(fr.models).indexOf(models.selected_key !== undefined ? models.selected_key :
+                                         String(models.selected_order)));
     document.getElementById('frequency-note').textContent =
         "Welch's estimate: " + e.segments + ' Hann segments of ' + e.segment_samples +
         ' samples (50 % overlap, resolution ' + fmt(e.resolution_rad_per_s) + ' rad/s), ' +
