@@ -274,7 +274,7 @@ TEST_F(Cli, FitRecommendsSecondOrderForThePaperRecordingAndWritesModelsJson) {
             0);
   const Result r = Run("fit d.csv --out models.json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_THAT(r.out, HasSubstr("order 2 (recommended)"));
+  EXPECT_THAT(r.out, HasSubstr("P2D (recommended)"));
   EXPECT_THAT(r.out, HasSubstr("recommended: order 2"));
   const std::string json = Slurp(folder_ / "models.json");
   EXPECT_THAT(json, HasSubstr("\"selected_order\": 2"));

@@ -35,10 +35,7 @@ json CovarianceJson(const ident::ProcessFit& fit) {
   return {{"parameters", names}, {"matrix", matrix}};
 }
 
-// The structure fitted and the input characteristic of its model (identity without one).
-analysis::ProcessStructure StructureOf(const ident::ModelAssessment& m) {
-  return {m.order, false, false};
-}
+// The input characteristic of the model (identity without one).
 analysis::InputMap InputOf(const ident::ModelAssessment& m) {
   (void)m;
   return {};
@@ -173,6 +170,14 @@ json FrequencyResponseJson(const ModelsFileContent& content) {
 }
 
 }  // namespace
+
+analysis::ProcessStructure StructureOf(const ident::ModelAssessment& m) {
+  return {m.order, false, false};
+}
+
+std::string ModelName(const ident::ModelAssessment& m) {
+  return StructureOf(m).Code() + (InputOf(m).deadzone ? " + dead zone" : "");
+}
 
 std::string ModelKey(const ident::ModelAssessment& m) {
   const analysis::ProcessStructure s = StructureOf(m);

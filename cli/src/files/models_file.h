@@ -45,6 +45,12 @@ ModelsFileContent ModelsContent(const FitStep& step, const std::vector<ident::Io
 /// The JSON text (pretty-printed, ending in a newline); never contains NaN or Inf.
 std::string FormatModelsFile(const ModelsFileContent& content);
 
+/// The structure an assessment fitted.
+analysis::ProcessStructure StructureOf(const ident::ModelAssessment& m);
+
+/// How the output names a model: its code, "P1D + dead zone" behind one.
+std::string ModelName(const ident::ModelAssessment& m);
+
 /// The key of a model in models.json's per-model series ("recording"'s "simulated" and
 /// "residuals", "frequency_response"'s "models" and "agreement"): the order ("2") for the
 /// linear all-pole structures, as before structures existed, else the code ("P1DI", with

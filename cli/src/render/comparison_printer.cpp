@@ -6,6 +6,7 @@
 #include <optional>
 #include <utility>
 
+#include "files/models_file.h"
 #include "text_format.h"
 
 namespace identune::cli {
@@ -28,11 +29,11 @@ std::string FormatComparison(const ident::Comparison& c, const std::vector<ident
   for (std::size_t i = 0; i < c.models.size(); ++i) {
     const ident::ModelAssessment& m = c.models[i];
     if (!m.fit.model) {
-      add("\norder {}: no model ({}: {})\n", m.order, ident::ToString(m.fit.termination),
+      add("\n{}: no model ({}: {})\n", ModelName(m), ident::ToString(m.fit.termination),
           m.fit.message);
       continue;
     }
-    add("\norder {}{}: {}\n", m.order, i == c.selected_index ? " (recommended)" : "",
+    add("\n{}{}: {}\n", ModelName(m), i == c.selected_index ? " (recommended)" : "",
         FormatTransferFunction(m.fit.model->ToTransferFunction()));
     std::string parameters;
     for (const auto& p : m.fit.parameters) {
@@ -76,9 +77,9 @@ std::string FormatAgreement(const ident::Comparison& c,
     const ident::EstimateAgreement& a = agreement[i];
     if (a.reliable_bins == 0) return line + "no reliable frequency\n";
     line += fmt::format(
-        "{}order {} inside at {} of {} reliable frequencies (rms {:.2g} dB, "
+        "{}{} inside at {} of {} reliable frequencies (rms {:.2g} dB, "
         "{:.2g} deg)",
-        separator, c.models[i].order, a.inside_band, a.reliable_bins, a.rms_error_db,
+        separator, ModelName(c.models[i]), a.inside_band, a.reliable_bins, a.rms_error_db,
         a.rms_error_deg);
     separator = "; ";
   }
