@@ -13,6 +13,8 @@ add_library(identune_fuzz_readers STATIC
   ${PROJECT_SOURCE_DIR}/ident/src/io_data.cpp
   ${PROJECT_SOURCE_DIR}/analysis/src/transfer_function.cpp
   ${PROJECT_SOURCE_DIR}/analysis/src/process_model.cpp
+  ${PROJECT_SOURCE_DIR}/analysis/src/input_map.cpp
+  ${PROJECT_SOURCE_DIR}/analysis/src/process_structure.cpp
   ${PROJECT_SOURCE_DIR}/design/src/refined_pid.cpp
   ${PROJECT_SOURCE_DIR}/design/src/mechanism.cpp
   ${PROJECT_SOURCE_DIR}/design/src/synthesis_options.cpp

@@ -1,4 +1,5 @@
-// The model-file reader on arbitrary bytes: a valid transfer function or InvalidInput.
+// The model-file readers on arbitrary bytes: a valid plant (transfer function and input
+// characteristic) and model set, or InvalidInput.
 #include <cstddef>
 #include <cstdint>
 #include <string_view>
@@ -9,7 +10,11 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);
   try {
-    identune::cli::ParseModel(text, "fuzz.json");
+    identune::cli::ParsePlant(text, "fuzz.json");
+  } catch (const identune::InvalidInput&) {
+  }
+  try {
+    identune::cli::ParseModelSet(text, "fuzz.json");
   } catch (const identune::InvalidInput&) {
   }
   return 0;
