@@ -10,6 +10,7 @@ identune_add_library(ident
     src/spectral_analysis.cpp
     src/process_fit.cpp
     src/model_comparison.cpp
+    src/selection_rule.cpp
     src/model_draws.cpp
   PUBLIC_DEPS identune::analysis
   PRIVATE_DEPS fmt::fmt Ceres::ceres Threads::Threads)

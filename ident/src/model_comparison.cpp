@@ -10,11 +10,11 @@
 
 #include "identune/analysis/error.h"
 #include "identune/ident/fit_metrics.h"
+#include "identune/ident/selection_rule.h"
 
 namespace identune::ident {
 namespace {
 
-constexpr double kClearImprovement = 0.9;  // a higher order must leave < 90 % of the error
 constexpr int kResidualLags = 25;
 
 // Samples [begin[e], end[e]) of every experiment, measured and simulated, end to end.
@@ -74,6 +74,15 @@ ExperimentFit FitStart(const ProcessFit& fit, const IoData& data) {
 }
 
 }  // namespace
+
+const char* const kSelectionRule =
+    "The recommended model is the simplest candidate (fewest free parameters: dynamics, "
+    "deadtime, offsets, estimated initial levels) that no candidate with as many or more "
+    "parameters clearly beats. A candidate clearly beats another when its BIC on the "
+    "estimation data is lower by more than 10, and on the validation data its mean squared "
+    "error is lower by at least 2 % with N_v ln(MSE ratio) > 10 (N_v validation samples); "
+    "without validation data the BIC and a 2 % lower estimation MSE decide. Fits that did "
+    "not converge are neither recommended nor beat another.";
 
 bool ComparisonOptions::IsValid(std::string* why) const {
   auto fail = [&](std::string message) {
@@ -183,50 +192,21 @@ Comparison FitAndCompare(const std::vector<IoData>& experiments, const Compariso
     seed = &comparison.models.back().fit;  // stable: capacity reserved above
   }
 
-  // Recommendation.
+  // Recommendation (selection_rule.h).
   const auto& models = comparison.models;
-  std::optional<std::size_t> chosen;
-  for (std::size_t n = 0; n < models.size() && !chosen; ++n) {
-    if (models[n].fit.termination != FitTermination::kConvergence) continue;
-    bool beaten = false;
-    for (std::size_t m = n + 1; m < models.size() && !beaten; ++m) {
-      if (models[m].fit.termination != FitTermination::kConvergence) continue;
-      const bool lower_bic = models[m].criteria.bic < models[n].criteria.bic;
-      if (models[n].fit_validation_percent && models[m].fit_validation_percent) {
-        const double error_n = 100.0 - *models[n].fit_validation_percent;
-        const double error_m = 100.0 - *models[m].fit_validation_percent;
-        beaten = lower_bic && error_m < kClearImprovement * error_n;
-      } else {
-        beaten = lower_bic;
-      }
-    }
-    if (!beaten) chosen = n;
-  }
-  if (!chosen) {
+  std::vector<std::string> labels;
+  labels.reserve(models.size());
+  for (const ModelAssessment& m : models) labels.push_back(fmt::format("order {}", m.order));
+  const Selection selection = SelectModel(models, labels, comparison.validation_samples);
+  if (!selection.index) {
     comparison.selected_index = 0;
     comparison.reason = "no order converged; the lowest order is shown";
     comparison.warnings.push_back("no fit converged: the models are unreliable");
     return comparison;
   }
-  comparison.selected_index = *chosen;
-  const ModelAssessment& best = models[*chosen];
-  const int order = best.order;
-  if (*chosen + 1 < models.size()) {
-    comparison.reason =
-        best.fit_validation_percent
-            ? fmt::format(
-                  "order {}: no higher order removes more than 10 % of its validation "
-                  "error ({:.2f} %) with a lower BIC",
-                  order, 100.0 - *best.fit_validation_percent)
-            : fmt::format("order {}: no higher order has a lower BIC", order);
-  } else {
-    comparison.reason = best.fit_validation_percent
-                            ? fmt::format(
-                                  "order {}: it clearly beats every lower order on validation data "
-                                  "and by BIC",
-                                  order)
-                            : fmt::format("order {}: the lowest BIC", order);
-  }
+  comparison.selected_index = *selection.index;
+  comparison.reason = selection.reason;
+  const ModelAssessment& best = models[*selection.index];
   if (best.fit_validation_percent && *best.fit_validation_percent < 70.0) {
     comparison.warnings.push_back(fmt::format(
         "the recommended model explains the validation data poorly ({:.1f} %): the plant may be "

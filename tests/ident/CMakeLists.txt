@@ -10,5 +10,6 @@ identune_add_test(ident_test
     spectral_analysis_test.cpp
     process_fit_test.cpp
     model_comparison_test.cpp
+    selection_rule_test.cpp
     model_draws_test.cpp
   LIBS identune::ident)

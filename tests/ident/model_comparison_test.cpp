@@ -3,6 +3,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "identune/analysis/discretization.h"
@@ -66,6 +67,64 @@ TEST(ComparisonOptions, RejectsDecreasingOrders) {
   options.orders = {2, 1};
   EXPECT_THAT([&] { FitAndCompare({}, options); },
               ThrowsMessage<InvalidInput>(HasSubstr("orders must be increasing")));
+}
+
+// The plant of issue 15: lags 100, 50 and 20 ms, deadtime 13 ms, unit gain, so the 0..5
+// multi-level steps give an output range of about 5 and 1 % noise is 0.05.
+TransferFunction IssueThirdOrderPlant() {
+  const double a = 0.1, b = 0.05, c = 0.02;
+  return TransferFunction({1.0}, {a * b * c, a * b + a * c + b * c, a + b + c, 1.0}, 0.013);
+}
+
+// A PRBS record of `g` (0..5, bits of hold_s, 10^4 samples at 1 ms, from rest) with seeded
+// white noise of 1 % of the noise-free output's range.
+IoData PrbsRecord(const TransferFunction& g, double hold_s, std::uint64_t seed) {
+  ExcitationOptions excitation;
+  excitation.Ts = 0.001;
+  excitation.duration_s = 9.999;
+  excitation.hold_s = hold_s;
+  excitation.seed = seed;
+  const std::vector<double> u = Prbs(excitation);
+  std::vector<double> y = analysis::Simulate(analysis::SampledPlant(g, 0.001), u);
+  const auto [lo, hi] = std::minmax_element(y.begin(), y.end());
+  AddGaussianNoise(y, 0.01 * (*hi - *lo), seed);
+  return IoData::FromSamples(u, y, 0.001);
+}
+
+TEST(FitAndCompare, SelectsThirdOrderWhenTheEvidenceForTheFastLagIsOverwhelming) {
+  const IoData data = PrbsRecord(IssueThirdOrderPlant(), 0.05, 15);
+  ASSERT_EQ(data.size(), 10000u);
+  const Comparison c = FitAndCompare({data}, {});
+  ASSERT_EQ(c.models.size(), 3u);
+  const ModelAssessment &second = c.models[1], &third = c.models[2];
+  // The issue's situation: the BIC prefers order 3 by hundreds, but order 3 does not
+  // remove 10 % of order 2's validation fit-% error, which the former rule demanded.
+  EXPECT_GT(second.criteria.bic - third.criteria.bic, 500.0);
+  EXPECT_GT(100.0 - *third.fit_validation_percent, 0.9 * (100.0 - *second.fit_validation_percent));
+  const ModelAssessment& best = c.models[c.selected_index];
+  EXPECT_EQ(best.order, 3) << c.reason;
+  // The true deadtime within 2 ms (a tenth of the fastest lag); order 2 absorbs the fast
+  // lag into a deadtime of about 26 ms.
+  EXPECT_NEAR(best.fit.model->theta(), 0.013, 0.002) << c.reason;
+  EXPECT_GT(second.fit.model->theta(), 0.020);
+  EXPECT_THAT(c.reason, HasSubstr("order 3: it clearly beats order 2 (BIC lower by"));
+}
+
+TEST(FitAndCompare, KeepsFirstOrderWhenTheExtraPolesFitNoise) {
+  // The same excitation and noise as the third-order test, a first-order plant.
+  const TransferFunction truth({1.0}, {0.1, 1.0}, 0.013);
+  const Comparison c = FitAndCompare({PrbsRecord(truth, 0.05, 16)}, {});
+  EXPECT_EQ(c.models[c.selected_index].order, 1) << c.reason;
+  EXPECT_THAT(c.reason, HasSubstr("order 1: no candidate with as many or more parameters"));
+}
+
+TEST(FitAndCompare, SelectsSecondOrderForASecondOrderPlantUnderThePrbs) {
+  // Lags 100 and 50 ms: (0.1 s + 1)(0.05 s + 1).
+  const TransferFunction truth({1.0}, {0.005, 0.15, 1.0}, 0.013);
+  const Comparison c = FitAndCompare({PrbsRecord(truth, 0.05, 17)}, {});
+  const ModelAssessment& best = c.models[c.selected_index];
+  EXPECT_EQ(best.order, 2) << c.reason;
+  EXPECT_NEAR(best.fit.model->theta(), 0.013, 0.002) << c.reason;
 }
 
 }  // namespace

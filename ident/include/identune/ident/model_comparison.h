@@ -15,10 +15,12 @@
 // criteria as information_criteria.h with p = the free parameters (dynamics, deadtime,
 // offsets, estimated levels), residual tests as residual_analysis.h (lags 1..25, -25..25).
 //
-// Recommendation rule: the lowest order n that no higher order m clearly beats, where m
-// clearly beats n when on validation data it removes more than 10 % of n's remaining error
-// (100 - fit_m < 0.9 (100 - fit_n)) and also has the lower BIC on estimation data. Without
-// validation data the BIC alone decides. Orders that did not converge are not recommended.
+// Recommendation rule (kSelectionRule, stated for --help and models.json): the simplest
+// candidate that no candidate with as many or more free parameters clearly beats, where
+// "clearly beats" asks for strong evidence on the estimation data (BIC lower by more than
+// 10), confirmed on the validation data (N_v ln(MSE ratio) > 10) and large enough to
+// matter (validation MSE at least 2 % lower). Without validation data the BIC and the
+// estimation MSE decide. Fits that did not converge are not recommended.
 // Each order is seeded from the one below when that one converged.
 #pragma once
 
@@ -32,6 +34,9 @@
 #include "identune/ident/residual_analysis.h"
 
 namespace identune::ident {
+
+/// The recommendation rule in one paragraph, for users (help text, models.json).
+extern const char* const kSelectionRule;
 
 struct ComparisonOptions {
   std::vector<int> orders = {1, 2, 3};  ///< increasing, each 1..3
