@@ -532,6 +532,15 @@ const char* InitialName(InitialCondition initial) {
   return "?";
 }
 
+// The slowest time constant of a model [s] (1 / the smallest |Re p| of its poles).
+double SlowestTimeConstant(const analysis::ProcessModel& model) {
+  double slowest = 0.0;
+  for (const auto& pole : model.ToTransferFunction().Poles()) {
+    slowest = std::max(slowest, 1.0 / std::max(1e-300, -pole.real()));
+  }
+  return slowest;
+}
+
 // Implausible estimated start: the slowest time constant longer than the record, or a
 // pre-record level far outside the recorded input range.
 template <typename Structure>
@@ -546,10 +555,7 @@ std::string Implausibility(const Refined& refined, const Refined* fixed,
         "to the {:.3g} of the fixed hypothesis",
         K, fixed->parameters.dynamics[Structure::kGain]);
   }
-  double slowest = 0.0;
-  for (const auto& pole : model.ToTransferFunction().Poles()) {
-    slowest = std::max(slowest, 1.0 / std::max(1e-300, -pole.real()));
-  }
+  const double slowest = SlowestTimeConstant(model);
   if (slowest > experiments.front().duration_s()) {
     return fmt::format(
         "the estimated level needs a time constant of {:.3g} s, longer than the record", slowest);
@@ -564,6 +570,75 @@ std::string Implausibility(const Refined& refined, const Refined* fixed,
     }
   }
   return {};
+}
+
+// Samples a record must hold its first input for before its start counts as visibly settled.
+constexpr std::size_t kMinSettledSamples = 10;
+// Output change over the leading hold, as a share of the record's output range, below
+// which the output counts as flat whatever the noise.
+constexpr double kFlatShareOfRange = 0.01;
+// A change within this many standard errors of the line fit is no visible transient.
+constexpr double kFlatStandardErrors = 3.0;
+
+// Whether every record starts visibly settled: its input held at u[0] for at least the
+// slowest time constant `tau_s` (of a fit from a fixed start) and kMinSettledSamples, and its
+// output flat over that hold: a straight-line fit changes by less than kFlatStandardErrors
+// of its standard error or less than kFlatShareOfRange of the output range. A transient from
+// another pre-record level would show in that window, so the estimated level has nothing to
+// explain there. Returns the reason in words, empty when some record does not start settled.
+std::string StartsSettled(const std::vector<IoData>& experiments, double tau_s) {
+  double shortest_hold_s = std::numeric_limits<double>::infinity();
+  for (const IoData& data : experiments) {
+    const std::vector<double>& u = data.u();
+    const std::vector<double>& y = data.y();
+    const auto hold = static_cast<std::size_t>(
+        std::find_if(u.begin(), u.end(), [&](double v) { return v != u.front(); }) - u.begin());
+    const double hold_s = static_cast<double>(hold) * data.Ts();
+    if (hold < kMinSettledSamples || hold_s < tau_s) return {};
+    // Least-squares line over k = 0 .. hold-1.
+    const auto n = static_cast<double>(hold);
+    const double k_mean = (n - 1.0) / 2.0;
+    double y_mean = 0.0;
+    for (std::size_t k = 0; k < hold; ++k) y_mean += y[k] / n;
+    double sxx = 0.0, sxy = 0.0;
+    for (std::size_t k = 0; k < hold; ++k) {
+      sxx += (static_cast<double>(k) - k_mean) * (static_cast<double>(k) - k_mean);
+      sxy += (static_cast<double>(k) - k_mean) * (y[k] - y_mean);
+    }
+    const double slope = sxy / sxx;
+    double ssr = 0.0;
+    for (std::size_t k = 0; k < hold; ++k) {
+      const double r = y[k] - y_mean - slope * (static_cast<double>(k) - k_mean);
+      ssr += r * r;
+    }
+    const double change = std::abs(slope) * (n - 1.0);
+    const double change_se = std::sqrt(ssr / (n - 2.0) / sxx) * (n - 1.0);
+    const auto [lo, hi] = std::minmax_element(y.begin(), y.end());
+    if (change > kFlatStandardErrors * change_se && change > kFlatShareOfRange * (*hi - *lo)) {
+      return {};
+    }
+    shortest_hold_s = std::min(shortest_hold_s, hold_s);
+  }
+  return fmt::format(
+      "the record{} start{} settled: the input held and the output flat for the first {:.3g} s, "
+      "at least the slowest time constant {:.3g} s",
+      experiments.size() > 1 ? "s" : "", experiments.size() > 1 ? "" : "s", shortest_hold_s, tau_s);
+}
+
+// The estimated pre-record level costs one parameter per experiment; BIC charges ln N each
+// (N the samples the hypotheses were compared on). Returns why the estimate does not pay for
+// them, or empty when N ln(SSR_fixed / SSR_estimate) exceeds experiments ln N.
+std::string EstimateUnpaid(double ssr_estimate, double ssr_fixed, std::size_t samples,
+                           std::size_t experiments) {
+  const auto n = static_cast<double>(samples);
+  const double penalty = static_cast<double>(experiments) * std::log(n);
+  const double gain = ssr_estimate > 0.0 ? n * std::log(ssr_fixed / ssr_estimate)
+                      : ssr_fixed > 0.0  ? std::numeric_limits<double>::infinity()
+                                         : 0.0;
+  if (gain > penalty) return {};
+  return fmt::format(
+      "the estimated level does not pay for its {} parameter{} (BIC gain {:.3g}, penalty {:.3g})",
+      experiments, experiments > 1 ? "s" : "", gain, penalty);
 }
 
 FitTermination TerminationOf(ceres::TerminationType type) {
@@ -691,21 +766,42 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
   };
   std::string initial_condition_note;
   if (hypotheses.size() > 1) {
-    // Slots: estimate, rest, steady. The estimate wins unless implausible (or absent);
-    // otherwise the better fixed hypothesis.
+    // Slots: estimate, rest, steady (ChooseInitialCondition).
+    std::size_t samples = 0;
+    for (const std::size_t c : coarse) samples += c;
     const std::size_t fixed = cost(2) < cost(1) ? 2 : 1;
     const Refined* fixed_fit = outcomes[fixed].valid ? &outcomes[fixed].refined : nullptr;
-    const std::string why =
-        outcomes[0].valid ? Implausibility<Structure>(outcomes[0].refined, fixed_fit, experiments)
-                          : std::string("the scan found no start for it");
-    if (why.empty()) {
-      initial_condition_note =
-          fmt::format("initial condition estimated (SSR {:.4g}; rest {:.4g}, steady {:.4g})",
-                      cost(0), cost(1), cost(2));
+    const std::string ssr =
+        fmt::format("SSR estimate {:.4g}, rest {:.4g}, steady {:.4g} on {} samples", cost(0),
+                    cost(1), cost(2), samples);
+    std::string settled;
+    if (fixed_fit != nullptr) {
+      const analysis::ProcessModel model =
+          Structure::Model(fixed_fit->parameters.dynamics.data(), Ts);
+      settled = StartsSettled(experiments, SlowestTimeConstant(model));
+    }
+    const bool all_zero = std::all_of(experiments.begin(), experiments.end(),
+                                      [](const IoData& d) { return d.u().front() == 0.0; });
+    const std::size_t at_rest = all_zero ? 1 : 2;  // steady at u = 0 is rest
+    if (!settled.empty() && outcomes[at_rest].valid) {
+      chosen = at_rest;
+      initial_condition_note = fmt::format("initial condition '{}' used: {} ({})",
+                                           InitialName(hypotheses[at_rest]), settled, ssr);
     } else {
-      chosen = fixed;
-      initial_condition_note =
-          fmt::format("initial condition '{}' used: {}", InitialName(hypotheses[fixed]), why);
+      std::string why = outcomes[0].valid
+                            ? Implausibility<Structure>(outcomes[0].refined, fixed_fit, experiments)
+                            : std::string("the scan found no start for it");
+      if (why.empty() && fixed_fit != nullptr) {
+        why = EstimateUnpaid(cost(0), cost(fixed), samples, experiments.size());
+      }
+      if (why.empty()) {
+        initial_condition_note = fmt::format(
+            "initial condition estimated: its BIC beats the fixed hypotheses' ({})", ssr);
+      } else {
+        chosen = fixed;
+        initial_condition_note = fmt::format("initial condition '{}' used: {} ({})",
+                                             InitialName(hypotheses[fixed]), why, ssr);
+      }
     }
   } else {
     initial_condition_note =

@@ -9,6 +9,7 @@ identune_add_test(ident_test
     information_criteria_test.cpp
     spectral_analysis_test.cpp
     process_fit_test.cpp
+    initial_condition_test.cpp
     model_comparison_test.cpp
     selection_rule_test.cpp
     model_draws_test.cpp

@@ -193,7 +193,18 @@ TEST(FitProcessModel, FixedRestHypothesisKeepsTheLevelAtZero) {
 TEST(FitProcessModel, StandardDeviationsMatchAnIndependentGaussNewtonCovariance) {
   // sd = sqrt(diag((J^T J)^-1) SSR/(N - p)), J independent (IndependentInverseNormalMatrix).
   const TransferFunction g({2.0}, {0.05, 1.0}, 0.0123);
-  const IoData data = Record(g, 0.001, 3.0, 0.02, 11);
+  // From the steady state of a level far from the first input, so that the pre-record
+  // level is estimated (from rest, 'rest' is chosen: the level must pay for itself by BIC).
+  ExcitationOptions excitation;
+  excitation.duration_s = 3.0;
+  excitation.seed = 11;
+  const std::vector<double> u = MultiLevelSteps(excitation);
+  const analysis::SampledPlant plant(g, 0.001);
+  const double level = u.front() > 2.5 ? 0.5 : 4.5;
+  std::vector<double> y =
+      analysis::Simulate(plant, u, {analysis::SteadyState(plant, level), level});
+  AddGaussianNoise(y, 0.02, 11);
+  const IoData data = IoData::FromSamples(u, y, 0.001);
   ProcessFitOptions options;
   options.order = 1;
   options.initial = InitialCondition::kEstimate;
