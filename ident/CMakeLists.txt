@@ -3,6 +3,7 @@ identune_add_library(ident
     src/io_data.cpp
     src/csv_reader.cpp
     src/data_summary.cpp
+    src/data_features.cpp
     src/excitation.cpp
     src/fit_metrics.cpp
     src/residual_analysis.cpp

@@ -102,6 +102,38 @@ void AddQuantizationWarning(const IoData& data, const SignalStatistics& output,
       data.output_name(), quantum, levels, range));
 }
 
+void AddFeatureWarnings(const IoData& data, const DataFeatures& features,
+                        std::vector<std::string>* warnings) {
+  const DeadZoneEvidence& zone = features.dead_zone;
+  if (zone.shown) {
+    std::string where;
+    if (zone.lower && zone.upper) {
+      const double half = 0.5 * (*zone.upper - *zone.lower);
+      where = std::abs(*zone.upper + *zone.lower) <= 0.2 * half
+                  ? fmt::format("for |{}| below about {:.3g}", data.input_name(), half)
+                  : fmt::format("for {} between about {:.3g} and {:.3g}", data.input_name(),
+                                *zone.lower, *zone.upper);
+    } else if (zone.lower) {
+      where = fmt::format(
+          "for {} from about {:.3g} up to at least {:.3g} (the record holds no level beyond)",
+          data.input_name(), *zone.lower, zone.flat_input_max);
+    } else if (zone.upper) {
+      where = fmt::format(
+          "for {} from at most {:.3g} up to about {:.3g} (the record holds no level below)",
+          data.input_name(), zone.flat_input_min, *zone.upper);
+    }
+    warnings->push_back(
+        fmt::format("the output {} does not move {}: a dead zone (static friction)?",
+                    data.output_name(), where));
+  }
+  if (features.integrating.shown) {
+    warnings->push_back(fmt::format(
+        "the output {} ramps under constant input ({} of {} holds): an integrating plant (a "
+        "position signal?)",
+        data.output_name(), features.integrating.ramping_holds, features.holds));
+  }
+}
+
 bool AllIntegers(const std::vector<double>& values) {
   return std::all_of(values.begin(), values.end(), [](double v) { return std::floor(v) == v; });
 }
@@ -161,6 +193,11 @@ DataSummary Summarize(const IoData& data) {
             per_tau, tau, data.Ts()));
       }
     }
+  }
+
+  if (!input_constant && !output_constant) {
+    summary.features = DetectFeatures(data);
+    AddFeatureWarnings(data, summary.features, &warnings);
   }
 
   if (data.Ts() >= 1.0 && AllIntegers(data.time())) {

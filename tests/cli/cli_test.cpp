@@ -837,4 +837,57 @@ TEST_F(Cli, RunIsByteIdenticalForOneAndTwoThreads) {
   }
 }
 
+
+// A CSV (time,u,y at 10 ms) of the 23 levels -8.8 .. 8.8 V held 3 s each in a scrambled
+// order (7 i mod 23), through a first-order lag (K 1.5, tau 0.3 s, exact ZOH recursion)
+// behind a dead zone of half-width `zone` (0: none), or integrated (a position), with a
+// deterministic uniform noise of +-0.05.
+std::string DataFeatureCsv(double zone, bool integrate) {
+  const double Ts = 0.01, a = std::exp(-Ts / 0.3);
+  std::string csv = "time,u,y\n";
+  double x = 0.0, position = 0.0;
+  std::uint64_t state = 12345;
+  for (int i = 0, k = 0; i < 23; ++i) {
+    const double u = -8.8 + 0.8 * ((7 * i) % 23);
+    const double v = u > zone ? u - zone : u < -zone ? u + zone : 0.0;
+    for (int j = 0; j < 300; ++j, ++k) {
+      state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+      const double noise = 0.1 * (static_cast<double>(state >> 11) * 0x1.0p-53 - 0.5);
+      csv += fmt::format("{},{},{}\n", k * Ts, u, (integrate ? position : x) + noise);
+      position += Ts * x;
+      x = a * x + (1.0 - a) * 1.5 * v;
+    }
+  }
+  return csv;
+}
+
+TEST_F(Cli, DataInfoWarnsOfADeadZoneOrAnIntegratingPlantAndOfNeitherForALinearLag) {
+  struct Case {
+    const char* file;
+    double zone;
+    bool integrate;
+    const char* dead_zone;  // the expected warning's text, or nullptr for none
+    const char* ramps;
+  };
+  for (const Case& c : {
+           Case{"zone.csv", 2.0, false,
+                "the output y does not move for |u| below about 2: a dead zone (static friction)?",
+                nullptr},
+           Case{"position.csv", 0.0, true, nullptr,
+                "the output y ramps under constant input (22 of 23 holds): an integrating plant "
+                "(a position signal?)"},
+           Case{"lag.csv", 0.0, false, nullptr, nullptr},
+       }) {
+    Write(c.file, DataFeatureCsv(c.zone, c.integrate));
+    const Result r = Run(std::string("data info ") + c.file);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    using Matcher = ::testing::Matcher<const std::string&>;
+    EXPECT_THAT(r.out, c.dead_zone ? Matcher(HasSubstr(c.dead_zone)) : Not(HasSubstr("dead zone")))
+        << c.file;
+    EXPECT_THAT(r.out, c.ramps ? Matcher(HasSubstr(c.ramps))
+                               : Not(HasSubstr("ramps under constant input")))
+        << c.file;
+  }
+}
+
 }  // namespace

@@ -3,6 +3,7 @@ identune_add_test(ident_test
     io_data_test.cpp
     csv_reader_test.cpp
     data_summary_test.cpp
+    data_features_test.cpp
     excitation_test.cpp
     fit_metrics_test.cpp
     residual_analysis_test.cpp

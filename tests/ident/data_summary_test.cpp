@@ -286,5 +286,29 @@ TEST(Summarize, WritesEachWarningAsOneSentence) {
   EXPECT_THAT(summary.warnings, Each(Not(HasSubstr("\n"))));
 }
 
+TEST(Summarize, WarnsOfADeadZoneOnTheOneSideTheRecordReaches) {
+  // Levels 0, 0.5, ... 5 V (order 3 i mod 11), 2 s holds at 10 ms, into K 2, tau 0.2 s
+  // behind a dead zone below 1 V, with seeded noise of 0.02.
+  std::mt19937_64 engine(41);
+  std::normal_distribution<double> noise(0.0, 0.02);
+  const double a = std::exp(-0.01 / 0.2);
+  std::vector<double> u, y;
+  double x = 0.0;
+  for (int i = 0; i < 11; ++i) {
+    const double level = 0.5 * ((3 * i) % 11);
+    for (int k = 0; k < 200; ++k) {
+      u.push_back(level);
+      y.push_back(x + noise(engine));
+      x = a * x + (1.0 - a) * 2.0 * std::max(0.0, level - 1.0);
+    }
+  }
+  const DataSummary summary = Summarize(IoData::FromSamples(u, y, 0.01));
+  EXPECT_TRUE(summary.features.dead_zone.shown);
+  EXPECT_THAT(summary.warnings,
+              Contains(AllOf(HasSubstr("the output y does not move for u from at most 0 up to about "
+                                       "1 (the record holds no level below)"),
+                             HasSubstr("a dead zone (static friction)?"))));
+}
+
 }  // namespace
 }  // namespace identune::ident

@@ -33,6 +33,7 @@
 #include <string>
 #include <vector>
 
+#include "identune/ident/data_features.h"
 #include "identune/ident/io_data.h"
 
 namespace identune::ident {
@@ -63,6 +64,8 @@ struct DataSummary {
   /// Share of the samples [0, 1] exactly at the output's maximum or minimum (the larger),
   /// not counting an initial rest; 0 for a constant output.
   double saturated_share = 0.0;
+  /// Integrating behaviour and dead-zone evidence (DetectFeatures, data_features.h).
+  DataFeatures features;
   /// One sentence each, lower case without a final period like the library's error
   /// messages, naming the signal and the numbers behind the warning. Empty: nothing
   /// stood out.
@@ -98,7 +101,12 @@ inline constexpr double kMaxSamplesPerTimeConstant = 2000.0;
 ///     is not mistaken for a quantised one;
 ///   - tau / Ts < kMinSamplesPerTimeConstant or > kMaxSamplesPerTimeConstant;
 ///   - Ts >= 1 s and every time stamp is an integer: the time column is probably in
-///     milliseconds or sample numbers.
+///     milliseconds or sample numbers;
+///   - DetectFeatures shows a dead zone: "the output y does not move for |u| below about
+///     2: a dead zone (static friction)?" (for u between the edges when they are not
+///     symmetric about 0, from one edge when the record reaches only one side);
+///   - DetectFeatures shows an integrating plant: "the output y ramps under constant
+///     input (20 of 23 holds): an integrating plant (a position signal?)".
 DataSummary Summarize(const IoData& data);
 
 /// Refuses a recording that no model fit can use: one whose output sits at its limit in
