@@ -139,11 +139,10 @@ double Slope(const std::vector<Level>& levels, std::size_t from, std::size_t to)
   return suu > 0.0 ? suy / suu : 0.0;
 }
 
-// Where the line through levels [from, to) reaches the output y0.
+// Where the line through levels [from, to) reaches the output y0; none for one level.
 std::optional<double> Crossing(const std::vector<Level>& levels, std::size_t from, std::size_t to,
                                double y0) {
-  if (to - from < 1) return std::nullopt;
-  if (to - from == 1) return std::nullopt;
+  if (to - from < 2) return std::nullopt;
   const double slope = Slope(levels, from, to);
   if (slope == 0.0) return std::nullopt;
   double mu = 0.0, my = 0.0;
@@ -234,8 +233,9 @@ DeadZoneEvidence FindDeadZone(const std::vector<HoldShape>& shapes, double outpu
     zone.flat_input_min = levels[a].u;
     zone.flat_input_max = levels[b - 1].u;
     zone.flat_output = 0.0;
-    for (std::size_t i = a; i < b; ++i)
+    for (std::size_t i = a; i < b; ++i) {
       zone.flat_output += levels[i].y / static_cast<double>(b - a);
+    }
     zone.reaches_below = below > 0;
     zone.reaches_above = above > 0;
     // Each edge: where the line beyond reaches the flat output, kept between the last flat
