@@ -91,6 +91,25 @@ TEST(DetectFeatures, SeesAPositionSignalAsIntegrating) {
   EXPECT_FALSE(f.dead_zone.shown);
 }
 
+TEST(DetectFeatures, SeesAnIntegratorBehindADeadZoneAsIntegrating) {
+  // The position behind the +-2 V zone: the 5 levels inside it hold still, 18 outside ramp
+  // (those at +-2.4 V at 0.6 per s, which the 1 % noise may hide).
+  const DataFeatures f =
+      DetectFeatures(Staircase(TransferFunction({1.5}, {0.3, 1.0, 0.0}, 0.05), 2.0, 37));
+  EXPECT_TRUE(f.integrating.shown);
+  EXPECT_GE(f.integrating.ramping_holds, 16u);
+  EXPECT_LE(f.integrating.ramping_holds, 18u);
+}
+
+TEST(DetectFeatures, DoesNotTakeASlowSelfRegulatingPlantForAnIntegrator) {
+  // tau 5 s against 3 s holds: every hold looks like a ramp (its steps shrink only by
+  // e^(-0.75/5) = 0.86), but the rates follow the output (r = (K u - y) / tau).
+  const DataFeatures f =
+      DetectFeatures(Staircase(TransferFunction({1.5}, {5.0, 1.0}, 0.05), 0.0, 36));
+  EXPECT_GE(f.integrating.ramping_holds, 10u);
+  EXPECT_FALSE(f.integrating.shown);
+}
+
 TEST(DetectFeatures, SeesNeitherInALinearFirstOrderPlant) {
   const DataFeatures f = DetectFeatures(Staircase(kFirstOrder, 0.0, 34));
   EXPECT_FALSE(f.integrating.shown);
