@@ -80,9 +80,9 @@ const char* const kSelectionRule =
     "deadtime, offsets, estimated initial levels) that no candidate with as many or more "
     "parameters clearly beats. A candidate clearly beats another when its BIC on the "
     "estimation data is lower by more than 10, and on the validation data its mean squared "
-    "error is lower by at least 2 % with N_v ln(MSE ratio) > 10 (N_v validation samples); "
-    "without validation data the BIC and a 2 % lower estimation MSE decide. Fits that did "
-    "not converge are neither recommended nor beat another.";
+    "error is lower by more than 2 % with N_v ln(MSE ratio) > 10 (N_v validation samples); "
+    "without validation data the BIC and an estimation MSE more than 2 % lower decide. "
+    "Fits that did not converge are neither recommended nor beat another.";
 
 bool ComparisonOptions::IsValid(std::string* why) const {
   auto fail = [&](std::string message) {

@@ -1,9 +1,11 @@
 #include "identune/ident/selection_rule.h"
 
+#include <fmt/format.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 
 namespace identune::ident {
 namespace {
@@ -103,6 +105,15 @@ TEST(SelectModel, SkipsCandidatesThatDidNotConverge) {
   EXPECT_EQ(s.index.value_or(99), 0u);
   ModelAssessment none;
   EXPECT_FALSE(SelectModel({none}, {"P1D"}, 3000).index);
+}
+
+TEST(SelectModel, StatesTheThresholdsItApplies) {
+  // kSelectionRule is what --help and models.json show: it must name the constants used.
+  const std::string rule = kSelectionRule;
+  EXPECT_THAT(rule, HasSubstr(fmt::format("BIC on the estimation data is lower by more than {:g}",
+                                          kBicEvidence)));
+  EXPECT_THAT(rule, HasSubstr(fmt::format("lower by more than {:g} % with N_v ln(MSE ratio) > {:g}",
+                                          100.0 * kMinMseReduction, kValidationEvidence)));
 }
 
 }  // namespace

@@ -19,7 +19,7 @@
 // candidate that no candidate with as many or more free parameters clearly beats, where
 // "clearly beats" asks for strong evidence on the estimation data (BIC lower by more than
 // 10), confirmed on the validation data (N_v ln(MSE ratio) > 10) and large enough to
-// matter (validation MSE at least 2 % lower). Without validation data the BIC and the
+// matter (validation MSE more than 2 % lower). Without validation data the BIC and the
 // estimation MSE decide. Fits that did not converge are not recommended.
 // Each order is seeded from the one below when that one converged.
 #pragma once
