@@ -3,6 +3,7 @@ identune_add_library(ident
     src/io_data.cpp
     src/csv_reader.cpp
     src/data_summary.cpp
+    src/data_features.cpp
     src/excitation.cpp
     src/fit_metrics.cpp
     src/residual_analysis.cpp
@@ -10,6 +11,7 @@ identune_add_library(ident
     src/spectral_analysis.cpp
     src/process_fit.cpp
     src/model_comparison.cpp
+    src/selection_rule.cpp
     src/model_draws.cpp
   PUBLIC_DEPS identune::analysis
   PRIVATE_DEPS fmt::fmt Ceres::ceres Threads::Threads)

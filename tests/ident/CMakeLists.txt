@@ -3,12 +3,15 @@ identune_add_test(ident_test
     io_data_test.cpp
     csv_reader_test.cpp
     data_summary_test.cpp
+    data_features_test.cpp
     excitation_test.cpp
     fit_metrics_test.cpp
     residual_analysis_test.cpp
     information_criteria_test.cpp
     spectral_analysis_test.cpp
     process_fit_test.cpp
+    initial_condition_test.cpp
     model_comparison_test.cpp
+    selection_rule_test.cpp
     model_draws_test.cpp
   LIBS identune::ident)
