@@ -2,6 +2,7 @@ identune_add_library(design
   SOURCES
     src/refined_pid.cpp
     src/closed_loop.cpp
+    src/input_compensator.cpp
     src/loop_screen.cpp
     src/tracking_cost.cpp
     src/genetic_algorithm.cpp

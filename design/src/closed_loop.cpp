@@ -19,12 +19,19 @@ std::vector<double> Reference(const ClosedLoopOptions& options) {
   return std::vector<double>(options.samples(), 1.0);
 }
 
-// The refined PID (refined_pid.h's algorithm, pid_step.h) as Run drives it.
+// The refined PID (refined_pid.h's algorithm, pid_step.h) as Run drives it, with the
+// compensator between its output and the limits when there is one.
 struct PidController {
   PidCoefficients c;
+  std::optional<InputCompensator> compensator;
   detail::PidState state;  // Reset(0): the plant starts at rest, so y0 = 0
 
-  double Step(double r, double y) { return detail::PidStep(c, state, r, y); }
+  double Step(double r, double y, double* output) {
+    if (!compensator) return detail::PidStep(c, state, r, y, detail::NoCompensation{}, output);
+    const InputCompensator& k = *compensator;
+    return detail::PidStep(
+        c, state, r, y, [&k](double v) { return Compensate(k, v); }, output);
+  }
   double FeedthroughInput(double r, double y_read_free, double D) const {
     return detail::FeedthroughInput(c, state, r, y_read_free, D);
   }
@@ -38,11 +45,16 @@ struct PidController {
   }
 };
 
-// u = r / K, without feedback.
+// c = r / K, without feedback; u = Compensate(c) with a compensator.
 struct InverseGain {
   double K;
+  std::optional<InputCompensator> compensator;
 
-  double Step(double r, double /*y*/) const { return r / K; }
+  double Step(double r, double /*y*/, double* output) const {
+    const double c = r / K;
+    *output = c;
+    return compensator ? Compensate(*compensator, c) : c;
+  }
   double FeedthroughInput(double r, double /*y_read_free*/, double /*D*/) const { return r / K; }
   void RequireSolvable(double /*D*/) const {}
 };
@@ -57,6 +69,8 @@ ClosedLoopResponse Run(const analysis::TransferFunction& plant, const ClosedLoop
   const analysis::SampledPlant sampled(plant, options.Ts);
   analysis::PlantStepper stepper(sampled);
   const double D = stepper.feedthrough();
+  const bool linear_input = options.plant_input.IsIdentity();
+  detail::RequireLinearFeedthrough(D, options);
   if (D != 0.0) controller.RequireSolvable(D);
   ClosedLoopResponse response;
   response.r = Reference(options);
@@ -64,6 +78,7 @@ ClosedLoopResponse Run(const analysis::TransferFunction& plant, const ClosedLoop
   response.time.resize(n);
   response.y.resize(n);
   response.u.resize(n);
+  response.c.resize(n);
   response.e.resize(n);
   analysis::Random random(options.seed);
   for (std::size_t k = 0; k < n; ++k) {
@@ -83,11 +98,13 @@ ClosedLoopResponse Run(const analysis::TransferFunction& plant, const ClosedLoop
       y = y_free + D * u_solved;
       measured = noise != 0.0 ? y + noise : y;
     }
-    const double u = controller.Step(response.r[k], measured);
-    stepper.Advance(u + disturbance);
+    double c = 0.0;
+    const double u = controller.Step(response.r[k], measured, &c);
+    stepper.Advance((linear_input ? u : options.plant_input(u)) + disturbance);
     response.time[k] = t;
     response.y[k] = y;
     response.u[k] = u;
+    response.c[k] = c;
     response.e[k] = response.r[k] - y;
     response.ise += options.Ts * response.e[k] * response.e[k];
     response.iae += options.Ts * std::abs(response.e[k]);
@@ -101,6 +118,19 @@ ClosedLoopResponse Run(const analysis::TransferFunction& plant, const ClosedLoop
 }
 
 }  // namespace
+
+namespace detail {
+
+void RequireLinearFeedthrough(double D, const ClosedLoopOptions& options) {
+  if (D == 0.0 || (options.plant_input.IsIdentity() && !options.compensator)) return;
+  throw InvalidInput(fmt::format(
+      "the plant passes u[k] straight to y[k] (biproper without deadtime, D = {}) and "
+      "ClosedLoopOptions::{} is set: the sample's equation for u[k] is solved in closed "
+      "form only for the linear loop, not through a dead zone or offset",
+      D, options.plant_input.IsIdentity() ? "compensator" : "plant_input"));
+}
+
+}  // namespace detail
 
 bool ClosedLoopOptions::IsValid(std::string* why) const {
   auto fail = [&](std::string message) {
@@ -125,6 +155,11 @@ bool ClosedLoopOptions::IsValid(std::string* why) const {
   if (!std::isfinite(load_disturbance) || !std::isfinite(load_disturbance_time_s)) {
     return fail("load disturbance is not finite");
   }
+  std::string reason;
+  if (!plant_input.IsValid(&reason)) return fail("ClosedLoopOptions::plant_input: " + reason);
+  if (compensator && !compensator->IsValid(&reason)) {
+    return fail("ClosedLoopOptions::compensator: " + reason);
+  }
   return true;
 }
 
@@ -134,7 +169,7 @@ std::size_t ClosedLoopOptions::samples() const {
 
 ClosedLoopResponse SimulateClosedLoop(const analysis::TransferFunction& plant,
                                       const PidGains& gains, const ClosedLoopOptions& options) {
-  PidController pid{Discretize(gains, options.Ts), {}};
+  PidController pid{Discretize(gains, options.Ts), options.compensator, {}};
   return Run(plant, options, pid);
 }
 
@@ -144,7 +179,7 @@ ClosedLoopResponse SimulateWithoutController(const analysis::TransferFunction& p
   if (!K || *K == 0.0) {
     throw InvalidInput("the plant has no finite non-zero static gain to invert");
   }
-  InverseGain controller{*K};
+  InverseGain controller{*K, options.compensator};
   return Run(plant, options, controller);
 }
 

@@ -5,6 +5,9 @@
 #include <cctype>
 #include <cfloat>
 #include <cmath>
+#include <optional>
+#include <utility>
+#include <vector>
 
 #include "identune/analysis/error.h"
 
@@ -60,6 +63,8 @@ std::string FormatCHeader(const PidCoefficients& c, const HeaderOptions& options
         "prefix '{}' is not a C identifier (letters, digits, _; not starting with a digit)",
         options.prefix));
   }
+  if (options.compensator) ThrowIfInvalid(*options.compensator);
+  const std::optional<InputCompensator>& k = options.compensator;
   const std::string p = options.prefix, P = Upper(options.prefix);
   const RealType t = options.type;
   const char* real = t == RealType::kFloat ? "float" : "double";
@@ -74,7 +79,15 @@ std::string FormatCHeader(const PidCoefficients& c, const HeaderOptions& options
   out += " * Call " + p + "_pid_reset(&state, y0) once before the first sample.\n";
   out += " * Algorithm (each line evaluated left to right as written):\n";
   out += " *   P = Kp (b r - y); D = ad D - bd (y - y_prev); v = P + I + D;\n";
-  out += " *   u = clamp(v, umin, umax); I = I + bi (r - y) + ao (u - v); y_prev = y\n";
+  if (k) {
+    out += " *   dead-zone compensator (the inverse of dz(u - u0), linear for |v| <= w):\n";
+    out += " *   uc = u0 + v + upper (v > w), u0 + v + lower (v < -w),\n";
+    out += " *        u0 + v (1 + (upper - lower) / (2 w)) + (upper + lower) / 2 (else);\n";
+    out += " *   u = clamp(uc, umin, umax); I = I + bi (r - y) + ao (u - uc); y_prev = y\n";
+    out += " *   (umin, umax limit the applied u, after the compensator)\n";
+  } else {
+    out += " *   u = clamp(v, umin, umax); I = I + bi (r - y) + ao (u - v); y_prev = y\n";
+  }
   out += " * For rounding identical to identune's simulation, compile without fused\n";
   out += " * multiply-add contraction (GCC/Clang: -ffp-contract=off).\n";
   out += " */\n";
@@ -83,16 +96,20 @@ std::string FormatCHeader(const PidCoefficients& c, const HeaderOptions& options
   out += "#ifdef __cplusplus\nextern \"C\" {\n#endif\n\n";
   out += fmt::format("typedef {} {}_real;\n\n", real, p);
   out += fmt::format(
-      "typedef struct {{\n  {0}_real Kp, b, bi, ad, bd, ao, umin, umax;\n}} {0}_pid_coeffs;\n\n",
-      p);
+      "typedef struct {{\n  {0}_real Kp, b, bi, ad, bd, ao, umin, umax{1};\n}} {0}_pid_coeffs;\n\n",
+      p, k ? ", u0, lower, upper, w" : "");
   out += fmt::format("typedef struct {{\n  {0}_real I, D, y_prev;\n}} {0}_pid_state;\n\n", p);
   out += fmt::format("static const {}_pid_coeffs {}_PID_COEFFS = {{\n", p, P);
-  const std::pair<const char*, double> fields[] = {{"Kp", c.Kp},     {"b", c.b},      {"bi", c.bi},
-                                                   {"ad", c.ad},     {"bd", c.bd},    {"ao", c.ao},
-                                                   {"umin", c.umin}, {"umax", c.umax}};
-  for (std::size_t i = 0; i < std::size(fields); ++i) {
+  std::vector<std::pair<const char*, double>> fields = {
+      {"Kp", c.Kp}, {"b", c.b},   {"bi", c.bi},     {"ad", c.ad},
+      {"bd", c.bd}, {"ao", c.ao}, {"umin", c.umin}, {"umax", c.umax}};
+  if (k) {
+    fields.insert(fields.end(),
+                  {{"u0", k->u0}, {"lower", k->lower}, {"upper", k->upper}, {"w", k->w}});
+  }
+  for (std::size_t i = 0; i < fields.size(); ++i) {
     out += fmt::format("    {}{} /* {} */\n", FormatCLiteral(fields[i].second, t),
-                       i + 1 < std::size(fields) ? "," : "", fields[i].first);
+                       i + 1 < fields.size() ? "," : "", fields[i].first);
   }
   out += "};\n\n";
   out += fmt::format(
@@ -102,20 +119,38 @@ std::string FormatCHeader(const PidCoefficients& c, const HeaderOptions& options
       "  s->y_prev = y0;\n"
       "}}\n\n",
       p);
+  // Without a compensator the lines are refined_pid.h's; with one the compensated uc is
+  // input_compensator.h's Compensate, the same operations in the same order.
+  const std::string compensate =
+      k ? fmt::format(
+              "  if (v > c->w) {{\n"
+              "    uc = c->u0 + v + c->upper;\n"
+              "  }} else if (v < -c->w) {{\n"
+              "    uc = c->u0 + v + c->lower;\n"
+              "  }} else if (c->w == 0) {{\n"
+              "    uc = c->u0 + v + c->upper;\n"
+              "  }} else {{\n"
+              "    uc = c->u0 + v * (1 + (c->upper - c->lower) / (2 * c->w)) +\n"
+              "         (c->upper + c->lower) / 2;\n"
+              "  }}\n")
+        : std::string();
   out += fmt::format(
       "static inline {0}_real {0}_pid_step(const {0}_pid_coeffs* c, {0}_pid_state* s,\n"
       "                                     {0}_real r, {0}_real y) {{\n"
       "  const {0}_real P = c->Kp * (c->b * r - y);\n"
       "  {0}_real v;\n"
+      "{1}"
       "  {0}_real u;\n"
       "  s->D = c->ad * s->D - c->bd * (y - s->y_prev);\n"
       "  v = P + s->I + s->D;\n"
-      "  u = v < c->umin ? c->umin : (v > c->umax ? c->umax : v);\n"
-      "  s->I = s->I + c->bi * (r - y) + c->ao * (u - v);\n"
+      "{2}"
+      "  u = {3} < c->umin ? c->umin : ({3} > c->umax ? c->umax : {3});\n"
+      "  s->I = s->I + c->bi * (r - y) + c->ao * (u - {3});\n"
       "  s->y_prev = y;\n"
       "  return u;\n"
       "}}\n\n",
-      p);
+      p, k ? fmt::format("  {}_real uc;\n", p) : std::string(), compensate,
+      k ? "uc" : "v");
   out += "#ifdef __cplusplus\n}\n#endif\n\n";
   out += fmt::format("#endif /* {} */\n", guard);
   return out;

@@ -6,6 +6,7 @@
 
 #include <cmath>
 
+#include "identune/design/closed_loop.h"
 #include "identune/design/refined_pid.h"
 
 namespace identune::design::detail {
@@ -14,14 +15,31 @@ struct PidState {
   double I = 0.0, D = 0.0, y_prev = 0.0;
 };
 
-inline double PidStep(const PidCoefficients& c, PidState& s, double r, double y) {
+// The refined PID's sample with the applied-input map `compensate` between its output
+// c = P + I + D and the clamp (input_compensator.h: the limits are on the applied u, and
+// the anti-windup tracks u minus the unclamped applied value). With the identity
+// (PidStep below) it is refined_pid.h's algorithm, operation for operation. `output`, when
+// given, receives c.
+template <typename Compensate>
+inline double PidStep(const PidCoefficients& c, PidState& s, double r, double y,
+                      const Compensate& compensate, double* output = nullptr) {
   const double P = c.Kp * (c.b * r - y);
   s.D = c.ad * s.D - c.bd * (y - s.y_prev);
   const double v = P + s.I + s.D;
-  const double u = v < c.umin ? c.umin : (v > c.umax ? c.umax : v);
-  s.I = s.I + c.bi * (r - y) + c.ao * (u - v);
+  const double w = compensate(v);
+  const double u = w < c.umin ? c.umin : (w > c.umax ? c.umax : w);
+  s.I = s.I + c.bi * (r - y) + c.ao * (u - w);
   s.y_prev = y;
+  if (output != nullptr) *output = v;
   return u;
+}
+
+struct NoCompensation {
+  double operator()(double v) const { return v; }
+};
+
+inline double PidStep(const PidCoefficients& c, PidState& s, double r, double y) {
+  return PidStep(c, s, r, y, NoCompensation{});
 }
 
 // A plant that passes u[k] straight to y[k] (biproper, no deadtime: y = y_free + D u) closes
@@ -49,5 +67,11 @@ inline double FeedthroughInput(const PidCoefficients& c, const PidState& s, doub
   const double u = (v_free - g * y_read_free) / (1.0 + g * D);
   return u < c.umin ? c.umin : (u > c.umax ? c.umax : u);
 }
+
+// The closed-form solve above holds for the linear loop only: a plant with feedthrough D
+// (!= 0) together with an input characteristic or a compensator is refused, naming the
+// ClosedLoopOptions field. Defined in closed_loop.cpp; the simulation and the tuner's cost
+// both call it. @throws identune::InvalidInput.
+void RequireLinearFeedthrough(double D, const ClosedLoopOptions& options);
 
 }  // namespace identune::design::detail

@@ -6,10 +6,16 @@
 #include <array>
 #include <cmath>
 #include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "identune/analysis/error.h"
 #include "identune/analysis/loop_analysis.h"
+#include "identune/design/input_compensator.h"
 #include "identune/design/tracking_cost.h"
+#include "identune/design/tuning_rules.h"
 
 namespace identune::design {
 namespace {
@@ -91,23 +97,106 @@ bool TuningOptions::IsValid(std::string* why) const {
   return closed_loop.IsValid(why) && ga.IsValid(why);
 }
 
+namespace {
+
+// The defaults from the model's time scales (ResolveBounds's second rule), with the line
+// that explains them; std::nullopt when neither rule applies.
+struct TimeScaleBounds {
+  double kp_max, ti_max, td_max;
+  std::string how;
+};
+
+bool IsStable(const analysis::TransferFunction& g) {
+  for (const auto& p : g.Poles()) {
+    if (!(p.real() < 0.0)) return false;
+  }
+  return true;
+}
+
+std::optional<TimeScaleBounds> FromTimeScales(const analysis::TransferFunction& plant,
+                                              double Ts) {
+  constexpr double kGainFactor = 5.0;
+  const double half_sample = Ts / 2.0;
+  if (plant.StaticGain()) {
+    if (!IsStable(plant)) return std::nullopt;
+    Fopdt f;
+    try {
+      f = ApproximateFopdt(plant);
+    } catch (const InvalidInput&) {
+      return std::nullopt;
+    }
+    const double theta_e = f.theta + half_sample;
+    const double Kc = f.tau / (std::abs(f.K) * (theta_e + theta_e));
+    const double T = f.tau + theta_e;
+    return TimeScaleBounds{
+        kGainFactor * Kc, 2.0 * T, T,
+        fmt::format("its first-order approximation ({}) K {:.4g}, tau {:.4g} s, theta {:.4g} s "
+                    "with theta_e = theta + Ts/2 = {:.4g} s: kp_max = 5 tau/(|K| 2 theta_e), "
+                    "ti_max = 2 (tau + theta_e), td_max = tau + theta_e",
+                    f.method, f.K, f.tau, f.theta, theta_e)};
+  }
+  // Integrating: den(s) = s den0(s) with den0(0) != 0.
+  std::vector<double> den0 = plant.den();
+  den0.pop_back();
+  if (den0.empty() || den0.back() == 0.0 || plant.num().size() > den0.size()) return std::nullopt;
+  const analysis::TransferFunction G0(plant.num(), den0, plant.delay_s());
+  if (!IsStable(G0)) return std::nullopt;
+  double lag = plant.delay_s();
+  if (G0.order() > 0) {
+    try {
+      const Fopdt f0 = ApproximateFopdt(G0);
+      lag = f0.tau + f0.theta;
+    } catch (const InvalidInput&) {
+      return std::nullopt;
+    }
+  }
+  const double K1 = *G0.StaticGain();
+  const double theta_e = lag + half_sample;
+  const double Kc = 1.0 / (std::abs(K1) * (theta_e + theta_e));
+  return TimeScaleBounds{
+      kGainFactor * Kc, 16.0 * theta_e, 2.0 * theta_e,
+      fmt::format("its integrating approximation K' {:.4g}/s with its lags and deadtime as "
+                  "theta_e = {:.4g} s (Ts/2 included): kp_max = 5/(|K'| 2 theta_e), ti_max = "
+                  "16 theta_e, td_max = 2 theta_e",
+                  K1, theta_e)};
+}
+
+}  // namespace
+
 TuningBounds ResolveBounds(const analysis::TransferFunction& plant, const TuningOptions& options) {
   TuningBounds b;
   const analysis::UltimateGain u = analysis::ComputeUltimateGain(plant);
   b.Ku = u.Ku;
   b.Tu_s = u.Tu_s;
-  auto pick = [](std::optional<double> given, std::optional<double> fallback, const char* option) {
-    if (given) return *given;
-    if (fallback) return *fallback;
-    throw InvalidInput(fmt::format(
-        "the model has no phase crossover, so Ku and Tu (Eq. 15's bounds) are undefined; "
-        "give TuningOptions::{}",
-        option));
-  };
-  b.kp_max = pick(options.kp_max, u.Ku, "kp_max");
-  b.ti_max = pick(options.ti_max, u.Tu_s, "ti_max");
-  b.td_max = pick(options.td_max, u.Tu_s, "td_max");
   b.b_max = options.b_max;
+  const bool crossover = u.Ku && u.Tu_s;
+  const bool defaulted = !options.kp_max || !options.ti_max || !options.td_max;
+  std::optional<TimeScaleBounds> scales;
+  if (!crossover && defaulted) {
+    scales = FromTimeScales(plant, options.closed_loop.Ts);
+    if (!scales) {
+      throw InvalidInput(
+          "the model has no phase crossover, so Ku and Tu (Eq. 15's bounds) are undefined, "
+          "and it is neither stable with a finite static gain nor integrating, so it has no "
+          "time-scale defaults; give TuningOptions::kp_max, TuningOptions::ti_max and "
+          "TuningOptions::td_max");
+    }
+  }
+  b.kp_max = options.kp_max ? *options.kp_max : (crossover ? *u.Ku : scales->kp_max);
+  b.ti_max = options.ti_max ? *options.ti_max : (crossover ? *u.Tu_s : scales->ti_max);
+  b.td_max = options.td_max ? *options.td_max : (crossover ? *u.Tu_s : scales->td_max);
+  if (scales) {
+    std::string which;
+    for (const auto& [name, given] : {std::pair{"kp_max", options.kp_max},
+                                      std::pair{"ti_max", options.ti_max},
+                                      std::pair{"td_max", options.td_max}}) {
+      if (!given) which += (which.empty() ? "" : ", ") + std::string(name);
+    }
+    b.explanation = fmt::format(
+        "the model has no phase crossover (no Ku, Tu for Eq. 15's bounds); default {} from {}: "
+        "Kp (0, {:.6g}), Ti (0, {:.6g} s), Td (0, {:.6g} s)",
+        which, scales->how, b.kp_max, b.ti_max, b.td_max);
+  }
   return b;
 }
 
@@ -117,8 +206,7 @@ LoopPerformance EvaluateController(const analysis::TransferFunction& plant, cons
   LoopPerformance p;
   p.stable = a.nyquist.stable;
   p.Ms = a.peaks.Ms;
-  const TrackingCost cost(plant, options.closed_loop.Ts, options.closed_loop.horizon_s,
-                          options.closed_loop.reference);
+  const TrackingCost cost(plant, options.closed_loop);
   p.ise = cost.Ise(Discretize(gains, options.closed_loop.Ts));
   return p;
 }
@@ -128,6 +216,12 @@ TuningResult TunePid(std::span<const analysis::TransferFunction> models,
   ThrowIfInvalid(options);
   if (models.empty()) throw InvalidInput("no model to tune for");
   TuningResult result;
+  if (!options.closed_loop.plant_input.IsIdentity()) {
+    result.note = options.closed_loop.compensator
+                      ? kLinearPartNote
+                      : "Ms and margins are of the linear part; the dead zone and offset act "
+                        "uncompensated in the simulated loop only";
+  }
   result.bounds = ResolveBounds(models.front(), options);
   const TuningBounds& bounds = result.bounds;
   const LoopScreen::Range range{bounds.kp_max, bounds.ti_max, bounds.td_max};
@@ -135,8 +229,7 @@ TuningResult TunePid(std::span<const analysis::TransferFunction> models,
   for (const auto& g : models) {
     contexts.push_back(std::make_unique<ModelContext>(
         ModelContext{LoopScreen(g, options.ms_loop, range, options.N, options.closed_loop.Ts),
-                     TrackingCost(g, options.closed_loop.Ts, options.closed_loop.horizon_s,
-                                  options.closed_loop.reference)}));
+                     TrackingCost(g, options.closed_loop)}));
   }
   const int threads = ResolveThreads(options.ga.threads);
   std::vector<double> lowest_ms(static_cast<std::size_t>(threads), HUGE_VAL);

@@ -3,6 +3,7 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <utility>
 
 #include "identune/analysis/error.h"
 #include "identune/analysis/plant_step.h"
@@ -16,19 +17,39 @@ constexpr int kMaxStackDelay = 4096;  // samples of deadtime kept on the stack
 
 }  // namespace
 
-TrackingCost::TrackingCost(const analysis::TransferFunction& plant, double Ts, double horizon_s,
-                           std::vector<double> reference)
-    : plant_(plant, Ts > 0.0 && std::isfinite(Ts) ? Ts : 1.0) {
+namespace {
+
+ClosedLoopOptions LinearLoop(double Ts, double horizon_s, std::vector<double> reference) {
   ClosedLoopOptions options;
   options.Ts = Ts;
   options.horizon_s = horizon_s;
   options.reference = std::move(reference);
+  return options;
+}
+
+}  // namespace
+
+TrackingCost::TrackingCost(const analysis::TransferFunction& plant, double Ts, double horizon_s,
+                           std::vector<double> reference)
+    : TrackingCost(plant, LinearLoop(Ts, horizon_s, std::move(reference))) {}
+
+TrackingCost::TrackingCost(const analysis::TransferFunction& plant,
+                           const ClosedLoopOptions& options)
+    : plant_(plant, options.Ts > 0.0 && std::isfinite(options.Ts) ? options.Ts : 1.0),
+      plant_input_(options.plant_input),
+      compensator_(options.compensator) {
   ThrowIfInvalid(options);
+  if (options.noise_sd != 0.0 || options.load_disturbance != 0.0) {
+    throw InvalidInput(
+        "TrackingCost: ClosedLoopOptions has measurement noise or a load disturbance; the "
+        "cost is of the noise-free, undisturbed loop");
+  }
   if (plant_.delay_samples() == 0 && plant_.fractional_delay_s() == 0.0) {
     feedthrough_ = plant_.D();
   }
+  detail::RequireLinearFeedthrough(feedthrough_, options);
   reference_ = options.reference.empty() ? std::vector<double>(options.samples(), 1.0)
-                                         : std::move(options.reference);
+                                         : options.reference;
   flat_ = analysis::Flatten(plant_);
 }
 
@@ -37,7 +58,7 @@ TrackingCost::TrackingCost(const analysis::TransferFunction& plant, double Ts, d
 // with the delay line in a ring of d + 1 inputs:
 // before sample k overwrites slot k mod (d+1), that slot holds u[k-d-1] and the next one
 // u[k-d].
-template <int kN>
+template <int kN, bool kNonlinear>
 double TrackingCost::Run(const PidCoefficients& coefficients) const {
   const int n = kN > 0 ? kN : plant_.state_dimension();
   const std::size_t d = static_cast<std::size_t>(plant_.delay_samples());
@@ -88,7 +109,16 @@ double TrackingCost::Run(const PidCoefficients& coefficients) const {
     if (feedthrough != 0.0) {
       y = y + feedthrough * detail::FeedthroughInput(coefficients, pid, r, y, feedthrough);
     }
-    const double u = detail::PidStep(coefficients, pid, r, y);
+    double u = 0.0;  // the plant's input: v = dz(u - u0) of the applied u when nonlinear
+    if constexpr (kNonlinear) {
+      const double applied =
+          compensator_ ? detail::PidStep(coefficients, pid, r, y,
+                                         [this](double v) { return Compensate(*compensator_, v); })
+                       : detail::PidStep(coefficients, pid, r, y);
+      u = plant_input_(applied);
+    } else {
+      u = detail::PidStep(coefficients, pid, r, y);
+    }
     const double u_new = d == 0 ? u : u_next;
     analysis::AdvanceState(n, phi, gamma_a, gamma_b, x, u_old, u_new, next);
     for (int i = 0; i < n; ++i) x[i] = next[i];
@@ -100,17 +130,23 @@ double TrackingCost::Run(const PidCoefficients& coefficients) const {
   return std::isfinite(ise) ? ise : HUGE_VAL;
 }
 
-double TrackingCost::Ise(const PidCoefficients& c) const {
+template <bool kNonlinear>
+double TrackingCost::Dispatch(const PidCoefficients& c) const {
   switch (plant_.state_dimension()) {
     case 1:
-      return Run<1>(c);
+      return Run<1, kNonlinear>(c);
     case 2:
-      return Run<2>(c);
+      return Run<2, kNonlinear>(c);
     case 3:
-      return Run<3>(c);
+      return Run<3, kNonlinear>(c);
     default:
-      return Run<0>(c);
+      return Run<0, kNonlinear>(c);
   }
+}
+
+double TrackingCost::Ise(const PidCoefficients& c) const {
+  // The linear loop keeps its own instantiation: not a branch more per sample than before.
+  return plant_input_.IsIdentity() && !compensator_ ? Dispatch<false>(c) : Dispatch<true>(c);
 }
 
 }  // namespace identune::design

@@ -2,6 +2,7 @@ identune_add_test(design_test
   SOURCES
     refined_pid_test.cpp
     closed_loop_test.cpp
+    input_compensator_test.cpp
     loop_screen_test.cpp
     tracking_cost_test.cpp
     genetic_algorithm_test.cpp

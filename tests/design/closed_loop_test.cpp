@@ -9,6 +9,7 @@
 #include "identune/analysis/continuous_loop.h"
 #include "identune/analysis/error.h"
 #include "identune/analysis/random.h"
+#include "identune/analysis/simulation.h"
 
 namespace identune::design {
 namespace {
@@ -256,6 +257,102 @@ TEST(ClosedLoopOptions, RejectsReferenceOfTheWrongLength) {
         SimulateWithoutController(analysis::TransferFunction({1}, {1, 1}), options);
       },
       ThrowsMessage<InvalidInput>(HasSubstr("reference has 10 samples, the horizon 2000")));
+}
+
+// The dead-zone plant of the drive: 2/(0.5 s + 1) e^(-0.0205 s) (fractional deadtime)
+// behind v = dz(u - 0.3) with the dead zone [-0.2, 0.3] (compensator band w = 0.05).
+const analysis::TransferFunction kDrive({2.0}, {0.5, 1.0}, 0.0205);
+const analysis::InputMap kDriveMap{0.3, analysis::DeadZone{-0.2, 0.3}};
+
+// With the compensator the plant sees v = c wherever |c| > w, so the loop is the linear
+// loop there. Checked twice, independently of the loop's own code: the recorded applied u
+// mapped by the InputMap and fed open loop to the linear plant reproduces y; and where
+// |c| > w on every sample (this PI loop's c stays between 0.5 and 1.2) the response is the
+// linear loop's without map or compensator. Tolerance 1e-12: the inverse is exact but for
+// the rounding of u0 + c + upper and its subtraction again.
+TEST(SimulateClosedLoop, CompensatedDeadZoneLoopIsTheLinearLoop) {
+  ClosedLoopOptions options;
+  options.horizon_s = 1.0;
+  options.plant_input = kDriveMap;
+  options.compensator = CompensatorFor(kDriveMap);
+  const PidGains pi(1.0, 0.4, 0.0, 1.0, 10.0);
+  const ClosedLoopResponse dz = SimulateClosedLoop(kDrive, pi, options);
+  std::vector<double> v(dz.u.size());
+  for (std::size_t k = 0; k < v.size(); ++k) v[k] = kDriveMap(dz.u[k]);
+  const std::vector<double> y = analysis::Simulate(analysis::SampledPlant(kDrive, options.Ts), v);
+  const double w = options.compensator->w;
+  std::size_t outside = 0;
+  for (std::size_t k = 0; k < y.size(); ++k) {
+    ASSERT_NEAR(dz.y[k], y[k], 1e-12) << k;
+    if (std::abs(dz.c[k]) > w) {
+      ++outside;
+      ASSERT_NEAR(v[k], dz.c[k], 1e-12) << k;
+    }
+  }
+  ASSERT_EQ(outside, y.size());  // the whole run lies outside the band
+  ClosedLoopOptions linear_options;
+  linear_options.horizon_s = 1.0;
+  const ClosedLoopResponse linear = SimulateClosedLoop(kDrive, pi, linear_options);
+  for (std::size_t k = 0; k < y.size(); ++k) ASSERT_NEAR(dz.y[k], linear.y[k], 1e-12) << k;
+  EXPECT_NEAR(dz.ise, linear.ise, 1e-12);
+  EXPECT_GT(dz.u.front(), 0.3 + 0.3);  // the applied u does jump over the dead zone
+}
+
+// A P controller (Kp = 3, b = 1) on K/(tau s + 1), K = 2, behind v = dz(u - u0) with
+// u0 = 0.3, upper = 0.3: in steady state y = K (u - u0 - upper), u = Kp (1 - y), so
+//   e = 1 - y = (1 + K (u0 + upper)) / (1 + K Kp) = 2.2/7
+// without a compensator, and the linear loop's e = 1/(1 + K Kp) = 1/7 with it. Tolerance:
+// after 10 s the error has settled (closed-loop time constant about 0.07 s) to far below
+// 1e-9.
+TEST(SimulateClosedLoop, UncompensatedDeadZoneLeavesTheClosedFormSteadyStateError) {
+  const analysis::TransferFunction plant({2.0}, {0.5, 1.0});
+  const PidGains p(3.0, HUGE_VAL, 0.0, 1.0, 10.0);
+  ClosedLoopOptions options;
+  options.horizon_s = 10.0;
+  options.plant_input = kDriveMap;
+  EXPECT_NEAR(SimulateClosedLoop(plant, p, options).e.back(), 2.2 / 7.0, 1e-9);
+  options.compensator = CompensatorFor(kDriveMap);
+  EXPECT_NEAR(SimulateClosedLoop(plant, p, options).e.back(), 1.0 / 7.0, 1e-9);
+}
+
+// The limits clamp the applied u, after the compensator: u never leaves [umin, umax], and
+// where the clamp does not bind u is the compensated c.
+TEST(SimulateClosedLoop, LimitsClampTheAppliedInputAfterTheCompensator) {
+  ClosedLoopOptions options;
+  options.horizon_s = 1.0;
+  options.plant_input = kDriveMap;
+  options.compensator = CompensatorFor(kDriveMap);
+  const PidGains limited(5.0, 0.2, 0.0, 1.0, 10.0, -1.0, 1.5);
+  const ClosedLoopResponse r = SimulateClosedLoop(kDrive, limited, options);
+  std::size_t clamped = 0;
+  for (std::size_t k = 0; k < r.u.size(); ++k) {
+    const double compensated = Compensate(*options.compensator, r.c[k]);
+    ASSERT_LE(r.u[k], 1.5);
+    ASSERT_GE(r.u[k], -1.0);
+    if (compensated > 1.5) {
+      ++clamped;
+      ASSERT_EQ(r.u[k], 1.5) << k;
+    } else if (compensated >= -1.0) {
+      ASSERT_EQ(r.u[k], compensated) << k;
+    }
+  }
+  EXPECT_GT(clamped, 0u);
+  EXPECT_EQ(r.u.front(), 1.5);  // c = 5 would apply 5.6
+}
+
+TEST(SimulateClosedLoop, RefusesABiproperPlantWithoutDeadtimeBehindADeadZone) {
+  ClosedLoopOptions options;
+  options.plant_input = kDriveMap;
+  EXPECT_THAT(
+      [&] {
+        SimulateClosedLoop(analysis::TransferFunction({0.5, 1.0}, {1.0, 2.0}),
+                           PidGains(1.0, 0.1, 0.0, 1.0, 10.0), options);
+      },
+      ThrowsMessage<InvalidInput>(HasSubstr("ClosedLoopOptions::plant_input is set")));
+  options.plant_input = analysis::InputMap{0.0, analysis::DeadZone{1.0, 0.0}};
+  EXPECT_THAT(
+      [&] { SimulateClosedLoop(kDrive, PidGains(1.0, 0.1, 0.0, 1.0, 10.0), options); },
+      ThrowsMessage<InvalidInput>(HasSubstr("ClosedLoopOptions::plant_input: dead zone lower")));
 }
 
 }  // namespace

@@ -8,6 +8,8 @@
 
 #include "identune/analysis/error.h"
 #include "identune/analysis/loop_analysis.h"
+#include "identune/design/closed_loop.h"
+#include "identune/design/input_compensator.h"
 #include "identune/design/loop_screen.h"
 #include "identune/design/tracking_cost.h"
 #include "identune/design/tuning_rules.h"
@@ -224,9 +226,10 @@ TEST(ResolveBounds, DefaultsToEquation15WithThePaperPlantsUltimateGainAndPeriod)
 }
 
 TEST(ResolveBounds, ExplainsAMissingCrossoverNamingTheOptionField) {
+  // Unstable and without phase crossover: neither Eq. 15 nor the time-scale rule applies.
   EXPECT_THAT(
       [] {
-        ResolveBounds(TransferFunction({1.0}, {1.0, 1.0}), TuningOptions{});
+        ResolveBounds(TransferFunction({1.0}, {1.0, -1.0}), TuningOptions{});
       },
       ::testing::ThrowsMessage<InvalidInput>(::testing::HasSubstr("give TuningOptions::kp_max")));
   TuningOptions bad;
@@ -242,6 +245,114 @@ TEST(ResolveBounds, ExplainsAMissingCrossoverNamingTheOptionField) {
   short_horizon.closed_loop.horizon_s = 0.005;  // 5 samples of Ts 1 ms
   EXPECT_FALSE(short_horizon.IsValid(&why));
   EXPECT_THAT(why, ::testing::HasSubstr("shorter than 10 samples"));
+}
+
+// The tuned loop checked by the full continuous analysis (analysis/loop_analysis.h),
+// independently of the tuner's screen and its own confirmation.
+void ExpectStableWithinTheLimit(const TransferFunction& plant, const TuningResult& r,
+                                double ms_limit) {
+  ASSERT_TRUE(r.IsSolutionUsable()) << r.message;
+  const analysis::LoopAnalysis a =
+      analysis::AnalyzeLoop(analysis::Series(r.gains->Feedback(), plant));
+  EXPECT_TRUE(a.nyquist.stable);
+  EXPECT_LE(a.peaks.Ms, ms_limit);
+}
+
+// K e^(-theta s)/(s (tau s + 1)) with K = 1, tau = 0.1 s, theta = 0.02 s: the existing
+// machinery (Eq. 15: the delay gives a phase crossover) tunes it, and integral action
+// removes the error of the step within the horizon.
+TEST(TunePid, IntegratingPlantTunesWithEquation15Bounds) {
+  const TransferFunction plant({1.0}, {0.1, 1.0, 0.0}, 0.02);
+  const TuningOptions options;
+  const TuningResult r = TunePid({&plant, 1}, options);
+  ExpectStableWithinTheLimit(plant, r, options.ms_limit);
+  EXPECT_TRUE(r.bounds.Ku.has_value());
+  EXPECT_TRUE(r.bounds.explanation.empty());
+  EXPECT_TRUE(r.note.empty());
+  const ClosedLoopResponse step = SimulateClosedLoop(plant, *r.gains, options.closed_loop);
+  EXPECT_LT(std::abs(step.e.back()), 0.02);
+}
+
+// 2/(s + 1), no deadtime: no phase crossover. The time-scale rule of ResolveBounds with
+// K = 2, tau = 1 s, theta = 0, Ts = 1 ms: theta_e = 0.5 ms, kp_max = 5 tau/(K 2 theta_e) =
+// 2500, ti_max = 2 (tau + theta_e) = 2.001 s, td_max = tau + theta_e = 1.0005 s.
+TEST(ResolveBounds, FirstOrderPlantWithoutDeadtimeGetsBoundsFromItsTimeScales) {
+  const TransferFunction plant({2.0}, {1.0, 1.0});
+  const TuningBounds b = ResolveBounds(plant, TuningOptions{});
+  EXPECT_FALSE(b.Ku.has_value());
+  EXPECT_NEAR(b.kp_max, 2500.0, 1e-9);
+  EXPECT_NEAR(b.ti_max, 2.001, 1e-12);
+  EXPECT_NEAR(b.td_max, 1.0005, 1e-12);
+  EXPECT_THAT(b.explanation, ::testing::HasSubstr("no phase crossover"));
+  EXPECT_THAT(b.explanation, ::testing::HasSubstr("kp_max, ti_max, td_max"));
+  // A bound that is given is kept, and the explanation names only the defaulted ones.
+  TuningOptions given;
+  given.kp_max = 10.0;
+  const TuningBounds g = ResolveBounds(plant, given);
+  EXPECT_EQ(g.kp_max, 10.0);
+  EXPECT_NEAR(g.ti_max, 2.001, 1e-12);
+  EXPECT_THAT(g.explanation, ::testing::HasSubstr("default ti_max, td_max from"));
+  // 1/(s (0.1 s + 1)), no deadtime: the lag counted as deadtime, theta_e = 0.1 + 0.0005 s;
+  // kp_max = 5/(2 theta_e) = 24.8756..., ti_max = 16 theta_e, td_max = 2 theta_e.
+  const TuningBounds i = ResolveBounds(TransferFunction({1.0}, {0.1, 1.0, 0.0}), TuningOptions{});
+  EXPECT_NEAR(i.kp_max, 5.0 / 0.201, 1e-9);
+  EXPECT_NEAR(i.ti_max, 16.0 * 0.1005, 1e-12);
+  EXPECT_NEAR(i.td_max, 0.201, 1e-12);
+  EXPECT_THAT(i.explanation, ::testing::HasSubstr("integrating"));
+}
+
+TEST(TunePid, FirstOrderPlantWithoutDeadtimeTunesWithDefaultBounds) {
+  const TransferFunction plant({2.0}, {1.0, 1.0});
+  const TuningOptions options = ShortHorizon();
+  const TuningResult r = TunePid({&plant, 1}, options);
+  ExpectStableWithinTheLimit(plant, r, options.ms_limit);
+  EXPECT_FALSE(r.bounds.explanation.empty());
+}
+
+// 2 (1 + 0.5 s)/((1 + s)(1 + 0.2 s)): the zero keeps the phase above -180 deg without
+// deadtime (time-scale bounds); with e^(-0.02 s) the phase does cross -180 deg, so Eq. 15
+// applies. Independent reference (bisection in Python on atan(0.5 w) - atan(w) -
+// atan(0.2 w) - 0.02 w = -pi): w180 = 81.005105 rad/s, Ku = 16.2281453. Both tune to a
+// stable loop within the Ms limit.
+TEST(TunePid, PlantWithAZeroTunesWithAndWithoutPhaseCrossover) {
+  const TuningOptions options = ShortHorizon();
+  const TransferFunction no_delay({1.0, 2.0}, {0.2, 1.2, 1.0});
+  const TuningResult free = TunePid({&no_delay, 1}, options);
+  ExpectStableWithinTheLimit(no_delay, free, options.ms_limit);
+  EXPECT_FALSE(free.bounds.Ku.has_value());
+  EXPECT_THAT(free.bounds.explanation, ::testing::HasSubstr("two-point"));
+  const TransferFunction delayed({1.0, 2.0}, {0.2, 1.2, 1.0}, 0.02);
+  const TuningResult eq15 = TunePid({&delayed, 1}, options);
+  ExpectStableWithinTheLimit(delayed, eq15, options.ms_limit);
+  ASSERT_TRUE(eq15.bounds.Ku.has_value());
+  EXPECT_NEAR(*eq15.bounds.Ku, 16.2281453, 1e-6);
+  EXPECT_TRUE(eq15.bounds.explanation.empty());
+}
+
+// 2/(0.5 s + 1) e^(-0.05 s) behind v = dz(u - 0.3), dead zone [-0.2, 0.3]: tuned with the
+// compensator the loop's ISE is lower than the best the GA finds without it (the dead zone
+// delays and distorts every response from rest), the bounds are the linear part's, and the
+// result says that Ms is of the linear part.
+TEST(TunePid, DeadZonePlantTunesAndTheCompensatorLowersTheIse) {
+  const TransferFunction plant({2.0}, {0.5, 1.0}, 0.05);
+  const analysis::InputMap map{0.3, analysis::DeadZone{-0.2, 0.3}};
+  TuningOptions options;
+  options.closed_loop.horizon_s = 1.0;
+  options.closed_loop.plant_input = map;
+  TuningOptions compensated = options;
+  compensated.closed_loop.compensator = CompensatorFor(map);
+  const TuningResult with = TunePid({&plant, 1}, compensated);
+  const TuningResult without = TunePid({&plant, 1}, options);
+  ExpectStableWithinTheLimit(plant, with, options.ms_limit);
+  ExpectStableWithinTheLimit(plant, without, options.ms_limit);
+  EXPECT_LT(with.objective, without.objective);
+  EXPECT_EQ(with.note, kLinearPartNote);
+  EXPECT_THAT(without.note, ::testing::HasSubstr("uncompensated"));
+  const TuningBounds linear = ResolveBounds(plant, TuningOptions{});
+  EXPECT_EQ(with.bounds.kp_max, linear.kp_max);
+  // The objective is the loop with the dead zone: SimulateClosedLoop's ISE of it.
+  EXPECT_EQ(with.objective,
+            SimulateClosedLoop(plant, *with.gains, compensated.closed_loop).ise);
 }
 
 }  // namespace

@@ -82,5 +82,55 @@ TEST(TrackingCost, RejectsInvalidOptions) {
       ::testing::ThrowsMessage<InvalidInput>(::testing::HasSubstr("reference has 2 samples")));
 }
 
+// The same bit for bit with a dead zone and offset in front of the plant, with and
+// without the compensator, with limits that bind after it, on plants of order 1 to 3 and
+// with whole-sample and fractional deadtime.
+TEST(TrackingCost, IsBitIdenticalToTheClosedLoopSimulationBehindADeadZone) {
+  const analysis::InputMap map{0.3, analysis::DeadZone{-2.0, 1.8}};
+  const PidGains paper(1.5396, 0.5203, 0.01808, 1.6685, 10.0);
+  const PidGains limited(2.0, 0.3, 0.02, 0.7, 8.0, -1.5, 2.5);
+  const std::vector<TransferFunction> plants = {
+      TransferFunction({1778}, {1, 81.15, 1813}, 0.0188),
+      TransferFunction({2.0}, {0.5, 1.0}, 0.05),
+      TransferFunction({60.0}, {1, 12, 47, 60}, 0.0071),
+      TransferFunction({1, 2, 3, 4, 5}, {1, 4, 8, 9, 5}, 0.0105),
+  };
+  int settling = 0;
+  for (const TransferFunction& plant : plants) {
+    for (const bool compensated : {true, false}) {
+      for (const PidGains* gains : {&paper, &limited}) {
+        ClosedLoopOptions options;
+        options.horizon_s = 1.5;
+        options.plant_input = map;
+        if (compensated) options.compensator = CompensatorFor(map);
+        const double expected = SimulateClosedLoop(plant, *gains, options).ise;
+        const TrackingCost cost(plant, options);
+        EXPECT_EQ(cost.Ise(Discretize(*gains, options.Ts)), expected)
+            << plant.order() << " " << compensated;
+        ClosedLoopOptions linear;
+        linear.horizon_s = 1.5;
+        const double linear_ise = SimulateClosedLoop(plant, *gains, linear).ise;
+        if (linear_ise < 1e3) {  // a loop that diverges does so with or without the map
+          ++settling;
+          EXPECT_NE(expected, linear_ise);  // the map does act
+        }
+      }
+    }
+  }
+  EXPECT_GE(settling, 8);
+}
+
+TEST(TrackingCost, RefusesABiproperPlantWithoutDeadtimeBehindADeadZone) {
+  ClosedLoopOptions options;
+  options.plant_input = analysis::InputMap{0.0, analysis::DeadZone{-0.1, 0.1}};
+  EXPECT_THAT([&] { TrackingCost(TransferFunction({0.5, 1.0}, {1.0, 2.0}), options); },
+              ::testing::ThrowsMessage<InvalidInput>(
+                  ::testing::HasSubstr("ClosedLoopOptions::plant_input is set")));
+  options.plant_input = {};
+  options.load_disturbance = 1.0;
+  EXPECT_THAT([&] { TrackingCost(TransferFunction({1.0}, {1.0, 2.0}), options); },
+              ::testing::ThrowsMessage<InvalidInput>(::testing::HasSubstr("load disturbance")));
+}
+
 }  // namespace
 }  // namespace identune::design

@@ -13,11 +13,18 @@
 // coefficient is printed in the shortest form that reads back to the same value of the
 // chosen type. For bit-identical rounding the firmware must not contract a*b+c into fused
 // multiply-adds (GCC/Clang: -ffp-contract=off), as identune's own build does not.
+//
+// With a compensator (HeaderOptions::compensator, for a plant with a dead zone or input
+// offset) the coefficient struct carries u0, lower, upper, w as well, and the step applies
+// input_compensator.h's Compensate between the PID's output and the clamp, the limits being
+// on the applied voltage, exactly as the simulation and the tuner's cost do.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "identune/design/input_compensator.h"
 #include "identune/design/refined_pid.h"
 
 namespace identune::design {
@@ -31,10 +38,13 @@ struct HeaderOptions {
   std::string prefix = "identune";
   /// Lines of the comment block at the top (where the numbers came from).
   std::vector<std::string> provenance;
+  /// The dead-zone compensator the controller applies before its limits; none: u = clamp(c).
+  std::optional<InputCompensator> compensator;
 };
 
-/// @throws identune::InvalidInput for an invalid prefix or a coefficient that is not finite
-///         or does not fit the chosen type.
+/// @throws identune::InvalidInput for an invalid prefix, an invalid compensator
+///         (InputCompensator::IsValid) or a coefficient that is not finite or does not fit
+///         the chosen type.
 std::string FormatCHeader(const PidCoefficients& coefficients, const HeaderOptions& options);
 
 /// The value as the header writes it: shortest round-trip decimal of the value rounded to

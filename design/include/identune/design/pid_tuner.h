@@ -13,6 +13,16 @@
 // (first) model's phase crossover. Note that the paper's own Table 3 controller
 // (Ti = 0.52 s, b = 1.67) lies outside these bounds for its model (Tu = 0.10 s).
 //
+// A model without a phase crossover (first order without deadtime, a zero that keeps the
+// phase above -180 deg) has no Ku, Tu; its default bounds come from its own time scales
+// instead (ResolveBounds, the rule there), and TuningBounds::explanation says so.
+//
+// A plant with an input characteristic (dead zone, offset: TuningOptions::closed_loop's
+// plant_input, usually with its compensator): the ISE is of the loop with the dead zone,
+// the offset and the compensator (closed_loop.h); Ms, the Nyquist verdict and the bounds
+// are of the linear part G(s) e^(-theta s) with the compensation taken as exact, which
+// TuningResult::note says (kLinearPartNote).
+//
 // Robust tuning: with several models (a fit's orders, covariance draws) one controller is
 // tuned for all; Ms <= ms must hold for each, and the objective is the worst-case ISE
 // (default) or the mean. Feasibility is screened fast (loop_screen.h); the answer is then
@@ -58,11 +68,33 @@ struct TuningOptions {
 struct TuningBounds {
   double kp_max = 0.0, ti_max = 0.0, td_max = 0.0, b_max = 0.0;
   std::optional<double> Ku, Tu_s;  ///< of the nominal (first) model
+  /// Empty with Eq. 15's bounds (or all given); otherwise which defaults came from the
+  /// model's time scales and how, in one line for a person to read.
+  std::string explanation;
 };
 
-/// The tuner's defaults for one plant. @throws identune::InvalidInput when a bound is
-/// neither given nor defined (no phase crossover: no Ku, Tu), naming the option field
-/// ("give TuningOptions::kp_max").
+/// The tuner's defaults for one plant; a bound given in `options` is kept as given.
+///
+/// With a phase crossover: Eq. 15, kp_max = Ku, ti_max = td_max = Tu.
+///
+/// Without one (no Ku, Tu), from the model's time scales, with the effective deadtime
+/// theta_e = theta + Ts/2 (the zero-order hold adds half a sample; Ts of
+/// TuningOptions::closed_loop) so that a plant without deadtime still has one:
+///  - a stable plant with finite static gain, reduced to K e^(-theta s)/(tau s + 1) as
+///    ApproximateFopdt (tuning_rules.h) does: kp_max = 5 Kc with the SIMC gain
+///    Kc = tau/(|K| (tau_c + theta_e)), tau_c = theta_e (Skogestad's tight setting: the
+///    bound leaves room for five times the most aggressive classical gain, and it is the
+///    gain near which the sampled loop of a first-order plant turns deadbeat and then
+///    unstable); ti_max = 2 (tau + theta_e) and td_max = tau + theta_e (twice and once the
+///    average residence time: every classical rule's Ti and Td lie below it);
+///  - an integrating plant K'/s G0(s) (one pole at 0, G0 stable with finite gain K'), its
+///    lags counted as deadtime, theta_e = theta + tau0 + theta0 + Ts/2 with G0's first-order
+///    approximation tau0, theta0 (0, 0 for G0 constant): kp_max = 5 Kc with the SIMC gain
+///    Kc = 1/(|K'| (tau_c + theta_e)), tau_c = theta_e; ti_max = 16 theta_e (twice SIMC's
+///    Ti = 4 (tau_c + theta_e)); td_max = 2 theta_e.
+/// @throws identune::InvalidInput when a bound is neither given nor defined by either rule
+///         (e.g. an unstable plant without phase crossover), naming the option field
+///         ("give TuningOptions::kp_max").
 TuningBounds ResolveBounds(const analysis::TransferFunction& plant, const TuningOptions& options);
 
 struct LoopPerformance {
@@ -93,6 +125,9 @@ enum class TuningTermination {
 struct TuningResult {
   TuningTermination termination = TuningTermination::kNoFeasibleController;
   std::string message;  ///< when infeasible: what was tried and what to relax
+  /// With an input characteristic (TuningOptions::closed_loop.plant_input not the
+  /// identity): kLinearPartNote, or that the dead zone was left uncompensated; else empty.
+  std::string note;
   /// Whether `gains` holds the tuned controller.
   bool IsSolutionUsable() const { return termination == TuningTermination::kFeasibleController; }
   std::optional<PidGains> gains;

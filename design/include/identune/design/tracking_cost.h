@@ -7,14 +7,20 @@
 //
 // It is the same arithmetic in the same order as SimulateClosedLoop (the test compares bit
 // for bit), specialised for plants of order 1 to 3 and without allocation: the tuner
-// evaluates it tens of thousands of times.
+// evaluates it tens of thousands of times. With ClosedLoopOptions::plant_input and a
+// compensator it scores the loop with the plant's dead zone and offset, as
+// SimulateClosedLoop does with the same options.
 #pragma once
 
+#include <optional>
 #include <vector>
 
 #include "identune/analysis/discretization.h"
 #include "identune/analysis/plant_step.h"
+#include "identune/analysis/input_map.h"
 #include "identune/analysis/transfer_function.h"
+#include "identune/design/closed_loop.h"
+#include "identune/design/input_compensator.h"
 #include "identune/design/refined_pid.h"
 
 namespace identune::design {
@@ -25,6 +31,13 @@ class TrackingCost {
   /// @throws identune::InvalidInput as ClosedLoopOptions::IsValid.
   TrackingCost(const analysis::TransferFunction& plant, double Ts, double horizon_s,
                std::vector<double> reference = {});
+  /// The loop of SimulateClosedLoop(plant, gains, options): Ts, horizon, reference, plant
+  /// input map and compensator from `options`.
+  /// @throws identune::InvalidInput as ClosedLoopOptions::IsValid, for noise or a load
+  ///         disturbance in `options` (the cost is the noise-free, undisturbed loop), and
+  ///         as SimulateClosedLoop for a biproper plant without deadtime with an input
+  ///         characteristic or compensator.
+  TrackingCost(const analysis::TransferFunction& plant, const ClosedLoopOptions& options);
 
   /// The ISE for controller coefficients at this Ts; +infinity when the response
   /// overflows, and where SimulateClosedLoop refuses the loop (a plant that passes u[k]
@@ -36,13 +49,17 @@ class TrackingCost {
   const std::vector<double>& reference() const { return reference_; }
 
  private:
-  template <int kN>
+  template <int kN, bool kNonlinear>
   double Run(const PidCoefficients& c) const;
+  template <bool kNonlinear>
+  double Dispatch(const PidCoefficients& c) const;
 
   analysis::SampledPlant plant_;
   std::vector<double> reference_;
   analysis::FlatPlant flat_;  // the plant's matrices as analysis::AdvanceState reads them
   double feedthrough_ = 0.0;  // PlantStepper::feedthrough: D without deadtime, else 0
+  analysis::InputMap plant_input_;
+  std::optional<InputCompensator> compensator_;
 };
 
 }  // namespace identune::design
