@@ -127,7 +127,7 @@ std::string FormatCHeader(const PidCoefficients& c, const HeaderOptions& options
               "    uc = c->u0 + v + c->upper;\n"
               "  }} else if (v < -c->w) {{\n"
               "    uc = c->u0 + v + c->lower;\n"
-              "  }} else if (c->w == 0) {{\n"
+              "  }} else if (!(c->w > 0)) {{\n"
               "    uc = c->u0 + v + c->upper;\n"
               "  }} else {{\n"
               "    uc = c->u0 + v * (1 + (c->upper - c->lower) / (2 * c->w)) +\n"

@@ -837,4 +837,40 @@ TEST_F(Cli, RunIsByteIdenticalForOneAndTwoThreads) {
   }
 }
 
+// Issue 15: a model with a dead zone. tune simulates it with the compensator and records
+// the compensator in gains.json, analyze simulates the loop with both, export writes it
+// into the header; tune and analyze say that Ms and the margins are of the linear part.
+TEST_F(Cli, TuneAndAnalyzeADeadZoneModelSayMsIsOfTheLinearPart) {
+  Write("dz.json",
+        R"({"num": [2], "den": [0.5, 1], "delay_s": 0.05, "input": {"offset": 0, )"
+        R"("deadzone": {"lower": -2.0, "upper": 1.8}}})");
+  const char* note = "Ms and margins are of the linear part, the dead-zone compensation taken as exact";
+  const Result tuned = Run("tune --model dz.json --horizon-s 1 --generations 30 --out gains.json");
+  ASSERT_EQ(tuned.exit_code, 0) << tuned.err;
+  EXPECT_THAT(tuned.out, HasSubstr(note));
+  EXPECT_THAT(tuned.out, HasSubstr("dead-zone compensator: u0 0, dead zone [-2, 1.8], band w 0.38"));
+  const nlohmann::json gains = nlohmann::json::parse(Slurp(folder_ / "gains.json"));
+  ASSERT_TRUE(gains.contains("compensator"));
+  EXPECT_EQ(gains["compensator"]["lower"], -2.0);
+  EXPECT_EQ(gains["compensator"]["upper"], 1.8);
+  EXPECT_DOUBLE_EQ(gains["compensator"]["w"].get<double>(), 0.38);
+  EXPECT_EQ(gains["model"]["input"]["deadzone"]["upper"], 1.8);
+  const Result analysed = Run("analyze --model dz.json --pid gains.json");
+  ASSERT_EQ(analysed.exit_code, 0) << analysed.err;
+  EXPECT_THAT(analysed.out, HasSubstr(note));
+  EXPECT_THAT(analysed.out, HasSubstr("dead zone [-2, 1.8]"));
+  ASSERT_EQ(Run("export gains.json --type double --out ctrl.h").exit_code, 0);
+  EXPECT_THAT(Slurp(folder_ / "ctrl.h"), HasSubstr("umin, umax, u0, lower, upper, w;"));
+}
+
+TEST_F(Cli, TuneAFirstOrderModelWithoutDeadtimeExplainsItsDefaultBounds) {
+  Write("fo.json", R"({"num": [2], "den": [1, 1]})");
+  const Result r = Run("tune --model fo.json --horizon-s 0.5 --generations 30");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("bounds note: the model has no phase crossover"));
+  EXPECT_THAT(r.out, HasSubstr("kp_max = 5 tau/(|K| 2 theta_e)"));
+  EXPECT_THAT(r.out, HasSubstr("Kp (0, 2500)"));
+  EXPECT_THAT(r.out, ::testing::Not(HasSubstr("linear part")));
+}
+
 }  // namespace

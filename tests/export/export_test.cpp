@@ -19,11 +19,14 @@
 #include "identune/analysis/discretization.h"
 #include "identune/design/closed_loop.h"
 #include "identune/design/firmware_header.h"
+#include "identune/design/input_compensator.h"
 #include "support/shell.h"
 
 namespace {
 
 namespace fs = std::filesystem;
+using identune::analysis::DeadZone;
+using identune::analysis::InputMap;
 using identune::analysis::SampledPlant;
 using identune::analysis::TransferFunction;
 using identune::design::PidGains;
@@ -57,9 +60,10 @@ class Export : public ::testing::Test {
     return code;
   }
 
-  // plant.h: the sampled paper plant with every matrix entry as an exact hex float.
-  void WritePlant() const {
-    const SampledPlant plant(kPaper, kTs);
+  // plant.h: the sampled plant (the paper's by default) with every matrix entry as an exact
+  // hex float, and its input characteristic when it has one.
+  void WritePlant(const TransferFunction& g = kPaper, const InputMap& input = {}) const {
+    const SampledPlant plant(g, kTs);
     ASSERT_EQ(plant.D(), 0.0);
     const int n = plant.state_dimension();
     auto list = [](const std::vector<double>& v) {
@@ -74,7 +78,14 @@ class Export : public ::testing::Test {
       gb.push_back(plant.Gamma_b()(i));
       c.push_back(plant.C()(i));
     }
+    std::string map;
+    if (!input.IsIdentity()) {
+      map = fmt::format("#define PLANT_DEADZONE 1\n#define PLANT_U0 {:a}\n#define PLANT_LOWER {:a}\n"
+                        "#define PLANT_UPPER {:a}\n",
+                        input.offset, input.deadzone->lower, input.deadzone->upper);
+    }
     Write("plant.h",
+          map +
           fmt::format("#define PLANT_N {}\n#define PLANT_D {}\n#define STEPS {}\n"
                       "static const double plant_phi[] = {{{}}};\n"
                       "static const double plant_gamma_a[] = {{{}}};\n"
@@ -112,6 +123,20 @@ std::vector<double> Simulated(const PidGains& g) {
   options.Ts = kTs;
   options.horizon_s = kSteps * kTs;
   return identune::design::SimulateClosedLoop(kPaper, g, options).u;
+}
+
+// The drive of issue 15: 2/(0.5 s + 1) e^(-0.0505 s) (whole and fractional deadtime)
+// behind v = dz(u - 0.1), dead zone [-0.2, 0.3]; the compensator's band w = 0.05.
+const TransferFunction kDrive({2.0}, {0.5, 1.0}, 0.0505);
+const InputMap kDriveInput{0.1, DeadZone{-0.2, 0.3}};
+
+identune::design::ClosedLoopResponse SimulatedDrive(const PidGains& g) {
+  identune::design::ClosedLoopOptions options;
+  options.Ts = kTs;
+  options.horizon_s = kSteps * kTs;
+  options.plant_input = kDriveInput;
+  options.compensator = identune::design::CompensatorFor(kDriveInput);
+  return identune::design::SimulateClosedLoop(kDrive, g, options);
 }
 
 // Two controllers: the paper's Table 3 without limits, and a tuned-looking one whose
@@ -237,6 +262,66 @@ TEST_F(Export, BadGainsAreRefusedAndAnExistingOutputIsReplacedOnlyWithForce) {
   std::vector<std::string> names;
   for (const auto& e : fs::directory_iterator(dir_)) names.push_back(e.path().filename().string());
   for (const auto& name : names) EXPECT_THAT(name, ::testing::Not(::testing::HasSubstr(".tmp")));
+}
+
+// The header's compensator runs the simulation's, bit for bit in double: one gains file
+// carries the compensator as tune writes it ("compensator"), the other gets it from the
+// model file (--model). The gains make c visit all three branches of the compensator
+// and the limits bind, so every line of it is exercised.
+TEST_F(Export, DoubleHeadersWithTheDeadZoneCompensatorAreBitIdenticalToTheSimulation) {
+  const PidGains aggressive(3.0, 0.06, 0.005, 1.0, 10.0, -0.8, 1.6);
+  const PidGains gentle(1.2, 0.08, 0.0, 0.6, 10.0);
+  const identune::design::InputCompensator k = identune::design::CompensatorFor(kDriveInput);
+  std::string a = GainsJson(aggressive);
+  a.pop_back();
+  Write("a.json", a + fmt::format(R"(, "compensator": {{"u0": {}, "lower": {}, "upper": {}, "w": {}}}}})",
+                                  k.u0, k.lower, k.upper, k.w));
+  Write("b.json", GainsJson(gentle));
+  Write("dz.json",
+        R"({"num": [2], "den": [0.5, 1], "delay_s": 0.0505, "input": {"offset": 0.1, "deadzone": {"lower": -0.2, "upper": 0.3}}})");
+  ASSERT_EQ(Identune("export a.json --type double --prefix a --out ctrl_a.h"), 0);
+  ASSERT_EQ(Identune("export b.json --model dz.json --type double --prefix b --out ctrl_b.h"), 0);
+  const std::string header = Slurp(dir_ / "ctrl_b.h");
+  EXPECT_THAT(header, ::testing::HasSubstr("u0, lower, upper, w"));
+  EXPECT_THAT(header, ::testing::HasSubstr("dead-zone compensator"));
+  WritePlant(kDrive, kDriveInput);
+  const auto u = RunHarness();
+  for (const auto& [tag, gains] : {std::pair{"a", &aggressive}, std::pair{"b", &gentle}}) {
+    const identune::design::ClosedLoopResponse sim = SimulatedDrive(*gains);
+    ASSERT_EQ(u.at(tag).size(), sim.u.size()) << tag;
+    for (std::size_t i = 0; i < sim.u.size(); ++i) ASSERT_EQ(u.at(tag)[i], sim.u[i]) << tag << i;
+  }
+  const identune::design::ClosedLoopResponse sim = SimulatedDrive(aggressive);
+  int above = 0, below = 0, band = 0, clamped = 0;
+  for (std::size_t i = 0; i < sim.c.size(); ++i) {
+    above += sim.c[i] > k.w ? 1 : 0;
+    below += sim.c[i] < -k.w ? 1 : 0;
+    band += std::abs(sim.c[i]) <= k.w ? 1 : 0;
+    clamped += sim.u[i] == 1.6 || sim.u[i] == -0.8 ? 1 : 0;
+  }
+  EXPECT_GT(above, 0);
+  EXPECT_GT(below, 0);
+  EXPECT_GT(band, 0);
+  EXPECT_GT(clamped, 0);
+  // The float header with the compensator compiles as strict C99 too.
+  ASSERT_EQ(Identune("export a.json --prefix f --out f.h"), 0);
+  Write("f.c",
+        "#include \"f.h\"\nfloat tick(float r, float y);\nstatic f_pid_state state;\n"
+        "float tick(float r, float y) { return f_pid_step(&F_PID_COEFFS, &state, r, y); }\n");
+  EXPECT_EQ(Shell(fmt::format("cd '{}' && '{}' {} -Wfloat-equal -c f.c 2>compile.txt",
+                              dir_.string(), IDENTUNE_C_COMPILER, kStrictC)),
+            0)
+      << Slurp(dir_ / "compile.txt");
+}
+
+TEST_F(Export, AnInvalidCompensatorInTheGainsFileIsRefused) {
+  std::string err;
+  Write("g.json", R"({"Kp": 1, "Ti": 1, "Ts": 0.001, "compensator": {"u0": 0, "lower": 1, "upper": -1, "w": 0.1}})");
+  EXPECT_EQ(Identune("export g.json --out x.h", &err), 2);
+  EXPECT_THAT(err, ::testing::HasSubstr("compensator: lower 1 is above upper -1"));
+  Write("h.json", R"({"Kp": 1, "Ti": 1, "Ts": 0.001, "compensator": {"u0": 0, "lower": -1}})");
+  EXPECT_EQ(Identune("export h.json --out x.h", &err), 2);
+  EXPECT_THAT(err, ::testing::HasSubstr("'upper'"));
 }
 
 TEST(FormatCLiteral, RoundTripsInTheChosenType) {

@@ -17,6 +17,7 @@
 #include "files/model_file.h"
 #include "identune/analysis/loop_analysis.h"
 #include "identune/design/closed_loop.h"
+#include "identune/design/input_compensator.h"
 #include "reference_profile.h"
 #include "render/analysis_printer.h"
 #include "steps.h"
@@ -32,7 +33,8 @@ bool Diverges(const design::ClosedLoopResponse& r) {
 }
 
 AnalyzeStep Analyze(const analysis::TransferFunction& plant,
-                    const std::optional<design::PidGains>& gains, const AnalyzeOptions& options) {
+                    const std::optional<design::PidGains>& gains, const AnalyzeOptions& options,
+                    const analysis::InputMap& input) {
   const analysis::TransferFunction loop =
       gains ? analysis::Series(gains->Feedback(), plant) : plant;
   AnalyzeStep s{
@@ -47,7 +49,12 @@ AnalyzeStep Analyze(const analysis::TransferFunction& plant,
       std::nullopt,
       options.Ts,
       options.horizon_s,
-      options.reference};
+      options.reference,
+      input,
+      std::nullopt};
+  // The margins, Ms and Nyquist above are of the linear part; the simulated loops run
+  // through the plant's dead zone and offset with the compensator, as the tuner's did.
+  if (!input.IsIdentity()) s.compensator = design::CompensatorFor(input);
   if (options.sampled && gains) {
     const analysis::SampledPlant sampled_plant(plant, options.Ts);
     s.sampled = analysis::AnalyzeSampledLoop(
@@ -62,6 +69,8 @@ AnalyzeStep Analyze(const analysis::TransferFunction& plant,
   loop_options.seed = options.seed;
   loop_options.load_disturbance = options.load_disturbance;
   loop_options.load_disturbance_time_s = options.load_disturbance_time_s;
+  loop_options.plant_input = input;
+  loop_options.compensator = s.compensator;
   if (!options.reference.empty()) {
     loop_options.reference = ReadReferenceProfile(options.reference, options.Ts);
     loop_options.horizon_s = static_cast<double>(loop_options.reference.size()) * options.Ts;
@@ -88,10 +97,10 @@ struct AnalyzeCommandOptions {
 
 int RunAnalyze(const AnalyzeCommandOptions& o) {
   RefuseToReplace(o.out, o.force);
-  const analysis::TransferFunction plant = ReadModelFile(o.model, o.order);
+  const Plant plant = ReadPlantFile(o.model, o.order);
   std::optional<design::PidGains> gains;
   if (!o.pid.empty()) gains = ReadGainsFile(o.pid);
-  const AnalyzeStep step = Analyze(plant, gains, o.analysis);
+  const AnalyzeStep step = Analyze(plant.model, gains, o.analysis, plant.input);
   const std::string text = FormatAnalysisFile(step);
   if (!o.out.empty()) WriteFileAtomically(o.out, text);
   if (o.json) {

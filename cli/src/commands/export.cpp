@@ -15,9 +15,11 @@
 #include "exit_codes.h"
 #include "files/export_file.h"
 #include "files/gains_file.h"
+#include "files/model_file.h"
 #include "identune/analysis/error.h"
 #include "identune/analysis/loop_analysis.h"
 #include "identune/design/firmware_header.h"
+#include "identune/design/input_compensator.h"
 #include "json_util.h"
 #include "steps.h"
 #include "text_format.h"
@@ -105,6 +107,14 @@ void Describe(const json& file, const std::optional<analysis::TransferFunction>&
                           {"phase_margin_deg", FiniteOrNull(a.margins.phase_margin_deg)},
                           {"delay_margin_s", FiniteOrNull(a.margins.delay_margin_s)}};
   }
+  if (const auto& k = step.compensator) {
+    lines.push_back(fmt::format(
+        "dead-zone compensator: u0 {}, dead zone [{}, {}], band w {}; the limits clamp the "
+        "applied u after it; {}",
+        FormatNumber(k->u0), FormatNumber(k->lower), FormatNumber(k->upper), FormatNumber(k->w),
+        design::kLinearPartNote));
+    object["compensator"] = {{"u0", k->u0}, {"lower", k->lower}, {"upper", k->upper}, {"w", k->w}};
+  }
   lines.push_back(fmt::format(
       "Ts {} s; continuous gains Kp {}, Ti {} s, Td {} s, b {}, N {}, Tt {} s; limits umin {}, "
       "umax {}",
@@ -148,7 +158,22 @@ ExportStep Export(const GainsDocument& file, const ExportOptions& o,
   } catch (const InvalidInput& e) {
     throw InvalidInput(fmt::format("{}: {}", source, e.what()));
   }
-  ExportStep step{g, design::Discretize(g, Ts), Ts, o.type, o.prefix, {}, json::object(), note};
+  std::optional<design::InputCompensator> compensator = RecordedCompensator(file);
+  if (o.plant_input) {
+    std::optional<design::InputCompensator> from_model;
+    if (!o.plant_input->IsIdentity()) from_model = design::CompensatorFor(*o.plant_input);
+    const auto same = [](const design::InputCompensator& a, const design::InputCompensator& b) {
+      return a.u0 == b.u0 && a.lower == b.lower && a.upper == b.upper && a.w == b.w;
+    };
+    if (compensator && !(from_model && same(*compensator, *from_model))) {
+      note += fmt::format("{}the model's input characteristic replaces the gains file's dead-zone "
+                          "compensator (the tuning and its ISE were for the gains file's)",
+                          note.empty() ? "" : "; ");
+    }
+    compensator = from_model;
+  }
+  ExportStep step{g,  design::Discretize(g, Ts), Ts,  o.type, o.prefix, {}, json::object(),
+                  note, compensator};
   Describe(file.object, RecordedModel(file), analysis, step);
   return step;
 }
@@ -157,6 +182,7 @@ namespace {
 
 struct ExportCommandOptions {
   std::string gains;
+  std::string model;  ///< --model: the plant whose input characteristic sets the compensator
   ExportOptions exported;
   ExportFormat format = ExportFormat::kC;
   std::string out;
@@ -165,7 +191,9 @@ struct ExportCommandOptions {
 
 int RunExport(const ExportCommandOptions& o) {
   RefuseToReplace(o.out, o.force);
-  const ExportStep step = Export(ParseGainsDocument(ReadFile(o.gains), o.gains), o.exported);
+  ExportOptions options = o.exported;
+  if (!o.model.empty()) options.plant_input = ReadPlantFile(o.model).input;
+  const ExportStep step = Export(ParseGainsDocument(ReadFile(o.gains), o.gains), options);
   if (!step.note.empty()) fmt::print(stderr, "identune: note: {}\n", step.note);
   WriteFileAtomically(
       o.out, o.format == ExportFormat::kC ? FormatExportHeader(step) : FormatExportJson(step));
@@ -193,6 +221,9 @@ void AddExportCommand(CLI::App& app, Action& action) {
       ->default_str("float");
   c->add_option("--prefix", e.prefix, "Identifier prefix (motor1 -> motor1_pid_step)")
       ->capture_default_str();
+  c->add_option("--model", o->model,
+                 "Model file whose input characteristic (dead zone, offset) sets the header's "
+                 "dead-zone compensator (default: the gains file's compensator, if any)");
   c->add_option("--umin", e.umin, "Lower output limit (overrides the gains file)");
   c->add_option("--umax", e.umax, "Upper output limit (overrides the gains file)");
   c->add_option("--Tt", e.Tt, "Anti-windup tracking time [s] (default sqrt(Ti Td))")

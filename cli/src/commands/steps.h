@@ -13,9 +13,11 @@
 
 #include "files/gains_file.h"
 #include "files/model_file.h"
+#include "identune/analysis/input_map.h"
 #include "identune/analysis/loop_analysis.h"
 #include "identune/design/closed_loop.h"
 #include "identune/design/firmware_header.h"
+#include "identune/design/input_compensator.h"
 #include "identune/design/pid_tuner.h"
 #include "identune/ident/io_data.h"
 #include "identune/ident/model_comparison.h"
@@ -67,6 +69,9 @@ struct PlantSet {
   std::optional<int> order;            ///< the order asked for (names the nominal model)
   std::optional<double> nominal_fit_percent;
   std::string name;  ///< how gains.json names the model file
+  /// The nominal model's input characteristic (dead zone, offset); identity: linear. The
+  /// tuning simulates it with its compensator for every model.
+  analysis::InputMap input{};
 };
 /// The models of `comparison` as a models.json written from it holds them (the same
 /// doubles: every number is written in round-trip form), `order` the nominal one.
@@ -119,9 +124,16 @@ struct AnalyzeStep {
   double Ts = 0.0;
   double horizon_s = 0.0;  ///< simulated: the reference profile's length when given
   std::string reference;   ///< empty: a unit step
+  /// The plant's input characteristic; when it is not the identity the simulated loops run
+  /// through it and `compensator`, and the analyses are of the linear part.
+  analysis::InputMap input{};
+  std::optional<design::InputCompensator> compensator{};
 };
+/// `input`: the plant's input characteristic (the model file's "input"); the closed loop
+/// is simulated with it and its compensator (CompensatorFor).
 AnalyzeStep Analyze(const analysis::TransferFunction& plant,
-                    const std::optional<design::PidGains>& gains, const AnalyzeOptions& options);
+                    const std::optional<design::PidGains>& gains, const AnalyzeOptions& options,
+                    const analysis::InputMap& input = {});
 
 /// A response that overflows (an unstable loop, an unstable plant fed open loop) has no
 /// step characteristics; it is reported as diverging rather than with infinite numbers.
@@ -132,6 +144,9 @@ struct ExportOptions {
   design::RealType type = design::RealType::kFloat;
   std::string prefix = "identune";
   std::optional<double> umin, umax, Tt;
+  /// A model file's input characteristic (--model): its compensator (CompensatorFor; none
+  /// for a linear model) replaces the one the gains file records.
+  std::optional<analysis::InputMap> plant_input;
 };
 struct ExportStep {
   design::PidGains gains;  ///< with the command's limits
@@ -142,6 +157,8 @@ struct ExportStep {
   std::vector<std::string> provenance_lines;  ///< the header's comment block
   nlohmann::json provenance;                  ///< the same, for the JSON
   std::string note;                           ///< e.g. "--Ts differs from the gains file's"
+  /// The dead-zone compensator the header applies (the gains file's, or --model's).
+  std::optional<design::InputCompensator> compensator{};
 };
 /// `analysis`: the continuous loop's analysis of the gains on the file's model when the
 /// caller has it (`run`); otherwise it is computed when the file records the model.

@@ -21,6 +21,7 @@
 #include "identune/analysis/error.h"
 #include "identune/analysis/process_model.h"
 #include "identune/analysis/random.h"
+#include "identune/design/input_compensator.h"
 #include "identune/design/pid_tuner.h"
 #include "identune/design/tuning_rules.h"
 #include "identune/ident/model_draws.h"
@@ -189,12 +190,20 @@ PlantSet PlantsOf(const ident::Comparison& comparison, int order, std::string na
     throw InvalidInput(fmt::format("{}: no model of order {}", name, order));
   }
   const analysis::TransferFunction g = nominal->model;
+  const analysis::InputMap input = nominal->input;
   const std::optional<double> fit = NominalFit(entries, g);
-  return PlantSet{std::move(entries), g, order, fit, std::move(name)};
+  return PlantSet{std::move(entries), g, order, fit, std::move(name), input};
 }
 
-TuneStep Tune(const PlantSet& plants, const design::TuningOptions& tuning,
+TuneStep Tune(const PlantSet& plants, const design::TuningOptions& options,
               const TuningSettings& settings) {
+  // A plant with a dead zone or offset: the loop the objective simulates runs through it,
+  // with its compensator (which gains.json then records for the export).
+  design::TuningOptions tuning = options;
+  if (!plants.input.IsIdentity()) {
+    tuning.closed_loop.plant_input = plants.input;
+    tuning.closed_loop.compensator = design::CompensatorFor(plants.input);
+  }
   TuneStep step{{}, tuning, settings, {}, {}, {}, {}, plants.nominal_fit_percent, plants.name, 0.0};
   Models(plants, settings, tuning.ga.seed, &step.models, &step.names, &step.warnings);
   const auto start = std::chrono::steady_clock::now();
@@ -228,14 +237,16 @@ struct TuneCommandOptions {
 PlantSet ReadPlants(const std::string& text, const TuneCommandOptions& o) {
   if (o.settings.robust) {
     std::vector<ModelEntry> entries = ParseModelSet(text, o.model);
-    analysis::TransferFunction nominal = ParseModel(text, o.model, o.order);
-    const std::optional<double> fit = NominalFit(entries, nominal);
-    return PlantSet{std::move(entries), std::move(nominal), o.order, fit, o.model};
+    Plant nominal = ParsePlant(text, o.model, o.order);
+    const std::optional<double> fit = NominalFit(entries, nominal.model);
+    return PlantSet{std::move(entries), std::move(nominal.model), o.order, fit, o.model,
+                    nominal.input};
   }
-  analysis::TransferFunction nominal = ParseModel(text, o.model, o.order);
+  Plant nominal = ParsePlant(text, o.model, o.order);
   std::vector<ModelEntry> entries = ParseModelSet(text, o.model);
-  const std::optional<double> fit = NominalFit(entries, nominal);
-  return PlantSet{std::move(entries), std::move(nominal), o.order, fit, o.model};
+  const std::optional<double> fit = NominalFit(entries, nominal.model);
+  return PlantSet{std::move(entries), std::move(nominal.model), o.order, fit, o.model,
+                  nominal.input};
 }
 
 int RunTune(const TuneCommandOptions& o) {

@@ -13,6 +13,7 @@ std::string FormatExportHeader(const ExportStep& step) {
   header.type = step.type;
   header.prefix = step.prefix;
   header.provenance = step.provenance_lines;
+  header.compensator = step.compensator;
   return design::FormatCHeader(step.coefficients, header);
 }
 
@@ -49,6 +50,12 @@ std::string FormatExportJson(const ExportStep& step) {
                  {"umin", FiniteOrNull(g.umin())},
                  {"umax", FiniteOrNull(g.umax())}}},
                {"provenance", step.provenance}};
+  if (const auto& k = step.compensator) {
+    root["coefficients"]["u0"] = value(k->u0);
+    root["coefficients"]["lower"] = value(k->lower);
+    root["coefficients"]["upper"] = value(k->upper);
+    root["coefficients"]["w"] = value(k->w);
+  }
   root["provenance"]["lines"] = step.provenance_lines;
   return FormatJson(root, 1) + "\n";
 }

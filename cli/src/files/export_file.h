@@ -3,7 +3,8 @@
 //   {"identune", "type", "prefix", "Ts", "coefficients": {Kp, b, bi, ad, bd, ao, umin, umax},
 //    "gains": {Kp, Ti, Td, b, N, Tt, umin, umax}, "provenance": {..., "lines"}}
 // Coefficients are the values the firmware's type holds (rounded to float for float);
-// infinite limits are null.
+// infinite limits are null. With a dead-zone compensator the coefficients also hold u0,
+// lower, upper, w (design/input_compensator.h; the limits are on the applied u, after it).
 #pragma once
 
 #include <string>

@@ -16,7 +16,8 @@ GainsDocument GainsDocumentOf(nlohmann::json object, std::string_view source) {
                   {"Kp",       "Ti",        "Td",     "b",        "N",         "umin",
                    "umax",     "Tt",        "Ts",     "identune", "objective", "Ms",
                    "ms_limit", "ms_loop",   "stable", "ga",       "polish",    "active_bounds",
-                   "bounds",   "baselines", "model",  "models",   "per_model", "warnings"},
+                   "bounds",   "baselines", "model",  "models",   "per_model", "warnings",
+                   "compensator", "notes"},
                   source);
   auto optional = [&](const char* key) -> std::optional<double> {
     if (!object.contains(key)) return std::nullopt;
@@ -33,7 +34,9 @@ GainsDocument GainsDocumentOf(nlohmann::json object, std::string_view source) {
     design::PidGains gains(RequireNumber(object, "Kp", source), RequireNumber(object, "Ti", source),
                            Td, b, N, optional("umin"), optional("umax"), optional("Tt"));
     const bool has_Tt = object.contains("Tt");
-    return GainsDocument{gains, Ts, has_Tt, std::move(object), std::string(source)};
+    GainsDocument document{gains, Ts, has_Tt, std::move(object), std::string(source)};
+    RecordedCompensator(document);  // refuses an invalid one when the file is read
+    return document;
   } catch (const InvalidInput& e) {
     throw InvalidInput(fmt::format("{}: {}", source, e.what()));
   }
@@ -62,6 +65,19 @@ std::optional<analysis::TransferFunction> RecordedModel(const GainsDocument& fil
   } catch (const InvalidInput& e) {
     throw InvalidInput(fmt::format("{}: key 'model': {}", file.source, e.what()));
   }
+}
+
+std::optional<design::InputCompensator> RecordedCompensator(const GainsDocument& file) {
+  if (!file.object.contains("compensator")) return std::nullopt;
+  const nlohmann::json& c = file.object["compensator"];
+  const std::string where = file.source + ": key 'compensator'";
+  if (!c.is_object()) throw InvalidInput(where + ": expected an object {u0, lower, upper, w}");
+  RequireOnlyKeys(c, {"u0", "lower", "upper", "w"}, where);
+  const design::InputCompensator k{RequireNumber(c, "u0", where), RequireNumber(c, "lower", where),
+                                   RequireNumber(c, "upper", where), RequireNumber(c, "w", where)};
+  std::string why;
+  if (!k.IsValid(&why)) throw InvalidInput(fmt::format("{}: {}", file.source, why));
+  return k;
 }
 
 }  // namespace identune::cli

@@ -88,9 +88,25 @@ json GainsObject(const TuneStep& step) {
   model["order"] = nominal.order();
   model["fit_percent"] = FiniteOrNull(step.nominal_fit_percent);
   model["file"] = step.model_name;
+  const analysis::InputMap& input = t.closed_loop.plant_input;
+  if (!input.IsIdentity()) {
+    model["input"] = {{"offset", input.offset}};
+    if (input.deadzone) {
+      model["input"]["deadzone"] = {{"lower", input.deadzone->lower},
+                                    {"upper", input.deadzone->upper}};
+    }
+  }
   root["model"] = model;
   root["per_model"] = per_model;
   root["warnings"] = step.warnings;
+  if (const auto& k = t.closed_loop.compensator) {
+    root["compensator"] = {{"u0", k->u0}, {"lower", k->lower}, {"upper", k->upper}, {"w", k->w}};
+  }
+  json notes = json::array();
+  for (const std::string* note : {&r.note, &r.bounds.explanation}) {
+    if (!note->empty()) notes.push_back(*note);
+  }
+  if (!notes.empty()) root["notes"] = notes;
   return root;
 }
 

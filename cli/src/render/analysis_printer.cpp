@@ -5,6 +5,7 @@
 #include <cmath>
 #include <iterator>
 
+#include "identune/design/input_compensator.h"
 #include "text_format.h"
 
 namespace identune::cli {
@@ -14,6 +15,18 @@ std::string FormatAnalysis(const AnalyzeStep& s) {
   const auto out = std::back_inserter(table);
   const analysis::LoopAnalysis& a = s.loop;
   fmt::format_to(out, "plant: G(s) = {}\n", FormatTransferFunction(s.plant));
+  if (!s.input.IsIdentity()) {
+    fmt::format_to(out, "  input characteristic: v = dz(u - {}), dead zone {}\n",
+                   FormatNumber(s.input.offset),
+                   s.input.deadzone ? fmt::format("[{}, {}]", FormatNumber(s.input.deadzone->lower),
+                                                  FormatNumber(s.input.deadzone->upper))
+                                    : std::string("none"));
+    if (s.compensator) {
+      fmt::format_to(out, "  simulated with the dead-zone compensator (band w {})\n",
+                     FormatNumber(s.compensator->w));
+    }
+    fmt::format_to(out, "  note: {}\n", design::kLinearPartNote);
+  }
   fmt::format_to(out, "  ultimate gain Ku {}, w180 {} rad/s, Tu {}\n", FormatOrNone(s.ultimate.Ku),
                  FormatOrNone(s.ultimate.w180_rad_per_s), FormatOrNone(s.ultimate.Tu_s, " s"));
   if (s.gains) {

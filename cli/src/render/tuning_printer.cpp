@@ -30,6 +30,17 @@ std::string FormatTuning(const TuneStep& step) {
   fmt::format_to(out, "  bounds: Kp (0, {}), Ti (0, {} s), Td (0, {} s), b (0, {})\n",
                  FormatNumber(r.bounds.kp_max), FormatNumber(r.bounds.ti_max),
                  FormatNumber(r.bounds.td_max), FormatNumber(r.bounds.b_max));
+  if (!r.bounds.explanation.empty()) {
+    fmt::format_to(out, "  bounds note: {}\n", r.bounds.explanation);
+  }
+  if (const auto& k = t.closed_loop.compensator) {
+    fmt::format_to(out,
+                   "  dead-zone compensator: u0 {}, dead zone [{}, {}], band w {} (limits on "
+                   "the applied u, after it)\n",
+                   FormatNumber(k->u0), FormatNumber(k->lower), FormatNumber(k->upper),
+                   FormatNumber(k->w));
+  }
+  if (!r.note.empty()) fmt::format_to(out, "  note: {}\n", r.note);
   for (const auto& w : step.warnings) fmt::format_to(out, "  warning: {}\n", w);
   if (r.per_model.size() > 1) {
     fmt::format_to(out, "robust ({} over {} models):\n", RobustObjectiveName(t.objective),

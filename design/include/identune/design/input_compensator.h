@@ -73,7 +73,7 @@ InputCompensator CompensatorFor(const analysis::InputMap& map,
 inline double Compensate(const InputCompensator& k, double c) {
   if (c > k.w) return k.u0 + c + k.upper;
   if (c < -k.w) return k.u0 + c + k.lower;
-  if (k.w == 0.0) return k.u0 + c + k.upper;  // c is +-0 and lower == upper
+  if (!(k.w > 0.0)) return k.u0 + c + k.upper;  // w = 0: c is +-0 and lower == upper
   return k.u0 + c * (1.0 + (k.upper - k.lower) / (2.0 * k.w)) + (k.upper + k.lower) / 2.0;
 }
 
