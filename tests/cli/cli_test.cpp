@@ -479,8 +479,10 @@ TEST_F(Cli, TuneRefusesOutOfRangeSettings) {
     EXPECT_EQ(r.exit_code, 1) << bad;
     EXPECT_THAT(r.err, HasSubstr(std::string(bad).substr(0, std::string(bad).find(' ')))) << bad;
   }
-  Write("integrator.json", R"({"num": [1], "den": [1, 1, 0]})");
-  const Result r = Run("tune --model integrator.json");  // no delay: no phase crossover
+  // Unstable without phase crossover: neither Eq. 15 nor the time-scale defaults apply (an
+  // integrator without delay now tunes with the latter: TuneAFirstOrderModel... below).
+  Write("unstable.json", R"({"num": [1], "den": [1, -1]})");
+  const Result r = Run("tune --model unstable.json");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_THAT(r.err, HasSubstr("give --kp-max"));
 }
