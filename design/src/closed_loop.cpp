@@ -47,7 +47,7 @@ struct PidController {
 
 // c = r / K, without feedback; u = Compensate(c) with a compensator.
 struct InverseGain {
-  double K;
+  double K = 0.0;
   std::optional<InputCompensator> compensator;
 
   double Step(double r, double /*y*/, double* output) const {

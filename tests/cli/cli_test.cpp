@@ -861,6 +861,7 @@ TEST_F(Cli, TuneAndAnalyzeADeadZoneModelSayMsIsOfTheLinearPart) {
   ASSERT_EQ(analysed.exit_code, 0) << analysed.err;
   EXPECT_THAT(analysed.out, HasSubstr(note));
   EXPECT_THAT(analysed.out, HasSubstr("dead zone [-2, 1.8]"));
+  EXPECT_THAT(analysed.out, HasSubstr("compensator: u0 0, dead zone [-2, 1.8], band w 0.38"));
   ASSERT_EQ(Run("export gains.json --type double --out ctrl.h").exit_code, 0);
   EXPECT_THAT(Slurp(folder_ / "ctrl.h"), HasSubstr("umin, umax, u0, lower, upper, w;"));
 }

@@ -34,7 +34,8 @@ bool Diverges(const design::ClosedLoopResponse& r) {
 
 AnalyzeStep Analyze(const analysis::TransferFunction& plant,
                     const std::optional<design::PidGains>& gains, const AnalyzeOptions& options,
-                    const analysis::InputMap& input) {
+                    const analysis::InputMap& input,
+                    const std::optional<design::InputCompensator>& compensator) {
   const analysis::TransferFunction loop =
       gains ? analysis::Series(gains->Feedback(), plant) : plant;
   AnalyzeStep s{
@@ -51,10 +52,10 @@ AnalyzeStep Analyze(const analysis::TransferFunction& plant,
       options.horizon_s,
       options.reference,
       input,
-      std::nullopt};
+      compensator};
   // The margins, Ms and Nyquist above are of the linear part; the simulated loops run
   // through the plant's dead zone and offset with the compensator, as the tuner's did.
-  if (!input.IsIdentity()) s.compensator = design::CompensatorFor(input);
+  if (!s.compensator && !input.IsIdentity()) s.compensator = design::CompensatorFor(input);
   if (options.sampled && gains) {
     const analysis::SampledPlant sampled_plant(plant, options.Ts);
     s.sampled = analysis::AnalyzeSampledLoop(
@@ -99,8 +100,13 @@ int RunAnalyze(const AnalyzeCommandOptions& o) {
   RefuseToReplace(o.out, o.force);
   const Plant plant = ReadPlantFile(o.model, o.order);
   std::optional<design::PidGains> gains;
-  if (!o.pid.empty()) gains = ReadGainsFile(o.pid);
-  const AnalyzeStep step = Analyze(plant.model, gains, o.analysis, plant.input);
+  std::optional<design::InputCompensator> compensator;
+  if (!o.pid.empty()) {
+    const GainsDocument document = ParseGainsDocument(ReadFile(o.pid), o.pid);
+    gains = document.gains;
+    compensator = RecordedCompensator(document);  // the controller as tuned
+  }
+  const AnalyzeStep step = Analyze(plant.model, gains, o.analysis, plant.input, compensator);
   const std::string text = FormatAnalysisFile(step);
   if (!o.out.empty()) WriteFileAtomically(o.out, text);
   if (o.json) {

@@ -130,10 +130,12 @@ struct AnalyzeStep {
   std::optional<design::InputCompensator> compensator{};
 };
 /// `input`: the plant's input characteristic (the model file's "input"); the closed loop
-/// is simulated with it and its compensator (CompensatorFor).
+/// is simulated with it and `compensator` (the gains file's), or without one given, with
+/// CompensatorFor(input) when the map is not the identity.
 AnalyzeStep Analyze(const analysis::TransferFunction& plant,
                     const std::optional<design::PidGains>& gains, const AnalyzeOptions& options,
-                    const analysis::InputMap& input = {});
+                    const analysis::InputMap& input = {},
+                    const std::optional<design::InputCompensator>& compensator = std::nullopt);
 
 /// A response that overflows (an unstable loop, an unstable plant fed open loop) has no
 /// step characteristics; it is reported as diverging rather than with infinite numbers.

@@ -21,11 +21,14 @@ std::string FormatAnalysis(const AnalyzeStep& s) {
                    s.input.deadzone ? fmt::format("[{}, {}]", FormatNumber(s.input.deadzone->lower),
                                                   FormatNumber(s.input.deadzone->upper))
                                     : std::string("none"));
-    if (s.compensator) {
-      fmt::format_to(out, "  simulated with the dead-zone compensator (band w {})\n",
-                     FormatNumber(s.compensator->w));
-    }
     fmt::format_to(out, "  note: {}\n", design::kLinearPartNote);
+  }
+  if (const auto& k = s.compensator) {
+    fmt::format_to(out,
+                   "  simulated with the dead-zone compensator: u0 {}, dead zone [{}, {}], band w "
+                   "{}\n",
+                   FormatNumber(k->u0), FormatNumber(k->lower), FormatNumber(k->upper),
+                   FormatNumber(k->w));
   }
   fmt::format_to(out, "  ultimate gain Ku {}, w180 {} rad/s, Tu {}\n", FormatOrNone(s.ultimate.Ku),
                  FormatOrNone(s.ultimate.w180_rad_per_s), FormatOrNone(s.ultimate.Tu_s, " s"));
