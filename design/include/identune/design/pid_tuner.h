@@ -21,7 +21,9 @@
 // plant_input, usually with its compensator): the ISE is of the loop with the dead zone,
 // the offset and the compensator (closed_loop.h); Ms, the Nyquist verdict and the bounds
 // are of the linear part G(s) e^(-theta s) with the compensation taken as exact, which
-// TuningResult::note says (kLinearPartNote).
+// TuningResult::note says (kLinearPartNote). With several models they all share that one
+// input characteristic. Integrating plants (a pole at 0) need nothing special: with
+// deadtime they have a phase crossover (Eq. 15), without it the time-scale rule applies.
 //
 // Robust tuning: with several models (a fit's orders, covariance draws) one controller is
 // tuned for all; Ms <= ms must hold for each, and the objective is the worst-case ISE
