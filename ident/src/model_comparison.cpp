@@ -7,6 +7,7 @@
 #include <limits>
 #include <numbers>
 #include <span>
+#include <string>
 
 #include "identune/analysis/error.h"
 #include "identune/ident/fit_metrics.h"
@@ -44,11 +45,23 @@ std::vector<std::size_t> Sizes(const std::vector<IoData>& experiments) {
 
 // Offset and initial level of a validation experiment with the dynamics of `fit` fixed.
 // Both enter linearly, so two simulations and a 2x2 least-squares solve find them.
+// An integrating model starts at rest (pre-record input u0): its offset alone is fitted.
 ExperimentFit FitStart(const ProcessFit& fit, const IoData& data) {
-  // y = G u_record (from rest) + level * s(k) + offset, s = response to the pre-record
-  // level alone, which is linear in (level, offset).
   ProcessFit probe = fit;
   probe.experiments.assign(1, ExperimentFit{});
+  if (fit.model->integrating()) {
+    ExperimentFit start;
+    start.initial_input_level = fit.model->input().offset;
+    start.initial = InitialCondition::kRest;
+    probe.experiments[0] = start;
+    const std::vector<double> from_rest = SimulateFit(probe, 0, data);
+    double sum = 0.0;
+    for (std::size_t k = 0; k < data.size(); ++k) sum += data.y()[k] - from_rest[k];
+    start.output_offset = sum / static_cast<double>(data.size());
+    return start;
+  }
+  // y = G u_record (from rest) + level * s(k) + offset, s = response to the pre-record
+  // level alone, which is linear in (level, offset).
   const std::vector<double> from_rest = SimulateFit(probe, 0, data);
   probe.experiments[0].initial_input_level = 1.0;
   const std::vector<double> with_level = SimulateFit(probe, 0, data);
@@ -80,12 +93,19 @@ bool ComparisonOptions::IsValid(std::string* why) const {
     if (why != nullptr) *why = std::move(message);
     return false;
   };
-  if (orders.empty()) return fail("no model orders to fit");
-  for (std::size_t i = 0; i < orders.size(); ++i) {
-    if (orders[i] < 1 || orders[i] > 3) {
-      return fail(fmt::format("order {} is not 1, 2 or 3", orders[i]));
+  if (structures.empty()) return fail("ComparisonOptions::structures is empty: nothing to fit");
+  for (std::size_t i = 0; i < structures.size(); ++i) {
+    if (std::string invalid; !structures[i].IsValid(&invalid)) {
+      return fail("ComparisonOptions::structures: " + invalid);
     }
-    if (i > 0 && orders[i] <= orders[i - 1]) return fail("orders must be increasing, each once");
+    for (std::size_t j = 0; j < i; ++j) {
+      const std::optional<analysis::ProcessStructure> seed = structures[j].Seed();
+      if (structures[j] == structures[i] || (seed && *seed == structures[i])) {
+        return fail(fmt::format(
+            "ComparisonOptions::structures lists {} after {}: orders must be increasing, each once",
+            structures[i].Code(), structures[j].Code()));
+      }
+    }
   }
   if (!(validation_fraction >= 0.0 && validation_fraction <= 0.9)) {
     return fail(fmt::format("validation fraction {} is not in [0, 0.9]", validation_fraction));
@@ -119,26 +139,27 @@ Comparison FitAndCompare(const std::vector<IoData>& experiments, const Compariso
     for (const IoData& d : validation) comparison.validation_samples += d.size();
   }
 
-  const ProcessFit* seed = nullptr;
-  comparison.models.reserve(options.orders.size());
-  for (const int order : options.orders) {
+  comparison.models.reserve(options.structures.size());
+  for (const analysis::ProcessStructure& structure : options.structures) {
     ProcessFitOptions fit_options = options.fit;
-    fit_options.order = order;
+    fit_options.structure = structure;
     FitRequest request;
     request.estimation_samples = held_out ? std::optional<std::size_t>(head) : std::nullopt;
-    request.seed = seed != nullptr && seed->model && seed->model->order() + 1 == order &&
-                           seed->termination == FitTermination::kConvergence
-                       ? seed
-                       : nullptr;
+    // The fit of this structure's seed, when it came earlier and converged.
+    for (const ModelAssessment& earlier : comparison.models) {
+      if (earlier.structure == structure.Seed() && earlier.fit.model &&
+          earlier.fit.termination == FitTermination::kConvergence) {
+        request.seed = &earlier.fit;  // stable: capacity reserved above
+      }
+    }
     ModelAssessment assessment;
-    assessment.order = order;
+    assessment.structure = structure;
     assessment.fit = FitProcessModel(experiments, fit_options, request);
     const ProcessFit& fit = assessment.fit;
     if (!fit.model) {
       // Nothing to score: the assessment says so with its fit's termination.
       assessment.fit_estimation_percent = std::numeric_limits<double>::quiet_NaN();
       comparison.models.push_back(std::move(assessment));
-      seed = nullptr;
       continue;
     }
 
@@ -180,7 +201,6 @@ Comparison FitAndCompare(const std::vector<IoData>& experiments, const Compariso
       // A perfect fit has constant residuals: nothing to test, nothing flagged.
     }
     comparison.models.push_back(std::move(assessment));
-    seed = &comparison.models.back().fit;  // stable: capacity reserved above
   }
 
   // Recommendation.
@@ -210,7 +230,7 @@ Comparison FitAndCompare(const std::vector<IoData>& experiments, const Compariso
   }
   comparison.selected_index = *chosen;
   const ModelAssessment& best = models[*chosen];
-  const int order = best.order;
+  const int order = best.structure.order();
   if (*chosen + 1 < models.size()) {
     comparison.reason =
         best.fit_validation_percent
@@ -242,7 +262,7 @@ Comparison FitAndCompare(const std::vector<IoData>& experiments, const Compariso
             fmt::format("order {} has a pole at {:.3g} rad/s, beyond the Nyquist frequency {:.3g} "
                         "rad/s: the data "
                         "do not support that order",
-                        m.order, std::abs(pole), nyquist));
+                        m.structure.order(), std::abs(pole), nyquist));
         break;
       }
     }

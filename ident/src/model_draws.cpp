@@ -45,8 +45,9 @@ ModelDraws Draw(const FittedParameters& fitted, int count, analysis::Random& ran
       if (fitted.parameters[j].name == Structure::kNames[i]) found = j;
     }
     if (!found) {
-      throw InvalidInput(fmt::format("parameter {} of order {} is missing", Structure::kNames[i],
-                                     Structure::kOrder));
+      throw InvalidInput(fmt::format("parameter {} of order {} is missing ({})",
+                                     Structure::kNames[i], Structure::kStructure.order(),
+                                     Structure::kStructure.Code()));
     }
     at[i] = *found;
     mean(static_cast<Eigen::Index>(i)) = fitted.parameters[*found].value;
@@ -116,11 +117,13 @@ ModelDraws Draw(const FittedParameters& fitted, int count, analysis::Random& ran
 }  // namespace
 
 ModelDraws DrawModels(const FittedParameters& fitted, int count, analysis::Random& random) {
-  if (!structures::IsKnownOrder(fitted.order)) {
-    throw InvalidInput(fmt::format("order {} is not 1, 2 or 3", fitted.order));
+  ThrowIfInvalid(fitted.structure, "FittedParameters::structure");
+  if (!structures::IsRegistered(fitted.structure)) {
+    throw InvalidInput(
+        fmt::format("FittedParameters::structure: {} has no model draws", fitted.structure.Code()));
   }
   if (count < 0) throw InvalidInput(fmt::format("draw count {} is negative", count));
-  return structures::WithStructure<ModelDraws>(fitted.order, [&](auto structure) {
+  return structures::WithStructure<ModelDraws>(fitted.structure, [&](auto structure) {
     return Draw<decltype(structure)>(fitted, count, random);
   });
 }

@@ -8,7 +8,11 @@
 //     gives a model of the class (stable by construction), and the solver's bounds on them;
 //   - the reported parameters (kNames), their values and the Jacobian of the map from the
 //     raw ones, through which the covariance is carried over (delta method);
-//   - the starts from the structure below it (Lower; void: started by the deadtime scan);
+//   - its code (kStructure, analysis::ProcessStructure: the fit dispatches on it) and
+//     whether it integrates (kIntegrating: its raw block then holds the input offset u0);
+//   - the starts from its seed structure (Lower, ProcessStructure::Seed(); void: a root,
+//     started by a deadtime scan in process_fit.cpp: P1D's ARX scan, P0DI's scan on the
+//     differenced output);
 //   - its simulation through the shared plant step, for double and for dual numbers;
 //   - the way back from reported values to a model, refusing values outside the class.
 // The fit is written once against this interface. To add a structure, define it here and
@@ -20,6 +24,19 @@
 //   order 1: tau = e^p1                              (den = s + 1/tau)
 //   order 2: a1 = e^p1, a0 = e^p2
 //   order 3: a2 = e^p1, a0 = e^p3, a1 = a0/a2 + e^p2  (Routh-Hurwitz: exactly the stable cubics)
+//
+// The zero structures P1DZ..P3DZ (WithZero<Lag>) add one raw parameter to the lag's layout,
+// the zero's time constant Tz (any real: the zero -1/Tz lies in either half plane), with
+// numerator K aN (Tz s + 1): [K, p1..pN, theta/Ts, Tz]. Their poles are the lag's.
+//
+// The integrating structures P0DI..P2DI (Integrating<N, Lag>) are the lag of order N times
+// 1/s, simulated as the canonical form of s (s^N + a1 s^(N-1) + ... + aN) (a zero
+// eigenvalue, exact in the same ZOH kernel); their raw layout ends with the input offset u0,
+// shared by every experiment, and the linear part is driven by v = u - u0 (input_map.h):
+// [K, p1..pN, theta/Ts, u0], b0 = K aN (K aN = K for N = 0). An integrator has no steady
+// state for a non-zero constant input, so the initial condition is always "at rest with
+// respect to v": the state is 0, the pre-record input u0 (v = 0), and the experiment's
+// output offset is its initial output; the level of the experiment block is not used.
 #pragma once
 
 #include <ceres/jet.h>
@@ -34,11 +51,14 @@
 #include <span>
 #include <string_view>
 #include <tuple>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
 #include "identune/analysis/plant_step.h"
+#include "identune/analysis/input_map.h"
 #include "identune/analysis/process_model.h"
+#include "identune/analysis/process_structure.h"
 #include "identune/analysis/zoh_kernel.h"
 
 namespace identune::analysis {
@@ -76,6 +96,9 @@ constexpr double Binomial(int n, int k) {
 template <typename Lag, int N>
 struct AllPoleLag {
   static constexpr int kOrder = N;
+  static constexpr analysis::ProcessStructure kStructure{N, false, false};
+  static constexpr bool kIntegrating = false;
+  static constexpr bool kZero = false;
   // The raw dynamics block [K, p1..pN, theta / Ts].
   static constexpr int kGain = 0;           ///< static gain K, in every order
   static constexpr int kFirstPole = 1;      ///< p1..pN at kFirstPole + i
@@ -309,24 +332,402 @@ struct ThirdOrderLag : AllPoleLag<ThirdOrderLag, 3> {
   }
 };
 
-/// Every structure the fit knows. A new structure: define it above and append it here.
-using Registry = std::tuple<FirstOrderLag, SecondOrderLag, ThirdOrderLag>;
+/// (Tz s + 1) K aN e^(-theta s) / (s^N + a1 s^(N-1) + ... + aN), the poles those of `Lag`;
+/// raw [K, p1..pN, theta / Ts, Tz]. Reported: P1DZ K, Tz, tau, delay_s; P2DZ, P3DZ b1, b0,
+/// the lag's a_i, delay_s (b0 = K aN, b1 = b0 Tz).
+///
+/// Simulation: the lag's canonical form x1' = -a1 x1 - ... - aN xN + v, x(i+1)' = x(i) has
+/// x_N = v/den and x_(N-1) = s x_N, so y = b0 x_N + b1 x_(N-1) for N >= 2; for N = 1 the
+/// model is biproper, s x1 = v - a1 x1, and y = (b0 - b1 a1) x1 + b1 v(t - theta): the
+/// feedthrough reads the held input at t_k - theta, u[k-d-1] when the fractional delay is
+/// positive and u[k-d] when it is 0, as SampledPlant's D does (exact ZOH).
+///
+/// Starts from the lag's fit (local minima): Tz = 0 at the lag's deadtime; a left-half-plane
+/// zero, Tz = half the slowest time constant (a zero's lead, which the lag fit bought with
+/// faster poles); a right-half-plane zero, Tz = -theta/2 with theta/2 left as deadtime (the
+/// initial undershoot of a non-minimum-phase plant, which an all-pole fit can only read as
+/// extra deadtime: (1 - theta/2 s) is e^(-theta/2 s) to first order).
+template <typename Lag>
+struct WithZero {
+  static constexpr int N = Lag::kOrder;
+  static constexpr analysis::ProcessStructure kStructure{N, true, false};
+  static constexpr bool kIntegrating = false;
+  static constexpr bool kZero = true;
+  using Lower = Lag;
+  static constexpr int kGain = 0;
+  static constexpr int kFirstPole = 1;
+  static constexpr int kDelaySamples = N + 1;
+  static constexpr int kZeroTime = N + 2;  ///< Tz [s]
+  static constexpr int kSize = N + 3;
+  static constexpr std::array<std::string_view, N + 3> kNames = [] {
+    std::array<std::string_view, N + 3> names{};
+    if constexpr (N == 1) {
+      names = {"K", "Tz", "tau", "delay_s"};
+    } else {
+      names[0] = "b1";
+      for (std::size_t i = 0; i < Lag::kNames.size(); ++i) names[i + 1] = Lag::kNames[i];
+    }
+    return names;
+  }();
 
-/// True when a structure of this order is registered.
-inline bool IsKnownOrder(int order) {
-  return [order]<typename... S>(std::tuple<S...>*) {
-    return ((S::kOrder == order) || ...);
+  template <typename T, typename Sink>
+  static void Simulate(const T* dynamics, const T& level, const T& offset, const double* u,
+                       std::size_t count, double Ts, Sink&& sink) {
+    const std::array<T, N> a = Lag::template Denominator<T>(dynamics + kFirstPole);
+    const T b0 = dynamics[kGain] * a[N - 1];
+    const T b1 = b0 * dynamics[kZeroTime];
+    const T theta_s = dynamics[kDelaySamples] * Ts;
+    const analysis::AllPoleZoh<T, N> zoh = analysis::DiscretizeAllPole<T, N>(a, theta_s, Ts);
+    std::array<T, N> x{};
+    for (int i = 0; i < N; ++i) x[i] = static_cast<T>(0.0);
+    x[N - 1] = level / a[N - 1];  // steady state: x_N = v/aN, its derivatives 0
+    const auto d = static_cast<std::ptrdiff_t>(zoh.delay_samples);
+    // The feedthrough's input index lags k by d, plus one while the fractional delay is
+    // positive (the same split as the kernel's).
+    const bool fractional =
+        analysis::SplitDelay(analysis::ScalarValue<T>::Of(theta_s), Ts).fraction_s > 0.0;
+    const std::ptrdiff_t lag = d + (fractional ? 1 : 0);
+    T c_first{};  // N = 1: y = (b0 - b1 a1) x1 + b1 v
+    if constexpr (N == 1) c_first = b0 - b1 * a[0];
+    std::array<T, N> next{};
+    for (std::size_t k = 0; k < count; ++k) {
+      if constexpr (N == 1) {
+        const std::ptrdiff_t j = static_cast<std::ptrdiff_t>(k) - lag;
+        const T through = j >= 0 ? b1 * u[j] : b1 * level;
+        sink(k, c_first * x[0] + through + offset);
+      } else {
+        sink(k, b0 * x[N - 1] + b1 * x[N - 2] + offset);
+      }
+      const auto j_old = static_cast<std::ptrdiff_t>(k) - d - 1;
+      if (j_old >= 0) {
+        analysis::AdvanceState(N, zoh.phi.data(), zoh.gamma_a.data(), zoh.gamma_b.data(),
+                               x.data(), u[j_old], u[j_old + 1], next.data());
+      } else {
+        analysis::AdvanceState(N, zoh.phi.data(), zoh.gamma_a.data(), zoh.gamma_b.data(),
+                               x.data(), level, j_old == -1 ? static_cast<T>(u[0]) : level,
+                               next.data());
+      }
+      x = next;
+    }
+  }
+
+  static std::vector<std::vector<double>> StartsFrom(const analysis::ProcessModel& lower,
+                                                     double Ts) {
+    std::array<double, N> a{};
+    for (int i = 0; i < N; ++i) a[i] = lower.den()[static_cast<std::size_t>(i) + 1];
+    const std::array<double, N> internal = Lag::InternalFromDenominator(a);
+    double slowest = 0.0;
+    for (const auto& pole : lower.ToTransferFunction().Poles()) {
+      slowest = std::max(slowest, 1.0 / std::max(std::abs(pole), 1e-12));
+    }
+    const double theta = lower.theta();
+    std::vector<std::vector<double>> starts;
+    const std::array<std::pair<double, double>, 3> guesses = {
+        {{0.0, theta}, {0.5 * slowest, theta}, {-0.5 * theta, 0.5 * theta}}};
+    for (const auto& [Tz, delay_s] : guesses) {
+      std::vector<double> dynamics(kSize);
+      dynamics[kGain] = *lower.StaticGain();
+      std::copy(internal.begin(), internal.end(), dynamics.begin() + kFirstPole);
+      dynamics[kDelaySamples] = delay_s / Ts;
+      dynamics[kZeroTime] = Tz;
+      starts.push_back(std::move(dynamics));
+    }
+    return starts;
+  }
+  static std::vector<Bound> Bounds(double w_max) { return Lag::Bounds(w_max); }
+  static analysis::ProcessModel Model(const double* dynamics, double Ts) {
+    const analysis::ProcessModel lag = Lag::Model(dynamics, Ts);
+    const double Tz = dynamics[kZeroTime];
+    return WithLag(lag, Tz);
+  }
+  static Reported Report(const double* dynamics, double Ts) {
+    const Reported lag = Lag::Report(dynamics, Ts);
+    Reported r{std::vector<double>(kNames.size()), Eigen::MatrixXd::Zero(kNames.size(), kSize)};
+    const auto lag_rows = static_cast<Eigen::Index>(lag.values.size());
+    const auto lag_columns = lag.jacobian.cols();  // the shared layout [K, p, theta/Ts]
+    const double Tz = dynamics[kZeroTime];
+    if constexpr (N == 1) {
+      // K, Tz, tau, delay_s: Tz inserted after K.
+      r.values = {lag.values[0], Tz, lag.values[1], lag.values[2]};
+      r.jacobian.block(0, 0, 1, lag_columns) = lag.jacobian.row(0);
+      r.jacobian(1, kZeroTime) = 1.0;
+      r.jacobian.block(2, 0, lag_rows - 1, lag_columns) = lag.jacobian.bottomRows(lag_rows - 1);
+    } else {
+      // b1 = b0 Tz ahead of the lag's b0, a_i, delay_s.
+      std::copy(lag.values.begin(), lag.values.end(), r.values.begin() + 1);
+      r.values[0] = lag.values[0] * Tz;
+      r.jacobian.block(1, 0, lag_rows, lag_columns) = lag.jacobian;
+      r.jacobian.block(0, 0, 1, lag_columns) = Tz * lag.jacobian.row(0);
+      r.jacobian(0, kZeroTime) = lag.values[0];
+    }
+    return r;
+  }
+  static std::optional<analysis::ProcessModel> FromReported(std::span<const double, N + 3> v) {
+    if constexpr (N == 1) {
+      const std::array<double, 3> lag_values = {v[0], v[2], v[3]};
+      const auto lag = Lag::FromReported(std::span<const double, 3>(lag_values));
+      if (!lag || !std::isfinite(v[1])) return std::nullopt;
+      return WithLag(*lag, v[1]);
+    } else {
+      const auto lag = Lag::FromReported(v.template subspan<1, N + 2>());
+      if (!lag || !std::isfinite(v[0])) return std::nullopt;
+      return WithLag(*lag, v[0] / v[1]);
+    }
+  }
+
+ private:
+  // The lag model with the numerator's zero, Tz [s].
+  static analysis::ProcessModel WithLag(const analysis::ProcessModel& lag, double Tz) {
+    const std::vector<double>& den = lag.den();
+    const double b0 = lag.numerator_gain();
+    if constexpr (N == 1) {
+      return analysis::ProcessModel::FirstOrderWithZero(b0, Tz, *lag.tau(), lag.theta());
+    } else if constexpr (N == 2) {
+      return analysis::ProcessModel::SecondOrderWithZero(b0 * Tz, b0, den[1], den[2],
+                                                         lag.theta());
+    } else {
+      return analysis::ProcessModel::ThirdOrderWithZero(b0 * Tz, b0, den[1], den[2], den[3],
+                                                        lag.theta());
+    }
+  }
+};
+
+using FirstOrderZero = WithZero<FirstOrderLag>;
+using SecondOrderZero = WithZero<SecondOrderLag>;
+using ThirdOrderZero = WithZero<ThirdOrderLag>;
+
+/// K aN e^(-theta s) / (s (s^N + a1 s^(N-1) + ... + aN)) behind v = u - u0, the lag's poles
+/// those of `Lag` (void for N = 0); raw [K, p1..pN, theta / Ts, u0]. Reported: the lag's
+/// parameters (P0DI K, delay_s; P1DI K, tau, delay_s; P2DI b0, a1, a0, delay_s), then u0.
+/// K is the velocity gain: the output's slope per unit of v in steady motion.
+///
+/// Starts: P0DI from the integrating scan (process_fit.cpp); P1DI from P0DI with part of its
+/// deadtime, which absorbed the lag, moved into tau (a half and nine tenths, or tau = 5 Ts
+/// when the deadtime is below a sample); P2DI from P1DI as the all-pole lags do (an extra
+/// pole five times faster, with and without moving its lag out of the deadtime). K and u0
+/// are carried over.
+template <int N, typename Lag>
+struct Integrating;
+
+// The seed structure of Integrating<N, Lag>: one lag fewer (void below P0DI).
+template <int N, typename Lag>
+struct IntegratingSeed {
+  using type = Integrating<N - 1, typename Lag::Lower>;
+};
+template <typename Lag>
+struct IntegratingSeed<0, Lag> {
+  using type = void;
+};
+
+template <int N, typename Lag>
+struct Integrating {
+  using Lower = typename IntegratingSeed<N, Lag>::type;
+  static constexpr analysis::ProcessStructure kStructure{N, false, true};
+  static constexpr bool kIntegrating = true;
+  static constexpr bool kZero = false;
+  static constexpr int kGain = 0;
+  static constexpr int kFirstPole = 1;
+  static constexpr int kDelaySamples = N + 1;
+  static constexpr int kInputOffset = N + 2;  ///< u0 [input unit]
+  static constexpr int kSize = N + 3;
+  static constexpr std::array<std::string_view, N + 3> kNames = [] {
+    std::array<std::string_view, N + 3> names{};
+    if constexpr (N == 0) {
+      names = {"K", "delay_s", "u0"};
+    } else {
+      for (std::size_t i = 0; i < Lag::kNames.size(); ++i) names[i] = Lag::kNames[i];
+      names[N + 2] = "u0";
+    }
+    return names;
+  }();
+
+  /// y_model[k] = b0 x_(N+1)[k] + offset; the state starts at 0 with v = 0 before the record
+  /// (`level` is not used: see the header).
+  template <typename T, typename Sink>
+  static void Simulate(const T* dynamics, const T& /*level*/, const T& offset, const double* u,
+                       std::size_t count, double Ts, Sink&& sink) {
+    constexpr int M = N + 1;  // the state: the lag and the integrator
+    std::array<T, M> a{};
+    T b0 = dynamics[kGain];
+    if constexpr (N > 0) {
+      const std::array<T, N> lag = Lag::template Denominator<T>(dynamics + kFirstPole);
+      for (int i = 0; i < N; ++i) a[i] = lag[i];
+      b0 = b0 * lag[N - 1];
+    }
+    a[N] = static_cast<T>(0.0);  // the pole at the origin
+    const T theta_s = dynamics[kDelaySamples] * Ts;
+    const T& u0 = dynamics[kInputOffset];
+    const analysis::AllPoleZoh<T, M> zoh = analysis::DiscretizeAllPole<T, M>(a, theta_s, Ts);
+    // Gamma_a (u_old - u0) + Gamma_b (u_new - u0) with the recorded inputs kept plain
+    // numbers (cheaper in dual numbers): the offset's share is subtracted once per step.
+    std::array<T, M> offset_share{};
+    for (int i = 0; i < M; ++i) offset_share[i] = (zoh.gamma_a[i] + zoh.gamma_b[i]) * u0;
+    std::array<T, M> x{};
+    for (int i = 0; i < M; ++i) x[i] = static_cast<T>(0.0);
+    const auto d = static_cast<std::ptrdiff_t>(zoh.delay_samples);
+    std::array<T, M> next{};
+    for (std::size_t k = 0; k < count; ++k) {
+      sink(k, b0 * x[M - 1] + offset);
+      const auto j_old = static_cast<std::ptrdiff_t>(k) - d - 1;
+      if (j_old >= 0) {
+        analysis::AdvanceState(M, zoh.phi.data(), zoh.gamma_a.data(), zoh.gamma_b.data(),
+                               x.data(), u[j_old], u[j_old + 1], next.data());
+        for (int i = 0; i < M; ++i) next[i] -= offset_share[i];
+        x = next;
+      } else if (j_old == -1) {  // v = 0 before the record, v[0] after
+        const T zero = static_cast<T>(0.0);
+        analysis::AdvanceState(M, zoh.phi.data(), zoh.gamma_a.data(), zoh.gamma_b.data(),
+                               x.data(), zero, static_cast<T>(u[0]) - u0, next.data());
+        x = next;
+      }  // earlier: v = 0 and x = 0, at rest
+    }
+  }
+
+  /// Starts from the structure below (see the header).
+  static std::vector<std::vector<double>> StartsFrom(const analysis::ProcessModel& lower,
+                                                     double Ts) {
+    const double u0 = lower.input().offset;
+    const double theta = lower.theta();
+    std::vector<std::vector<double>> starts;
+    auto push = [&](double K, const auto& internal, double delay_s) {
+      std::vector<double> dynamics(kSize);
+      dynamics[kGain] = K;
+      std::copy(internal.begin(), internal.end(), dynamics.begin() + kFirstPole);
+      dynamics[kDelaySamples] = std::max(0.0, delay_s) / Ts;
+      dynamics[kInputOffset] = u0;
+      starts.push_back(std::move(dynamics));
+    };
+    if constexpr (N == 1) {
+      const double K = lower.numerator_gain();
+      if (theta < Ts) {
+        push(K, Lag::InternalFromDenominator({1.0 / (5.0 * Ts)}), theta);
+      } else {
+        for (const double share : {0.5, 0.9}) {
+          push(K, Lag::InternalFromDenominator({1.0 / (share * theta)}), (1.0 - share) * theta);
+        }
+      }
+    } else if constexpr (N > 1) {
+      // The lower model's lag part: den without its integrator's factor s.
+      const std::vector<double>& den = lower.den();  // {1, c1, .., c(N-1), 0}
+      const double K = lower.num().back() / den[den.size() - 2];
+      double fastest = 0.0;
+      for (const auto& pole : lower.ToTransferFunction().Poles()) {
+        fastest = std::max(fastest, std::abs(pole));
+      }
+      const double p = 5.0 * std::max(fastest, 1e-6);
+      std::array<double, N> a{};
+      for (int i = 0; i < N; ++i) {
+        const double c_i = i + 1 < N ? den[static_cast<std::size_t>(i) + 1] : 0.0;
+        a[i] = c_i + p * den[static_cast<std::size_t>(i)];
+      }
+      const std::array<double, N> internal = Lag::InternalFromDenominator(a);
+      for (const double shift_s : {0.0, 1.0 / p}) push(K, internal, theta - shift_s);
+    }
+    return starts;
+  }
+  static std::vector<Bound> Bounds(double w_max) {
+    if constexpr (N == 0) {
+      return {};
+    } else {
+      return Lag::Bounds(w_max);
+    }
+  }
+  /// The raw vector of a P0DI model (the integrating scan's starts).
+  static std::vector<double> Dynamics(double K, double delay_samples, double u0)
+    requires(N == 0)
+  {
+    return {K, delay_samples, u0};
+  }
+  static analysis::ProcessModel Model(const double* dynamics, double Ts) {
+    const analysis::InputMap input{dynamics[kInputOffset], std::nullopt};
+    if constexpr (N == 0) {
+      return analysis::ProcessModel::Integrating(dynamics[kGain], dynamics[kDelaySamples] * Ts)
+          .WithInput(input);
+    } else {
+      return FromLag(Lag::Model(dynamics, Ts)).WithInput(input);
+    }
+  }
+  static Reported Report(const double* dynamics, double Ts) {
+    Reported r{std::vector<double>(kNames.size()), Eigen::MatrixXd::Zero(kNames.size(), kSize)};
+    if constexpr (N == 0) {
+      r.values = {dynamics[kGain], dynamics[kDelaySamples] * Ts, dynamics[kInputOffset]};
+      r.jacobian(0, kGain) = 1.0;
+      r.jacobian(1, kDelaySamples) = Ts;
+    } else {
+      const Reported lag = Lag::Report(dynamics, Ts);
+      std::copy(lag.values.begin(), lag.values.end(), r.values.begin());
+      r.values[N + 2] = dynamics[kInputOffset];
+      r.jacobian.block(0, 0, lag.jacobian.rows(), lag.jacobian.cols()) = lag.jacobian;
+    }
+    r.jacobian(N + 2, kInputOffset) = 1.0;
+    return r;
+  }
+  static std::optional<analysis::ProcessModel> FromReported(std::span<const double, N + 3> v) {
+    const double u0 = v[N + 2];
+    if (!std::isfinite(u0)) return std::nullopt;
+    const analysis::InputMap input{u0, std::nullopt};
+    if constexpr (N == 0) {
+      const double K = v[0], theta = v[1];
+      if (!(std::isfinite(K) && K != 0.0 && std::isfinite(theta) && theta >= 0.0)) {
+        return std::nullopt;
+      }
+      return analysis::ProcessModel::Integrating(K, theta).WithInput(input);
+    } else {
+      const auto lag = Lag::FromReported(v.template subspan<0, N + 2>());
+      if (!lag || lag->numerator_gain() == 0.0) return std::nullopt;
+      return FromLag(*lag).WithInput(input);
+    }
+  }
+
+ private:
+  static analysis::ProcessModel FromLag(const analysis::ProcessModel& lag)
+    requires(N > 0)
+  {
+    if constexpr (N == 1) {
+      return analysis::ProcessModel::FirstOrderIntegrating(lag.numerator_gain(), *lag.tau(),
+                                                           lag.theta());
+    } else {
+      const std::vector<double>& den = lag.den();
+      return analysis::ProcessModel::SecondOrderIntegrating(lag.numerator_gain(), den[1], den[2],
+                                                            lag.theta());
+    }
+  }
+};
+
+using IntegratorOnly = Integrating<0, void>;
+using FirstOrderIntegrator = Integrating<1, FirstOrderLag>;
+using SecondOrderIntegrator = Integrating<2, SecondOrderLag>;
+
+/// Every structure the fit knows. A new structure: define it above and append it here.
+using Registry = std::tuple<FirstOrderLag, SecondOrderLag, ThirdOrderLag, FirstOrderZero,
+                            SecondOrderZero, ThirdOrderZero, IntegratorOnly, FirstOrderIntegrator,
+                            SecondOrderIntegrator>;
+
+/// True when this structure is registered.
+inline bool IsRegistered(const analysis::ProcessStructure& structure) {
+  return [&structure]<typename... S>(std::tuple<S...>*) {
+    return ((S::kStructure == structure) || ...);
   }(static_cast<Registry*>(nullptr));
 }
 
-/// visit(S{}) for the registered structure S of this order. Requires IsKnownOrder(order).
+/// visit(S{}) for the registered structure S. Requires IsRegistered(structure).
 template <typename Result, typename Visitor>
-Result WithStructure(int order, Visitor&& visit) {
+Result WithStructure(const analysis::ProcessStructure& structure, Visitor&& visit) {
   return [&]<typename... S>(std::tuple<S...>*) {
     std::optional<Result> result;
-    (void)((S::kOrder == order && (result.emplace(visit(S{})), true)) || ...);
+    (void)((S::kStructure == structure && (result.emplace(visit(S{})), true)) || ...);
     return std::move(*result);
   }(static_cast<Registry*>(nullptr));
 }
+
+/// The root of a structure's seed chain (Lower void): P1D or P0DI.
+template <typename S, typename = void>
+struct RootOf {
+  using type = typename RootOf<typename S::Lower>::type;
+};
+template <typename S>
+struct RootOf<S, std::enable_if_t<std::is_void_v<typename S::Lower>>> {
+  using type = S;
+};
 
 }  // namespace identune::ident::structures

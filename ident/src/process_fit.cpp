@@ -11,6 +11,8 @@
 #include <memory>
 #include <numbers>
 #include <numeric>
+#include <span>
+#include <string>
 #include <thread>
 #include <type_traits>
 #include <utility>
@@ -282,24 +284,83 @@ std::vector<std::array<double, kExperimentSize>> Blocks(const ProcessFit& fit) {
   return blocks;
 }
 
-// Order-1 starts of the deadtime scan lifted to Structure through every structure between:
-// the deadtime shift (StartsFrom's second start) is tried at the first lift only, later
-// lifts keep the deadtime.
+// Starts of the deadtime scan (at the root of Structure's seed chain, P1D or P0DI) lifted
+// to Structure through every structure between: the first lift keeps all its starts (the
+// deadtime shift), later lifts their first one (they keep the deadtime), except a lift to a
+// zero structure, which keeps its zero guesses (either half plane).
 template <typename Structure>
 std::vector<Start> LiftScanStart(const Start& scanned, double Ts) {
   using Lower = typename Structure::Lower;
-  if constexpr (std::is_same_v<Lower, structures::FirstOrderLag>) {
+  if constexpr (std::is_void_v<typename Lower::Lower>) {
     return StartsFromLower<Structure>(Lower::Model(scanned.dynamics.data(), Ts),
                                       scanned.experiments, Ts);
   } else {
     std::vector<Start> lifted;
     for (const Start& below : LiftScanStart<Lower>(scanned, Ts)) {
-      lifted.push_back(std::move(StartsFromLower<Structure>(
-          Lower::Model(below.dynamics.data(), Ts), below.experiments, Ts)
-                                     .front()));
+      std::vector<Start> up =
+          StartsFromLower<Structure>(Lower::Model(below.dynamics.data(), Ts), below.experiments, Ts);
+      if (!Structure::kZero) up.resize(1);
+      for (Start& start : up) lifted.push_back(std::move(start));
     }
     return lifted;
   }
+}
+
+// Scan of whole-sample delays d for the integrator K e^(-theta s)/s behind v = u - u0: its
+// exact ZOH form at theta = d Ts is y[k] - y[k-1] = K Ts (u[k-1-d] - u0), a linear
+// regression of the differenced output on the delayed input and a constant (shared by the
+// experiments, as u0 is). Differencing leaves the regression unbiased (the input is
+// exogenous). Each candidate is simulated at rest (the integrating initial condition) and
+// scored by its simulation error, with each experiment's offset its mean residual.
+std::vector<Start> ScanIntegrating(const std::vector<IoData>& experiments,
+                                   const std::vector<std::size_t>& counts, int max_delay_samples) {
+  using Root = structures::IntegratorOnly;
+  const int step = std::max(1, (max_delay_samples + kScanMaxCandidates - 1) / kScanMaxCandidates);
+  const double Ts = experiments.front().Ts();
+  std::vector<Start> candidates;
+  for (int d = 0; d <= max_delay_samples; d += step) {
+    Eigen::Matrix2d normal = Eigen::Matrix2d::Zero();
+    Eigen::Vector2d rhs = Eigen::Vector2d::Zero();
+    for (std::size_t e = 0; e < experiments.size(); ++e) {
+      const auto& u = experiments[e].u();
+      const auto& y = experiments[e].y();
+      for (std::size_t k = 1; k < counts[e]; ++k) {
+        const std::ptrdiff_t j = static_cast<std::ptrdiff_t>(k) - 1 - d;
+        if (j < 0) continue;  // the pre-record input is u0 itself: no information
+        const double uj = u[static_cast<std::size_t>(j)];
+        const double dy = y[k] - y[k - 1];
+        normal(0, 0) += uj * uj;
+        normal(0, 1) += uj;
+        normal(1, 1) += 1.0;
+        rhs(0) += uj * dy;
+        rhs(1) += dy;
+      }
+    }
+    normal(1, 0) = normal(0, 1);
+    const Eigen::Vector2d beta = normal.ldlt().solve(rhs);
+    const double K = beta(0) / Ts;
+    const double u0 = -beta(1) / beta(0);
+    if (!std::isfinite(K) || !std::isfinite(u0) || K == 0.0) continue;
+    Start start;
+    start.dynamics = Root::Dynamics(K, static_cast<double>(d), u0);
+    start.cost = 0.0;
+    for (std::size_t e = 0; e < experiments.size(); ++e) {
+      double mean = 0.0;
+      Root::Simulate(start.dynamics.data(), 0.0, 0.0, experiments[e].u().data(), counts[e], Ts,
+                     [&](std::size_t k, double model) { mean += experiments[e].y()[k] - model; });
+      std::array<double, kExperimentSize> block{};
+      block[kLevel] = 0.0;
+      block[kOffset] = mean / static_cast<double>(counts[e]);
+      start.experiments.push_back(block);
+      start.cost +=
+          SumSquares<Root>(start.dynamics.data(), block.data(), experiments[e], counts[e]);
+    }
+    if (std::isfinite(start.cost)) candidates.push_back(std::move(start));
+  }
+  std::sort(candidates.begin(), candidates.end(),
+            [](const Start& x, const Start& y) { return x.cost < y.cost; });
+  if (candidates.size() > kStartsRefined) candidates.resize(kStartsRefined);
+  return candidates;
 }
 
 // r = R x with R^T R = J^T J: the same normal matrix as the output-error problem in a few
@@ -619,8 +680,12 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
   const ProcessFit* seed = request.seed;
   // Hypotheses for the initial condition: the one asked for; with kEstimate also the two
   // fixed ones, to fall back on when the estimate is implausible.
+  // An integrating model has one: at rest with respect to v = u - u0, its offset the initial
+  // output (model_structures.h); kRest is that condition, whatever options.initial asks.
   std::vector<InitialCondition> hypotheses = {options.initial};
-  if (options.initial == InitialCondition::kEstimate && seed == nullptr) {
+  if constexpr (Structure::kIntegrating) hypotheses = {InitialCondition::kRest};
+  if (options.initial == InitialCondition::kEstimate && seed == nullptr &&
+      !Structure::kIntegrating) {
     hypotheses = {InitialCondition::kEstimate, InitialCondition::kRest, InitialCondition::kSteady};
   }
 
@@ -639,15 +704,20 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
     std::vector<Start> starts;
     if (seed != nullptr) {
       for (std::size_t e = 0; e < experiments.size(); ++e) {
-        initial[e] = seed->experiments[e].initial;
+        if (!Structure::kIntegrating) initial[e] = seed->experiments[e].initial;
       }
       if constexpr (!std::is_void_v<typename Structure::Lower>) {
         starts = StartsFromLower<Structure>(*seed->model, Blocks(*seed), Ts);
       }
     }
     if (starts.empty()) {
-      starts = ScanDelays(experiments, coarse, static_cast<int>(std::floor(max_delay_samples)),
-                          hypothesis);
+      const int max_scan = static_cast<int>(std::floor(max_delay_samples));
+      if constexpr (std::is_same_v<typename structures::RootOf<Structure>::type,
+                                   structures::IntegratorOnly>) {
+        starts = ScanIntegrating(experiments, coarse, max_scan);
+      } else {
+        starts = ScanDelays(experiments, coarse, max_scan, hypothesis);
+      }
       if constexpr (!std::is_void_v<typename Structure::Lower>) {
         std::vector<Start> lifted;
         for (const Start& s : starts) {
@@ -711,6 +781,11 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
     initial_condition_note =
         fmt::format("initial condition '{}'", InitialName(outcomes[0].initial.front()));
   }
+  if constexpr (Structure::kIntegrating) {
+    initial_condition_note =
+        "initial condition: the initial output (integrating model, at rest with v = u - u0 = 0 "
+        "before the record)";
+  }
   if (!outcomes[chosen].valid) {
     ProcessFit fit = NoStart();
     fit.initial_condition_note = std::move(initial_condition_note);
@@ -762,7 +837,10 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
   Report<Structure>(dynamics, Ts, refined.dynamics_covariance, variance, fit);
   for (std::size_t e = 0; e < experiments.size(); ++e) {
     ExperimentFit experiment;
-    experiment.initial_input_level = refined.parameters.experiments[e][kLevel];
+    // An integrating model's pre-record input is u0 (v = 0).
+    experiment.initial_input_level = Structure::kIntegrating
+                                         ? dynamics[static_cast<std::size_t>(P - 1)]
+                                         : refined.parameters.experiments[e][kLevel];
     experiment.output_offset = refined.parameters.experiments[e][kOffset];
     experiment.initial = outcome.initial[e];
     if (refined.experiment_covariance[e]) {
@@ -777,6 +855,27 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
   return fit;
 }
 
+// An integrating model reads the output's motion: a record whose output stays within its
+// own sample-to-sample scatter (rms of the first difference, noise and motion together)
+// holds no ramp to estimate K and u0 from. The output must move over the record by more
+// than kMinMotionOverScatter times that scatter (a ramp of n samples moves n times it).
+constexpr double kMinMotionOverScatter = 10.0;
+void RequireMotion(const IoData& data, std::size_t count, std::size_t e,
+                   const analysis::ProcessStructure& structure) {
+  const auto y = std::span<const double>(data.y()).first(count);
+  const auto [lo, hi] = std::minmax_element(y.begin(), y.end());
+  double scatter = 0.0;
+  for (std::size_t k = 1; k < y.size(); ++k) scatter += (y[k] - y[k - 1]) * (y[k] - y[k - 1]);
+  scatter = std::sqrt(scatter / static_cast<double>(y.size() - 1));
+  if (!(*hi - *lo > kMinMotionOverScatter * scatter)) {
+    throw InvalidInput(fmt::format(
+        "experiment {}: the output moves {:.3g} over the estimation record, less than {} times "
+        "its sample-to-sample scatter {:.3g}: too little motion to fit the integrating "
+        "structure {} (ProcessFitOptions::structure)",
+        e + 1, *hi - *lo, kMinMotionOverScatter, scatter, structure.Code()));
+  }
+}
+
 }  // namespace
 
 bool ProcessFitOptions::IsValid(std::string* why) const {
@@ -784,8 +883,11 @@ bool ProcessFitOptions::IsValid(std::string* why) const {
     if (why != nullptr) *why = std::move(message);
     return false;
   };
-  if (!structures::IsKnownOrder(order)) {
-    return fail(fmt::format("order {} is not 1, 2 or 3", order));
+  if (std::string invalid; !structure.IsValid(&invalid)) {
+    return fail("ProcessFitOptions::structure: " + invalid);
+  }
+  if (!structures::IsRegistered(structure)) {
+    return fail(fmt::format("ProcessFitOptions::structure: {} has no fit", structure.Code()));
   }
   if (max_delay_s && !(std::isfinite(*max_delay_s) && *max_delay_s >= 0.0)) {
     return fail(fmt::format("max delay {} s is not finite and >= 0", *max_delay_s));
@@ -819,8 +921,8 @@ bool ProcessFit::IsSolutionUsable() const {
 
 std::string ProcessFit::BriefReport() const {
   if (!model) return fmt::format("no model: {}: {}", ToString(termination), message);
-  return fmt::format("order {}: {} after {} iterations, SSR {:.6g} over {} samples; {}",
-                     model->order(), ToString(termination), iterations, sum_squared_residuals,
+  return fmt::format("{}: {} after {} iterations, SSR {:.6g} over {} samples; {}",
+                     model->structure().Code(), ToString(termination), iterations, sum_squared_residuals,
                      estimation_samples, initial_condition_note);
 }
 
@@ -834,9 +936,14 @@ ProcessFit FitProcessModel(const std::vector<IoData>& experiments,
   }
   if (const ProcessFit* seed = request.seed; seed != nullptr) {
     if (!seed->model) throw InvalidInput("the seed fit has no model");
-    if (seed->model->order() + 1 != options.order) {
-      throw InvalidInput(fmt::format("a seed of order {} cannot start a fit of order {}",
-                                     seed->model->order(), options.order));
+    const std::optional<analysis::ProcessStructure> wanted = options.structure.Seed();
+    if (!wanted || seed->model->structure() != *wanted) {
+      throw InvalidInput(fmt::format(
+          "a seed of order {} cannot start a fit of order {}: a {} fit starts from {}, not "
+          "from a {} fit",
+          seed->model->order(), options.structure.order(), options.structure.Code(),
+          wanted ? wanted->Code() + " fit" : std::string("the deadtime scan"),
+          seed->model->structure().Code()));
     }
   }
   for (std::size_t e = 0; e < experiments.size(); ++e) {
@@ -854,8 +961,13 @@ ProcessFit FitProcessModel(const std::vector<IoData>& experiments,
     if (request.seed != nullptr && request.seed->experiments.size() != experiments.size()) {
       throw InvalidInput("the seed fit has a different number of experiments");
     }
+    if (options.structure.integrator) {
+      const std::size_t count =
+          std::min(request.estimation_samples.value_or(data.size()), data.size());
+      RequireMotion(data, count, e, options.structure);
+    }
   }
-  return structures::WithStructure<ProcessFit>(options.order, [&](auto structure) {
+  return structures::WithStructure<ProcessFit>(options.structure, [&](auto structure) {
     return FitStructure<decltype(structure)>(experiments, options, request);
   });
 }
@@ -870,10 +982,23 @@ std::vector<double> SimulateFit(const ProcessFit& fit, std::size_t experiment, c
   }
   const analysis::SampledPlant plant(fit.model->ToTransferFunction(), data.Ts());
   const ExperimentFit& e = fit.experiments[experiment];
+  // The linear part is driven by v = InputMap(u); the identity map leaves u as recorded.
+  const analysis::InputMap& map = fit.model->input();
+  std::vector<double> v;
+  if (!map.IsIdentity()) {
+    v.reserve(data.size());
+    for (const double u : data.u()) v.push_back(map(u));
+  }
   analysis::InitialState start;
-  start.u_before = e.initial_input_level;
-  start.x = analysis::SteadyState(plant, e.initial_input_level);
-  std::vector<double> y = analysis::Simulate(plant, data.u(), start);
+  start.u_before = map.IsIdentity() ? e.initial_input_level : map(e.initial_input_level);
+  if (fit.model->integrating()) {
+    // At rest (process_fit.h): x = 0 with the pre-record input u0, v = 0.
+    start.x = Eigen::VectorXd::Zero(plant.state_dimension());
+  } else {
+    start.x = analysis::SteadyState(plant, start.u_before);
+  }
+  std::vector<double> y =
+      analysis::Simulate(plant, map.IsIdentity() ? std::span<const double>(data.u()) : v, start);
   for (double& v : y) v += e.output_offset;
   return y;
 }

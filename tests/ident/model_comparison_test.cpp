@@ -54,7 +54,7 @@ TEST(FitAndCompare, SelectsThirdOrderForAThirdOrderPlant) {
 TEST(FitAndCompare, ScoresExplicitValidationExperiments) {
   const TransferFunction truth({1778}, {1, 81.15, 1813}, 0.0188);
   ComparisonOptions options;
-  options.orders = {2};
+  options.structures = {{2, false, false}};
   const Comparison c = FitAndCompare({Record(truth, 0.001, 5.0, 0.0, 4)}, options,
                                      {Record(truth, 0.001, 3.0, 0.0, 5)});
   EXPECT_EQ(c.validation_samples, 3001u);
@@ -63,7 +63,7 @@ TEST(FitAndCompare, ScoresExplicitValidationExperiments) {
 
 TEST(ComparisonOptions, RejectsDecreasingOrders) {
   ComparisonOptions options;
-  options.orders = {2, 1};
+  options.structures = {{2, false, false}, {1, false, false}};
   EXPECT_THAT([&] { FitAndCompare({}, options); },
               ThrowsMessage<InvalidInput>(HasSubstr("orders must be increasing")));
 }

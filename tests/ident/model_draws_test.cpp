@@ -25,7 +25,7 @@ FittedParameters CorrelatedSecondOrder() {
                                                             {0.95, 0.4, 1.0, -0.1},
                                                             {-0.2, 0.1, -0.1, 1.0}}};
   FittedParameters fitted;
-  fitted.order = 2;
+  fitted.structure = {2, false, false};
   fitted.parameters = {{"b0", 1778.0, sd[0]},
                        {"a1", 81.15, sd[1]},
                        {"a0", 1813.0, sd[2]},
@@ -119,7 +119,7 @@ TEST(DrawModels, RejectsDrawsOutsideTheClassAtTheNormalRate) {
   // is kept with p = 0.581758 and each kept draw costs 1/p - 1 = 0.71893 rejections on
   // average (geometric, sd sqrt(1 - p)/p = 1.1125 per draw: 0.0079 over 20000).
   FittedParameters fitted;
-  fitted.order = 1;
+  fitted.structure = {1, false, false};
   fitted.parameters = {{"K", 2.0, 0.1}, {"tau", 0.05, 0.05}, {"delay_s", 0.001, 0.002}};
   analysis::Random random(11);
   const ModelDraws draws = DrawModels(fitted, kDraws, random);
@@ -136,7 +136,7 @@ TEST(DrawModels, ThirdOrderDrawsAreStable) {
   // a2 a1 > a0 by 10 % only: many draws break Routh-Hurwitz and are rejected; every kept
   // one has its poles (found by the transfer function's root finder) in the left half plane.
   FittedParameters fitted;
-  fitted.order = 3;
+  fitted.structure = {3, false, false};
   fitted.parameters = {
       {"b0", 1.0, 0.01}, {"a2", 1.0, 0.05}, {"a1", 1.0, 0.05}, {"a0", 0.9, 0.05}, {"delay_s", 0.1, 0.0}};
   analysis::Random random(5);
@@ -177,9 +177,9 @@ TEST(DrawModels, RefusesIncompleteOrInvalidParameters) {
   EXPECT_THAT([&] { DrawModels(indefinite, 1, random); },
               ThrowsMessage<InvalidInput>(HasSubstr("not positive semi-definite")));
   FittedParameters order = CorrelatedSecondOrder();
-  order.order = 4;
+  order.structure = {4, false, false};
   EXPECT_THAT([&] { DrawModels(order, 1, random); },
-              ThrowsMessage<InvalidInput>(HasSubstr("order 4 is not 1, 2 or 3")));
+              ThrowsMessage<InvalidInput>(HasSubstr("P4D is not a process-model structure")));
 }
 
 }  // namespace

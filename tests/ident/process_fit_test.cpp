@@ -63,7 +63,7 @@ Eigen::MatrixXd IndependentInverseNormalMatrix(const ProcessFit& fit, const IoDa
 TEST(FitProcessModel, RecoversPaperModelExactlyWithoutNoise) {
   const IoData data = Record(kPaper, 0.001, 10.0, 0.0, 1);
   ProcessFitOptions options;
-  options.order = 2;
+  options.structure = {2, false, false};
   const ProcessFit fit = FitProcessModel({data}, options);
   ASSERT_EQ(fit.termination, FitTermination::kConvergence) << fit.BriefReport() << " " << fit.message;
   EXPECT_NEAR(ParameterValue(fit, "b0") / 1778.0, 1.0, 1e-6);
@@ -78,7 +78,7 @@ TEST(FitProcessModel, RecoversPaperModelFromNoisyRecordStartingAtRest) {
   const IoData data = Record(kPaper, 0.001, 10.0, 0.02, 1);
   ASSERT_GT(data.u().front(), 0.5);
   ProcessFitOptions options;
-  options.order = 2;
+  options.structure = {2, false, false};
   const ProcessFit fit = FitProcessModel({data}, options);
   ASSERT_EQ(fit.termination, FitTermination::kConvergence) << fit.BriefReport();
   const TransferFunction g = fit.model->ToTransferFunction();
@@ -99,7 +99,7 @@ TEST(FitProcessModel, RecoversPaperModelFromNoisyRecordStartingAtRest) {
 TEST(FitProcessModel, RecoversModelFromRecordStartingAtSteadyState) {
   const IoData data = Record(kPaper, 0.001, 10.0, 0.0, 4, /*steady_start=*/true);
   ProcessFitOptions options;
-  options.order = 2;
+  options.structure = {2, false, false};
   const ProcessFit fit = FitProcessModel({data}, options);
   ASSERT_EQ(fit.termination, FitTermination::kConvergence) << fit.BriefReport();
   EXPECT_NEAR(ParameterValue(fit, "a0") / 1813.0, 1.0, 1e-6);
@@ -112,7 +112,7 @@ TEST(FitProcessModel, RecoversDeadtimeOf237HundredthsOfASample) {
   const TransferFunction g({2.0}, {0.1, 1.0}, 2.37 * Ts);
   const IoData data = Record(g, Ts, 20.0, 0.0, 2);
   ProcessFitOptions options;
-  options.order = 1;
+  options.structure = {1, false, false};
   const ProcessFit fit = FitProcessModel({data}, options);
   ASSERT_EQ(fit.termination, FitTermination::kConvergence) << fit.BriefReport();
   EXPECT_NEAR(fit.model->theta() / Ts, 2.37, 0.05);
@@ -124,7 +124,7 @@ TEST(FitProcessModel, OutputOffsetDoesNotChangeTheDynamics) {
   const IoData plain = Record(kPaper, 0.001, 5.0, 0.02, 3);
   const IoData shifted = Record(kPaper, 0.001, 5.0, 0.02, 3, false, 7.5);
   ProcessFitOptions options;
-  options.order = 2;
+  options.structure = {2, false, false};
   const ProcessFit a = FitProcessModel({plain}, options);
   const ProcessFit b = FitProcessModel({shifted}, options);
   ASSERT_EQ(a.parameters.size(), 4u);
@@ -141,7 +141,7 @@ TEST(FitProcessModel, FitsTwoExperimentsWithDifferentOffsetsJointly) {
   const IoData first = Record(kPaper, 0.001, 4.0, 0.0, 5, false, 1.0);
   const IoData second = Record(kPaper, 0.001, 4.0, 0.0, 6, true, -2.0);
   ProcessFitOptions options;
-  options.order = 2;
+  options.structure = {2, false, false};
   const ProcessFit fit = FitProcessModel({first, second}, options);
   ASSERT_EQ(fit.termination, FitTermination::kConvergence) << fit.BriefReport();
   ASSERT_EQ(fit.experiments.size(), 2u) << fit.BriefReport();
@@ -154,7 +154,7 @@ TEST(FitProcessModel, FitsTwoExperimentsWithDifferentOffsetsJointly) {
 TEST(FitProcessModel, SimulatedFitReproducesTheRecording) {
   const IoData data = Record(kPaper, 0.001, 5.0, 0.0, 7, false, 0.3);
   ProcessFitOptions options;
-  options.order = 2;
+  options.structure = {2, false, false};
   const ProcessFit fit = FitProcessModel({data}, options);
   EXPECT_GT(FitPercent(data.y(), SimulateFit(fit, 0, data)), 99.999);
 }
@@ -167,7 +167,7 @@ TEST(FitProcessModel, HuberLossResistsOutliersThatBiasPlainLeastSquares) {
   for (std::size_t k = 0; k < y.size(); k += 50) y[k] += 3.0;
   const IoData spiky = IoData::FromSamples(clean.u(), y, 0.001);
   ProcessFitOptions options;
-  options.order = 1;
+  options.structure = {1, false, false};
   const ProcessFit plain = FitProcessModel({spiky}, options);
   options.loss = RobustLoss::kHuber;
   options.loss_scale = 0.03;
@@ -195,7 +195,7 @@ TEST(FitProcessModel, StandardDeviationsMatchAnIndependentGaussNewtonCovariance)
   const TransferFunction g({2.0}, {0.05, 1.0}, 0.0123);
   const IoData data = Record(g, 0.001, 3.0, 0.02, 11);
   ProcessFitOptions options;
-  options.order = 1;
+  options.structure = {1, false, false};
   options.initial = InitialCondition::kEstimate;
   const ProcessFit fit = FitProcessModel({data}, options);
   ASSERT_EQ(fit.experiments[0].initial, InitialCondition::kEstimate) << fit.initial_condition_note;
@@ -210,7 +210,7 @@ TEST(FitProcessModel, StandardDeviationsMatchAnIndependentGaussNewtonCovariance)
 TEST(FitProcessModel, SameDataGiveBitIdenticalModels) {
   const IoData data = Record(kPaper, 0.001, 5.0, 0.02, 12);
   ProcessFitOptions options;
-  options.order = 2;
+  options.structure = {2, false, false};
   const ProcessFit a = FitProcessModel({data}, options);
   const ProcessFit b = FitProcessModel({data}, options);
   ASSERT_EQ(a.parameters.size(), b.parameters.size());
@@ -228,7 +228,7 @@ TEST(FitProcessModel, IllConditionedThirdOrderOnFirstOrderDataIsFiniteAndShowsIt
   // gain, which the data do determine, must still be right.
   const IoData data = Record(TransferFunction({2.0}, {0.05, 1.0}, 0.01), 0.001, 4.0, 0.01, 3);
   ProcessFitOptions options;
-  options.order = 3;
+  options.structure = {3, false, false};
   const ProcessFit fit = FitProcessModel({data}, options);
   ASSERT_TRUE(fit.IsSolutionUsable()) << fit.BriefReport();
   ASSERT_EQ(fit.parameters.size(), 5u);
@@ -264,7 +264,7 @@ TEST(FitProcessModel, CovarianceOfGainAndTimeConstantMatchesTheIndependentGaussN
   const TransferFunction g({2.0}, {0.05, 1.0}, 0.0123);
   const IoData data = Record(g, 0.001, 3.0, 0.02, 11);
   ProcessFitOptions options;
-  options.order = 1;
+  options.structure = {1, false, false};
   const ProcessFit fit = FitProcessModel({data}, options);
   ASSERT_EQ(fit.covariance.size(), 3u);
   const Eigen::MatrixXd inverse = IndependentInverseNormalMatrix(fit, data);
@@ -284,7 +284,7 @@ TEST(FitProcessModel, AnOutputThatNeverChangesGivesNoModel) {
   for (std::size_t k = 0; k < u.size(); ++k) u[k] = static_cast<double>((k / 20) % 2);
   const IoData data = IoData::FromSamples(u, std::vector<double>(200, 0.5), 0.01);
   ProcessFitOptions options;
-  options.order = 1;
+  options.structure = {1, false, false};
   const ProcessFit fit = FitProcessModel({data}, options);
   EXPECT_EQ(fit.termination, FitTermination::kNoStart);
   EXPECT_FALSE(fit.IsSolutionUsable());
@@ -297,7 +297,7 @@ TEST(FitProcessModel, AnOutputThatNeverChangesGivesNoModel) {
 
 TEST(FitProcessModel, ThreadCountDoesNotChangeTheResult) {
   const IoData data = Record(kPaper, 0.001, 3.0, 0.02, 13);
-  ProcessFitOptions options{.order = 2};
+  ProcessFitOptions options{.structure = {2, false, false}};
   ASSERT_EQ(options.num_threads, 3);
   const ProcessFit three = FitProcessModel({data}, options);
   options.num_threads = 1;
@@ -316,13 +316,13 @@ TEST(FitProcessModel, ThreadCountDoesNotChangeTheResult) {
 TEST(FitProcessModel, SeedsFromTheOrderBelowAndRefusesAnotherOrder) {
   const IoData data = Record(kPaper, 0.001, 4.0, 0.0, 14);
   ProcessFitOptions options;
-  options.order = 1;
+  options.structure = {1, false, false};
   const ProcessFit first = FitProcessModel({data}, options);
-  options.order = 2;
+  options.structure = {2, false, false};
   const ProcessFit second = FitProcessModel({data}, options, {.seed = &first});
   ASSERT_EQ(second.termination, FitTermination::kConvergence) << second.BriefReport();
   EXPECT_NEAR(ParameterValue(second, "a0") / 1813.0, 1.0, 1e-6);
-  options.order = 3;
+  options.structure = {3, false, false};
   EXPECT_THAT([&] { FitProcessModel({data}, options, {.seed = &first}); },
               ThrowsMessage<InvalidInput>(HasSubstr("a seed of order 1 cannot start a fit of order 3")));
   EXPECT_THAT([&] { FitProcessModel({data}, options, {.estimation_samples = 5}); },

@@ -213,8 +213,10 @@ void AddFitCommand(CLI::App& app, Action& action) {
   command->add_flag("--json", options->json, "Print models.json instead of the table");
   command->callback([&action, options] {
     ident::ComparisonOptions comparison;
-    comparison.orders = options->orders;
-    std::sort(comparison.orders.begin(), comparison.orders.end());
+    std::vector<int> orders = options->orders;
+    std::sort(orders.begin(), orders.end());
+    comparison.structures.clear();  // --orders N: the all-pole structure PND
+    for (const int k : orders) comparison.structures.push_back({k, false, false});
     comparison.validation_fraction = options->validate.empty() ? options->validation_fraction : 0.0;
     comparison.fit.max_delay_s = options->max_delay_s;
     ParseRobustLoss(options->robust_loss, comparison.fit);

@@ -113,7 +113,8 @@ int RunMainJob(const RunOptions& o) {
   fmt::print(" on {} ({} samples at Ts {} s)\n", fmt::join(names, ", "), data.front().size(),
              FormatNumber(data.front().Ts()));
   ident::ComparisonOptions comparison;
-  comparison.orders = o.orders;
+  comparison.structures.clear();  // --orders N: the all-pole structure PND
+  for (const int k : o.orders) comparison.structures.push_back({k, false, false});
   comparison.validation_fraction = o.validation_fraction;
   comparison.fit.max_delay_s = o.max_delay_s;
   ThrowIfInvalid(comparison);
@@ -133,7 +134,7 @@ int RunMainJob(const RunOptions& o) {
   const std::string models_json = FormatModelsFile(ModelsContent(fit, data, names));
   WriteFileAtomically(models, models_json);
 
-  const int order = selected.order;
+  const int order = selected.structure.order();
   fmt::print("model: order {} recommended ({})\n", order, fit.comparison.reason);
   const TuningSettings& settings = o.tuning;
   fmt::print("tune: GA {} x {}, Ms <= {}\n", settings.tuning.ga.population,

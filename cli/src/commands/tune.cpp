@@ -38,7 +38,7 @@ namespace {
 ident::FittedParameters Fitted(const ModelEntry& e, const std::string& file,
                                std::vector<std::string>* warnings) {
   ident::FittedParameters fitted;
-  fitted.order = e.order;
+  fitted.structure = {e.order, false, false};
   if (e.covariance.empty()) {
     warnings->push_back(fmt::format(
         "{}: order {} has no covariance (a models.json from an older identune, or a fit whose "

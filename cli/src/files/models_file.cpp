@@ -68,7 +68,7 @@ json ModelJson(const ident::ModelAssessment& m, const std::vector<std::string>& 
     delay_s = FiniteOrNull(g.delay_s());
   }
   return {
-      {"order", m.order},
+      {"order", m.structure.order()},
       {"num", num},
       {"den", den},
       {"delay_s", delay_s},
@@ -114,7 +114,7 @@ json FrequencyResponseJson(const ModelsFileContent& content) {
     const analysis::Bode bode = analysis::BodeResponse(plant, w);
     std::vector<double> db(bode.magnitude.size());
     for (std::size_t i = 0; i < db.size(); ++i) db[i] = 20.0 * std::log10(bode.magnitude[i]);
-    const std::string order = std::to_string(m.order);
+    const std::string order = std::to_string(m.structure.order());
     per_model[order] = {{"magnitude_db", Numbers(db)}, {"phase_deg", Numbers(bode.phase_deg)}};
     const ident::EstimateAgreement& a = (*content.agreement)[i];
     agreement[order] = {{"reliable_bins", a.reliable_bins},
@@ -163,7 +163,7 @@ ModelsFileContent ModelsContent(const FitStep& step, const std::vector<ident::Io
 }
 
 ModelEntry EntryOf(const ident::ModelAssessment& m) {
-  if (!m.fit.model) throw InvalidInput(fmt::format("order {}: the fit gave no model", m.order));
+  if (!m.fit.model) throw InvalidInput(fmt::format("order {}: the fit gave no model", m.structure.order()));
   ModelEntry entry{m.fit.model->order(), m.fit.model->ToTransferFunction()};
   auto keep = [](std::map<std::string, double>& into, const std::string& name,
                  const std::optional<double>& v) {
@@ -203,7 +203,7 @@ std::string FormatModelsFile(const ModelsFileContent& content) {
         {"estimation_samples", c.estimation_samples},
         {"validation_samples", c.validation_samples}}},
       {"models", models},
-      {"selected_order", c.models[c.selected_index].order},
+      {"selected_order", c.models[c.selected_index].structure.order()},
       {"selection_reason", c.reason},
       {"warnings", c.warnings},
   };
@@ -221,7 +221,7 @@ std::string FormatModelsFile(const ModelsFileContent& content) {
     json simulated = json::object(), residuals = json::object();
     for (const auto& m : c.models) {
       if (!m.fit.model) continue;
-      const std::string order = std::to_string(m.order);
+      const std::string order = std::to_string(m.structure.order());
       simulated[order] = every(ident::SimulateFit(m.fit, 0, d));
       residuals[order] = {{"autocorrelation", Numbers(m.residuals.autocorrelation)},
                           {"band_99", FiniteOrNull(m.residuals.band_99)}};

@@ -28,11 +28,11 @@ std::string FormatComparison(const ident::Comparison& c, const std::vector<ident
   for (std::size_t i = 0; i < c.models.size(); ++i) {
     const ident::ModelAssessment& m = c.models[i];
     if (!m.fit.model) {
-      add("\norder {}: no model ({}: {})\n", m.order, ident::ToString(m.fit.termination),
+      add("\norder {}: no model ({}: {})\n", m.structure.order(), ident::ToString(m.fit.termination),
           m.fit.message);
       continue;
     }
-    add("\norder {}{}: {}\n", m.order, i == c.selected_index ? " (recommended)" : "",
+    add("\norder {}{}: {}\n", m.structure.order(), i == c.selected_index ? " (recommended)" : "",
         FormatTransferFunction(m.fit.model->ToTransferFunction()));
     std::string parameters;
     for (const auto& p : m.fit.parameters) {
@@ -78,7 +78,7 @@ std::string FormatAgreement(const ident::Comparison& c,
     line += fmt::format(
         "{}order {} inside at {} of {} reliable frequencies (rms {:.2g} dB, "
         "{:.2g} deg)",
-        separator, c.models[i].order, a.inside_band, a.reliable_bins, a.rms_error_db,
+        separator, c.models[i].structure.order(), a.inside_band, a.reliable_bins, a.rms_error_db,
         a.rms_error_deg);
     separator = "; ";
   }

@@ -1,4 +1,5 @@
-// Fitting several orders to the same experiments and comparing them the way an engineer
+// Fitting several structures (orders, zeros, integrators: process_structure.h) to the same
+// experiments and comparing them the way an engineer
 // would: fit % on estimation and validation data, information criteria, residual tests,
 // and a recommended order with the reason.
 //
@@ -19,7 +20,8 @@
 // clearly beats n when on validation data it removes more than 10 % of n's remaining error
 // (100 - fit_m < 0.9 (100 - fit_n)) and also has the lower BIC on estimation data. Without
 // validation data the BIC alone decides. Orders that did not converge are not recommended.
-// Each order is seeded from the one below when that one converged.
+// Each structure is seeded from the fit of its ProcessStructure::Seed() when that one was
+// fitted earlier in the list and converged.
 #pragma once
 
 #include <optional>
@@ -34,18 +36,21 @@
 namespace identune::ident {
 
 struct ComparisonOptions {
-  std::vector<int> orders = {1, 2, 3};  ///< increasing, each 1..3
+  /// Fitted in this order, each once; a structure's Seed() may not come after it (within a
+  /// family the orders increase). Default P1D, P2D, P3D.
+  std::vector<analysis::ProcessStructure> structures = {
+      {1, false, false}, {2, false, false}, {3, false, false}};
   /// Share of each record held out for validation, in [0, 0.9]; 0: no validation. Ignored
   /// when validation experiments are given.
   double validation_fraction = 0.3;
-  /// Fit options shared by every order (the order is set per fit).
+  /// Fit options shared by every structure (ProcessFitOptions::structure is set per fit).
   ProcessFitOptions fit;
 
   bool IsValid(std::string* why) const;
 };
 
 struct ModelAssessment {
-  int order = 0;  ///< the order fitted (also when the fit has no model)
+  analysis::ProcessStructure structure{};  ///< the structure fitted (also when the fit has no model)
   /// Without a model (!fit.IsSolutionUsable()) the scores below are NaN, absent or empty.
   ProcessFit fit;
   double fit_estimation_percent = 0.0;
@@ -55,7 +60,7 @@ struct ModelAssessment {
 };
 
 struct Comparison {
-  std::vector<ModelAssessment> models;  ///< in the order of options.orders
+  std::vector<ModelAssessment> models;  ///< in the order of options.structures
   std::size_t selected_index = 0;
   std::string reason;                  ///< why that order was recommended
   std::size_t estimation_samples = 0;  ///< over all experiments
@@ -63,7 +68,7 @@ struct Comparison {
   std::vector<std::string> warnings;  ///< e.g. a poor best fit
 };
 
-/// Fits every order (each from the one below, and order 1 from the deadtime scan) and
+/// Fits every structure (each from its seed structure's fit, else from the deadtime scan) and
 /// compares them. @throws identune::InvalidInput for invalid options or data that cannot
 /// identify anything (see FitProcessModel).
 Comparison FitAndCompare(const std::vector<IoData>& experiments, const ComparisonOptions& options,

@@ -8,9 +8,12 @@
 // instance, move together and keep the static gain b0/a0 nearly fixed, where independent
 // draws of each would scatter it widely.
 //
-//   const FittedParameters fitted{fit.model->order(), fit.parameters, fit.covariance};
+//   const FittedParameters fitted{fit.model->structure(), fit.parameters, fit.covariance};
 //   analysis::Random random(seed);
 //   const ModelDraws draws = DrawModels(fitted, 20, random);
+//
+// Every structure of process_structure.h draws; an integrating model's input offset u0 is
+// drawn with the rest and carried in the model's input() map.
 //
 // A draw outside the model class (tau <= 0, a negative deadtime, an unstable denominator:
 // the same class the fit's transforms keep it in, model_structures.h) is rejected and drawn
@@ -22,6 +25,7 @@
 #include <vector>
 
 #include "identune/analysis/process_model.h"
+#include "identune/analysis/process_structure.h"
 #include "identune/analysis/random.h"
 #include "identune/ident/process_fit.h"
 
@@ -29,9 +33,11 @@ namespace identune::ident {
 
 /// A fitted model's parameters with their joint uncertainty.
 struct FittedParameters {
-  int order = 0;  ///< 1, 2 or 3
-  /// The structure's parameters by name (process_fit.h: K, tau, delay_s; b0, a1, a0,
-  /// delay_s; b0, a2, a1, a0, delay_s), in any order; other names are ignored.
+  /// Which of the nine structures (process_structure.h).
+  analysis::ProcessStructure structure{};
+  /// The structure's parameters by name (ProcessFit::parameters: P1D K, tau, delay_s; P2D
+  /// b0, a1, a0, delay_s; ...; P1DI K, tau, delay_s, u0), in any order; other names are
+  /// ignored.
   std::vector<Parameter> parameters;
   /// Covariance of `parameters`, in their order, symmetric and positive semi-definite.
   /// Empty: the parameters are drawn independently, each from its stddev (absent: fixed).
@@ -48,7 +54,8 @@ struct ModelDraws {
 inline constexpr int kMaxAttemptsPerDraw = 100;
 
 /// `count` models from N(value, covariance) restricted to the model class.
-/// @throws identune::InvalidInput for an unknown order, a parameter of the structure
+/// @throws identune::InvalidInput for an invalid structure (ProcessStructure::IsValid's
+///   message), a parameter of the structure
 ///   missing, a negative count, or a covariance that is not square over `parameters`,
 ///   not finite, not symmetric or not positive semi-definite.
 ModelDraws DrawModels(const FittedParameters& fitted, int count, analysis::Random& random);

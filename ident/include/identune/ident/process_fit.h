@@ -1,18 +1,32 @@
-// Fitting a process model (process_model.h: order 1, 2 or 3 with deadtime) to recorded
+// Fitting a process model (process_model.h: one of the nine structures of
+// process_structure.h, all with deadtime) to recorded
 // experiments by output-error least squares: the model is simulated on the recorded input
 // (exact ZOH with fractional delay, zoh_kernel.h) and the squared difference with the
 // recorded output is minimised by Ceres, with Jacobians by automatic differentiation.
 //
-//   ProcessFitOptions options;                         // order 2, deadtime <= 20 % record
+//   ProcessFitOptions options;                         // P2D, deadtime <= 20 % record
 //   const ProcessFit fit = FitProcessModel({data}, options);
 //   if (fit.IsSolutionUsable()) use(*fit.model);       // fit.model->ToTransferFunction()
 //
 // Model:  y[k] = G(u)[k] + offset_e, per experiment e, where G starts at the steady state
 // of a constant input level u_pre,e held before the record (the delay line holds it too):
-//   order 1: K e^(-theta s)/(tau s + 1)
-//   order 2: b0 e^(-theta s)/(s^2 + a1 s + a0)
-//   order 3: b0 e^(-theta s)/(s^3 + a2 s^2 + a1 s + a0)
-// The dynamics (and theta) are shared by all experiments; offsets and levels are not.
+//   P1D: K e^(-theta s)/(tau s + 1)
+//   P2D: b0 e^(-theta s)/(s^2 + a1 s + a0)
+//   P3D: b0 e^(-theta s)/(s^3 + a2 s^2 + a1 s + a0)
+//   P1DZ, P2DZ, P3DZ: the same poles with the numerator b1 s + b0 (P1DZ: K (Tz s + 1)),
+//     the zero in either half plane; P1DZ is biproper (a delayed direct feedthrough)
+//   P0DI, P1DI, P2DI: K e^(-theta s)/s, K e^(-theta s)/(s (tau s + 1)),
+//     b0 e^(-theta s)/(s (s^2 + a1 s + a0)), driven by v = u - u0 (analysis::InputMap)
+// The dynamics (and theta, and u0) are shared by all experiments; offsets and levels are not.
+//
+// Integrating models. Any bias at an integrator's input makes its output ramp, so the input
+// offset u0 is estimated with the dynamics (as MATLAB does for I models) and reported as
+// the parameter "u0" with its standard deviation (in `parameters` and `covariance`). An
+// integrator has no steady state under a constant non-zero v, so its initial condition is
+// fixed: at rest with respect to v = 0 before the record (the pre-record input is u0,
+// ExperimentFit::initial_input_level = u0) and the experiment's output offset is its
+// initial output. The hypotheses estimate/steady/rest of InitialCondition collapse to that
+// one: ProcessFitOptions::initial is not used, and ExperimentFit::initial reads kRest.
 //
 // Stability by construction. The solver works on internal parameters that cannot leave
 // the stable region: order 1 tau = e^p1; order 2 a1 = e^p1, a0 = e^p2; order 3 a2 = e^p1,
@@ -29,7 +43,12 @@
 // Deadtime is where local solvers fail, so the start is found globally: a scan over whole
 // sample delays in [0, max_delay] with a linear first-order ARX fit at each, each scored by
 // its true simulation error; Ceres then refines the best starts and keeps the best result.
-// Orders 2 and 3 are seeded from the fit of the order below (an extra, faster pole). The
+// P0DI is started by a scan of the differenced output: y[k] - y[k-1] = K Ts (u[k-1-d] - u0),
+// linear in (K Ts, K Ts u0) at each whole delay d, each candidate scored by its simulation.
+// Every other structure is seeded from the fit of its ProcessStructure::Seed() (the
+// structure below: an extra, faster pole; a lag with its zero at Tz = 0, at a slow
+// left-half-plane guess and at a right-half-plane one taking half the deadtime), or, without
+// a seed, from the scans lifted through the structures between. The
 // whole procedure is deterministic: the same data and options give the same model.
 //
 // WARNING: closed-loop data (the input computed from the output by a controller) bias an
@@ -43,6 +62,7 @@
 #include <vector>
 
 #include "identune/analysis/process_model.h"
+#include "identune/analysis/process_structure.h"
 #include "identune/ident/io_data.h"
 
 namespace identune::ident {
@@ -60,7 +80,8 @@ enum class InitialCondition {
 enum class RobustLoss { kNone, kHuber, kCauchy };
 
 struct ProcessFitOptions {
-  int order = 2;  ///< 1, 2 or 3
+  /// Which model to fit (process_structure.h), any of the nine; default P2D.
+  analysis::ProcessStructure structure{2, false, false};
   /// Largest deadtime considered [s]; unset: 20 % of the shortest estimation record.
   std::optional<double> max_delay_s{};
   InitialCondition initial = InitialCondition::kEstimate;
@@ -80,9 +101,10 @@ struct FitRequest {
   /// (unset: all), at least IoData::kMinSamples. The rest is validation data, scored by the
   /// caller.
   std::optional<std::size_t> estimation_samples{};
-  /// A previous fit to start from instead of the deadtime scan: a usable fit of the order
-  /// below (order 1 seeds order 2, order 2 seeds order 3) on the same experiments. Not owned;
-  /// read during the call only.
+  /// A previous fit to start from instead of the deadtime scan: a usable fit of
+  /// options.structure.Seed() (P1D seeds P2D and P1DZ, P2D seeds P3D and P2DZ, P3D seeds
+  /// P3DZ, P0DI seeds P1DI, P1DI seeds P2DI) on the same experiments. Not owned; read during
+  /// the call only.
   const ProcessFit* seed = nullptr;
 };
 
@@ -100,7 +122,7 @@ std::string_view ToString(FitTermination termination);
 /// One experiment's own parameters.
 struct ExperimentFit {
   double output_offset = 0.0;
-  double initial_input_level = 0.0;  ///< u_pre
+  double initial_input_level = 0.0;  ///< u_pre (u0 for an integrating model)
   std::optional<double> output_offset_stddev;
   std::optional<double> initial_input_level_stddev;
   InitialCondition initial = InitialCondition::kEstimate;  ///< the hypothesis used
@@ -109,7 +131,7 @@ struct ExperimentFit {
 /// A named model parameter with its standard deviation (std::nullopt when the covariance
 /// could not be computed: a rank-deficient problem).
 struct Parameter {
-  std::string name;  ///< K, tau, b0, a2, a1, a0, delay_s
+  std::string name;  ///< K, tau, Tz, b1, b0, a2, a1, a0, delay_s, u0
   double value = 0.0;
   std::optional<double> stddev;
 };
@@ -118,7 +140,10 @@ struct ProcessFit {
   /// The fitted model; absent unless IsSolutionUsable() (then also `parameters`,
   /// `experiments` and `covariance` are empty).
   std::optional<analysis::ProcessModel> model;
-  std::vector<Parameter> parameters;  ///< the model's, in the order of the header
+  /// The model's, in the order of the header: P1D K, tau, delay_s; P2D b0, a1, a0, delay_s;
+  /// P3D b0, a2, a1, a0, delay_s; P1DZ K, Tz, tau, delay_s; P2DZ, P3DZ b1 then P2D's, P3D's;
+  /// P0DI K, delay_s, u0; P1DI K, tau, delay_s, u0; P2DI b0, a1, a0, delay_s, u0.
+  std::vector<Parameter> parameters;
   /// Covariance of `parameters` (rows and columns in their order; its diagonal holds the
   /// squared standard deviations): the raw parameters' covariance carried over by the
   /// delta method. Empty when it could not be computed (a rank-deficient problem).
@@ -138,16 +163,21 @@ struct ProcessFit {
   std::string BriefReport() const;
 };
 
-/// Fits one order. @throws identune::InvalidInput for invalid options, no experiments,
-/// experiments with different Ts, an input that never changes, an estimation record
-/// too short for the deadtime scan, fewer than IoData::kMinSamples estimation samples, or
-/// a seed without a model, of another order than the one below, or on other experiments.
+/// Fits one structure. @throws identune::InvalidInput for invalid options (a structure not
+/// among the nine: ProcessStructure::IsValid's message), no experiments, experiments with
+/// different Ts, an input that never changes, an integrating structure on an output that
+/// barely moves (within ten times its sample-to-sample scatter), an estimation record too
+/// short for the deadtime scan, fewer than IoData::kMinSamples estimation samples, or a seed
+/// without a model, of another structure than options.structure.Seed(), or on other
+/// experiments.
 /// Non-convergence and failure are reported in the result.
 ProcessFit FitProcessModel(const std::vector<IoData>& experiments,
                            const ProcessFitOptions& options, const FitRequest& request = {});
 
 /// The model's simulated output for a whole experiment, with the experiment's offset and
-/// initial level from `fit` (index `experiment`). @throws identune::InvalidInput when the
+/// initial level from `fit` (index `experiment`): the recorded input through the model's
+/// InputMap, from the steady state of the initial level (an integrating model: from rest,
+/// v = 0). @throws identune::InvalidInput when the
 /// fit has no model or no such experiment.
 std::vector<double> SimulateFit(const ProcessFit& fit, std::size_t experiment, const IoData& data);
 
