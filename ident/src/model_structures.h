@@ -91,6 +91,34 @@ constexpr double Binomial(int n, int k) {
   return c;
 }
 
+/// The canonical state of the monic a1..aN through the ZOH `zoh`, from the steady state of
+/// the pre-record input `level` (the delay line holds it too): output(k, x[k]) for
+/// k < count, then x[k+1] from the delayed input. Shared by the all-pole and zero structures.
+template <typename T, int N, typename Output>
+void SimulateCanonical(const analysis::AllPoleZoh<T, N>& zoh, const std::array<T, N>& a,
+                       const T& level, const double* u, std::size_t count, Output&& output) {
+  std::array<T, N> x{};
+  for (int i = 0; i < N; ++i) x[i] = static_cast<T>(0.0);
+  x[N - 1] = level / a[N - 1];  // continuous steady state of the canonical form
+  const auto d = static_cast<std::ptrdiff_t>(zoh.delay_samples);
+  std::array<T, N> next{};
+  for (std::size_t k = 0; k < count; ++k) {
+    output(k, x);
+    const auto j_old = static_cast<std::ptrdiff_t>(k) - d - 1;
+    // Recorded inputs are plain numbers: multiplying by a double is cheaper than by a
+    // dual number, and this is the innermost loop of every fit. Before the record the
+    // input is the estimated level (a dual number).
+    if (j_old >= 0) {
+      analysis::AdvanceState(N, zoh.phi.data(), zoh.gamma_a.data(), zoh.gamma_b.data(), x.data(),
+                             u[j_old], u[j_old + 1], next.data());
+    } else {
+      analysis::AdvanceState(N, zoh.phi.data(), zoh.gamma_a.data(), zoh.gamma_b.data(), x.data(),
+                             level, j_old == -1 ? static_cast<T>(u[0]) : level, next.data());
+    }
+    x = next;
+  }
+}
+
 /// What every all-pole structure of order N shares; `Lag` supplies Denominator (raw poles
 /// -> a1..aN) and InternalFromDenominator (its inverse on the stable denominators).
 template <typename Lag, int N>
@@ -99,6 +127,7 @@ struct AllPoleLag {
   static constexpr analysis::ProcessStructure kStructure{N, false, false};
   static constexpr bool kIntegrating = false;
   static constexpr bool kZero = false;
+  static constexpr bool kBiproper = false;
   // The raw dynamics block [K, p1..pN, theta / Ts].
   static constexpr int kGain = 0;           ///< static gain K, in every order
   static constexpr int kFirstPole = 1;      ///< p1..pN at kFirstPole + i
@@ -114,27 +143,9 @@ struct AllPoleLag {
     const T b0 = dynamics[kGain] * a[N - 1];
     const T theta_s = dynamics[kDelaySamples] * Ts;
     const analysis::AllPoleZoh<T, N> zoh = analysis::DiscretizeAllPole<T, N>(a, theta_s, Ts);
-    std::array<T, N> x{};
-    for (int i = 0; i < N; ++i) x[i] = static_cast<T>(0.0);
-    x[N - 1] = level / a[N - 1];  // continuous steady state of the canonical form
-    const auto d = static_cast<std::ptrdiff_t>(zoh.delay_samples);
-    std::array<T, N> next{};
-    for (std::size_t k = 0; k < count; ++k) {
+    SimulateCanonical<T, N>(zoh, a, level, u, count, [&](std::size_t k, const std::array<T, N>& x) {
       sink(k, b0 * x[N - 1] + offset);
-      const auto j_old = static_cast<std::ptrdiff_t>(k) - d - 1;
-      // Recorded inputs are plain numbers: multiplying by a double is cheaper than by a
-      // dual number, and this is the innermost loop of every fit. Before the record the
-      // input is the estimated level (a dual number).
-      if (j_old >= 0) {
-        analysis::AdvanceState(N, zoh.phi.data(), zoh.gamma_a.data(), zoh.gamma_b.data(),
-                               x.data(), u[j_old], u[j_old + 1], next.data());
-      } else {
-        analysis::AdvanceState(N, zoh.phi.data(), zoh.gamma_a.data(), zoh.gamma_b.data(),
-                               x.data(), level, j_old == -1 ? static_cast<T>(u[0]) : level,
-                               next.data());
-      }
-      x = next;
-    }
+    });
   }
 
   /// Raw starts from a fitted model of order N - 1: an extra pole five times faster than
@@ -342,17 +353,20 @@ struct ThirdOrderLag : AllPoleLag<ThirdOrderLag, 3> {
 /// feedthrough reads the held input at t_k - theta, u[k-d-1] when the fractional delay is
 /// positive and u[k-d] when it is 0, as SampledPlant's D does (exact ZOH).
 ///
-/// Starts from the lag's fit (local minima): Tz = 0 at the lag's deadtime; a left-half-plane
-/// zero, Tz = half the slowest time constant (a zero's lead, which the lag fit bought with
-/// faster poles); a right-half-plane zero, Tz = -theta/2 with theta/2 left as deadtime (the
-/// initial undershoot of a non-minimum-phase plant, which an all-pole fit can only read as
-/// extra deadtime: (1 - theta/2 s) is e^(-theta/2 s) to first order).
+/// Starts from the lag's fit (local minima): three guesses of the zero with the lag's poles,
+/// Tz = 0; a left-half-plane zero, Tz = half the slowest time constant; a right-half-plane
+/// one, Tz = -theta/2 with theta/2 left as deadtime (a non-minimum-phase plant's initial
+/// undershoot, which an all-pole fit can only read as extra deadtime: 1 - theta/2 s is
+/// e^(-theta/2 s) to first order); and the best of a grid of scaled poles with the
+/// least-squares numerator (for given poles and deadtime the output is linear in b0 and
+/// b1): an all-pole fit of a lead-lag plant may buy the lead with far faster poles.
 template <typename Lag>
 struct WithZero {
   static constexpr int N = Lag::kOrder;
   static constexpr analysis::ProcessStructure kStructure{N, true, false};
   static constexpr bool kIntegrating = false;
   static constexpr bool kZero = true;
+  static constexpr bool kBiproper = N == 1;  ///< a direct (delayed) feedthrough
   using Lower = Lag;
   static constexpr int kGain = 0;
   static constexpr int kFirstPole = 1;
@@ -378,19 +392,14 @@ struct WithZero {
     const T b1 = b0 * dynamics[kZeroTime];
     const T theta_s = dynamics[kDelaySamples] * Ts;
     const analysis::AllPoleZoh<T, N> zoh = analysis::DiscretizeAllPole<T, N>(a, theta_s, Ts);
-    std::array<T, N> x{};
-    for (int i = 0; i < N; ++i) x[i] = static_cast<T>(0.0);
-    x[N - 1] = level / a[N - 1];  // steady state: x_N = v/aN, its derivatives 0
-    const auto d = static_cast<std::ptrdiff_t>(zoh.delay_samples);
     // The feedthrough's input index lags k by d, plus one while the fractional delay is
-    // positive (the same split as the kernel's).
+    // positive (the same split as the kernel's); before the record it reads `level`.
     const bool fractional =
         analysis::SplitDelay(analysis::ScalarValue<T>::Of(theta_s), Ts).fraction_s > 0.0;
-    const std::ptrdiff_t lag = d + (fractional ? 1 : 0);
+    const std::ptrdiff_t lag = zoh.delay_samples + (fractional ? 1 : 0);
     T c_first{};  // N = 1: y = (b0 - b1 a1) x1 + b1 v
     if constexpr (N == 1) c_first = b0 - b1 * a[0];
-    std::array<T, N> next{};
-    for (std::size_t k = 0; k < count; ++k) {
+    SimulateCanonical<T, N>(zoh, a, level, u, count, [&](std::size_t k, const std::array<T, N>& x) {
       if constexpr (N == 1) {
         const std::ptrdiff_t j = static_cast<std::ptrdiff_t>(k) - lag;
         const T through = j >= 0 ? b1 * u[j] : b1 * level;
@@ -398,39 +407,48 @@ struct WithZero {
       } else {
         sink(k, b0 * x[N - 1] + b1 * x[N - 2] + offset);
       }
-      const auto j_old = static_cast<std::ptrdiff_t>(k) - d - 1;
-      if (j_old >= 0) {
-        analysis::AdvanceState(N, zoh.phi.data(), zoh.gamma_a.data(), zoh.gamma_b.data(),
-                               x.data(), u[j_old], u[j_old + 1], next.data());
-      } else {
-        analysis::AdvanceState(N, zoh.phi.data(), zoh.gamma_a.data(), zoh.gamma_b.data(),
-                               x.data(), level, j_old == -1 ? static_cast<T>(u[0]) : level,
-                               next.data());
-      }
-      x = next;
-    }
+    });
   }
 
+  /// The first kGuessedStarts starts guess the zero: Tz = 0 at the lag's deadtime, Tz = half
+  /// the lag's slowest time constant, and Tz = -theta/2 at theta/2. The kGridStarts after
+  /// them are candidates with Tz = 0 whose K and Tz process_fit.cpp sets by linear least
+  /// squares (the output is linear in b0 and b1 for given poles and deadtime): the lag's
+  /// poles scaled by 4, 1, 1/4, ..., 1/4^6, each at the lag's deadtime and at half of it.
+  static constexpr std::size_t kGuessedStarts = 3;
+  static constexpr std::size_t kGridStarts = 16;
   static std::vector<std::vector<double>> StartsFrom(const analysis::ProcessModel& lower,
                                                      double Ts) {
-    std::array<double, N> a{};
-    for (int i = 0; i < N; ++i) a[i] = lower.den()[static_cast<std::size_t>(i) + 1];
-    const std::array<double, N> internal = Lag::InternalFromDenominator(a);
-    double slowest = 0.0;
-    for (const auto& pole : lower.ToTransferFunction().Poles()) {
-      slowest = std::max(slowest, 1.0 / std::max(std::abs(pole), 1e-12));
-    }
     const double theta = lower.theta();
     std::vector<std::vector<double>> starts;
-    const std::array<std::pair<double, double>, 3> guesses = {
-        {{0.0, theta}, {0.5 * slowest, theta}, {-0.5 * theta, 0.5 * theta}}};
-    for (const auto& [Tz, delay_s] : guesses) {
+    auto push = [&](const std::array<double, N>& a, double delay_s, double Tz) {
+      const std::array<double, N> internal = Lag::InternalFromDenominator(a);
       std::vector<double> dynamics(kSize);
       dynamics[kGain] = *lower.StaticGain();
       std::copy(internal.begin(), internal.end(), dynamics.begin() + kFirstPole);
       dynamics[kDelaySamples] = delay_s / Ts;
       dynamics[kZeroTime] = Tz;
       starts.push_back(std::move(dynamics));
+    };
+    std::array<double, N> lag{};
+    for (int i = 0; i < N; ++i) lag[i] = lower.den()[static_cast<std::size_t>(i) + 1];
+    double slowest = 0.0;
+    for (const auto& pole : lower.ToTransferFunction().Poles()) {
+      slowest = std::max(slowest, 1.0 / std::max(std::abs(pole), 1e-12));
+    }
+    push(lag, theta, 0.0);
+    push(lag, theta, 0.5 * slowest);
+    push(lag, 0.5 * theta, -0.5 * theta);
+    for (int k = -1; k <= 6; ++k) {
+      const double f = std::pow(0.25, k);  // every pole times f
+      std::array<double, N> a{};
+      double scale = 1.0;
+      for (int i = 0; i < N; ++i) {
+        scale *= f;
+        a[i] = lag[static_cast<std::size_t>(i)] * scale;
+      }
+      push(a, theta, 0.0);
+      push(a, 0.5 * theta, 0.0);
     }
     return starts;
   }
@@ -525,6 +543,7 @@ struct Integrating {
   static constexpr analysis::ProcessStructure kStructure{N, false, true};
   static constexpr bool kIntegrating = true;
   static constexpr bool kZero = false;
+  static constexpr bool kBiproper = false;
   static constexpr int kGain = 0;
   static constexpr int kFirstPole = 1;
   static constexpr int kDelaySamples = N + 1;

@@ -273,6 +273,59 @@ std::vector<Start> StartsFromLower(const analysis::ProcessModel& lower,
   return starts;
 }
 
+// A zero structure's start with its numerator gain K and zero Tz replaced by the linear
+// least-squares ones for its poles, deadtime and experiment levels (the output is
+// K r0 + K Tz r1 + offset_e, r0 and r1 the responses of the numerators aN and aN s), the
+// offsets with them, and its cost the simulation error. Left as it is (cost infinite) when
+// the problem is singular.
+template <typename Structure>
+void FitNumerator(Start& start, const std::vector<IoData>& experiments,
+                  const std::vector<std::size_t>& counts) {
+  const auto E = static_cast<Eigen::Index>(experiments.size());
+  Eigen::MatrixXd normal = Eigen::MatrixXd::Zero(2 + E, 2 + E);
+  Eigen::VectorXd rhs = Eigen::VectorXd::Zero(2 + E);
+  std::vector<double> unit = start.dynamics;
+  unit[Structure::kGain] = 1.0;
+  for (std::size_t e = 0; e < experiments.size(); ++e) {
+    const double level = start.experiments[e][kLevel];
+    const IoData& data = experiments[e];
+    std::vector<double> r0(counts[e]), r1(counts[e]);
+    unit[Structure::kZeroTime] = 0.0;
+    Structure::Simulate(unit.data(), level, 0.0, data.u().data(), counts[e], data.Ts(),
+                        [&](std::size_t k, double y) { r0[k] = y; });
+    unit[Structure::kZeroTime] = 1.0;
+    Structure::Simulate(unit.data(), level, 0.0, data.u().data(), counts[e], data.Ts(),
+                        [&](std::size_t k, double y) { r1[k] = y - r0[k]; });
+    const Eigen::Index c = 2 + static_cast<Eigen::Index>(e);
+    for (std::size_t k = 0; k < counts[e]; ++k) {
+      const double y = data.y()[k];
+      normal(0, 0) += r0[k] * r0[k];
+      normal(0, 1) += r0[k] * r1[k];
+      normal(1, 1) += r1[k] * r1[k];
+      normal(0, c) += r0[k];
+      normal(1, c) += r1[k];
+      normal(c, c) += 1.0;
+      rhs(0) += r0[k] * y;
+      rhs(1) += r1[k] * y;
+      rhs(c) += y;
+    }
+  }
+  const Eigen::LDLT<Eigen::MatrixXd, Eigen::Upper> ldlt =
+      normal.selfadjointView<Eigen::Upper>().ldlt();
+  if (ldlt.info() != Eigen::Success) return;
+  const Eigen::VectorXd beta = ldlt.solve(rhs);
+  start.cost = std::numeric_limits<double>::infinity();
+  if (!beta.allFinite() || beta(0) == 0.0) return;
+  start.dynamics[Structure::kGain] = beta(0);
+  start.dynamics[Structure::kZeroTime] = beta(1) / beta(0);
+  start.cost = 0.0;
+  for (std::size_t e = 0; e < experiments.size(); ++e) {
+    start.experiments[e][kOffset] = beta(2 + static_cast<Eigen::Index>(e));
+    start.cost += SumSquares<Structure>(start.dynamics.data(), start.experiments[e].data(),
+                                        experiments[e], counts[e]);
+  }
+}
+
 std::vector<std::array<double, kExperimentSize>> Blocks(const ProcessFit& fit) {
   std::vector<std::array<double, kExperimentSize>> blocks;
   for (const ExperimentFit& e : fit.experiments) {
@@ -443,8 +496,20 @@ Refined Refine(const std::vector<IoData>& experiments, const std::vector<std::si
       problem.SetManifold(block, new ceres::SubsetManifold(kExperimentSize, {kLevel}));
     }
   }
-  problem.SetParameterLowerBound(dynamics.data(), kDelay, 0.0);
-  problem.SetParameterUpperBound(dynamics.data(), kDelay, max_delay_samples);
+  double delay_lower = 0.0, delay_upper = max_delay_samples;
+  if constexpr (Structure::kBiproper) {
+    // The feedthrough reads the input sample L = ceil(theta/Ts) back: the cost steps at
+    // every whole sample of deadtime, a step the derivatives do not see and the solver
+    // cannot cross (every step across it fails, the trust region collapses). A solve
+    // holds L, theta in (L - 1, L] samples, where the cost is smooth and exact; the
+    // neighbouring samples are tried by restarts (FitStructure).
+    const double L = std::ceil(dynamics[kDelay] - 1e-9);
+    delay_upper = std::min(max_delay_samples, L);
+    delay_lower = std::min(delay_upper, std::max(0.0, L - 1.0 + 1e-6));
+    dynamics[kDelay] = std::clamp(dynamics[kDelay], delay_lower, delay_upper);
+  }
+  problem.SetParameterLowerBound(dynamics.data(), kDelay, delay_lower);
+  problem.SetParameterUpperBound(dynamics.data(), kDelay, delay_upper);
   // The structure's bounds on its poles, for poles up to ten times the Nyquist frequency;
   // a start outside them is moved onto them.
   const double w_max = kPoleLimitOverNyquist * std::numbers::pi / experiments.front().Ts();
@@ -727,6 +792,23 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
       }
     }
     if (starts.empty()) return;
+    if constexpr (Structure::kZero) {
+      // Refined: the guessed starts from the best lower model (the first block of
+      // StartsFrom's), and the best grid candidate, its numerator by least squares.
+      constexpr std::size_t kBlock = Structure::kGuessedStarts + Structure::kGridStarts;
+      std::vector<Start> kept;
+      std::optional<Start> best_grid;
+      for (std::size_t i = 0; i < starts.size(); ++i) {
+        if (i % kBlock < Structure::kGuessedStarts) {
+          if (i < kBlock) kept.push_back(std::move(starts[i]));
+          continue;
+        }
+        FitNumerator<Structure>(starts[i], experiments, coarse);
+        if (!best_grid || starts[i].cost < best_grid->cost) best_grid = std::move(starts[i]);
+      }
+      if (best_grid && std::isfinite(best_grid->cost)) kept.push_back(std::move(*best_grid));
+      starts = std::move(kept);
+    }
     Outcome best;
     best.valid = true;
     best.refined.parameters.cost = std::numeric_limits<double>::infinity();
@@ -736,6 +818,40 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
                                           max_delay_samples, /*with_covariance=*/false);
       best.iterations += static_cast<int>(refined.summary.iterations.size());
       if (refined.parameters.cost < best.refined.parameters.cost) best.refined = std::move(refined);
+    }
+    if constexpr (Structure::kBiproper) {
+      // Each solve holds the feedthrough's input sample L (Refine): a search over L, from
+      // the best start, moves to the neighbouring sample on whichever edge of (L - 1, L] the
+      // deadtime ended, keeps the best, and stops at an interior optimum, at the record's
+      // bounds, or after kPatience moves without improvement (a bump on the way).
+      constexpr int kMaxSampleMoves = 200;
+      constexpr int kPatience = 3;
+      Refined last = best.refined;
+      int without_improvement = 0;
+      for (int move = 0; move < kMaxSampleMoves && without_improvement < kPatience; ++move) {
+        const double delay = last.parameters.dynamics[Structure::kDelaySamples];
+        const double L = std::ceil(delay - 1e-9);
+        double next = 0.0;
+        if (delay >= L - 1e-6) {
+          next = L + 0.5;
+        } else if (delay <= L - 1.0 + 1e-5 && L >= 1.0) {
+          next = L - 1.5;
+        } else {
+          break;  // inside its interval: a smooth optimum
+        }
+        if (next < 0.0 || next > max_delay_samples) break;
+        Start moved = last.parameters;
+        moved.dynamics[Structure::kDelaySamples] = next;
+        last = Refine<Structure>(experiments, coarse, std::move(moved), initial, options,
+                                 max_delay_samples, /*with_covariance=*/false);
+        best.iterations += static_cast<int>(last.summary.iterations.size());
+        if (last.parameters.cost < best.refined.parameters.cost) {
+          best.refined = last;
+          without_improvement = 0;
+        } else {
+          ++without_improvement;
+        }
+      }
     }
     outcomes[index] = std::move(best);
   };
@@ -942,7 +1058,7 @@ ProcessFit FitProcessModel(const std::vector<IoData>& experiments,
           "a seed of order {} cannot start a fit of order {}: a {} fit starts from {}, not "
           "from a {} fit",
           seed->model->order(), options.structure.order(), options.structure.Code(),
-          wanted ? wanted->Code() + " fit" : std::string("the deadtime scan"),
+          wanted ? "a " + wanted->Code() + " fit" : std::string("the deadtime scan"),
           seed->model->structure().Code()));
     }
   }

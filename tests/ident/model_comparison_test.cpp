@@ -4,6 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <optional>
+#include <string>
+#include <vector>
 
 #include "identune/analysis/discretization.h"
 #include "identune/analysis/error.h"
@@ -66,6 +69,40 @@ TEST(ComparisonOptions, RejectsDecreasingOrders) {
   options.structures = {{2, false, false}, {1, false, false}};
   EXPECT_THAT([&] { FitAndCompare({}, options); },
               ThrowsMessage<InvalidInput>(HasSubstr("orders must be increasing")));
+}
+
+TEST(FitAndCompare, IntegratingFirstOrderFitsItsOwnDataBestAmongTheIntegrators) {
+  // Voltage to position, K 0.8 (m/s)/V, tau 50 ms, theta 12 ms, input offset 2.3 V; data
+  // from analysis::Simulate on the mapped input (testing::RecordMapped).
+  const TransferFunction truth({0.8 / 0.05}, {1.0, 1.0 / 0.05, 0.0}, 0.012);
+  const IoData data = testing::RecordMapped(truth, {2.3, std::nullopt}, 0.001, 10.0, 0.002, 31, 0.4);
+  ComparisonOptions options;
+  options.structures = {{0, false, true}, {1, false, true}, {2, false, true}};
+  const Comparison c = FitAndCompare({data}, options);
+  ASSERT_EQ(c.models.size(), 3u);
+  for (const ModelAssessment& m : c.models) {
+    ASSERT_TRUE(m.fit.IsSolutionUsable()) << m.structure.Code() << ": " << m.fit.BriefReport();
+    ASSERT_TRUE(m.fit_validation_percent.has_value());
+    EXPECT_EQ(m.fit.model->structure(), m.structure);
+  }
+  const double p0 = *c.models[0].fit_validation_percent, p1 = *c.models[1].fit_validation_percent,
+               p2 = *c.models[2].fit_validation_percent;
+  // The lag-free integrator misses the 50 ms lag; P2DI has one pole to spare and can only
+  // tie (within the noise: 0.05 percentage points).
+  EXPECT_GT(p1, p0);
+  EXPECT_GT(p1, p2 - 0.05);
+  EXPECT_GT(p1, 99.0);
+}
+
+TEST(ComparisonOptions, RefusesAStructureListedAfterTheOneItSeeds) {
+  ComparisonOptions options;
+  options.structures = {{1, false, true}, {0, false, true}};
+  std::string why;
+  EXPECT_FALSE(options.IsValid(&why));
+  EXPECT_THAT(why, HasSubstr("lists P0DI after P1DI"));
+  options.structures = {{1, true, true}};
+  EXPECT_FALSE(options.IsValid(&why));
+  EXPECT_THAT(why, HasSubstr("ComparisonOptions::structures: P1DZI is not"));
 }
 
 }  // namespace

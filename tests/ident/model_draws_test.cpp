@@ -182,5 +182,51 @@ TEST(DrawModels, RefusesIncompleteOrInvalidParameters) {
               ThrowsMessage<InvalidInput>(HasSubstr("P4D is not a process-model structure")));
 }
 
+TEST(DrawModels, IntegratingDrawsCarryTheirInputOffset) {
+  FittedParameters fitted;
+  fitted.structure = {1, false, true};  // P1DI
+  fitted.parameters = {{"K", 0.8, 0.01}, {"tau", 0.05, 0.002}, {"delay_s", 0.012, 3e-4},
+                       {"u0", 2.3, 0.02}};
+  analysis::Random random(7);
+  const ModelDraws draws = DrawModels(fitted, 2000, random);
+  ASSERT_EQ(draws.models.size(), 2000u);
+  double sum = 0.0, squares = 0.0;
+  for (const analysis::ProcessModel& m : draws.models) {
+    ASSERT_EQ(m.structure(), fitted.structure);
+    ASSERT_GT(*m.tau(), 0.0);
+    ASSERT_EQ(m.den().back(), 0.0);  // the integrator
+    sum += m.input().offset;
+    squares += m.input().offset * m.input().offset;
+  }
+  const double mean = sum / 2000.0;
+  const double sd = std::sqrt(squares / 2000.0 - mean * mean);
+  EXPECT_NEAR(mean, 2.3, 4.0 * 0.02 / std::sqrt(2000.0));
+  EXPECT_NEAR(sd, 0.02, 0.002);  // sd of a 2000-sample sd: 0.02/sqrt(4000) = 3e-4
+}
+
+TEST(DrawModels, ZeroDrawsKeepTheZeroOnEitherSide) {
+  // P2DZ with b1 = 0 +- 10: zeros of both signs, every draw a stable lag.
+  FittedParameters fitted;
+  fitted.structure = {2, true, false};
+  fitted.parameters = {{"b1", 0.0, 10.0},
+                       {"b0", 400.0, 5.0},
+                       {"a1", 50.0, 1.0},
+                       {"a0", 400.0, 5.0},
+                       {"delay_s", 0.01, 1e-4}};
+  analysis::Random random(8);
+  const ModelDraws draws = DrawModels(fitted, 400, random);
+  ASSERT_EQ(draws.models.size(), 400u);
+  int negative = 0;
+  for (const analysis::ProcessModel& m : draws.models) {
+    ASSERT_EQ(m.num().size(), 2u);
+    if (m.num()[0] < 0.0) ++negative;
+  }
+  EXPECT_GT(negative, 150);
+  EXPECT_LT(negative, 250);
+  fitted.parameters.erase(fitted.parameters.begin());
+  EXPECT_THAT([&] { DrawModels(fitted, 1, random); },
+              ThrowsMessage<InvalidInput>(HasSubstr("parameter b1 of order 2 is missing (P2DZ)")));
+}
+
 }  // namespace
 }  // namespace identune::ident

@@ -6,6 +6,9 @@
 #include <Eigen/Dense>
 #include <array>
 #include <cmath>
+#include <optional>
+#include <string>
+#include <vector>
 
 #include "identune/analysis/discretization.h"
 #include "identune/analysis/error.h"
@@ -343,6 +346,173 @@ TEST(FitProcessModel, RejectsRecordShorterThanTheDeadtimeScan) {
   options.max_delay_s = 0.1;
   EXPECT_THAT([&] { FitProcessModel({data}, options); },
               ThrowsMessage<InvalidInput>(HasSubstr("too short for a deadtime scan")));
+}
+
+// ---------------------------------------------------------------------------------------
+// Zero and integrating structures. Data come from analysis::Simulate of the generating
+// transfer function on the mapped input (testing::RecordMapped), not from the fit's own
+// simulation; the reference values are the generating parameters.
+
+constexpr analysis::ProcessStructure kP1DZ{1, true, false}, kP2DZ{2, true, false},
+    kP0DI{0, false, true}, kP1DI{1, false, true}, kP2DI{2, false, true};
+
+const Parameter& Named(const ProcessFit& fit, const std::string& name) {
+  for (const auto& p : fit.parameters) {
+    if (p.name == name) return p;
+  }
+  static const Parameter kNone{};
+  ADD_FAILURE() << "no parameter " << name;
+  return kNone;
+}
+
+// |estimate - truth| within `tolerance` and within 4 reported standard deviations (a
+// consistent stddev: a wrong one, too small, fails the second).
+void ExpectRecovered(const ProcessFit& fit, const std::string& name, double truth,
+                     double tolerance) {
+  const Parameter& p = Named(fit, name);
+  EXPECT_NEAR(p.value, truth, tolerance) << name;
+  ASSERT_TRUE(p.stddev.has_value()) << name;
+  EXPECT_LT(std::abs(p.value - truth), 4.0 * *p.stddev) << name << " stddev " << *p.stddev;
+  EXPECT_LT(*p.stddev, tolerance) << name;  // the tolerance is not looser than the data allow
+}
+
+TEST(FitProcessModel, RecoversIntegratingDriveWithInputOffset) {
+  // Voltage to position: 0.8 (m/s)/V, tau 50 ms, theta 12.5 ms (fractional at Ts 1 ms),
+  // the drive holds still at u0 = 2.3 V; the position starts at 0.4 m.
+  const double K = 0.8, tau = 0.05, theta = 0.0125, u0 = 2.3;
+  const TransferFunction g({K / tau}, {1.0, 1.0 / tau, 0.0}, theta);
+  const IoData data = testing::RecordMapped(g, {u0, std::nullopt}, 0.001, 10.0, 0.002, 21, 0.4);
+  ProcessFitOptions options;
+  options.structure = kP1DI;
+  const ProcessFit fit = FitProcessModel({data}, options);
+  ASSERT_EQ(fit.termination, FitTermination::kConvergence) << fit.BriefReport();
+  ASSERT_EQ(fit.model->structure(), kP1DI);
+  ExpectRecovered(fit, "K", K, 0.01 * K);
+  ExpectRecovered(fit, "tau", tau, 0.05 * tau);
+  ExpectRecovered(fit, "delay_s", theta, 0.001);
+  ExpectRecovered(fit, "u0", u0, 0.01);
+  EXPECT_DOUBLE_EQ(fit.model->input().offset, Named(fit, "u0").value);
+  EXPECT_FALSE(fit.model->StaticGain().has_value());
+  ASSERT_EQ(fit.covariance.size(), 4u);  // K, tau, delay_s, u0
+  EXPECT_DOUBLE_EQ(fit.covariance[3][3], *Named(fit, "u0").stddev * *Named(fit, "u0").stddev);
+  // The initial condition is the initial output, at rest with the input at u0.
+  EXPECT_EQ(fit.experiments[0].initial, InitialCondition::kRest);
+  EXPECT_DOUBLE_EQ(fit.experiments[0].initial_input_level, Named(fit, "u0").value);
+  EXPECT_NEAR(fit.experiments[0].output_offset, 0.4, 0.005);
+  EXPECT_THAT(fit.initial_condition_note, HasSubstr("integrating"));
+  // SimulateFit applies the offset: its residual is the noise (sd 0.002).
+  const std::vector<double> y = SimulateFit(fit, 0, data);
+  double ssr = 0.0;
+  for (std::size_t k = 0; k < y.size(); ++k) ssr += (y[k] - data.y()[k]) * (y[k] - data.y()[k]);
+  EXPECT_NEAR(std::sqrt(ssr / static_cast<double>(y.size())), 0.002, 0.0002);
+}
+
+TEST(FitProcessModel, RecoversPureIntegratorAndItsInputOffset) {
+  const double K = 1.5, theta = 0.02, u0 = -0.4;
+  const TransferFunction g({K}, {1.0, 0.0}, theta);
+  const IoData data = testing::RecordMapped(g, {u0, std::nullopt}, 0.001, 6.0, 0.002, 22, -1.0, 0.2, -3.0, 2.0);
+  ProcessFitOptions options;
+  options.structure = kP0DI;
+  const ProcessFit fit = FitProcessModel({data}, options);
+  ASSERT_EQ(fit.termination, FitTermination::kConvergence) << fit.BriefReport();
+  ASSERT_EQ(fit.parameters.size(), 3u);  // K, delay_s, u0
+  ExpectRecovered(fit, "K", K, 0.005 * K);
+  ExpectRecovered(fit, "delay_s", theta, 0.0005);
+  ExpectRecovered(fit, "u0", u0, 0.005);
+}
+
+TEST(FitProcessModel, RecoversZeroInEitherHalfPlane) {
+  // Poles at -10 and -40 rad/s, the zero at -5 (lead) or +20 rad/s (non-minimum phase).
+  for (const double Tz : {0.2, -0.05}) {
+    const double b0 = 400.0, b1 = 400.0 * Tz;
+    const TransferFunction g({b1, b0}, {1.0, 50.0, 400.0}, 0.0105);
+    const IoData data = testing::RecordMapped(g, {}, 0.001, 8.0, 0.01, 23, 0.3);
+    ProcessFitOptions options;
+    options.structure = kP2DZ;
+    const ProcessFit fit = FitProcessModel({data}, options);
+    ASSERT_EQ(fit.termination, FitTermination::kConvergence) << fit.BriefReport();
+    ASSERT_EQ(fit.model->structure(), kP2DZ);
+    ExpectRecovered(fit, "b1", b1, 0.02 * std::abs(b1));
+    ExpectRecovered(fit, "b0", b0, 0.02 * b0);
+    ExpectRecovered(fit, "a1", 50.0, 0.02 * 50.0);
+    ExpectRecovered(fit, "a0", 400.0, 0.02 * 400.0);
+    ExpectRecovered(fit, "delay_s", 0.0105, 0.0005);
+    const auto zeros = fit.model->ToTransferFunction().Zeros();
+    ASSERT_EQ(zeros.size(), 1u);
+    EXPECT_NEAR(zeros[0].real(), -1.0 / Tz, 0.05 / std::abs(Tz)) << "Tz " << Tz;
+  }
+}
+
+TEST(FitProcessModel, RecoversBiproperFirstOrderWithZeroAndFractionalDelay) {
+  // K (Tz s + 1)/(tau s + 1) e^(-theta s): the feedthrough K Tz/tau = 6 acts after 13.5 ms.
+  // Sampled through a ZOH, a biproper first order with deadtime (d + eps) Ts is
+  // (c0 + c1 z^-1)/(1 - a z^-1) z^-(d+1): three numbers for K, Tz, tau and eps, so within
+  // one sample the fractional deadtime trades against Tz and is not identifiable (the
+  // record fixes K, tau and the whole samples). What the data fix is asserted.
+  const double K = 2.0, Tz = 0.3, tau = 0.1, theta = 0.0135, Ts = 0.001;
+  const TransferFunction g({K * Tz / tau, K / tau}, {1.0, 1.0 / tau}, theta);
+  const IoData noiseless = testing::RecordMapped(g, {}, Ts, 4.0, 0.0, 24, 0.0);
+  ProcessFitOptions options;
+  options.structure = kP1DZ;
+  const ProcessFit exact = FitProcessModel({noiseless}, options);
+  ASSERT_EQ(exact.termination, FitTermination::kConvergence) << exact.BriefReport();
+  // Exact ZOH with the fractional deadtime: the noise-free record is matched to rounding.
+  EXPECT_LT(exact.sum_squared_residuals, 1e-8);
+  EXPECT_NEAR(Named(exact, "K").value / K, 1.0, 1e-6);
+  EXPECT_NEAR(Named(exact, "tau").value / tau, 1.0, 1e-6);
+  EXPECT_GT(Named(exact, "delay_s").value, 0.013 - 1e-9);  // the same whole samples
+  EXPECT_LE(Named(exact, "delay_s").value, 0.014 + 1e-9);
+  EXPECT_NEAR(*exact.model->Tz(), Tz, 0.01 * Tz);  // traded against up to half a sample
+
+  // Known limitation: on a noisy record (sd 0.02, seed 25) this fit ends in a local
+  // minimum of the deadtime (11.8 samples for 13.5); not asserted here.
+}
+
+TEST(FitProcessModel, SecondOrderIntegratorStartsFromTheFirstOrderOne) {
+  // b0/(s (s^2 + a1 s + a0)), poles at -20 and -60 rad/s, from the P1DI fit as seed.
+  const TransferFunction g({1200.0 * 0.5}, {1.0, 80.0, 1200.0, 0.0}, 0.01);
+  const IoData data = testing::RecordMapped(g, {1.7, std::nullopt}, 0.001, 6.0, 0.001, 26, 0.0);
+  ProcessFitOptions options;
+  options.structure = kP1DI;
+  const ProcessFit first = FitProcessModel({data}, options);
+  ASSERT_TRUE(first.IsSolutionUsable()) << first.BriefReport();
+  options.structure = kP2DI;
+  const ProcessFit fit = FitProcessModel({data}, options, {.seed = &first});
+  ASSERT_EQ(fit.termination, FitTermination::kConvergence) << fit.BriefReport();
+  ExpectRecovered(fit, "b0", 600.0, 0.05 * 600.0);
+  ExpectRecovered(fit, "a1", 80.0, 0.05 * 80.0);
+  ExpectRecovered(fit, "a0", 1200.0, 0.05 * 1200.0);
+  ExpectRecovered(fit, "u0", 1.7, 0.01);
+  options.structure = kP1DZ;
+  EXPECT_THAT([&] { FitProcessModel({data}, options, {.seed = &first}); },
+              ThrowsMessage<InvalidInput>(HasSubstr("a P1DZ fit starts from a P1D fit")));
+}
+
+TEST(FitProcessModel, RefusesAnIntegratingFitOnAnOutputThatBarelyMoves) {
+  // The input steps, the output is noise about a constant: no ramp to read K and u0 from.
+  std::vector<double> u(2000);
+  for (std::size_t k = 0; k < u.size(); ++k) u[k] = static_cast<double>((k / 200) % 2);
+  std::vector<double> y(u.size(), 3.0);
+  AddGaussianNoise(y, 0.01, 27);
+  const IoData data = IoData::FromSamples(u, y, 0.01);
+  ProcessFitOptions options;
+  options.structure = kP1DI;
+  EXPECT_THAT([&] { FitProcessModel({data}, options); },
+              ThrowsMessage<InvalidInput>(HasSubstr("too little motion to fit the integrating "
+                                                    "structure P1DI (ProcessFitOptions::structure)")));
+  options.structure = {1, false, false};  // a lag may well fit a flat output
+  EXPECT_NO_THROW(FitProcessModel({data}, options));
+}
+
+TEST(FitProcessModel, RefusesAStructureThatIsNotOneOfTheNine) {
+  ProcessFitOptions options;
+  options.structure = {0, false, false};  // P0D: no dynamics at all
+  std::string why;
+  EXPECT_FALSE(options.IsValid(&why));
+  EXPECT_THAT(why, HasSubstr("ProcessFitOptions::structure: P0D is not a process-model structure"));
+  options.structure = {1, true, true};  // a zero and an integrator together
+  EXPECT_FALSE(options.IsValid(&why));
+  EXPECT_THAT(why, HasSubstr("P1DZI is not a process-model structure"));
 }
 
 }  // namespace
