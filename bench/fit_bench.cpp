@@ -1,12 +1,18 @@
 // Identification speed: all three orders fitted and compared (identune fit's work) on the
-// paper's plant sampled at 1 ms with noise, 10^5 and 10^6 samples.
+// paper's plant sampled at 1 ms with noise, 10^5 and 10^6 samples; and one fit of each zero
+// and integrating structure (BM_FitStructure, labelled by its code) on 10^5 samples.
 #include <benchmark/benchmark.h>
 #include <malloc.h>
+
+#include <cstdint>
+#include <vector>
 
 #include "identune/analysis/discretization.h"
 #include "identune/analysis/simulation.h"
 #include "identune/ident/excitation.h"
+#include "identune/analysis/process_structure.h"
 #include "identune/ident/model_comparison.h"
+#include "identune/ident/process_fit.h"
 
 namespace {
 
@@ -49,5 +55,55 @@ BENCHMARK(BM_FitAndCompareThreeOrders)
     ->Arg(1'000'000)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
+
+}  // namespace
+
+namespace {
+
+// One fit of each zero and integrating structure on 10^5 samples of a plant of that
+// structure (voltage to position for the integrators, with an input offset), seeded noise.
+struct StructureCase {
+  const char* code;
+  analysis::TransferFunction plant;
+  double input_offset;
+  double low, high;  // input levels
+};
+
+const StructureCase kCases[] = {
+    {"P1DZ", analysis::TransferFunction({6.0, 20.0}, {1.0, 10.0}, 0.0135), 0.0, 0.0, 5.0},
+    {"P2DZ", analysis::TransferFunction({80.0, 400.0}, {1.0, 50.0, 400.0}, 0.0105), 0.0, 0.0, 5.0},
+    {"P3DZ",
+     analysis::TransferFunction({200.0, 2000.0}, {1.0, 55.0, 650.0, 2000.0}, 0.01), 0.0, 0.0,
+     5.0},
+    {"P0DI", analysis::TransferFunction({1.5}, {1.0, 0.0}, 0.02), -0.4, -3.0, 2.0},
+    {"P1DI", analysis::TransferFunction({16.0}, {1.0, 20.0, 0.0}, 0.0125), 2.3, 0.0, 5.0},
+    {"P2DI", analysis::TransferFunction({600.0}, {1.0, 80.0, 1200.0, 0.0}, 0.01), 1.7, 0.0, 5.0},
+};
+
+void BM_FitStructure(benchmark::State& state) {
+  const StructureCase& c = kCases[state.range(0)];
+  constexpr std::size_t kSamples = 100'000;
+  ident::ExcitationOptions excitation;
+  excitation.Ts = 0.001;
+  excitation.duration_s = static_cast<double>(kSamples - 1) * excitation.Ts;
+  excitation.low = c.low;
+  excitation.high = c.high;
+  std::vector<double> u = ident::MultiLevelSteps(excitation);
+  std::vector<double> v = u;
+  for (double& x : v) x -= c.input_offset;
+  std::vector<double> y = analysis::Simulate(analysis::SampledPlant(c.plant, excitation.Ts), v);
+  ident::AddGaussianNoise(y, 0.002, 1);
+  const ident::IoData data = ident::IoData::FromSamples(u, y, excitation.Ts);
+  ident::ProcessFitOptions options;
+  options.structure = *analysis::ProcessStructure::Parse(c.code);
+  options.max_delay_s = 0.2;
+  state.SetLabel(c.code);
+  for (auto _ : state) {
+    const ident::ProcessFit fit = ident::FitProcessModel({data}, options);
+    benchmark::DoNotOptimize(fit.sum_squared_residuals);
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(kSamples));
+}
+BENCHMARK(BM_FitStructure)->DenseRange(0, 5)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace

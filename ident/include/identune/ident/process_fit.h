@@ -32,7 +32,13 @@
 // the stable region: order 1 tau = e^p1; order 2 a1 = e^p1, a0 = e^p2; order 3 a2 = e^p1,
 // a0 = e^p3, a1 = a0/a2 + e^p2 (Routh-Hurwitz: a2, a0 > 0 and a2 a1 > a0, exactly the
 // stable cubics). The gain enters as the static gain K (b0 = K a0), theta in samples with
-// bounds [0, max_delay]. Reported values and standard deviations are mapped back (delta
+// bounds [0, max_delay]. A zero adds Tz (b1 = b0 Tz, any real: either half plane); an
+// integrator keeps its lag's transform, K being the velocity gain, and adds u0 (any real).
+// P1DZ's feedthrough reads the input sample ceil(theta/Ts) back, a step of the cost at
+// every whole sample: each solve holds that sample, and a search moves it. Sampled through
+// the hold, P1DZ's fractional deadtime trades against Tz within a sample (three numbers,
+// c0 + c1 z^-1 over 1 - a z^-1, for four parameters): expect its covariance to be
+// reported rank deficient. Reported values and standard deviations are mapped back (delta
 // method). The covariance is ceres::Covariance's (J^T J)^-1, scaled by the residual
 // variance SSR/(N - p); it is computed on a compact problem with the same normal matrix
 // (streamed sample by sample), so a 10^6-sample record needs no dense copy of its Jacobian.
