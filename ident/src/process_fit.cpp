@@ -11,6 +11,8 @@
 #include <memory>
 #include <numbers>
 #include <numeric>
+#include <span>
+#include <string>
 #include <thread>
 #include <type_traits>
 #include <utility>
@@ -271,6 +273,59 @@ std::vector<Start> StartsFromLower(const analysis::ProcessModel& lower,
   return starts;
 }
 
+// A zero structure's start with its numerator gain K and zero Tz replaced by the linear
+// least-squares ones for its poles, deadtime and experiment levels (the output is
+// K r0 + K Tz r1 + offset_e, r0 and r1 the responses of the numerators aN and aN s), the
+// offsets with them, and its cost the simulation error. Left as it is (cost infinite) when
+// the problem is singular.
+template <typename Structure>
+void FitNumerator(Start& start, const std::vector<IoData>& experiments,
+                  const std::vector<std::size_t>& counts) {
+  const auto E = static_cast<Eigen::Index>(experiments.size());
+  Eigen::MatrixXd normal = Eigen::MatrixXd::Zero(2 + E, 2 + E);
+  Eigen::VectorXd rhs = Eigen::VectorXd::Zero(2 + E);
+  std::vector<double> unit = start.dynamics;
+  unit[Structure::kGain] = 1.0;
+  for (std::size_t e = 0; e < experiments.size(); ++e) {
+    const double level = start.experiments[e][kLevel];
+    const IoData& data = experiments[e];
+    std::vector<double> r0(counts[e]), r1(counts[e]);
+    unit[Structure::kZeroTime] = 0.0;
+    Structure::Simulate(unit.data(), level, 0.0, data.u().data(), counts[e], data.Ts(),
+                        [&](std::size_t k, double y) { r0[k] = y; });
+    unit[Structure::kZeroTime] = 1.0;
+    Structure::Simulate(unit.data(), level, 0.0, data.u().data(), counts[e], data.Ts(),
+                        [&](std::size_t k, double y) { r1[k] = y - r0[k]; });
+    const Eigen::Index c = 2 + static_cast<Eigen::Index>(e);
+    for (std::size_t k = 0; k < counts[e]; ++k) {
+      const double y = data.y()[k];
+      normal(0, 0) += r0[k] * r0[k];
+      normal(0, 1) += r0[k] * r1[k];
+      normal(1, 1) += r1[k] * r1[k];
+      normal(0, c) += r0[k];
+      normal(1, c) += r1[k];
+      normal(c, c) += 1.0;
+      rhs(0) += r0[k] * y;
+      rhs(1) += r1[k] * y;
+      rhs(c) += y;
+    }
+  }
+  const Eigen::LDLT<Eigen::MatrixXd, Eigen::Upper> ldlt =
+      normal.selfadjointView<Eigen::Upper>().ldlt();
+  if (ldlt.info() != Eigen::Success) return;
+  const Eigen::VectorXd beta = ldlt.solve(rhs);
+  start.cost = std::numeric_limits<double>::infinity();
+  if (!beta.allFinite() || beta(0) == 0.0) return;
+  start.dynamics[Structure::kGain] = beta(0);
+  start.dynamics[Structure::kZeroTime] = beta(1) / beta(0);
+  start.cost = 0.0;
+  for (std::size_t e = 0; e < experiments.size(); ++e) {
+    start.experiments[e][kOffset] = beta(2 + static_cast<Eigen::Index>(e));
+    start.cost += SumSquares<Structure>(start.dynamics.data(), start.experiments[e].data(),
+                                        experiments[e], counts[e]);
+  }
+}
+
 std::vector<std::array<double, kExperimentSize>> Blocks(const ProcessFit& fit) {
   std::vector<std::array<double, kExperimentSize>> blocks;
   for (const ExperimentFit& e : fit.experiments) {
@@ -282,24 +337,83 @@ std::vector<std::array<double, kExperimentSize>> Blocks(const ProcessFit& fit) {
   return blocks;
 }
 
-// Order-1 starts of the deadtime scan lifted to Structure through every structure between:
-// the deadtime shift (StartsFrom's second start) is tried at the first lift only, later
-// lifts keep the deadtime.
+// Starts of the deadtime scan (at the root of Structure's seed chain, P1D or P0DI) lifted
+// to Structure through every structure between: the first lift keeps all its starts (the
+// deadtime shift), later lifts their first one (they keep the deadtime), except a lift to a
+// zero structure, which keeps its zero guesses (either half plane).
 template <typename Structure>
 std::vector<Start> LiftScanStart(const Start& scanned, double Ts) {
   using Lower = typename Structure::Lower;
-  if constexpr (std::is_same_v<Lower, structures::FirstOrderLag>) {
+  if constexpr (std::is_void_v<typename Lower::Lower>) {
     return StartsFromLower<Structure>(Lower::Model(scanned.dynamics.data(), Ts),
                                       scanned.experiments, Ts);
   } else {
     std::vector<Start> lifted;
     for (const Start& below : LiftScanStart<Lower>(scanned, Ts)) {
-      lifted.push_back(std::move(StartsFromLower<Structure>(
-          Lower::Model(below.dynamics.data(), Ts), below.experiments, Ts)
-                                     .front()));
+      std::vector<Start> up =
+          StartsFromLower<Structure>(Lower::Model(below.dynamics.data(), Ts), below.experiments, Ts);
+      if (!Structure::kZero) up.resize(1);
+      for (Start& start : up) lifted.push_back(std::move(start));
     }
     return lifted;
   }
+}
+
+// Scan of whole-sample delays d for the integrator K e^(-theta s)/s behind v = u - u0: its
+// exact ZOH form at theta = d Ts is y[k] - y[k-1] = K Ts (u[k-1-d] - u0), a linear
+// regression of the differenced output on the delayed input and a constant (shared by the
+// experiments, as u0 is). Differencing leaves the regression unbiased (the input is
+// exogenous). Each candidate is simulated at rest (the integrating initial condition) and
+// scored by its simulation error, with each experiment's offset its mean residual.
+std::vector<Start> ScanIntegrating(const std::vector<IoData>& experiments,
+                                   const std::vector<std::size_t>& counts, int max_delay_samples) {
+  using Root = structures::IntegratorOnly;
+  const int step = std::max(1, (max_delay_samples + kScanMaxCandidates - 1) / kScanMaxCandidates);
+  const double Ts = experiments.front().Ts();
+  std::vector<Start> candidates;
+  for (int d = 0; d <= max_delay_samples; d += step) {
+    Eigen::Matrix2d normal = Eigen::Matrix2d::Zero();
+    Eigen::Vector2d rhs = Eigen::Vector2d::Zero();
+    for (std::size_t e = 0; e < experiments.size(); ++e) {
+      const auto& u = experiments[e].u();
+      const auto& y = experiments[e].y();
+      for (std::size_t k = 1; k < counts[e]; ++k) {
+        const std::ptrdiff_t j = static_cast<std::ptrdiff_t>(k) - 1 - d;
+        if (j < 0) continue;  // the pre-record input is u0 itself: no information
+        const double uj = u[static_cast<std::size_t>(j)];
+        const double dy = y[k] - y[k - 1];
+        normal(0, 0) += uj * uj;
+        normal(0, 1) += uj;
+        normal(1, 1) += 1.0;
+        rhs(0) += uj * dy;
+        rhs(1) += dy;
+      }
+    }
+    normal(1, 0) = normal(0, 1);
+    const Eigen::Vector2d beta = normal.ldlt().solve(rhs);
+    const double K = beta(0) / Ts;
+    const double u0 = -beta(1) / beta(0);
+    if (!std::isfinite(K) || !std::isfinite(u0) || K == 0.0) continue;
+    Start start;
+    start.dynamics = Root::Dynamics(K, static_cast<double>(d), u0);
+    start.cost = 0.0;
+    for (std::size_t e = 0; e < experiments.size(); ++e) {
+      double mean = 0.0;
+      Root::Simulate(start.dynamics.data(), 0.0, 0.0, experiments[e].u().data(), counts[e], Ts,
+                     [&](std::size_t k, double model) { mean += experiments[e].y()[k] - model; });
+      std::array<double, kExperimentSize> block{};
+      block[kLevel] = 0.0;
+      block[kOffset] = mean / static_cast<double>(counts[e]);
+      start.experiments.push_back(block);
+      start.cost +=
+          SumSquares<Root>(start.dynamics.data(), block.data(), experiments[e], counts[e]);
+    }
+    if (std::isfinite(start.cost)) candidates.push_back(std::move(start));
+  }
+  std::sort(candidates.begin(), candidates.end(),
+            [](const Start& x, const Start& y) { return x.cost < y.cost; });
+  if (candidates.size() > kStartsRefined) candidates.resize(kStartsRefined);
+  return candidates;
 }
 
 // r = R x with R^T R = J^T J: the same normal matrix as the output-error problem in a few
@@ -382,8 +496,20 @@ Refined Refine(const std::vector<IoData>& experiments, const std::vector<std::si
       problem.SetManifold(block, new ceres::SubsetManifold(kExperimentSize, {kLevel}));
     }
   }
-  problem.SetParameterLowerBound(dynamics.data(), kDelay, 0.0);
-  problem.SetParameterUpperBound(dynamics.data(), kDelay, max_delay_samples);
+  double delay_lower = 0.0, delay_upper = max_delay_samples;
+  if constexpr (Structure::kBiproper) {
+    // The feedthrough reads the input sample L = ceil(theta/Ts) back: the cost steps at
+    // every whole sample of deadtime, a step the derivatives do not see and the solver
+    // cannot cross (every step across it fails, the trust region collapses). A solve
+    // holds L, theta in (L - 1, L] samples, where the cost is smooth and exact; the
+    // neighbouring samples are tried by restarts (FitStructure).
+    const double L = std::ceil(dynamics[kDelay] - 1e-9);
+    delay_upper = std::min(max_delay_samples, L);
+    delay_lower = std::min(delay_upper, std::max(0.0, L - 1.0 + 1e-6));
+    dynamics[kDelay] = std::clamp(dynamics[kDelay], delay_lower, delay_upper);
+  }
+  problem.SetParameterLowerBound(dynamics.data(), kDelay, delay_lower);
+  problem.SetParameterUpperBound(dynamics.data(), kDelay, delay_upper);
   // The structure's bounds on its poles, for poles up to ten times the Nyquist frequency;
   // a start outside them is moved onto them.
   const double w_max = kPoleLimitOverNyquist * std::numbers::pi / experiments.front().Ts();
@@ -694,8 +820,12 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
   const ProcessFit* seed = request.seed;
   // Hypotheses for the initial condition: the one asked for; with kEstimate also the two
   // fixed ones, to fall back on when the estimate is implausible.
+  // An integrating model has one: at rest with respect to v = u - u0, its offset the initial
+  // output (model_structures.h); kRest is that condition, whatever options.initial asks.
   std::vector<InitialCondition> hypotheses = {options.initial};
-  if (options.initial == InitialCondition::kEstimate && seed == nullptr) {
+  if constexpr (Structure::kIntegrating) hypotheses = {InitialCondition::kRest};
+  if (options.initial == InitialCondition::kEstimate && seed == nullptr &&
+      !Structure::kIntegrating) {
     hypotheses = {InitialCondition::kEstimate, InitialCondition::kRest, InitialCondition::kSteady};
   }
 
@@ -714,15 +844,20 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
     std::vector<Start> starts;
     if (seed != nullptr) {
       for (std::size_t e = 0; e < experiments.size(); ++e) {
-        initial[e] = seed->experiments[e].initial;
+        if (!Structure::kIntegrating) initial[e] = seed->experiments[e].initial;
       }
       if constexpr (!std::is_void_v<typename Structure::Lower>) {
         starts = StartsFromLower<Structure>(*seed->model, Blocks(*seed), Ts);
       }
     }
     if (starts.empty()) {
-      starts = ScanDelays(experiments, coarse, static_cast<int>(std::floor(max_delay_samples)),
-                          hypothesis);
+      const int max_scan = static_cast<int>(std::floor(max_delay_samples));
+      if constexpr (std::is_same_v<typename structures::RootOf<Structure>::type,
+                                   structures::IntegratorOnly>) {
+        starts = ScanIntegrating(experiments, coarse, max_scan);
+      } else {
+        starts = ScanDelays(experiments, coarse, max_scan, hypothesis);
+      }
       if constexpr (!std::is_void_v<typename Structure::Lower>) {
         std::vector<Start> lifted;
         for (const Start& s : starts) {
@@ -732,6 +867,23 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
       }
     }
     if (starts.empty()) return;
+    if constexpr (Structure::kZero) {
+      // Refined: the guessed starts from the best lower model (the first block of
+      // StartsFrom's), and the best grid candidate, its numerator by least squares.
+      constexpr std::size_t kBlock = Structure::kGuessedStarts + Structure::kGridStarts;
+      std::vector<Start> kept;
+      std::optional<Start> best_grid;
+      for (std::size_t i = 0; i < starts.size(); ++i) {
+        if (i % kBlock < Structure::kGuessedStarts) {
+          if (i < kBlock) kept.push_back(std::move(starts[i]));
+          continue;
+        }
+        FitNumerator<Structure>(starts[i], experiments, coarse);
+        if (!best_grid || starts[i].cost < best_grid->cost) best_grid = std::move(starts[i]);
+      }
+      if (best_grid && std::isfinite(best_grid->cost)) kept.push_back(std::move(*best_grid));
+      starts = std::move(kept);
+    }
     Outcome best;
     best.valid = true;
     best.refined.parameters.cost = std::numeric_limits<double>::infinity();
@@ -741,6 +893,40 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
                                           max_delay_samples, /*with_covariance=*/false);
       best.iterations += static_cast<int>(refined.summary.iterations.size());
       if (refined.parameters.cost < best.refined.parameters.cost) best.refined = std::move(refined);
+    }
+    if constexpr (Structure::kBiproper) {
+      // Each solve holds the feedthrough's input sample L (Refine): a search over L, from
+      // the best start, moves to the neighbouring sample on whichever edge of (L - 1, L] the
+      // deadtime ended, keeps the best, and stops at an interior optimum, at the record's
+      // bounds, or after kPatience moves without improvement (a bump on the way).
+      constexpr int kMaxSampleMoves = 200;
+      constexpr int kPatience = 3;
+      Refined last = best.refined;
+      int without_improvement = 0;
+      for (int move = 0; move < kMaxSampleMoves && without_improvement < kPatience; ++move) {
+        const double delay = last.parameters.dynamics[Structure::kDelaySamples];
+        const double L = std::ceil(delay - 1e-9);
+        double next = 0.0;
+        if (delay >= L - 1e-6) {
+          next = L + 0.5;
+        } else if (delay <= L - 1.0 + 1e-5 && L >= 1.0) {
+          next = L - 1.5;
+        } else {
+          break;  // inside its interval: a smooth optimum
+        }
+        if (next < 0.0 || next > max_delay_samples) break;
+        Start moved = last.parameters;
+        moved.dynamics[Structure::kDelaySamples] = next;
+        last = Refine<Structure>(experiments, coarse, std::move(moved), initial, options,
+                                 max_delay_samples, /*with_covariance=*/false);
+        best.iterations += static_cast<int>(last.summary.iterations.size());
+        if (last.parameters.cost < best.refined.parameters.cost) {
+          best.refined = last;
+          without_improvement = 0;
+        } else {
+          ++without_improvement;
+        }
+      }
     }
     outcomes[index] = std::move(best);
   };
@@ -807,6 +993,11 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
     initial_condition_note =
         fmt::format("initial condition '{}'", InitialName(outcomes[0].initial.front()));
   }
+  if constexpr (Structure::kIntegrating) {
+    initial_condition_note =
+        "initial condition: the initial output (integrating model, at rest with v = u - u0 = 0 "
+        "before the record)";
+  }
   if (!outcomes[chosen].valid) {
     ProcessFit fit = NoStart();
     fit.initial_condition_note = std::move(initial_condition_note);
@@ -858,7 +1049,10 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
   Report<Structure>(dynamics, Ts, refined.dynamics_covariance, variance, fit);
   for (std::size_t e = 0; e < experiments.size(); ++e) {
     ExperimentFit experiment;
-    experiment.initial_input_level = refined.parameters.experiments[e][kLevel];
+    // An integrating model's pre-record input is u0 (v = 0).
+    experiment.initial_input_level = Structure::kIntegrating
+                                         ? dynamics[static_cast<std::size_t>(P - 1)]
+                                         : refined.parameters.experiments[e][kLevel];
     experiment.output_offset = refined.parameters.experiments[e][kOffset];
     experiment.initial = outcome.initial[e];
     if (refined.experiment_covariance[e]) {
@@ -873,6 +1067,27 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
   return fit;
 }
 
+// An integrating model reads the output's motion: a record whose output stays within its
+// own sample-to-sample scatter (rms of the first difference, noise and motion together)
+// holds no ramp to estimate K and u0 from. The output must move over the record by more
+// than kMinMotionOverScatter times that scatter (a ramp of n samples moves n times it).
+constexpr double kMinMotionOverScatter = 10.0;
+void RequireMotion(const IoData& data, std::size_t count, std::size_t e,
+                   const analysis::ProcessStructure& structure) {
+  const auto y = std::span<const double>(data.y()).first(count);
+  const auto [lo, hi] = std::minmax_element(y.begin(), y.end());
+  double scatter = 0.0;
+  for (std::size_t k = 1; k < y.size(); ++k) scatter += (y[k] - y[k - 1]) * (y[k] - y[k - 1]);
+  scatter = std::sqrt(scatter / static_cast<double>(y.size() - 1));
+  if (!(*hi - *lo > kMinMotionOverScatter * scatter)) {
+    throw InvalidInput(fmt::format(
+        "experiment {}: the output moves {:.3g} over the estimation record, less than {} times "
+        "its sample-to-sample scatter {:.3g}: too little motion to fit the integrating "
+        "structure {} (ProcessFitOptions::structure)",
+        e + 1, *hi - *lo, kMinMotionOverScatter, scatter, structure.Code()));
+  }
+}
+
 }  // namespace
 
 bool ProcessFitOptions::IsValid(std::string* why) const {
@@ -880,8 +1095,11 @@ bool ProcessFitOptions::IsValid(std::string* why) const {
     if (why != nullptr) *why = std::move(message);
     return false;
   };
-  if (!structures::IsKnownOrder(order)) {
-    return fail(fmt::format("order {} is not 1, 2 or 3", order));
+  if (std::string invalid; !structure.IsValid(&invalid)) {
+    return fail("ProcessFitOptions::structure: " + invalid);
+  }
+  if (!structures::IsRegistered(structure)) {
+    return fail(fmt::format("ProcessFitOptions::structure: {} has no fit", structure.Code()));
   }
   if (max_delay_s && !(std::isfinite(*max_delay_s) && *max_delay_s >= 0.0)) {
     return fail(fmt::format("max delay {} s is not finite and >= 0", *max_delay_s));
@@ -915,8 +1133,8 @@ bool ProcessFit::IsSolutionUsable() const {
 
 std::string ProcessFit::BriefReport() const {
   if (!model) return fmt::format("no model: {}: {}", ToString(termination), message);
-  return fmt::format("order {}: {} after {} iterations, SSR {:.6g} over {} samples; {}",
-                     model->order(), ToString(termination), iterations, sum_squared_residuals,
+  return fmt::format("{}: {} after {} iterations, SSR {:.6g} over {} samples; {}",
+                     model->structure().Code(), ToString(termination), iterations, sum_squared_residuals,
                      estimation_samples, initial_condition_note);
 }
 
@@ -930,9 +1148,14 @@ ProcessFit FitProcessModel(const std::vector<IoData>& experiments,
   }
   if (const ProcessFit* seed = request.seed; seed != nullptr) {
     if (!seed->model) throw InvalidInput("the seed fit has no model");
-    if (seed->model->order() + 1 != options.order) {
-      throw InvalidInput(fmt::format("a seed of order {} cannot start a fit of order {}",
-                                     seed->model->order(), options.order));
+    const std::optional<analysis::ProcessStructure> wanted = options.structure.Seed();
+    if (!wanted || seed->model->structure() != *wanted) {
+      throw InvalidInput(fmt::format(
+          "a seed of order {} cannot start a fit of order {}: a {} fit starts from {}, not "
+          "from a {} fit",
+          seed->model->order(), options.structure.order(), options.structure.Code(),
+          wanted ? "a " + wanted->Code() + " fit" : std::string("the deadtime scan"),
+          seed->model->structure().Code()));
     }
   }
   for (std::size_t e = 0; e < experiments.size(); ++e) {
@@ -950,8 +1173,13 @@ ProcessFit FitProcessModel(const std::vector<IoData>& experiments,
     if (request.seed != nullptr && request.seed->experiments.size() != experiments.size()) {
       throw InvalidInput("the seed fit has a different number of experiments");
     }
+    if (options.structure.integrator) {
+      const std::size_t count =
+          std::min(request.estimation_samples.value_or(data.size()), data.size());
+      RequireMotion(data, count, e, options.structure);
+    }
   }
-  return structures::WithStructure<ProcessFit>(options.order, [&](auto structure) {
+  return structures::WithStructure<ProcessFit>(options.structure, [&](auto structure) {
     return FitStructure<decltype(structure)>(experiments, options, request);
   });
 }
@@ -966,10 +1194,23 @@ std::vector<double> SimulateFit(const ProcessFit& fit, std::size_t experiment, c
   }
   const analysis::SampledPlant plant(fit.model->ToTransferFunction(), data.Ts());
   const ExperimentFit& e = fit.experiments[experiment];
+  // The linear part is driven by v = InputMap(u); the identity map leaves u as recorded.
+  const analysis::InputMap& map = fit.model->input();
+  std::vector<double> v;
+  if (!map.IsIdentity()) {
+    v.reserve(data.size());
+    for (const double u : data.u()) v.push_back(map(u));
+  }
   analysis::InitialState start;
-  start.u_before = e.initial_input_level;
-  start.x = analysis::SteadyState(plant, e.initial_input_level);
-  std::vector<double> y = analysis::Simulate(plant, data.u(), start);
+  start.u_before = map.IsIdentity() ? e.initial_input_level : map(e.initial_input_level);
+  if (fit.model->integrating()) {
+    // At rest (process_fit.h): x = 0 with the pre-record input u0, v = 0.
+    start.x = Eigen::VectorXd::Zero(plant.state_dimension());
+  } else {
+    start.x = analysis::SteadyState(plant, start.u_before);
+  }
+  std::vector<double> y =
+      analysis::Simulate(plant, map.IsIdentity() ? std::span<const double>(data.u()) : v, start);
   for (double& v : y) v += e.output_offset;
   return y;
 }

@@ -22,6 +22,7 @@
 #include "identune/analysis/simulation.h"
 #include "identune/design/refined_pid.h"
 #include "identune/ident/csv_reader.h"
+#include "identune/ident/model_comparison.h"
 #include "support/shell.h"
 
 namespace {
@@ -198,6 +199,42 @@ TEST_F(Cli, ModelsFileSelectsByIndexWhereTwoEntriesShareAnOrder) {
   EXPECT_NEAR(identune::ident::ReadCsv(folder_ / "l.csv").y().back(), 1.0 - std::exp(-t), 1e-9);
 }
 
+TEST_F(Cli, FitAutoAddsTheIntegratorsForAPositionRecordingAndRunTunesIt) {
+  // Voltage to position: 16 e^(-0.012 s)/(s (s + 20)) behind an input offset of 0.3 V, i.e.
+  // K 0.8, tau 0.05 s; simulate makes the recording through the model's input map.
+  Write("p1di.json", R"({"num": [16], "den": [1, 20, 0], "delay_s": 0.012, "input": {"offset": 0.3}})");
+  ASSERT_EQ(Run("simulate --model p1di.json --signal steps --levels -2:2 --hold 0.5 --Ts 0.001 "
+                "--duration 20 --noise-sd 0.01 --seed 4 --out pos.csv")
+                .exit_code,
+            0);
+  const Result r = Run("fit pos.csv --out models.json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("ramps under constant input"));
+  const nlohmann::json m = nlohmann::json::parse(Slurp(folder_ / "models.json"));
+  EXPECT_EQ(m["models"].size(), 6U);  // P1D..P3D and P0DI..P2DI
+  EXPECT_EQ(m["selected_structure"], "P1DI");
+  const nlohmann::json& best = m["models"][m["selected_model"].get<std::size_t>()];
+  // Noise 0.01 on a 10^4-sample estimation part: the parameters within a few percent.
+  EXPECT_NEAR(best["input"]["offset"].get<double>(), 0.3, 0.003);
+  EXPECT_NEAR(best["parameters"]["K"].get<double>(), 0.8, 0.01);
+  EXPECT_NEAR(best["parameters"]["tau"].get<double>(), 0.05, 0.0025);
+  EXPECT_NEAR(best["delay_s"].get<double>(), 0.012, 0.001);
+  // --orders keeps to the all-pole structures.
+  const Result o = Run("fit pos.csv --orders 1,2 --json");
+  ASSERT_EQ(o.exit_code, 0) << o.err;
+  EXPECT_EQ(nlohmann::json::parse(o.out)["models"].size(), 2U);
+  // The main job tunes the integrating model (its bounds from Eq. 15).
+  const Result run = Run("run pos.csv --out out --generations 30 --horizon-s 1");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_THAT(run.out, HasSubstr("selected model: P1DI"));
+}
+
+TEST_F(Cli, FitRefusesAnUnknownStructure) {
+  const Result r = Run("fit d.csv --structures P2D,P4D");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.err, HasSubstr("'P4D' is not auto or a structure"));
+}
+
 TEST_F(Cli, BadModelFileIsInvalidInputNamingTheFileAndLeavesNoOutput) {
   Write("model.json", R"({"num": [1], "den": [0, 1, 2]})");
   const Result r = Run("simulate --model model.json --signal steps --out data.csv");
@@ -275,7 +312,7 @@ TEST_F(Cli, FitRecommendsSecondOrderForThePaperRecordingAndWritesModelsJson) {
   const Result r = Run("fit d.csv --out models.json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("P2D (recommended)"));
-  EXPECT_THAT(r.out, HasSubstr("recommended: order 2"));
+  EXPECT_THAT(r.out, HasSubstr("recommended: P2D"));
   const std::string json = Slurp(folder_ / "models.json");
   EXPECT_THAT(json, HasSubstr("\"selected_order\": 2"));
   EXPECT_THAT(json, HasSubstr("\"frequency_response\""));
@@ -292,6 +329,7 @@ TEST_F(Cli, FitRecommendsSecondOrderForThePaperRecordingAndWritesModelsJson) {
   EXPECT_EQ(parsed["selected_structure"], "P2D");
   EXPECT_EQ(parsed["selected_model"], 1);
   EXPECT_EQ(parsed["selected_key"], "2");
+  EXPECT_EQ(parsed["selection_rule"], identune::ident::kSelectionRule);
   EXPECT_TRUE(parsed["recording"]["simulated"].contains("2"));
   EXPECT_TRUE(parsed["frequency_response"]["models"].contains("3"));
   // The file is a model for every command taking --model: its selected order by default.
@@ -601,7 +639,7 @@ std::vector<std::string> HeaderLiterals(const std::string& header) {
 TEST_F(Cli, RunWithoutArgumentsProducesEveryFileConsistently) {
   const Result r = Run("run --out out --horizon-s 1");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_THAT(r.out, HasSubstr("selected model: order 2"));
+  EXPECT_THAT(r.out, HasSubstr("selected model: P2D"));
   EXPECT_THAT(r.out, HasSubstr("report: "));
   for (const char* f : {"models.json", "gains.json", "analysis.json", "pid_gains.h",
                         "pid_gains.json", "report.html", "run.json"}) {

@@ -50,7 +50,7 @@ IoData RestThenStaircase(double drift) {
 
 TEST(InitialCondition, ChoosesRestWhenTheRecordStartsVisiblyAtRest) {
   ProcessFitOptions options;
-  options.order = 1;
+  options.structure = {1, false, false};
   const ProcessFit fit = FitProcessModel({RestThenStaircase(-1.5)}, options);
   ASSERT_TRUE(fit.IsSolutionUsable()) << fit.BriefReport();
   const std::string& note = fit.initial_condition_note;
@@ -80,7 +80,7 @@ IoData MidTransient(double level, double noise, std::uint64_t seed) {
 
 TEST(InitialCondition, EstimatesTheLevelWhenTheRecordStartsMidTransient) {
   ProcessFitOptions options;
-  options.order = 1;
+  options.structure = {1, false, false};
   const IoData data = MidTransient(-1.0, 0.02, 22);
   const ProcessFit fit = FitProcessModel({data}, options);
   ASSERT_TRUE(fit.IsSolutionUsable()) << fit.BriefReport();
@@ -95,7 +95,7 @@ TEST(InitialCondition, UsesTheFixedStartWhenTheEstimatedLevelDoesNotPayForItself
   // From rest, but the first input is not held long enough to show it (0.2 s holds, tau
   // 0.3 s): the estimate cannot win by more than noise, which BIC does not pay for.
   ProcessFitOptions options;
-  options.order = 1;
+  options.structure = {1, false, false};
   const ProcessFit fit = FitProcessModel({MidTransient(0.0, 0.02, 23)}, options);
   ASSERT_TRUE(fit.IsSolutionUsable()) << fit.BriefReport();
   EXPECT_EQ(fit.experiments[0].initial, InitialCondition::kRest) << fit.initial_condition_note;
@@ -113,7 +113,7 @@ TEST(InitialCondition, ChoosesSteadyWhenTheRecordStartsSettledAwayFromZero) {
   std::vector<double> y = analysis::Simulate(plant, u, {analysis::SteadyState(plant, 3.0), 3.0});
   AddGaussianNoise(y, 0.02, 24);
   ProcessFitOptions options;
-  options.order = 1;
+  options.structure = {1, false, false};
   const ProcessFit fit = FitProcessModel({IoData::FromSamples(u, y, Ts)}, options);
   ASSERT_TRUE(fit.IsSolutionUsable()) << fit.BriefReport();
   EXPECT_EQ(fit.experiments[0].initial, InitialCondition::kSteady) << fit.initial_condition_note;

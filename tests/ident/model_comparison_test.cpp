@@ -5,6 +5,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
+#include <string>
+#include <vector>
 
 #include "identune/analysis/discretization.h"
 #include "identune/analysis/error.h"
@@ -55,7 +58,7 @@ TEST(FitAndCompare, SelectsThirdOrderForAThirdOrderPlant) {
 TEST(FitAndCompare, ScoresExplicitValidationExperiments) {
   const TransferFunction truth({1778}, {1, 81.15, 1813}, 0.0188);
   ComparisonOptions options;
-  options.orders = {2};
+  options.structures = {{2, false, false}};
   const Comparison c = FitAndCompare({Record(truth, 0.001, 5.0, 0.0, 4)}, options,
                                      {Record(truth, 0.001, 3.0, 0.0, 5)});
   EXPECT_EQ(c.validation_samples, 3001u);
@@ -64,7 +67,7 @@ TEST(FitAndCompare, ScoresExplicitValidationExperiments) {
 
 TEST(ComparisonOptions, RejectsDecreasingOrders) {
   ComparisonOptions options;
-  options.orders = {2, 1};
+  options.structures = {{2, false, false}, {1, false, false}};
   EXPECT_THAT([&] { FitAndCompare({}, options); },
               ThrowsMessage<InvalidInput>(HasSubstr("orders must be increasing")));
 }
@@ -102,20 +105,20 @@ TEST(FitAndCompare, SelectsThirdOrderWhenTheEvidenceForTheFastLagIsOverwhelming)
   EXPECT_GT(second.criteria.bic - third.criteria.bic, 500.0);
   EXPECT_GT(100.0 - *third.fit_validation_percent, 0.9 * (100.0 - *second.fit_validation_percent));
   const ModelAssessment& best = c.models[c.selected_index];
-  EXPECT_EQ(best.order, 3) << c.reason;
+  EXPECT_EQ(best.structure.order(), 3) << c.reason;
   // The true deadtime within 2 ms (a tenth of the fastest lag); order 2 absorbs the fast
   // lag into a deadtime of about 26 ms.
   EXPECT_NEAR(best.fit.model->theta(), 0.013, 0.002) << c.reason;
   EXPECT_GT(second.fit.model->theta(), 0.020);
-  EXPECT_THAT(c.reason, HasSubstr("order 3: it clearly beats order 2 (BIC lower by"));
+  EXPECT_THAT(c.reason, HasSubstr("P3D: it clearly beats P2D (BIC lower by"));
 }
 
 TEST(FitAndCompare, KeepsFirstOrderWhenTheExtraPolesFitNoise) {
   // The same excitation and noise as the third-order test, a first-order plant.
   const TransferFunction truth({1.0}, {0.1, 1.0}, 0.013);
   const Comparison c = FitAndCompare({PrbsRecord(truth, 0.05, 16)}, {});
-  EXPECT_EQ(c.models[c.selected_index].order, 1) << c.reason;
-  EXPECT_THAT(c.reason, HasSubstr("order 1: no candidate with as many or more parameters"));
+  EXPECT_EQ(c.models[c.selected_index].structure.order(), 1) << c.reason;
+  EXPECT_THAT(c.reason, HasSubstr("P1D: no candidate with as many or more parameters"));
 }
 
 TEST(FitAndCompare, SelectsSecondOrderForASecondOrderPlantUnderThePrbs) {
@@ -123,8 +126,42 @@ TEST(FitAndCompare, SelectsSecondOrderForASecondOrderPlantUnderThePrbs) {
   const TransferFunction truth({1.0}, {0.005, 0.15, 1.0}, 0.013);
   const Comparison c = FitAndCompare({PrbsRecord(truth, 0.05, 17)}, {});
   const ModelAssessment& best = c.models[c.selected_index];
-  EXPECT_EQ(best.order, 2) << c.reason;
+  EXPECT_EQ(best.structure.order(), 2) << c.reason;
   EXPECT_NEAR(best.fit.model->theta(), 0.013, 0.002) << c.reason;
+}
+
+TEST(FitAndCompare, IntegratingFirstOrderFitsItsOwnDataBestAmongTheIntegrators) {
+  // Voltage to position, K 0.8 (m/s)/V, tau 50 ms, theta 12 ms, input offset 2.3 V; data
+  // from analysis::Simulate on the mapped input (testing::RecordMapped).
+  const TransferFunction truth({0.8 / 0.05}, {1.0, 1.0 / 0.05, 0.0}, 0.012);
+  const IoData data = testing::RecordMapped(truth, {2.3, std::nullopt}, 0.001, 10.0, 0.002, 31, 0.4);
+  ComparisonOptions options;
+  options.structures = {{0, false, true}, {1, false, true}, {2, false, true}};
+  const Comparison c = FitAndCompare({data}, options);
+  ASSERT_EQ(c.models.size(), 3u);
+  for (const ModelAssessment& m : c.models) {
+    ASSERT_TRUE(m.fit.IsSolutionUsable()) << m.structure.Code() << ": " << m.fit.BriefReport();
+    ASSERT_TRUE(m.fit_validation_percent.has_value());
+    EXPECT_EQ(m.fit.model->structure(), m.structure);
+  }
+  const double p0 = *c.models[0].fit_validation_percent, p1 = *c.models[1].fit_validation_percent,
+               p2 = *c.models[2].fit_validation_percent;
+  // The lag-free integrator misses the 50 ms lag; P2DI has one pole to spare and can only
+  // tie (within the noise: 0.05 percentage points).
+  EXPECT_GT(p1, p0);
+  EXPECT_GT(p1, p2 - 0.05);
+  EXPECT_GT(p1, 99.0);
+}
+
+TEST(ComparisonOptions, RefusesAStructureListedAfterTheOneItSeeds) {
+  ComparisonOptions options;
+  options.structures = {{1, false, true}, {0, false, true}};
+  std::string why;
+  EXPECT_FALSE(options.IsValid(&why));
+  EXPECT_THAT(why, HasSubstr("lists P0DI after P1DI"));
+  options.structures = {{1, true, true}};
+  EXPECT_FALSE(options.IsValid(&why));
+  EXPECT_THAT(why, HasSubstr("ComparisonOptions::structures: P1DZI is not"));
 }
 
 }  // namespace

@@ -25,7 +25,7 @@ FittedParameters CorrelatedSecondOrder() {
                                                             {0.95, 0.4, 1.0, -0.1},
                                                             {-0.2, 0.1, -0.1, 1.0}}};
   FittedParameters fitted;
-  fitted.order = 2;
+  fitted.structure = {2, false, false};
   fitted.parameters = {{"b0", 1778.0, sd[0]},
                        {"a1", 81.15, sd[1]},
                        {"a0", 1813.0, sd[2]},
@@ -119,7 +119,7 @@ TEST(DrawModels, RejectsDrawsOutsideTheClassAtTheNormalRate) {
   // is kept with p = 0.581758 and each kept draw costs 1/p - 1 = 0.71893 rejections on
   // average (geometric, sd sqrt(1 - p)/p = 1.1125 per draw: 0.0079 over 20000).
   FittedParameters fitted;
-  fitted.order = 1;
+  fitted.structure = {1, false, false};
   fitted.parameters = {{"K", 2.0, 0.1}, {"tau", 0.05, 0.05}, {"delay_s", 0.001, 0.002}};
   analysis::Random random(11);
   const ModelDraws draws = DrawModels(fitted, kDraws, random);
@@ -136,7 +136,7 @@ TEST(DrawModels, ThirdOrderDrawsAreStable) {
   // a2 a1 > a0 by 10 % only: many draws break Routh-Hurwitz and are rejected; every kept
   // one has its poles (found by the transfer function's root finder) in the left half plane.
   FittedParameters fitted;
-  fitted.order = 3;
+  fitted.structure = {3, false, false};
   fitted.parameters = {
       {"b0", 1.0, 0.01}, {"a2", 1.0, 0.05}, {"a1", 1.0, 0.05}, {"a0", 0.9, 0.05}, {"delay_s", 0.1, 0.0}};
   analysis::Random random(5);
@@ -177,9 +177,55 @@ TEST(DrawModels, RefusesIncompleteOrInvalidParameters) {
   EXPECT_THAT([&] { DrawModels(indefinite, 1, random); },
               ThrowsMessage<InvalidInput>(HasSubstr("not positive semi-definite")));
   FittedParameters order = CorrelatedSecondOrder();
-  order.order = 4;
+  order.structure = {4, false, false};
   EXPECT_THAT([&] { DrawModels(order, 1, random); },
-              ThrowsMessage<InvalidInput>(HasSubstr("order 4 is not 1, 2 or 3")));
+              ThrowsMessage<InvalidInput>(HasSubstr("P4D is not a process-model structure")));
+}
+
+TEST(DrawModels, IntegratingDrawsCarryTheirInputOffset) {
+  FittedParameters fitted;
+  fitted.structure = {1, false, true};  // P1DI
+  fitted.parameters = {{"K", 0.8, 0.01}, {"tau", 0.05, 0.002}, {"delay_s", 0.012, 3e-4},
+                       {"u0", 2.3, 0.02}};
+  analysis::Random random(7);
+  const ModelDraws draws = DrawModels(fitted, 2000, random);
+  ASSERT_EQ(draws.models.size(), 2000u);
+  double sum = 0.0, squares = 0.0;
+  for (const analysis::ProcessModel& m : draws.models) {
+    ASSERT_EQ(m.structure(), fitted.structure);
+    ASSERT_GT(*m.tau(), 0.0);
+    ASSERT_EQ(m.den().back(), 0.0);  // the integrator
+    sum += m.input().offset;
+    squares += m.input().offset * m.input().offset;
+  }
+  const double mean = sum / 2000.0;
+  const double sd = std::sqrt(squares / 2000.0 - mean * mean);
+  EXPECT_NEAR(mean, 2.3, 4.0 * 0.02 / std::sqrt(2000.0));
+  EXPECT_NEAR(sd, 0.02, 0.002);  // sd of a 2000-sample sd: 0.02/sqrt(4000) = 3e-4
+}
+
+TEST(DrawModels, ZeroDrawsKeepTheZeroOnEitherSide) {
+  // P2DZ with b1 = 0 +- 10: zeros of both signs, every draw a stable lag.
+  FittedParameters fitted;
+  fitted.structure = {2, true, false};
+  fitted.parameters = {{"b1", 0.0, 10.0},
+                       {"b0", 400.0, 5.0},
+                       {"a1", 50.0, 1.0},
+                       {"a0", 400.0, 5.0},
+                       {"delay_s", 0.01, 1e-4}};
+  analysis::Random random(8);
+  const ModelDraws draws = DrawModels(fitted, 400, random);
+  ASSERT_EQ(draws.models.size(), 400u);
+  int negative = 0;
+  for (const analysis::ProcessModel& m : draws.models) {
+    ASSERT_EQ(m.num().size(), 2u);
+    if (m.num()[0] < 0.0) ++negative;
+  }
+  EXPECT_GT(negative, 150);
+  EXPECT_LT(negative, 250);
+  fitted.parameters.erase(fitted.parameters.begin());
+  EXPECT_THAT([&] { DrawModels(fitted, 1, random); },
+              ThrowsMessage<InvalidInput>(HasSubstr("parameter b1 of order 2 is missing (P2DZ)")));
 }
 
 }  // namespace

@@ -1,4 +1,4 @@
-// identune fit: which model is my drive? Fits orders 1-3 with deadtime to one or more
+// identune fit: which model is my drive? Fits process models with deadtime to one or more
 // recordings, compares them and recommends one (ident/model_comparison.h).
 #include <fmt/format.h>
 
@@ -33,17 +33,21 @@ constexpr int kEmpiricalPoints = 120;
 
 FitStep FitRecordings(const std::vector<ident::IoData>& data,
                       const std::vector<ident::IoData>& validation,
-                      const std::vector<std::string>& files,
-                      const ident::ComparisonOptions& options, int frf_segment_samples) {
+                      const std::vector<std::string>& files, ident::ComparisonOptions options,
+                      const StructureSettings& structures, int frf_segment_samples) {
   FitStep step;
+  bool integrating = false;
   for (std::size_t i = 0; i < data.size(); ++i) {
     try {
-      ident::ThrowIfUnidentifiable(ident::Summarize(data[i]));
+      const ident::DataSummary summary = ident::Summarize(data[i]);
+      ident::ThrowIfUnidentifiable(summary);
+      integrating = integrating || summary.features.integrating.shown;
     } catch (const InvalidInput& e) {
       throw InvalidInput(
           fmt::format("{}: {}", i < files.size() ? files[i] : "recording", e.what()));
     }
   }
+  options.structures = ResolveStructures(structures, integrating);
   try {
     step.comparison = ident::FitAndCompare(data, options, validation);
   } catch (const InvalidInput& e) {
@@ -102,7 +106,7 @@ namespace {
 struct FitCommandOptions {
   std::vector<std::string> files;
   std::vector<std::string> validate;
-  std::vector<int> orders = {1, 2, 3};
+  StructureSettings structures;
   double validation_fraction = 0.3;
   std::optional<double> max_delay_s;
   std::string robust_loss = "none";
@@ -145,7 +149,7 @@ int RunFit(const FitCommandOptions& options, const ident::ComparisonOptions& com
     validation.push_back(ident::ReadCsv(file, options.columns));
   }
   const FitStep step = FitRecordings(data, validation, options.files, comparison_options,
-                                     options.frf_segment_samples);
+                                     options.structures, options.frf_segment_samples);
   const std::string models_json = FormatModelsFile(ModelsContent(step, data, options.files));
   if (!options.out.empty()) WriteFileAtomically(options.out, models_json);
   if (options.json) {
@@ -177,18 +181,16 @@ void AddFitCommand(CLI::App& app, Action& action) {
   auto options = std::make_shared<FitCommandOptions>();
   CLI::App* command = app.add_subcommand(
       "fit",
-      "Fit order 1-3 transfer functions with deadtime to recordings and recommend one.\n"
+      "Fit process models with deadtime (MATLAB's idproc structures) to recordings and\n"
+      "recommend one.\n"
       "Fit % = 100 (1 - |y - yhat| / |y - mean(y)|) of the pure simulation (MATLAB compare).\n"
       "With N samples, p free parameters and V = SSR/N: AIC = N ln V + 2p + N (ln 2pi + 1),\n"
       "AICc = AIC + 2p(p+1)/(N-p-1), BIC = N ln V + p ln N + N (ln 2pi + 1), FPE = V "
-      "(1+p/N)/(1-p/N).\n"
-      "Recommended: the lowest order that no higher order beats by removing > 10 % of its\n"
-      "validation error while also lowering BIC.");
+      "(1+p/N)/(1-p/N).\n" +
+          std::string(ident::kSelectionRule));
   command->add_option("DATA", options->files, "Recordings (CSV); several share one model")
       ->required();
-  command->add_option("--orders", options->orders, "Orders to fit, e.g. 1,2,3")
-      ->delimiter(',')
-      ->capture_default_str();
+  AddStructureOptions(*command, options->structures);
   auto* fraction = command
                        ->add_option("--validation-fraction", options->validation_fraction,
                                     "Share of each record held out (its tail) for validation")
@@ -213,8 +215,8 @@ void AddFitCommand(CLI::App& app, Action& action) {
   command->add_flag("--json", options->json, "Print models.json instead of the table");
   command->callback([&action, options] {
     ident::ComparisonOptions comparison;
-    comparison.orders = options->orders;
-    std::sort(comparison.orders.begin(), comparison.orders.end());
+    // Checked as far as the data are not needed (auto's integrators are added on the data).
+    comparison.structures = ResolveStructures(options->structures, false);
     comparison.validation_fraction = options->validate.empty() ? options->validation_fraction : 0.0;
     comparison.fit.max_delay_s = options->max_delay_s;
     ParseRobustLoss(options->robust_loss, comparison.fit);

@@ -1,5 +1,5 @@
 // identune run: the main job, from a recording to firmware gains and a report in one
-// command. Steps: fit orders 1-3 -> take the recommended order -> tune -> analyze (the
+// command. Steps: fit the structures -> take the recommended one -> tune -> analyze (the
 // continuous and the sampled loop) -> export (C header and JSON) -> report. Without DATA
 // it runs on the recording shipped in datasets/paper-servo, compiled into the executable.
 // Writes into DIR: models.json, gains.json, analysis.json, pid_gains.h, pid_gains.json,
@@ -48,7 +48,7 @@ struct RunOptions {
   std::string out = "identune-out";
   bool force = false;
   ident::CsvOptions columns;
-  std::vector<int> orders = {1, 2, 3};
+  StructureSettings structures;
   double validation_fraction = 0.3;
   std::optional<double> max_delay_s;
   int frf_segment_samples = 0;
@@ -108,17 +108,16 @@ int RunMainJob(const RunOptions& o) {
   }
   clock.Done("read");
 
-  fmt::print("fit: orders");
-  for (const int k : o.orders) fmt::print(" {}", k);
-  fmt::print(" on {} ({} samples at Ts {} s)\n", fmt::join(names, ", "), data.front().size(),
-             FormatNumber(data.front().Ts()));
   ident::ComparisonOptions comparison;
-  comparison.orders = o.orders;
   comparison.validation_fraction = o.validation_fraction;
   comparison.fit.max_delay_s = o.max_delay_s;
-  ThrowIfInvalid(comparison);
-  const FitStep fit = FitRecordings(data, {}, names, comparison, o.frf_segment_samples);
+  const FitStep fit =
+      FitRecordings(data, {}, names, comparison, o.structures, o.frf_segment_samples);
   clock.Done("fit");
+  std::vector<std::string> fitted;
+  for (const ident::ModelAssessment& m : fit.comparison.models) fitted.push_back(ModelName(m));
+  fmt::print("fit: {} on {} ({} samples at Ts {} s)\n", fmt::join(fitted, ", "),
+             fmt::join(names, ", "), data.front().size(), FormatNumber(data.front().Ts()));
   for (const std::string& note : fit.notes) fmt::print("note: {}\n", note);
   const ident::ModelAssessment& selected = fit.comparison.models[fit.comparison.selected_index];
   if (selected.fit.termination != ident::FitTermination::kConvergence) {
@@ -133,15 +132,14 @@ int RunMainJob(const RunOptions& o) {
   const std::string models_json = FormatModelsFile(ModelsContent(fit, data, names));
   WriteFileAtomically(models, models_json);
 
-  const int order = selected.order;
-  fmt::print("model: order {} recommended ({})\n", order, fit.comparison.reason);
+  fmt::print("model: {} recommended ({})\n", ModelName(selected), fit.comparison.reason);
   const TuningSettings& settings = o.tuning;
   fmt::print("tune: GA {} x {}, Ms <= {}\n", settings.tuning.ga.population,
              settings.tuning.ga.generations, FormatNumber(settings.tuning.ms_limit));
   // A controller runs at the rate the plant was recorded at, unless told otherwise; the
   // models as models.json holds them, named as it lies beside gains.json.
   const design::TuningOptions tuning = ResolveTuning(settings, data.front().Ts());
-  const PlantSet plants = PlantsOf(fit.comparison, order, "models.json");
+  const PlantSet plants = PlantsOf(fit.comparison, fit.comparison.selected_index, "models.json");
   const TuneStep tuned = Tune(plants, tuning, settings);
   clock.Done("tune");
   if (!tuned.result.IsSolutionUsable()) {
@@ -158,7 +156,7 @@ int RunMainJob(const RunOptions& o) {
   a.horizon_s = tuning.closed_loop.horizon_s;
   if (settings.reference != "step") a.reference = settings.reference;
   a.sampled = true;
-  const AnalyzeStep analysed = Analyze(plants.nominal, pid, a);
+  const AnalyzeStep analysed = Analyze(plants.nominal, pid, a, plants.input);
   const std::string analysis_json = FormatAnalysisFile(analysed);
   WriteFileAtomically(analysis, analysis_json);
   clock.Done("analyze");
@@ -187,7 +185,7 @@ int RunMainJob(const RunOptions& o) {
 
   // The summary, from the results themselves.
   const analysis::LoopAnalysis& loop = analysed.loop;
-  fmt::print("\nselected model: order {}, G(s) = {}, fit {} % (validation)\n", order,
+  fmt::print("\nselected model: {}, G(s) = {}, fit {} % (validation)\n", ModelName(selected),
              FormatTransferFunction(selected.fit.model->ToTransferFunction()),
              FormatFinite(selected.fit_validation_percent, "n/a"));
   fmt::print("gains: Kp {}, Ti {} s, Td {} s, b {}, N {} (Ts {} s)\n", FormatFinite(pid.Kp()),
@@ -218,9 +216,7 @@ void AddRunCommand(CLI::App& app, Action& action) {
   c->add_option("--out", o->out, "Output folder")->capture_default_str();
   c->add_flag("--force", o->force, "Replace the files of an existing output folder");
   AddColumnOptions(*c, o->columns, "--data-Ts");
-  c->add_option("--orders", o->orders, "Orders to fit, e.g. 1,2,3")
-      ->delimiter(',')
-      ->capture_default_str();
+  AddStructureOptions(*c, o->structures);
   c->add_option("--validation-fraction", o->validation_fraction, "Share of each record held out")
       ->check(CLI::Range(0.0, 0.9))
       ->capture_default_str();
@@ -230,7 +226,6 @@ void AddRunCommand(CLI::App& app, Action& action) {
   AddTuningOptions(*c, o->tuning);
   c->callback([&action, o, c] {
     o->tuning.Ts_given = c->count("--Ts") > 0;
-    std::sort(o->orders.begin(), o->orders.end());
     action = [o] { return RunMainJob(*o); };
   });
 }

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "commands.h"
 #include "files/gains_file.h"
 #include "files/model_file.h"
 #include "identune/analysis/input_map.h"
@@ -36,10 +37,12 @@ struct FitStep {
 /// Fits and compares; the empirical frequency response is of all recordings (Welch
 /// segments of `frf_segment_samples`, 0: the resolution rule with the recommended model's
 /// response length, ident/spectral_analysis.h).
+/// The candidates are `structures` resolved on the data (ResolveStructures, commands.h:
+/// auto adds the integrating ones when a recording ramps under constant input).
 FitStep FitRecordings(const std::vector<ident::IoData>& data,
                       const std::vector<ident::IoData>& validation,
-                      const std::vector<std::string>& files,
-                      const ident::ComparisonOptions& options, int frf_segment_samples = 0);
+                      const std::vector<std::string>& files, ident::ComparisonOptions options,
+                      const StructureSettings& structures, int frf_segment_samples = 0);
 
 /// The tuning settings that `tune` and `run` share (one declaration: AddTuningOptions in
 /// commands.h). `tuning` holds the library's options as parsed; Ts and the reference are
@@ -74,8 +77,9 @@ struct PlantSet {
   analysis::InputMap input{};
 };
 /// The models of `comparison` as a models.json written from it holds them (the same
-/// doubles: every number is written in round-trip form), `order` the nominal one.
-PlantSet PlantsOf(const ident::Comparison& comparison, int order, std::string name);
+/// doubles: every number is written in round-trip form), comparison.models[index] the
+/// nominal one.
+PlantSet PlantsOf(const ident::Comparison& comparison, std::size_t index, std::string name);
 
 struct BaselineRow {
   std::string key, label;

@@ -34,12 +34,17 @@
 namespace identune::cli {
 namespace {
 
+// "P1DI", or "order 2" for an entry without a recorded structure.
+std::string EntryName(const ModelEntry& e) {
+  return e.structure ? e.structure->Code() : fmt::format("order {}", e.order);
+}
+
 // The fitted parameters of a models.json entry as ident draws them: with the file's
 // covariance when it has one, else each parameter independently from its stddev.
 ident::FittedParameters Fitted(const ModelEntry& e, const std::string& file,
                                std::vector<std::string>* warnings) {
   ident::FittedParameters fitted;
-  fitted.order = e.order;
+  fitted.structure = e.structure.value_or(analysis::ProcessStructure{e.order, false, false});
   if (e.covariance.empty()) {
     warnings->push_back(fmt::format(
         "{}: order {} has no covariance (a models.json from an older identune, or a fit whose "
@@ -74,13 +79,25 @@ void Models(const PlantSet& plants, const TuningSettings& s, std::uint64_t seed,
     models->push_back(plants.nominal);
     return;
   }
-  // The nominal model first: the requested or selected order sets the bounds.
-  std::vector<ModelEntry> entries = plants.entries;
-  std::stable_partition(entries.begin(), entries.end(),
-                        [&](const ModelEntry& e) { return e.order == plants.nominal.order(); });
+  // The nominal model first: the requested or selected order sets the bounds. Only models
+  // of the nominal's kind take part (integrating or not, and the same input map, whose
+  // compensator is the controller's): a self-regulating and an integrating fit of one
+  // recording describe different plants, not one plant's uncertainty.
+  const auto integrating = [](const analysis::TransferFunction& g) { return g.den().back() == 0.0; };
+  std::vector<ModelEntry> entries;
+  for (const ModelEntry& e : plants.entries) {
+    if (integrating(e.model) == integrating(plants.nominal) &&
+        e.input.offset == plants.input.offset && e.input.deadzone.has_value() ==
+        plants.input.deadzone.has_value()) {
+      entries.push_back(e);
+    }
+  }
+  std::stable_partition(entries.begin(), entries.end(), [&](const ModelEntry& e) {
+    return e.model.den() == plants.nominal.den() && e.model.num() == plants.nominal.num();
+  });
   for (const ModelEntry& e : entries) {
     models->push_back(e.model);
-    names->push_back(fmt::format("order {}", e.order));
+    names->push_back(EntryName(e));
   }
   analysis::Random random(seed);
   for (const ModelEntry& e : entries) {
@@ -99,7 +116,7 @@ void Models(const PlantSet& plants, const TuningSettings& s, std::uint64_t seed,
     }
     for (std::size_t k = 0; k < draws.models.size(); ++k) {
       models->push_back(draws.models[k].ToTransferFunction());
-      names->push_back(fmt::format("order {} draw {}", e.order, k + 1));
+      names->push_back(fmt::format("{} draw {}", EntryName(e), k + 1));
     }
   }
 }
@@ -179,16 +196,21 @@ design::TuningOptions ResolveTuning(const TuningSettings& s, std::optional<doubl
   return t;
 }
 
-PlantSet PlantsOf(const ident::Comparison& comparison, int order, std::string name) {
+PlantSet PlantsOf(const ident::Comparison& comparison, std::size_t index, std::string name) {
   std::vector<ModelEntry> entries;
-  for (const ident::ModelAssessment& m : comparison.models) {
-    if (m.fit.model) entries.push_back(EntryOf(m));  // a failed fit is not in the file either
+  std::optional<std::size_t> at;
+  for (std::size_t i = 0; i < comparison.models.size(); ++i) {
+    const ident::ModelAssessment& m = comparison.models[i];
+    if (!m.fit.model) continue;  // a failed fit is not in the file either
+    if (i == index) at = entries.size();
+    entries.push_back(EntryOf(m));
   }
-  const auto nominal = std::find_if(entries.begin(), entries.end(),
-                                    [&](const ModelEntry& e) { return e.order == order; });
-  if (nominal == entries.end()) {
-    throw InvalidInput(fmt::format("{}: no model of order {}", name, order));
+  if (!at) {
+    throw InvalidInput(fmt::format("{}: the recommended {} has no model", name,
+                                   comparison.models.at(index).structure.Code()));
   }
+  const auto nominal = entries.begin() + static_cast<std::ptrdiff_t>(*at);
+  const int order = nominal->order;
   const analysis::TransferFunction g = nominal->model;
   const analysis::InputMap input = nominal->input;
   const std::optional<double> fit = NominalFit(entries, g);

@@ -37,8 +37,7 @@ json CovarianceJson(const ident::ProcessFit& fit) {
 
 // The input characteristic of the model (identity without one).
 analysis::InputMap InputOf(const ident::ModelAssessment& m) {
-  (void)m;
-  return {};
+  return m.fit.model ? m.fit.model->input() : analysis::InputMap{};
 }
 
 // "input": {"offset": u0, "deadzone": {...}}, each part present only where the model has it;
@@ -171,9 +170,7 @@ json FrequencyResponseJson(const ModelsFileContent& content) {
 
 }  // namespace
 
-analysis::ProcessStructure StructureOf(const ident::ModelAssessment& m) {
-  return {m.order, false, false};
-}
+analysis::ProcessStructure StructureOf(const ident::ModelAssessment& m) { return m.structure; }
 
 std::string ModelName(const ident::ModelAssessment& m) {
   return StructureOf(m).Code() + (InputOf(m).deadzone ? " + dead zone" : "");
@@ -199,7 +196,9 @@ ModelsFileContent ModelsContent(const FitStep& step, const std::vector<ident::Io
 }
 
 ModelEntry EntryOf(const ident::ModelAssessment& m) {
-  if (!m.fit.model) throw InvalidInput(fmt::format("order {}: the fit gave no model", m.order));
+  if (!m.fit.model) {
+    throw InvalidInput(fmt::format("{}: the fit gave no model", m.structure.Code()));
+  }
   ModelEntry entry{m.fit.model->order(), m.fit.model->ToTransferFunction(), InputOf(m)};
   entry.structure = StructureOf(m);
   auto keep = [](std::map<std::string, double>& into, const std::string& name,
@@ -245,6 +244,7 @@ std::string FormatModelsFile(const ModelsFileContent& content) {
       {"selected_model", c.selected_index},
       {"selected_key", ModelKey(c.models[c.selected_index])},
       {"selection_reason", c.reason},
+      {"selection_rule", ident::kSelectionRule},
       {"warnings", c.warnings},
   };
   if (content.first_recording != nullptr) {
