@@ -210,6 +210,7 @@ TEST_F(Cli, FitAutoAddsTheIntegratorsForAPositionRecordingAndRunTunesIt) {
   const Result r = Run("fit pos.csv --out models.json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("ramps under constant input"));
+  EXPECT_THAT(r.out, HasSubstr("recording 1: initial output"));
   const nlohmann::json m = nlohmann::json::parse(Slurp(folder_ / "models.json"));
   EXPECT_EQ(m["models"].size(), 6U);  // P1D..P3D and P0DI..P2DI
   EXPECT_EQ(m["selected_structure"], "P1DI");

@@ -42,6 +42,11 @@ std::string FormatComparison(const ident::Comparison& c, const std::vector<ident
     add("  parameters:{}\n", parameters);
     for (std::size_t e = 0; e < m.fit.experiments.size(); ++e) {
       const auto& x = m.fit.experiments[e];
+      if (m.structure.integrator) {  // starts at rest with the input at u0 (process_fit.h)
+        add("  recording {}: initial output {} (at rest, the input at u0)\n", e + 1,
+            PlusMinus(x.output_offset, x.output_offset_stddev));
+        continue;
+      }
       add("  recording {}: output offset {}, initial input level {}\n", e + 1,
           PlusMinus(x.output_offset, x.output_offset_stddev),
           x.initial == ident::InitialCondition::kEstimate
