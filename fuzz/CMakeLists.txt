@@ -16,6 +16,7 @@ add_library(identune_fuzz_readers STATIC
   ${PROJECT_SOURCE_DIR}/analysis/src/input_map.cpp
   ${PROJECT_SOURCE_DIR}/analysis/src/process_structure.cpp
   ${PROJECT_SOURCE_DIR}/design/src/refined_pid.cpp
+  ${PROJECT_SOURCE_DIR}/design/src/input_compensator.cpp
   ${PROJECT_SOURCE_DIR}/design/src/mechanism.cpp
   ${PROJECT_SOURCE_DIR}/design/src/synthesis_options.cpp
   ${PROJECT_SOURCE_DIR}/cli/src/atomic_file.cpp
