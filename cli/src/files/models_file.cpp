@@ -87,8 +87,8 @@ json ModelJson(const ident::ModelAssessment& m, const std::vector<std::string>& 
     delay_s = FiniteOrNull(g.delay_s());
   }
   return {
-      {"order", StructureOf(m).order()},
-      {"structure", StructureOf(m).Code()},
+      {"order", m.structure.order()},
+      {"structure", m.structure.Code()},
       {"input", m.fit.model ? InputJson(InputOf(m)) : json(nullptr)},
       {"num", num},
       {"den", den},
@@ -170,16 +170,15 @@ json FrequencyResponseJson(const ModelsFileContent& content) {
 
 }  // namespace
 
-analysis::ProcessStructure StructureOf(const ident::ModelAssessment& m) { return m.structure; }
-
 std::string ModelName(const ident::ModelAssessment& m) {
-  return StructureOf(m).Code() + (InputOf(m).deadzone ? " + dead zone" : "");
+  return m.structure.Code() + (InputOf(m).deadzone ? " + dead zone" : "");
 }
 
 std::string ModelKey(const ident::ModelAssessment& m) {
-  const analysis::ProcessStructure s = StructureOf(m);
-  const bool all_pole_linear = !s.zero && !s.integrator && !InputOf(m).deadzone;
-  return all_pole_linear ? std::to_string(s.order()) : s.Code() + (InputOf(m).deadzone ? "+DZ" : "");
+  const analysis::ProcessStructure& s = m.structure;
+  const bool deadzone = InputOf(m).deadzone.has_value();
+  if (!s.zero && !s.integrator && !deadzone) return std::to_string(s.order());
+  return s.Code() + (deadzone ? "+DZ" : "");
 }
 
 ModelsFileContent ModelsContent(const FitStep& step, const std::vector<ident::IoData>& data,
@@ -200,7 +199,7 @@ ModelEntry EntryOf(const ident::ModelAssessment& m) {
     throw InvalidInput(fmt::format("{}: the fit gave no model", m.structure.Code()));
   }
   ModelEntry entry{m.fit.model->order(), m.fit.model->ToTransferFunction(), InputOf(m)};
-  entry.structure = StructureOf(m);
+  entry.structure = m.structure;
   auto keep = [](std::map<std::string, double>& into, const std::string& name,
                  const std::optional<double>& v) {
     if (v && std::isfinite(*v)) into[name] = *v;
@@ -239,8 +238,8 @@ std::string FormatModelsFile(const ModelsFileContent& content) {
         {"estimation_samples", c.estimation_samples},
         {"validation_samples", c.validation_samples}}},
       {"models", models},
-      {"selected_order", StructureOf(c.models[c.selected_index]).order()},
-      {"selected_structure", StructureOf(c.models[c.selected_index]).Code()},
+      {"selected_order", c.models[c.selected_index].structure.order()},
+      {"selected_structure", c.models[c.selected_index].structure.Code()},
       {"selected_model", c.selected_index},
       {"selected_key", ModelKey(c.models[c.selected_index])},
       {"selection_reason", c.reason},

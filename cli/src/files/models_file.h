@@ -45,9 +45,6 @@ ModelsFileContent ModelsContent(const FitStep& step, const std::vector<ident::Io
 /// The JSON text (pretty-printed, ending in a newline); never contains NaN or Inf.
 std::string FormatModelsFile(const ModelsFileContent& content);
 
-/// The structure an assessment fitted.
-analysis::ProcessStructure StructureOf(const ident::ModelAssessment& m);
-
 /// How the output names a model: its code, "P1D + dead zone" behind one.
 std::string ModelName(const ident::ModelAssessment& m);
 
