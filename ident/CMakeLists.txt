@@ -10,6 +10,8 @@ identune_add_library(ident
     src/information_criteria.cpp
     src/spectral_analysis.cpp
     src/process_fit.cpp
+    src/process_fit_deadzone.cpp
+    src/fit_structure.cpp
     src/model_comparison.cpp
     src/selection_rule.cpp
     src/model_draws.cpp

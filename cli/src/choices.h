@@ -38,6 +38,14 @@ inline const ChoiceTable<ident::InitialCondition> kInitialConditions = {
     {"steady", ident::InitialCondition::kSteady},
     {"rest", ident::InitialCondition::kRest}};
 
+/// fit --deadzone: auto adds a dead zone to the candidates when the data show one.
+enum class DeadZoneChoice { kAuto, kNone, kSymmetric, kAsymmetric };
+inline const ChoiceTable<DeadZoneChoice> kDeadZoneChoices = {
+    {"auto", DeadZoneChoice::kAuto},
+    {"none", DeadZoneChoice::kNone},
+    {"symmetric", DeadZoneChoice::kSymmetric},
+    {"asymmetric", DeadZoneChoice::kAsymmetric}};
+
 /// The text of `value` in `table` (every enum value has one: the tables are complete).
 template <typename E>
 const std::string& NameOf(const ChoiceTable<E>& table, E value) {

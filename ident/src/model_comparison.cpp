@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <optional>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -43,6 +44,13 @@ std::vector<std::size_t> Sizes(const std::vector<IoData>& experiments) {
   return sizes;
 }
 
+// An input u with map(u) = v (a non-integrating model's map: a dead zone or the identity):
+// beyond the zone on v's side, 0 for v = 0.
+double LevelFor(const analysis::InputMap& map, double v) {
+  if (!map.deadzone || v == 0.0) return map.offset + v;
+  return map.offset + v + (v > 0.0 ? map.deadzone->upper : map.deadzone->lower);
+}
+
 // Offset and initial level of a validation experiment with the dynamics of `fit` fixed.
 // Both enter linearly, so two simulations and a 2x2 least-squares solve find them.
 // An integrating model starts at rest (pre-record input u0): its offset alone is fitted.
@@ -60,10 +68,11 @@ ExperimentFit FitStart(const ProcessFit& fit, const IoData& data) {
     start.output_offset = sum / static_cast<double>(data.size());
     return start;
   }
-  // y = G u_record (from rest) + level * s(k) + offset, s = response to the pre-record
-  // level alone, which is linear in (level, offset).
+  // y = G u_record (from rest) + v_pre * s(k) + offset, s = response to the pre-record
+  // level alone (v_pre = 1), which is linear in (v_pre, offset). Behind a dead zone the
+  // level is the input that gives v_pre (LevelFor).
   const std::vector<double> from_rest = SimulateFit(probe, 0, data);
-  probe.experiments[0].initial_input_level = 1.0;
+  probe.experiments[0].initial_input_level = LevelFor(fit.model->input(), 1.0);
   const std::vector<double> with_level = SimulateFit(probe, 0, data);
   double s_s = 0, s_1 = 0, one = 0, s_r = 0, r_1 = 0;
   for (std::size_t k = 0; k < data.size(); ++k) {
@@ -78,7 +87,7 @@ ExperimentFit FitStart(const ProcessFit& fit, const IoData& data) {
   const double det = s_s * one - s_1 * s_1;
   ExperimentFit start;
   if (std::abs(det) > 1e-12 * s_s * one) {
-    start.initial_input_level = (one * s_r - s_1 * r_1) / det;
+    start.initial_input_level = LevelFor(fit.model->input(), (one * s_r - s_1 * r_1) / det);
     start.output_offset = (s_s * r_1 - s_1 * s_r) / det;
   } else {
     start.output_offset = r_1 / one;
@@ -87,6 +96,10 @@ ExperimentFit FitStart(const ProcessFit& fit, const IoData& data) {
 }
 
 }  // namespace
+
+std::string CandidateLabel(const ModelAssessment& m) {
+  return m.deadzone == DeadZoneFit::kNone ? m.structure.Code() : m.structure.Code() + "+DZ";
+}
 
 const char* const kSelectionRule =
     "The recommended model is the simplest candidate (fewest free parameters: dynamics, "
@@ -115,6 +128,17 @@ bool ComparisonOptions::IsValid(std::string* why) const {
             structures[i].Code(), structures[j].Code()));
       }
     }
+  }
+  if (deadzones.empty()) return fail("ComparisonOptions::deadzones is empty: nothing to fit");
+  for (std::size_t i = 0; i < deadzones.size(); ++i) {
+    for (std::size_t j = 0; j < i; ++j) {
+      if (deadzones[i] == deadzones[j]) {
+        return fail("ComparisonOptions::deadzones lists a form twice");
+      }
+    }
+  }
+  if (fit.deadzone != DeadZoneFit::kNone) {
+    return fail("ComparisonOptions::fit.deadzone is set per fit from ::deadzones: leave it kNone");
   }
   if (!(validation_fraction >= 0.0 && validation_fraction <= 0.9)) {
     return fail(fmt::format("validation fraction {} is not in [0, 0.9]", validation_fraction));
@@ -148,22 +172,51 @@ Comparison FitAndCompare(const std::vector<IoData>& experiments, const Compariso
     for (const IoData& d : validation) comparison.validation_samples += d.size();
   }
 
-  comparison.models.reserve(options.structures.size());
-  for (const analysis::ProcessStructure& structure : options.structures) {
+  // Every structure's linear fit, the seed of the structures above it and of its own
+  // dead-zone fits; listed when options.deadzones holds kNone. Capacity reserved: the
+  // seeds' addresses stay valid.
+  std::vector<ProcessFit> linear;
+  linear.reserve(options.structures.size());
+  std::vector<ModelAssessment> candidates;
+  for (std::size_t s = 0; s < options.structures.size(); ++s) {
+    const analysis::ProcessStructure& structure = options.structures[s];
     ProcessFitOptions fit_options = options.fit;
     fit_options.structure = structure;
     FitRequest request;
     request.estimation_samples = held_out ? std::optional<std::size_t>(head) : std::nullopt;
     // The fit of this structure's seed, when it came earlier and converged.
-    for (const ModelAssessment& earlier : comparison.models) {
-      if (earlier.structure == structure.Seed() && earlier.fit.model &&
-          earlier.fit.termination == FitTermination::kConvergence) {
-        request.seed = &earlier.fit;  // stable: capacity reserved above
+    for (std::size_t earlier = 0; earlier < s; ++earlier) {
+      if (options.structures[earlier] == structure.Seed() && linear[earlier].model &&
+          linear[earlier].termination == FitTermination::kConvergence) {
+        request.seed = &linear[earlier];
       }
     }
-    ModelAssessment assessment;
-    assessment.structure = structure;
-    assessment.fit = FitProcessModel(experiments, fit_options, request);
+    linear.push_back(FitProcessModel(experiments, fit_options, request));
+    for (const DeadZoneFit form : options.deadzones) {
+      ModelAssessment assessment;
+      assessment.structure = structure;
+      assessment.deadzone = form;
+      if (form == DeadZoneFit::kNone) {
+        assessment.fit = linear.back();
+      } else if (structure.integrator) {
+        continue;  // integrating structures are fitted linear only
+      } else {
+        ProcessFitOptions zone_options = fit_options;
+        zone_options.deadzone = form;
+        FitRequest from_linear = request;
+        from_linear.seed = linear.back().model ? &linear.back() : nullptr;
+        assessment.fit = FitProcessModel(experiments, zone_options, from_linear);
+      }
+      candidates.push_back(std::move(assessment));
+    }
+  }
+  if (candidates.empty()) {
+    throw InvalidInput(
+        "no candidate to fit: the structures are all integrating, and integrating structures "
+        "are fitted without a dead zone");
+  }
+  comparison.models.reserve(candidates.size());
+  for (ModelAssessment& assessment : candidates) {
     const ProcessFit& fit = assessment.fit;
     if (!fit.model) {
       // Nothing to score: the assessment says so with its fit's termination.
@@ -216,7 +269,7 @@ Comparison FitAndCompare(const std::vector<IoData>& experiments, const Compariso
   const auto& models = comparison.models;
   std::vector<std::string> labels;
   labels.reserve(models.size());
-  for (const ModelAssessment& m : models) labels.push_back(m.structure.Code());
+  for (const ModelAssessment& m : models) labels.push_back(CandidateLabel(m));
   const Selection selection = SelectModel(models, labels, comparison.validation_samples);
   if (!selection.index) {
     comparison.selected_index = 0;
@@ -242,7 +295,7 @@ Comparison FitAndCompare(const std::vector<IoData>& experiments, const Compariso
             fmt::format("{} has a pole at {:.3g} rad/s, beyond the Nyquist frequency {:.3g} "
                         "rad/s: the data "
                         "do not support that structure",
-                        m.structure.Code(), std::abs(pole), nyquist));
+                        CandidateLabel(m), std::abs(pole), nyquist));
         break;
       }
     }

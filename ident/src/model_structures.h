@@ -94,9 +94,9 @@ constexpr double Binomial(int n, int k) {
 /// The canonical state of the monic a1..aN through the ZOH `zoh`, from the steady state of
 /// the pre-record input `level` (the delay line holds it too): output(k, x[k]) for
 /// k < count, then x[k+1] from the delayed input. Shared by the all-pole and zero structures.
-template <typename T, int N, typename Output>
+template <typename T, int N, typename Input, typename Output>
 void SimulateCanonical(const analysis::AllPoleZoh<T, N>& zoh, const std::array<T, N>& a,
-                       const T& level, const double* u, std::size_t count, Output&& output) {
+                       const T& level, Input u, std::size_t count, Output&& output) {
   std::array<T, N> x{};
   for (int i = 0; i < N; ++i) x[i] = static_cast<T>(0.0);
   x[N - 1] = level / a[N - 1];  // continuous steady state of the canonical form
@@ -105,9 +105,10 @@ void SimulateCanonical(const analysis::AllPoleZoh<T, N>& zoh, const std::array<T
   for (std::size_t k = 0; k < count; ++k) {
     output(k, x);
     const auto j_old = static_cast<std::ptrdiff_t>(k) - d - 1;
-    // Recorded inputs are plain numbers: multiplying by a double is cheaper than by a
-    // dual number, and this is the innermost loop of every fit. Before the record the
-    // input is the estimated level (a dual number).
+    // Recorded inputs are plain numbers (Input = const double*): multiplying by a double
+    // is cheaper than by a dual number, and this is the innermost loop of every fit. Before
+    // the record the input is the estimated level (a dual number). Behind a dead zone the
+    // input is a DeadZoneInput, whose samples are dual numbers.
     if (j_old >= 0) {
       analysis::AdvanceState(N, zoh.phi.data(), zoh.gamma_a.data(), zoh.gamma_b.data(), x.data(),
                              u[j_old], u[j_old + 1], next.data());
@@ -138,6 +139,7 @@ struct AllPoleLag {
   static constexpr bool kIntegrating = false;
   static constexpr bool kZero = false;
   static constexpr bool kBiproper = false;
+  static constexpr bool kDeadZone = false;
   // The raw dynamics block [K, p1..pN, theta / Ts].
   static constexpr int kGain = 0;           ///< static gain K, in every order
   static constexpr int kFirstPole = 1;      ///< p1..pN at kFirstPole + i
@@ -146,8 +148,8 @@ struct AllPoleLag {
 
   /// y_model[k] = b0 x_N[k] + offset for k < count, `sink(k, y_model)`, the state starting
   /// at the steady state of the pre-record input `level` (the delay line holds it too).
-  template <typename T, typename Sink>
-  static void Simulate(const T* dynamics, const T& level, const T& offset, const double* u,
+  template <typename T, typename Input, typename Sink>
+  static void Simulate(const T* dynamics, const T& level, const T& offset, Input u,
                        std::size_t count, double Ts, Sink&& sink) {
     const std::array<T, N> a = Lag::template Denominator<T>(dynamics + kFirstPole);
     const T b0 = dynamics[kGain] * a[N - 1];
@@ -156,6 +158,18 @@ struct AllPoleLag {
     SimulateCanonical<T, N>(zoh, a, level, u, count, [&](std::size_t k, const std::array<T, N>& x) {
       sink(k, b0 * x[N - 1] + offset);
     });
+  }
+
+  /// The raw vector of a model of this structure (the inverse of Lag::Model).
+  static std::vector<double> RawOf(const analysis::ProcessModel& model, double Ts) {
+    std::array<double, N> a{};
+    for (int i = 0; i < N; ++i) a[i] = model.den()[static_cast<std::size_t>(i) + 1];
+    const std::array<double, N> internal = Lag::InternalFromDenominator(a);
+    std::vector<double> dynamics(kSize);
+    dynamics[kGain] = *model.StaticGain();
+    std::copy(internal.begin(), internal.end(), dynamics.begin() + kFirstPole);
+    dynamics[kDelaySamples] = model.theta() / Ts;
+    return dynamics;
   }
 
   /// Raw starts from a fitted model of order N - 1: an extra pole five times faster than
@@ -373,6 +387,7 @@ struct WithZero {
   static constexpr bool kIntegrating = false;
   static constexpr bool kZero = true;
   static constexpr bool kBiproper = N == 1;  ///< a direct (delayed) feedthrough
+  static constexpr bool kDeadZone = false;
   using Lower = Lag;
   static constexpr int kGain = 0;
   static constexpr int kFirstPole = 1;
@@ -390,8 +405,8 @@ struct WithZero {
     return names;
   }();
 
-  template <typename T, typename Sink>
-  static void Simulate(const T* dynamics, const T& level, const T& offset, const double* u,
+  template <typename T, typename Input, typename Sink>
+  static void Simulate(const T* dynamics, const T& level, const T& offset, Input u,
                        std::size_t count, double Ts, Sink&& sink) {
     const std::array<T, N> a = Lag::template Denominator<T>(dynamics + kFirstPole);
     const T b0 = dynamics[kGain] * a[N - 1];
@@ -459,6 +474,13 @@ struct WithZero {
     return starts;
   }
   static std::vector<Bound> Bounds(double w_max) { return Lag::Bounds(w_max); }
+  /// The raw vector of a model of this structure (num {b1, b0}, Tz = b1 / b0).
+  static std::vector<double> RawOf(const analysis::ProcessModel& model, double Ts) {
+    std::vector<double> dynamics = Lag::RawOf(model, Ts);
+    const std::vector<double>& num = model.num();
+    dynamics.push_back(num.size() == 2 ? num[0] / num[1] : 0.0);
+    return dynamics;
+  }
   static analysis::ProcessModel Model(const double* dynamics, double Ts) {
     const analysis::ProcessModel lag = Lag::Model(dynamics, Ts);
     const double Tz = dynamics[kZeroTime];
@@ -550,6 +572,7 @@ struct Integrating {
   static constexpr bool kIntegrating = true;
   static constexpr bool kZero = false;
   static constexpr bool kBiproper = false;
+  static constexpr bool kDeadZone = false;
   static constexpr int kGain = 0;
   static constexpr int kFirstPole = 1;
   static constexpr int kDelaySamples = N + 1;
@@ -718,6 +741,126 @@ struct Integrating {
 using IntegratorOnly = Integrating<0, void>;
 using FirstOrderIntegrator = Integrating<1, FirstOrderLag>;
 using SecondOrderIntegrator = Integrating<2, SecondOrderLag>;
+
+/// The recorded input seen through the dead zone dz(u; lower, upper) (input_map.h), sample
+/// by sample: the input a structure's Simulate reads behind WithDeadZone. Its samples are
+/// of the thresholds' type (dual numbers in the fit), computed when read, so no array of
+/// them is ever stored.
+template <typename T>
+struct DeadZoneInput {
+  const double* u;
+  T lower;
+  T upper;
+  T operator[](std::ptrdiff_t j) const {
+    return analysis::ApplyDeadZone(static_cast<T>(u[j]), lower, upper);
+  }
+};
+
+/// The linear structure S behind an input dead zone (a Hammerstein model): S driven by
+/// v = dz(u) of input_map.h, zero for c_lo <= u <= c_hi. Raw: S's block, then [c_hi]
+/// (Symmetric: c_lo = -c_hi) or [c_lo, c_hi]. Reported: S's parameters, then c_lo, c_hi
+/// (both also for Symmetric, their covariance then singular: c_lo = -c_hi exactly).
+///
+/// The dead zone is exact in the cost (no smooth surrogate): the simulated output is
+/// continuous in c_lo, c_hi and smooth between the recorded input values, so a threshold
+/// lying between two recorded levels (a staircase) or between samples (noise, APRBS) has
+/// exact derivatives; where a threshold crosses a recorded value the derivative changes,
+/// and Ceres' trust region steps across that kink like any other curvature change. At a
+/// sample exactly on a threshold the derivative is taken from inside the zone (zero).
+/// A threshold is seen only through the samples beyond it: process_fit.cpp bounds c_lo to
+/// [min(u), 0] and c_hi to [0, max(u)] and assumes the symmetric zone when the data never
+/// reach one side. Integrating structures take no dead zone here (their input offset u0
+/// would need the zone's centre besides it).
+template <typename S, bool Symmetric>
+struct WithDeadZone : S {
+  static_assert(!S::kIntegrating, "a dead zone on an integrating structure is not fitted");
+  using Lower = S;  ///< the seed is a fit of S itself (without the dead zone)
+  static constexpr bool kDeadZone = true;
+  static constexpr bool kSymmetric = Symmetric;
+  static constexpr int kUpper = S::kSize;                      ///< c_hi
+  static constexpr int kLower = Symmetric ? -1 : S::kSize + 1;  ///< c_lo (asymmetric only)
+  static constexpr int kSize = S::kSize + (Symmetric ? 1 : 2);
+  static constexpr std::size_t kLinearNames = S::kNames.size();
+  static constexpr std::array<std::string_view, kLinearNames + 2> kNames = [] {
+    std::array<std::string_view, kLinearNames + 2> names{};
+    for (std::size_t i = 0; i < kLinearNames; ++i) names[i] = S::kNames[i];
+    names[kLinearNames] = "c_lo";
+    names[kLinearNames + 1] = "c_hi";
+    return names;
+  }();
+
+  template <typename T>
+  static T LowerThreshold(const T* dynamics) {
+    if constexpr (Symmetric) {
+      return -dynamics[kUpper];
+    } else {
+      return dynamics[kLower];
+    }
+  }
+
+  template <typename T, typename Sink>
+  static void Simulate(const T* dynamics, const T& level, const T& offset, const double* u,
+                       std::size_t count, double Ts, Sink&& sink) {
+    const DeadZoneInput<T> v{u, LowerThreshold(dynamics), dynamics[kUpper]};
+    S::Simulate(dynamics, analysis::ApplyDeadZone(level, v.lower, v.upper), offset, v, count,
+                Ts, sink);
+  }
+
+  /// The raw vector of the linear fit of S with the thresholds `lower`, `upper` (for
+  /// Symmetric, upper alone is kept).
+  static std::vector<double> RawOf(const analysis::ProcessModel& linear, double Ts,
+                                   double lower, double upper) {
+    std::vector<double> dynamics = S::RawOf(linear, Ts);
+    dynamics.resize(kSize);
+    dynamics[kUpper] = upper;
+    if constexpr (!Symmetric) dynamics[kLower] = lower;
+    return dynamics;
+  }
+  /// One start: the linear fit with a zone of zero width (process_fit.cpp sets the
+  /// thresholds from a grid over the input range, and the gain by least squares).
+  static std::vector<std::vector<double>> StartsFrom(const analysis::ProcessModel& linear,
+                                                     double Ts) {
+    return {RawOf(linear, Ts, 0.0, 0.0)};
+  }
+  /// c_lo in [min(u_min, 0), 0] and c_hi in [0, max(u_max, 0)] (Symmetric: c_hi up to the
+  /// larger of u_max and -u_min).
+  static std::vector<Bound> InputBounds(double u_min, double u_max) {
+    if constexpr (Symmetric) {
+      return {{kUpper, 0.0, std::max({u_max, -u_min, 0.0})}};
+    } else {
+      return {{kUpper, 0.0, std::max(u_max, 0.0)}, {kLower, std::min(u_min, 0.0), 0.0}};
+    }
+  }
+  static analysis::ProcessModel Model(const double* dynamics, double Ts) {
+    return S::Model(dynamics, Ts).WithInput(
+        analysis::InputMap{0.0, analysis::DeadZone{LowerThreshold(dynamics), dynamics[kUpper]}});
+  }
+  static Reported Report(const double* dynamics, double Ts) {
+    const Reported linear = S::Report(dynamics, Ts);
+    Reported r{linear.values, Eigen::MatrixXd::Zero(kNames.size(), kSize)};
+    r.values.push_back(LowerThreshold(dynamics));
+    r.values.push_back(dynamics[kUpper]);
+    r.jacobian.topLeftCorner(linear.jacobian.rows(), linear.jacobian.cols()) = linear.jacobian;
+    const auto lo = static_cast<Eigen::Index>(kLinearNames);
+    if constexpr (Symmetric) {
+      r.jacobian(lo, kUpper) = -1.0;
+    } else {
+      r.jacobian(lo, kLower) = 1.0;
+    }
+    r.jacobian(lo + 1, kUpper) = 1.0;
+    return r;
+  }
+  static std::optional<analysis::ProcessModel> FromReported(
+      std::span<const double, kLinearNames + 2> v) {
+    const auto model = S::FromReported(v.template first<kLinearNames>());
+    const double lower = v[kLinearNames], upper = v[kLinearNames + 1];
+    if (!model || !(std::isfinite(lower) && std::isfinite(upper) && lower <= 0.0 &&
+                    upper >= 0.0)) {
+      return std::nullopt;
+    }
+    return model->WithInput(analysis::InputMap{0.0, analysis::DeadZone{lower, upper}});
+  }
+};
 
 /// Every structure the fit knows. A new structure: define it above and append it here.
 using Registry = std::tuple<FirstOrderLag, SecondOrderLag, ThirdOrderLag, FirstOrderZero,

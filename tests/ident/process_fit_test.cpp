@@ -6,6 +6,7 @@
 #include <Eigen/Dense>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -524,6 +525,112 @@ TEST(FitProcessModel, RefusesAStructureThatIsNotOneOfTheNine) {
   options.structure = {1, true, true};  // a zero and an integrator together
   EXPECT_FALSE(options.IsValid(&why));
   EXPECT_THAT(why, HasSubstr("P1DZI is not a process-model structure"));
+}
+
+// ---------------------------------------------------------------------------------------
+// Dead zones (a Hammerstein model): a geared motor that does not move for |u| below about
+// 2 V, speed in RPM at 10 ms, a staircase of random levels in [-9, 9] V held 1.5 s. The
+// data come from analysis::Simulate of the linear part on dz(u) (RecordMapped); the
+// reference values are the generating ones.
+
+constexpr double kMotorK = 100.0, kMotorTau = 0.3, kMotorTheta = 0.03;  // RPM/V, s, s
+
+IoData MotorRecording(const analysis::DeadZone& zone, std::uint64_t seed, double low = -9.0,
+                      double high = 9.0) {
+  const TransferFunction g({kMotorK / kMotorTau}, {1.0, 1.0 / kMotorTau}, kMotorTheta);
+  return testing::RecordMapped(g, {0.0, zone}, 0.01, 150.0, 5.0, seed, 0.0, 1.5, low, high);
+}
+
+TEST(FitProcessModel, RecoversASymmetricDeadZoneWithTheMotorsDynamics) {
+  const IoData data = MotorRecording({-2.0, 2.0}, 31);
+  ProcessFitOptions options;
+  options.structure = {1, false, false};
+  options.deadzone = DeadZoneFit::kSymmetric;
+  const ProcessFit fit = FitProcessModel({data}, options);
+  ASSERT_EQ(fit.termination, FitTermination::kConvergence) << fit.BriefReport();
+  ASSERT_TRUE(fit.model->input().deadzone.has_value());
+  ExpectRecovered(fit, "K", kMotorK, 0.02 * kMotorK);
+  ExpectRecovered(fit, "tau", kMotorTau, 0.05 * kMotorTau);
+  ExpectRecovered(fit, "delay_s", kMotorTheta, 0.005);
+  ExpectRecovered(fit, "c_hi", 2.0, 0.05);
+  EXPECT_DOUBLE_EQ(Named(fit, "c_lo").value, -Named(fit, "c_hi").value);
+  EXPECT_DOUBLE_EQ(fit.model->input().deadzone->upper, Named(fit, "c_hi").value);
+  EXPECT_FALSE(fit.model->input().deadzone->assumed_symmetric);  // both sides seen
+  ASSERT_EQ(fit.covariance.size(), 5u);  // K, tau, delay_s, c_lo, c_hi
+  EXPECT_NEAR(fit.covariance[3][4], -fit.covariance[4][4], 1e-12);  // c_lo = -c_hi
+  EXPECT_THAT(fit.deadzone_note, HasSubstr("symmetric as asked"));
+  // SimulateFit runs the recorded input through the zone: its residual is the noise (sd 5).
+  const std::vector<double> y = SimulateFit(fit, 0, data);
+  double ssr = 0.0;
+  for (std::size_t k = 0; k < y.size(); ++k) ssr += (y[k] - data.y()[k]) * (y[k] - data.y()[k]);
+  EXPECT_NEAR(std::sqrt(ssr / static_cast<double>(y.size())), 5.0, 0.25);
+}
+
+TEST(FitProcessModel, RecoversAnAsymmetricDeadZoneAndBothThresholds) {
+  const IoData data = MotorRecording({-1.4, 2.6}, 32);
+  ProcessFitOptions options;
+  options.structure = {1, false, false};
+  options.deadzone = DeadZoneFit::kAsymmetric;
+  const ProcessFit fit = FitProcessModel({data}, options);
+  ASSERT_EQ(fit.termination, FitTermination::kConvergence) << fit.BriefReport();
+  ExpectRecovered(fit, "K", kMotorK, 0.02 * kMotorK);
+  ExpectRecovered(fit, "tau", kMotorTau, 0.05 * kMotorTau);
+  ExpectRecovered(fit, "delay_s", kMotorTheta, 0.005);
+  ExpectRecovered(fit, "c_lo", -1.4, 0.05);
+  ExpectRecovered(fit, "c_hi", 2.6, 0.05);
+  EXPECT_FALSE(fit.model->input().deadzone->assumed_symmetric);
+  EXPECT_THAT(fit.deadzone_note, HasSubstr("samples below it"));
+}
+
+TEST(FitProcessModel, ADeadZoneBehindASecondOrderLagIsRecovered) {
+  const TransferFunction g({400.0}, {1.0, 14.0, 40.0}, 0.02);  // K 10, poles 4 and 10 rad/s
+  const IoData data =
+      testing::RecordMapped(g, {0.0, analysis::DeadZone{-1.0, 1.5}}, 0.01, 150.0, 0.5, 33, 0.0,
+                            1.5, -9.0, 9.0);
+  ProcessFitOptions options;
+  options.structure = {2, false, false};
+  options.deadzone = DeadZoneFit::kAsymmetric;
+  const ProcessFit fit = FitProcessModel({data}, options);
+  ASSERT_EQ(fit.termination, FitTermination::kConvergence) << fit.BriefReport();
+  ExpectRecovered(fit, "b0", 400.0, 0.03 * 400.0);
+  ExpectRecovered(fit, "a0", 40.0, 0.03 * 40.0);
+  ExpectRecovered(fit, "c_lo", -1.0, 0.05);
+  ExpectRecovered(fit, "c_hi", 1.5, 0.05);
+}
+
+TEST(FitProcessModel, AOneSidedRecordGetsASymmetricZoneAndSaysSo) {
+  // Only positive inputs: the lower threshold is never seen.
+  const IoData data = MotorRecording({-2.0, 2.0}, 34, 0.0, 9.0);
+  ProcessFitOptions options;
+  options.structure = {1, false, false};
+  options.deadzone = DeadZoneFit::kAsymmetric;
+  const ProcessFit fit = FitProcessModel({data}, options);
+  ASSERT_EQ(fit.termination, FitTermination::kConvergence) << fit.BriefReport();
+  ASSERT_TRUE(fit.model->input().deadzone.has_value());
+  const analysis::DeadZone& zone = *fit.model->input().deadzone;
+  EXPECT_TRUE(zone.assumed_symmetric);
+  EXPECT_DOUBLE_EQ(zone.lower, -zone.upper);
+  ExpectRecovered(fit, "c_hi", 2.0, 0.05);
+  ExpectRecovered(fit, "K", kMotorK, 0.02 * kMotorK);
+  EXPECT_THAT(fit.deadzone_note, HasSubstr("never goes below 0"));
+  EXPECT_THAT(fit.deadzone_note, HasSubstr("assumed symmetric (c_lo = -c_hi)"));
+}
+
+TEST(FitProcessModel, RefusesADeadZoneOnAnIntegratorAndALinearSeedOfAnotherStructure) {
+  ProcessFitOptions options;
+  options.structure = kP1DI;
+  options.deadzone = DeadZoneFit::kSymmetric;
+  std::string why;
+  EXPECT_FALSE(options.IsValid(&why));
+  EXPECT_THAT(why, HasSubstr("the integrating structure P1DI is fitted without a dead zone"));
+  const IoData data = MotorRecording({-2.0, 2.0}, 35);
+  ProcessFitOptions p2d;
+  p2d.structure = {2, false, false};
+  const ProcessFit seed = FitProcessModel({data}, p2d);
+  options.structure = {1, false, false};
+  EXPECT_THAT([&] { FitProcessModel({data}, options, {std::nullopt, &seed}); },
+              ThrowsMessage<InvalidInput>(
+                  HasSubstr("P1D behind a dead zone starts from a linear P1D fit, not from a P2D")));
 }
 
 }  // namespace

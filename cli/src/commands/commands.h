@@ -96,6 +96,9 @@ struct StructureSettings {
   /// --orders: the shorthand P{N}D for each N (as before structures existed); given, it
   /// replaces --structures.
   std::vector<int> orders;
+  /// --deadzone: auto (a dead zone on the candidates when the data show one), none,
+  /// symmetric or asymmetric (every non-integrating candidate behind a dead zone).
+  DeadZoneChoice deadzone = DeadZoneChoice::kAuto;
 };
 
 /// --structures LIST|auto and --orders N,...; the help states what auto fits.
@@ -106,6 +109,12 @@ void AddStructureOptions(CLI::App& command, StructureSettings& settings);
 /// integrating. Duplicates are fitted once.
 std::vector<analysis::ProcessStructure> ResolveStructures(const StructureSettings& settings,
                                                           bool looks_integrating);
+
+/// The dead-zone forms to fit (ComparisonOptions::deadzones): none {kNone}; symmetric
+/// {kSymmetric}; asymmetric {kAsymmetric} (symmetric where the data reach one side only);
+/// auto {kNone, kAsymmetric} when the data show a dead zone, else {kNone}.
+std::vector<ident::DeadZoneFit> ResolveDeadZones(const StructureSettings& settings,
+                                                 bool shows_dead_zone);
 
 /// --frf-segment L: the Welch segment length of the empirical frequency response [samples],
 /// 0 (default) for the resolution rule; the help states the rule.

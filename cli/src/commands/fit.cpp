@@ -36,18 +36,20 @@ FitStep FitRecordings(const std::vector<ident::IoData>& data,
                       const std::vector<std::string>& files, ident::ComparisonOptions options,
                       const StructureSettings& structures, int frf_segment_samples) {
   FitStep step;
-  bool integrating = false;
+  bool integrating = false, dead_zone = false;
   for (std::size_t i = 0; i < data.size(); ++i) {
     try {
       const ident::DataSummary summary = ident::Summarize(data[i]);
       ident::ThrowIfUnidentifiable(summary);
       integrating = integrating || summary.features.integrating.shown;
+      dead_zone = dead_zone || summary.features.dead_zone.shown;
     } catch (const InvalidInput& e) {
       throw InvalidInput(
           fmt::format("{}: {}", i < files.size() ? files[i] : "recording", e.what()));
     }
   }
   options.structures = ResolveStructures(structures, integrating);
+  options.deadzones = ResolveDeadZones(structures, dead_zone);
   try {
     step.comparison = ident::FitAndCompare(data, options, validation);
   } catch (const InvalidInput& e) {

@@ -127,6 +127,28 @@ void AddStructureOptions(CLI::App& command, StructureSettings& settings) {
       ->delimiter(',')
       ->check(CLI::Range(1, 3))
       ->excludes(structures);
+  AddChoice(command, "--deadzone", settings.deadzone, kDeadZoneChoices,
+            "Input dead zone (static friction: no motion for c_lo <= u <= c_hi) in front of the "
+            "non-integrating candidates: auto fits each candidate with and without one when "
+            "the data show one (held levels at which the output does not move, while it "
+            "moves at others); symmetric: c_lo = -c_hi; asymmetric: both estimated, "
+            "symmetric assumed (and said) where the data reach one side only; none");
+}
+
+std::vector<ident::DeadZoneFit> ResolveDeadZones(const StructureSettings& settings,
+                                                 bool shows_dead_zone) {
+  switch (settings.deadzone) {
+    case DeadZoneChoice::kNone:
+      return {ident::DeadZoneFit::kNone};
+    case DeadZoneChoice::kSymmetric:
+      return {ident::DeadZoneFit::kSymmetric};
+    case DeadZoneChoice::kAsymmetric:
+      return {ident::DeadZoneFit::kAsymmetric};
+    case DeadZoneChoice::kAuto:
+      break;
+  }
+  if (shows_dead_zone) return {ident::DeadZoneFit::kNone, ident::DeadZoneFit::kAsymmetric};
+  return {ident::DeadZoneFit::kNone};
 }
 
 std::vector<analysis::ProcessStructure> ResolveStructures(const StructureSettings& settings,

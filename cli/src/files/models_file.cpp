@@ -40,6 +40,11 @@ analysis::InputMap InputOf(const ident::ModelAssessment& m) {
   return m.fit.model ? m.fit.model->input() : analysis::InputMap{};
 }
 
+// Fitted (or asked to be fitted, when the fit failed) behind a dead zone.
+bool HasDeadZone(const ident::ModelAssessment& m) {
+  return m.deadzone != ident::DeadZoneFit::kNone || InputOf(m).deadzone.has_value();
+}
+
 // "input": {"offset": u0, "deadzone": {...}}, each part present only where the model has it;
 // null for a linear model (model_file.h reads it back).
 json InputJson(const analysis::InputMap& input) {
@@ -113,7 +118,8 @@ json ModelJson(const ident::ModelAssessment& m, const std::vector<std::string>& 
         {"converged", m.fit.termination == ident::FitTermination::kConvergence},
         {"iterations", m.fit.iterations},
         {"final_cost", FiniteOrNull(m.fit.final_cost)},
-        {"initial_condition", m.fit.initial_condition_note}}},
+        {"initial_condition", m.fit.initial_condition_note},
+        {"deadzone", m.fit.deadzone_note.empty() ? json(nullptr) : json(m.fit.deadzone_note)}}},
   };
 }
 
@@ -171,12 +177,12 @@ json FrequencyResponseJson(const ModelsFileContent& content) {
 }  // namespace
 
 std::string ModelName(const ident::ModelAssessment& m) {
-  return m.structure.Code() + (InputOf(m).deadzone ? " + dead zone" : "");
+  return m.structure.Code() + (HasDeadZone(m) ? " + dead zone" : "");
 }
 
 std::string ModelKey(const ident::ModelAssessment& m) {
   const analysis::ProcessStructure& s = m.structure;
-  const bool deadzone = InputOf(m).deadzone.has_value();
+  const bool deadzone = HasDeadZone(m);
   if (!s.zero && !s.integrator && !deadzone) return std::to_string(s.order());
   return s.Code() + (deadzone ? "+DZ" : "");
 }

@@ -64,6 +64,7 @@ std::string FormatComparison(const ident::Comparison& c, const std::vector<ident
         m.residuals.autocorrelation_lags_outside, m.residuals.cross_correlation_lags_outside);
     add("  solver: {}, {} iterations; {}\n", ident::ToString(m.fit.termination), m.fit.iterations,
         m.fit.initial_condition_note);
+    if (!m.fit.deadzone_note.empty()) add("  {}\n", m.fit.deadzone_note);
   }
   add("\nrecommended: {}\n", c.reason);
   for (const std::string& w : c.warnings) add("warning: {}\n", w);

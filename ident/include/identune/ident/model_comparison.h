@@ -45,10 +45,16 @@ struct ComparisonOptions {
   /// family the orders increase). Default P1D, P2D, P3D.
   std::vector<analysis::ProcessStructure> structures = {
       {1, false, false}, {2, false, false}, {3, false, false}};
+  /// Each structure is fitted once per entry, in this order: kNone linear, kSymmetric or
+  /// kAsymmetric behind a dead zone (process_fit.h, seeded from the same structure's
+  /// linear fit, which is made but not listed when kNone is absent). Integrating structures
+  /// are fitted linear only. Default {kNone}; each form at most once.
+  std::vector<DeadZoneFit> deadzones = {DeadZoneFit::kNone};
   /// Share of each record held out for validation, in [0, 0.9]; 0: no validation. Ignored
   /// when validation experiments are given.
   double validation_fraction = 0.3;
-  /// Fit options shared by every structure (ProcessFitOptions::structure is set per fit).
+  /// Fit options shared by every structure (ProcessFitOptions::structure and ::deadzone are
+  /// set per fit; fit.deadzone must be kNone).
   ProcessFitOptions fit;
 
   bool IsValid(std::string* why) const;
@@ -56,6 +62,7 @@ struct ComparisonOptions {
 
 struct ModelAssessment {
   analysis::ProcessStructure structure{};  ///< the structure fitted (also when the fit has no model)
+  DeadZoneFit deadzone = DeadZoneFit::kNone;  ///< the dead-zone form asked for
   /// Without a model (!fit.IsSolutionUsable()) the scores below are NaN, absent or empty.
   ProcessFit fit;
   double fit_estimation_percent = 0.0;
@@ -65,13 +72,17 @@ struct ModelAssessment {
 };
 
 struct Comparison {
-  std::vector<ModelAssessment> models;  ///< in the order of options.structures
+  /// In the order of options.structures, each structure's forms in options.deadzones' order.
+  std::vector<ModelAssessment> models;
   std::size_t selected_index = 0;
   std::string reason;                  ///< why that order was recommended
   std::size_t estimation_samples = 0;  ///< over all experiments
   std::size_t validation_samples = 0;
   std::vector<std::string> warnings;  ///< e.g. a poor best fit
 };
+
+/// A candidate's name in reasons and warnings: its code, "+DZ" behind a dead zone ("P1D+DZ").
+std::string CandidateLabel(const ModelAssessment& m);
 
 /// Fits every structure (each from its seed structure's fit, else from the deadtime scan) and
 /// compares them. @throws identune::InvalidInput for invalid options or data that cannot

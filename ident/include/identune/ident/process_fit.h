@@ -28,6 +28,19 @@
 // initial output. The hypotheses estimate/steady/rest of InitialCondition collapse to that
 // one: ProcessFitOptions::initial is not used, and ExperimentFit::initial reads kRest.
 //
+// Dead zone (ProcessFitOptions::deadzone). The linear part of P1D..P3DZ is driven by
+// v = dz(u) (input_map.h), the thresholds c_lo <= 0 <= c_hi estimated in the same Ceres
+// problem as the dynamics and reported as the parameters "c_lo" and "c_hi" with their
+// standard deviations (model_structures.h: the zone is exact in the cost, no smooth
+// surrogate; the cost is continuous in the thresholds and smooth between recorded input
+// values). The fit starts from the linear fit of the same structure, with the thresholds
+// on a grid over the input range and the gain re-solved by least squares at each. A side
+// of the zone counts as seen when at least kMinHoldSamples estimation samples lie beyond
+// its threshold. Where the estimation input never reaches one side (it never goes below
+// 0, or the asymmetric fit leaves too few samples below c_lo), that threshold is not
+// identifiable: the zone is fitted symmetric, c_lo = -c_hi, DeadZone::assumed_symmetric
+// is set and deadzone_note says so. Integrating structures take no dead zone.
+//
 // Stability by construction. The solver works on internal parameters that cannot leave
 // the stable region: order 1 tau = e^p1; order 2 a1 = e^p1, a0 = e^p2; order 3 a2 = e^p1,
 // a0 = e^p3, a1 = a0/a2 + e^p2 (Routh-Hurwitz: a2, a0 > 0 and a2 a1 > a0, exactly the
@@ -82,12 +95,22 @@ enum class InitialCondition {
   kRest,      ///< at rest: the output starts at the offset
 };
 
+/// Whether the plant is fitted behind an input dead zone (input_map.h, a Hammerstein
+/// model: the linear part driven by v = dz(u), zero for c_lo <= u <= c_hi).
+enum class DeadZoneFit {
+  kNone,        ///< linear (default)
+  kSymmetric,   ///< c_lo = -c_hi, one threshold estimated
+  kAsymmetric,  ///< c_lo and c_hi estimated; symmetric where the data reach one side only
+};
+
 /// Optional robust loss on each residual (for recordings with outliers).
 enum class RobustLoss { kNone, kHuber, kCauchy };
 
 struct ProcessFitOptions {
   /// Which model to fit (process_structure.h), any of the nine; default P2D.
   analysis::ProcessStructure structure{2, false, false};
+  /// An input dead zone in front of the structure (not for integrating structures).
+  DeadZoneFit deadzone = DeadZoneFit::kNone;
   /// Largest deadtime considered [s]; unset: 20 % of the shortest estimation record.
   std::optional<double> max_delay_s{};
   InitialCondition initial = InitialCondition::kEstimate;
@@ -109,8 +132,9 @@ struct FitRequest {
   std::optional<std::size_t> estimation_samples{};
   /// A previous fit to start from instead of the deadtime scan: a usable fit of
   /// options.structure.Seed() (P1D seeds P2D and P1DZ, P2D seeds P3D and P2DZ, P3D seeds
-  /// P3DZ, P0DI seeds P1DI, P1DI seeds P2DI) on the same experiments. Not owned; read during
-  /// the call only.
+  /// P3DZ, P0DI seeds P1DI, P1DI seeds P2DI) on the same experiments; with a dead zone, a
+  /// fit of options.structure itself without one (unset: FitProcessModel makes that fit
+  /// first). Not owned; read during the call only.
   const ProcessFit* seed = nullptr;
 };
 
@@ -163,6 +187,8 @@ struct ProcessFit {
   std::size_t estimation_samples = 0;  ///< over all experiments
   int free_parameters = 0;             ///< p, for criteria and the variance estimate
   std::string initial_condition_note;  ///< which hypothesis won, and why
+  /// With a dead zone: which thresholds the data see, and what was assumed (empty without).
+  std::string deadzone_note;
 
   /// A model came out: kConvergence or kNoConvergence (as Ceres' IsSolutionUsable).
   bool IsSolutionUsable() const;
@@ -175,7 +201,9 @@ struct ProcessFit {
 /// barely moves (within ten times its sample-to-sample scatter), an estimation record too
 /// short for the deadtime scan, fewer than IoData::kMinSamples estimation samples, or a seed
 /// without a model, of another structure than options.structure.Seed(), or on other
-/// experiments.
+/// experiments; with a dead zone, also a dead zone on an integrating structure, a seed
+/// that is not a linear fit of options.structure, and a fitted zone that covers the whole
+/// estimation input range (the data never leave it: nothing identifies the plant).
 /// Non-convergence and failure are reported in the result.
 ProcessFit FitProcessModel(const std::vector<IoData>& experiments,
                            const ProcessFitOptions& options, const FitRequest& request = {});

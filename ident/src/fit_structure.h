@@ -1,0 +1,932 @@
+// The output-error fit of one structure (private to ident), written once against the
+// structure interface of model_structures.h: the cost and its Jacobian, the starts (the
+// deadtime scans, the lifts from a seed structure), the Ceres refinement with its
+// covariance, and FitStructure, which runs them for the initial-condition hypotheses. The
+// procedure is described in process_fit.h.
+//
+// A template header so that the structures' instantiations can be spread over several
+// translation units (process_fit.cpp: the nine linear structures; process_fit_deadzone*.cpp:
+// the same behind a dead zone), which compile side by side. The functions that do not
+// depend on the structure are in fit_structure.cpp.
+#pragma once
+
+#include <ceres/ceres.h>
+#include <fmt/format.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <limits>
+#include <numbers>
+#include <numeric>
+#include <optional>
+#include <span>
+#include <string>
+#include <thread>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+#include "identune/analysis/error.h"
+#include "identune/ident/io_data.h"
+#include "identune/ident/process_fit.h"
+#include "model_structures.h"
+
+namespace identune::ident::fitting {
+
+constexpr double kDefaultDelayFraction = 0.2;  // of the shortest estimation record
+constexpr int kScanMaxCandidates = 200;        // delays tried by the scan
+constexpr int kStartsRefined = 3;              // best scan candidates refined by Ceres
+// Starts and initial-condition hypotheses are compared on a prefix of each record of at
+// least this many samples; only the winner is refined on the whole record. From a start
+// that close the full problem converges in a few iterations, so a long record costs a few
+// full Jacobians rather than dozens per start.
+constexpr std::size_t kCoarseSamples = 5000;
+constexpr double kPoleLimitOverNyquist = 10.0;
+// The dead-zone starts: each threshold at these shares of its side's input reach.
+constexpr std::array<double, 10> kDeadZoneGrid = {0.0, 0.05, 0.1, 0.15, 0.2, 0.3, 0.4, 0.5, 0.6, 0.75};
+constexpr std::size_t kStageGrowth = 10;  // prefix growth between refinement stages
+constexpr int kFinalMaxIterations = 50;   // from the coarse optimum, a few are usually enough
+
+// ---------------------------------------------------------------------------------------
+// Internal parameters: a dynamics block per structure (model_structures.h), one block
+// per experiment [u_pre, offset].
+
+constexpr int kLevel = 0;   // u_pre, the input level held before the record
+constexpr int kOffset = 1;  // the output offset
+constexpr int kExperimentSize = 2;
+
+struct LossShape {
+  RobustLoss loss = RobustLoss::kNone;
+  double scale = 1.0;
+};
+
+// r -> sign(r) sqrt(rho(r^2)), so that the sum of squares of the shaped residuals is the
+// sum of rho: Ceres' loss functions act on whole residual blocks, and here one block is a
+// whole simulated record.
+template <typename T>
+T Shape(const T& r, const LossShape& shape) {
+  using std::abs;
+  using std::log;
+  using std::sqrt;
+  const double delta = shape.scale;
+  const double value = analysis::ScalarValue<T>::Of(r);
+  switch (shape.loss) {
+    case RobustLoss::kNone:
+      return r;
+    case RobustLoss::kHuber: {
+      if (std::abs(value) <= delta) return r;
+      const T shaped = sqrt(2.0 * delta * abs(r) - delta * delta);
+      return value < 0 ? -shaped : shaped;
+    }
+    case RobustLoss::kCauchy: {
+      if (std::abs(value) < 1e-8 * delta) return r;
+      const T shaped = delta * sqrt(log(1.0 + (r * r) / (delta * delta)));
+      return value < 0 ? -shaped : shaped;
+    }
+  }
+  return r;
+}
+
+// The output-error residuals of one experiment, r[k] = shape(y[k] - y_model[k]), with the
+// Jacobian by forward-mode automatic differentiation (ceres::Jet) through the simulation.
+// Written as a CostFunction rather than an AutoDiffCostFunction because that one would
+// allocate an array of Jets the size of the record at every evaluation; here each sample's
+// Jet goes straight into Ceres' own (reused) residual and Jacobian buffers.
+template <typename Structure>
+class OutputErrorCost final : public ceres::CostFunction {
+ public:
+  static constexpr int P = Structure::kSize;
+  static constexpr int kBlocks = P + kExperimentSize;  // dual components: both blocks
+  using Dual = ceres::Jet<double, kBlocks>;
+
+  OutputErrorCost(const double* u, const double* y, std::size_t count, double Ts, LossShape shape)
+      : u_(u), y_(y), count_(count), Ts_(Ts), shape_(shape) {
+    set_num_residuals(static_cast<int>(count));
+    mutable_parameter_block_sizes()->push_back(P);
+    mutable_parameter_block_sizes()->push_back(kExperimentSize);
+  }
+
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    const double* dynamics_in = parameters[0];
+    const double* experiment_in = parameters[1];
+    if (jacobians == nullptr) {
+      Structure::Simulate(
+          dynamics_in, experiment_in[kLevel], experiment_in[kOffset], u_, count_, Ts_,
+          [&](std::size_t k, double model) { residuals[k] = Shape(y_[k] - model, shape_); });
+      return true;
+    }
+    SimulateDual(dynamics_in, experiment_in, [&](std::size_t k, const Dual& model) {
+      const Dual r = Shape(Dual(y_[k]) - model, shape_);
+      residuals[k] = r.a;
+      if (jacobians[0] != nullptr) {
+        for (int i = 0; i < P; ++i) jacobians[0][k * P + i] = r.v[i];
+      }
+      if (jacobians[1] != nullptr) {
+        for (int i = 0; i < kExperimentSize; ++i) {
+          jacobians[1][k * kExperimentSize + i] = r.v[P + i];
+        }
+      }
+    });
+    return true;
+  }
+
+  /// Adds this block's J^T J into `normal` without storing J: rows [0, P) and the
+  /// experiment's two rows at `experiment_row` (the column order of the compact problem).
+  void AccumulateNormalMatrix(const double* dynamics_in, const double* experiment_in,
+                              Eigen::MatrixXd& normal, Eigen::Index experiment_row) const {
+    Eigen::Matrix<double, kBlocks, kBlocks> sum = Eigen::Matrix<double, kBlocks, kBlocks>::Zero();
+    SimulateDual(dynamics_in, experiment_in, [&](std::size_t k, const Dual& model) {
+      const Dual r = Shape(Dual(y_[k]) - model, shape_);
+      sum.noalias() += r.v * r.v.transpose();
+    });
+    std::array<Eigen::Index, kBlocks> row{};
+    for (int i = 0; i < P; ++i) row[i] = i;
+    for (int i = 0; i < kExperimentSize; ++i) row[P + i] = experiment_row + i;
+    for (int i = 0; i < kBlocks; ++i) {
+      for (int j = 0; j < kBlocks; ++j) normal(row[i], row[j]) += sum(i, j);
+    }
+  }
+
+ private:
+  // The simulation in dual numbers, one component per parameter of both blocks.
+  template <typename Sink>
+  void SimulateDual(const double* dynamics_in, const double* experiment_in, Sink&& sink) const {
+    std::array<Dual, P> dynamics;
+    std::array<Dual, kExperimentSize> experiment;
+    for (int i = 0; i < P; ++i) dynamics[i] = Dual(dynamics_in[i], i);
+    for (int i = 0; i < kExperimentSize; ++i) experiment[i] = Dual(experiment_in[i], P + i);
+    Structure::Simulate(dynamics.data(), experiment[kLevel], experiment[kOffset], u_, count_, Ts_,
+                        sink);
+  }
+
+  const double* u_;
+  const double* y_;
+  std::size_t count_;
+  double Ts_;
+  LossShape shape_;
+};
+
+// Plain SSR of one experiment for given parameters (double path).
+template <typename Structure>
+double SumSquares(const double* dynamics, const double* experiment, const IoData& data,
+                  std::size_t count) {
+  double sum = 0.0;
+  Structure::Simulate(dynamics, experiment[kLevel], experiment[kOffset], data.u().data(), count,
+                      data.Ts(), [&](std::size_t k, double model) {
+                        const double r = data.y()[k] - model;
+                        sum += r * r;
+                      });
+  return std::isfinite(sum) ? sum : std::numeric_limits<double>::infinity();
+}
+
+// ---------------------------------------------------------------------------------------
+
+struct Start {
+  std::vector<double> dynamics;
+  std::vector<std::array<double, kExperimentSize>> experiments;
+  double cost = std::numeric_limits<double>::infinity();
+};
+
+// The initial level of a hypothesis for one experiment, given a first-order guess of the
+// static gain K and the output offset.
+double InitialLevel(InitialCondition initial, const IoData& data, double K, double offset);
+
+// Scan of whole-sample delays d: the first-order ARX y[k] = a y[k-1] + b u[k-1-d] + c_e
+// (linear least squares, one offset per experiment) gives K, tau and offsets; each
+// candidate is scored by its simulation error, the criterion being minimised.
+std::vector<Start> ScanDelays(const std::vector<IoData>& experiments,
+                              const std::vector<std::size_t>& counts, int max_delay_samples,
+                              InitialCondition initial);
+
+// Starts of a structure from a fitted model of the structure below it (its Lower), with
+// that fit's experiment blocks.
+template <typename Structure>
+std::vector<Start> StartsFromLower(const analysis::ProcessModel& lower,
+                                   const std::vector<std::array<double, kExperimentSize>>& blocks,
+                                   double Ts) {
+  std::vector<Start> starts;
+  for (std::vector<double>& dynamics : Structure::StartsFrom(lower, Ts)) {
+    Start start;
+    start.dynamics = std::move(dynamics);
+    start.experiments = blocks;
+    starts.push_back(std::move(start));
+  }
+  return starts;
+}
+
+// A start with its gain K (and a zero structure's Tz) replaced by the linear least-squares
+// ones for its poles, deadtime, dead zone and experiment levels: the output is
+// K r0 + offset_e, or K r0 + K Tz r1 + offset_e with a zero, r0 and r1 the responses of
+// the numerators aN and aN s; the offsets come with them, and the start's cost is its
+// simulation error. Left as it is (cost infinite) when the problem is singular.
+template <typename Structure>
+void FitGains(Start& start, const std::vector<IoData>& experiments,
+              const std::vector<std::size_t>& counts) {
+  constexpr Eigen::Index G = Structure::kZero ? 2 : 1;  // gain columns
+  const auto E = static_cast<Eigen::Index>(experiments.size());
+  Eigen::MatrixXd normal = Eigen::MatrixXd::Zero(G + E, G + E);
+  Eigen::VectorXd rhs = Eigen::VectorXd::Zero(G + E);
+  std::vector<double> unit = start.dynamics;
+  unit[Structure::kGain] = 1.0;
+  std::vector<double> r0, r1;
+  for (std::size_t e = 0; e < experiments.size(); ++e) {
+    const double level = start.experiments[e][kLevel];
+    const IoData& data = experiments[e];
+    r0.assign(counts[e], 0.0);
+    r1.assign(counts[e], 0.0);
+    if constexpr (Structure::kZero) unit[Structure::kZeroTime] = 0.0;
+    Structure::Simulate(unit.data(), level, 0.0, data.u().data(), counts[e], data.Ts(),
+                        [&](std::size_t k, double y) { r0[k] = y; });
+    if constexpr (Structure::kZero) {
+      unit[Structure::kZeroTime] = 1.0;
+      Structure::Simulate(unit.data(), level, 0.0, data.u().data(), counts[e], data.Ts(),
+                          [&](std::size_t k, double y) { r1[k] = y - r0[k]; });
+    }
+    const Eigen::Index c = G + static_cast<Eigen::Index>(e);
+    for (std::size_t k = 0; k < counts[e]; ++k) {
+      const double y = data.y()[k];
+      normal(0, 0) += r0[k] * r0[k];
+      normal(0, c) += r0[k];
+      normal(c, c) += 1.0;
+      rhs(0) += r0[k] * y;
+      rhs(c) += y;
+      if constexpr (Structure::kZero) {
+        normal(0, 1) += r0[k] * r1[k];
+        normal(1, 1) += r1[k] * r1[k];
+        normal(1, c) += r1[k];
+        rhs(1) += r1[k] * y;
+      }
+    }
+  }
+  const Eigen::LDLT<Eigen::MatrixXd, Eigen::Upper> ldlt =
+      normal.selfadjointView<Eigen::Upper>().ldlt();
+  if (ldlt.info() != Eigen::Success) return;
+  const Eigen::VectorXd beta = ldlt.solve(rhs);
+  start.cost = std::numeric_limits<double>::infinity();
+  if (!beta.allFinite() || beta(0) == 0.0) return;
+  start.dynamics[Structure::kGain] = beta(0);
+  if constexpr (Structure::kZero) start.dynamics[Structure::kZeroTime] = beta(1) / beta(0);
+  start.cost = 0.0;
+  for (std::size_t e = 0; e < experiments.size(); ++e) {
+    start.experiments[e][kOffset] = beta(G + static_cast<Eigen::Index>(e));
+    start.cost += SumSquares<Structure>(start.dynamics.data(), start.experiments[e].data(),
+                                        experiments[e], counts[e]);
+  }
+}
+
+std::vector<std::array<double, kExperimentSize>> Blocks(const ProcessFit& fit);
+
+// Starts of the deadtime scan (at the root of Structure's seed chain, P1D or P0DI) lifted
+// to Structure through every structure between: the first lift keeps all its starts (the
+// deadtime shift), later lifts their first one (they keep the deadtime), except a lift to a
+// zero structure, which keeps its zero guesses (either half plane).
+template <typename Structure>
+std::vector<Start> LiftScanStart(const Start& scanned, double Ts) {
+  using Lower = typename Structure::Lower;
+  if constexpr (std::is_void_v<typename Lower::Lower>) {
+    return StartsFromLower<Structure>(Lower::Model(scanned.dynamics.data(), Ts),
+                                      scanned.experiments, Ts);
+  } else {
+    std::vector<Start> lifted;
+    for (const Start& below : LiftScanStart<Lower>(scanned, Ts)) {
+      std::vector<Start> up =
+          StartsFromLower<Structure>(Lower::Model(below.dynamics.data(), Ts), below.experiments, Ts);
+      if (!Structure::kZero) up.resize(1);
+      for (Start& start : up) lifted.push_back(std::move(start));
+    }
+    return lifted;
+  }
+}
+
+// Scan of whole-sample delays d for the integrator K e^(-theta s)/s behind v = u - u0: its
+// exact ZOH form at theta = d Ts is y[k] - y[k-1] = K Ts (u[k-1-d] - u0), a linear
+// regression of the differenced output on the delayed input and a constant (shared by the
+// experiments, as u0 is). Differencing leaves the regression unbiased (the input is
+// exogenous). Each candidate is simulated at rest (the integrating initial condition) and
+// scored by its simulation error, with each experiment's offset its mean residual.
+std::vector<Start> ScanIntegrating(const std::vector<IoData>& experiments,
+                                   const std::vector<std::size_t>& counts, int max_delay_samples);
+
+// r = R x with R^T R = J^T J: the same normal matrix as the output-error problem in a few
+// rows instead of one per sample. ceres::Covariance on this problem computes exactly the
+// covariance of the full one ((J^T J)^-1, through the same manifolds) while needing memory
+// for a p x p matrix rather than the several dense copies of a 10^6-row Jacobian it would
+// make there.
+class NormalEquationResidual final : public ceres::CostFunction {
+ public:
+  NormalEquationResidual(Eigen::MatrixXd root, std::vector<int> block_sizes)
+      : root_(std::move(root)) {
+    set_num_residuals(static_cast<int>(root_.rows()));
+    *mutable_parameter_block_sizes() = std::move(block_sizes);
+  }
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    const auto& sizes = parameter_block_sizes();
+    Eigen::Index column = 0;
+    Eigen::Map<Eigen::VectorXd> r(residuals, root_.rows());
+    r.setZero();
+    for (std::size_t b = 0; b < sizes.size(); ++b) {
+      const Eigen::Map<const Eigen::VectorXd> x(parameters[b], sizes[b]);
+      r += root_.middleCols(column, sizes[b]) * x;
+      if (jacobians != nullptr && jacobians[b] != nullptr) {
+        Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+            jacobians[b], root_.rows(), sizes[b]) = root_.middleCols(column, sizes[b]);
+      }
+      column += sizes[b];
+    }
+    return true;
+  }
+
+ private:
+  Eigen::MatrixXd root_;
+};
+
+struct Refined {
+  Start parameters;
+  ceres::Solver::Summary summary;
+  std::optional<Eigen::MatrixXd> dynamics_covariance;  // unscaled (J^T J)^-1
+  std::vector<std::optional<Eigen::Matrix2d>> experiment_covariance;
+};
+
+
+// Ceres' DENSE_SVD covariance refuses a Jacobian whose smallest singular value is below
+// sqrt(min_reciprocal_condition_number) of its largest, and says so through glog. The same
+// test on the same matrix, made first, keeps that message off the user's terminal without
+// touching glog's process-wide flags: a refused matrix is not handed to Ceres at all.
+bool RankDeficient(const Eigen::MatrixXd& jacobian, double min_reciprocal_condition_number);
+
+// What bounds a refinement besides the structure's own bounds: the deadtime's range, and
+// the range of the estimation inputs, which bounds a dead zone's thresholds.
+struct Limits {
+  double max_delay_samples = 0.0;
+  double u_min = 0.0;
+  double u_max = 0.0;
+};
+
+template <typename Structure>
+Refined Refine(const std::vector<IoData>& experiments, const std::vector<std::size_t>& counts,
+               Start start, const std::vector<InitialCondition>& initial,
+               const ProcessFitOptions& options, const Limits& limits, bool with_covariance) {
+  const double max_delay_samples = limits.max_delay_samples;
+  constexpr int P = Structure::kSize;
+  constexpr int kDelay = Structure::kDelaySamples;
+  Refined refined;
+  refined.parameters = std::move(start);
+  std::vector<double>& dynamics = refined.parameters.dynamics;
+  dynamics[kDelay] = std::clamp(dynamics[kDelay], 0.0, max_delay_samples);
+  ceres::Problem problem;
+  const LossShape shape{options.loss, options.loss_scale};
+  std::vector<const OutputErrorCost<Structure>*> costs;  // owned by `problem`
+  for (std::size_t e = 0; e < experiments.size(); ++e) {
+    auto* cost = new OutputErrorCost<Structure>(
+        experiments[e].u().data(), experiments[e].y().data(), counts[e], experiments[e].Ts(), shape);
+    costs.push_back(cost);
+    double* block = refined.parameters.experiments[e].data();
+    problem.AddResidualBlock(cost, nullptr, dynamics.data(), block);
+    if (initial[e] != InitialCondition::kEstimate) {
+      block[kLevel] = initial[e] == InitialCondition::kRest ? 0.0 : experiments[e].u().front();
+      problem.SetManifold(block, new ceres::SubsetManifold(kExperimentSize, {kLevel}));
+    }
+  }
+  double delay_lower = 0.0, delay_upper = max_delay_samples;
+  if constexpr (Structure::kBiproper) {
+    // The feedthrough reads the input sample L = ceil(theta/Ts) back: the cost steps at
+    // every whole sample of deadtime, a step the derivatives do not see and the solver
+    // cannot cross (every step across it fails, the trust region collapses). A solve
+    // holds L, theta in (L - 1, L] samples, where the cost is smooth and exact; the
+    // neighbouring samples are tried by restarts (FitStructure).
+    const double L = std::ceil(dynamics[kDelay] - 1e-9);
+    delay_upper = std::min(max_delay_samples, L);
+    delay_lower = std::min(delay_upper, std::max(0.0, L - 1.0 + 1e-6));
+    dynamics[kDelay] = std::clamp(dynamics[kDelay], delay_lower, delay_upper);
+  }
+  problem.SetParameterLowerBound(dynamics.data(), kDelay, delay_lower);
+  problem.SetParameterUpperBound(dynamics.data(), kDelay, delay_upper);
+  // The structure's bounds on its poles, for poles up to ten times the Nyquist frequency;
+  // a start outside them is moved onto them.
+  const double w_max = kPoleLimitOverNyquist * std::numbers::pi / experiments.front().Ts();
+  std::vector<structures::Bound> bounds = Structure::Bounds(w_max);
+  if constexpr (Structure::kDeadZone) {
+    for (const structures::Bound& bound : Structure::InputBounds(limits.u_min, limits.u_max)) {
+      bounds.push_back(bound);
+    }
+  }
+  for (const structures::Bound& bound : bounds) {
+    double& p = dynamics[static_cast<std::size_t>(bound.index)];
+    if (std::isfinite(bound.lower)) {
+      p = std::max(p, bound.lower);
+      problem.SetParameterLowerBound(dynamics.data(), bound.index, bound.lower);
+    }
+    if (std::isfinite(bound.upper)) {
+      p = std::min(p, bound.upper);
+      problem.SetParameterUpperBound(dynamics.data(), bound.index, bound.upper);
+    }
+  }
+
+  ceres::Solver::Options solver;
+  solver.linear_solver_type =
+      experiments.size() > 1 ? ceres::SPARSE_NORMAL_CHOLESKY : ceres::DENSE_NORMAL_CHOLESKY;
+  solver.max_num_iterations = with_covariance
+                                  ? std::min(options.max_iterations, kFinalMaxIterations)
+                                  : options.max_iterations;
+  // Tight enough for 1e-6 relative parameters on noise-free data (where the cost falls by
+  // orders of magnitude per iteration), loose enough not to polish noise.
+  solver.function_tolerance = 1e-10;
+  solver.parameter_tolerance = 1e-10;
+  solver.gradient_tolerance = 1e-14;
+  // One thread per solve: the hypotheses run side by side instead (FitStructure).
+  solver.num_threads = 1;
+  // Per solve, nothing printed: no progress lines, no per-iteration log.
+  solver.logging_type = ceres::SILENT;
+  solver.minimizer_progress_to_stdout = false;
+  ceres::Solve(solver, &problem, &refined.summary);
+
+  refined.parameters.cost = 0.0;
+  for (std::size_t e = 0; e < experiments.size(); ++e) {
+    refined.parameters.cost += SumSquares<Structure>(
+        dynamics.data(), refined.parameters.experiments[e].data(), experiments[e], counts[e]);
+  }
+
+  if (!with_covariance) return refined;
+
+  // The normal matrix of the solved problem, streamed sample by sample, then factored.
+  const Eigen::Index columns = P + kExperimentSize * static_cast<Eigen::Index>(experiments.size());
+  Eigen::MatrixXd normal = Eigen::MatrixXd::Zero(columns, columns);
+  for (std::size_t e = 0; e < experiments.size(); ++e) {
+    costs[e]->AccumulateNormalMatrix(dynamics.data(), refined.parameters.experiments[e].data(),
+                                     normal, P + kExperimentSize * static_cast<Eigen::Index>(e));
+  }
+  // R = Lambda^(1/2) V^T (symmetric eigendecomposition: defined for a singular matrix too,
+  // which ceres::Covariance then reports as rank deficient).
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(normal);
+  const Eigen::VectorXd roots = eigen.eigenvalues().cwiseMax(0.0).cwiseSqrt();
+  Eigen::MatrixXd root = roots.asDiagonal() * eigen.eigenvectors().transpose();
+  // One parameter block holding every parameter: Ceres orders blocks by address, and a
+  // single block keeps the arithmetic, and so the result, the same from run to run.
+  std::vector<double> all(dynamics.begin(), dynamics.end());
+  std::vector<int> fixed;
+  std::vector<Eigen::Index> free_columns;
+  for (Eigen::Index c = 0; c < P; ++c) free_columns.push_back(c);
+  for (std::size_t e = 0; e < experiments.size(); ++e) {
+    const auto& block = refined.parameters.experiments[e];
+    const auto at = static_cast<Eigen::Index>(all.size());
+    for (int i = 0; i < kExperimentSize; ++i) {
+      const bool is_fixed = i == kLevel && initial[e] != InitialCondition::kEstimate;
+      if (is_fixed) {
+        fixed.push_back(static_cast<int>(at + i));
+      } else {
+        free_columns.push_back(at + i);
+      }
+    }
+    all.insert(all.end(), block.begin(), block.end());
+  }
+  refined.experiment_covariance.resize(experiments.size());
+  ceres::Covariance::Options covariance_options;
+  covariance_options.algorithm_type = ceres::DENSE_SVD;
+  covariance_options.num_threads = 1;
+  // Ceres' test in tangent space (the fixed levels' columns dropped), made here first; a
+  // matrix that passes it is never truncated (null_space_rank -1 only silences the test).
+  if (RankDeficient(root(Eigen::all, free_columns),
+                    covariance_options.min_reciprocal_condition_number)) {
+    return refined;
+  }
+  covariance_options.null_space_rank = -1;
+  ceres::Problem compact;
+  compact.AddResidualBlock(
+      new NormalEquationResidual(std::move(root), {static_cast<int>(all.size())}), nullptr,
+      all.data());
+  if (!fixed.empty()) {
+    compact.SetManifold(all.data(), new ceres::SubsetManifold(static_cast<int>(all.size()), fixed));
+  }
+
+  ceres::Covariance covariance(covariance_options);
+  const std::vector<std::pair<const double*, const double*>> blocks = {{all.data(), all.data()}};
+  if (covariance.Compute(blocks, &compact)) {
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> c(all.size(),
+                                                                             all.size());
+    covariance.GetCovarianceBlock(all.data(), all.data(), c.data());
+    refined.dynamics_covariance = c.topLeftCorner(P, P);
+    for (std::size_t e = 0; e < experiments.size(); ++e) {
+      const Eigen::Index at = P + kExperimentSize * static_cast<Eigen::Index>(e);
+      refined.experiment_covariance[e] = c.block<kExperimentSize, kExperimentSize>(at, at);
+    }
+  }
+  return refined;
+}
+
+// The reported parameters with their covariance (the structure's Jacobian carries the raw
+// covariance over: delta method) and standard deviations.
+template <typename Structure>
+void Report(const std::vector<double>& dynamics, double Ts,
+            const std::optional<Eigen::MatrixXd>& covariance, double variance, ProcessFit& fit) {
+  const structures::Reported reported = Structure::Report(dynamics.data(), Ts);
+  const auto count = static_cast<Eigen::Index>(reported.values.size());
+  for (Eigen::Index i = 0; i < count; ++i) {
+    fit.parameters.push_back({std::string(Structure::kNames[static_cast<std::size_t>(i)]),
+                              reported.values[static_cast<std::size_t>(i)],
+                              {}});
+  }
+  if (!covariance) return;
+  const Eigen::MatrixXd& jacobian = reported.jacobian;
+  const Eigen::MatrixXd matrix = jacobian * *covariance * jacobian.transpose() * variance;
+  for (Eigen::Index i = 0; i < count; ++i) {
+    const double v = matrix(i, i);
+    if (std::isfinite(v) && v >= 0.0) {
+      fit.parameters[static_cast<std::size_t>(i)].stddev = std::sqrt(v);
+    }
+  }
+  if (!matrix.allFinite()) return;
+  fit.covariance.assign(static_cast<std::size_t>(count), {});
+  for (Eigen::Index i = 0; i < count; ++i) {
+    for (Eigen::Index j = 0; j < count; ++j) {
+      fit.covariance[static_cast<std::size_t>(i)].push_back(matrix(i, j));
+    }
+  }
+}
+
+const char* InitialName(InitialCondition initial);
+
+// The slowest time constant of a model [s] (1 / the smallest |Re p| of its poles).
+double SlowestTimeConstant(const analysis::ProcessModel& model);
+
+// Implausible estimated start: the slowest time constant longer than the record, or a
+// pre-record level far outside the recorded input range.
+template <typename Structure>
+std::string Implausibility(const Refined& refined, const Refined* fixed,
+                           const std::vector<IoData>& experiments) {
+  const analysis::ProcessModel model =
+      Structure::Model(refined.parameters.dynamics.data(), experiments.front().Ts());
+  const double K = refined.parameters.dynamics[Structure::kGain];
+  if (fixed != nullptr && K * fixed->parameters.dynamics[Structure::kGain] < 0.0) {
+    return fmt::format(
+        "the estimated level needs a static gain of {:.3g}, of the opposite sign "
+        "to the {:.3g} of the fixed hypothesis",
+        K, fixed->parameters.dynamics[Structure::kGain]);
+  }
+  const double slowest = SlowestTimeConstant(model);
+  if (slowest > experiments.front().duration_s()) {
+    return fmt::format(
+        "the estimated level needs a time constant of {:.3g} s, longer than the record", slowest);
+  }
+  for (std::size_t e = 0; e < experiments.size(); ++e) {
+    const auto [lo, hi] = std::minmax_element(experiments[e].u().begin(), experiments[e].u().end());
+    const double range = *hi - *lo;
+    const double level = refined.parameters.experiments[e][kLevel];
+    if (level < *lo - range || level > *hi + range) {
+      return fmt::format("the estimated pre-record level {:.3g} lies far outside the input range",
+                         level);
+    }
+  }
+  return {};
+}
+
+// Samples a record must hold its first input for before its start counts as visibly settled.
+constexpr std::size_t kMinSettledSamples = 10;
+// Output change over the leading hold, as a share of the record's output range, below
+// which the output counts as flat whatever the noise.
+constexpr double kFlatShareOfRange = 0.01;
+// A change within this many standard errors of the line fit is no visible transient.
+constexpr double kFlatStandardErrors = 3.0;
+
+// Whether every record starts visibly settled: its input held at u[0] for at least the
+// slowest time constant `tau_s` (of a fit from a fixed start) and kMinSettledSamples, and its
+// output flat over that hold: a straight-line fit changes by less than kFlatStandardErrors
+// of its standard error or less than kFlatShareOfRange of the output range. A transient from
+// another pre-record level would show in that window, so the estimated level has nothing to
+// explain there. Returns the reason in words, empty when some record does not start settled.
+std::string StartsSettled(const std::vector<IoData>& experiments, double tau_s);
+
+// The estimated pre-record level costs one parameter per experiment; BIC charges ln N each
+// (N the samples the hypotheses were compared on). Returns why the estimate does not pay for
+// them, or empty when N ln(SSR_fixed / SSR_estimate) exceeds experiments ln N.
+std::string EstimateUnpaid(double ssr_estimate, double ssr_fixed, std::size_t samples,
+                           std::size_t experiments);
+
+FitTermination TerminationOf(ceres::TerminationType type);
+
+ProcessFit NoStart();
+
+template <typename Structure>
+ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFitOptions& options,
+                        const FitRequest& request) {
+  constexpr int P = Structure::kSize;
+  const double Ts = experiments.front().Ts();
+  std::vector<std::size_t> counts;
+  std::size_t shortest = std::numeric_limits<std::size_t>::max();
+  for (const IoData& data : experiments) {
+    const std::size_t count =
+        std::min(request.estimation_samples.value_or(data.size()), data.size());
+    counts.push_back(count);
+    shortest = std::min(shortest, count);
+  }
+  const double max_delay_s =
+      options.max_delay_s.value_or(kDefaultDelayFraction * static_cast<double>(shortest) * Ts);
+  const double max_delay_samples = max_delay_s / Ts;
+  if (static_cast<double>(shortest) < max_delay_samples + 10.0 * P) {
+    throw InvalidInput(
+        fmt::format("the estimation record ({} samples) is too short for a deadtime scan up to "
+                    "{:.4g} s ({:.4g} "
+                    "samples)",
+                    shortest, max_delay_s, max_delay_samples));
+  }
+
+  std::vector<std::size_t> coarse(counts.size());
+  const auto coarse_length =
+      static_cast<std::size_t>(std::max<double>(kCoarseSamples, 4.0 * max_delay_samples));
+  for (std::size_t e = 0; e < counts.size(); ++e) coarse[e] = std::min(counts[e], coarse_length);
+  Limits limits{max_delay_samples, std::numeric_limits<double>::infinity(),
+                -std::numeric_limits<double>::infinity()};
+  for (std::size_t e = 0; e < counts.size(); ++e) {
+    const auto u = std::span<const double>(experiments[e].u()).first(counts[e]);
+    const auto [lo, hi] = std::minmax_element(u.begin(), u.end());
+    limits.u_min = std::min(limits.u_min, *lo);
+    limits.u_max = std::max(limits.u_max, *hi);
+  }
+
+  const ProcessFit* seed = request.seed;
+  // Hypotheses for the initial condition: the one asked for; with kEstimate also the two
+  // fixed ones, to fall back on when the estimate is implausible.
+  // An integrating model has one: at rest with respect to v = u - u0, its offset the initial
+  // output (model_structures.h); kRest is that condition, whatever options.initial asks.
+  std::vector<InitialCondition> hypotheses = {options.initial};
+  if constexpr (Structure::kIntegrating) hypotheses = {InitialCondition::kRest};
+  if (options.initial == InitialCondition::kEstimate && seed == nullptr &&
+      !Structure::kIntegrating) {
+    hypotheses = {InitialCondition::kEstimate, InitialCondition::kRest, InitialCondition::kSteady};
+  }
+
+  struct Outcome {
+    bool valid = false;
+    Refined refined;
+    std::vector<InitialCondition> initial;
+    int iterations = 0;
+  };
+  // Each hypothesis is an independent problem: solve them on separate threads. Results go
+  // to fixed slots, so the outcome does not depend on the scheduling.
+  std::vector<Outcome> outcomes(hypotheses.size());
+  auto solve_hypothesis = [&](std::size_t index) {
+    const InitialCondition hypothesis = hypotheses[index];
+    std::vector<InitialCondition> initial(experiments.size(), hypothesis);
+    std::vector<Start> starts;
+    if (seed != nullptr) {
+      for (std::size_t e = 0; e < experiments.size(); ++e) {
+        if (!Structure::kIntegrating) initial[e] = seed->experiments[e].initial;
+      }
+      if constexpr (!std::is_void_v<typename Structure::Lower>) {
+        starts = StartsFromLower<Structure>(*seed->model, Blocks(*seed), Ts);
+      }
+    }
+    if (starts.empty()) {
+      const int max_scan = static_cast<int>(std::floor(max_delay_samples));
+      if constexpr (std::is_same_v<typename structures::RootOf<Structure>::type,
+                                   structures::IntegratorOnly>) {
+        starts = ScanIntegrating(experiments, coarse, max_scan);
+      } else {
+        starts = ScanDelays(experiments, coarse, max_scan, hypothesis);
+      }
+      if constexpr (!std::is_void_v<typename Structure::Lower>) {
+        std::vector<Start> lifted;
+        for (const Start& s : starts) {
+          for (Start& l : LiftScanStart<Structure>(s, Ts)) lifted.push_back(std::move(l));
+        }
+        starts = std::move(lifted);
+      }
+    }
+    if (starts.empty()) return;
+    if constexpr (Structure::kZero && !Structure::kDeadZone) {
+      // Refined: the guessed starts from the best lower model (the first block of
+      // StartsFrom's), and the best grid candidate, its numerator by least squares.
+      constexpr std::size_t kBlock = Structure::kGuessedStarts + Structure::kGridStarts;
+      std::vector<Start> kept;
+      std::optional<Start> best_grid;
+      for (std::size_t i = 0; i < starts.size(); ++i) {
+        if (i % kBlock < Structure::kGuessedStarts) {
+          if (i < kBlock) kept.push_back(std::move(starts[i]));
+          continue;
+        }
+        FitGains<Structure>(starts[i], experiments, coarse);
+        if (!best_grid || starts[i].cost < best_grid->cost) best_grid = std::move(starts[i]);
+      }
+      if (best_grid && std::isfinite(best_grid->cost)) kept.push_back(std::move(*best_grid));
+      starts = std::move(kept);
+    }
+    if constexpr (Structure::kDeadZone) {
+      // The linear fit's dynamics with the thresholds on a grid over the input range (the
+      // same share of each side's reach), the gain by least squares at each: a dead zone
+      // lowers the apparent gain, and the linear fit's is too low for any threshold. The
+      // kStartsRefined best are refined.
+      std::vector<Start> grid;
+      for (const Start& linear : starts) {
+        for (const double share : kDeadZoneGrid) {
+          Start start = linear;
+          start.dynamics[Structure::kUpper] = share * std::max(limits.u_max, 0.0);
+          if constexpr (Structure::kSymmetric) {
+            start.dynamics[Structure::kUpper] =
+                share * std::max({limits.u_max, -limits.u_min, 0.0});
+          } else {
+            start.dynamics[Structure::kLower] = share * std::min(limits.u_min, 0.0);
+          }
+          FitGains<Structure>(start, experiments, coarse);
+          if (std::isfinite(start.cost)) grid.push_back(std::move(start));
+        }
+      }
+      std::sort(grid.begin(), grid.end(),
+                [](const Start& x, const Start& y) { return x.cost < y.cost; });
+      if (grid.size() > kStartsRefined) grid.resize(kStartsRefined);
+      starts = std::move(grid);
+    }
+    Outcome best;
+    best.valid = true;
+    best.refined.parameters.cost = std::numeric_limits<double>::infinity();
+    best.initial = initial;
+    for (Start& start : starts) {
+      Refined refined = Refine<Structure>(experiments, coarse, std::move(start), initial, options,
+                                          limits, /*with_covariance=*/false);
+      best.iterations += static_cast<int>(refined.summary.iterations.size());
+      if (refined.parameters.cost < best.refined.parameters.cost) best.refined = std::move(refined);
+    }
+    if constexpr (Structure::kBiproper) {
+      // Each solve holds the feedthrough's input sample L (Refine): a search over L, from
+      // the best start, moves to the neighbouring sample on whichever edge of (L - 1, L] the
+      // deadtime ended, keeps the best, and stops at an interior optimum, at the record's
+      // bounds, or after kPatience moves without improvement (a bump on the way).
+      constexpr int kMaxSampleMoves = 200;
+      constexpr int kPatience = 3;
+      Refined last = best.refined;
+      int without_improvement = 0;
+      for (int move = 0; move < kMaxSampleMoves && without_improvement < kPatience; ++move) {
+        const double delay = last.parameters.dynamics[Structure::kDelaySamples];
+        const double L = std::ceil(delay - 1e-9);
+        double next = 0.0;
+        if (delay >= L - 1e-6) {
+          next = L + 0.5;
+        } else if (delay <= L - 1.0 + 1e-5 && L >= 1.0) {
+          next = L - 1.5;
+        } else {
+          break;  // inside its interval: a smooth optimum
+        }
+        if (next < 0.0 || next > max_delay_samples) break;
+        Start moved = last.parameters;
+        moved.dynamics[Structure::kDelaySamples] = next;
+        last = Refine<Structure>(experiments, coarse, std::move(moved), initial, options,
+                                 limits, /*with_covariance=*/false);
+        best.iterations += static_cast<int>(last.summary.iterations.size());
+        if (last.parameters.cost < best.refined.parameters.cost) {
+          best.refined = last;
+          without_improvement = 0;
+        } else {
+          ++without_improvement;
+        }
+      }
+    }
+    outcomes[index] = std::move(best);
+  };
+  {
+    // Worker t solves hypotheses t, t + threads, ...; the calling thread is worker 0.
+    const std::size_t threads =
+        std::min(hypotheses.size(), static_cast<std::size_t>(options.num_threads));
+    auto work = [&](std::size_t worker) {
+      for (std::size_t i = worker; i < hypotheses.size(); i += threads) solve_hypothesis(i);
+    };
+    std::vector<std::jthread> workers;
+    for (std::size_t t = 1; t < threads; ++t) workers.emplace_back(work, t);
+    work(0);
+  }
+
+  if (std::none_of(outcomes.begin(), outcomes.end(), [](const Outcome& o) { return o.valid; })) {
+    return NoStart();
+  }
+  std::size_t chosen = 0;
+  const auto cost = [&](std::size_t i) {
+    return outcomes[i].valid ? outcomes[i].refined.parameters.cost
+                             : std::numeric_limits<double>::infinity();
+  };
+  std::string initial_condition_note;
+  if (hypotheses.size() > 1) {
+    // Slots: estimate, rest, steady (ChooseInitialCondition).
+    std::size_t samples = 0;
+    for (const std::size_t c : coarse) samples += c;
+    const std::size_t fixed = cost(2) < cost(1) ? 2 : 1;
+    const Refined* fixed_fit = outcomes[fixed].valid ? &outcomes[fixed].refined : nullptr;
+    const std::string ssr =
+        fmt::format("SSR estimate {:.4g}, rest {:.4g}, steady {:.4g} on {} samples", cost(0),
+                    cost(1), cost(2), samples);
+    std::string settled;
+    if (fixed_fit != nullptr) {
+      const analysis::ProcessModel model =
+          Structure::Model(fixed_fit->parameters.dynamics.data(), Ts);
+      settled = StartsSettled(experiments, SlowestTimeConstant(model));
+    }
+    const bool all_zero = std::all_of(experiments.begin(), experiments.end(),
+                                      [](const IoData& d) { return d.u().front() == 0.0; });
+    const std::size_t at_rest = all_zero ? 1 : 2;  // steady at u = 0 is rest
+    if (!settled.empty() && outcomes[at_rest].valid) {
+      chosen = at_rest;
+      initial_condition_note = fmt::format("initial condition '{}' used: {} ({})",
+                                           InitialName(hypotheses[at_rest]), settled, ssr);
+    } else {
+      std::string why = outcomes[0].valid
+                            ? Implausibility<Structure>(outcomes[0].refined, fixed_fit, experiments)
+                            : std::string("the scan found no start for it");
+      if (why.empty() && fixed_fit != nullptr) {
+        why = EstimateUnpaid(cost(0), cost(fixed), samples, experiments.size());
+      }
+      if (why.empty()) {
+        initial_condition_note = fmt::format(
+            "initial condition estimated: its BIC beats the fixed hypotheses' ({})", ssr);
+      } else {
+        chosen = fixed;
+        initial_condition_note = fmt::format("initial condition '{}' used: {} ({})",
+                                             InitialName(hypotheses[fixed]), why, ssr);
+      }
+    }
+  } else {
+    initial_condition_note =
+        fmt::format("initial condition '{}'", InitialName(outcomes[0].initial.front()));
+  }
+  if constexpr (Structure::kIntegrating) {
+    initial_condition_note =
+        "initial condition: the initial output (integrating model, at rest with v = u - u0 = 0 "
+        "before the record)";
+  }
+  if (!outcomes[chosen].valid) {
+    ProcessFit fit = NoStart();
+    fit.initial_condition_note = std::move(initial_condition_note);
+    return fit;
+  }
+  Outcome& outcome = outcomes[chosen];
+  // The winner, refined on prefixes ten times longer each until the whole estimation
+  // record, the last time with its covariance: each stage starts close to its optimum.
+  Start parameters = outcome.refined.parameters;
+  for (std::size_t length = coarse_length * kStageGrowth;; length *= kStageGrowth) {
+    std::vector<std::size_t> stage(counts.size());
+    bool whole = true;
+    for (std::size_t e = 0; e < counts.size(); ++e) {
+      stage[e] = std::min(counts[e], length);
+      whole = whole && stage[e] == counts[e];
+    }
+    if (whole) break;
+    Refined step = Refine<Structure>(experiments, stage, parameters, outcome.initial, options,
+                                     limits, /*with_covariance=*/false);
+    outcome.iterations += static_cast<int>(step.summary.iterations.size());
+    parameters = std::move(step.parameters);
+  }
+  const Refined refined =
+      Refine<Structure>(experiments, counts, std::move(parameters), outcome.initial, options,
+                        limits, /*with_covariance=*/true);
+  outcome.iterations += static_cast<int>(refined.summary.iterations.size());
+  const std::vector<double>& dynamics = refined.parameters.dynamics;
+
+  ProcessFit fit;
+  fit.initial_condition_note = std::move(initial_condition_note);
+  const ceres::Solver::Summary& summary = refined.summary;
+  fit.termination = TerminationOf(summary.termination_type);
+  fit.message = summary.message;
+  fit.iterations = 0;
+  for (const Outcome& o : outcomes) fit.iterations += o.iterations;
+  fit.final_cost = summary.final_cost;
+  fit.estimation_samples = std::accumulate(counts.begin(), counts.end(), std::size_t{0});
+  int free_parameters = P;
+  for (const InitialCondition c : outcome.initial) {
+    free_parameters += c == InitialCondition::kEstimate ? 2 : 1;
+  }
+  fit.free_parameters = free_parameters;
+  fit.sum_squared_residuals = refined.parameters.cost;
+  if (!fit.IsSolutionUsable()) return fit;  // a failed solve: no model
+
+  fit.model = Structure::Model(dynamics.data(), Ts);
+  const double dof = static_cast<double>(fit.estimation_samples) - free_parameters;
+  const double variance = dof > 0 ? fit.sum_squared_residuals / dof : 0.0;
+  Report<Structure>(dynamics, Ts, refined.dynamics_covariance, variance, fit);
+  for (std::size_t e = 0; e < experiments.size(); ++e) {
+    ExperimentFit experiment;
+    // An integrating model's pre-record input is u0 (v = 0).
+    experiment.initial_input_level = Structure::kIntegrating
+                                         ? dynamics[static_cast<std::size_t>(P - 1)]
+                                         : refined.parameters.experiments[e][kLevel];
+    experiment.output_offset = refined.parameters.experiments[e][kOffset];
+    experiment.initial = outcome.initial[e];
+    if (refined.experiment_covariance[e]) {
+      const Eigen::Matrix2d c = *refined.experiment_covariance[e] * variance;
+      if (c(kOffset, kOffset) >= 0) experiment.output_offset_stddev = std::sqrt(c(kOffset, kOffset));
+      if (outcome.initial[e] == InitialCondition::kEstimate && c(kLevel, kLevel) >= 0) {
+        experiment.initial_input_level_stddev = std::sqrt(c(kLevel, kLevel));
+      }
+    }
+    fit.experiments.push_back(experiment);
+  }
+  return fit;
+}
+
+
+/// FitStructure for options.structure (not integrating) behind a dead zone, symmetric or
+/// not (process_fit_deadzone.cpp); request.seed is the structure's linear fit.
+ProcessFit FitBehindDeadZone(const std::vector<IoData>& experiments,
+                             const ProcessFitOptions& options, const FitRequest& request,
+                             bool symmetric);
+
+}  // namespace identune::ident::fitting
