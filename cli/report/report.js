@@ -84,7 +84,9 @@
   // ---- 2. Models
   // A model's name: its structure code; files written before structures name orders, and
   // the per-model series are keyed by the order for the linear all-pole structures.
-  function structureOf(m) { return m.structure || 'P' + m.order + 'D'; }
+  function structureOf(m) {
+    return (m.structure || 'P' + m.order + 'D') + (m.input && m.input.deadzone ? ' + dead zone' : '');
+  }
   function keyName(key) { return /^[0-9]+$/.test(key) ? 'P' + key + 'D' : key; }
   var selectedIndex = models.selected_model;
   if (selectedIndex === undefined) {
@@ -134,6 +136,21 @@
         return { type: 'line', x0: 0, x1: lags, y0: b, y1: b, line: { dash: 'dot', color: '#a4441b' } };
       })
     });
+  }
+
+  // The recommended model's dead zone: the effective input v = dz(u) against the command u,
+  // with the recordings' steady states, (u, (y - offset) / K), where the model says they lie.
+  var sc0 = models.static_characteristic;
+  if (sc0) {
+    var staticDiv = document.getElementById('chart-static');
+    staticDiv.style.display = '';
+    plot('chart-static', [
+      line(sc0.u, sc0.v, 'model ' + keyName(sc0.model) + ': v = dz(u)', { line: { color: colors[0] } }),
+      { x: sc0.points.u, y: sc0.points.v, name: 'settled holds: (y - offset) / K', type: 'scatter',
+        mode: 'markers', marker: { size: 6, color: '#000' } }
+    ], { title: 'Static characteristic: effective input against command (dead zone [' + fmt(sc0.lower) + ', ' +
+                fmt(sc0.upper) + ']' + (sc0.assumed_symmetric ? ', lower side assumed symmetric' : '') + ')',
+         xaxis: { title: 'command u' }, yaxis: { title: 'effective input v' } });
   }
 
   // ---- 3. Frequency response (the paper's Fig. 12): every model's sampled response over

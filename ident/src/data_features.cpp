@@ -278,6 +278,7 @@ DataFeatures DetectFeatures(const IoData& data) {
     if (shapes.back().ramps) ramp_levels.push_back(shapes.back().u);
     features.integrating.ramping_holds += shapes.back().ramps ? 1 : 0;
     features.integrating.settled_holds += shapes.back().settled ? 1 : 0;
+    if (shapes.back().settled) features.settled.push_back({shapes.back().u, shapes.back().m3});
   }
   IntegratingEvidence& integrating = features.integrating;
   integrating.ramp_levels = DistinctLevels(ramp_levels);

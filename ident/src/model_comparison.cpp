@@ -177,6 +177,9 @@ Comparison FitAndCompare(const std::vector<IoData>& experiments, const Compariso
   // seeds' addresses stay valid.
   std::vector<ProcessFit> linear;
   linear.reserve(options.structures.size());
+  const bool lists_linear =
+      std::find(options.deadzones.begin(), options.deadzones.end(), DeadZoneFit::kNone) !=
+      options.deadzones.end();
   std::vector<ModelAssessment> candidates;
   for (std::size_t s = 0; s < options.structures.size(); ++s) {
     const analysis::ProcessStructure& structure = options.structures[s];
@@ -205,7 +208,15 @@ Comparison FitAndCompare(const std::vector<IoData>& experiments, const Compariso
         zone_options.deadzone = form;
         FitRequest from_linear = request;
         from_linear.seed = linear.back().model ? &linear.back() : nullptr;
-        assessment.fit = FitProcessModel(experiments, zone_options, from_linear);
+        try {
+          assessment.fit = FitProcessModel(experiments, zone_options, from_linear);
+        } catch (const InvalidInput& e) {
+          // Asked for explicitly (no linear candidate), the refusal is the answer; beside
+          // the linear candidates (auto), it is one candidate that has no model.
+          if (!lists_linear) throw;
+          assessment.fit.termination = FitTermination::kNoStart;
+          assessment.fit.message = e.what();
+        }
       }
       candidates.push_back(std::move(assessment));
     }

@@ -48,21 +48,25 @@ void RequireMotion(const IoData& data, std::size_t count, std::size_t e,
   }
 }
 
-// Estimation samples below the zone's lower threshold and above its upper one.
+// Estimation samples below the zone's lower threshold, above its upper one, and inside.
 struct Beyond {
   std::size_t below = 0;
   std::size_t above = 0;
+  std::size_t inside = 0;
 };
 Beyond SamplesBeyond(const std::vector<IoData>& experiments, std::optional<std::size_t> samples,
                      const analysis::DeadZone& zone) {
   Beyond beyond;
+  std::size_t total = 0;
   for (const IoData& data : experiments) {
     const std::size_t count = std::min(samples.value_or(data.size()), data.size());
+    total += count;
     for (std::size_t k = 0; k < count; ++k) {
       beyond.below += data.u()[k] < zone.lower ? 1 : 0;
       beyond.above += data.u()[k] > zone.upper ? 1 : 0;
     }
   }
+  beyond.inside = total - beyond.below - beyond.above;
   return beyond;
 }
 
@@ -145,6 +149,14 @@ ProcessFit FitDeadZone(const std::vector<IoData>& experiments, const ProcessFitO
         "[{:.4g}, {:.4g}]: the data never leave it, so nothing identifies the plant; record "
         "with larger inputs",
         zone.lower, zone.upper, u_min, u_max));
+  }
+  if (beyond.inside == 0 && (beyond.below == 0 || beyond.above == 0)) {
+    // Every sample on one side: K (u - c_hi) + offset, c_hi trades with the offset.
+    throw InvalidInput(fmt::format(
+        "the estimation input [{:.4g}, {:.4g}] never enters a dead zone (the fit put it at "
+        "[{:.4g}, {:.4g}], every sample {} it): a threshold that the data do not reach trades "
+        "with the output offset and cannot be estimated; fit without a dead zone",
+        u_min, u_max, zone.lower, zone.upper, beyond.below == 0 ? "above" : "below"));
   }
   zone.assumed_symmetric =
       symmetric && (beyond.below < kMinHoldSamples || beyond.above < kMinHoldSamples);

@@ -65,32 +65,27 @@ const json* Resolve(const std::string& key, const json& models, const json& gain
   return node;
 }
 
-TEST(Report, RendersOfflineInHeadlessChromiumAndAgreesWithTheFiles) {
-  if (std::string(IDENTUNE_CHROMIUM).empty()) {
-    GTEST_SKIP() << "chromium is not installed (scripts/test.sh installs it)";
-  }
-  const fs::path dir = fs::path(::testing::TempDir()) / "identune_report_test";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  ASSERT_EQ(Shell(fmt::format("cd '{}' && '{}' run --out out --generations 40 --horizon-s 1 "
-                              ">run.txt 2>&1",
-                              dir.string(), IDENTUNE_EXE)),
-            0)
-      << Slurp(dir / "run.txt");
+// Renders `dir`/out/report.html in headless Chromium and checks it: no error, nothing
+// loaded from outside, a rendered chart in every section, every table number equal to the
+// files'; with `screenshot`, also a screenshot (IDENTUNE_SCREENSHOT). Returns the page's
+// status (its charts, by id).
+json RenderAndCheck(const fs::path& dir, int min_compared, bool screenshot) {
   const std::string url = "file://" + (dir / "out/report.html").string();
   const std::string browser = fmt::format(
       "'{}' --headless=new --no-sandbox --disable-gpu --no-first-run --disable-extensions "
       "--disable-background-networking --disable-component-update --disable-sync "
       "--proxy-server=http://127.0.0.1:9 --window-size=1280,5200 --virtual-time-budget=20000",
       IDENTUNE_CHROMIUM);
-  ASSERT_EQ(Shell(fmt::format("cd '{}' && timeout 120 {} --dump-dom '{}' >dom.html 2>chrome.txt",
+  EXPECT_EQ(Shell(fmt::format("cd '{}' && timeout 120 {} --dump-dom '{}' >dom.html 2>chrome.txt",
                               dir.string(), browser, url)),
             0)
       << Slurp(dir / "chrome.txt");
   const std::string dom = Slurp(dir / "dom.html");
   std::smatch match;
-  ASSERT_TRUE(std::regex_search(dom, match, std::regex("data-status=\"([^\"]*)\"")))
-      << "the page's script did not finish";
+  if (!std::regex_search(dom, match, std::regex("data-status=\"([^\"]*)\""))) {
+    ADD_FAILURE() << "the page's script did not finish";
+    return json::object();
+  }
   const json status = json::parse(Unescape(match[1].str()));
   EXPECT_TRUE(status["errors"].empty()) << status["errors"].dump();
   EXPECT_TRUE(status["resources"].empty()) << status["resources"].dump();
@@ -115,16 +110,69 @@ TEST(Report, RendersOfflineInHeadlessChromiumAndAgreesWithTheFiles) {
        ++it) {
     const std::string key = (*it)[1].str();
     const json* value = Resolve(key, models, gains, analysis);
-    ASSERT_NE(value, nullptr) << key;
-    ASSERT_TRUE(value->is_number()) << key;
+    EXPECT_NE(value, nullptr) << key;
+    if (value == nullptr) continue;
+    EXPECT_TRUE(value->is_number()) << key;
+    if (!value->is_number()) continue;
     EXPECT_EQ(std::strtod((*it)[2].str().c_str(), nullptr), value->get<double>()) << key;
     ++compared;
   }
-  EXPECT_GE(compared, 40);
+  EXPECT_GE(compared, min_compared);
+  if (!screenshot) return status;
   EXPECT_EQ(Shell(fmt::format("cd '{}' && timeout 120 {} --screenshot='{}' '{}' >/dev/null 2>&1",
                               dir.string(), browser, IDENTUNE_SCREENSHOT, url)),
             0);
   EXPECT_TRUE(fs::exists(IDENTUNE_SCREENSHOT));
+  return status;
+}
+
+json ChartById(const json& status, const std::string& id) {
+  for (const auto& chart : status["charts"]) {
+    if (chart["id"] == id) return chart;
+  }
+  return json::object();
+}
+
+TEST(Report, RendersOfflineInHeadlessChromiumAndAgreesWithTheFiles) {
+  if (std::string(IDENTUNE_CHROMIUM).empty()) {
+    GTEST_SKIP() << "chromium is not installed (scripts/test.sh installs it)";
+  }
+  const fs::path dir = fs::path(::testing::TempDir()) / "identune_report_test";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  ASSERT_EQ(Shell(fmt::format("cd '{}' && '{}' run --out out --generations 40 --horizon-s 1 "
+                              ">run.txt 2>&1",
+                              dir.string(), IDENTUNE_EXE)),
+            0)
+      << Slurp(dir / "run.txt");
+  const json status = RenderAndCheck(dir, 40, /*screenshot=*/true);
+  // No dead zone: no static characteristic.
+  EXPECT_EQ(ChartById(status, "chart-static").value("traces", -1), 0);
+  fs::remove_all(dir);
+}
+
+TEST(Report, ShowsTheStaticCharacteristicOfADeadZoneModel) {
+  if (std::string(IDENTUNE_CHROMIUM).empty()) {
+    GTEST_SKIP() << "chromium is not installed (scripts/test.sh installs it)";
+  }
+  const fs::path dir = fs::path(::testing::TempDir()) / "identune_report_deadzone_test";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  // A geared motor with a [-2, 2] V dead zone on a staircase over [-8.8, 8.8] V.
+  std::ofstream(dir / "motor.json")
+      << R"({"num": [333.333], "den": [1, 3.33333], "delay_s": 0.03,)"
+      << R"( "input": {"deadzone": {"lower": -2.0, "upper": 2.0}}})";
+  ASSERT_EQ(Shell(fmt::format("cd '{0}' && '{1}' simulate --model motor.json --signal steps "
+                              "--Ts 0.01 --duration 120 --levels=-8.8:8.8 --hold 3 --noise-sd 5 "
+                              "--seed 3 --out motor.csv >sim.txt 2>&1 && '{1}' run motor.csv "
+                              "--out out --generations 20 --horizon-s 2 >run.txt 2>&1",
+                              dir.string(), IDENTUNE_EXE)),
+            0)
+      << Slurp(dir / "sim.txt") << Slurp(dir / "run.txt");
+  const json status = RenderAndCheck(dir, 20, /*screenshot=*/false);
+  const json chart = ChartById(status, "chart-static");
+  EXPECT_EQ(chart.value("traces", 0), 2) << status.dump();  // the model's line and the holds
+  EXPECT_GT(chart.value("height", 0.0), 0.0);
   fs::remove_all(dir);
 }
 

@@ -73,9 +73,33 @@ FitStep FitRecordings(const std::vector<ident::IoData>& data,
     spectral.segment_samples = frf_segment_samples;
     spectral.points = kEmpiricalPoints;
     spectral.response_length_s = ident::ResponseLengthS(selected_model->ToTransferFunction());
+    // Behind a dead zone the linear part is driven by v = dz(u), not u: the estimate is made
+    // from the recommended model's v, so that it measures what the models' curves describe
+    // (from u, the zone would lower the apparent gain at every frequency).
+    const analysis::InputMap& map = selected_model->input();
+    std::vector<std::vector<double>> mapped;
     std::vector<ident::SpectralRecord> records;
     for (const auto* set : {&data, &validation}) {
-      for (const ident::IoData& d : *set) records.push_back({d.u(), d.y()});
+      for (const ident::IoData& d : *set) {
+        if (!map.deadzone) {
+          records.push_back({d.u(), d.y()});
+          continue;
+        }
+        std::vector<double>& v = mapped.emplace_back();
+        v.reserve(d.size());
+        for (const double u : d.u()) v.push_back(map(u));
+      }
+    }
+    if (map.deadzone) {
+      std::size_t i = 0;
+      for (const auto* set : {&data, &validation}) {
+        for (const ident::IoData& d : *set) records.push_back({mapped[i++], d.y()});
+      }
+      step.empirical_input = fmt::format(
+          "v = dz(u), the recommended model's effective input (dead zone [{}, {}])",
+          FormatNumber(map.deadzone->lower), FormatNumber(map.deadzone->upper));
+      step.notes.push_back("the empirical frequency response is estimated from " +
+                           step.empirical_input + " to y");
     }
     try {
       empirical = ident::EstimateFrequencyResponse(records, data.front().Ts(), spectral);

@@ -33,6 +33,8 @@ struct FitStep {
   /// With `empirical`: each model's agreement with it, in the order of comparison.models.
   std::vector<ident::EstimateAgreement> agreement;
   std::vector<std::string> notes;  ///< e.g. why no empirical frequency response
+  /// The input the estimate is made from: "u", or the recommended model's v = dz(u).
+  std::string empirical_input = "u";
 };
 /// Fits and compares; the empirical frequency response is of all recordings (Welch
 /// segments of `frf_segment_samples`, 0: the resolution rule with the recommended model's

@@ -12,6 +12,7 @@
 #include "choices.h"
 #include "identune/analysis/error.h"
 #include "identune/analysis/frequency_response.h"
+#include "identune/ident/data_features.h"
 #include "json_util.h"
 
 namespace identune::cli {
@@ -157,6 +158,7 @@ json FrequencyResponseJson(const ModelsFileContent& content) {
           {"agreement", agreement},
           {"empirical",
            {{"method", "welch"},
+            {"input", content.empirical_input},
             {"frequency_rad_per_s", Numbers(e.frequency_rad_per_s)},
             {"magnitude_db", Numbers(e.magnitude_db)},
             {"phase_deg", Numbers(e.phase_deg)},
@@ -172,6 +174,54 @@ json FrequencyResponseJson(const ModelsFileContent& content) {
             {"effective_averages", FiniteOrNull(e.effective_averages)},
             {"resolution_rad_per_s", FiniteOrNull(e.resolution_rad_per_s)},
             {"segment_limited", e.segment_limited}}}};
+}
+
+// The recommended dead-zone model's static characteristic: the effective input v = dz(u)
+// against the command u over the recorded input range (kCharacteristicPoints, with the
+// thresholds themselves), and the recordings' steady states as points: each settled hold
+// (ident::DetectFeatures) at (u, (y - offset_e) / K), K the linear part's static gain and
+// offset_e its recording's fitted output offset, which is v wherever the model holds.
+constexpr std::size_t kCharacteristicPoints = 101;
+json StaticCharacteristicJson(const ident::ModelAssessment& m,
+                              const std::vector<ident::IoData>& recordings) {
+  const analysis::ProcessModel& model = *m.fit.model;
+  const analysis::InputMap& map = model.input();
+  double u_min = 0.0, u_max = 0.0;
+  for (const ident::IoData& d : recordings) {
+    const auto [lo, hi] = std::minmax_element(d.u().begin(), d.u().end());
+    u_min = std::min(u_min, *lo);
+    u_max = std::max(u_max, *hi);
+  }
+  std::vector<double> u;
+  for (std::size_t i = 0; i < kCharacteristicPoints; ++i) {
+    u.push_back(u_min + (u_max - u_min) * static_cast<double>(i) /
+                            static_cast<double>(kCharacteristicPoints - 1));
+  }
+  for (const double edge : {map.deadzone->lower, map.deadzone->upper}) {
+    if (edge > u_min && edge < u_max) u.push_back(edge);
+  }
+  std::sort(u.begin(), u.end());
+  std::vector<double> v;
+  for (const double x : u) v.push_back(map(x));
+  json points_u = json::array(), points_v = json::array();
+  const std::optional<double> K = model.StaticGain();
+  for (std::size_t e = 0; e < recordings.size() && e < m.fit.experiments.size() && K && *K != 0.0;
+       ++e) {
+    for (const ident::SettledHold& hold : ident::DetectFeatures(recordings[e]).settled) {
+      points_u.push_back(FiniteOrNull(hold.u));
+      points_v.push_back(FiniteOrNull((hold.y - m.fit.experiments[e].output_offset) / *K));
+    }
+  }
+  return {{"model", ModelKey(m)},
+          {"u", Numbers(u)},
+          {"v", Numbers(v)},
+          {"lower", FiniteOrNull(map.deadzone->lower)},
+          {"upper", FiniteOrNull(map.deadzone->upper)},
+          {"assumed_symmetric", map.deadzone->assumed_symmetric},
+          {"points", {{"u", points_u}, {"v", points_v}}},
+          {"points_are",
+           "the recordings' settled holds: (u, (y - output offset) / K), K the linear part's "
+           "static gain"}};
 }
 
 }  // namespace
@@ -197,7 +247,9 @@ ModelsFileContent ModelsContent(const FitStep& step, const std::vector<ident::Io
           &step.comparison,
           step.empirical ? &*step.empirical : nullptr,
           &step.agreement,
-          &data.front()};
+          &data.front(),
+          &data,
+          step.empirical_input};
 }
 
 ModelEntry EntryOf(const ident::ModelAssessment& m) {
@@ -282,6 +334,10 @@ std::string FormatModelsFile(const ModelsFileContent& content) {
                          {"residuals", residuals}};
   }
   if (content.empirical != nullptr) root["frequency_response"] = FrequencyResponseJson(content);
+  if (const auto& selected = c.models[c.selected_index];
+      selected.fit.model && selected.fit.model->input().deadzone && content.recordings != nullptr) {
+    root["static_characteristic"] = StaticCharacteristicJson(selected, *content.recordings);
+  }
   return FormatJson(root, 1) + "\n";
 }
 

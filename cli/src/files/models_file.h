@@ -35,6 +35,11 @@ struct ModelsFileContent {
   /// The first recording: its series, and every order's simulated output on it, go into
   /// "recording" for the report (every `stride`-th sample, at most 4000 points).
   const ident::IoData* first_recording = nullptr;
+  /// The estimation recordings (their settled holds give the static characteristic's
+  /// points when the recommended model has a dead zone); may be null.
+  const std::vector<ident::IoData>* recordings = nullptr;
+  /// What the empirical estimate was made from (FitStep::empirical_input).
+  std::string empirical_input = "u";
 };
 
 /// What `fit` writes for `step` on `data` (the estimation recordings, named by `files`).

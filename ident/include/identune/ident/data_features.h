@@ -39,6 +39,7 @@
 
 #include <cstddef>
 #include <optional>
+#include <vector>
 
 #include "identune/ident/io_data.h"
 
@@ -72,8 +73,17 @@ struct DeadZoneEvidence {
   double flat_output = 0.0;
 };
 
+/// A hold whose output settled: its input and the mean of its last quarter (m3).
+struct SettledHold {
+  double u = 0.0;  ///< [input unit]
+  double y = 0.0;  ///< [output unit]
+};
+
 struct DataFeatures {
   std::size_t holds = 0;  ///< holds of at least kMinHoldSamples samples
+  /// The settled holds in record order: the recording's steady-state points (the static
+  /// characteristic a dead zone shows in).
+  std::vector<SettledHold> settled;
   /// Output noise sigma estimated from second differences in the holds [output unit].
   double noise_sd = 0.0;
   IntegratingEvidence integrating;
