@@ -170,6 +170,9 @@ std::size_t ClosedLoopOptions::samples() const {
 ClosedLoopResponse SimulateClosedLoop(const analysis::TransferFunction& plant,
                                       const PidGains& gains, const ClosedLoopOptions& options) {
   PidController pid{Discretize(gains, options.Ts), options.compensator, {}};
+  if (options.compensator) {
+    RequireLimitsBeyondDeadZone(*options.compensator, pid.c.umin, pid.c.umax);
+  }
   return Run(plant, options, pid);
 }
 

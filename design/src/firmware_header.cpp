@@ -63,7 +63,10 @@ std::string FormatCHeader(const PidCoefficients& c, const HeaderOptions& options
         "prefix '{}' is not a C identifier (letters, digits, _; not starting with a digit)",
         options.prefix));
   }
-  if (options.compensator) ThrowIfInvalid(*options.compensator);
+  if (options.compensator) {
+    ThrowIfInvalid(*options.compensator);
+    RequireLimitsBeyondDeadZone(*options.compensator, c.umin, c.umax);
+  }
   const std::optional<InputCompensator>& k = options.compensator;
   const std::string p = options.prefix, P = Upper(options.prefix);
   const RealType t = options.type;

@@ -27,6 +27,16 @@ bool InputCompensator::IsValid(std::string* why) const {
   return true;
 }
 
+void RequireLimitsBeyondDeadZone(const InputCompensator& k, double umin, double umax) {
+  if (k.lower == k.upper) return;  // an offset only: no zone to leave
+  if (umax <= k.u0 + k.upper && umin >= k.u0 + k.lower) {
+    throw InvalidInput(fmt::format(
+        "the plant's dead zone [{}, {}] (about u0 {}) is wider than the actuator range [{}, {}]: "
+        "no applied input leaves it, so no command moves the plant; widen the limits",
+        k.u0 + k.lower, k.u0 + k.upper, k.u0, umin, umax));
+  }
+}
+
 InputCompensator CompensatorFor(const analysis::InputMap& map, double band_fraction) {
   ThrowIfInvalid(map, "input map");
   if (!std::isfinite(band_fraction) || !(band_fraction > 0.0)) {

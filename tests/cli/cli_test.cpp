@@ -230,6 +230,103 @@ TEST_F(Cli, FitAutoAddsTheIntegratorsForAPositionRecordingAndRunTunesIt) {
   EXPECT_THAT(run.out, HasSubstr("selected model: P1DI"));
 }
 
+TEST_F(Cli, FitAutoAddsADeadZoneForAStickyMotorAndRunExportsItsCompensator) {
+  // A geared motor, 100 RPM/V, tau 0.3 s, theta 30 ms, that does not move for u in
+  // [-1.6, 2.2] V: a staircase over [-8.8, 8.8] V, 3 s per level, at 10 ms.
+  Write("motor.json", R"({"num": [333.333333], "den": [1, 3.33333333], "delay_s": 0.03,
+                          "input": {"deadzone": {"lower": -1.6, "upper": 2.2}}})");
+  ASSERT_EQ(Run("simulate --model motor.json --signal steps --levels=-8.8:8.8 --hold 3 --Ts 0.01 "
+                "--duration 150 --noise-sd 5 --seed 5 --out motor.csv")
+                .exit_code,
+            0);
+  const Result info = Run("data info motor.csv");
+  EXPECT_THAT(info.out, HasSubstr("does not move for u between about -1.6 and 2.2"));
+  const Result r = Run("fit motor.csv --out models.json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("P1D + dead zone (recommended)"));
+  const nlohmann::json m = nlohmann::json::parse(Slurp(folder_ / "models.json"));
+  EXPECT_EQ(m["models"].size(), 6U);  // P1D..P3D, each with and without the zone
+  EXPECT_EQ(m["selected_structure"], "P1D");
+  EXPECT_EQ(m["selected_key"], "P1D+DZ");
+  const nlohmann::json& best = m["models"][m["selected_model"].get<std::size_t>()];
+  const nlohmann::json& zone = best["input"]["deadzone"];
+  // 1.2 10^4 estimation samples with noise 5 RPM: thresholds within 0.05 V, K within 2 %.
+  EXPECT_NEAR(zone["lower"].get<double>(), -1.6, 0.05);
+  EXPECT_NEAR(zone["upper"].get<double>(), 2.2, 0.05);
+  EXPECT_FALSE(zone["assumed_symmetric"].get<bool>());
+  EXPECT_DOUBLE_EQ(best["parameters"]["c_lo"].get<double>(), zone["lower"].get<double>());
+  EXPECT_GT(best["stddev"]["c_hi"].get<double>(), 0.0);
+  EXPECT_NEAR(best["parameters"]["K"].get<double>(), 100.0, 2.0);
+  EXPECT_NEAR(best["delay_s"].get<double>(), 0.03, 0.005);
+  EXPECT_GT(best["fit_percent"]["validation"].get<double>(), 95.0);
+  // The static characteristic: the model's curve is dz(u) with the fitted thresholds, and
+  // each settled hold lies on the generating dz(u) within the noise of its mean.
+  const nlohmann::json& sc = m["static_characteristic"];
+  ASSERT_TRUE(sc.is_object());
+  const double lo = zone["lower"].get<double>(), hi = zone["upper"].get<double>();
+  for (std::size_t i = 0; i < sc["u"].size(); ++i) {
+    const double u = sc["u"][i].get<double>();
+    EXPECT_DOUBLE_EQ(sc["v"][i].get<double>(), u > hi ? u - hi : (u < lo ? u - lo : 0.0)) << u;
+  }
+  ASSERT_GE(sc["points"]["u"].size(), 30U);
+  for (std::size_t i = 0; i < sc["points"]["u"].size(); ++i) {
+    const double u = sc["points"]["u"][i].get<double>();
+    const double v = u > 2.2 ? u - 2.2 : (u < -1.6 ? u + 1.6 : 0.0);
+    EXPECT_NEAR(sc["points"]["v"][i].get<double>(), v, 0.05) << u;
+  }
+  EXPECT_THAT(m["frequency_response"]["empirical"]["input"].get<std::string>(),
+              HasSubstr("v = dz(u)"));
+  // --deadzone none: the linear candidates only, and a far worse fit.
+  const Result none = Run("fit motor.csv --deadzone none --json");
+  ASSERT_EQ(none.exit_code, 0) << none.err;
+  const nlohmann::json n = nlohmann::json::parse(none.out);
+  EXPECT_EQ(n["models"].size(), 3U);
+  EXPECT_LT(n["models"][n["selected_model"].get<std::size_t>()]["fit_percent"]["validation"]
+                .get<double>(),
+            90.0);
+  // The main job tunes through the zone and exports the compensator.
+  const Result run = Run("run motor.csv --out out --generations 20 --horizon-s 2");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_THAT(run.out, HasSubstr("selected model: P1D + dead zone"));
+  EXPECT_THAT(Slurp(folder_ / "out/pid_gains.h"), HasSubstr("dead-zone compensator"));
+  // Actuator limits inside the zone: no command could move the motor.
+  const Result narrow = Run("export out/gains.json --umin -1 --umax 2 --out narrow.h");
+  EXPECT_EQ(narrow.exit_code, 2);
+  EXPECT_THAT(narrow.err, HasSubstr("is wider than the actuator range [-1, 2]"));
+  EXPECT_FALSE(std::filesystem::exists(folder_ / "narrow.h"));
+}
+
+TEST_F(Cli, FitAssumesASymmetricZoneWhereTheDataReachOneSideAndRefusesAZoneNeverEntered) {
+  Write("motor.json", R"({"num": [333.333333], "den": [1, 3.33333333], "delay_s": 0.03,
+                          "input": {"deadzone": {"lower": -2.0, "upper": 2.0}}})");
+  ASSERT_EQ(Run("simulate --model motor.json --signal steps --levels=0:8.8 --hold 3 --Ts 0.01 "
+                "--duration 150 --noise-sd 5 --seed 6 --out forward.csv")
+                .exit_code,
+            0);
+  const Result r = Run("fit forward.csv --deadzone asymmetric --orders 1 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json m = nlohmann::json::parse(r.out);
+  const nlohmann::json& zone = m["models"][0]["input"]["deadzone"];
+  EXPECT_TRUE(zone["assumed_symmetric"].get<bool>());
+  EXPECT_NEAR(zone["upper"].get<double>(), 2.0, 0.05);
+  EXPECT_DOUBLE_EQ(zone["lower"].get<double>(), -zone["upper"].get<double>());
+  EXPECT_THAT(m["models"][0]["solver"]["deadzone"].get<std::string>(),
+              HasSubstr("assumed symmetric (c_lo = -c_hi)"));
+  // An APRBS between 2.9 and 4.7 V never enters the zone: auto adds none, and asking for one
+  // is refused (its threshold would trade with the output offset).
+  ASSERT_EQ(Run("simulate --model motor.json --signal steps --levels 2.9:4.7 --hold 1 --Ts 0.01 "
+                "--duration 60 --noise-sd 2 --seed 7 --out aprbs.csv")
+                .exit_code,
+            0);
+  const Result a = Run("fit aprbs.csv --json");
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  EXPECT_EQ(nlohmann::json::parse(a.out)["models"].size(), 3U);
+  const Result asked = Run("fit aprbs.csv --deadzone symmetric --orders 1");
+  EXPECT_EQ(asked.exit_code, 2);
+  EXPECT_THAT(asked.err, HasSubstr("aprbs.csv: the estimation input [2.9"));
+  EXPECT_THAT(asked.err, HasSubstr("never enters a dead zone"));
+}
+
 TEST_F(Cli, FitRefusesAnUnknownStructure) {
   const Result r = Run("fit d.csv --structures P2D,P4D");
   EXPECT_EQ(r.exit_code, 1);

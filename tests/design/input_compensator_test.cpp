@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include "identune/analysis/error.h"
 
@@ -69,6 +70,18 @@ TEST(CompensatorFor, RefusesABandThatIsNotPositiveAndAnInvalidMap) {
   std::string why;
   EXPECT_FALSE((InputCompensator{0.0, -1.0, 1.0, 0.0}.IsValid(&why)));
   EXPECT_THAT(why, ::testing::HasSubstr("w is 0"));
+}
+
+TEST(RequireLimitsBeyondDeadZone, RefusesLimitsInsideTheZoneAndAllowsADriveThatCannotReverse) {
+  const InputCompensator k = CompensatorFor(kDriveInput);  // zone [-1.7, 2.1] in u
+  EXPECT_THAT([&] { RequireLimitsBeyondDeadZone(k, -1.5, 2.0); },
+              ::testing::ThrowsMessage<InvalidInput>(::testing::HasSubstr(
+                  "dead zone [-1.7, 2.1] (about u0 0.3) is wider than the actuator range [-1.5, 2]")));
+  EXPECT_NO_THROW(RequireLimitsBeyondDeadZone(k, 0.0, 5.0));    // the upper side reachable
+  EXPECT_NO_THROW(RequireLimitsBeyondDeadZone(k, -5.0, 1.0));   // the lower side reachable
+  const double inf = std::numeric_limits<double>::infinity();
+  EXPECT_NO_THROW(RequireLimitsBeyondDeadZone(k, -inf, inf));  // no limits
+  EXPECT_NO_THROW(RequireLimitsBeyondDeadZone(CompensatorFor({0.3, std::nullopt}), 0.0, 0.1));
 }
 
 }  // namespace

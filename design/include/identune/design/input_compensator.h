@@ -69,6 +69,12 @@ inline constexpr const char* kLinearPartNote =
 InputCompensator CompensatorFor(const analysis::InputMap& map,
                                 double band_fraction = kDefaultCompensatorBand);
 
+/// Refuses actuator limits that the dead zone covers: when umax <= u0 + upper and
+/// umin >= u0 + lower, no applied u leaves the zone and no command moves the plant.
+/// (One side out of reach is allowed: a drive that cannot reverse.) Infinite limits are
+/// absent. @throws identune::InvalidInput naming the zone and the range.
+void RequireLimitsBeyondDeadZone(const InputCompensator& k, double umin, double umax);
+
 /// The applied input u for controller output c (the formula above, as written).
 inline double Compensate(const InputCompensator& k, double c) {
   if (c > k.w) return k.u0 + c + k.upper;
