@@ -5,6 +5,7 @@
 #include <malloc.h>
 
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "identune/analysis/discretization.h"
@@ -61,12 +62,16 @@ BENCHMARK(BM_FitAndCompareThreeOrders)
 namespace {
 
 // One fit of each zero and integrating structure on 10^5 samples of a plant of that
-// structure (voltage to position for the integrators, with an input offset), seeded noise.
+// structure (voltage to position for the integrators, with an input offset), seeded noise;
+// then P1D and P2D behind a dead zone, on steps over [-5, 5].
 struct StructureCase {
   const char* code;
   analysis::TransferFunction plant;
   double input_offset;
   double low, high;  // input levels
+  std::optional<analysis::DeadZone> zone{};            // in front of the plant
+  ident::DeadZoneFit form = ident::DeadZoneFit::kNone;  // and fitted so
+  const char* label = code;
 };
 
 const StructureCase kCases[] = {
@@ -78,6 +83,13 @@ const StructureCase kCases[] = {
     {"P0DI", analysis::TransferFunction({1.5}, {1.0, 0.0}, 0.02), -0.4, -3.0, 2.0},
     {"P1DI", analysis::TransferFunction({16.0}, {1.0, 20.0, 0.0}, 0.0125), 2.3, 0.0, 5.0},
     {"P2DI", analysis::TransferFunction({600.0}, {1.0, 80.0, 1200.0, 0.0}, 0.01), 1.7, 0.0, 5.0},
+    // Behind a dead zone (the fit includes the linear fit it starts from).
+    {"P1D", analysis::TransferFunction({20.0}, {1.0, 10.0}, 0.0135), 0.0, -5.0, 5.0,
+     analysis::DeadZone{-1.2, 1.2}, ident::DeadZoneFit::kSymmetric, "P1D+DZ symmetric"},
+    {"P1D", analysis::TransferFunction({20.0}, {1.0, 10.0}, 0.0135), 0.0, -5.0, 5.0,
+     analysis::DeadZone{-1.0, 1.5}, ident::DeadZoneFit::kAsymmetric, "P1D+DZ asymmetric"},
+    {"P2D", analysis::TransferFunction({400.0}, {1.0, 50.0, 400.0}, 0.0105), 0.0, -5.0, 5.0,
+     analysis::DeadZone{-1.0, 1.5}, ident::DeadZoneFit::kAsymmetric, "P2D+DZ asymmetric"},
 };
 
 void BM_FitStructure(benchmark::State& state) {
@@ -89,21 +101,23 @@ void BM_FitStructure(benchmark::State& state) {
   excitation.low = c.low;
   excitation.high = c.high;
   std::vector<double> u = ident::MultiLevelSteps(excitation);
+  const analysis::InputMap map{c.input_offset, c.zone};
   std::vector<double> v = u;
-  for (double& x : v) x -= c.input_offset;
+  for (double& x : v) x = map(x);
   std::vector<double> y = analysis::Simulate(analysis::SampledPlant(c.plant, excitation.Ts), v);
   ident::AddGaussianNoise(y, 0.002, 1);
   const ident::IoData data = ident::IoData::FromSamples(u, y, excitation.Ts);
   ident::ProcessFitOptions options;
   options.structure = *analysis::ProcessStructure::Parse(c.code);
   options.max_delay_s = 0.2;
-  state.SetLabel(c.code);
+  options.deadzone = c.form;
+  state.SetLabel(c.label);
   for (auto _ : state) {
     const ident::ProcessFit fit = ident::FitProcessModel({data}, options);
     benchmark::DoNotOptimize(fit.sum_squared_residuals);
   }
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(kSamples));
 }
-BENCHMARK(BM_FitStructure)->DenseRange(0, 5)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_FitStructure)->DenseRange(0, 8)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace

@@ -835,9 +835,40 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
       if (why.empty() && fixed_fit != nullptr) {
         why = EstimateUnpaid(cost(0), cost(fixed), samples, experiments.size());
       }
+      // Confirmed on the validation data (the samples after the estimation part), when
+      // there are any: the estimate's model must not predict them worse than the fixed
+      // hypothesis's. Both are the prefix solutions, simulated through the whole record.
+      std::string validation;
+      if (why.empty() && fixed_fit != nullptr) {
+        double tail_estimate = 0.0, tail_fixed = 0.0;
+        std::size_t tail_samples = 0;
+        for (std::size_t e = 0; e < experiments.size(); ++e) {
+          const std::size_t all = experiments[e].size();
+          if (all == counts[e]) continue;
+          tail_samples += all - counts[e];
+          for (const auto& [tail, outcome] :
+               {std::pair<double*, const Refined*>{&tail_estimate, &outcomes[0].refined},
+                std::pair<double*, const Refined*>{&tail_fixed, fixed_fit}}) {
+            const double* dynamics = outcome->parameters.dynamics.data();
+            const double* block = outcome->parameters.experiments[e].data();
+            *tail += SumSquares<Structure>(dynamics, block, experiments[e], all) -
+                     SumSquares<Structure>(dynamics, block, experiments[e], counts[e]);
+          }
+        }
+        if (tail_samples > 0) {
+          validation = fmt::format("; validation SSR estimate {:.4g}, {} {:.4g} on {} samples",
+                                   tail_estimate, InitialName(hypotheses[fixed]), tail_fixed,
+                                   tail_samples);
+          if (!(tail_estimate <= tail_fixed)) {
+            why = "the estimated level predicts the validation data worse" + validation;
+            validation.clear();
+          }
+        }
+      }
       if (why.empty()) {
         initial_condition_note = fmt::format(
-            "initial condition estimated: its BIC beats the fixed hypotheses' ({})", ssr);
+            "initial condition estimated: its BIC beats the fixed hypotheses' ({}{})", ssr,
+            validation);
       } else {
         chosen = fixed;
         initial_condition_note = fmt::format("initial condition '{}' used: {} ({})",

@@ -4,6 +4,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <regex>
 #include <string>
@@ -101,6 +102,57 @@ TEST(InitialCondition, UsesTheFixedStartWhenTheEstimatedLevelDoesNotPayForItself
   EXPECT_EQ(fit.experiments[0].initial, InitialCondition::kRest) << fit.initial_condition_note;
   EXPECT_THAT(fit.initial_condition_note,
               HasSubstr("the estimated level does not pay for its 1 parameter (BIC gain"));
+}
+
+// 10 s at 2.5 V, then 1 s holds of random levels in [0, 5] V, at Ts = 10 ms, into K 2,
+// tau 0.2 s, theta 20 ms from rest, with an output disturbance
+// 2 e^(-t/1 s) that no hypothesis models: the estimated level buys a much lower estimation
+// SSR by reading the disturbance as a start from another level, with dynamics that then
+// predict the rest of the record worse.
+IoData HeldStartWithADecayingDisturbance() {
+  const double Ts = 0.01;
+  std::vector<double> u(1000, 2.5);
+  ExcitationOptions excitation;
+  excitation.Ts = Ts;
+  excitation.duration_s = 50.0;
+  excitation.hold_s = 1.0;
+  excitation.seed = 4;
+  const std::vector<double> steps = MultiLevelSteps(excitation);
+  u.insert(u.end(), steps.begin(), steps.end());
+  const analysis::SampledPlant plant(TransferFunction({10.0}, {1.0, 5.0}, 0.02), Ts);
+  std::vector<double> y = analysis::Simulate(plant, u);
+  AddGaussianNoise(y, 0.02, 3);
+  for (std::size_t k = 0; k < y.size(); ++k) y[k] += 2.0 * std::exp(-static_cast<double>(k) * Ts);
+  return IoData::FromSamples(u, y, Ts);
+}
+
+TEST(InitialCondition, TheEstimateMustAlsoPredictTheValidationData) {
+  const IoData data = HeldStartWithADecayingDisturbance();
+  ProcessFitOptions options;
+  options.structure = {1, false, false};
+  FitRequest request;
+  request.estimation_samples = 4201;  // the last 1800 samples are validation data
+  const ProcessFit fit = FitProcessModel({data}, options, request);
+  ASSERT_TRUE(fit.IsSolutionUsable()) << fit.BriefReport();
+  const std::string& note = fit.initial_condition_note;
+  // The estimate pays for itself by BIC on the estimation part ...
+  std::smatch estimation;
+  ASSERT_TRUE(std::regex_search(
+      note, estimation,
+      std::regex("\\(SSR estimate ([-+0-9.e]+), rest ([-+0-9.e]+), steady ([-+0-9.e]+) on")))
+      << note;
+  const double fixed = std::min(std::stod(estimation[2].str()), std::stod(estimation[3].str()));
+  EXPECT_GT(4201.0 * std::log(fixed / std::stod(estimation[1].str())), std::log(4201.0)) << note;
+  // ... but predicts the validation part worse, so the fixed start is used.
+  EXPECT_THAT(note, HasSubstr("the estimated level predicts the validation data worse"));
+  EXPECT_NE(fit.experiments[0].initial, InitialCondition::kEstimate) << note;
+  std::smatch match;
+  ASSERT_TRUE(std::regex_search(
+      note, match, std::regex("validation SSR estimate ([-+0-9.e]+), [a-z]+ ([-+0-9.e]+)")))
+      << note;
+  EXPECT_GT(std::stod(match[1].str()), std::stod(match[2].str()));
+  // The fixed start keeps the plant's dynamics: tau within 2 % of 0.2 s.
+  EXPECT_NEAR(*fit.model->tau(), 0.2, 0.004);
 }
 
 TEST(InitialCondition, ChoosesSteadyWhenTheRecordStartsSettledAwayFromZero) {
