@@ -193,6 +193,7 @@ json StaticCharacteristicJson(const ident::ModelAssessment& m,
     u_max = std::max(u_max, *hi);
   }
   std::vector<double> u;
+  u.reserve(kCharacteristicPoints + 2);
   for (std::size_t i = 0; i < kCharacteristicPoints; ++i) {
     u.push_back(u_min + (u_max - u_min) * static_cast<double>(i) /
                             static_cast<double>(kCharacteristicPoints - 1));
@@ -201,8 +202,8 @@ json StaticCharacteristicJson(const ident::ModelAssessment& m,
     if (edge > u_min && edge < u_max) u.push_back(edge);
   }
   std::sort(u.begin(), u.end());
-  std::vector<double> v;
-  for (const double x : u) v.push_back(map(x));
+  std::vector<double> v(u.size());
+  std::transform(u.begin(), u.end(), v.begin(), [&map](double x) { return map(x); });
   json points_u = json::array(), points_v = json::array();
   const std::optional<double> K = model.StaticGain();
   for (std::size_t e = 0; e < recordings.size() && e < m.fit.experiments.size() && K && *K != 0.0;
