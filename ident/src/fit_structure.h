@@ -721,14 +721,17 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
       // kStartsRefined best are refined.
       std::vector<Start> grid;
       for (const Start& linear : starts) {
+        double centre = 0.0;  // the zone lies about an integrator's u0
+        if constexpr (Structure::kIntegrating) centre = linear.dynamics[Structure::kInputOffset];
+        const double above = std::max(limits.u_max - centre, 0.0);
+        const double below = std::min(limits.u_min - centre, 0.0);
         for (const double share : kDeadZoneGrid) {
           Start start = linear;
-          start.dynamics[Structure::kUpper] = share * std::max(limits.u_max, 0.0);
+          start.dynamics[Structure::kUpper] = share * above;
           if constexpr (Structure::kSymmetric) {
-            start.dynamics[Structure::kUpper] =
-                share * std::max({limits.u_max, -limits.u_min, 0.0});
+            start.dynamics[Structure::kUpper] = share * std::max(above, -below);
           } else {
-            start.dynamics[Structure::kLower] = share * std::min(limits.u_min, 0.0);
+            start.dynamics[Structure::kLower] = share * below;
           }
           FitGains<Structure>(start, experiments, coarse);
           if (std::isfinite(start.cost)) grid.push_back(std::move(start));
@@ -936,9 +939,10 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
   for (std::size_t e = 0; e < experiments.size(); ++e) {
     ExperimentFit experiment;
     // An integrating model's pre-record input is u0 (v = 0).
-    experiment.initial_input_level = Structure::kIntegrating
-                                         ? dynamics[static_cast<std::size_t>(P - 1)]
-                                         : refined.parameters.experiments[e][kLevel];
+    experiment.initial_input_level = refined.parameters.experiments[e][kLevel];
+    if constexpr (Structure::kIntegrating) {
+      experiment.initial_input_level = dynamics[static_cast<std::size_t>(Structure::kInputOffset)];
+    }
     experiment.output_offset = refined.parameters.experiments[e][kOffset];
     experiment.initial = outcome.initial[e];
     if (refined.experiment_covariance[e]) {

@@ -201,8 +201,6 @@ Comparison FitAndCompare(const std::vector<IoData>& experiments, const Compariso
       assessment.deadzone = form;
       if (form == DeadZoneFit::kNone) {
         assessment.fit = linear.back();
-      } else if (structure.integrator) {
-        continue;  // integrating structures are fitted linear only
       } else {
         ProcessFitOptions zone_options = fit_options;
         zone_options.deadzone = form;
@@ -220,11 +218,6 @@ Comparison FitAndCompare(const std::vector<IoData>& experiments, const Compariso
       }
       candidates.push_back(std::move(assessment));
     }
-  }
-  if (candidates.empty()) {
-    throw InvalidInput(
-        "no candidate to fit: the structures are all integrating, and integrating structures "
-        "are fitted without a dead zone");
   }
   comparison.models.reserve(candidates.size());
   for (ModelAssessment& assessment : candidates) {

@@ -591,8 +591,8 @@ struct Integrating {
 
   /// y_model[k] = b0 x_(N+1)[k] + offset; the state starts at 0 with v = 0 before the record
   /// (`level` is not used: see the header).
-  template <typename T, typename Sink>
-  static void Simulate(const T* dynamics, const T& /*level*/, const T& offset, const double* u,
+  template <typename T, typename Input, typename Sink>
+  static void Simulate(const T* dynamics, const T& /*level*/, const T& offset, Input u,
                        std::size_t count, double Ts, Sink&& sink) {
     constexpr int M = N + 1;  // the state: the lag and the integrator
     std::array<T, M> a{};
@@ -676,6 +676,22 @@ struct Integrating {
       return Lag::Bounds(w_max);
     }
   }
+  /// The raw vector of a model of this structure (den {1, a1..aN, 0}, num {K aN}).
+  static std::vector<double> RawOf(const analysis::ProcessModel& model, double Ts) {
+    const std::vector<double>& den = model.den();
+    std::vector<double> dynamics(kSize);
+    dynamics[kGain] = model.num().back();
+    if constexpr (N > 0) {
+      std::array<double, N> a{};
+      for (int i = 0; i < N; ++i) a[i] = den[static_cast<std::size_t>(i) + 1];
+      dynamics[kGain] /= a[N - 1];
+      const std::array<double, N> internal = Lag::InternalFromDenominator(a);
+      std::copy(internal.begin(), internal.end(), dynamics.begin() + kFirstPole);
+    }
+    dynamics[kDelaySamples] = model.theta() / Ts;
+    dynamics[kInputOffset] = model.input().offset;
+    return dynamics;
+  }
   /// The raw vector of a P0DI model (the integrating scan's starts).
   static std::vector<double> Dynamics(double K, double delay_samples, double u0)
     requires(N == 0)
@@ -745,14 +761,21 @@ using SecondOrderIntegrator = Integrating<2, SecondOrderLag>;
 /// The recorded input seen through the dead zone dz(u; lower, upper) (input_map.h), sample
 /// by sample: the input a structure's Simulate reads behind WithDeadZone. Its samples are
 /// of the thresholds' type (dual numbers in the fit), computed when read, so no array of
-/// them is ever stored.
-template <typename T>
+/// them is ever stored. For an integrating structure the zone lies about its input offset
+/// u0, and the samples are u0 + dz(u - u0), from which the structure subtracts u0 as it
+/// does from the recorded input: its linear part sees v = dz(u - u0).
+template <typename T, bool Centred>
 struct DeadZoneInput {
   const double* u;
   T lower;
   T upper;
+  T centre;  ///< Centred: the samples are centre + dz(u - centre) (an integrator's u0)
   T operator[](std::ptrdiff_t j) const {
-    return analysis::ApplyDeadZone(static_cast<T>(u[j]), lower, upper);
+    if constexpr (Centred) {
+      return centre + analysis::ApplyDeadZone(static_cast<T>(u[j]) - centre, lower, upper);
+    } else {
+      return analysis::ApplyDeadZone(static_cast<T>(u[j]), lower, upper);
+    }
   }
 };
 
@@ -769,11 +792,10 @@ struct DeadZoneInput {
 /// sample exactly on a threshold the derivative is taken from inside the zone (zero).
 /// A threshold is seen only through the samples beyond it: process_fit.cpp bounds c_lo to
 /// [min(u), 0] and c_hi to [0, max(u)] and assumes the symmetric zone when the data never
-/// reach one side. Integrating structures take no dead zone here (their input offset u0
-/// would need the zone's centre besides it).
+/// reach one side. Behind an integrating structure the thresholds are relative to its input
+/// offset u0 (v = dz(u - u0), input_map.h).
 template <typename S, bool Symmetric>
 struct WithDeadZone : S {
-  static_assert(!S::kIntegrating, "a dead zone on an integrating structure is not fitted");
   using Lower = S;  ///< the seed is a fit of S itself (without the dead zone)
   static constexpr bool kDeadZone = true;
   static constexpr bool kSymmetric = Symmetric;
@@ -801,9 +823,16 @@ struct WithDeadZone : S {
   template <typename T, typename Sink>
   static void Simulate(const T* dynamics, const T& level, const T& offset, const double* u,
                        std::size_t count, double Ts, Sink&& sink) {
-    const DeadZoneInput<T> v{u, LowerThreshold(dynamics), dynamics[kUpper]};
-    S::Simulate(dynamics, analysis::ApplyDeadZone(level, v.lower, v.upper), offset, v, count,
-                Ts, sink);
+    if constexpr (S::kIntegrating) {
+      const DeadZoneInput<T, true> v{u, LowerThreshold(dynamics), dynamics[kUpper],
+                                     dynamics[S::kInputOffset]};
+      S::Simulate(dynamics, level, offset, v, count, Ts, sink);  // starts at rest, v = 0
+    } else {
+      const DeadZoneInput<T, false> v{u, LowerThreshold(dynamics), dynamics[kUpper],
+                                      static_cast<T>(0.0)};
+      S::Simulate(dynamics, analysis::ApplyDeadZone(level, v.lower, v.upper), offset, v, count,
+                  Ts, sink);
+    }
   }
 
   /// The raw vector of the linear fit of S with the thresholds `lower`, `upper` (for
@@ -823,17 +852,26 @@ struct WithDeadZone : S {
     return {RawOf(linear, Ts, 0.0, 0.0)};
   }
   /// c_lo in [min(u_min, 0), 0] and c_hi in [0, max(u_max, 0)] (Symmetric: c_hi up to the
-  /// larger of u_max and -u_min).
+  /// larger of u_max and -u_min); behind an integrator, whose u0 moves, up to the input's
+  /// span on either side.
   static std::vector<Bound> InputBounds(double u_min, double u_max) {
-    if constexpr (Symmetric) {
+    if constexpr (S::kIntegrating) {
+      const double span = u_max - u_min;
+      if constexpr (Symmetric) {
+        return {{kUpper, 0.0, span}};
+      } else {
+        return {{kUpper, 0.0, span}, {kLower, -span, 0.0}};
+      }
+    } else if constexpr (Symmetric) {
       return {{kUpper, 0.0, std::max({u_max, -u_min, 0.0})}};
     } else {
       return {{kUpper, 0.0, std::max(u_max, 0.0)}, {kLower, std::min(u_min, 0.0), 0.0}};
     }
   }
   static analysis::ProcessModel Model(const double* dynamics, double Ts) {
-    return S::Model(dynamics, Ts).WithInput(
-        analysis::InputMap{0.0, analysis::DeadZone{LowerThreshold(dynamics), dynamics[kUpper]}});
+    const analysis::ProcessModel linear = S::Model(dynamics, Ts);
+    return linear.WithInput(analysis::InputMap{
+        linear.input().offset, analysis::DeadZone{LowerThreshold(dynamics), dynamics[kUpper]}});
   }
   static Reported Report(const double* dynamics, double Ts) {
     const Reported linear = S::Report(dynamics, Ts);
@@ -858,7 +896,8 @@ struct WithDeadZone : S {
                     upper >= 0.0)) {
       return std::nullopt;
     }
-    return model->WithInput(analysis::InputMap{0.0, analysis::DeadZone{lower, upper}});
+    return model->WithInput(
+        analysis::InputMap{model->input().offset, analysis::DeadZone{lower, upper}});
   }
 };
 

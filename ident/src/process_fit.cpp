@@ -55,15 +55,17 @@ struct Beyond {
   std::size_t inside = 0;
 };
 Beyond SamplesBeyond(const std::vector<IoData>& experiments, std::optional<std::size_t> samples,
-                     const analysis::DeadZone& zone) {
+                     const analysis::InputMap& map) {
+  const analysis::DeadZone& zone = *map.deadzone;
   Beyond beyond;
   std::size_t total = 0;
   for (const IoData& data : experiments) {
     const std::size_t count = std::min(samples.value_or(data.size()), data.size());
     total += count;
     for (std::size_t k = 0; k < count; ++k) {
-      beyond.below += data.u()[k] < zone.lower ? 1 : 0;
-      beyond.above += data.u()[k] > zone.upper ? 1 : 0;
+      const double w = data.u()[k] - map.offset;
+      beyond.below += w < zone.lower ? 1 : 0;
+      beyond.above += w > zone.upper ? 1 : 0;
     }
   }
   beyond.inside = total - beyond.below - beyond.above;
@@ -93,12 +95,18 @@ ProcessFit FitDeadZone(const std::vector<IoData>& experiments, const ProcessFitO
     u_min = std::min(u_min, *lo);
     u_max = std::max(u_max, *hi);
   }
-  bool symmetric = options.deadzone == DeadZoneFit::kSymmetric;
+  // The zone lies about 0, or about an integrator's input offset u0.
+  const double centre = linear->model->input().offset;
+  // Behind an integrator the zone is symmetric about u0 by definition: dz(u - u0) with
+  // thresholds c_lo, c_hi is the zone [u0 + c_lo, u0 + c_hi] of u, two edges for three
+  // numbers, and the plant holds still anywhere inside it; its centre is u0.
+  const bool integrating = options.structure.integrator;
+  bool symmetric = options.deadzone == DeadZoneFit::kSymmetric || integrating;
   std::string why_symmetric;
-  if (!symmetric && (u_min >= 0.0 || u_max <= 0.0)) {
+  if (!symmetric && (u_min >= centre || u_max <= centre)) {
     symmetric = true;
-    why_symmetric = fmt::format("the estimation input [{:.4g}, {:.4g}] never goes {} 0", u_min,
-                                u_max, u_min >= 0.0 ? "below" : "above");
+    why_symmetric = fmt::format("the estimation input [{:.4g}, {:.4g}] never goes {} {:.4g}",
+                                u_min, u_max, u_min >= centre ? "below" : "above", centre);
   }
   // A pre-record level estimated inside the zone is the same start as rest, and nothing in
   // the data tells the two apart (dz is zero there: the level's column of the Jacobian
@@ -129,7 +137,7 @@ ProcessFit FitDeadZone(const std::vector<IoData>& experiments, const ProcessFitO
   };
   ProcessFit fit = fit_zone(symmetric);
   if (!fit.model) return fit;
-  Beyond beyond = SamplesBeyond(experiments, request.estimation_samples, *fit.model->input().deadzone);
+  Beyond beyond = SamplesBeyond(experiments, request.estimation_samples, fit.model->input());
   if (!symmetric && (beyond.below < kMinHoldSamples || beyond.above < kMinHoldSamples)) {
     const analysis::DeadZone asymmetric = *fit.model->input().deadzone;
     why_symmetric = fmt::format(
@@ -140,7 +148,7 @@ ProcessFit FitDeadZone(const std::vector<IoData>& experiments, const ProcessFitO
     symmetric = true;
     fit = fit_zone(symmetric);
     if (!fit.model) return fit;
-    beyond = SamplesBeyond(experiments, request.estimation_samples, *fit.model->input().deadzone);
+    beyond = SamplesBeyond(experiments, request.estimation_samples, fit.model->input());
   }
   analysis::DeadZone zone = *fit.model->input().deadzone;
   if (beyond.below == 0 && beyond.above == 0) {
@@ -166,7 +174,7 @@ ProcessFit FitDeadZone(const std::vector<IoData>& experiments, const ProcessFitO
                                 std::min(beyond.below, beyond.above) == 1 ? "" : "s",
                                 beyond.below < beyond.above ? "below" : "above");
   }
-  fit.model = fit.model->WithInput(analysis::InputMap{0.0, zone});
+  fit.model = fit.model->WithInput(analysis::InputMap{fit.model->input().offset, zone});
   if (zone.assumed_symmetric) {
     fit.deadzone_note = fmt::format(
         "dead zone [{:.4g}, {:.4g}]: {}, so the {} threshold is not seen and the zone is "
@@ -175,7 +183,11 @@ ProcessFit FitDeadZone(const std::vector<IoData>& experiments, const ProcessFitO
   } else {
     fit.deadzone_note = fmt::format(
         "dead zone [{:.4g}, {:.4g}]{}: {} estimation samples below it, {} above", zone.lower,
-        zone.upper, symmetric ? ", symmetric as asked" : "", beyond.below, beyond.above);
+        zone.upper,
+        integrating ? fmt::format(" about u0 {:.4g} (its centre)", fit.model->input().offset)
+        : symmetric ? ", symmetric as asked"
+                    : "",
+        beyond.below, beyond.above);
   }
   return fit;
 }
@@ -192,11 +204,6 @@ bool ProcessFitOptions::IsValid(std::string* why) const {
   }
   if (!structures::IsRegistered(structure)) {
     return fail(fmt::format("ProcessFitOptions::structure: {} has no fit", structure.Code()));
-  }
-  if (deadzone != DeadZoneFit::kNone && structure.integrator) {
-    return fail(fmt::format(
-        "ProcessFitOptions::deadzone: the integrating structure {} is fitted without a dead zone",
-        structure.Code()));
   }
   if (max_delay_s && !(std::isfinite(*max_delay_s) && *max_delay_s >= 0.0)) {
     return fail(fmt::format("max delay {} s is not finite and >= 0", *max_delay_s));
@@ -246,11 +253,11 @@ ProcessFit FitProcessModel(const std::vector<IoData>& experiments,
   if (const ProcessFit* seed = request.seed;
       seed != nullptr && options.deadzone != DeadZoneFit::kNone) {
     if (!seed->model) throw InvalidInput("the seed fit has no model");
-    if (seed->model->structure() != options.structure || !seed->model->input().IsIdentity()) {
+    if (seed->model->structure() != options.structure || seed->model->input().deadzone) {
       throw InvalidInput(fmt::format(
           "a fit of {} behind a dead zone starts from a linear {} fit, not from a {} fit{}",
           options.structure.Code(), options.structure.Code(), seed->model->structure().Code(),
-          seed->model->input().IsIdentity() ? "" : " with an input map"));
+          seed->model->input().deadzone ? " with a dead zone" : ""));
     }
   } else if (seed != nullptr) {
     if (!seed->model) throw InvalidInput("the seed fit has no model");

@@ -1,10 +1,7 @@
 // The dead-zone structures' fits, compiled apart from the linear ones (fit_structure.h).
-#include <fmt/format.h>
-
 #include <vector>
 
 #include "fit_structure.h"
-#include "identune/analysis/error.h"
 #include "model_structures.h"
 
 namespace identune::ident::fitting {
@@ -14,9 +11,7 @@ ProcessFit FitBehindDeadZone(const std::vector<IoData>& experiments,
                              bool symmetric) {
   return structures::WithStructure<ProcessFit>(options.structure, [&](auto linear) -> ProcessFit {
     using S = decltype(linear);
-    if constexpr (S::kIntegrating) {
-      throw InvalidInput(fmt::format("{} is fitted without a dead zone", S::kStructure.Code()));
-    } else if (symmetric) {
+    if (symmetric) {
       return FitStructure<structures::WithDeadZone<S, true>>(experiments, options, request);
     } else {
       return FitStructure<structures::WithDeadZone<S, false>>(experiments, options, request);

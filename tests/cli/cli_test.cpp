@@ -327,6 +327,31 @@ TEST_F(Cli, FitAssumesASymmetricZoneWhereTheDataReachOneSideAndRefusesAZoneNever
   EXPECT_THAT(asked.err, HasSubstr("never enters a dead zone"));
 }
 
+TEST_F(Cli, FitsAnIntegratingDriveBehindItsStictionAndTunesIt) {
+  // Voltage to position, 16 e^(-0.012 s)/(s (s + 20)) (K 0.8, tau 0.05 s), holding still for
+  // u in [-0.5, 1.4] V: the zone about u0 0.3 V.
+  Write("stick.json", R"({"num": [16], "den": [1, 20, 0], "delay_s": 0.012,
+                          "input": {"offset": 0.3, "deadzone": {"lower": -0.8, "upper": 1.1}}})");
+  ASSERT_EQ(Run("simulate --model stick.json --signal steps --levels=-4:4 --hold 0.25 --Ts 0.001 "
+                "--duration 20 --noise-sd 0.002 --seed 8 --out stick.csv")
+                .exit_code,
+            0);
+  const Result r = Run("fit stick.csv --structures P1DI --deadzone asymmetric --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json m = nlohmann::json::parse(r.out);
+  ASSERT_EQ(m["models"].size(), 1U);
+  const nlohmann::json& input = m["models"][0]["input"];
+  // The zone's edges in u within 0.01 V; u0 is its centre (the thresholds symmetric about it).
+  const double u0 = input["offset"].get<double>();
+  EXPECT_NEAR(u0 + input["deadzone"]["lower"].get<double>(), -0.5, 0.01);
+  EXPECT_NEAR(u0 + input["deadzone"]["upper"].get<double>(), 1.4, 0.01);
+  EXPECT_NEAR(m["models"][0]["parameters"]["K"].get<double>(), 0.8, 0.01);
+  const Result run = Run("run stick.csv --structures P1DI --deadzone asymmetric --out out "
+                         "--generations 20 --horizon-s 1");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_THAT(run.out, HasSubstr("selected model: P1DI + dead zone"));
+}
+
 TEST_F(Cli, FitRefusesAnUnknownStructure) {
   const Result r = Run("fit d.csv --structures P2D,P4D");
   EXPECT_EQ(r.exit_code, 1);

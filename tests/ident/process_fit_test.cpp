@@ -616,22 +616,53 @@ TEST(FitProcessModel, AOneSidedRecordGetsASymmetricZoneAndSaysSo) {
   EXPECT_THAT(fit.deadzone_note, HasSubstr("assumed symmetric (c_lo = -c_hi)"));
 }
 
-TEST(FitProcessModel, RefusesADeadZoneOnAnIntegratorAndALinearSeedOfAnotherStructure) {
-  ProcessFitOptions options;
-  options.structure = kP1DI;
-  options.deadzone = DeadZoneFit::kSymmetric;
-  std::string why;
-  EXPECT_FALSE(options.IsValid(&why));
-  EXPECT_THAT(why, HasSubstr("the integrating structure P1DI is fitted without a dead zone"));
+TEST(FitProcessModel, ADeadZoneFitRefusesALinearSeedOfAnotherStructure) {
   const IoData data = MotorRecording({-2.0, 2.0}, 35);
   ProcessFitOptions p2d;
   p2d.structure = {2, false, false};
   const ProcessFit seed = FitProcessModel({data}, p2d);
+  ProcessFitOptions options;
   options.structure = {1, false, false};
+  options.deadzone = DeadZoneFit::kSymmetric;
   EXPECT_THAT([&] { FitProcessModel({data}, options, {std::nullopt, &seed}); },
               ThrowsMessage<InvalidInput>(
                   HasSubstr("P1D behind a dead zone starts from a linear P1D fit, not from a P2D")));
 }
 
+TEST(FitProcessModel, RecoversAnIntegratingDriveBehindADeadZoneAboutItsInputOffset) {
+  // Voltage to position through stiction: K 0.8 (m/s)/V, tau 50 ms, theta 12 ms, not
+  // moving for u in [-0.5, 1.4] V (u0 = 0.3 V, thresholds -0.8 and 1.1 about it); steps over
+  // [-4, 4] V. The fit's u0 is the zone's centre, 0.45 V, and the zone +-0.95 V about it:
+  // the same two edges.
+  const double K = 0.8, tau = 0.05, theta = 0.012, u0 = 0.3;
+  const TransferFunction g({K / tau}, {1.0, 1.0 / tau, 0.0}, theta);
+  const IoData data = testing::RecordMapped(g, {u0, analysis::DeadZone{-0.8, 1.1}}, 0.001, 20.0,
+                                            0.002, 37, 0.1, 0.25, -4.0, 4.0);
+  ProcessFitOptions options;
+  options.structure = kP1DI;
+  options.deadzone = DeadZoneFit::kAsymmetric;
+  const ProcessFit fit = FitProcessModel({data}, options);
+  ASSERT_EQ(fit.termination, FitTermination::kConvergence) << fit.BriefReport();
+  ExpectRecovered(fit, "K", K, 0.01 * K);
+  ExpectRecovered(fit, "tau", tau, 0.05 * tau);
+  ExpectRecovered(fit, "delay_s", theta, 0.001);
+  ExpectRecovered(fit, "u0", 0.45, 0.01);
+  ExpectRecovered(fit, "c_hi", 0.95, 0.01);
+  EXPECT_DOUBLE_EQ(Named(fit, "c_lo").value, -Named(fit, "c_hi").value);
+  const analysis::InputMap& map = fit.model->input();
+  EXPECT_NEAR(map.offset + map.deadzone->lower, u0 - 0.8, 0.01);
+  EXPECT_NEAR(map.offset + map.deadzone->upper, u0 + 1.1, 0.01);
+  EXPECT_FALSE(map.deadzone->assumed_symmetric);
+  EXPECT_THAT(fit.deadzone_note, HasSubstr("(its centre)"));
+  EXPECT_DOUBLE_EQ(map.offset, Named(fit, "u0").value);
+  EXPECT_DOUBLE_EQ(map.deadzone->upper, Named(fit, "c_hi").value);
+  EXPECT_EQ(fit.experiments[0].initial, InitialCondition::kRest);
+  EXPECT_DOUBLE_EQ(fit.experiments[0].initial_input_level, map.offset);
+  // SimulateFit drives the model through dz(u - u0): its residual is the noise (sd 0.002).
+  const std::vector<double> y = SimulateFit(fit, 0, data);
+  double ssr = 0.0;
+  for (std::size_t k = 0; k < y.size(); ++k) ssr += (y[k] - data.y()[k]) * (y[k] - data.y()[k]);
+  EXPECT_NEAR(std::sqrt(ssr / static_cast<double>(y.size())), 0.002, 0.0002);
+}
 }  // namespace
 }  // namespace identune::ident

@@ -97,7 +97,7 @@ struct StructureSettings {
   /// replaces --structures.
   std::vector<int> orders;
   /// --deadzone: auto (a dead zone on the candidates when the data show one), none,
-  /// symmetric or asymmetric (every non-integrating candidate behind a dead zone).
+  /// symmetric or asymmetric (every candidate behind a dead zone).
   DeadZoneChoice deadzone = DeadZoneChoice::kAuto;
 };
 

@@ -128,11 +128,11 @@ void AddStructureOptions(CLI::App& command, StructureSettings& settings) {
       ->check(CLI::Range(1, 3))
       ->excludes(structures);
   AddChoice(command, "--deadzone", settings.deadzone, kDeadZoneChoices,
-            "Input dead zone (static friction: no motion for c_lo <= u <= c_hi) in front of the "
-            "non-integrating candidates: auto fits each candidate with and without one when "
-            "the data show one (held levels at which the output does not move, while it "
-            "moves at others); symmetric: c_lo = -c_hi; asymmetric: both estimated, "
-            "symmetric assumed (and said) where the data reach one side only; none");
+            "Input dead zone (static friction: no motion for c_lo <= u - u0 <= c_hi) in front of "
+            "the candidates: auto fits each candidate with and without one when the data show "
+            "one (held levels at which the output does not move, while it moves at others); "
+            "symmetric: c_lo = -c_hi; asymmetric: both estimated, symmetric assumed (and said) "
+            "where the data reach one side only, and about u0 behind an integrator; none");
 }
 
 std::vector<ident::DeadZoneFit> ResolveDeadZones(const StructureSettings& settings,

@@ -47,8 +47,8 @@ struct ComparisonOptions {
       {1, false, false}, {2, false, false}, {3, false, false}};
   /// Each structure is fitted once per entry, in this order: kNone linear, kSymmetric or
   /// kAsymmetric behind a dead zone (process_fit.h, seeded from the same structure's
-  /// linear fit, which is made but not listed when kNone is absent). Integrating structures
-  /// are fitted linear only. Default {kNone}; each form at most once.
+  /// linear fit, which is made but not listed when kNone is absent). Default {kNone}; each
+  /// form at most once.
   std::vector<DeadZoneFit> deadzones = {DeadZoneFit::kNone};
   /// Share of each record held out for validation, in [0, 0.9]; 0: no validation. Ignored
   /// when validation experiments are given.

@@ -28,8 +28,9 @@
 // initial output. The hypotheses estimate/steady/rest of InitialCondition collapse to that
 // one: ProcessFitOptions::initial is not used, and ExperimentFit::initial reads kRest.
 //
-// Dead zone (ProcessFitOptions::deadzone). The linear part of P1D..P3DZ is driven by
-// v = dz(u) (input_map.h), the thresholds c_lo <= 0 <= c_hi estimated in the same Ceres
+// Dead zone (ProcessFitOptions::deadzone). The linear part of any structure is driven by
+// v = dz(u - u0) (input_map.h; u0 = 0 but for the integrating structures, whose u0 is
+// estimated with the zone), the thresholds c_lo <= 0 <= c_hi estimated in the same Ceres
 // problem as the dynamics and reported as the parameters "c_lo" and "c_hi" with their
 // standard deviations (model_structures.h: the zone is exact in the cost, no smooth
 // surrogate; the cost is continuous in the thresholds and smooth between recorded input
@@ -37,9 +38,11 @@
 // on a grid over the input range and the gain re-solved by least squares at each. A side
 // of the zone counts as seen when at least kMinHoldSamples estimation samples lie beyond
 // its threshold. Where the estimation input never reaches one side (it never goes below
-// 0, or the asymmetric fit leaves too few samples below c_lo), that threshold is not
+// u0, or the asymmetric fit leaves too few samples below c_lo), that threshold is not
 // identifiable: the zone is fitted symmetric, c_lo = -c_hi, DeadZone::assumed_symmetric
-// is set and deadzone_note says so. Integrating structures take no dead zone.
+// is set and deadzone_note says so. Behind an integrator the zone is always symmetric about
+// u0: the thresholds about u0 and u0 itself are three numbers for the zone's two edges in
+// u, and an integrator holds still anywhere inside the zone, so u0 is taken as its centre.
 //
 // Stability by construction. The solver works on internal parameters that cannot leave
 // the stable region: order 1 tau = e^p1; order 2 a1 = e^p1, a0 = e^p2; order 3 a2 = e^p1,
@@ -109,7 +112,7 @@ enum class RobustLoss { kNone, kHuber, kCauchy };
 struct ProcessFitOptions {
   /// Which model to fit (process_structure.h), any of the nine; default P2D.
   analysis::ProcessStructure structure{2, false, false};
-  /// An input dead zone in front of the structure (not for integrating structures).
+  /// An input dead zone in front of the structure (about u0 for an integrating one).
   DeadZoneFit deadzone = DeadZoneFit::kNone;
   /// Largest deadtime considered [s]; unset: 20 % of the shortest estimation record.
   std::optional<double> max_delay_s{};
@@ -201,9 +204,10 @@ struct ProcessFit {
 /// barely moves (within ten times its sample-to-sample scatter), an estimation record too
 /// short for the deadtime scan, fewer than IoData::kMinSamples estimation samples, or a seed
 /// without a model, of another structure than options.structure.Seed(), or on other
-/// experiments; with a dead zone, also a dead zone on an integrating structure, a seed
-/// that is not a linear fit of options.structure, and a fitted zone that covers the whole
-/// estimation input range (the data never leave it: nothing identifies the plant).
+/// experiments; with a dead zone, also a seed that is not a linear fit of
+/// options.structure, a fitted zone that covers the whole estimation input range (the data
+/// never leave it: nothing identifies the plant), and one the data never enter (its
+/// threshold would trade with the output offset).
 /// Non-convergence and failure are reported in the result.
 ProcessFit FitProcessModel(const std::vector<IoData>& experiments,
                            const ProcessFitOptions& options, const FitRequest& request = {});
