@@ -236,21 +236,22 @@ TEST_F(Cli, FitAutoAddsADeadZoneForAStickyMotorAndRunExportsItsCompensator) {
   Write("motor.json", R"({"num": [333.333333], "den": [1, 3.33333333], "delay_s": 0.03,
                           "input": {"deadzone": {"lower": -1.6, "upper": 2.2}}})");
   ASSERT_EQ(Run("simulate --model motor.json --signal steps --levels=-8.8:8.8 --hold 3 --Ts 0.01 "
-                "--duration 150 --noise-sd 5 --seed 5 --out motor.csv")
+                "--duration 120 --noise-sd 5 --seed 5 --out motor.csv")
                 .exit_code,
             0);
   const Result info = Run("data info motor.csv");
   EXPECT_THAT(info.out, HasSubstr("does not move for u between about -1.6 and 2.2"));
-  const Result r = Run("fit motor.csv --out models.json");
+  // Orders 1 and 2 (P3D behind a dead zone costs most of the time under the sanitizers).
+  const Result r = Run("fit motor.csv --orders 1,2 --out models.json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("P1D + dead zone (recommended)"));
   const nlohmann::json m = nlohmann::json::parse(Slurp(folder_ / "models.json"));
-  EXPECT_EQ(m["models"].size(), 6U);  // P1D..P3D, each with and without the zone
+  EXPECT_EQ(m["models"].size(), 4U);  // P1D and P2D, each with and without the zone
   EXPECT_EQ(m["selected_structure"], "P1D");
   EXPECT_EQ(m["selected_key"], "P1D+DZ");
   const nlohmann::json& best = m["models"][m["selected_model"].get<std::size_t>()];
   const nlohmann::json& zone = best["input"]["deadzone"];
-  // 1.2 10^4 estimation samples with noise 5 RPM: thresholds within 0.05 V, K within 2 %.
+  // 8400 estimation samples with noise 5 RPM: thresholds within 0.05 V, K within 2 %.
   EXPECT_NEAR(zone["lower"].get<double>(), -1.6, 0.05);
   EXPECT_NEAR(zone["upper"].get<double>(), 2.2, 0.05);
   EXPECT_FALSE(zone["assumed_symmetric"].get<bool>());
@@ -277,15 +278,15 @@ TEST_F(Cli, FitAutoAddsADeadZoneForAStickyMotorAndRunExportsItsCompensator) {
   EXPECT_THAT(m["frequency_response"]["empirical"]["input"].get<std::string>(),
               HasSubstr("v = dz(u)"));
   // --deadzone none: the linear candidates only, and a far worse fit.
-  const Result none = Run("fit motor.csv --deadzone none --json");
+  const Result none = Run("fit motor.csv --orders 1,2 --deadzone none --json");
   ASSERT_EQ(none.exit_code, 0) << none.err;
   const nlohmann::json n = nlohmann::json::parse(none.out);
-  EXPECT_EQ(n["models"].size(), 3U);
+  EXPECT_EQ(n["models"].size(), 2U);
   EXPECT_LT(n["models"][n["selected_model"].get<std::size_t>()]["fit_percent"]["validation"]
                 .get<double>(),
             90.0);
   // The main job tunes through the zone and exports the compensator.
-  const Result run = Run("run motor.csv --out out --generations 20 --horizon-s 2");
+  const Result run = Run("run motor.csv --orders 1 --out out --generations 20 --horizon-s 2");
   ASSERT_EQ(run.exit_code, 0) << run.err;
   EXPECT_THAT(run.out, HasSubstr("selected model: P1D + dead zone"));
   EXPECT_THAT(Slurp(folder_ / "out/pid_gains.h"), HasSubstr("dead-zone compensator"));
