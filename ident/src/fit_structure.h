@@ -824,13 +824,12 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
           Structure::Model(fixed_fit->parameters.dynamics.data(), Ts);
       settled = StartsSettled(experiments, SlowestTimeConstant(model));
     }
-    const bool all_zero = std::all_of(experiments.begin(), experiments.end(),
-                                      [](const IoData& d) { return d.u().front() == 0.0; });
-    const std::size_t at_rest = all_zero ? 1 : 2;  // steady at u = 0 is rest
-    if (!settled.empty() && outcomes[at_rest].valid) {
-      chosen = at_rest;
+    // Settled, the start is rest or the steady state of u[0], whichever fits: a flat start
+    // under a non-zero u[0] is a steady state, or rest with the input still in the deadtime.
+    if (!settled.empty() && fixed_fit != nullptr) {
+      chosen = fixed;
       initial_condition_note = fmt::format("initial condition '{}' used: {} ({})",
-                                           InitialName(hypotheses[at_rest]), settled, ssr);
+                                           InitialName(hypotheses[fixed]), settled, ssr);
     } else {
       std::string why = outcomes[0].valid
                             ? Implausibility<Structure>(outcomes[0].refined, fixed_fit, experiments)
@@ -917,6 +916,7 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
 
   ProcessFit fit;
   fit.initial_condition_note = std::move(initial_condition_note);
+  fit.max_delay_s = max_delay_s;
   const ceres::Solver::Summary& summary = refined.summary;
   fit.termination = TerminationOf(summary.termination_type);
   fit.message = summary.message;

@@ -290,7 +290,17 @@ Comparison FitAndCompare(const std::vector<IoData>& experiments, const Compariso
         "non-linear (dead zone, saturation, quantisation) or not of these structures",
         *best.fit_validation_percent));
   }
-  const double nyquist = std::numbers::pi / experiments.front().Ts();
+  // A deadtime at the end of the searched range (within two samples or 2 % of it) is where
+  // the scan stopped, not where the data put it: the true one may be longer.
+  const double Ts = experiments.front().Ts();
+  const double edge = std::max(2.0 * Ts, 0.02 * best.fit.max_delay_s);
+  if (best.fit.model && best.fit.model->theta() >= best.fit.max_delay_s - edge) {
+    comparison.warnings.push_back(fmt::format(
+        "the recommended model's deadtime {:.4g} s lies at the end of the searched range "
+        "[0, {:.4g}] s: the true deadtime may be longer; widen the range (--max-delay-s)",
+        best.fit.model->theta(), best.fit.max_delay_s));
+  }
+  const double nyquist = std::numbers::pi / Ts;
   for (const ModelAssessment& m : models) {
     if (!m.fit.model) continue;
     for (const auto& pole : m.fit.model->ToTransferFunction().Poles()) {

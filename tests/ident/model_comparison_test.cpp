@@ -153,6 +153,29 @@ TEST(FitAndCompare, IntegratingFirstOrderFitsItsOwnDataBestAmongTheIntegrators) 
   EXPECT_GT(p1, 99.0);
 }
 
+TEST(FitAndCompare, WarnsOfADeadtimeAtTheEndOfTheSearchedRange) {
+  // A 1.5 s deadtime in a 10 s record: the default range is 20 % of the 701-sample
+  // estimation part, [0, 1.402] s, so the fit ends at its edge and says so; a range wide
+  // enough finds it.
+  const TransferFunction truth({2.0}, {0.5, 1.0}, 1.5);
+  const IoData data = Record(truth, 0.01, 10.0, 0.01, 3, false, 0.0, 1.0);
+  ComparisonOptions options;
+  options.structures = {{1, false, false}};
+  const Comparison narrow = FitAndCompare({data}, options);
+  ASSERT_TRUE(narrow.models[0].fit.model.has_value());
+  EXPECT_NEAR(narrow.models[0].fit.max_delay_s, 0.2 * 701 * 0.01, 1e-12);
+  EXPECT_GT(narrow.models[0].fit.model->theta(), 1.402 - 0.0281);  // within 2 % of the range
+  EXPECT_THAT(narrow.warnings,
+              ::testing::Contains(::testing::AllOf(
+                  HasSubstr("lies at the end of the searched range [0, 1.402] s"),
+                  HasSubstr("widen the range (--max-delay-s)"))));
+  options.fit.max_delay_s = 3.0;
+  const Comparison wide = FitAndCompare({data}, options);
+  ASSERT_TRUE(wide.models[0].fit.model.has_value());
+  EXPECT_NEAR(wide.models[0].fit.model->theta(), 1.5, 0.005);
+  for (const std::string& w : wide.warnings) EXPECT_THAT(w, ::testing::Not(HasSubstr("end of")));
+}
+
 TEST(ComparisonOptions, RefusesAStructureListedAfterTheOneItSeeds) {
   ComparisonOptions options;
   options.structures = {{1, false, true}, {0, false, true}};

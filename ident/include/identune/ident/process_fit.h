@@ -188,6 +188,9 @@ struct ProcessFit {
   double final_cost = 0.0;             ///< 1/2 sum of squared (loss-shaped) residuals
   double sum_squared_residuals = 0.0;  ///< plain SSR on the estimation samples
   std::size_t estimation_samples = 0;  ///< over all experiments
+  /// The deadtime range searched, [0, max_delay_s] (ProcessFitOptions::max_delay_s or its
+  /// default) [s].
+  double max_delay_s = 0.0;
   int free_parameters = 0;             ///< p, for criteria and the variance estimate
   std::string initial_condition_note;  ///< which hypothesis won, and why
   /// With a dead zone: which thresholds the data see, and what was assumed (empty without).
