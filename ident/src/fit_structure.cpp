@@ -159,6 +159,19 @@ bool RankDeficient(const Eigen::MatrixXd& jacobian, double min_reciprocal_condit
   return false;
 }
 
+std::pair<double, double> InputRange(const std::vector<IoData>& experiments,
+                                     std::optional<std::size_t> samples) {
+  double u_min = std::numeric_limits<double>::infinity();
+  double u_max = -u_min;
+  for (const IoData& data : experiments) {
+    const std::size_t count = std::min(samples.value_or(data.size()), data.size());
+    const auto [lo, hi] = std::minmax_element(data.u().begin(), data.u().begin() + count);
+    u_min = std::min(u_min, *lo);
+    u_max = std::max(u_max, *hi);
+  }
+  return {u_min, u_max};
+}
+
 const char* InitialName(InitialCondition initial) {
   switch (initial) {
     case InitialCondition::kEstimate:

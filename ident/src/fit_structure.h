@@ -359,6 +359,11 @@ struct Refined {
 // touching glog's process-wide flags: a refused matrix is not handed to Ceres at all.
 bool RankDeficient(const Eigen::MatrixXd& jacobian, double min_reciprocal_condition_number);
 
+// The smallest and largest estimation input over the experiments (the first `samples` of
+// each, unset: all).
+std::pair<double, double> InputRange(const std::vector<IoData>& experiments,
+                                     std::optional<std::size_t> samples);
+
 // What bounds a refinement besides the structure's own bounds: the deadtime's range, and
 // the range of the estimation inputs, which bounds a dead zone's thresholds.
 struct Limits {
@@ -638,14 +643,8 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
   const auto coarse_length =
       static_cast<std::size_t>(std::max<double>(kCoarseSamples, 4.0 * max_delay_samples));
   for (std::size_t e = 0; e < counts.size(); ++e) coarse[e] = std::min(counts[e], coarse_length);
-  Limits limits{max_delay_samples, std::numeric_limits<double>::infinity(),
-                -std::numeric_limits<double>::infinity()};
-  for (std::size_t e = 0; e < counts.size(); ++e) {
-    const auto u = std::span<const double>(experiments[e].u()).first(counts[e]);
-    const auto [lo, hi] = std::minmax_element(u.begin(), u.end());
-    limits.u_min = std::min(limits.u_min, *lo);
-    limits.u_max = std::max(limits.u_max, *hi);
-  }
+  const auto [u_min, u_max] = InputRange(experiments, request.estimation_samples);
+  const Limits limits{max_delay_samples, u_min, u_max};
 
   const ProcessFit* seed = request.seed;
   // Hypotheses for the initial condition: the one asked for; with kEstimate also the two

@@ -53,6 +53,15 @@ struct Beyond {
   std::size_t below = 0;
   std::size_t above = 0;
   std::size_t inside = 0;
+
+  /// Fewer than kMinHoldSamples beyond a threshold: that side is not seen.
+  bool OneSideUnseen() const { return below < kMinHoldSamples || above < kMinHoldSamples; }
+  /// "3 estimation samples": the thinner side's count, and that side.
+  std::string Thinner() const {
+    const std::size_t n = std::min(below, above);
+    return fmt::format("{} estimation sample{}", n, n == 1 ? "" : "s");
+  }
+  const char* ThinSide() const { return below < above ? "below" : "above"; }
 };
 Beyond SamplesBeyond(const std::vector<IoData>& experiments, std::optional<std::size_t> samples,
                      const analysis::InputMap& map) {
@@ -86,15 +95,7 @@ ProcessFit FitDeadZone(const std::vector<IoData>& experiments, const ProcessFitO
     linear = &linear_fit;
   }
   const FitRequest from_linear{request.estimation_samples, linear};
-  double u_min = std::numeric_limits<double>::infinity();
-  double u_max = -u_min;
-  for (const IoData& data : experiments) {
-    const std::size_t count =
-        std::min(request.estimation_samples.value_or(data.size()), data.size());
-    const auto [lo, hi] = std::minmax_element(data.u().begin(), data.u().begin() + count);
-    u_min = std::min(u_min, *lo);
-    u_max = std::max(u_max, *hi);
-  }
+  const auto [u_min, u_max] = fitting::InputRange(experiments, request.estimation_samples);
   // The zone lies about 0, or about an integrator's input offset u0.
   const double centre = linear->model->input().offset;
   // Behind an integrator the zone is symmetric about u0 by definition: dz(u - u0) with
@@ -138,13 +139,11 @@ ProcessFit FitDeadZone(const std::vector<IoData>& experiments, const ProcessFitO
   ProcessFit fit = fit_zone(symmetric);
   if (!fit.model) return fit;
   Beyond beyond = SamplesBeyond(experiments, request.estimation_samples, fit.model->input());
-  if (!symmetric && (beyond.below < kMinHoldSamples || beyond.above < kMinHoldSamples)) {
+  if (!symmetric && beyond.OneSideUnseen()) {
     const analysis::DeadZone asymmetric = *fit.model->input().deadzone;
     why_symmetric = fmt::format(
-        "the asymmetric fit [{:.4g}, {:.4g}] leaves {} estimation sample{} {} it (fewer than {})",
-        asymmetric.lower, asymmetric.upper, std::min(beyond.below, beyond.above),
-        std::min(beyond.below, beyond.above) == 1 ? "" : "s",
-        beyond.below < beyond.above ? "below" : "above", kMinHoldSamples);
+        "the asymmetric fit [{:.4g}, {:.4g}] leaves {} {} it (fewer than {})", asymmetric.lower,
+        asymmetric.upper, beyond.Thinner(), beyond.ThinSide(), kMinHoldSamples);
     symmetric = true;
     fit = fit_zone(symmetric);
     if (!fit.model) return fit;
@@ -166,13 +165,9 @@ ProcessFit FitDeadZone(const std::vector<IoData>& experiments, const ProcessFitO
         "with the output offset and cannot be estimated; fit without a dead zone",
         u_min, u_max, zone.lower, zone.upper, beyond.below == 0 ? "above" : "below"));
   }
-  zone.assumed_symmetric =
-      symmetric && (beyond.below < kMinHoldSamples || beyond.above < kMinHoldSamples);
+  zone.assumed_symmetric = symmetric && beyond.OneSideUnseen();
   if (zone.assumed_symmetric && why_symmetric.empty()) {
-    why_symmetric = fmt::format("only {} estimation sample{} lie {} the zone", 
-                                std::min(beyond.below, beyond.above),
-                                std::min(beyond.below, beyond.above) == 1 ? "" : "s",
-                                beyond.below < beyond.above ? "below" : "above");
+    why_symmetric = fmt::format("only {} lie {} the zone", beyond.Thinner(), beyond.ThinSide());
   }
   fit.model = fit.model->WithInput(analysis::InputMap{fit.model->input().offset, zone});
   if (zone.assumed_symmetric) {
