@@ -1,0 +1,54 @@
+// Runs a program as a child process and measures it as a user's shell would: the wall time
+// of the whole process (start-up, reading the files, the work, writing the outputs) and its
+// peak resident memory (getrusage's ru_maxrss of that child). For the benchmarks whose
+// targets are stated for a whole `identune` command rather than a library call.
+#pragma once
+
+#include <fcntl.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <spawn.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+extern char** environ;
+
+namespace identune::bench {
+
+struct ChildRun {
+  int exit_code = -1;           // the child's exit status; -1 when a signal ended it
+  double wall_s = 0.0;          // from spawn to exit [s]
+  std::int64_t peak_rss_bytes = 0;  // the child's peak resident set size [bytes]
+};
+
+/// Runs `argv` (argv[0] a path, no shell), stdout and stderr to /dev/null; throws
+/// std::runtime_error when it cannot be started.
+inline ChildRun RunChild(const std::vector<std::string>& argv) {
+  std::vector<char*> args;
+  for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, 2, "/dev/null", O_WRONLY, 0);
+  const auto start = std::chrono::steady_clock::now();
+  pid_t pid = 0;
+  const int spawned = posix_spawn(&pid, args[0], &actions, nullptr, args.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (spawned != 0) throw std::runtime_error("cannot start " + argv.front());
+  int status = 0;
+  rusage usage{};
+  wait4(pid, &status, 0, &usage);
+  ChildRun run;
+  run.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  run.peak_rss_bytes = static_cast<std::int64_t>(usage.ru_maxrss) * 1024;  // KiB on Linux
+  return run;
+}
+
+}  // namespace identune::bench

@@ -1,0 +1,83 @@
+// The whole `identune fit` process with default settings (the deadtime searched over
+// [0, 20 %] of the record), as a user runs it: the paper's plant at 1 ms, multi-level steps,
+// noise 0.02, written to a CSV file once per size; each iteration is one child process,
+// reading the CSV, fitting and comparing the three orders, writing models.json. Issue 16's
+// targets: 10^5 samples within 0.3 s, 10^6 within 2.5 s, 10^7 within 25 s and 1 GB of peak
+// memory (the counter peak_rss_MB), and the 10^7 time within 11 times the 10^6 time.
+#include <benchmark/benchmark.h>
+#include <fmt/format.h>
+
+#include <cstddef>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "child_process.h"
+#include "identune/analysis/discretization.h"
+#include "identune/analysis/simulation.h"
+#include "identune/ident/excitation.h"
+
+namespace {
+
+using namespace identune;
+
+// The recording of `samples` samples, written once into the benchmark's temporary folder.
+std::filesystem::path PaperCsv(std::size_t samples) {
+  static std::map<std::size_t, std::filesystem::path> written;
+  if (auto it = written.find(samples); it != written.end()) return it->second;
+  const std::filesystem::path folder = std::filesystem::temp_directory_path() / "identune_bench";
+  std::filesystem::create_directories(folder);
+  const std::filesystem::path path = folder / fmt::format("paper_{}.csv", samples);
+  ident::ExcitationOptions excitation;
+  excitation.Ts = 0.001;
+  excitation.duration_s = static_cast<double>(samples - 1) * excitation.Ts;
+  const std::vector<double> u = ident::MultiLevelSteps(excitation);
+  const analysis::SampledPlant plant(analysis::TransferFunction({1778}, {1, 81.15, 1813}, 0.0188),
+                                     excitation.Ts);
+  std::vector<double> y = analysis::Simulate(plant, u);
+  ident::AddGaussianNoise(y, 0.02, 1);
+  std::FILE* file = std::fopen(path.c_str(), "w");
+  if (file == nullptr) throw std::runtime_error("cannot write " + path.string());
+  std::string chunk = "time,u,y\n";
+  for (std::size_t k = 0; k < samples; ++k) {
+    fmt::format_to(std::back_inserter(chunk), "{:.3f},{:.6g},{:.6g}\n",
+                   static_cast<double>(k) * excitation.Ts, u[k], y[k]);
+    if (chunk.size() > (1 << 20)) {
+      std::fwrite(chunk.data(), 1, chunk.size(), file);
+      chunk.clear();
+    }
+  }
+  std::fwrite(chunk.data(), 1, chunk.size(), file);
+  std::fclose(file);
+  written[samples] = path;
+  return path;
+}
+
+void BM_IdentuneFitProcess(benchmark::State& state) {
+  const std::filesystem::path csv = PaperCsv(static_cast<std::size_t>(state.range(0)));
+  const std::filesystem::path out = csv.parent_path() / fmt::format("models_{}.json", state.range(0));
+  const std::vector<std::string> argv = {IDENTUNE_EXECUTABLE, "fit", csv.string(), "--out",
+                                         out.string(), "--force"};
+  double peak = 0.0;
+  for (auto _ : state) {
+    const bench::ChildRun run = bench::RunChild(argv);
+    if (run.exit_code != 0) {
+      state.SkipWithError(fmt::format("identune fit exited with {}", run.exit_code).c_str());
+      break;
+    }
+    state.SetIterationTime(run.wall_s);
+    peak = std::max(peak, static_cast<double>(run.peak_rss_bytes) / (1 << 20));
+  }
+  state.counters["peak_rss_MB"] = peak;
+}
+BENCHMARK(BM_IdentuneFitProcess)
+    ->Arg(100'000)
+    ->Arg(1'000'000)
+    ->Arg(10'000'000)
+    ->Unit(benchmark::kMillisecond)
+    ->UseManualTime()
+    ->Iterations(1);
+
+}  // namespace
