@@ -5,9 +5,9 @@
 #pragma once
 
 #include <fcntl.h>
+#include <spawn.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
-#include <spawn.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -21,8 +21,8 @@ extern char** environ;
 namespace identune::bench {
 
 struct ChildRun {
-  int exit_code = -1;           // the child's exit status; -1 when a signal ended it
-  double wall_s = 0.0;          // from spawn to exit [s]
+  int exit_code = -1;               // the child's exit status; -1 when a signal ended it
+  double wall_s = 0.0;              // from spawn to exit [s]
   std::int64_t peak_rss_bytes = 0;  // the child's peak resident set size [bytes]
 };
 

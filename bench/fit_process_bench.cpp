@@ -57,9 +57,10 @@ std::filesystem::path PaperCsv(std::size_t samples) {
 
 void BM_IdentuneFitProcess(benchmark::State& state) {
   const std::filesystem::path csv = PaperCsv(static_cast<std::size_t>(state.range(0)));
-  const std::filesystem::path out = csv.parent_path() / fmt::format("models_{}.json", state.range(0));
-  const std::vector<std::string> argv = {IDENTUNE_EXECUTABLE, "fit", csv.string(), "--out",
-                                         out.string(), "--force"};
+  const std::filesystem::path out =
+      csv.parent_path() / fmt::format("models_{}.json", state.range(0));
+  const std::vector<std::string> argv = {IDENTUNE_EXECUTABLE, "fit",    csv.string(), "--out",
+                                         out.string(),        "--force"};
   double peak = 0.0;
   for (auto _ : state) {
     const bench::ChildRun run = bench::RunChild(argv);

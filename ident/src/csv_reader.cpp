@@ -51,7 +51,8 @@ std::string ForMessage(std::string_view cell) {
 // a trailing '\r' (CRLF files) is removed.
 class LineReader {
  public:
-  explicit LineReader(std::string_view text) : text_(text) {}
+  LineReader(std::string_view text, std::size_t lines_before)
+      : text_(text), line_number_(lines_before) {}
 
   bool Next(std::string_view* line, std::size_t* line_number) {
     while (pos_ < text_.size()) {
@@ -75,10 +76,8 @@ class LineReader {
     return false;
   }
 
-  // The text not yet read.
-  std::string_view rest() const {
-    return pos_ < text_.size() ? text_.substr(pos_) : std::string_view();
-  }
+  // The lines read so far, blank and comment lines included.
+  std::size_t line_number() const { return line_number_; }
 
  private:
   std::string_view text_;
@@ -291,185 +290,238 @@ constexpr int kTime = 0;
 constexpr int kInput = 1;
 constexpr int kOutput = 2;
 
-}  // namespace
-
-IoData ParseCsv(std::string_view text, std::string_view source_name, const CsvOptions& options) {
-  CheckOptions(options);
-  if (std::memchr(text.data(), '\0', text.size()) != nullptr) {
-    throw InvalidInput(fmt::format("{}: not a text file (it holds NUL bytes)", source_name));
-  }
-  if (text.substr(0, kUtf8Bom.size()) == kUtf8Bom) text.remove_prefix(kUtf8Bom.size());
-  if (text.find_first_not_of(" \t\r\n") == std::string_view::npos) {
-    throw InvalidInput(fmt::format("{}: empty file", source_name));
-  }
-
-  LineReader lines(text);
-  std::string_view line;
-  std::size_t line_number = 0;
-  if (!lines.Next(&line, &line_number)) {
-    throw InvalidInput(
-        fmt::format("{}: no header row (the file holds only comment lines)", source_name));
+// The CSV rules applied to text fed in pieces of whole lines: the file is read in chunks
+// (ReadCsv) and only the selected columns are kept, so a long record costs one copy of each
+// column and a chunk buffer, never the whole text.
+class CsvParser {
+ public:
+  // `capacity`: an upper bound on the rows (the file's newlines + 1), reserved once so that
+  // the columns never reallocate (a reallocation holds two copies for a moment).
+  CsvParser(std::string_view source_name, const CsvOptions& options, std::size_t capacity)
+      : source_(source_name), options_(options), capacity_(capacity) {
+    CheckOptions(options);
   }
 
-  // --- header -------------------------------------------------------------------------
-  const std::size_t header_line = line_number;
-  const char separator = DetectSeparator(line);
-  const bool decimal_comma = separator != ',';
-  std::vector<HeaderCell> header;
-  {
-    CellSplitter cells(line, separator);
+  // Parses `text`, a piece of the file ending at a line end (or at the end of the file).
+  void Feed(std::string_view text) {
+    if (std::memchr(text.data(), '\0', text.size()) != nullptr) {
+      throw InvalidInput(fmt::format("{}: not a text file (it holds NUL bytes)", source_));
+    }
+    if (first_piece_) {
+      first_piece_ = false;
+      if (text.substr(0, kUtf8Bom.size()) == kUtf8Bom) text.remove_prefix(kUtf8Bom.size());
+    }
+    if (!has_content_) has_content_ = text.find_first_not_of(" \t\r\n") != std::string_view::npos;
+    LineReader lines(text, lines_before_);
+    std::string_view line;
+    std::size_t line_number = 0;
+    while (lines.Next(&line, &line_number)) {
+      if (header_.empty()) {
+        ParseHeader(line, line_number);
+      } else {
+        ParseRow(line, line_number);
+      }
+    }
+    lines_before_ = lines.line_number();
+  }
+
+  IoData Finish() {
+    if (!has_content_) throw InvalidInput(fmt::format("{}: empty file", source_));
+    if (header_.empty()) {
+      throw InvalidInput(
+          fmt::format("{}: no header row (the file holds only comment lines)", source_));
+    }
+    const std::size_t n = y_.size();
+    if (n == 0) throw InvalidInput(fmt::format("{}: no data rows", source_));
+    if (n < IoData::kMinSamples) {
+      throw InvalidInput(fmt::format("{}: too few samples: {}, at least {} are needed", source_, n,
+                                     IoData::kMinSamples));
+    }
+    // IoData checks uniform sampling too, but only here are the line numbers known.
+    if (has_time_) {
+      if (const auto bad = FindNonUniformStep(time_)) {
+        throw InvalidInput(
+            fmt::format("{}: sampling is not uniform: step {:.6g} s at line {} differs from the "
+                        "median step {:.6g} s by more than 1 %",
+                        source_, bad->step, LineOfRow(bad->index), bad->median_step));
+      }
+      const double mean_step = MeanStep(time_);
+      if (options_.Ts && !AgreesWithMeanStep(*options_.Ts, mean_step)) {
+        throw InvalidInput(fmt::format(
+            "{}: the given Ts {:.6g} s disagrees with the time column's sample time {:.6g} s by "
+            "more than 1 %",
+            source_, *options_.Ts, mean_step));
+      }
+    }
+    IoDataLabels labels;
+    labels.time_name = std::string(column_names_[kTime]);
+    labels.input_name = std::string(column_names_[kInput]);
+    labels.output_name = std::string(column_names_[kOutput]);
+    labels.input_unit = header_[static_cast<std::size_t>(input_index_)].unit;
+    labels.output_unit = header_[static_cast<std::size_t>(output_index_)].unit;
+    try {
+      if (!has_time_)
+        return IoData::FromSamples(std::move(u_), std::move(y_), *options_.Ts, labels);
+      const double Ts = options_.Ts ? *options_.Ts : MeanStep(time_);
+      return IoData(std::move(time_), std::move(u_), std::move(y_), Ts, std::move(labels));
+    } catch (const InvalidInput& error) {
+      // The checks above should have caught everything; keep the source in any message.
+      throw InvalidInput(fmt::format("{}: {}", source_, error.what()));
+    }
+  }
+
+ private:
+  void ParseHeader(std::string_view line, std::size_t line_number) {
+    header_line_ = line_number;
+    separator_ = DetectSeparator(line);
+    decimal_comma_ = separator_ != ',';
+    std::vector<HeaderCell> header;
+    CellSplitter cells(line, separator_);
     std::string_view cell;
     while (cells.Next(&cell)) header.push_back(ParseHeaderCell(cell));
     if (cells.unterminated_quote()) {
-      throw InvalidInput(fmt::format("{}:{}: a double quote in the header is not closed",
-                                     source_name, line_number));
+      throw InvalidInput(
+          fmt::format("{}:{}: a double quote in the header is not closed", source_, line_number));
     }
-  }
-  const std::size_t column_count = header.size();
-
-  const std::ptrdiff_t input_index =
-      FindColumn(header, options.input_column, source_name, header_line);
-  const std::ptrdiff_t output_index =
-      FindColumn(header, options.output_column, source_name, header_line);
-  const std::ptrdiff_t time_index =
-      options.time_column.empty()
-          ? -1
-          : FindColumn(header, options.time_column, source_name, header_line);
-  for (const auto& [index, name] : {std::pair{input_index, &options.input_column},
-                                    std::pair{output_index, &options.output_column}}) {
-    if (index < 0) {
-      throw InvalidInput(fmt::format("{}: column '{}' not found (header has: {})", source_name,
-                                     *name, ListNames(header)));
+    input_index_ = FindColumn(header, options_.input_column, source_, header_line_);
+    output_index_ = FindColumn(header, options_.output_column, source_, header_line_);
+    const std::ptrdiff_t time_index =
+        options_.time_column.empty()
+            ? -1
+            : FindColumn(header, options_.time_column, source_, header_line_);
+    for (const auto& [index, name] : {std::pair{input_index_, &options_.input_column},
+                                      std::pair{output_index_, &options_.output_column}}) {
+      if (index < 0) {
+        throw InvalidInput(fmt::format("{}: column '{}' not found (header has: {})", source_, *name,
+                                       ListNames(header)));
+      }
     }
-  }
-  const bool has_time = time_index >= 0;
-  if (!has_time && !options.Ts) {
-    if (options.time_column.empty()) {
-      throw InvalidInput(fmt::format(
-          "{}: no time column selected and no sample time given: CsvOptions::Ts is needed",
-          source_name));
+    has_time_ = time_index >= 0;
+    if (!has_time_ && !options_.Ts) {
+      if (options_.time_column.empty()) {
+        throw InvalidInput(fmt::format(
+            "{}: no time column selected and no sample time given: CsvOptions::Ts is needed",
+            source_));
+      }
+      throw InvalidInput(
+          fmt::format("{}: column '{}' not found (header has: {}) and no sample time given: "
+                      "CsvOptions::Ts is needed to time the samples as k * Ts",
+                      source_, options_.time_column, ListNames(header)));
     }
-    throw InvalidInput(
-        fmt::format("{}: column '{}' not found (header has: {}) and no sample time given: "
-                    "CsvOptions::Ts is needed to time the samples as k * Ts",
-                    source_name, options.time_column, ListNames(header)));
+    // role_[i]: which selected signal cell i holds, or -1.
+    role_.assign(header.size(), -1);
+    role_[static_cast<std::size_t>(input_index_)] = kInput;
+    role_[static_cast<std::size_t>(output_index_)] = kOutput;
+    if (has_time_) role_[static_cast<std::size_t>(time_index)] = kTime;
+    std::string time_name = "time";
+    if (has_time_) time_name = header[static_cast<std::size_t>(time_index)].name;
+    column_names_ = {time_name, header[static_cast<std::size_t>(input_index_)].name,
+                     header[static_cast<std::size_t>(output_index_)].name};
+    header_ = std::move(header);
+    u_.reserve(capacity_);
+    y_.reserve(capacity_);
+    if (has_time_) time_.reserve(capacity_);
   }
 
-  // role[i]: which selected signal cell i holds, or -1.
-  std::vector<int> role(column_count, -1);
-  role[static_cast<std::size_t>(input_index)] = kInput;
-  role[static_cast<std::size_t>(output_index)] = kOutput;
-  if (has_time) role[static_cast<std::size_t>(time_index)] = kTime;
-  std::string_view time_name = "time";
-  if (has_time) time_name = header[static_cast<std::size_t>(time_index)].name;
-  const std::array<std::string_view, 3> column_names = {
-      time_name, header[static_cast<std::size_t>(input_index)].name,
-      header[static_cast<std::size_t>(output_index)].name};
-
-  // --- rows ---------------------------------------------------------------------------
-  // One line per row at most: the newline count bounds the row count, so the vectors
-  // never reallocate.
-  const std::string_view body = lines.rest();
-  const std::size_t capacity =
-      static_cast<std::size_t>(std::count(body.begin(), body.end(), '\n')) + 1;
-  std::vector<double> time;
-  std::vector<double> u;
-  std::vector<double> y;
-  std::vector<std::size_t> row_lines;  // file line of each row, for the sampling check
-  u.reserve(capacity);
-  y.reserve(capacity);
-  if (has_time) {
-    time.reserve(capacity);
-    row_lines.reserve(capacity);
-  }
-
-  std::size_t previous_time_line = 0;
-  while (lines.Next(&line, &line_number)) {
+  void ParseRow(std::string_view line, std::size_t line_number) {
+    const std::size_t column_count = header_.size();
     std::array<std::string_view, 3> selected;
     std::size_t cell_count = 0;
-    CellSplitter cells(line, separator);
+    CellSplitter cells(line, separator_);
     std::string_view cell;
     while (cells.Next(&cell)) {
-      if (cell_count < column_count && role[cell_count] >= 0) {
-        selected[static_cast<std::size_t>(role[cell_count])] = cell;
+      if (cell_count < column_count && role_[cell_count] >= 0) {
+        selected[static_cast<std::size_t>(role_[cell_count])] = cell;
       }
       ++cell_count;
     }
     if (cells.unterminated_quote()) {
-      throw InvalidInput(
-          fmt::format("{}:{}: a double quote is not closed", source_name, line_number));
+      throw InvalidInput(fmt::format("{}:{}: a double quote is not closed", source_, line_number));
     }
     // One column read as both signals: its cell was filed under the output role.
-    if (input_index == output_index) selected[kInput] = selected[kOutput];
+    if (input_index_ == output_index_) selected[kInput] = selected[kOutput];
     if (cell_count != column_count) {
-      throw InvalidInput(fmt::format("{}:{}: expected {} cells as in the header, found {}",
-                                     source_name, line_number, column_count, cell_count));
+      throw InvalidInput(fmt::format("{}:{}: expected {} cells as in the header, found {}", source_,
+                                     line_number, column_count, cell_count));
     }
-
     std::array<double, 3> values{};
-    for (int r = has_time ? kTime : kInput; r <= kOutput; ++r) {
+    for (int r = has_time_ ? kTime : kInput; r <= kOutput; ++r) {
       const auto index = static_cast<std::size_t>(r);
-      const NumberStatus status = ParseNumber(selected[index], decimal_comma, &values[index]);
+      const NumberStatus status = ParseNumber(selected[index], decimal_comma_, &values[index]);
       if (status == NumberStatus::kOk) continue;
       const char* what = status == NumberStatus::kNotFinite    ? "is not a finite number"
                          : status == NumberStatus::kOutOfRange ? "is out of the range of a double"
                                                                : "is not a number";
-      throw InvalidInput(fmt::format("{}:{}: column '{}': '{}' {}", source_name, line_number,
-                                     column_names[index], ForMessage(Trim(selected[index])), what));
+      throw InvalidInput(fmt::format("{}:{}: column '{}': '{}' {}", source_, line_number,
+                                     column_names_[index], ForMessage(Trim(selected[index])),
+                                     what));
     }
-
-    if (has_time) {
-      if (!time.empty() && !(values[kTime] > time.back())) {
+    // Rows and lines part where blank or comment lines lie between: each such point is
+    // kept, so any row's line is known without a per-row record.
+    const std::size_t row = y_.size();
+    if (line_number != LineOfRow(row)) breaks_.push_back({row, line_number});
+    if (has_time_) {
+      if (!time_.empty() && !(values[kTime] > time_.back())) {
         throw InvalidInput(
-            fmt::format("{}:{}: time {} is not greater than the previous {} on line {}",
-                        source_name, line_number, values[kTime], time.back(), previous_time_line));
+            fmt::format("{}:{}: time {} is not greater than the previous {} on "
+                        "line {}",
+                        source_, line_number, values[kTime], time_.back(), LineOfRow(row - 1)));
       }
-      time.push_back(values[kTime]);
-      row_lines.push_back(line_number);
-      previous_time_line = line_number;
+      time_.push_back(values[kTime]);
     }
-    u.push_back(values[kInput]);
-    y.push_back(values[kOutput]);
+    u_.push_back(values[kInput]);
+    y_.push_back(values[kOutput]);
   }
 
-  const std::size_t n = y.size();
-  if (n == 0) throw InvalidInput(fmt::format("{}: no data rows", source_name));
-  if (n < IoData::kMinSamples) {
-    throw InvalidInput(fmt::format("{}: too few samples: {}, at least {} are needed", source_name,
-                                   n, IoData::kMinSamples));
+  // The file line of data row `row` (0-based): the last break at or before it, and one
+  // line per row since.
+  std::size_t LineOfRow(std::size_t row) const {
+    std::size_t first_row = 0, first_line = header_line_ + 1;
+    for (auto it = breaks_.rbegin(); it != breaks_.rend(); ++it) {
+      if (it->row <= row) {
+        first_row = it->row;
+        first_line = it->line;
+        break;
+      }
+    }
+    return first_line + (row - first_row);
   }
 
-  // IoData checks uniform sampling too, but only here are the line numbers known.
-  if (has_time) {
-    if (const auto bad = FindNonUniformStep(time)) {
-      throw InvalidInput(
-          fmt::format("{}: sampling is not uniform: step {:.6g} s at line {} differs from the "
-                      "median step {:.6g} s by more than 1 %",
-                      source_name, bad->step, row_lines[bad->index], bad->median_step));
-    }
-    const double mean_step = MeanStep(time);
-    if (options.Ts && !AgreesWithMeanStep(*options.Ts, mean_step)) {
-      throw InvalidInput(fmt::format(
-          "{}: the given Ts {:.6g} s disagrees with the time column's sample time {:.6g} s by "
-          "more than 1 %",
-          source_name, *options.Ts, mean_step));
-    }
-  }
+  struct Break {
+    std::size_t row = 0;
+    std::size_t line = 0;
+  };
 
-  IoDataLabels labels;
-  labels.time_name = std::string(column_names[kTime]);
-  labels.input_name = std::string(column_names[kInput]);
-  labels.output_name = std::string(column_names[kOutput]);
-  labels.input_unit = header[static_cast<std::size_t>(input_index)].unit;
-  labels.output_unit = header[static_cast<std::size_t>(output_index)].unit;
-  try {
-    if (!has_time) return IoData::FromSamples(std::move(u), std::move(y), *options.Ts, labels);
-    const double Ts = options.Ts ? *options.Ts : MeanStep(time);
-    return IoData(std::move(time), std::move(u), std::move(y), Ts, std::move(labels));
-  } catch (const InvalidInput& error) {
-    // The checks above should have caught everything; keep the source in any message.
-    throw InvalidInput(fmt::format("{}: {}", source_name, error.what()));
-  }
+  std::string_view source_;
+  const CsvOptions& options_;
+  std::size_t capacity_ = 0;
+  bool first_piece_ = true;
+  bool has_content_ = false;
+  std::size_t lines_before_ = 0;
+  std::vector<HeaderCell> header_;
+  std::size_t header_line_ = 0;
+  char separator_ = ',';
+  bool decimal_comma_ = false;
+  std::ptrdiff_t input_index_ = -1;
+  std::ptrdiff_t output_index_ = -1;
+  bool has_time_ = false;
+  std::vector<int> role_;
+  std::array<std::string, 3> column_names_;
+  std::vector<double> time_, u_, y_;
+  std::vector<Break> breaks_;
+};
+
+// Chunks of ReadCsv: large enough that the per-chunk work is nothing, small enough to be no
+// memory next to the columns.
+constexpr std::size_t kReadChunk = std::size_t{4} << 20;
+
+}  // namespace
+
+IoData ParseCsv(std::string_view text, std::string_view source_name, const CsvOptions& options) {
+  CsvParser parser(source_name, options,
+                   static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')) + 1);
+  parser.Feed(text);
+  return parser.Finish();
 }
 
 IoData ReadCsv(const std::filesystem::path& path, const CsvOptions& options) {
@@ -483,15 +535,42 @@ IoData ReadCsv(const std::filesystem::path& path, const CsvOptions& options) {
     throw FileError(fmt::format("{}: cannot open for reading: {}", source,
                                 std::generic_category().message(errno)));
   }
-  std::string content;
-  const std::uintmax_t size = std::filesystem::file_size(path, error);
-  if (!error) content.reserve(static_cast<std::size_t>(size));
-  std::array<char, 1 << 16> chunk{};
-  while (in.read(chunk.data(), static_cast<std::streamsize>(chunk.size())) || in.gcount() > 0) {
-    content.append(chunk.data(), static_cast<std::size_t>(in.gcount()));
+  std::string chunk(kReadChunk, '\0');
+  auto read = [&](char* into, std::size_t bytes) {
+    in.read(into, static_cast<std::streamsize>(bytes));
+    if (in.bad()) throw FileError(fmt::format("{}: read error", source));
+    return static_cast<std::size_t>(in.gcount());
+  };
+  // First pass: the newlines bound the rows, so the columns are reserved once.
+  std::size_t newlines = 0;
+  for (std::size_t got = 0; (got = read(chunk.data(), chunk.size())) > 0;) {
+    newlines += static_cast<std::size_t>(std::count(chunk.data(), chunk.data() + got, '\n'));
   }
-  if (in.bad()) throw FileError(fmt::format("{}: read error", source));
-  return ParseCsv(content, source, options);
+  in.clear();
+  in.seekg(0);
+  if (!in) throw FileError(fmt::format("{}: read error", source));
+  // Second pass: whole lines to the parser, the partial last line carried to the next chunk.
+  CsvParser parser(source, options, newlines + 1);
+  std::size_t carried = 0;
+  for (;;) {
+    if (carried == chunk.size()) chunk.resize(2 * chunk.size());  // a line longer than a chunk
+    const std::size_t got = read(chunk.data() + carried, chunk.size() - carried);
+    const std::size_t filled = carried + got;
+    if (got == 0) {
+      parser.Feed(std::string_view(chunk.data(), filled));
+      break;
+    }
+    const std::string_view text(chunk.data(), filled);
+    const std::size_t last_newline = text.rfind('\n');
+    if (last_newline == std::string_view::npos) {
+      carried = filled;
+      continue;
+    }
+    parser.Feed(text.substr(0, last_newline + 1));
+    carried = filled - (last_newline + 1);
+    std::memmove(chunk.data(), chunk.data() + last_newline + 1, carried);
+  }
+  return parser.Finish();
 }
 
 }  // namespace identune::ident

@@ -18,6 +18,7 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <functional>
 #include <limits>
 #include <numbers>
 #include <numeric>
@@ -37,7 +38,10 @@
 namespace identune::ident::fitting {
 
 constexpr double kDefaultDelayFraction = 0.2;  // of the shortest estimation record
-constexpr int kScanMaxCandidates = 200;        // delays tried by the scan
+constexpr int kScanMaxCandidates = 200;        // delays scored per level of the scan
+constexpr int kScanLevelRatio = 8;             // decimation factor between scan levels
+constexpr std::size_t kScanLevelKept = 3;      // local minima a scan level passes on,
+constexpr double kScanLevelRivalRatio = 2.0;   // those within this ratio of the best cost
 constexpr int kStartsRefined = 3;              // best scan candidates refined by Ceres
 // Starts and initial-condition hypotheses are compared on a prefix of each record of at
 // least this many samples; only the winner is refined on the whole record. From a start
@@ -46,7 +50,8 @@ constexpr int kStartsRefined = 3;              // best scan candidates refined b
 constexpr std::size_t kCoarseSamples = 5000;
 constexpr double kPoleLimitOverNyquist = 10.0;
 // The dead-zone starts: each threshold at these shares of its side's input reach.
-constexpr std::array<double, 10> kDeadZoneGrid = {0.0, 0.05, 0.1, 0.15, 0.2, 0.3, 0.4, 0.5, 0.6, 0.75};
+constexpr std::array<double, 10> kDeadZoneGrid = {0.0, 0.05, 0.1, 0.15, 0.2,
+                                                  0.3, 0.4,  0.5, 0.6,  0.75};
 constexpr std::size_t kStageGrowth = 10;  // prefix growth between refinement stages
 constexpr int kFinalMaxIterations = 50;   // from the coarse optimum, a few are usually enough
 
@@ -135,20 +140,39 @@ class OutputErrorCost final : public ceres::CostFunction {
   }
 
   /// Adds this block's J^T J into `normal` without storing J: rows [0, P) and the
-  /// experiment's two rows at `experiment_row` (the column order of the compact problem).
-  void AccumulateNormalMatrix(const double* dynamics_in, const double* experiment_in,
-                              Eigen::MatrixXd& normal, Eigen::Index experiment_row) const {
+  /// experiment's two rows at `experiment_row` (the column order of the compact problem);
+  /// and, when given, J^T r into `gradient` (same rows) and the sum of r^2 into `squares`.
+  void Accumulate(const double* dynamics_in, const double* experiment_in, Eigen::MatrixXd& normal,
+                  Eigen::Index experiment_row, Eigen::VectorXd* gradient, double* squares) const {
+    // The Jacobian rows gathered kChunk at a time, each chunk's J^T J one matrix product.
+    constexpr Eigen::Index kChunk = 256;
+    Eigen::Matrix<double, kBlocks, kChunk> rows;
+    Eigen::Matrix<double, kChunk, 1> residuals;
     Eigen::Matrix<double, kBlocks, kBlocks> sum = Eigen::Matrix<double, kBlocks, kBlocks>::Zero();
+    Eigen::Matrix<double, kBlocks, 1> g = Eigen::Matrix<double, kBlocks, 1>::Zero();
+    double rr = 0.0;
+    Eigen::Index filled = 0;
+    auto flush = [&] {
+      sum.noalias() += rows.leftCols(filled) * rows.leftCols(filled).transpose();
+      g.noalias() += rows.leftCols(filled) * residuals.head(filled);
+      rr += residuals.head(filled).squaredNorm();
+      filled = 0;
+    };
     SimulateDual(dynamics_in, experiment_in, [&](std::size_t k, const Dual& model) {
       const Dual r = Shape(Dual(y_[k]) - model, shape_);
-      sum.noalias() += r.v * r.v.transpose();
+      rows.col(filled) = r.v;
+      residuals(filled) = r.a;
+      if (++filled == kChunk) flush();
     });
+    if (filled > 0) flush();
     std::array<Eigen::Index, kBlocks> row{};
     for (int i = 0; i < P; ++i) row[i] = i;
     for (int i = 0; i < kExperimentSize; ++i) row[P + i] = experiment_row + i;
     for (int i = 0; i < kBlocks; ++i) {
       for (int j = 0; j < kBlocks; ++j) normal(row[i], row[j]) += sum(i, j);
+      if (gradient != nullptr) (*gradient)(row[i]) += g(i);
     }
+    if (squares != nullptr) *squares += rr;
   }
 
  private:
@@ -195,12 +219,46 @@ struct Start {
 // static gain K and the output offset.
 double InitialLevel(InitialCondition initial, const IoData& data, double K, double offset);
 
-// Scan of whole-sample delays d: the first-order ARX y[k] = a y[k-1] + b u[k-1-d] + c_e
-// (linear least squares, one offset per experiment) gives K, tau and offsets; each
-// candidate is scored by its simulation error, the criterion being minimised.
-std::vector<Start> ScanDelays(const std::vector<IoData>& experiments,
-                              const std::vector<std::size_t>& counts, int max_delay_samples,
-                              InitialCondition initial);
+// The start at whole-sample delay d: the first-order ARX y[k] = a y[k-1] + b u[k-1-d] + c_e
+// (linear least squares, one offset per experiment) gives K, tau and offsets, and the start
+// is scored by its simulation error on the first counts[e] samples, the criterion being
+// minimised. Empty when the regression is degenerate.
+std::optional<Start> DelayStart(const std::vector<IoData>& experiments,
+                                const std::vector<std::size_t>& counts, int d,
+                                InitialCondition initial);
+
+// The start at whole-sample delay d of the integrator K e^(-theta s)/s behind v = u - u0:
+// its exact ZOH form at theta = d Ts is y[k] - y[k-1] = K Ts (u[k-1-d] - u0), a linear
+// regression of the differenced output on the delayed input and a constant (shared by the
+// experiments, as u0 is). Differencing leaves the regression unbiased (the input is
+// exogenous). The start is simulated at rest (the integrating initial condition) and scored
+// by its simulation error, with each experiment's offset its mean residual.
+std::optional<Start> IntegratorStart(const std::vector<IoData>& experiments,
+                                     const std::vector<std::size_t>& counts, int d);
+
+// The whole-sample delays in [0, max_delay_samples] that the full-rate scan tries: all of
+// them up to kScanMaxCandidates; beyond, the search goes coarse to fine, so that its cost
+// does not grow with the range. The first level scores kScanMaxCandidates (at most) delays,
+// multiples of a factor q, on the records' means over blocks of q samples (sampled at q Ts,
+// the delay d becomes d / q: a global search at a fraction of the cost), each by the
+// simulation error of a first-order ARX with a fractional delay (fit_structure.cpp); each
+// further level divides q by kScanLevelRatio and scores the multiples of the finer factor
+// within one coarse step of each of the kScanLevelKept best local minima of the level
+// above (those within kScanLevelRivalRatio of the best cost), until q is 1: each of the
+// last level's minima gives a window of whole delays (a few dozen in all), returned apart.
+// A block-mean record is at most kCoarseSamples long, or four times the delay reached if
+// longer, like the full-rate scan's prefix. Up to kScanMaxCandidates, one window holds
+// every delay. `integrating`: the ARX of the differenced output (IntegratorStart's).
+std::vector<std::vector<int>> CandidateDelays(const std::vector<IoData>& experiments,
+                                              const std::vector<std::size_t>& counts,
+                                              int max_delay_samples, bool integrating);
+
+// The kStartsRefined best starts over the windows' delays: the best of each window (each
+// window a basin the coarse levels found: a start from each, as a first-order start can
+// rank a basin poorly that a richer structure prefers), then the best of the rest; by cost,
+// ties in the order of the delays.
+std::vector<Start> BestStarts(const std::vector<std::vector<int>>& windows,
+                              const std::function<std::optional<Start>(int)>& start_at);
 
 // Starts of a structure from a fitted model of the structure below it (its Lower), with
 // that fit's experiment blocks.
@@ -293,23 +351,14 @@ std::vector<Start> LiftScanStart(const Start& scanned, double Ts) {
   } else {
     std::vector<Start> lifted;
     for (const Start& below : LiftScanStart<Lower>(scanned, Ts)) {
-      std::vector<Start> up =
-          StartsFromLower<Structure>(Lower::Model(below.dynamics.data(), Ts), below.experiments, Ts);
+      std::vector<Start> up = StartsFromLower<Structure>(Lower::Model(below.dynamics.data(), Ts),
+                                                         below.experiments, Ts);
       if (!Structure::kZero) up.resize(1);
       for (Start& start : up) lifted.push_back(std::move(start));
     }
     return lifted;
   }
 }
-
-// Scan of whole-sample delays d for the integrator K e^(-theta s)/s behind v = u - u0: its
-// exact ZOH form at theta = d Ts is y[k] - y[k-1] = K Ts (u[k-1-d] - u0), a linear
-// regression of the differenced output on the delayed input and a constant (shared by the
-// experiments, as u0 is). Differencing leaves the regression unbiased (the input is
-// exogenous). Each candidate is simulated at rest (the integrating initial condition) and
-// scored by its simulation error, with each experiment's offset its mean residual.
-std::vector<Start> ScanIntegrating(const std::vector<IoData>& experiments,
-                                   const std::vector<std::size_t>& counts, int max_delay_samples);
 
 // r = R x with R^T R = J^T J: the same normal matrix as the output-error problem in a few
 // rows instead of one per sample. ceres::Covariance on this problem computes exactly the
@@ -345,13 +394,22 @@ class NormalEquationResidual final : public ceres::CostFunction {
   Eigen::MatrixXd root_;
 };
 
+FitTermination TerminationOf(ceres::TerminationType type);
+
+// How a solve ended (Ceres' summary, or the streamed solver's).
+struct SolveSummary {
+  FitTermination termination = FitTermination::kFailure;
+  std::string message;
+  int iterations = 0;       // including the evaluation at the start, as Ceres counts them
+  double final_cost = 0.0;  // half the shaped sum of squares, as Ceres reports it
+};
+
 struct Refined {
   Start parameters;
-  ceres::Solver::Summary summary;
+  SolveSummary summary;
   std::optional<Eigen::MatrixXd> dynamics_covariance;  // unscaled (J^T J)^-1
   std::vector<std::optional<Eigen::Matrix2d>> experiment_covariance;
 };
-
 
 // Ceres' DENSE_SVD covariance refuses a Jacobian whose smallest singular value is below
 // sqrt(min_reciprocal_condition_number) of its largest, and says so through glog. The same
@@ -372,32 +430,16 @@ struct Limits {
   double u_max = 0.0;
 };
 
+// The box of the dynamics parameters: the deadtime's range (for a biproper structure, the
+// interval (L - 1, L] of the input sample its feedthrough holds, see Refine), the
+// structure's bounds on its poles, for poles up to ten times the Nyquist frequency, and a
+// dead zone's thresholds within the input range. `dynamics` is moved into it.
 template <typename Structure>
-Refined Refine(const std::vector<IoData>& experiments, const std::vector<std::size_t>& counts,
-               Start start, const std::vector<InitialCondition>& initial,
-               const ProcessFitOptions& options, const Limits& limits, bool with_covariance) {
-  const double max_delay_samples = limits.max_delay_samples;
-  constexpr int P = Structure::kSize;
+std::vector<structures::Bound> DynamicsBox(std::vector<double>& dynamics, double Ts,
+                                           const Limits& limits) {
   constexpr int kDelay = Structure::kDelaySamples;
-  Refined refined;
-  refined.parameters = std::move(start);
-  std::vector<double>& dynamics = refined.parameters.dynamics;
-  dynamics[kDelay] = std::clamp(dynamics[kDelay], 0.0, max_delay_samples);
-  ceres::Problem problem;
-  const LossShape shape{options.loss, options.loss_scale};
-  std::vector<const OutputErrorCost<Structure>*> costs;  // owned by `problem`
-  for (std::size_t e = 0; e < experiments.size(); ++e) {
-    auto* cost = new OutputErrorCost<Structure>(
-        experiments[e].u().data(), experiments[e].y().data(), counts[e], experiments[e].Ts(), shape);
-    costs.push_back(cost);
-    double* block = refined.parameters.experiments[e].data();
-    problem.AddResidualBlock(cost, nullptr, dynamics.data(), block);
-    if (initial[e] != InitialCondition::kEstimate) {
-      block[kLevel] = initial[e] == InitialCondition::kRest ? 0.0 : experiments[e].u().front();
-      problem.SetManifold(block, new ceres::SubsetManifold(kExperimentSize, {kLevel}));
-    }
-  }
-  double delay_lower = 0.0, delay_upper = max_delay_samples;
+  dynamics[kDelay] = std::clamp(dynamics[kDelay], 0.0, limits.max_delay_samples);
+  double delay_lower = 0.0, delay_upper = limits.max_delay_samples;
   if constexpr (Structure::kBiproper) {
     // The feedthrough reads the input sample L = ceil(theta/Ts) back: the cost steps at
     // every whole sample of deadtime, a step the derivatives do not see and the solver
@@ -405,16 +447,12 @@ Refined Refine(const std::vector<IoData>& experiments, const std::vector<std::si
     // holds L, theta in (L - 1, L] samples, where the cost is smooth and exact; the
     // neighbouring samples are tried by restarts (FitStructure).
     const double L = std::ceil(dynamics[kDelay] - 1e-9);
-    delay_upper = std::min(max_delay_samples, L);
+    delay_upper = std::min(limits.max_delay_samples, L);
     delay_lower = std::min(delay_upper, std::max(0.0, L - 1.0 + 1e-6));
-    dynamics[kDelay] = std::clamp(dynamics[kDelay], delay_lower, delay_upper);
   }
-  problem.SetParameterLowerBound(dynamics.data(), kDelay, delay_lower);
-  problem.SetParameterUpperBound(dynamics.data(), kDelay, delay_upper);
-  // The structure's bounds on its poles, for poles up to ten times the Nyquist frequency;
-  // a start outside them is moved onto them.
-  const double w_max = kPoleLimitOverNyquist * std::numbers::pi / experiments.front().Ts();
-  std::vector<structures::Bound> bounds = Structure::Bounds(w_max);
+  const double w_max = kPoleLimitOverNyquist * std::numbers::pi / Ts;
+  std::vector<structures::Bound> bounds = {{kDelay, delay_lower, delay_upper}};
+  for (const structures::Bound& bound : Structure::Bounds(w_max)) bounds.push_back(bound);
   if constexpr (Structure::kDeadZone) {
     for (const structures::Bound& bound : Structure::InputBounds(limits.u_min, limits.u_max)) {
       bounds.push_back(bound);
@@ -422,49 +460,301 @@ Refined Refine(const std::vector<IoData>& experiments, const std::vector<std::si
   }
   for (const structures::Bound& bound : bounds) {
     double& p = dynamics[static_cast<std::size_t>(bound.index)];
+    if (std::isfinite(bound.lower)) p = std::max(p, bound.lower);
+    if (std::isfinite(bound.upper)) p = std::min(p, bound.upper);
+  }
+  return bounds;
+}
+
+// Ceres' settings of every solve. Tight enough for 1e-6 relative parameters on noise-free
+// data (where the cost falls by orders of magnitude per iteration), loose enough not to
+// polish noise; the streamed solver stops by the same rules.
+constexpr double kFunctionTolerance = 1e-10;
+constexpr double kParameterTolerance = 1e-10;
+constexpr double kGradientTolerance = 1e-14;
+
+// Each experiment's pre-record level: estimated, or fixed at rest (0) or at u[0].
+inline void FixLevels(const std::vector<IoData>& experiments,
+                      const std::vector<InitialCondition>& initial, Start& parameters) {
+  for (std::size_t e = 0; e < experiments.size(); ++e) {
+    if (initial[e] == InitialCondition::kEstimate) continue;
+    parameters.experiments[e][kLevel] =
+        initial[e] == InitialCondition::kRest ? 0.0 : experiments[e].u().front();
+  }
+}
+
+// The plain SSR of a start over the first counts[e] samples of each experiment.
+template <typename Structure>
+double TotalSumSquares(const std::vector<IoData>& experiments,
+                       const std::vector<std::size_t>& counts, const Start& parameters) {
+  double sum = 0.0;
+  for (std::size_t e = 0; e < experiments.size(); ++e) {
+    sum += SumSquares<Structure>(parameters.dynamics.data(), parameters.experiments[e].data(),
+                                 experiments[e], counts[e]);
+  }
+  return sum;
+}
+
+// The normal matrix J^T J of the shaped residuals over the first counts[e] samples, in the
+// column order dynamics, then [u_pre, offset] per experiment; and the gradient J^T r and the
+// shaped sum of squares when asked for. Streamed sample by sample: no Jacobian is stored.
+template <typename Structure>
+Eigen::MatrixXd NormalMatrix(const std::vector<IoData>& experiments,
+                             const std::vector<std::size_t>& counts, const Start& parameters,
+                             const LossShape& shape, Eigen::VectorXd* gradient = nullptr,
+                             double* shaped_squares = nullptr) {
+  constexpr int P = Structure::kSize;
+  const Eigen::Index columns = P + kExperimentSize * static_cast<Eigen::Index>(experiments.size());
+  Eigen::MatrixXd normal = Eigen::MatrixXd::Zero(columns, columns);
+  if (gradient != nullptr) *gradient = Eigen::VectorXd::Zero(columns);
+  if (shaped_squares != nullptr) *shaped_squares = 0.0;
+  for (std::size_t e = 0; e < experiments.size(); ++e) {
+    const OutputErrorCost<Structure> cost(experiments[e].u().data(), experiments[e].y().data(),
+                                          counts[e], experiments[e].Ts(), shape);
+    cost.Accumulate(parameters.dynamics.data(), parameters.experiments[e].data(), normal,
+                    P + kExperimentSize * static_cast<Eigen::Index>(e), gradient, shaped_squares);
+  }
+  return normal;
+}
+
+// The shaped sum of squares (the criterion, robust loss included) of a start.
+template <typename Structure>
+double ShapedSumSquares(const std::vector<IoData>& experiments,
+                        const std::vector<std::size_t>& counts, const Start& parameters,
+                        const LossShape& shape) {
+  double sum = 0.0;
+  for (std::size_t e = 0; e < experiments.size(); ++e) {
+    const IoData& data = experiments[e];
+    const double* block = parameters.experiments[e].data();
+    Structure::Simulate(parameters.dynamics.data(), block[kLevel], block[kOffset], data.u().data(),
+                        counts[e], data.Ts(), [&](std::size_t k, double model) {
+                          const double r = Shape(data.y()[k] - model, shape);
+                          sum += r * r;
+                        });
+  }
+  return std::isfinite(sum) ? sum : std::numeric_limits<double>::infinity();
+}
+
+// The refinement by Ceres (Levenberg-Marquardt, dense normal Cholesky, one residual block
+// per experiment holding its whole simulated record): for the starts and hypotheses, on a
+// prefix, where the Jacobian is small.
+template <typename Structure>
+SolveSummary SolveWithCeres(const std::vector<IoData>& experiments,
+                            const std::vector<std::size_t>& counts, Start& parameters,
+                            const std::vector<InitialCondition>& initial,
+                            const ProcessFitOptions& options,
+                            const std::vector<structures::Bound>& bounds, int max_iterations) {
+  std::vector<double>& dynamics = parameters.dynamics;
+  ceres::Problem problem;
+  const LossShape shape{options.loss, options.loss_scale};
+  for (std::size_t e = 0; e < experiments.size(); ++e) {
+    auto* cost =
+        new OutputErrorCost<Structure>(experiments[e].u().data(), experiments[e].y().data(),
+                                       counts[e], experiments[e].Ts(), shape);
+    double* block = parameters.experiments[e].data();
+    problem.AddResidualBlock(cost, nullptr, dynamics.data(), block);
+    if (initial[e] != InitialCondition::kEstimate) {
+      problem.SetManifold(block, new ceres::SubsetManifold(kExperimentSize, {kLevel}));
+    }
+  }
+  for (const structures::Bound& bound : bounds) {
     if (std::isfinite(bound.lower)) {
-      p = std::max(p, bound.lower);
       problem.SetParameterLowerBound(dynamics.data(), bound.index, bound.lower);
     }
     if (std::isfinite(bound.upper)) {
-      p = std::min(p, bound.upper);
       problem.SetParameterUpperBound(dynamics.data(), bound.index, bound.upper);
     }
   }
-
   ceres::Solver::Options solver;
   solver.linear_solver_type =
       experiments.size() > 1 ? ceres::SPARSE_NORMAL_CHOLESKY : ceres::DENSE_NORMAL_CHOLESKY;
-  solver.max_num_iterations = with_covariance
-                                  ? std::min(options.max_iterations, kFinalMaxIterations)
-                                  : options.max_iterations;
-  // Tight enough for 1e-6 relative parameters on noise-free data (where the cost falls by
-  // orders of magnitude per iteration), loose enough not to polish noise.
-  solver.function_tolerance = 1e-10;
-  solver.parameter_tolerance = 1e-10;
-  solver.gradient_tolerance = 1e-14;
+  solver.max_num_iterations = max_iterations;
+  solver.function_tolerance = kFunctionTolerance;
+  solver.parameter_tolerance = kParameterTolerance;
+  solver.gradient_tolerance = kGradientTolerance;
   // One thread per solve: the hypotheses run side by side instead (FitStructure).
   solver.num_threads = 1;
   // Per solve, nothing printed: no progress lines, no per-iteration log.
   solver.logging_type = ceres::SILENT;
   solver.minimizer_progress_to_stdout = false;
-  ceres::Solve(solver, &problem, &refined.summary);
+  ceres::Solver::Summary summary;
+  ceres::Solve(solver, &problem, &summary);
+  return {TerminationOf(summary.termination_type), summary.message,
+          static_cast<int>(summary.iterations.size()), summary.final_cost};
+}
 
-  refined.parameters.cost = 0.0;
+// The same Levenberg-Marquardt iteration with the normal equations streamed (NormalMatrix):
+// memory for a few p x p matrices instead of Ceres' dense N x p Jacobian (for a 10^7-sample
+// record, 400 MB per solve), and none of its per-residual bookkeeping. Used where the record
+// is long and the start close: the stages after the prefix (FitStructure). Each iteration
+// solves (J^T J + D / mu) dx = -J^T r, D the diagonal of J^T J (Marquardt's scaling) and mu
+// the trust region radius, projects the step onto the box, and keeps it or shrinks the
+// region by the ratio of actual to predicted decrease, as Ceres' Levenberg-Marquardt
+// strategy does with its defaults. It stops by Ceres' rules: the relative decrease of the
+// criterion below kFunctionTolerance, the step below kParameterTolerance of the
+// parameters, the projected gradient below kGradientTolerance, or max_iterations.
+template <typename Structure>
+SolveSummary SolveStreamed(const std::vector<IoData>& experiments,
+                           const std::vector<std::size_t>& counts, Start& parameters,
+                           const std::vector<InitialCondition>& initial,
+                           const ProcessFitOptions& options,
+                           const std::vector<structures::Bound>& bounds, int max_iterations) {
+  constexpr int P = Structure::kSize;
+  const LossShape shape{options.loss, options.loss_scale};
+  // The free columns: the dynamics, each offset, the estimated levels.
+  std::vector<Eigen::Index> free;
+  for (Eigen::Index c = 0; c < P; ++c) free.push_back(c);
   for (std::size_t e = 0; e < experiments.size(); ++e) {
-    refined.parameters.cost += SumSquares<Structure>(
-        dynamics.data(), refined.parameters.experiments[e].data(), experiments[e], counts[e]);
+    const Eigen::Index at = P + kExperimentSize * static_cast<Eigen::Index>(e);
+    if (initial[e] == InitialCondition::kEstimate) free.push_back(at + kLevel);
+    free.push_back(at + kOffset);
   }
+  const auto n = static_cast<Eigen::Index>(free.size());
+  auto value = [&](Start& start, Eigen::Index column) -> double& {
+    if (column < P) return start.dynamics[static_cast<std::size_t>(column)];
+    const auto e = static_cast<std::size_t>((column - P) / kExperimentSize);
+    return start.experiments[e][static_cast<std::size_t>((column - P) % kExperimentSize)];
+  };
+  const Eigen::Index columns = P + kExperimentSize * static_cast<Eigen::Index>(experiments.size());
+  Eigen::VectorXd lower =
+      Eigen::VectorXd::Constant(columns, -std::numeric_limits<double>::infinity());
+  Eigen::VectorXd upper =
+      Eigen::VectorXd::Constant(columns, std::numeric_limits<double>::infinity());
+  for (const structures::Bound& bound : bounds) {
+    lower(bound.index) = std::max(lower(bound.index), bound.lower);
+    upper(bound.index) = std::min(upper(bound.index), bound.upper);
+  }
+  SolveSummary summary;
+  summary.termination = FitTermination::kNoConvergence;
+  summary.message = "Maximum number of iterations reached.";
+  // Ceres' Levenberg-Marquardt strategy and its defaults: the trust region radius mu (the
+  // damping is 1/mu), a step kept when the criterion falls by at least kMinRelativeDecrease
+  // of what the linearised model predicts (a kink of the cost, where the model promises
+  // more than the cost gives, shrinks the region instead of crawling along it).
+  constexpr double kMinRelativeDecrease = 1e-3;
+  constexpr double kMinRadius = 1e-32;
+  double radius = 1e4;
+  double decrease_factor = 2.0;
+  Eigen::VectorXd gradient;
+  double cost = 0.0;
+  Eigen::MatrixXd normal =
+      NormalMatrix<Structure>(experiments, counts, parameters, shape, &gradient, &cost);
+  summary.iterations = 1;
+  if (!std::isfinite(cost)) {
+    summary.termination = FitTermination::kFailure;
+    summary.message = "The criterion is not finite at the start.";
+    summary.final_cost = 0.5 * cost;
+    return summary;
+  }
+  Eigen::MatrixXd A(n, n);
+  Eigen::VectorXd g(n), x(n);
+  auto gather = [&] {
+    for (Eigen::Index i = 0; i < n; ++i) {
+      g(i) = gradient(free[static_cast<std::size_t>(i)]);
+      x(i) = value(parameters, free[static_cast<std::size_t>(i)]);
+      for (Eigen::Index j = 0; j < n; ++j) {
+        A(i, j) = normal(free[static_cast<std::size_t>(i)], free[static_cast<std::size_t>(j)]);
+      }
+    }
+  };
+  gather();
+  const Eigen::VectorXd low = lower(free), high = upper(free);
+  auto gradient_converged = [&] {
+    // The projected gradient: the change the box lets a unit step of -g make.
+    const Eigen::VectorXd moved = (x - g).cwiseMax(low).cwiseMin(high);
+    return (moved - x).lpNorm<Eigen::Infinity>() <= kGradientTolerance;
+  };
+  if (gradient_converged()) {
+    summary.termination = FitTermination::kConvergence;
+    summary.message = "Gradient tolerance reached.";
+  }
+  while (summary.termination == FitTermination::kNoConvergence &&
+         summary.iterations < max_iterations) {
+    Eigen::MatrixXd damped = A;
+    for (Eigen::Index i = 0; i < n; ++i) damped(i, i) += std::clamp(A(i, i), 1e-6, 1e32) / radius;
+    const Eigen::LDLT<Eigen::MatrixXd> ldlt(damped);
+    Eigen::VectorXd step = ldlt.solve(-g);
+    ++summary.iterations;
+    bool kept = false;
+    if (ldlt.info() == Eigen::Success && step.allFinite()) {
+      const Eigen::VectorXd target = (x + step).cwiseMax(low).cwiseMin(high);
+      step = target - x;
+      if (step.norm() <= kParameterTolerance * (x.norm() + kParameterTolerance)) {
+        summary.termination = FitTermination::kConvergence;
+        summary.message = "Parameter tolerance reached.";
+        break;
+      }
+      // The criterion is sum r^2: its linearisation falls by -(2 g.step + step' A step).
+      const double predicted = -(2.0 * g.dot(step) + step.dot(A * step));
+      Start trial = parameters;
+      for (Eigen::Index i = 0; i < n; ++i) {
+        value(trial, free[static_cast<std::size_t>(i)]) = target(i);
+      }
+      const double trial_cost = ShapedSumSquares<Structure>(experiments, counts, trial, shape);
+      const double rho = predicted > 0.0 ? (cost - trial_cost) / predicted : -1.0;
+      if (std::isfinite(trial_cost) && rho > kMinRelativeDecrease) {
+        kept = true;
+        const double decrease = (cost - trial_cost) / cost;
+        parameters = std::move(trial);
+        radius /= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * rho - 1.0, 3));
+        decrease_factor = 2.0;
+        if (decrease <= kFunctionTolerance) {
+          cost = trial_cost;
+          summary.termination = FitTermination::kConvergence;
+          summary.message = "Function tolerance reached.";
+          break;
+        }
+        normal = NormalMatrix<Structure>(experiments, counts, parameters, shape, &gradient, &cost);
+        gather();
+        if (gradient_converged()) {
+          summary.termination = FitTermination::kConvergence;
+          summary.message = "Gradient tolerance reached.";
+        }
+      }
+    }
+    if (!kept) {
+      radius /= decrease_factor;
+      decrease_factor *= 2.0;
+      if (radius < kMinRadius) {
+        summary.termination = FitTermination::kConvergence;
+        summary.message = "Minimum trust region radius reached.";
+      }
+    }
+  }
+  summary.final_cost = 0.5 * cost;
+  return summary;
+}
 
-  if (!with_covariance) return refined;
+// Where a refinement runs and what it returns: on the prefix of the starts (Ceres); on a
+// longer stage, warm from the stage before (streamed); on the whole record, streamed when
+// the record is longer than the prefix, with the covariance.
+enum class Stage { kStart, kGrowing, kFinal };
+
+template <typename Structure>
+Refined Refine(const std::vector<IoData>& experiments, const std::vector<std::size_t>& counts,
+               Start start, const std::vector<InitialCondition>& initial,
+               const ProcessFitOptions& options, const Limits& limits, Stage stage,
+               bool streamed = false) {
+  constexpr int P = Structure::kSize;
+  Refined refined;
+  refined.parameters = std::move(start);
+  FixLevels(experiments, initial, refined.parameters);
+  const std::vector<structures::Bound> bounds =
+      DynamicsBox<Structure>(refined.parameters.dynamics, experiments.front().Ts(), limits);
+  const int max_iterations = stage == Stage::kStart
+                                 ? options.max_iterations
+                                 : std::min(options.max_iterations, kFinalMaxIterations);
+  refined.summary = streamed ? SolveStreamed<Structure>(experiments, counts, refined.parameters,
+                                                        initial, options, bounds, max_iterations)
+                             : SolveWithCeres<Structure>(experiments, counts, refined.parameters,
+                                                         initial, options, bounds, max_iterations);
+  refined.parameters.cost = TotalSumSquares<Structure>(experiments, counts, refined.parameters);
+  if (stage != Stage::kFinal) return refined;
 
   // The normal matrix of the solved problem, streamed sample by sample, then factored.
-  const Eigen::Index columns = P + kExperimentSize * static_cast<Eigen::Index>(experiments.size());
-  Eigen::MatrixXd normal = Eigen::MatrixXd::Zero(columns, columns);
-  for (std::size_t e = 0; e < experiments.size(); ++e) {
-    costs[e]->AccumulateNormalMatrix(dynamics.data(), refined.parameters.experiments[e].data(),
-                                     normal, P + kExperimentSize * static_cast<Eigen::Index>(e));
-  }
+  const Eigen::MatrixXd normal = NormalMatrix<Structure>(
+      experiments, counts, refined.parameters, LossShape{options.loss, options.loss_scale});
+  std::vector<double>& dynamics = refined.parameters.dynamics;
   // R = Lambda^(1/2) V^T (symmetric eigendecomposition: defined for a singular matrix too,
   // which ceres::Covariance then reports as rank deficient).
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(normal);
@@ -611,8 +901,6 @@ std::string StartsSettled(const std::vector<IoData>& experiments, double tau_s);
 std::string EstimateUnpaid(double ssr_estimate, double ssr_fixed, std::size_t samples,
                            std::size_t experiments);
 
-FitTermination TerminationOf(ceres::TerminationType type);
-
 ProcessFit NoStart();
 
 template <typename Structure>
@@ -639,14 +927,30 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
                     shortest, max_delay_s, max_delay_samples));
   }
 
-  std::vector<std::size_t> coarse(counts.size());
-  const auto coarse_length =
-      static_cast<std::size_t>(std::max<double>(kCoarseSamples, 4.0 * max_delay_samples));
-  for (std::size_t e = 0; e < counts.size(); ++e) coarse[e] = std::min(counts[e], coarse_length);
   const auto [u_min, u_max] = InputRange(experiments, request.estimation_samples);
   const Limits limits{max_delay_samples, u_min, u_max};
 
   const ProcessFit* seed = request.seed;
+  using IsIntegratorRoot =
+      std::is_same<typename structures::RootOf<Structure>::type, structures::IntegratorOnly>;
+  // The whole delays the scan tries (when there is one: no seed, or a seed the structure
+  // does not lift from), found over the whole range at a cost independent of its width.
+  std::vector<std::vector<int>> delays;
+  // The deadtime the prefix must cover [samples]: the starts and the initial-condition
+  // hypotheses are compared on kCoarseSamples, or four times that deadtime if longer.
+  double reach = 0.0;
+  if (seed != nullptr && seed->model) reach = seed->model->theta() / Ts;
+  if (seed == nullptr || std::is_void_v<typename Structure::Lower>) {
+    delays = CandidateDelays(experiments, counts, static_cast<int>(std::floor(max_delay_samples)),
+                             IsIntegratorRoot::value);
+    for (const std::vector<int>& window : delays) {
+      if (!window.empty()) reach = std::max(reach, static_cast<double>(window.back()));
+    }
+  }
+  const auto coarse_length =
+      static_cast<std::size_t>(std::max<double>(kCoarseSamples, 4.0 * std::ceil(reach)));
+  std::vector<std::size_t> coarse(counts.size());
+  for (std::size_t e = 0; e < counts.size(); ++e) coarse[e] = std::min(counts[e], coarse_length);
   // Hypotheses for the initial condition: the one asked for; with kEstimate also the two
   // fixed ones, to fall back on when the estimate is implausible.
   // An integrating model has one: at rest with respect to v = u - u0, its offset the initial
@@ -680,13 +984,10 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
       }
     }
     if (starts.empty()) {
-      const int max_scan = static_cast<int>(std::floor(max_delay_samples));
-      if constexpr (std::is_same_v<typename structures::RootOf<Structure>::type,
-                                   structures::IntegratorOnly>) {
-        starts = ScanIntegrating(experiments, coarse, max_scan);
-      } else {
-        starts = ScanDelays(experiments, coarse, max_scan, hypothesis);
-      }
+      starts = BestStarts(delays, [&](int d) {
+        if constexpr (IsIntegratorRoot::value) return IntegratorStart(experiments, coarse, d);
+        return DelayStart(experiments, coarse, d, hypothesis);
+      });
       if constexpr (!std::is_void_v<typename Structure::Lower>) {
         std::vector<Start> lifted;
         for (const Start& s : starts) {
@@ -747,8 +1048,8 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
     best.initial = initial;
     for (Start& start : starts) {
       Refined refined = Refine<Structure>(experiments, coarse, std::move(start), initial, options,
-                                          limits, /*with_covariance=*/false);
-      best.iterations += static_cast<int>(refined.summary.iterations.size());
+                                          limits, Stage::kStart);
+      best.iterations += refined.summary.iterations;
       if (refined.parameters.cost < best.refined.parameters.cost) best.refined = std::move(refined);
     }
     if constexpr (Structure::kBiproper) {
@@ -774,9 +1075,9 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
         if (next < 0.0 || next > max_delay_samples) break;
         Start moved = last.parameters;
         moved.dynamics[Structure::kDelaySamples] = next;
-        last = Refine<Structure>(experiments, coarse, std::move(moved), initial, options,
-                                 limits, /*with_covariance=*/false);
-        best.iterations += static_cast<int>(last.summary.iterations.size());
+        last = Refine<Structure>(experiments, coarse, std::move(moved), initial, options, limits,
+                                 Stage::kStart);
+        best.iterations += last.summary.iterations;
         if (last.parameters.cost < best.refined.parameters.cost) {
           best.refined = last;
           without_improvement = 0;
@@ -857,9 +1158,9 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
           }
         }
         if (tail_samples > 0) {
-          validation = fmt::format("; validation SSR estimate {:.4g}, {} {:.4g} on {} samples",
-                                   tail_estimate, InitialName(hypotheses[fixed]), tail_fixed,
-                                   tail_samples);
+          validation =
+              fmt::format("; validation SSR estimate {:.4g}, {} {:.4g} on {} samples",
+                          tail_estimate, InitialName(hypotheses[fixed]), tail_fixed, tail_samples);
           if (!(tail_estimate <= tail_fixed)) {
             why = "the estimated level predicts the validation data worse" + validation;
             validation.clear();
@@ -867,9 +1168,9 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
         }
       }
       if (why.empty()) {
-        initial_condition_note = fmt::format(
-            "initial condition estimated: its BIC beats the fixed hypotheses' ({}{})", ssr,
-            validation);
+        initial_condition_note =
+            fmt::format("initial condition estimated: its BIC beats the fixed hypotheses' ({}{})",
+                        ssr, validation);
       } else {
         chosen = fixed;
         initial_condition_note = fmt::format("initial condition '{}' used: {} ({})",
@@ -895,29 +1196,32 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
   // record, the last time with its covariance: each stage starts close to its optimum.
   Start parameters = outcome.refined.parameters;
   for (std::size_t length = coarse_length * kStageGrowth;; length *= kStageGrowth) {
+    // A stage is worth its cost while the next one is at least twice as long.
     std::vector<std::size_t> stage(counts.size());
     bool whole = true;
     for (std::size_t e = 0; e < counts.size(); ++e) {
-      stage[e] = std::min(counts[e], length);
+      stage[e] = 2 * length > counts[e] ? counts[e] : length;
       whole = whole && stage[e] == counts[e];
     }
     if (whole) break;
     Refined step = Refine<Structure>(experiments, stage, parameters, outcome.initial, options,
-                                     limits, /*with_covariance=*/false);
-    outcome.iterations += static_cast<int>(step.summary.iterations.size());
+                                     limits, Stage::kGrowing, /*streamed=*/true);
+    outcome.iterations += step.summary.iterations;
     parameters = std::move(step.parameters);
   }
-  const Refined refined =
-      Refine<Structure>(experiments, counts, std::move(parameters), outcome.initial, options,
-                        limits, /*with_covariance=*/true);
-  outcome.iterations += static_cast<int>(refined.summary.iterations.size());
+  bool longer = false;  // than the prefix the starts were refined on
+  for (std::size_t e = 0; e < counts.size(); ++e) longer = longer || counts[e] > coarse[e];
+  const Refined refined = Refine<Structure>(experiments, counts, std::move(parameters),
+                                            outcome.initial, options, limits, Stage::kFinal,
+                                            /*streamed=*/longer);
+  outcome.iterations += refined.summary.iterations;
   const std::vector<double>& dynamics = refined.parameters.dynamics;
 
   ProcessFit fit;
   fit.initial_condition_note = std::move(initial_condition_note);
   fit.max_delay_s = max_delay_s;
-  const ceres::Solver::Summary& summary = refined.summary;
-  fit.termination = TerminationOf(summary.termination_type);
+  const SolveSummary& summary = refined.summary;
+  fit.termination = summary.termination;
   fit.message = summary.message;
   fit.iterations = 0;
   for (const Outcome& o : outcomes) fit.iterations += o.iterations;
@@ -946,7 +1250,8 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
     experiment.initial = outcome.initial[e];
     if (refined.experiment_covariance[e]) {
       const Eigen::Matrix2d c = *refined.experiment_covariance[e] * variance;
-      if (c(kOffset, kOffset) >= 0) experiment.output_offset_stddev = std::sqrt(c(kOffset, kOffset));
+      if (c(kOffset, kOffset) >= 0)
+        experiment.output_offset_stddev = std::sqrt(c(kOffset, kOffset));
       if (outcome.initial[e] == InitialCondition::kEstimate && c(kLevel, kLevel) >= 0) {
         experiment.initial_input_level_stddev = std::sqrt(c(kLevel, kLevel));
       }
@@ -955,7 +1260,6 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
   }
   return fit;
 }
-
 
 /// FitStructure for options.structure (not integrating) behind a dead zone, symmetric or
 /// not (process_fit_deadzone.cpp); request.seed is the structure's linear fit.

@@ -31,6 +31,16 @@ void CheckTs(double Ts) {
 }  // namespace
 
 std::optional<NonUniformStep> FindNonUniformStep(const std::vector<double>& time) {
+  // Every step within 0.4 tolerances of the mean step puts the median there too, and so
+  // every step within 0.8 / (1 - 0.4 tol) < 1 tolerance of the median: uniform, proven
+  // without the copy of the steps that the median needs (a fourth column of a long record).
+  const double mean_step = MeanStep(time);
+  bool near_mean = true;
+  for (std::size_t k = 1; k < time.size() && near_mean; ++k) {
+    near_mean =
+        std::abs(time[k] - time[k - 1] - mean_step) <= 0.4 * IoData::kSamplingTolerance * mean_step;
+  }
+  if (near_mean) return std::nullopt;
   std::vector<double> steps(time.size() - 1);
   for (std::size_t k = 1; k < time.size(); ++k) steps[k - 1] = time[k] - time[k - 1];
   const auto middle = steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2);

@@ -141,6 +141,40 @@ TEST(CsvReader, SkipsBlankAndCommentLinesAnywhereAndCountsThemInLineNumbers) {
               ThrowsMessage<InvalidInput>(HasSubstr("x.csv:18: column 'y': 'oops'")));
 }
 
+TEST(CsvReader, ReadsAFileLongerThanItsReadChunkAsTheWholeText) {
+  // ReadCsv streams the file in 4 MiB chunks; 300 000 rows (about 7 MB) with comment and
+  // blank lines between chunk boundaries, CRLF rows in the second half, read exactly as
+  // ParseCsv reads the whole text, line numbers included.
+  std::string second = Rows(150000, ",", 150000);
+  for (std::size_t at = second.find('\n', second.size() / 2); at != std::string::npos;
+       at = second.find('\n', at + 2)) {
+    second.replace(at, 1, "\r\n");
+  }
+  const std::string text =
+      "# rig 3\ntime,u,y\n" + Rows(150000) + "# halfway\n\n" + second + "# end";
+  const std::filesystem::path path = WriteTempFile("long.csv", text);
+  const IoData streamed = ReadCsv(path);
+  const IoData whole = ParseCsv(text, path.string());
+  ASSERT_EQ(streamed.size(), 300000U);
+  EXPECT_EQ(streamed.time(), whole.time());
+  EXPECT_EQ(streamed.u(), whole.u());
+  EXPECT_EQ(streamed.y(), whole.y());
+  // A bad cell far beyond the first chunk is named by its line: 2 header lines, 150 000
+  // rows, 2 skipped lines, then row 200 000 (0-based) on line 2 + 150000 + 2 + 50001.
+  std::string bad = text;
+  const std::string row = fmt::format("{},{},{}\n", 200000 / 100.0, 200000 % 3, 200000 / 2.0);
+  bad.replace(bad.find(row), row.size(), "2000,2,oops\n");
+  EXPECT_THAT([&] { ReadCsv(WriteTempFile("long_bad.csv", bad)); },
+              ThrowsMessage<InvalidInput>(HasSubstr(":200005: column 'y': 'oops'")));
+  // So is a sampling gap after the skipped lines (the row lines are not stored per row).
+  std::string gap = text;
+  const std::string late = fmt::format("{},{},{}\r\n", 250000 / 100.0, 250000 % 3, 250000 / 2.0);
+  gap.replace(gap.find(late), late.size(),
+              fmt::format("{},{},{}\r\n", 250000.5 / 100.0, 250000 % 3, 250000 / 2.0));
+  EXPECT_THAT([&] { ReadCsv(WriteTempFile("long_gap.csv", gap)); },
+              ThrowsMessage<InvalidInput>(HasSubstr("at line 250005 differs")));
+}
+
 TEST(CsvReader, ReadsUnitsInBracketsOrParenthesesFromTheHeader) {
   const IoData data = Parse("time [s],u [V],y (rad/s)\n" + Rows(10));
   EXPECT_EQ(data.time_name(), "time");

@@ -69,7 +69,8 @@ TEST(FitProcessModel, RecoversPaperModelExactlyWithoutNoise) {
   ProcessFitOptions options;
   options.structure = {2, false, false};
   const ProcessFit fit = FitProcessModel({data}, options);
-  ASSERT_EQ(fit.termination, FitTermination::kConvergence) << fit.BriefReport() << " " << fit.message;
+  ASSERT_EQ(fit.termination, FitTermination::kConvergence)
+      << fit.BriefReport() << " " << fit.message;
   EXPECT_NEAR(ParameterValue(fit, "b0") / 1778.0, 1.0, 1e-6);
   EXPECT_NEAR(ParameterValue(fit, "a1") / 81.15, 1.0, 1e-6);
   EXPECT_NEAR(ParameterValue(fit, "a0") / 1813.0, 1.0, 1e-6);
@@ -98,6 +99,82 @@ TEST(FitProcessModel, RecoversPaperModelFromNoisyRecordStartingAtRest) {
   // Every parameter has a standard deviation, and the truth lies within a few of them.
   for (const auto& p : fit.parameters) ASSERT_TRUE(p.stddev.has_value()) << p.name;
   EXPECT_NEAR(ParameterValue(fit, "delay_s"), 0.0188, 5 * fit.parameters.back().stddev.value());
+}
+
+TEST(FitProcessModel, FindsADeadtimeAtATenthOfTheRecordWithTheDefaultRange) {
+  // theta = 1.0237 s in a 10 s record at 1 ms: 1024 of the 2000 samples the default range
+  // [0, 20 %] holds, far beyond the 200 delays scored on one level, so the coarse-to-fine
+  // search does the work; the fractional deadtime and the poles come out as with a short
+  // one.
+  const TransferFunction g({1778.0}, {1.0, 81.15, 1813.0}, 1.0237);
+  const IoData data = Record(g, 0.001, 10.0, 0.02, 31);
+  ProcessFitOptions options;
+  options.structure = {2, false, false};
+  const ProcessFit fit = FitProcessModel({data}, options);
+  ASSERT_EQ(fit.termination, FitTermination::kConvergence) << fit.BriefReport();
+  EXPECT_NEAR(fit.max_delay_s, 0.2 * 10001 * 0.001, 1e-12);
+  EXPECT_NEAR(ParameterValue(fit, "delay_s"), 1.0237, 0.0005);  // within half a sample
+  EXPECT_NEAR(*fit.model->ToTransferFunction().StaticGain() / *g.StaticGain(), 1.0, 0.01);
+  EXPECT_NEAR(ParameterValue(fit, "a0") / 1813.0, 1.0, 0.05);
+}
+
+TEST(FitProcessModel, TheCoarseToFineSearchFindsWhatTheWholeScanFinds) {
+  // The same record fitted with a range the scan covers delay by delay (0.2 s, 200
+  // samples) and with the default 2 s, searched coarse to fine: the same optimum.
+  const IoData data = Record(kPaper, 0.001, 10.0, 0.02, 32);
+  ProcessFitOptions options;
+  options.structure = {2, false, false};
+  options.max_delay_s = 0.2;
+  const ProcessFit whole = FitProcessModel({data}, options);
+  options.max_delay_s.reset();
+  const ProcessFit pyramid = FitProcessModel({data}, options);
+  ASSERT_TRUE(whole.model && pyramid.model);
+  for (const char* name : {"b0", "a1", "a0", "delay_s"}) {
+    EXPECT_NEAR(ParameterValue(pyramid, name) / ParameterValue(whole, name), 1.0, 1e-6) << name;
+  }
+}
+
+TEST(FitProcessModel, FindsAnIntegratorsFarDeadtime) {
+  // P0DI with theta = 0.8 s in an 8 s record (10 %): the differenced-output scan, coarse
+  // to fine.
+  const double K = 1.5, theta = 0.8004, u0 = 0.3;
+  const TransferFunction g({K}, {1.0, 0.0}, theta);
+  const IoData data =
+      testing::RecordMapped(g, {u0, std::nullopt}, 0.001, 8.0, 0.002, 33, 0.0, 0.2, -2.0, 2.0);
+  ProcessFitOptions options;
+  options.structure = {0, false, true};  // P0DI
+  const ProcessFit fit = FitProcessModel({data}, options);
+  ASSERT_EQ(fit.termination, FitTermination::kConvergence) << fit.BriefReport();
+  EXPECT_NEAR(ParameterValue(fit, "delay_s"), theta, 0.0005);
+  EXPECT_NEAR(ParameterValue(fit, "K") / K, 1.0, 0.005);
+  EXPECT_NEAR(ParameterValue(fit, "u0"), u0, 0.005);
+}
+
+TEST(FitProcessModel, ALongRecordIsPolishedStreamedToTheSameOptimumAndCovariance) {
+  // 60 000 samples: the starts are refined on the first 5000 by Ceres, the whole record by
+  // the streamed Levenberg-Marquardt. The optimum is the truth within the noise, and the
+  // standard deviations have their asymptotic size: they scale as 1/sqrt(N), so they are
+  // those of a 6000-sample fit (solved by Ceres throughout) over sqrt(10), within the
+  // spread of a random input's information.
+  const IoData data = Record(kPaper, 0.001, 60.0, 0.02, 34);
+  ProcessFitOptions options;
+  options.structure = {2, false, false};
+  const ProcessFit fit = FitProcessModel({data}, options);
+  ASSERT_EQ(fit.termination, FitTermination::kConvergence) << fit.BriefReport();
+  EXPECT_NEAR(ParameterValue(fit, "a0") / 1813.0, 1.0, 0.005);
+  EXPECT_NEAR(ParameterValue(fit, "delay_s"), 0.0188, 0.0001);
+  FitRequest prefix;
+  prefix.estimation_samples = 6000;
+  const ProcessFit short_fit = FitProcessModel({data}, options, prefix);
+  ASSERT_TRUE(short_fit.model.has_value());
+  for (std::size_t i = 0; i < fit.parameters.size(); ++i) {
+    const auto& p = fit.parameters[i];
+    if (!p.stddev || !short_fit.parameters[i].stddev) continue;
+    const double ratio = *short_fit.parameters[i].stddev / *p.stddev;
+    EXPECT_NEAR(ratio / std::sqrt(10.0), 1.0, 0.35) << p.name;
+  }
+  EXPECT_LT(std::abs(ParameterValue(fit, "delay_s") - 0.0188),
+            4.0 * fit.parameters.back().stddev.value());
 }
 
 TEST(FitProcessModel, RecoversModelFromRecordStartingAtSteadyState) {
@@ -338,8 +415,9 @@ TEST(FitProcessModel, SeedsFromTheOrderBelowAndRefusesAnotherOrder) {
   ASSERT_EQ(second.termination, FitTermination::kConvergence) << second.BriefReport();
   EXPECT_NEAR(ParameterValue(second, "a0") / 1813.0, 1.0, 1e-6);
   options.structure = {3, false, false};
-  EXPECT_THAT([&] { FitProcessModel({data}, options, {.seed = &first}); },
-              ThrowsMessage<InvalidInput>(HasSubstr("a seed of order 1 cannot start a fit of order 3")));
+  EXPECT_THAT(
+      [&] { FitProcessModel({data}, options, {.seed = &first}); },
+      ThrowsMessage<InvalidInput>(HasSubstr("a seed of order 1 cannot start a fit of order 3")));
   EXPECT_THAT([&] { FitProcessModel({data}, options, {.estimation_samples = 5}); },
               ThrowsMessage<InvalidInput>(HasSubstr("estimation samples 5 are fewer than 10")));
 }
@@ -422,7 +500,8 @@ TEST(FitProcessModel, RecoversIntegratingDriveWithInputOffset) {
 TEST(FitProcessModel, RecoversPureIntegratorAndItsInputOffset) {
   const double K = 1.5, theta = 0.02, u0 = -0.4;
   const TransferFunction g({K}, {1.0, 0.0}, theta);
-  const IoData data = testing::RecordMapped(g, {u0, std::nullopt}, 0.001, 6.0, 0.002, 22, -1.0, 0.2, -3.0, 2.0);
+  const IoData data =
+      testing::RecordMapped(g, {u0, std::nullopt}, 0.001, 6.0, 0.002, 22, -1.0, 0.2, -3.0, 2.0);
   ProcessFitOptions options;
   options.structure = kP0DI;
   const ProcessFit fit = FitProcessModel({data}, options);
@@ -509,9 +588,10 @@ TEST(FitProcessModel, RefusesAnIntegratingFitOnAnOutputThatBarelyMoves) {
   const IoData data = IoData::FromSamples(u, y, 0.01);
   ProcessFitOptions options;
   options.structure = kP1DI;
-  EXPECT_THAT([&] { FitProcessModel({data}, options); },
-              ThrowsMessage<InvalidInput>(HasSubstr("too little motion to fit the integrating "
-                                                    "structure P1DI (ProcessFitOptions::structure)")));
+  EXPECT_THAT(
+      [&] { FitProcessModel({data}, options); },
+      ThrowsMessage<InvalidInput>(HasSubstr("too little motion to fit the integrating "
+                                            "structure P1DI (ProcessFitOptions::structure)")));
   options.structure = {1, false, false};  // a lag may well fit a flat output
   EXPECT_NO_THROW(FitProcessModel({data}, options));
 }
@@ -555,8 +635,8 @@ TEST(FitProcessModel, RecoversASymmetricDeadZoneWithTheMotorsDynamics) {
   ExpectRecovered(fit, "c_hi", 2.0, 0.05);
   EXPECT_DOUBLE_EQ(Named(fit, "c_lo").value, -Named(fit, "c_hi").value);
   EXPECT_DOUBLE_EQ(fit.model->input().deadzone->upper, Named(fit, "c_hi").value);
-  EXPECT_FALSE(fit.model->input().deadzone->assumed_symmetric);  // both sides seen
-  ASSERT_EQ(fit.covariance.size(), 5u);  // K, tau, delay_s, c_lo, c_hi
+  EXPECT_FALSE(fit.model->input().deadzone->assumed_symmetric);     // both sides seen
+  ASSERT_EQ(fit.covariance.size(), 5u);                             // K, tau, delay_s, c_lo, c_hi
   EXPECT_NEAR(fit.covariance[3][4], -fit.covariance[4][4], 1e-12);  // c_lo = -c_hi
   EXPECT_THAT(fit.deadzone_note, HasSubstr("symmetric as asked"));
   // SimulateFit runs the recorded input through the zone: its residual is the noise (sd 5).
@@ -584,9 +664,8 @@ TEST(FitProcessModel, RecoversAnAsymmetricDeadZoneAndBothThresholds) {
 
 TEST(FitProcessModel, ADeadZoneBehindASecondOrderLagIsRecovered) {
   const TransferFunction g({400.0}, {1.0, 14.0, 40.0}, 0.02);  // K 10, poles 4 and 10 rad/s
-  const IoData data =
-      testing::RecordMapped(g, {0.0, analysis::DeadZone{-1.0, 1.5}}, 0.01, 150.0, 0.5, 33, 0.0,
-                            1.5, -9.0, 9.0);
+  const IoData data = testing::RecordMapped(g, {0.0, analysis::DeadZone{-1.0, 1.5}}, 0.01, 150.0,
+                                            0.5, 33, 0.0, 1.5, -9.0, 9.0);
   ProcessFitOptions options;
   options.structure = {2, false, false};
   options.deadzone = DeadZoneFit::kAsymmetric;
@@ -624,9 +703,12 @@ TEST(FitProcessModel, ADeadZoneFitRefusesALinearSeedOfAnotherStructure) {
   ProcessFitOptions options;
   options.structure = {1, false, false};
   options.deadzone = DeadZoneFit::kSymmetric;
-  EXPECT_THAT([&] { FitProcessModel({data}, options, {std::nullopt, &seed}); },
-              ThrowsMessage<InvalidInput>(
-                  HasSubstr("P1D behind a dead zone starts from a linear P1D fit, not from a P2D")));
+  EXPECT_THAT(
+      [&] {
+        FitProcessModel({data}, options, {std::nullopt, &seed});
+      },
+      ThrowsMessage<InvalidInput>(
+          HasSubstr("P1D behind a dead zone starts from a linear P1D fit, not from a P2D")));
 }
 
 TEST(FitProcessModel, RecoversAnIntegratingDriveBehindADeadZoneAboutItsInputOffset) {
