@@ -5,14 +5,15 @@
 
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
-#include "identune/analysis/process_structure.h"
-
 #include "choices.h"
 #include "flag_names.h"
+#include "identune/analysis/process_structure.h"
 #include "identune/ident/csv_reader.h"
+#include "identune/ident/model_comparison.h"
 
 namespace identune::cli {
 
@@ -27,6 +28,7 @@ void AddTuneCommand(CLI::App& app, Action& action);
 void AddExportCommand(CLI::App& app, Action& action);
 void AddReportCommand(CLI::App& app, Action& action);
 void AddMechanismCommand(CLI::App& app, Action& action);
+void AddBatchCommand(CLI::App& app, Action& action);
 
 /// The command line as typed (main() sets it), recorded in run.json.
 std::string& CommandLine();
@@ -78,6 +80,7 @@ CLI::Option* AddChoice(CLI::App& command, const std::string& name, E& value,
 }
 
 struct TuningSettings;
+struct ExportOptions;
 /// The tuning options of `tune` and `run`, declared once: the Ms limit, the GA (Table 2),
 /// Ts, the objective's horizon and reference, N and the bounds, the constrained loop,
 /// --robust with its draws and objective, the threads, the polish and the paper's
@@ -115,6 +118,34 @@ std::vector<analysis::ProcessStructure> ResolveStructures(const StructureSetting
 /// auto {kNone, kAsymmetric} when the data show a dead zone, else {kNone}.
 std::vector<ident::DeadZoneFit> ResolveDeadZones(const StructureSettings& settings,
                                                  bool shows_dead_zone);
+
+/// The options of `fit` that say how a recording is read and fitted (`batch` takes the
+/// same): everything but the files, --validate and where the result goes.
+struct FitSettings {
+  StructureSettings structures;
+  double validation_fraction = 0.3;
+  std::optional<double> max_delay_s;
+  std::string robust_loss = "none";  ///< none, huber:SCALE or cauchy:SCALE
+  ident::InitialCondition initial = ident::InitialCondition::kEstimate;
+  int frf_segment_samples = 0;
+  ident::CsvOptions columns;
+};
+
+/// Declares FitSettings' options: --structures/--orders/--deadzone, --validation-fraction,
+/// --max-delay-s, --robust-loss, --initial, --frf-segment and the column options (the
+/// recording's sample time as `Ts_option`). Returns --validation-fraction, which fit's
+/// --validate excludes.
+CLI::Option* AddFitOptions(CLI::App& command, FitSettings& settings,
+                           const char* Ts_option = "--Ts");
+
+/// The library's options for `settings`; `validation_files`: the validation data are files
+/// of their own (fit --validate), so no tail is held out. @throws CLI::ValidationError (a
+/// usage error of `command`) for settings the library refuses.
+ident::ComparisonOptions ComparisonOptionsOf(const FitSettings& settings, bool validation_files,
+                                             const std::string& command);
+
+/// --type, --prefix, --umin, --umax and --Tt of `export` (and `batch --export`).
+void AddExportOptions(CLI::App& command, ExportOptions& options);
 
 /// --frf-segment L: the Welch segment length of the empirical frequency response [samples],
 /// 0 (default) for the resolution rule; the help states the rule.

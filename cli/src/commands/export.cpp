@@ -166,16 +166,24 @@ ExportStep Export(const GainsDocument& file, const ExportOptions& o,
       return a.u0 == b.u0 && a.lower == b.lower && a.upper == b.upper && a.w == b.w;
     };
     if (compensator && !(from_model && same(*compensator, *from_model))) {
-      note += fmt::format("{}the model's input characteristic replaces the gains file's dead-zone "
-                          "compensator (the tuning and its ISE were for the gains file's)",
-                          note.empty() ? "" : "; ");
+      note += fmt::format(
+          "{}the model's input characteristic replaces the gains file's dead-zone "
+          "compensator (the tuning and its ISE were for the gains file's)",
+          note.empty() ? "" : "; ");
     }
     compensator = from_model;
   }
-  ExportStep step{g,  design::Discretize(g, Ts), Ts,  o.type, o.prefix, {}, json::object(),
-                  note, compensator};
+  ExportStep step{
+      g, design::Discretize(g, Ts), Ts, o.type, o.prefix, {}, json::object(), note, compensator};
   Describe(file.object, RecordedModel(file), analysis, step);
   return step;
+}
+
+ExportStep ExportGainsFile(const std::string& gains, const std::string& model,
+                           const ExportOptions& options) {
+  ExportOptions o = options;
+  if (!model.empty()) o.plant_input = ReadPlantFile(model).input;
+  return Export(ParseGainsDocument(ReadFile(gains), gains), o);
 }
 
 namespace {
@@ -191,9 +199,7 @@ struct ExportCommandOptions {
 
 int RunExport(const ExportCommandOptions& o) {
   RefuseToReplace(o.out, o.force);
-  ExportOptions options = o.exported;
-  if (!o.model.empty()) options.plant_input = ReadPlantFile(o.model).input;
-  const ExportStep step = Export(ParseGainsDocument(ReadFile(o.gains), o.gains), options);
+  const ExportStep step = ExportGainsFile(o.gains, o.model, o.exported);
   if (!step.note.empty()) fmt::print(stderr, "identune: note: {}\n", step.note);
   WriteFileAtomically(
       o.out, o.format == ExportFormat::kC ? FormatExportHeader(step) : FormatExportJson(step));
@@ -216,18 +222,10 @@ void AddExportCommand(CLI::App& app, Action& action) {
   c->add_option("--format", o->format, "c: a header; json: the coefficients for run-time loading")
       ->transform(Choice(kExportFormats))
       ->default_str("c");
-  c->add_option("--type", e.type, "Real type of the firmware")
-      ->transform(Choice(kRealTypes))
-      ->default_str("float");
-  c->add_option("--prefix", e.prefix, "Identifier prefix (motor1 -> motor1_pid_step)")
-      ->capture_default_str();
   c->add_option("--model", o->model,
-                 "Model file whose input characteristic (dead zone, offset) sets the header's "
-                 "dead-zone compensator (default: the gains file's compensator, if any)");
-  c->add_option("--umin", e.umin, "Lower output limit (overrides the gains file)");
-  c->add_option("--umax", e.umax, "Upper output limit (overrides the gains file)");
-  c->add_option("--Tt", e.Tt, "Anti-windup tracking time [s] (default sqrt(Ti Td))")
-      ->check(kPositive);
+                "Model file whose input characteristic (dead zone, offset) sets the header's "
+                "dead-zone compensator (default: the gains file's compensator, if any)");
+  AddExportOptions(*c, e);
   AddOutputOptions(*c, o->out, o->force, "Output file")->required();
   c->callback([&action, o] { action = [o] { return RunExport(*o); }; });
 }

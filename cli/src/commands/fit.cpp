@@ -41,6 +41,7 @@ FitStep FitRecordings(const std::vector<ident::IoData>& data,
     try {
       const ident::DataSummary summary = ident::Summarize(data[i]);
       ident::ThrowIfUnidentifiable(summary);
+      step.data_warnings.push_back(summary.warnings);
       integrating = integrating || summary.features.integrating.shown;
       dead_zone = dead_zone || summary.features.dead_zone.shown;
     } catch (const InvalidInput& e) {
@@ -95,9 +96,9 @@ FitStep FitRecordings(const std::vector<ident::IoData>& data,
       for (const auto* set : {&data, &validation}) {
         for (const ident::IoData& d : *set) records.push_back({mapped[i++], d.y()});
       }
-      step.empirical_input = fmt::format(
-          "v = dz(u), the recommended model's effective input (dead zone [{}, {}])",
-          FormatNumber(map.deadzone->lower), FormatNumber(map.deadzone->upper));
+      step.empirical_input =
+          fmt::format("v = dz(u), the recommended model's effective input (dead zone [{}, {}])",
+                      FormatNumber(map.deadzone->lower), FormatNumber(map.deadzone->upper));
       step.notes.push_back("the empirical frequency response is estimated from " +
                            step.empirical_input + " to y");
     }
@@ -127,62 +128,46 @@ FitStep FitRecordings(const std::vector<ident::IoData>& data,
   return step;
 }
 
+FitFilesResult FitFiles(const std::vector<std::string>& files,
+                        const std::vector<std::string>& validate, const FitSettings& settings,
+                        const ident::ComparisonOptions& options) {
+  FitFilesResult result;
+  std::vector<ident::IoData> validation;
+  for (const std::string& file : files)
+    result.data.push_back(ident::ReadCsv(file, settings.columns));
+  for (const std::string& file : validate) {
+    validation.push_back(ident::ReadCsv(file, settings.columns));
+  }
+  result.step = FitRecordings(result.data, validation, files, options, settings.structures,
+                              settings.frf_segment_samples);
+  result.models_json = FormatModelsFile(ModelsContent(result.step, result.data, files));
+  return result;
+}
+
 namespace {
 
 struct FitCommandOptions {
   std::vector<std::string> files;
   std::vector<std::string> validate;
-  StructureSettings structures;
-  double validation_fraction = 0.3;
-  std::optional<double> max_delay_s;
-  std::string robust_loss = "none";
-  ident::InitialCondition initial = ident::InitialCondition::kEstimate;
-  ident::CsvOptions columns;
+  FitSettings settings;
   std::string out;
   bool force = false;
   bool json = false;
-  int frf_segment_samples = 0;
 };
-
-void ParseRobustLoss(const std::string& text, ident::ProcessFitOptions& fit) {
-  const auto colon = text.find(':');
-  const std::string name = text.substr(0, colon);
-  if (name == "none" && colon == std::string::npos) return;
-  if (name != "huber" && name != "cauchy") {
-    throw CLI::ValidationError("--robust-loss",
-                               "'" + text + "' is not none, huber:SCALE or cauchy:SCALE");
-  }
-  fit.loss = name == "huber" ? ident::RobustLoss::kHuber : ident::RobustLoss::kCauchy;
-  if (colon != std::string::npos) {
-    const std::string scale = text.substr(colon + 1);
-    double value = 0.0;
-    const auto result = std::from_chars(scale.data(), scale.data() + scale.size(), value);
-    if (result.ec != std::errc() || result.ptr != scale.data() + scale.size() || !(value > 0.0) ||
-        !std::isfinite(value)) {
-      throw CLI::ValidationError("--robust-loss", "scale '" + scale + "' is not a positive number");
-    }
-    fit.loss_scale = value;
-  }
-}
 
 int RunFit(const FitCommandOptions& options, const ident::ComparisonOptions& comparison_options) {
   RefuseToReplace(options.out, options.force);
-  std::vector<ident::IoData> data, validation;
-  for (const std::string& file : options.files) {
-    data.push_back(ident::ReadCsv(file, options.columns));
-  }
-  for (const std::string& file : options.validate) {
-    validation.push_back(ident::ReadCsv(file, options.columns));
-  }
-  const FitStep step = FitRecordings(data, validation, options.files, comparison_options,
-                                     options.structures, options.frf_segment_samples);
-  const std::string models_json = FormatModelsFile(ModelsContent(step, data, options.files));
+  const FitFilesResult fitted =
+      FitFiles(options.files, options.validate, options.settings, comparison_options);
+  const FitStep& step = fitted.step;
+  const std::vector<ident::IoData>& data = fitted.data;
+  const std::string& models_json = fitted.models_json;
   if (!options.out.empty()) WriteFileAtomically(options.out, models_json);
   if (options.json) {
     fmt::print("{}", models_json);
   } else {
     for (std::size_t i = 0; i < data.size(); ++i) {
-      for (const std::string& w : ident::Summarize(data[i]).warnings) {
+      for (const std::string& w : step.data_warnings[i]) {
         fmt::print("warning: {}: {}\n", options.files[i], w);
       }
     }
@@ -216,38 +201,16 @@ void AddFitCommand(CLI::App& app, Action& action) {
           std::string(ident::kSelectionRule));
   command->add_option("DATA", options->files, "Recordings (CSV); several share one model")
       ->required();
-  AddStructureOptions(*command, options->structures);
-  auto* fraction = command
-                       ->add_option("--validation-fraction", options->validation_fraction,
-                                    "Share of each record held out (its tail) for validation")
-                       ->check(CLI::Range(0.0, 0.9))
-                       ->capture_default_str();
+  auto* fraction = AddFitOptions(*command, options->settings);
   command
       ->add_option("--validate", options->validate,
                    "Validation recording(s) instead of a held-out tail")
       ->excludes(fraction);
-  command
-      ->add_option("--max-delay-s", options->max_delay_s,
-                   "Largest deadtime scanned [s] (default 20 % of the record)")
-      ->check(kNonNegative);
-  command
-      ->add_option("--robust-loss", options->robust_loss,
-                   "none, huber:SCALE or cauchy:SCALE (output units)")
-      ->capture_default_str();
-  AddChoice(*command, "--initial", options->initial, kInitialConditions, "Initial condition");
-  AddFrfOption(*command, options->frf_segment_samples);
-  AddColumnOptions(*command, options->columns);
   AddOutputOptions(*command, options->out, options->force, "Write models.json here");
   command->add_flag("--json", options->json, "Print models.json instead of the table");
   command->callback([&action, options] {
-    ident::ComparisonOptions comparison;
-    // Checked as far as the data are not needed (auto's integrators are added on the data).
-    comparison.structures = ResolveStructures(options->structures, false);
-    comparison.validation_fraction = options->validate.empty() ? options->validation_fraction : 0.0;
-    comparison.fit.max_delay_s = options->max_delay_s;
-    ParseRobustLoss(options->robust_loss, comparison.fit);
-    comparison.fit.initial = options->initial;
-    RefuseInvalidOptions(comparison, "fit");
+    const ident::ComparisonOptions comparison =
+        ComparisonOptionsOf(options->settings, !options->validate.empty(), "fit");
     action = [options, comparison] { return RunFit(*options, comparison); };
   });
 }

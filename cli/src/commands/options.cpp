@@ -1,5 +1,6 @@
 // Options and checks shared by the subcommands (declared in commands.h).
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <string>
 
@@ -22,6 +23,27 @@ CLI::Validator NumberCheck(const char* rule, bool (*accept)(double)) {
       rule);
 }
 
+void ParseRobustLoss(const std::string& text, ident::ProcessFitOptions& fit) {
+  const auto colon = text.find(':');
+  const std::string name = text.substr(0, colon);
+  if (name == "none" && colon == std::string::npos) return;
+  if (name != "huber" && name != "cauchy") {
+    throw CLI::ValidationError("--robust-loss",
+                               "'" + text + "' is not none, huber:SCALE or cauchy:SCALE");
+  }
+  fit.loss = name == "huber" ? ident::RobustLoss::kHuber : ident::RobustLoss::kCauchy;
+  if (colon != std::string::npos) {
+    const std::string scale = text.substr(colon + 1);
+    double value = 0.0;
+    const auto result = std::from_chars(scale.data(), scale.data() + scale.size(), value);
+    if (result.ec != std::errc() || result.ptr != scale.data() + scale.size() || !(value > 0.0) ||
+        !std::isfinite(value)) {
+      throw CLI::ValidationError("--robust-loss", "scale '" + scale + "' is not a positive number");
+    }
+    fit.loss_scale = value;
+  }
+}
+
 }  // namespace
 
 const CLI::Validator kPositive = NumberCheck("> 0", [](double v) { return v > 0.0; });
@@ -42,6 +64,52 @@ void AddColumnOptions(CLI::App& command, ident::CsvOptions& options, const char*
       ->capture_default_str();
   command
       .add_option(Ts_option, options.Ts, "Sample time [s]; needed when the file has no time column")
+      ->check(kPositive);
+}
+
+CLI::Option* AddFitOptions(CLI::App& command, FitSettings& settings, const char* Ts_option) {
+  AddStructureOptions(command, settings.structures);
+  auto* fraction = command
+                       .add_option("--validation-fraction", settings.validation_fraction,
+                                   "Share of each record held out (its tail) for validation")
+                       ->check(CLI::Range(0.0, 0.9))
+                       ->capture_default_str();
+  command
+      .add_option("--max-delay-s", settings.max_delay_s,
+                  "Largest deadtime scanned [s] (default 20 % of the record)")
+      ->check(kNonNegative);
+  command
+      .add_option("--robust-loss", settings.robust_loss,
+                  "none, huber:SCALE or cauchy:SCALE (output units)")
+      ->capture_default_str();
+  AddChoice(command, "--initial", settings.initial, kInitialConditions, "Initial condition");
+  AddFrfOption(command, settings.frf_segment_samples);
+  AddColumnOptions(command, settings.columns, Ts_option);
+  return fraction;
+}
+
+ident::ComparisonOptions ComparisonOptionsOf(const FitSettings& settings, bool validation_files,
+                                             const std::string& command) {
+  ident::ComparisonOptions comparison;
+  // Checked as far as the data are not needed (auto's integrators are added on the data).
+  comparison.structures = ResolveStructures(settings.structures, false);
+  comparison.validation_fraction = validation_files ? 0.0 : settings.validation_fraction;
+  comparison.fit.max_delay_s = settings.max_delay_s;
+  ParseRobustLoss(settings.robust_loss, comparison.fit);
+  comparison.fit.initial = settings.initial;
+  RefuseInvalidOptions(comparison, command);
+  return comparison;
+}
+
+void AddExportOptions(CLI::App& c, ExportOptions& e) {
+  c.add_option("--type", e.type, "Real type of the firmware")
+      ->transform(Choice(kRealTypes))
+      ->default_str("float");
+  c.add_option("--prefix", e.prefix, "Identifier prefix (motor1 -> motor1_pid_step)")
+      ->capture_default_str();
+  c.add_option("--umin", e.umin, "Lower output limit (overrides the gains file)");
+  c.add_option("--umax", e.umax, "Upper output limit (overrides the gains file)");
+  c.add_option("--Tt", e.Tt, "Anti-windup tracking time [s] (default sqrt(Ti Td))")
       ->check(kPositive);
 }
 

@@ -33,6 +33,8 @@ struct FitStep {
   /// With `empirical`: each model's agreement with it, in the order of comparison.models.
   std::vector<ident::EstimateAgreement> agreement;
   std::vector<std::string> notes;  ///< e.g. why no empirical frequency response
+  /// The data warnings of each recording (ident::Summarize), in the order of `data`.
+  std::vector<std::vector<std::string>> data_warnings;
   /// The input the estimate is made from: "u", or the recommended model's v = dz(u).
   std::string empirical_input = "u";
 };
@@ -45,6 +47,18 @@ FitStep FitRecordings(const std::vector<ident::IoData>& data,
                       const std::vector<ident::IoData>& validation,
                       const std::vector<std::string>& files, ident::ComparisonOptions options,
                       const StructureSettings& structures, int frf_segment_samples = 0);
+
+/// What `identune fit FILES [--validate VALIDATE]` computes: the recordings as read (the
+/// one reader of fit and batch), the fit, and the models.json text it writes. Prints
+/// nothing. @throws InvalidInput, FileError as the command reports them.
+struct FitFilesResult {
+  std::vector<ident::IoData> data;  ///< the estimation recordings, in the order of FILES
+  FitStep step;
+  std::string models_json;
+};
+FitFilesResult FitFiles(const std::vector<std::string>& files,
+                        const std::vector<std::string>& validate, const FitSettings& settings,
+                        const ident::ComparisonOptions& options);
 
 /// The tuning settings that `tune` and `run` share (one declaration: AddTuningOptions in
 /// commands.h). `tuning` holds the library's options as parsed; Ts and the reference are
@@ -106,6 +120,12 @@ struct TuneStep {
 /// standard deviations).
 TuneStep Tune(const PlantSet& plants, const design::TuningOptions& tuning,
               const TuningSettings& settings);
+/// What `identune tune --model MODEL [--order K]` tunes: the plant set read from the model
+/// file or models.json, the tuning resolved on its recorded Ts. The caller checks
+/// result.IsSolutionUsable() and writes FormatGainsFile(step) (files/gains_json.h).
+/// @throws InvalidInput, FileError.
+TuneStep TuneModelFile(const std::string& model, std::optional<int> order,
+                       const TuningSettings& settings);
 
 struct AnalyzeOptions {
   double Ts = 0.001;
@@ -172,5 +192,10 @@ struct ExportStep {
 /// caller has it (`run`); otherwise it is computed when the file records the model.
 ExportStep Export(const GainsDocument& file, const ExportOptions& options,
                   const std::optional<analysis::LoopAnalysis>& analysis = std::nullopt);
+/// What `identune export GAINS [--model MODEL]` exports (MODEL empty: none given); the
+/// caller formats it (FormatExportHeader, FormatExportJson). @throws as Export, and
+/// FileError when a file cannot be read.
+ExportStep ExportGainsFile(const std::string& gains, const std::string& model,
+                           const ExportOptions& options);
 
 }  // namespace identune::cli

@@ -83,12 +83,14 @@ void Models(const PlantSet& plants, const TuningSettings& s, std::uint64_t seed,
   // of the nominal's kind take part (integrating or not, and the same input map, whose
   // compensator is the controller's): a self-regulating and an integrating fit of one
   // recording describe different plants, not one plant's uncertainty.
-  const auto integrating = [](const analysis::TransferFunction& g) { return g.den().back() == 0.0; };
+  const auto integrating = [](const analysis::TransferFunction& g) {
+    return g.den().back() == 0.0;
+  };
   std::vector<ModelEntry> entries;
   for (const ModelEntry& e : plants.entries) {
     if (integrating(e.model) == integrating(plants.nominal) &&
-        e.input.offset == plants.input.offset && e.input.deadzone.has_value() ==
-        plants.input.deadzone.has_value()) {
+        e.input.offset == plants.input.offset &&
+        e.input.deadzone.has_value() == plants.input.deadzone.has_value()) {
       entries.push_back(e);
     }
   }
@@ -245,6 +247,41 @@ TuneStep Tune(const PlantSet& plants, const design::TuningOptions& options,
 
 namespace {
 
+// The plant set of a model file or models.json; with --robust the whole set is checked
+// before the nominal model, without it after.
+PlantSet ReadPlants(const std::string& text, const std::string& model, std::optional<int> order,
+                    bool robust) {
+  if (robust) {
+    std::vector<ModelEntry> entries = ParseModelSet(text, model);
+    Plant nominal = ParsePlant(text, model, order);
+    const std::optional<double> fit = NominalFit(entries, nominal.model);
+    return PlantSet{std::move(entries), std::move(nominal.model), order, fit, model, nominal.input};
+  }
+  Plant nominal = ParsePlant(text, model, order);
+  std::vector<ModelEntry> entries = ParseModelSet(text, model);
+  const std::optional<double> fit = NominalFit(entries, nominal.model);
+  return PlantSet{std::move(entries), std::move(nominal.model), order, fit, model, nominal.input};
+}
+
+}  // namespace
+
+TuneStep TuneModelFile(const std::string& model, std::optional<int> order,
+                       const TuningSettings& settings) {
+  // The file is read once; the recording's Ts is looked up first (when needed), the
+  // models after the reference profile, the order in which the checks have always run.
+  std::optional<std::string> text;
+  std::optional<double> recorded;
+  if (!settings.Ts_given) {
+    text = ReadFile(model);
+    recorded = RecordedSampleTime(*text, model);
+  }
+  const design::TuningOptions tuning = ResolveTuning(settings, recorded);
+  if (!text) text = ReadFile(model);
+  return Tune(ReadPlants(*text, model, order, settings.robust), tuning, settings);
+}
+
+namespace {
+
 struct TuneCommandOptions {
   std::string model;
   std::optional<int> order;
@@ -254,36 +291,9 @@ struct TuneCommandOptions {
   bool json = false;
 };
 
-// The plant set of a model file or models.json; with --robust the whole set is checked
-// before the nominal model, without it after.
-PlantSet ReadPlants(const std::string& text, const TuneCommandOptions& o) {
-  if (o.settings.robust) {
-    std::vector<ModelEntry> entries = ParseModelSet(text, o.model);
-    Plant nominal = ParsePlant(text, o.model, o.order);
-    const std::optional<double> fit = NominalFit(entries, nominal.model);
-    return PlantSet{std::move(entries), std::move(nominal.model), o.order, fit, o.model,
-                    nominal.input};
-  }
-  Plant nominal = ParsePlant(text, o.model, o.order);
-  std::vector<ModelEntry> entries = ParseModelSet(text, o.model);
-  const std::optional<double> fit = NominalFit(entries, nominal.model);
-  return PlantSet{std::move(entries), std::move(nominal.model), o.order, fit, o.model,
-                  nominal.input};
-}
-
 int RunTune(const TuneCommandOptions& o) {
   RefuseToReplace(o.out, o.force);
-  // The file is read once; the recording's Ts is looked up first (when needed), the
-  // models after the reference profile, the order in which the checks have always run.
-  std::optional<std::string> text;
-  std::optional<double> recorded;
-  if (!o.settings.Ts_given) {
-    text = ReadFile(o.model);
-    recorded = RecordedSampleTime(*text, o.model);
-  }
-  const design::TuningOptions tuning = ResolveTuning(o.settings, recorded);
-  if (!text) text = ReadFile(o.model);
-  const TuneStep step = Tune(ReadPlants(*text, o), tuning, o.settings);
+  const TuneStep step = TuneModelFile(o.model, o.order, o.settings);
   if (!step.result.IsSolutionUsable()) {
     fmt::print(stderr, "identune: {}\n", InFlagTerms(step.result.message));
     return kNumericalFailure;
