@@ -14,7 +14,8 @@ add_library(identune_cli_files STATIC
   src/json_util.cpp
   src/files/model_file.cpp
   src/files/gains_file.cpp
-  src/files/mechanism_files.cpp)
+  src/files/mechanism_files.cpp
+  src/files/manifest_file.cpp)
 target_include_directories(identune_cli_files PUBLIC src)
 target_link_libraries(identune_cli_files PUBLIC
   identune::analysis identune::design nlohmann_json::nlohmann_json fmt::fmt)
@@ -42,6 +43,7 @@ add_executable(identune
   src/commands/data.cpp
   src/commands/fit.cpp
   src/commands/run.cpp
+  src/commands/batch.cpp
   src/commands/simulate.cpp
   src/commands/tune.cpp
   src/commands/export.cpp

@@ -32,4 +32,18 @@ std::string FormatCsv(const std::vector<CsvColumn>& columns) {
   return fmt::to_string(out);
 }
 
+std::string CsvField(std::string_view field) {
+  const auto blank = [](char c) { return c == ' ' || c == '\t'; };
+  const bool quote = field.find_first_of(",\"\r\n") != std::string_view::npos ||
+                     (!field.empty() && (blank(field.front()) || blank(field.back())));
+  if (!quote) return std::string(field);
+  std::string out = "\"";
+  for (const char c : field) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  out += '"';
+  return out;
+}
+
 }  // namespace identune::cli

@@ -6,6 +6,7 @@
 
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace identune::cli {
@@ -18,5 +19,10 @@ struct CsvColumn {
 /// All columns must have the same length. The text is built in memory and written by the
 /// caller (atomically, see atomic_file.h).
 std::string FormatCsv(const std::vector<CsvColumn>& columns);
+
+/// `field` as one field of a CSV row (RFC 4180): in double quotes, with its quotes doubled,
+/// when it holds a comma, a quote or a line break, or starts or ends with a space or tab
+/// (which a reader may trim); else as it is.
+std::string CsvField(std::string_view field);
 
 }  // namespace identune::cli

@@ -13,10 +13,11 @@ struct FlagName {
   std::string_view command;  ///< only in this subcommand (empty: in all)
 };
 
-// The more specific rows first: `run` reads its recording's sample time from --data-Ts
-// (its --Ts is the controller's).
-constexpr std::array<FlagName, 8> kFlags = {{
+// The more specific rows first: `run` and `batch` read the recording's sample time from --data-Ts
+// (their --Ts is the controller's).
+constexpr std::array<FlagName, 9> kFlags = {{
     {"CsvOptions::Ts", "--data-Ts", "run"},
+    {"CsvOptions::Ts", "--data-Ts", "batch"},
     {"CsvOptions::Ts", "--Ts", ""},
     {"TuningOptions::ms_limit", "--ms", ""},
     {"TuningOptions::kp_max", "--kp-max", ""},

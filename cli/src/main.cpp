@@ -39,6 +39,7 @@ int Main(int argc, char** argv) {
   AddReportCommand(app, action);
   AddMechanismCommand(app, action);
   AddRunCommand(app, action);
+  AddBatchCommand(app, action);
   // The subcommand that was given, for messages in its own flags' terms.
   auto command = [&app] {
     const auto parsed = app.get_subcommands();

@@ -23,6 +23,7 @@
 #include "identune/design/refined_pid.h"
 #include "identune/ident/csv_reader.h"
 #include "identune/ident/model_comparison.h"
+#include "support/interrupt.h"
 #include "support/shell.h"
 
 namespace {
@@ -33,11 +34,7 @@ using ::testing::HasSubstr;
 using ::testing::Not;
 using ::testing::StartsWith;
 
-struct Result {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
+using Result = identune::testing::CommandResult;
 
 class Cli : public ::testing::Test {
  protected:
@@ -51,17 +48,7 @@ class Cli : public ::testing::Test {
 
   // Runs identune with `arguments` (shell words) in the test's folder.
   Result Run(const std::string& arguments) const {
-    const fs::path out = folder_ / ".stdout", err = folder_ / ".stderr";
-    const std::string command = "cd '" + folder_.string() + "' && '" IDENTUNE_EXE "' " + arguments +
-                                " >'" + out.string() + "' 2>'" + err.string() + "'";
-    const int status = std::system(command.c_str());
-    Result result;
-    result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    result.out = Slurp(out);
-    result.err = Slurp(err);
-    fs::remove(out);
-    fs::remove(err);
-    return result;
+    return identune::testing::RunIn(folder_, IDENTUNE_EXE, arguments);
   }
 
   void Write(const std::string& name, const std::string& content) const {
@@ -964,62 +951,9 @@ TEST_F(Cli, MechanismRefusesInfeasibleDimensionsAndBadTargets) {
 
 namespace {
 
-// Starts identune with `arguments` in `folder`, sends `signal` once `ready` exists (at
-// once when it is empty), and returns its exit code (128 + the signal when it died of it
-// unhandled). The wait is for events, never for time: inotify reports each file created
-// or renamed into the folders on the way to `ready`, and a pipe whose write end only the
-// child holds reports its exit (end of file). poll() blocks on both, bounded so that a
-// broken run cannot hang the test.
 int RunAndInterrupt(const fs::path& folder, const std::vector<std::string>& arguments, int signal,
                     const fs::path& ready) {
-  int exit_pipe[2];
-  if (::pipe(exit_pipe) != 0) return -1;
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    ::close(exit_pipe[0]);
-    if (::chdir(folder.c_str()) != 0) ::_exit(126);
-    const int null = ::open("/dev/null", O_WRONLY);
-    ::dup2(null, STDOUT_FILENO);
-    ::dup2(null, STDERR_FILENO);
-    std::vector<char*> argv = {const_cast<char*>("identune")};
-    for (const auto& a : arguments) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    ::execv(IDENTUNE_EXE, argv.data());
-    ::_exit(127);
-  }
-  ::close(exit_pipe[1]);
-  int status = 0;
-  const auto exit_code = [&status] {
-    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  };
-  if (!ready.empty()) {
-    const int notify = ::inotify_init1(IN_CLOEXEC);
-    std::vector<fs::path> folders = {folder};
-    for (const auto& part : ready.parent_path()) folders.push_back(folders.back() / part);
-    for (;;) {
-      // Watch every folder on the way that exists by now, then look: an event after the
-      // watch is set wakes the poll below, one before it is seen by the look.
-      for (const fs::path& f : folders) {
-        if (fs::exists(f)) ::inotify_add_watch(notify, f.c_str(), IN_CREATE | IN_MOVED_TO);
-      }
-      if (fs::exists(folder / ready)) break;
-      pollfd events[2] = {{notify, POLLIN, 0}, {exit_pipe[0], POLLIN, 0}};
-      if (::poll(events, 2, 300'000) <= 0) break;
-      if (events[1].revents != 0) {  // the child has exited before `ready` appeared
-        ::close(notify);
-        ::close(exit_pipe[0]);
-        ::waitpid(pid, &status, 0);
-        return exit_code();
-      }
-      alignas(inotify_event) char buffer[4096];
-      if (::read(notify, buffer, sizeof buffer) < 0) break;
-    }
-    ::close(notify);
-  }
-  ::close(exit_pipe[0]);
-  ::kill(pid, signal);
-  ::waitpid(pid, &status, 0);
-  return exit_code();
+  return identune::testing::RunAndInterrupt(IDENTUNE_EXE, folder, arguments, signal, ready);
 }
 
 TEST_F(Cli, InterruptedRunLeavesNoPartialFileAndSaysSo) {
