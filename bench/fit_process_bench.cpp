@@ -15,9 +15,7 @@
 #include <vector>
 
 #include "child_process.h"
-#include "identune/analysis/discretization.h"
-#include "identune/analysis/simulation.h"
-#include "identune/ident/excitation.h"
+#include "paper_recording.h"
 
 namespace {
 
@@ -30,27 +28,7 @@ std::filesystem::path PaperCsv(std::size_t samples) {
   const std::filesystem::path folder = std::filesystem::temp_directory_path() / "identune_bench";
   std::filesystem::create_directories(folder);
   const std::filesystem::path path = folder / fmt::format("paper_{}.csv", samples);
-  ident::ExcitationOptions excitation;
-  excitation.Ts = 0.001;
-  excitation.duration_s = static_cast<double>(samples - 1) * excitation.Ts;
-  const std::vector<double> u = ident::MultiLevelSteps(excitation);
-  const analysis::SampledPlant plant(analysis::TransferFunction({1778}, {1, 81.15, 1813}, 0.0188),
-                                     excitation.Ts);
-  std::vector<double> y = analysis::Simulate(plant, u);
-  ident::AddGaussianNoise(y, 0.02, 1);
-  std::FILE* file = std::fopen(path.c_str(), "w");
-  if (file == nullptr) throw std::runtime_error("cannot write " + path.string());
-  std::string chunk = "time,u,y\n";
-  for (std::size_t k = 0; k < samples; ++k) {
-    fmt::format_to(std::back_inserter(chunk), "{:.3f},{:.6g},{:.6g}\n",
-                   static_cast<double>(k) * excitation.Ts, u[k], y[k]);
-    if (chunk.size() > (1 << 20)) {
-      std::fwrite(chunk.data(), 1, chunk.size(), file);
-      chunk.clear();
-    }
-  }
-  std::fwrite(chunk.data(), 1, chunk.size(), file);
-  std::fclose(file);
+  bench::WritePaperRecording(path, samples);
   written[samples] = path;
   return path;
 }

@@ -1,0 +1,96 @@
+// `identune batch` over a fleet: 200 recordings of 10^4 samples each (the paper's plant at
+// 1 ms, its gain varied by up to +-5 %, each with its own steps and noise), generated once
+// into a temporary folder, fitted with default settings as one child process per run at
+// --jobs 1 and --jobs 2 (issue 16: the parallel efficiency should be close to 2 on the
+// 2-core machine). Counters: recordings_per_s; with --jobs 2 speedup (against --jobs 1 in
+// the same process); per_recording_ms against single_fit_ms, one `identune fit` process of
+// one such recording, and their difference overhead_ms (negative: batch saves the process
+// start-up and more per recording than it adds).
+#include <benchmark/benchmark.h>
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "child_process.h"
+#include "paper_recording.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+constexpr int kRecordings = 200;
+constexpr std::size_t kSamples = 10'000;
+
+fs::path Fleet() {
+  static const fs::path folder = [] {
+    const fs::path f = fs::temp_directory_path() / "identune_bench" / "fleet";
+    fs::remove_all(f);
+    fs::create_directories(f);
+    for (int i = 0; i < kRecordings; ++i) {
+      const double gain = 1.0 + 0.05 * (static_cast<double>(i % 21) - 10.0) / 10.0;
+      identune::bench::WritePaperRecording(f / fmt::format("drive-{:03}.csv", i), kSamples, gain,
+                                           static_cast<std::uint64_t>(i) + 1);
+    }
+    return f;
+  }();
+  return folder;
+}
+
+// Wall time of one `identune fit` of the fleet's first recording (default threads).
+double SingleFitSeconds() {
+  static const double seconds = [] {
+    const fs::path out = Fleet().parent_path() / "single_models.json";
+    double best = 1e300;
+    for (int i = 0; i < 5; ++i) {
+      const auto run = identune::bench::RunChild({IDENTUNE_EXECUTABLE, "fit",
+                                                  (Fleet() / "drive-000.csv").string(), "--out",
+                                                  out.string(), "--force"});
+      if (run.exit_code != 0) return -1.0;
+      best = std::min(best, run.wall_s);
+    }
+    return best;
+  }();
+  return seconds;
+}
+
+void BM_IdentuneBatchProcess(benchmark::State& state) {
+  static double jobs1_rate = 0.0;
+  const int jobs = static_cast<int>(state.range(0));
+  const fs::path out = Fleet().parent_path() / fmt::format("batch_jobs{}", jobs);
+  const std::vector<std::string> argv = {IDENTUNE_EXECUTABLE, "batch", Fleet().string(), "--out",
+                                         out.string(), "--force", "--jobs", std::to_string(jobs)};
+  double rate = 0.0, wall = 0.0;
+  for (auto _ : state) {
+    const identune::bench::ChildRun run = identune::bench::RunChild(argv);
+    if (run.exit_code != 0) {
+      state.SkipWithError(fmt::format("identune batch exited with {}", run.exit_code).c_str());
+      return;
+    }
+    state.SetIterationTime(run.wall_s);
+    wall = run.wall_s;
+    rate = kRecordings / run.wall_s;
+    state.counters["peak_rss_MB"] = static_cast<double>(run.peak_rss_bytes) / (1 << 20);
+  }
+  state.counters["recordings_per_s"] = rate;
+  if (jobs == 1) {
+    jobs1_rate = rate;
+    const double single = SingleFitSeconds();
+    state.counters["single_fit_ms"] = single * 1e3;
+    state.counters["per_recording_ms"] = wall / kRecordings * 1e3;
+    state.counters["overhead_ms"] = (wall / kRecordings - single) * 1e3;
+  } else if (jobs1_rate > 0.0) {
+    state.counters["speedup"] = rate / jobs1_rate;
+  }
+}
+BENCHMARK(BM_IdentuneBatchProcess)
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kSecond)
+    ->UseManualTime()
+    ->Iterations(1);
+
+}  // namespace
