@@ -5,7 +5,9 @@
 // 2-core machine). Counters: recordings_per_s; with --jobs 2 speedup (against --jobs 1 in
 // the same process); per_recording_ms against single_fit_ms, one `identune fit` process of
 // one such recording, and their difference overhead_ms (negative: batch saves the process
-// start-up and more per recording than it adds).
+// start-up and more per recording than it adds); cpu_per_recording_ms and cores_used (CPU
+// time over wall time), and with --jobs 2 cpu_efficiency_x2, the speedup two idle cores
+// would give.
 #include <benchmark/benchmark.h>
 #include <fmt/format.h>
 
@@ -58,12 +60,12 @@ double SingleFitSeconds() {
 }
 
 void BM_IdentuneBatchProcess(benchmark::State& state) {
-  static double jobs1_rate = 0.0;
+  static double jobs1_rate = 0.0, jobs1_cpu = 0.0;
   const int jobs = static_cast<int>(state.range(0));
   const fs::path out = Fleet().parent_path() / fmt::format("batch_jobs{}", jobs);
   const std::vector<std::string> argv = {IDENTUNE_EXECUTABLE, "batch", Fleet().string(), "--out",
                                          out.string(), "--force", "--jobs", std::to_string(jobs)};
-  double rate = 0.0, wall = 0.0;
+  double rate = 0.0, wall = 0.0, cpu = 0.0;
   for (auto _ : state) {
     const identune::bench::ChildRun run = identune::bench::RunChild(argv);
     if (run.exit_code != 0) {
@@ -72,18 +74,26 @@ void BM_IdentuneBatchProcess(benchmark::State& state) {
     }
     state.SetIterationTime(run.wall_s);
     wall = run.wall_s;
+    cpu = run.cpu_s;
     rate = kRecordings / run.wall_s;
     state.counters["peak_rss_MB"] = static_cast<double>(run.peak_rss_bytes) / (1 << 20);
   }
   state.counters["recordings_per_s"] = rate;
+  state.counters["cpu_per_recording_ms"] = cpu / kRecordings * 1e3;
+  state.counters["cores_used"] = cpu / wall;
   if (jobs == 1) {
     jobs1_rate = rate;
+    jobs1_cpu = cpu;
     const double single = SingleFitSeconds();
     state.counters["single_fit_ms"] = single * 1e3;
     state.counters["per_recording_ms"] = wall / kRecordings * 1e3;
     state.counters["overhead_ms"] = (wall / kRecordings - single) * 1e3;
   } else if (jobs1_rate > 0.0) {
     state.counters["speedup"] = rate / jobs1_rate;
+    // What the speedup would be with two idle cores: the CPU each recording costs at
+    // --jobs 1 against --jobs 2 (contention shows as more CPU per recording), times 2. On a
+    // shared machine the wall-clock speedup also pays for the other processes' load.
+    state.counters["cpu_efficiency_x2"] = 2.0 * jobs1_cpu / cpu;
   }
 }
 BENCHMARK(BM_IdentuneBatchProcess)

@@ -1,6 +1,6 @@
 // Runs a program as a child process and measures it as a user's shell would: the wall time
 // of the whole process (start-up, reading the files, the work, writing the outputs) and its
-// peak resident memory (getrusage's ru_maxrss of that child). For the benchmarks whose
+// peak resident memory (getrusage's ru_maxrss of that child) and its CPU time. For the benchmarks whose
 // targets are stated for a whole `identune` command rather than a library call.
 #pragma once
 
@@ -24,6 +24,7 @@ struct ChildRun {
   int exit_code = -1;           // the child's exit status; -1 when a signal ended it
   double wall_s = 0.0;          // from spawn to exit [s]
   std::int64_t peak_rss_bytes = 0;  // the child's peak resident set size [bytes]
+  double cpu_s = 0.0;               // the child's user + system CPU time [s]
 };
 
 /// Runs `argv` (argv[0] a path, no shell), stdout and stderr to /dev/null; throws
@@ -48,6 +49,10 @@ inline ChildRun RunChild(const std::vector<std::string>& argv) {
   run.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   run.peak_rss_bytes = static_cast<std::int64_t>(usage.ru_maxrss) * 1024;  // KiB on Linux
+  const auto seconds = [](const timeval& t) {
+    return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec);
+  };
+  run.cpu_s = seconds(usage.ru_utime) + seconds(usage.ru_stime);
   return run;
 }
 
