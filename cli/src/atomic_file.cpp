@@ -28,7 +28,7 @@ constexpr int kSlots = 64;
 constexpr std::size_t kPathBytes = 4096;
 enum SlotState : int { kFree, kClaimed, kPublished };
 struct TemporarySlot {
-  char path[kPathBytes];
+  char path[kPathBytes] = {};
   std::atomic<int> state{kFree};
   std::atomic<pid_t> writer{0};  ///< the thread writing it
 };

@@ -9,6 +9,8 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
+#include <cstdint>
 #include <exception>
 #include <filesystem>
 #include <map>
@@ -352,7 +354,6 @@ std::vector<const char*> Outputs(const BatchOptions& b) {
 }
 
 struct Outcome {
-  SummaryRow row;
   bool skipped = false;
   bool failed = false;
 };
@@ -363,10 +364,10 @@ struct Outcome {
 //   identune export DIR/ID/gains.json --out DIR/ID/pid_gains.h [export options]
 //   identune export DIR/ID/gains.json --format json --out DIR/ID/pid_gains.json [...]
 // A failure is the row's status, with the exit code and message the command would give.
-Outcome Process(const BatchOptions& b, const Recording& r) {
+// The recording's summary row goes into `row`.
+Outcome Process(const BatchOptions& b, const Recording& r, SummaryRow& row) {
   const fs::path folder = fs::path(b.out) / r.id;
   Outcome outcome;
-  SummaryRow& row = outcome.row;
   row["id"] = r.id;
   row["file"] = r.file;
   const auto fail = [&](int code, const std::string& message) {
@@ -399,7 +400,7 @@ Outcome Process(const BatchOptions& b, const Recording& r) {
         return fs::is_regular_file(folder / f);
       });
       if (complete && previous.value("key", json()) == key && previous.contains("summary")) {
-        outcome.row = previous["summary"];
+        row = previous["summary"];
         outcome.skipped = true;
         return outcome;
       }
@@ -494,7 +495,7 @@ std::vector<Recording> Recordings(const BatchOptions& b) {
 }
 
 std::string Duration(double seconds) {
-  const auto s = static_cast<long long>(seconds + 0.5);
+  const std::int64_t s = std::llround(seconds);
   if (s >= 3600) return fmt::format("{}h{:02}m", s / 3600, (s / 60) % 60);
   if (s >= 60) return fmt::format("{}m{:02}s", s / 60, s % 60);
   return fmt::format("{}s", s);
@@ -522,15 +523,19 @@ int RunBatch(const BatchOptions& b) {
   const auto work = [&] {
     for (std::size_t i = next++; i < total; i = next++) {
       Outcome outcome;
+      SummaryRow row;
       try {
-        outcome = Process(b, recordings[i]);
+        outcome = Process(b, recordings[i], row);
       } catch (const std::exception& e) {  // e.g. the record could not be written
-        outcome.row = {{"id", recordings[i].id}, {"file", recordings[i].file},
-                       {"status", "failed"}, {"exit_code", kInvalidInput}, {"error", e.what()}};
+        row = {{"id", recordings[i].id},
+               {"file", recordings[i].file},
+               {"status", "failed"},
+               {"exit_code", kInvalidInput},
+               {"error", e.what()}};
         outcome.failed = true;
       }
       const std::lock_guard<std::mutex> lock(mutex);
-      rows[i] = std::move(outcome.row);
+      rows[i] = std::move(row);
       ++done;
       failed += outcome.failed ? 1 : 0;
       skipped += outcome.skipped ? 1 : 0;

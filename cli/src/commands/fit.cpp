@@ -3,7 +3,6 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <iterator>
 #include <memory>
@@ -133,8 +132,11 @@ FitFilesResult FitFiles(const std::vector<std::string>& files,
                         const ident::ComparisonOptions& options) {
   FitFilesResult result;
   std::vector<ident::IoData> validation;
-  for (const std::string& file : files)
+  result.data.reserve(files.size());
+  validation.reserve(validate.size());
+  for (const std::string& file : files) {
     result.data.push_back(ident::ReadCsv(file, settings.columns));
+  }
   for (const std::string& file : validate) {
     validation.push_back(ident::ReadCsv(file, settings.columns));
   }
