@@ -559,7 +559,9 @@ int RunBatch(const BatchOptions& b) {
     }
   };
   const auto cores = static_cast<std::size_t>(std::max(1U, std::thread::hardware_concurrency()));
-  const std::size_t jobs = std::min(total, b.jobs > 0 ? static_cast<std::size_t>(b.jobs) : cores);
+  // At most 64: atomic_file.cpp holds a temporary-file slot for 64 concurrent writers.
+  const std::size_t jobs =
+      std::min({total, b.jobs > 0 ? static_cast<std::size_t>(b.jobs) : cores, std::size_t{64}});
   {
     std::vector<std::jthread> workers;
     for (std::size_t j = 1; j < jobs; ++j) workers.emplace_back(work);
@@ -611,10 +613,11 @@ void AddBatchCommand(CLI::App& app, Action& action) {
           "of the selected model (X_sd its standard deviation); warnings are joined by '; '.");
   c->add_option("SOURCE", b->source, "Manifest CSV, or a folder of recordings")->required();
   c->add_option("--out", b->out, "Output folder (created; reused by a rerun)")->required();
-  c->add_option("--jobs", b->jobs,
-                "Recordings processed in parallel (0: one per core); results do not depend "
-                "on it")
-      ->check(CLI::Range(0, 1024))
+  c->add_option(
+       "--jobs", b->jobs,
+       "Recordings processed in parallel (0: one per core, at most 64); results do not depend "
+       "on it")
+      ->check(CLI::Range(0, 64))
       ->capture_default_str();
   c->add_flag("--tune", b->tune, "Also tune each recording's recommended model (as tune)");
   c->add_flag("--export", b->exported, "Also export each recording's gains (as export)")
