@@ -23,6 +23,10 @@ find_package(Ceres 2.1 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+# matio (MATLAB .mat files, ident/mat_reader.h; HDF5 for v7.3) ships no CMake config:
+# pkg-config finds it, as the target PkgConfig::MATIO.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 set(THREADS_PREFER_PTHREAD_FLAG ON)
 find_package(Threads REQUIRED)
 

@@ -2,6 +2,9 @@ identune_add_library(ident
   SOURCES
     src/io_data.cpp
     src/csv_reader.cpp
+    src/recording_options.cpp
+    src/mat_reader.cpp
+    src/recording_reader.cpp
     src/data_summary.cpp
     src/data_features.cpp
     src/excitation.cpp
@@ -16,4 +19,4 @@ identune_add_library(ident
     src/selection_rule.cpp
     src/model_draws.cpp
   PUBLIC_DEPS identune::analysis
-  PRIVATE_DEPS fmt::fmt Ceres::ceres Threads::Threads)
+  PRIVATE_DEPS fmt::fmt Ceres::ceres Threads::Threads PkgConfig::MATIO)

@@ -3,7 +3,7 @@
 IDENTUNE_PACKAGES=(
   cmake make gcc g++ pkg-config
   libeigen3-dev libceres-dev libsuitesparse-dev libgoogle-glog-dev libfmt-dev libcli11-dev
-  nlohmann-json3-dev
+  nlohmann-json3-dev libmatio-dev
   libgtest-dev libgmock-dev libbenchmark-dev
 )
 

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "identune/analysis/error.h"
+#include "recording_options.h"
 #include "uniform_sampling.h"
 
 namespace identune::ident {
@@ -255,21 +256,6 @@ std::string ListNames(const std::vector<HeaderCell>& header) {
   return list;
 }
 
-void CheckOptions(const CsvOptions& options) {
-  if (options.input_column.empty()) throw InvalidInput("CSV options: the input column is empty");
-  if (options.output_column.empty()) {
-    throw InvalidInput("CSV options: the output column is empty");
-  }
-  if (options.time_column == options.input_column || options.time_column == options.output_column) {
-    throw InvalidInput(fmt::format(
-        "CSV options: column '{}' is selected both as time and as a signal", options.time_column));
-  }
-  if (options.Ts && !(std::isfinite(*options.Ts) && *options.Ts > 0.0)) {
-    throw InvalidInput(
-        fmt::format("CsvOptions::Ts must be positive and finite, got {} s", *options.Ts));
-  }
-}
-
 // Index of the header cell named `name`, or -1. Throws when the name appears twice.
 std::ptrdiff_t FindColumn(const std::vector<HeaderCell>& header, const std::string& name,
                           std::string_view source, std::size_t header_line) {
@@ -294,7 +280,7 @@ constexpr int kOutput = 2;
 }  // namespace
 
 IoData ParseCsv(std::string_view text, std::string_view source_name, const CsvOptions& options) {
-  CheckOptions(options);
+  CheckRecordingOptions(options, "CSV", "column");
   if (std::memchr(text.data(), '\0', text.size()) != nullptr) {
     throw InvalidInput(fmt::format("{}: not a text file (it holds NUL bytes)", source_name));
   }

@@ -2,6 +2,7 @@ identune_add_test(ident_test
   SOURCES
     io_data_test.cpp
     csv_reader_test.cpp
+    mat_reader_test.cpp
     data_summary_test.cpp
     data_features_test.cpp
     excitation_test.cpp
@@ -14,4 +15,4 @@ identune_add_test(ident_test
     model_comparison_test.cpp
     selection_rule_test.cpp
     model_draws_test.cpp
-  LIBS identune::ident)
+  LIBS identune::ident PkgConfig::MATIO)
