@@ -3,6 +3,7 @@ identune_add_library(ident
     src/io_data.cpp
     src/csv_reader.cpp
     src/recording_options.cpp
+    src/mat_layout.cpp
     src/mat_reader.cpp
     src/recording_reader.cpp
     src/data_summary.cpp
@@ -19,4 +20,4 @@ identune_add_library(ident
     src/selection_rule.cpp
     src/model_draws.cpp
   PUBLIC_DEPS identune::analysis
-  PRIVATE_DEPS fmt::fmt Ceres::ceres Threads::Threads PkgConfig::MATIO)
+  PRIVATE_DEPS fmt::fmt Ceres::ceres Threads::Threads PkgConfig::MATIO ZLIB::ZLIB)

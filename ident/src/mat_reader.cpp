@@ -21,6 +21,7 @@
 #include <utility>
 
 #include "identune/analysis/error.h"
+#include "mat_layout.h"
 #include "recording_options.h"
 #include "uniform_sampling.h"
 
@@ -40,9 +41,16 @@ std::mutex& MatioMutex() {
 // every failure is reported by the reader's own message.
 void DropMatioMessage(int /*log_level*/, char* /*message*/) {}
 
+//
+// HDF5 1.10 leaks a little on some corrupt v7.3 files, and its exit handler then prints
+// "HDF5: infinite loop closing library" on stderr: the handler is turned off (before
+// matio's first HDF5 call starts the library; the reader only reads, and closes each file).
 void SilenceMatio() {
   static std::once_flag once;
-  std::call_once(once, [] { Mat_LogInitFunc("identune", &DropMatioMessage); });
+  std::call_once(once, [] {
+    H5dont_atexit();
+    Mat_LogInitFunc("identune", &DropMatioMessage);
+  });
 }
 
 struct MatCloser {
@@ -72,13 +80,6 @@ std::string ForMessage(std::string_view name) {
   return shown;
 }
 
-std::string DimsText(const std::vector<std::size_t>& dims) {
-  std::string text;
-  for (std::size_t i = 0; i < dims.size(); ++i)
-    text += fmt::format("{}{}", i > 0 ? "x" : "", dims[i]);
-  return text;
-}
-
 // What to type in MATLAB to save an iddata (or any object with these properties) as
 // arrays this reader takes.
 std::string IddataAdvice(std::string_view variable, std::string_view source) {
@@ -87,163 +88,6 @@ std::string IddataAdvice(std::string_view variable, std::string_view source) {
       "which only MATLAB can read: save plain arrays instead, e.g. u = {0}.InputData; "
       "y = {0}.OutputData; Ts = {0}.Ts; save('{1}','u','y','Ts')",
       name, ForMessage(std::filesystem::path(source).filename().string()));
-}
-
-// --- the checks before matio ---------------------------------------------------------
-
-// The bytes of the file being read, from disk or from memory.
-class Bytes {
- public:
-  virtual ~Bytes() = default;
-  virtual std::uintmax_t size() const = 0;
-  /// Reads up to `count` bytes at `offset` into `out`; returns how many were read (fewer
-  /// at the end of the file). @throws identune::FileError on a read error.
-  virtual std::size_t ReadAt(std::uintmax_t offset, char* out, std::size_t count) = 0;
-};
-
-class MemoryBytes final : public Bytes {
- public:
-  explicit MemoryBytes(std::string_view content) : content_(content) {}
-  std::uintmax_t size() const override { return content_.size(); }
-  std::size_t ReadAt(std::uintmax_t offset, char* out, std::size_t count) override {
-    if (offset >= content_.size()) return 0;
-    const std::size_t n = std::min<std::size_t>(count, content_.size() - offset);
-    std::memcpy(out, content_.data() + offset, n);
-    return n;
-  }
-
- private:
-  std::string_view content_;
-};
-
-class FileBytes final : public Bytes {
- public:
-  explicit FileBytes(const std::filesystem::path& path) : source_(path.string()) {
-    std::error_code error;
-    if (std::filesystem::is_directory(path, error)) {
-      throw FileError(fmt::format("{}: cannot read: it is a directory", source_));
-    }
-    in_.open(path, std::ios::in | std::ios::binary);
-    if (!in_) {
-      throw FileError(fmt::format("{}: cannot open for reading: {}", source_,
-                                  std::generic_category().message(errno)));
-    }
-    in_.seekg(0, std::ios::end);
-    const std::streamoff end = in_.tellg();
-    if (end < 0) throw FileError(fmt::format("{}: cannot find the file's size", source_));
-    size_ = static_cast<std::uintmax_t>(end);
-  }
-  std::uintmax_t size() const override { return size_; }
-  std::size_t ReadAt(std::uintmax_t offset, char* out, std::size_t count) override {
-    if (offset >= size_) return 0;
-    in_.clear();
-    in_.seekg(static_cast<std::streamoff>(offset));
-    in_.read(out, static_cast<std::streamsize>(count));
-    if (in_.bad()) throw FileError(fmt::format("{}: read error", source_));
-    return static_cast<std::size_t>(in_.gcount());
-  }
-
- private:
-  std::string source_;
-  std::ifstream in_;
-  std::uintmax_t size_ = 0;
-};
-
-// The 128-byte MAT header and, for v7.3, the HDF5 signature that follows MATLAB's 512-byte
-// user block.
-constexpr std::size_t kHeaderBytes = 128;
-constexpr std::uintmax_t kHdf5Offset = 512;
-constexpr std::string_view kHdf5Signature = "\x89HDF\r\n\x1A\n";
-
-// v5 data element types that may stand at the top level of a file.
-constexpr std::uint32_t kMiMatrix = 14;
-constexpr std::uint32_t kMiCompressed = 15;
-
-// What the checks before matio learnt.
-struct FileLayout {
-  bool v73 = false;
-  /// v5: the number of top-level data elements, each one variable (matio must list as
-  /// many).
-  std::size_t elements = 0;
-  std::uintmax_t bytes = 0;
-};
-
-// Refuses what is not a MAT file of version 5, 7 or 7.3 before matio sees it (matio would
-// try it as version 4, a headerless format that any bytes resemble), and, in a v5 file,
-// data elements that do not tile the file exactly: a truncated file, or a corrupt length
-// that matio would follow past the end.
-FileLayout CheckLayout(Bytes& bytes, std::string_view source) {
-  FileLayout layout;
-  layout.bytes = bytes.size();
-  std::array<char, kHeaderBytes> head{};
-  const std::size_t got = bytes.ReadAt(0, head.data(), head.size());
-  if (got < kHeaderBytes) {
-    throw InvalidInput(
-        fmt::format("{}: not a MAT file: {} bytes, shorter than the {}-byte MAT header", source,
-                    got, kHeaderBytes));
-  }
-  const auto byte = [&](std::size_t i) {
-    return static_cast<std::uint32_t>(static_cast<unsigned char>(head[i]));
-  };
-  bool big_endian = false;
-  if (head[126] == 'I' && head[127] == 'M') {
-    big_endian = false;
-  } else if (head[126] == 'M' && head[127] == 'I') {
-    big_endian = true;
-  } else {
-    throw InvalidInput(fmt::format(
-        "{}: not a MAT file of version 5, 7 or 7.3 (no MAT header; version 4 files are not "
-        "read: save with -v7)",
-        source));
-  }
-  const std::uint32_t version =
-      big_endian ? (byte(124) << 8U) | byte(125) : byte(124) | (byte(125) << 8U);
-  if (version == 0x0200) {
-    std::array<char, kHdf5Signature.size()> signature{};
-    if (bytes.ReadAt(kHdf5Offset, signature.data(), signature.size()) != signature.size() ||
-        std::string_view(signature.data(), signature.size()) != kHdf5Signature) {
-      throw InvalidInput(fmt::format(
-          "{}: a MAT 7.3 header without its HDF5 data: the file is truncated or corrupt", source));
-    }
-    layout.v73 = true;
-    return layout;
-  }
-  if (version != 0x0100) {
-    throw InvalidInput(
-        fmt::format("{}: unknown MAT file version 0x{:04x} in the header", source, version));
-  }
-  const auto word = [&](const char* p) {
-    std::uint32_t v = 0;
-    for (int i = 0; i < 4; ++i) {
-      const auto b = static_cast<std::uint32_t>(static_cast<unsigned char>(p[i]));
-      v |= big_endian ? b << (8 * (3 - i)) : b << (8 * i);
-    }
-    return v;
-  };
-  std::uintmax_t offset = kHeaderBytes;
-  while (offset < layout.bytes) {
-    std::array<char, 8> tag{};
-    if (bytes.ReadAt(offset, tag.data(), tag.size()) != tag.size()) {
-      throw InvalidInput(
-          fmt::format("{}: truncated or corrupt: {} stray bytes at the end, after variable {}",
-                      source, layout.bytes - offset, layout.elements));
-    }
-    const std::uint32_t type = word(tag.data());
-    const std::uint32_t length = word(tag.data() + 4);
-    if (type != kMiMatrix && type != kMiCompressed) {
-      throw InvalidInput(
-          fmt::format("{}: corrupt: the data element at byte {} has type {}, not a variable",
-                      source, offset, type));
-    }
-    if (length > layout.bytes - offset - tag.size()) {
-      throw InvalidInput(fmt::format(
-          "{}: truncated: variable {} at byte {} claims {} bytes, but only {} follow", source,
-          layout.elements + 1, offset, length, layout.bytes - offset - tag.size()));
-    }
-    offset += tag.size() + length;
-    ++layout.elements;
-  }
-  return layout;
 }
 
 // --- variables ----------------------------------------------------------------------
@@ -358,7 +202,7 @@ struct OpenMat {
 
 // Opens `matname` (a path matio can open) laid out as `layout` says and lists its
 // variables. The caller holds MatioMutex().
-OpenMat Open(const std::string& matname, const FileLayout& layout, std::string_view source) {
+OpenMat Open(const std::string& matname, const MatLayout& layout, std::string_view source) {
   SilenceMatio();
   OpenMat open;
   open.file_bytes = layout.bytes;
@@ -440,7 +284,7 @@ struct Selection {
 Selection ParseSelection(const std::string& text, std::string_view source) {
   Selection s{text, std::string(MatVariableName(text)), std::nullopt};
   if (s.variable.size() == text.size()) return s;
-  const std::string_view digits = std::string_view(text).substr(s.variable.size() + 1);
+  const std::string_view digits = std::string_view{text}.substr(s.variable.size() + 1);
   std::size_t column = 0;
   const auto [end, error] = std::from_chars(digits.data(), digits.data() + digits.size(), column);
   if (digits.empty() || error != std::errc() || end != digits.data() + digits.size() ||
@@ -466,7 +310,7 @@ std::string Where(std::string_view source, const Selection& s) {
 // Refuses a variable that cannot be a signal, in words that say what to save instead.
 void CheckClass(const MatVariable& v, const Selection& s, std::string_view source) {
   const std::string where = Where(source, s);
-  const std::string size = DimsText(v.dims);
+  const std::string size = FormatMatSize(v.dims);
   const std::string name = ForMessage(s.variable);
   const std::string& c = v.class_name;
   if (c == "object") {
@@ -521,17 +365,17 @@ ElementRange SelectElements(const MatVariable& v, const Selection& s, std::strin
   if (!s.column) {
     if (vector) return {0, rows * columns, false};
     throw InvalidInput(fmt::format("{}: is a {} matrix, name a column as {}:K (K from 1 to {})",
-                                   Where(source, s), DimsText(v.dims), ForMessage(s.variable),
+                                   Where(source, s), FormatMatSize(v.dims), ForMessage(s.variable),
                                    columns));
   }
   if (rows == 1 && columns > 1) {
     throw InvalidInput(fmt::format("{}: is a {} row vector; name it without :K", Where(source, s),
-                                   DimsText(v.dims)));
+                                   FormatMatSize(v.dims)));
   }
   if (*s.column > columns) {
     throw InvalidInput(fmt::format("{}: column {} asked for, but '{}' is {} with {} column{}",
                                    Where(source, s), *s.column, ForMessage(s.variable),
-                                   DimsText(v.dims), columns, columns == 1 ? "" : "s"));
+                                   FormatMatSize(v.dims), columns, columns == 1 ? "" : "s"));
   }
   return {(*s.column - 1) * rows, rows, !vector};
 }
@@ -628,7 +472,7 @@ std::vector<Signal> ReadVariable(OpenMat& open, const MatVariable& v,
   if (!count || static_cast<std::uintmax_t>(*count) / kMaxExpansion > open.file_bytes) {
     throw InvalidInput(
         fmt::format("{}: its size {} needs more data than the file holds: the file is corrupt",
-                    Where(source, first), DimsText(v.dims)));
+                    Where(source, first), FormatMatSize(v.dims)));
   }
   const VarHandle var(Mat_VarRead(open.mat.get(), v.name.c_str()));
   if (!var) {
@@ -668,7 +512,8 @@ double ReadTsVariable(OpenMat& open, const MatVariable& v, std::string_view sour
   if (v.not_a_signal != "scalar") {
     throw InvalidInput(fmt::format(
         "{}: is a {} {}, not a sample time (a real scalar in seconds); rename it or give --Ts",
-        Where(source, s), DimsText(v.dims), v.complex ? "complex " + v.class_name : v.class_name));
+        Where(source, s), FormatMatSize(v.dims),
+        v.complex ? "complex " + v.class_name : v.class_name));
   }
   const std::vector<Signal> value = ReadVariable(open, v, {&s}, source);
   const double Ts = value.front().values.front();
@@ -838,6 +683,14 @@ class TemporaryFile {
 
 }  // namespace
 
+std::string FormatMatSize(const std::vector<std::size_t>& dims) {
+  std::string text;
+  for (std::size_t i = 0; i < dims.size(); ++i) {
+    text += fmt::format("{}{}", i > 0 ? "x" : "", dims[i]);
+  }
+  return text;
+}
+
 std::string_view MatVariableName(std::string_view selection) {
   const std::size_t colon = selection.rfind(':');
   return colon == std::string_view::npos ? selection : selection.substr(0, colon);
@@ -846,7 +699,7 @@ std::string_view MatVariableName(std::string_view selection) {
 std::vector<MatVariable> ListMatVariables(const std::filesystem::path& path) {
   const std::string source = path.string();
   FileBytes bytes(path);
-  const FileLayout layout = CheckLayout(bytes, source);
+  const MatLayout layout = CheckMatLayout(bytes, source);
   const std::lock_guard<std::mutex> lock(MatioMutex());
   return Open(source, layout, source).variables;
 }
@@ -855,7 +708,7 @@ IoData ReadMat(const std::filesystem::path& path, const CsvOptions& options) {
   const std::string source = path.string();
   CheckRecordingOptions(options, "MAT", "variable");
   FileBytes bytes(path);
-  const FileLayout layout = CheckLayout(bytes, source);
+  const MatLayout layout = CheckMatLayout(bytes, source);
   const std::lock_guard<std::mutex> lock(MatioMutex());
   OpenMat open = Open(source, layout, source);
   return ReadRecordingFrom(open, options, source);
@@ -864,7 +717,7 @@ IoData ReadMat(const std::filesystem::path& path, const CsvOptions& options) {
 IoData ParseMat(std::string_view content, std::string_view source_name, const CsvOptions& options) {
   CheckRecordingOptions(options, "MAT", "variable");
   MemoryBytes bytes(content);
-  const FileLayout layout = CheckLayout(bytes, source_name);
+  const MatLayout layout = CheckMatLayout(bytes, source_name);
   const TemporaryFile file(content, source_name);
   const std::lock_guard<std::mutex> lock(MatioMutex());
   OpenMat open = Open(file.path(), layout, source_name);

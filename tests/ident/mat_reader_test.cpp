@@ -431,6 +431,25 @@ TEST(MatReader, RefusesFilesThatAreNotMatFilesOrAreTruncated) {
               ThrowsMessage<InvalidInput>(HasSubstr("a MAT 7.3 header without its HDF5 data")));
 }
 
+TEST(MatReader, RefusesSizesThatWouldMakeMatioAllocateWhatTheFileCannotHold) {
+  // Found by fuzz/mat_fuzz.cpp: a function handle claiming 67108865x12 elements made
+  // matio allocate 6 GB for their pointers; a numeric array's dimensions can lie too.
+  const std::string regressions = IDENTUNE_SOURCE_DIR "/fuzz/regressions/mat/";
+  EXPECT_THAT([&] { ListMatVariables(regressions + "function-handle-huge-dims.mat"); },
+              ThrowsMessage<InvalidInput>(
+                  HasSubstr("corrupt: variable 2: it claims 805306380 elements in 104 bytes")));
+  const auto good = WriteCase("mat_dims.mat", {}, 12);
+  std::string content = Slurp(good);
+  // The first variable's dimensions 12x1 (at bytes 160 and 164) become 12x100000.
+  ASSERT_EQ(content[160], 12);
+  content[164] = static_cast<char>(0xA0);
+  content[165] = static_cast<char>(0x86);
+  content[166] = 0x01;
+  EXPECT_THAT([&] { ParseMat(content, "dims.mat", {.Ts = 1.0}); },
+              ThrowsMessage<InvalidInput>(
+                  "dims.mat: corrupt: variable 1: it claims 1200000 elements in 104 bytes"));
+}
+
 TEST(MatReader, ThrowsFileErrorForAFileThatCannotBeOpened) {
   const auto missing = MatPath("mat_does_not_exist.mat");
   EXPECT_THAT(

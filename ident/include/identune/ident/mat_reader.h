@@ -20,7 +20,10 @@
 //   - MAT-file versions 5 and 7 (MATLAB's default, compressed or not) and 7.3 (HDF5), as
 //     written by MATLAB's save, Octave's save -v7 or -v7.3, scipy.io.savemat or matio. The
 //     128-byte MAT header is checked before matio sees the file; version 4 files and other
-//     formats are refused (save with -v7 or -v7.3).
+//     formats are refused (save with -v7 or -v7.3). In a v5/v7 file the structure of every
+//     variable (the sizes its parts claim, not its numbers) is checked too, so that a
+//     corrupt size cannot make matio allocate gigabytes or read past the end; a compressed
+//     variable is inflated once more for that check.
 //   - A signal variable is a real, non-sparse numeric or logical array: a row or column
 //     vector (NAME), or a 2-D matrix of which one column is taken (NAME:K). Classes double
 //     and single are read exactly; the integer classes (int8 .. uint64, common from data
@@ -44,6 +47,11 @@
 // Thread safety: HDF5, as Debian builds it, is not thread-safe, so every call into matio
 // is serialised by one process-wide mutex; readers on several threads are safe but wait
 // for each other while matio runs.
+//
+// WARNING: a v7.3 file is parsed by HDF5, which this reader cannot check first, and
+// Debian's HDF5 1.10.8 reads past heap buffers on some corrupt files (found by fuzzing):
+// read v7.3 files from trusted sources only. v5/v7 files are checked before matio reads
+// them and are fuzzed (fuzz/mat_fuzz.cpp).
 //
 // WARNING: as with CSV, time is taken to be in seconds whatever the recording meant.
 #pragma once
@@ -109,6 +117,9 @@ IoData ReadMat(const std::filesystem::path& path, const CsvOptions& options = {}
 ///   cannot be written.
 IoData ParseMat(std::string_view content, std::string_view source_name,
                 const CsvOptions& options = {});
+
+/// A size as MATLAB writes it: "1000x3" for {1000, 3}.
+std::string FormatMatSize(const std::vector<std::size_t>& dims);
 
 /// The variable that a selection names: "log" for "log:3", the text itself otherwise.
 std::string_view MatVariableName(std::string_view selection);
