@@ -27,6 +27,7 @@ find_package(nlohmann_json 3 REQUIRED)
 # pkg-config finds it, as the target PkgConfig::MATIO.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
+find_package(ZLIB REQUIRED)
 set(THREADS_PREFER_PTHREAD_FLAG ON)
 find_package(Threads REQUIRED)
 

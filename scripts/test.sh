@@ -29,7 +29,7 @@ for preset in release asan-ubsan; do
 done
 echo "=== fuzz (a short, fixed number of runs per target; scripts/fuzz.sh runs longer) ==="
 identune_build_fuzz
-for target in csv model gains dims; do
+for target in csv mat model gains dims; do
   echo "fuzz $target"
   identune_run_fuzz "$target" -runs=20000 -seed=1
 done

@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "identune/analysis/error.h"
-#include "identune/ident/csv_reader.h"
+#include "identune/ident/recording_reader.h"
 #include "text_format.h"
 
 namespace identune::cli {
@@ -15,7 +15,7 @@ std::vector<double> ReadReferenceProfile(const std::string& path, double Ts) {
   ident::CsvOptions columns;
   columns.input_column = "r";
   columns.output_column = "r";
-  const ident::IoData profile = ident::ReadCsv(path, columns);
+  const ident::IoData profile = ident::ReadRecording(path, columns);
   if (std::abs(profile.Ts() - Ts) > 0.01 * Ts) {
     throw InvalidInput(fmt::format("{}: sample time {} s differs from --Ts {} s", path,
                                    FormatNumber(profile.Ts()), FormatNumber(Ts)));

@@ -142,9 +142,9 @@ void AddAnalyzeCommand(CLI::App& app, Action& action) {
   command->add_option("--horizon-s", a.horizon_s, "Simulated time [s]")
       ->check(kPositive)
       ->capture_default_str();
-  command->add_option(
-      "--reference", a.reference,
-      "Reference profile CSV (time,r) at --Ts; default a unit step over --horizon-s");
+  command->add_option("--reference", a.reference,
+                      "Reference profile (CSV or .mat: time, r) at --Ts; default a unit step over "
+                      "--horizon-s");
   command->add_option("--noise-sd", a.noise_sd, "Measurement noise on y in the simulated loop")
       ->check(kNonNegative);
   command->add_option("--seed", a.seed, "Seed of the measurement noise");

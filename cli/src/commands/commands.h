@@ -84,8 +84,8 @@ struct TuningSettings;
 /// baseline. The caller sets settings.Ts_given from the parsed --Ts.
 void AddTuningOptions(CLI::App& command, TuningSettings& settings);
 
-/// --time, --input, --output and --Ts: which CSV columns hold the recording. `Ts_option`
-/// renames --Ts where the command's own --Ts means the controller's (run: --data-Ts).
+/// --time, --input, --output and --Ts: which CSV columns or .mat variables hold the recording.
+/// `Ts_option` renames --Ts where the command's own --Ts means the controller's (run: --data-Ts).
 void AddColumnOptions(CLI::App& command, ident::CsvOptions& options,
                       const char* Ts_option = "--Ts");
 

@@ -20,6 +20,7 @@
 #include "identune/analysis/frequency_response.h"
 #include "identune/ident/data_summary.h"
 #include "identune/ident/model_comparison.h"
+#include "identune/ident/recording_reader.h"
 #include "identune/ident/spectral_analysis.h"
 #include "render/comparison_printer.h"
 #include "steps.h"
@@ -169,10 +170,10 @@ int RunFit(const FitCommandOptions& options, const ident::ComparisonOptions& com
   RefuseToReplace(options.out, options.force);
   std::vector<ident::IoData> data, validation;
   for (const std::string& file : options.files) {
-    data.push_back(ident::ReadCsv(file, options.columns));
+    data.push_back(ident::ReadRecording(file, options.columns));
   }
   for (const std::string& file : options.validate) {
-    validation.push_back(ident::ReadCsv(file, options.columns));
+    validation.push_back(ident::ReadRecording(file, options.columns));
   }
   const FitStep step = FitRecordings(data, validation, options.files, comparison_options,
                                      options.structures, options.frf_segment_samples);
@@ -214,7 +215,9 @@ void AddFitCommand(CLI::App& app, Action& action) {
       "AICc = AIC + 2p(p+1)/(N-p-1), BIC = N ln V + p ln N + N (ln 2pi + 1), FPE = V "
       "(1+p/N)/(1-p/N).\n" +
           std::string(ident::kSelectionRule));
-  command->add_option("DATA", options->files, "Recordings (CSV); several share one model")
+  command
+      ->add_option("DATA", options->files,
+                   "Recordings (CSV, or MATLAB .mat); several share one model")
       ->required();
   AddStructureOptions(*command, options->structures);
   auto* fraction = command

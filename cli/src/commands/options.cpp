@@ -34,14 +34,24 @@ CLI::Option* AddOutputOptions(CLI::App& command, std::string& out, bool& force,
 }
 
 void AddColumnOptions(CLI::App& command, ident::CsvOptions& options, const char* Ts_option) {
-  command.add_option("--time", options.time_column, "Name of the time column [s]")
-      ->capture_default_str();
-  command.add_option("--input", options.input_column, "Name of the input column")
-      ->capture_default_str();
-  command.add_option("--output", options.output_column, "Name of the output column")
+  command
+      .add_option("--time", options.time_column,
+                  "Time column (CSV) or variable (.mat: NAME, or NAME:K for column K of a matrix, "
+                  "from 1) [s]")
       ->capture_default_str();
   command
-      .add_option(Ts_option, options.Ts, "Sample time [s]; needed when the file has no time column")
+      .add_option("--input", options.input_column,
+                  "Input column or variable (.mat: NAME or NAME:K)")
+      ->capture_default_str();
+  command
+      .add_option("--output", options.output_column,
+                  "Output column or variable (.mat: NAME or NAME:K)")
+      ->capture_default_str();
+  command
+      .add_option(
+          Ts_option, options.Ts,
+          "Sample time [s]; needed when the file has no time column or variable (a .mat file's "
+          "variable Ts serves too)")
       ->check(kPositive);
 }
 
@@ -76,7 +86,7 @@ void AddTuningOptions(CLI::App& c, TuningSettings& s) {
   c.add_option("--horizon-s", t.closed_loop.horizon_s, "Simulated time [s] of the objective")
       ->check(kPositive)
       ->capture_default_str();
-  c.add_option("--reference", s.reference, "'step' or a CSV (time,r) at --Ts")
+  c.add_option("--reference", s.reference, "'step' or a recording (CSV or .mat: time, r) at --Ts")
       ->capture_default_str();
   c.add_option("--N", t.N, "Derivative filter constant, fixed")
       ->check(kPositive)

@@ -31,6 +31,7 @@
 #include "identune/analysis/error.h"
 #include "identune/ident/csv_reader.h"
 #include "identune/ident/data_summary.h"
+#include "identune/ident/recording_reader.h"
 #include "json_util.h"
 #include "report.h"
 #include "sha256.h"
@@ -95,7 +96,7 @@ int RunMainJob(const RunOptions& o) {
     for (const std::string& file : o.files) {
       const std::string text = ReadFile(file);
       names.push_back(file);
-      data.push_back(ident::ParseCsv(text, file, o.columns));
+      data.push_back(ident::ParseRecording(text, file, o.columns));
       inputs.push_back({{"file", fs::absolute(file).string()},
                         {"sha256", Sha256Hex(text)},
                         {"bytes", text.size()}});
@@ -212,7 +213,7 @@ void AddRunCommand(CLI::App& app, Action& action) {
       "run",
       "The main job: fit, tune, analyze, export and report (default data: the shipped "
       "paper-servo recording)");
-  c->add_option("DATA", o->files, "Recordings (CSV); omit for the shipped default");
+  c->add_option("DATA", o->files, "Recordings (CSV, or MATLAB .mat); omit for the shipped default");
   c->add_option("--out", o->out, "Output folder")->capture_default_str();
   c->add_flag("--force", o->force, "Replace the files of an existing output folder");
   AddColumnOptions(*c, o->columns, "--data-Ts");

@@ -18,6 +18,7 @@
 #include "identune/analysis/error.h"
 #include "identune/analysis/simulation.h"
 #include "identune/ident/excitation.h"
+#include "identune/ident/recording_reader.h"
 #include "text_format.h"
 
 namespace identune::cli {
@@ -65,7 +66,7 @@ int RunSimulate(SimulateOptions options) {
     columns.time_column = options.time_column;
     columns.input_column = options.input_column;
     columns.output_column = options.input_column;
-    const ident::IoData recording = ident::ReadCsv(options.signal, columns);
+    const ident::IoData recording = ident::ReadRecording(options.signal, columns);
     u = recording.u();
     Ts = recording.Ts();
   }
@@ -111,9 +112,11 @@ void AddSimulateCommand(CLI::App& app, Action& action) {
   command->add_option("--order", options->order, "With a models.json: the order to use")
       ->check(CLI::Range(1, 3));
   command
-      ->add_option("--signal", options->signal,
-                   "The input signal: steps (multi-level random steps), prbs (maximum-length "
-                   "binary sequence) or a CSV file whose input column drives the model")
+      ->add_option(
+          "--signal", options->signal,
+          "The input signal: steps (multi-level random steps), prbs (maximum-length "
+          "binary sequence) or a recording (CSV, or MATLAB .mat) whose input column or variable "
+          "drives the model")
       ->required();
   AddOutputOptions(*command, options->out, options->force, "Output CSV (time,u,y)")->required();
   command->add_option("--Ts", options->excitation.Ts, "Sample time [s] of steps/prbs")
@@ -136,10 +139,11 @@ void AddSimulateCommand(CLI::App& app, Action& action) {
       ->capture_default_str();
   command
       ->add_option("--input-column", options->input_column,
-                   "Input column when --signal is a CSV file")
+                   "Input column or variable when --signal is a file")
       ->capture_default_str();
   command
-      ->add_option("--time-column", options->time_column, "Time column when --signal is a CSV file")
+      ->add_option("--time-column", options->time_column,
+                   "Time column or variable when --signal is a file")
       ->capture_default_str();
   command->callback([&action, options] {
     ParseLevels(options->levels, options->excitation);

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <iterator>
 #include <utility>
@@ -18,7 +19,36 @@ void AppendSignal(fmt::memory_buffer& out, const char* role, const std::string& 
                  FormatNumber(s.mean), FormatNumber(s.std));
 }
 
+// How a .mat variable can be selected as a signal.
+std::string SignalUse(const ident::MatVariable& v) {
+  if (!v.not_a_signal.empty()) {
+    if (v.not_a_signal == "scalar") return "no: scalar (a variable Ts is the sample time)";
+    return "no: " + v.not_a_signal;
+  }
+  if (v.dims.size() == 2 && v.dims[0] > 1 && v.dims[1] > 1) {
+    return fmt::format("columns {0}:1 .. {0}:{1}", v.name, v.dims[1]);
+  }
+  const bool converted = v.class_name != "double";
+  return converted ? "yes (converted to double)" : "yes";
+}
+
 }  // namespace
+
+std::string FormatMatVariables(const std::string& source,
+                               const std::vector<ident::MatVariable>& variables) {
+  std::size_t width = 8;
+  for (const ident::MatVariable& v : variables) width = std::max(width, v.name.size());
+  std::string out = fmt::format("{}: MAT file, {} variable{}\n", source, variables.size(),
+                                variables.size() == 1 ? "" : "s");
+  out +=
+      fmt::format("  {:<{}} {:<13} {:<16} {}\n", "variable", width, "size", "class", "as a signal");
+  for (const ident::MatVariable& v : variables) {
+    const std::string class_name = v.complex ? v.class_name + " complex" : v.class_name;
+    out += fmt::format("  {:<{}} {:<13} {:<16} {}\n", v.name, width, ident::FormatMatSize(v.dims),
+                       class_name, SignalUse(v));
+  }
+  return out;
+}
 
 std::string FormatDataSummary(const std::string& source, const ident::IoData& data,
                               const ident::DataSummary& summary) {
