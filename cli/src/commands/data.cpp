@@ -33,7 +33,9 @@ bool PrintMatVariables(const DataInfoOptions& options) {
     const std::string_view name = ident::MatVariableName(*selection);
     const bool found = std::any_of(variables.begin(), variables.end(),
                                    [&](const ident::MatVariable& v) { return v.name == name; });
-    if (!found) missing.emplace_back(name);
+    if (!found && std::find(missing.begin(), missing.end(), name) == missing.end()) {
+      missing.emplace_back(name);
+    }
   }
   if (missing.empty()) return true;
   fmt::print("no recording summary: no variable '{}'; name the signals with --input and --output\n",
