@@ -19,6 +19,7 @@
 #include "identune/analysis/frequency_response.h"
 #include "identune/ident/data_summary.h"
 #include "identune/ident/model_comparison.h"
+#include "identune/ident/recording_reader.h"
 #include "identune/ident/spectral_analysis.h"
 #include "render/comparison_printer.h"
 #include "steps.h"
@@ -135,10 +136,10 @@ FitFilesResult FitFiles(const std::vector<std::string>& files,
   result.data.reserve(files.size());
   validation.reserve(validate.size());
   for (const std::string& file : files) {
-    result.data.push_back(ident::ReadCsv(file, settings.columns));
+    result.data.push_back(ident::ReadRecording(file, settings.columns));
   }
   for (const std::string& file : validate) {
-    validation.push_back(ident::ReadCsv(file, settings.columns));
+    validation.push_back(ident::ReadRecording(file, settings.columns));
   }
   result.step = FitRecordings(result.data, validation, files, options, settings.structures,
                               settings.frf_segment_samples);
@@ -201,7 +202,9 @@ void AddFitCommand(CLI::App& app, Action& action) {
       "AICc = AIC + 2p(p+1)/(N-p-1), BIC = N ln V + p ln N + N (ln 2pi + 1), FPE = V "
       "(1+p/N)/(1-p/N).\n" +
           std::string(ident::kSelectionRule));
-  command->add_option("DATA", options->files, "Recordings (CSV); several share one model")
+  command
+      ->add_option("DATA", options->files,
+                   "Recordings (CSV, or MATLAB .mat); several share one model")
       ->required();
   auto* fraction = AddFitOptions(*command, options->settings);
   command
