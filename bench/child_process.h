@@ -1,7 +1,12 @@
 // Runs a program as a child process and measures it as a user's shell would: the wall time
 // of the whole process (start-up, reading the files, the work, writing the outputs) and its
-// peak resident memory (getrusage's ru_maxrss of that child) and its CPU time. For the benchmarks whose
-// targets are stated for a whole `identune` command rather than a library call.
+// peak resident memory and its CPU time. For the benchmarks whose targets are stated for a
+// whole `identune` command rather than a library call.
+//
+// The peak is the child's own VmHWM (/proc/PID/status), read every millisecond while it
+// runs: wait4's ru_maxrss would not do, as Linux counts in it the memory the process had
+// before its exec, which after posix_spawn (vfork) is the parent's, this benchmark's own
+// high-water mark.
 #pragma once
 
 #include <fcntl.h>
@@ -10,10 +15,14 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <fstream>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 extern char** environ;
@@ -23,7 +32,7 @@ namespace identune::bench {
 struct ChildRun {
   int exit_code = -1;               // the child's exit status; -1 when a signal ended it
   double wall_s = 0.0;              // from spawn to exit [s]
-  std::int64_t peak_rss_bytes = 0;  // the child's peak resident set size [bytes]
+  std::int64_t peak_rss_bytes = 0;  // the child's peak resident set size (VmHWM) [bytes]
   double cpu_s = 0.0;               // the child's user + system CPU time [s]
 };
 
@@ -42,13 +51,29 @@ inline ChildRun RunChild(const std::vector<std::string>& argv) {
   const int spawned = posix_spawn(&pid, args[0], &actions, nullptr, args.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
   if (spawned != 0) throw std::runtime_error("cannot start " + argv.front());
+  std::atomic<bool> done{false};
+  std::int64_t peak_kib = 0;
+  std::thread poll([&] {
+    const std::string path = "/proc/" + std::to_string(pid) + "/status";
+    while (!done.load()) {
+      std::ifstream status_file(path);
+      std::string key;
+      std::int64_t kib = 0;
+      while (status_file >> key) {
+        if (key == "VmHWM:" && status_file >> kib) peak_kib = std::max(peak_kib, kib);
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+  });
   int status = 0;
   rusage usage{};
   wait4(pid, &status, 0, &usage);
+  done.store(true);
+  poll.join();
   ChildRun run;
   run.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  run.peak_rss_bytes = static_cast<std::int64_t>(usage.ru_maxrss) * 1024;  // KiB on Linux
+  run.peak_rss_bytes = peak_kib * 1024;
   const auto seconds = [](const timeval& t) {
     return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec);
   };

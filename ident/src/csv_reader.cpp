@@ -346,8 +346,9 @@ class CsvParser {
     labels.input_unit = header_[static_cast<std::size_t>(input_index_)].unit;
     labels.output_unit = header_[static_cast<std::size_t>(output_index_)].unit;
     try {
-      if (!has_time_)
+      if (!has_time_) {
         return IoData::FromSamples(std::move(u_), std::move(y_), *options_.Ts, labels);
+      }
       const double Ts = options_.Ts ? *options_.Ts : MeanStep(time_);
       return IoData(std::move(time_), std::move(u_), std::move(y_), Ts, std::move(labels));
     } catch (const InvalidInput& error) {

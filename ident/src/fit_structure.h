@@ -1250,8 +1250,9 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
     experiment.initial = outcome.initial[e];
     if (refined.experiment_covariance[e]) {
       const Eigen::Matrix2d c = *refined.experiment_covariance[e] * variance;
-      if (c(kOffset, kOffset) >= 0)
+      if (c(kOffset, kOffset) >= 0) {
         experiment.output_offset_stddev = std::sqrt(c(kOffset, kOffset));
+      }
       if (outcome.initial[e] == InitialCondition::kEstimate && c(kLevel, kLevel) >= 0) {
         experiment.initial_input_level_stddev = std::sqrt(c(kLevel, kLevel));
       }

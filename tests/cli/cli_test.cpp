@@ -138,8 +138,9 @@ TEST_F(Cli, SimulateDrivesModelWithARecordedInput) {
 TEST_F(Cli, SimulateDrivesTheLinearPartThroughTheInputOffsetAndDeadZone) {
   // v = dz(u - 0.5) with thresholds -1, 1: u = 1.2 (w = 0.7) stays inside the dead zone,
   // u = 3.5 gives v = 3.5 - 0.5 - 1 = 2.
-  Write("model.json",
-        R"({"num": [2], "den": [0.5, 1], "input": {"offset": 0.5, "deadzone": {"lower": -1, "upper": 1}}})");
+  Write(
+      "model.json",
+      R"({"num": [2], "den": [0.5, 1], "input": {"offset": 0.5, "deadzone": {"lower": -1, "upper": 1}}})");
   std::string csv = "time,u\n";
   for (int k = 0; k < 50; ++k) {
     csv += std::to_string(k * 0.01) + "," + (k < 10 ? "0" : k < 30 ? "1.2" : "3.5") + "\n";
@@ -189,7 +190,8 @@ TEST_F(Cli, ModelsFileSelectsByIndexWhereTwoEntriesShareAnOrder) {
 TEST_F(Cli, FitAutoAddsTheIntegratorsForAPositionRecordingAndRunTunesIt) {
   // Voltage to position: 16 e^(-0.012 s)/(s (s + 20)) behind an input offset of 0.3 V, i.e.
   // K 0.8, tau 0.05 s; simulate makes the recording through the model's input map.
-  Write("p1di.json", R"({"num": [16], "den": [1, 20, 0], "delay_s": 0.012, "input": {"offset": 0.3}})");
+  Write("p1di.json",
+        R"({"num": [16], "den": [1, 20, 0], "delay_s": 0.012, "input": {"offset": 0.3}})");
   ASSERT_EQ(Run("simulate --model p1di.json --signal steps --levels -2:2 --hold 0.5 --Ts 0.001 "
                 "--duration 20 --noise-sd 0.01 --seed 4 --out pos.csv")
                 .exit_code,
@@ -334,8 +336,9 @@ TEST_F(Cli, FitsAnIntegratingDriveBehindItsStictionAndTunesIt) {
   EXPECT_NEAR(u0 + input["deadzone"]["lower"].get<double>(), -0.5, 0.01);
   EXPECT_NEAR(u0 + input["deadzone"]["upper"].get<double>(), 1.4, 0.01);
   EXPECT_NEAR(m["models"][0]["parameters"]["K"].get<double>(), 0.8, 0.01);
-  const Result run = Run("run stick.csv --structures P1DI --deadzone asymmetric --out out "
-                         "--generations 20 --horizon-s 1");
+  const Result run =
+      Run("run stick.csv --structures P1DI --deadzone asymmetric --out out "
+          "--generations 20 --horizon-s 1");
   ASSERT_EQ(run.exit_code, 0) << run.err;
   EXPECT_THAT(run.out, HasSubstr("selected model: P1DI + dead zone"));
 }
@@ -497,6 +500,50 @@ TEST_F(Cli, ShippedRecordingsFrequencyResponseMatchesTheTruePlantWhereItIsReliab
   EXPECT_NEAR(
       fr["models"]["2"]["magnitude_db"].back().get<double>(),
       20.0 * std::log10(std::abs(identune::analysis::SampledPlant(g, 0.001).Evaluate(-1.0))), 1e-9);
+}
+
+TEST_F(Cli, ALongRecordsModelsFileCarriesDecimatedSeriesAndFullRecordStatistics) {
+  // 40 001 samples: the series for the report are every 11th sample (at most 4000 points),
+  // the recorded ones exactly and the model's simulation at those samples; the statistics
+  // are the whole record's. Independent check of the simulated series: the model file's
+  // P1D driven by the recorded input through `simulate`, from rest, plus the fitted offset.
+  Write("paper.json", kPaperModel);
+  ASSERT_EQ(Run("simulate --model paper.json --signal steps --duration 40 --noise-sd 0.02 "
+                "--out long.csv")
+                .exit_code,
+            0);
+  const Result fit = Run("fit long.csv --orders 1 --initial rest --out models.json");
+  ASSERT_EQ(fit.exit_code, 0) << fit.err;
+  const nlohmann::json m = nlohmann::json::parse(Slurp(folder_ / "models.json"));
+  const nlohmann::json& rec = m["recording"];
+  EXPECT_EQ(m["data"]["samples"], 40001);
+  EXPECT_EQ(m["data"]["estimation_samples"], 28001);
+  EXPECT_EQ(rec["stride"], 11);
+  ASSERT_EQ(rec["y"].size(), 3637U);  // ceil(40001 / 11)
+  const auto data = identune::ident::ReadCsv(folder_ / "long.csv");
+  for (std::size_t i = 0; i < rec["y"].size(); ++i) {
+    ASSERT_EQ(rec["y"][i].get<double>(), data.y()[11 * i]) << i;
+    ASSERT_EQ(rec["u"][i].get<double>(), data.u()[11 * i]) << i;
+  }
+  ASSERT_EQ(Run("simulate --model models.json --signal long.csv --out model_y.csv").exit_code, 0);
+  const auto model_y = identune::ident::ReadCsv(folder_ / "model_y.csv");
+  const double offset = m["models"][0]["parameters"]["output_offset"].get<double>();
+  const nlohmann::json& simulated = rec["simulated"]["1"];  // keyed by order for P1D..P3D
+  ASSERT_EQ(simulated.size(), rec["y"].size());
+  for (std::size_t i = 0; i < simulated.size(); ++i) {
+    ASSERT_NEAR(simulated[i].get<double>(), model_y.y()[11 * i] + offset, 1e-9) << i;
+  }
+  // The estimation fit % is the whole estimation part's: recomputed from the 2546 decimated
+  // points of that part it agrees only to the sampling error of a subsample.
+  double error = 0.0, spread = 0.0, mean = 0.0;
+  const std::size_t n = (28001 + 10) / 11;
+  for (std::size_t i = 0; i < n; ++i) mean += data.y()[11 * i] / static_cast<double>(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    error += std::pow(data.y()[11 * i] - simulated[i].get<double>(), 2);
+    spread += std::pow(data.y()[11 * i] - mean, 2);
+  }
+  const double estimation = m["models"][0]["fit_percent"]["estimation"].get<double>();
+  EXPECT_NEAR(100.0 * (1.0 - std::sqrt(error / spread)), estimation, 1.0);
 }
 
 TEST_F(Cli, FitJsonPrintsTheModelsFile) {
@@ -1000,7 +1047,6 @@ TEST_F(Cli, RunIsByteIdenticalForOneAndTwoThreads) {
   }
 }
 
-
 // A CSV (time,u,y at 10 ms) of the 23 levels -8.8 .. 8.8 V held 3 s each in a scrambled
 // order (7 i mod 23), through a first-order lag (K 1.5, tau 0.3 s, exact ZOH recursion)
 // behind a dead zone of half-width `zone` (0: none), or integrated (a position), with a
@@ -1047,8 +1093,8 @@ TEST_F(Cli, DataInfoWarnsOfADeadZoneOrAnIntegratingPlantAndOfNeitherForALinearLa
     using Matcher = ::testing::Matcher<const std::string&>;
     EXPECT_THAT(r.out, c.dead_zone ? Matcher(HasSubstr(c.dead_zone)) : Not(HasSubstr("dead zone")))
         << c.file;
-    EXPECT_THAT(r.out, c.ramps ? Matcher(HasSubstr(c.ramps))
-                               : Not(HasSubstr("ramps under constant input")))
+    EXPECT_THAT(
+        r.out, c.ramps ? Matcher(HasSubstr(c.ramps)) : Not(HasSubstr("ramps under constant input")))
         << c.file;
   }
 }
@@ -1057,14 +1103,15 @@ TEST_F(Cli, DataInfoWarnsOfADeadZoneOrAnIntegratingPlantAndOfNeitherForALinearLa
 // the compensator in gains.json, analyze simulates the loop with both, export writes it
 // into the header; tune and analyze say that Ms and the margins are of the linear part.
 TEST_F(Cli, TuneAndAnalyzeADeadZoneModelSayMsIsOfTheLinearPart) {
-  Write("dz.json",
-        R"({"num": [2], "den": [0.5, 1], "delay_s": 0.05, "input": {"offset": 0, )"
-        R"("deadzone": {"lower": -2.0, "upper": 1.8}}})");
-  const char* note = "Ms and margins are of the linear part, the dead-zone compensation taken as exact";
+  Write("dz.json", R"({"num": [2], "den": [0.5, 1], "delay_s": 0.05, "input": {"offset": 0, )"
+                   R"("deadzone": {"lower": -2.0, "upper": 1.8}}})");
+  const char* note =
+      "Ms and margins are of the linear part, the dead-zone compensation taken as exact";
   const Result tuned = Run("tune --model dz.json --horizon-s 1 --generations 30 --out gains.json");
   ASSERT_EQ(tuned.exit_code, 0) << tuned.err;
   EXPECT_THAT(tuned.out, HasSubstr(note));
-  EXPECT_THAT(tuned.out, HasSubstr("dead-zone compensator: u0 0, dead zone [-2, 1.8], band w 0.38"));
+  EXPECT_THAT(tuned.out,
+              HasSubstr("dead-zone compensator: u0 0, dead zone [-2, 1.8], band w 0.38"));
   const nlohmann::json gains = nlohmann::json::parse(Slurp(folder_ / "gains.json"));
   ASSERT_TRUE(gains.contains("compensator"));
   EXPECT_EQ(gains["compensator"]["lower"], -2.0);
