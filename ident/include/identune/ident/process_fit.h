@@ -65,6 +65,13 @@
 // Deadtime is where local solvers fail, so the start is found globally: a scan over whole
 // sample delays in [0, max_delay] with a linear first-order ARX fit at each, each scored by
 // its true simulation error; Ceres then refines the best starts and keeps the best result.
+// Beyond 200 samples of range the scan runs coarse to fine, at a cost independent of the
+// range: block means of the records (q = range / 200 samples each) score 200 delays by a
+// first-order ARX with a fractional delay, each finer level (q / 8) the delays around the
+// best basins, down to the whole samples around each basin, which gives one start each.
+// The starts are refined on a prefix (5000 samples, or four deadtimes); the winner then on
+// the whole record by the same Levenberg-Marquardt strategy as Ceres' with the normal
+// equations streamed, so a 10^7-sample record needs no Jacobian of its length.
 // P0DI is started by a scan of the differenced output: y[k] - y[k-1] = K Ts (u[k-1-d] - u0),
 // linear in (K Ts, K Ts u0) at each whole delay d, each candidate scored by its simulation.
 // Every other structure is seeded from the fit of its ProcessStructure::Seed() (the
