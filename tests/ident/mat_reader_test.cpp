@@ -326,27 +326,30 @@ TEST(MatReader, RefusesNonNumericClassesSayingWhatToSave) {
     std::size_t dims[2] = {n, 1};
     std::vector<double> re(n, 1.0), im(n, 2.0);
     mat_complex_split_t split{re.data(), im.data()};
-    Mat_VarWrite(mat,
-                 Mat_VarCreate("z", MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims, &split, MAT_F_COMPLEX),
-                 MAT_COMPRESSION_NONE);
+    // Each variable is written and freed (Mat_VarFree frees a cell's and a struct's
+    // elements with it; the data given here are copied).
+    auto write = [&](matvar_t* var) {
+      ASSERT_NE(var, nullptr);
+      EXPECT_EQ(Mat_VarWrite(mat, var, MAT_COMPRESSION_NONE), 0);
+      Mat_VarFree(var);
+    };
+    write(Mat_VarCreate("z", MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims, &split, MAT_F_COMPLEX));
     std::size_t one[2] = {1, 1};
     matvar_t* cells[2] = {Mat_VarCreate(nullptr, MAT_C_DOUBLE, MAT_T_DOUBLE, 2, one, re.data(), 0),
                           nullptr};
     std::size_t cell_dims[2] = {1, 1};
-    Mat_VarWrite(mat, Mat_VarCreate("c", MAT_C_CELL, MAT_T_CELL, 2, cell_dims, cells, 0),
-                 MAT_COMPRESSION_NONE);
+    write(Mat_VarCreate("c", MAT_C_CELL, MAT_T_CELL, 2, cell_dims, cells, 0));
     const char* fields[] = {"u", nullptr};
     matvar_t* st = Mat_VarCreateStruct2("s", 2, one, fields);
     Mat_VarSetStructFieldByName(
         st, "u", 0, Mat_VarCreate(nullptr, MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims, re.data(), 0));
-    Mat_VarWrite(mat, st, MAT_COMPRESSION_NONE);
+    write(st);
     mat_uint32_t ir[1] = {0}, jc[2] = {0, 1};
     double value[1] = {3.0};
     mat_sparse_t sparse{1, ir, 1, jc, 2, 1, value};
     std::size_t sparse_dims[2] = {n, 1};
-    Mat_VarWrite(mat, Mat_VarCreate("sp", MAT_C_SPARSE, MAT_T_DOUBLE, 2, sparse_dims, &sparse, 0),
-                 MAT_COMPRESSION_NONE);
-    Mat_Close(mat);  // the variables leak: a test process, a few bytes
+    write(Mat_VarCreate("sp", MAT_C_SPARSE, MAT_T_DOUBLE, 2, sparse_dims, &sparse, 0));
+    Mat_Close(mat);
   }
   const std::string s = path.string();
   auto read = [&](const std::string& input) {
