@@ -20,8 +20,11 @@ target_include_directories(identune_cli_files PUBLIC src)
 target_link_libraries(identune_cli_files PUBLIC
   identune::analysis identune::design nlohmann_json::nlohmann_json fmt::fmt)
 
-add_executable(identune
-  src/main.cpp
+# Everything of the CLI but main(): the steps (commands/steps.h), the file writers and the
+# subcommands, in a library that the executable and the Python module (python/) link, so
+# that `identune.fit(...).to_json()` is the very text `identune fit --out` writes.
+# Internal: not installed.
+add_library(identune_pipeline STATIC
   src/csv_writer.cpp
   src/flag_names.cpp
   src/files/models_file.cpp
@@ -50,12 +53,15 @@ add_executable(identune
   src/commands/report.cpp
   src/commands/mechanism.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/default_dataset.cpp)
-target_include_directories(identune PRIVATE src)
+target_include_directories(identune_pipeline PUBLIC src)
 set_source_files_properties(src/report_assets.cpp PROPERTIES
   COMPILE_DEFINITIONS IDENTUNE_PLOTLY_JS=${IDENTUNE_PLOTLY_JS}
   OBJECT_DEPENDS ${IDENTUNE_PLOTLY_JS})
-target_compile_definitions(identune PRIVATE IDENTUNE_VERSION="${PROJECT_VERSION}")
-target_link_libraries(identune PRIVATE
+target_compile_definitions(identune_pipeline PUBLIC IDENTUNE_VERSION="${PROJECT_VERSION}")
+target_link_libraries(identune_pipeline PUBLIC
   identune_cli_files identune::ident identune::analysis identune::design
   CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
+
+add_executable(identune src/main.cpp)
+target_link_libraries(identune PRIVATE identune_pipeline)
 install(TARGETS identune EXPORT identuneTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,22 @@
+// The parts of the extension module identune._core, each registered by one function
+// (module.cpp calls them in order). The module is a thin binding: conversions between
+// NumPy/Python values and the C++ types, then the very functions the CLI calls
+// (cli/src/commands/steps.h), so that every number and every JSON text is the CLI's.
+#pragma once
+
+#include <pybind11/pybind11.h>
+
+namespace identune::python {
+
+/// InvalidInputError (a ValueError) and NumericalError (a RuntimeError), and the
+/// translation of the C++ exceptions: identune::InvalidInput, identune::FileError and
+/// CLI11's parse errors become InvalidInputError with the same message.
+void BindErrors(pybind11::module_& m);
+
+/// Recording, read, Model, fit, Gains, tune, analyze, export_c.
+void BindCore(pybind11::module_& m);
+
+/// What identune.fleet runs on each worker: one recording as `identune batch` computes it.
+void BindFleet(pybind11::module_& m);
+
+}  // namespace identune::python

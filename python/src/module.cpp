@@ -1,0 +1,12 @@
+// identune._core: the extension module of the Python package (python/identune/).
+#include <pybind11/pybind11.h>
+
+#include "bindings.h"
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "identune's C++ core; use the package identune, not this module";
+  m.attr("__version__") = IDENTUNE_VERSION;
+  identune::python::BindErrors(m);
+  identune::python::BindCore(m);
+  identune::python::BindFleet(m);
+}
