@@ -1,2 +1,447 @@
-"""identune: system identification and refined-PID design with exact deadtime."""
-from ._core import InvalidInputError, NumericalError, __version__
+"""identune: system identification and refined-PID design with exact deadtime.
+
+The pipeline of the ``identune`` command line, from Python, on NumPy arrays::
+
+    import identune
+    rec = identune.read("datasets/paper-servo/data.csv")
+    result = identune.fit(rec)                     # P1D, P2D, P3D; one recommended
+    model = result.selected                        # e.g. 1778 e^(-0.0188 s)/(s^2 + ...)
+    tuned = identune.tune(model, ms=1.4)           # the paper's GA under an Ms limit
+    loop = identune.analyze(model, tuned.gains)    # margins, Ms, Nyquist, step response
+    header = identune.export_c(tuned, prefix="motor1")
+
+Every function runs the very C++ code of the command of the same name, with the same
+defaults, checks and messages: keyword arguments become the command's options
+(``max_delay_s=0.2`` is ``--max-delay-s 0.2``), and ``to_json()`` returns the exact text
+the command writes with ``--out``. The GIL is released while C++ computes, so Python
+threads run fits and tunings in parallel. Errors raise :class:`InvalidInputError` (a
+``ValueError``: bad arrays, files, options) or :class:`NumericalError` (a ``RuntimeError``:
+no convergence, no feasible controller).
+"""
+import json as _json
+import os as _os
+
+import numpy as _np
+
+from . import _core
+from ._core import Gains, InvalidInputError, NumericalError, Recording, __version__
+
+__all__ = [
+    "Analysis", "FitResult", "Gains", "InvalidInputError", "Model", "NumericalError",
+    "Recording", "TuneResult", "analyze", "export_c", "fit", "read", "tune", "__version__",
+]
+
+
+# ---- options: keyword arguments as the command's arguments ------------------------------
+
+def _text(value):
+    """A value as the command line spells it; floats in their shortest round-trip form, so
+    the C++ side parses the very same double."""
+    if isinstance(value, bool):
+        raise TypeError("a flag is given as True, not as a value")
+    if isinstance(value, float):
+        return repr(value)
+    return str(value)
+
+
+def _arguments(flags):
+    """``{"--max-delay-s": 0.2, "--robust": True, "--structures": ["P1D", "P2D"]}`` as
+    ``["--max-delay-s=0.2", "--robust", "--structures=P1D,P2D"]``; None and False are left
+    out (the command's default)."""
+    args = []
+    for flag, value in flags.items():
+        if value is None or value is False:
+            continue
+        if value is True:
+            args.append(flag)
+        elif isinstance(value, (list, tuple)):
+            args.append(f"{flag}={','.join(_text(v) for v in value)}")
+        else:
+            args.append(f"{flag}={_text(value)}")
+    return args
+
+
+# ---- recordings --------------------------------------------------------------------------
+
+def read(path, input="u", output="y", time="time", Ts=None):
+    """Reads a recording from a CSV or MATLAB ``.mat`` file, as every command does.
+
+    ``input``, ``output``, ``time``: the column (CSV) or variable (``.mat``: ``NAME`` or
+    ``NAME:K`` for column K of a matrix, from 1); ``Ts`` [s]: the sample time, needed when
+    the file has no time column (a ``.mat`` file's variable ``Ts`` serves too). Returns a
+    :class:`Recording` named by ``path``. Raises :class:`InvalidInputError` naming the
+    file, line and column of what is wrong.
+    """
+    return _core._read(_os.fspath(path), input, output, time,
+                       None if Ts is None else float(Ts))
+
+
+def _recording(value, input="u", output="y", time="time"):
+    """A Recording from a Recording, a path, or a pandas DataFrame with named columns
+    (``time`` optional: without it the index must not matter and ``Ts`` is required, so a
+    DataFrame without a time column is refused)."""
+    if isinstance(value, Recording):
+        return value
+    if isinstance(value, (str, _os.PathLike)):
+        return read(value, input=input, output=output, time=time)
+    if hasattr(value, "columns") and hasattr(value, "to_numpy"):  # a pandas DataFrame
+        for column in (input, output, time):
+            if column not in value.columns:
+                raise InvalidInputError(
+                    f"DataFrame: no column '{column}' (columns: {', '.join(map(str, value.columns))})")
+        return Recording(value[input].to_numpy(), value[output].to_numpy(),
+                         t=value[time].to_numpy(), name="<DataFrame>")
+    raise TypeError(f"expected a Recording, a path or a pandas DataFrame, got {type(value).__name__}")
+
+
+def _recordings(value, **columns):
+    if isinstance(value, (list, tuple)):
+        return [_recording(v, **columns) for v in value]
+    return [_recording(value, **columns)]
+
+
+# ---- models ------------------------------------------------------------------------------
+
+class Model:
+    """A plant: ``num/den e^(-delay_s s)`` (the deadtime exact), with the input
+    characteristic in front of it when it has one (``input``: offset and dead zone).
+
+    ``Model(num, den, delay_s)`` makes one from coefficients (highest power first); the
+    models of a fit (:attr:`FitResult.models`) also carry what ``models.json`` records of
+    them: ``structure``, ``parameters`` and ``stddev`` (dicts), ``covariance`` (an array
+    in the order of ``covariance_parameters``), ``fit_percent`` (validation, else
+    estimation), ``aic``, ``aicc``, ``bic``, ``fpe``, ``mse``, ``residuals`` and ``entry``
+    (the whole models.json entry).
+    """
+
+    def __init__(self, num, den, delay_s=0.0, *, deadzone=None, offset=None):
+        lower, upper = (None, None) if deadzone is None else deadzone
+        self._plant = _core._Plant(num, den, float(delay_s), offset, lower, upper)
+        self._fit = None
+        self._index = None
+        self.entry = None
+
+    @classmethod
+    def _of_fit(cls, fit, index, entry):
+        model = cls.__new__(cls)
+        model._plant = fit.plant(index) if entry["num"] is not None else None
+        model._fit = fit
+        model._index = index
+        model.entry = entry
+        return model
+
+    def _require_plant(self):
+        if self._plant is None:
+            raise NumericalError(f"{self.structure} has no model (its fit failed: "
+                                 f"{self.entry['solver'].get('message', '')})")
+        return self._plant
+
+    num = property(lambda self: self._require_plant().num, doc="numerator, highest power first")
+    den = property(lambda self: self._require_plant().den, doc="denominator, highest power first")
+    delay_s = property(lambda self: self._require_plant().delay_s, doc="deadtime [s]")
+
+    def _field(name, doc):
+        return property(lambda self: None if self.entry is None else self.entry.get(name), doc=doc)
+
+    structure = _field("structure", "MATLAB's process-model code, e.g. 'P2D' (None: not fitted)")
+    input = _field("input", "input offset and dead zone in front of the linear part, or None")
+    parameters = _field("parameters", "fitted parameters by name (K, tau, delay_s, ...)")
+    stddev = _field("stddev", "their standard deviations by name")
+    aic = _field("aic", "Akaike's criterion on the estimation data")
+    aicc = _field("aicc", "AIC corrected for small samples")
+    bic = _field("bic", "the Bayesian criterion")
+    fpe = _field("fpe", "Akaike's final prediction error")
+    mse = _field("mse", "mean squared simulation error on the estimation data")
+    residuals = _field("residuals", "residual whiteness and independence statistics")
+    del _field
+
+    @property
+    def fit_percent(self):
+        """Fit % (MATLAB compare) on the validation data, else on the estimation data."""
+        if self.entry is None:
+            return None
+        f = self.entry["fit_percent"]
+        return f["validation"] if f["validation"] is not None else f["estimation"]
+
+    @property
+    def covariance(self):
+        """The fitted parameters' covariance (order: ``covariance_parameters``), or None."""
+        c = None if self.entry is None else self.entry.get("covariance")
+        return None if c is None else _np.array(c["matrix"], dtype=float)
+
+    @property
+    def covariance_parameters(self):
+        c = None if self.entry is None else self.entry.get("covariance")
+        return None if c is None else list(c["parameters"])
+
+    def frequency_response(self, w):
+        """G(j w) of the linear part at the frequencies ``w`` [rad/s], deadtime exact
+        (``e^(-j w delay_s)``, no Padé): a complex array."""
+        return self._require_plant().frequency_response(w)
+
+    def simulate(self, u, Ts):
+        """The response to ``u`` (held over each sample time ``Ts`` [s]: the exact ZOH
+        discretisation, deadtime included) from rest, through the input characteristic."""
+        return self._require_plant().simulate(u, float(Ts))
+
+    def step(self, t):
+        """The unit step response of the linear part at the times ``t`` = 0, Ts, 2 Ts, ...
+        (exact at those times)."""
+        return self._require_plant().step(t)
+
+    def __repr__(self):
+        if self._plant is None:
+            return f"Model({self.structure}: no model)"
+        name = f"{self.structure}: " if self.structure else ""
+        return (f"Model({name}num={self.num.tolist()}, den={self.den.tolist()}, "
+                f"delay_s={self.delay_s!r})")
+
+
+class FitResult:
+    """What ``identune fit`` computes: every candidate's :class:`Model` (``models``, in
+    models.json's order), the recommended one (``selected``) and why (``recommendation``),
+    the data and fit warnings, notes, and the empirical frequency response (Welch, a dict
+    of arrays: ``w`` [rad/s], ``response`` (complex), ``magnitude_db``, ``phase_deg``,
+    ``coherence``, the band's ``magnitude_db_low/high`` and ``phase_deg_low/high``,
+    ``reliable``; None when it could not be made, ``notes`` say why)."""
+
+    def __init__(self, fit):
+        self._fit = fit
+        self._document = None
+        self._models = None
+
+    def to_json(self):
+        """The text ``identune fit FILES --out models.json`` writes, byte for byte."""
+        return self._fit.models_json
+
+    @property
+    def document(self):
+        """models.json as a dict."""
+        if self._document is None:
+            self._document = _json.loads(self._fit.models_json)
+        return self._document
+
+    @property
+    def models(self):
+        if self._models is None:
+            self._models = [Model._of_fit(self._fit, i, entry)
+                            for i, entry in enumerate(self.document["models"])]
+        return self._models
+
+    @property
+    def selected(self):
+        return self.models[self._fit.selected_index]
+
+    recommendation = property(lambda self: self._fit.recommendation,
+                              doc="why the selected model is recommended")
+    warnings = property(lambda self: self._fit.warnings, doc="data and fit warnings")
+    notes = property(lambda self: self._fit.notes, doc="notes of the fit")
+    frequency_response = property(lambda self: self._fit.empirical,
+                                  doc="the empirical frequency response, or None")
+
+    def __repr__(self):
+        names = ", ".join(m.structure for m in self.models)
+        return f"FitResult({names}; selected {self.selected.structure})"
+
+
+def fit(recordings, structures="auto", validation_fraction=0.3, max_delay_s=None,
+        initial="estimate", robust_loss=None, *, orders=None, deadzone="auto",
+        frf_segment=0, validation=None, input="u", output="y", time="time"):
+    """Fits process models with deadtime and recommends one (``identune fit``).
+
+    ``recordings``: a :class:`Recording`, a path, a pandas DataFrame, or a list of them
+    (several recordings share one model). ``structures``: "auto" (P1D, P2D, P3D, and the
+    integrating P0DI, P1DI, P2DI when the output ramps under constant input) or codes such
+    as ``["P2DZ", "P1DI"]``; ``orders``: the shorthand P{N}D, e.g. ``[1, 2, 3]``.
+    ``validation_fraction``: the share of each record held out (its tail) for validation;
+    ``validation``: recordings to validate on instead. ``max_delay_s``: the largest
+    deadtime scanned [s] (default 20 % of the record). ``initial``: "estimate", "steady" or
+    "rest". ``robust_loss``: None, "huber:SCALE" or "cauchy:SCALE". ``deadzone``: "auto",
+    "none", "symmetric" or "asymmetric". ``frf_segment``: the Welch segment length of the
+    empirical frequency response (0: the resolution rule). ``input``/``output``/``time``:
+    the columns of paths and DataFrames. Returns a :class:`FitResult`.
+    """
+    columns = {"input": input, "output": output, "time": time}
+    data = _recordings(recordings, **columns)
+    validate = [] if validation is None else _recordings(validation, **columns)
+    if isinstance(structures, str):
+        structures = [structures]
+    flags = {
+        "--structures": None if orders is not None else list(structures),
+        "--orders": None if orders is None else list(orders),
+        "--validation-fraction": None if validate else float(validation_fraction),
+        "--max-delay-s": None if max_delay_s is None else float(max_delay_s),
+        "--initial": initial,
+        "--robust-loss": robust_loss,
+        "--deadzone": deadzone,
+        "--frf-segment": int(frf_segment),
+    }
+    return FitResult(_core._fit(data, validate, _arguments(flags)))
+
+
+# ---- tuning ------------------------------------------------------------------------------
+
+class TuneResult:
+    """What ``identune tune`` computes: ``gains`` (a :class:`Gains`), the objective
+    ``ise``, the loop's ``ms``, the controller's sample time ``Ts`` [s], the baselines
+    (SIMC, ..., a list of dicts with their gains, ISE, Ms), and the warnings (active
+    bounds). ``to_json()`` is the gains.json text."""
+
+    def __init__(self, tuned):
+        self._tuned = tuned
+
+    gains = property(lambda self: self._tuned.gains)
+    ise = property(lambda self: self._tuned.ise)
+    ms = property(lambda self: self._tuned.ms)
+    Ts = property(lambda self: self._tuned.Ts)
+    warnings = property(lambda self: self._tuned.warnings)
+    baselines = property(lambda self: self._tuned.baselines)
+
+    def to_json(self):
+        """The text ``identune tune --out gains.json`` writes, byte for byte."""
+        return self._tuned.gains_json
+
+    def __repr__(self):
+        return f"TuneResult({self.gains!r}, ise={self.ise!r}, ms={self.ms!r})"
+
+
+def tune(model, ms=1.4, Ts=None, population=100, generations=200, seed=1, threads=0, *,
+         crossover=0.4, mutation=0.01, selective_pressure=2.0, horizon_s=2.0, reference="step",
+         N=10.0, b_max=1.0, kp_max=None, ti_max=None, td_max=None, ms_loop="continuous",
+         robust=False, robust_samples=None, robust_objective="max", polish=True,
+         compare_paper=False, order=None, model_name="models.json"):
+    """Tunes the refined PID by the paper's genetic algorithm under an Ms limit
+    (``identune tune``; Table 2's settings are the defaults).
+
+    ``model``: a :class:`Model` (of a fit: with ``robust=True`` every model of that fit is
+    tuned for at once, and the controller runs at the recording's Ts unless ``Ts`` is
+    given), a ``Model(num, den, delay_s)``, or the path of a models.json or model file
+    (``order`` picks an order of a models.json). ``model_name``: how gains.json names the
+    model of a fit. ``Ts`` [s]: the controller's sample time. The rest are the options of
+    ``identune tune --help``, in snake_case. Returns a :class:`TuneResult`; raises
+    :class:`NumericalError` when no feasible controller was found.
+    """
+    flags = {
+        "--ms": float(ms), "--population": int(population), "--generations": int(generations),
+        "--crossover": float(crossover), "--mutation": float(mutation),
+        "--selective-pressure": float(selective_pressure), "--seed": int(seed),
+        "--Ts": None if Ts is None else float(Ts), "--horizon-s": float(horizon_s),
+        "--reference": _os.fspath(reference), "--N": float(N), "--b-max": float(b_max),
+        "--kp-max": None if kp_max is None else float(kp_max),
+        "--ti-max": None if ti_max is None else float(ti_max),
+        "--td-max": None if td_max is None else float(td_max),
+        "--ms-loop": ms_loop, "--robust": bool(robust),
+        "--robust-samples": None if robust_samples is None else int(robust_samples),
+        "--robust-objective": robust_objective, "--threads": int(threads),
+        "--no-polish": not polish, "--compare-paper": bool(compare_paper),
+    }
+    args = _arguments(flags)
+    if isinstance(model, (str, _os.PathLike)):
+        return TuneResult(_core._tune_file(_os.fspath(model), order, args))
+    if not isinstance(model, Model):
+        raise TypeError(f"expected a Model or a path, got {type(model).__name__}")
+    if model._fit is not None:
+        return TuneResult(_core._tune_fit(model._fit, model._index, model_name, args))
+    return TuneResult(_core._tune_plant(model._plant, model_name, args))
+
+
+# ---- analysis ----------------------------------------------------------------------------
+
+class Analysis:
+    """What ``identune analyze`` computes, as analysis.json holds it: ``loop`` (Nyquist
+    verdict ``stable``, ``Ms``, ``Mt``, gain, phase and delay margins, every crossing),
+    ``sampled_loop`` (or None), ``plant`` (``Ku``, ``Tu_s``), ``curves`` (NumPy arrays:
+    frequency, Nyquist, Bode of L, |S| and |T| in dB) and ``step`` (the closed loop's ISE,
+    overshoot, ... and its series as arrays). The common numbers are attributes too."""
+
+    def __init__(self, analysis):
+        self._analysis = analysis
+        self.document = _json.loads(analysis.json)
+
+        def arrays(d):
+            return None if d is None else {
+                k: (_np.array(v, dtype=float) if isinstance(v, list) else arrays(v)
+                    if isinstance(v, dict) else v) for k, v in d.items()}
+        self.loop = self.document["loop"]
+        self.sampled_loop = self.document["sampled_loop"]
+        self.plant = self.document["plant"]
+        self.curves = arrays(self.document["curves"])
+        self.sampled_curves = arrays(self.document.get("sampled_curves"))
+        step = dict(self.document["step"])
+        for key in ("series",):
+            if key in step:
+                step[key] = arrays(step[key])
+        self.step = step
+
+    stable = property(lambda self: self.loop["stable"])
+    Ms = property(lambda self: self.loop["Ms"])
+    Mt = property(lambda self: self.loop["Mt"])
+    gain_margin = property(lambda self: self.loop["gain_margin"])
+    phase_margin_deg = property(lambda self: self.loop["phase_margin_deg"])
+    delay_margin_s = property(lambda self: self.loop["delay_margin_s"])
+
+    def to_json(self):
+        """The text ``identune analyze --out analysis.json`` writes, byte for byte."""
+        return self._analysis.json
+
+
+def analyze(model, gains=None, Ts=None, horizon_s=2.0, *, sampled=False, reference=None,
+            noise_sd=None, seed=None, load_disturbance=None, load_disturbance_time_s=None):
+    """Nyquist stability, Ms/Mt, gain, phase and delay margins (deadtime exact) and the
+    closed loop's step response (``identune analyze``).
+
+    ``model``: a :class:`Model`; ``gains``: a :class:`Gains` or a :class:`TuneResult`
+    (whose dead-zone compensator is used), None for L = G. ``Ts`` [s]: the simulated
+    loop's sample time (default 0.001, or a TuneResult's); ``sampled``: also the sampled
+    loop at Ts. Returns an :class:`Analysis`.
+    """
+    if not isinstance(model, Model):
+        raise TypeError(f"expected a Model, got {type(model).__name__}")
+    tuned = gains._tuned if isinstance(gains, TuneResult) else None
+    if tuned is not None and Ts is None:
+        Ts = tuned.Ts
+    plain = tuned.gains if tuned is not None else gains
+    if plain is not None and not isinstance(plain, Gains):
+        raise TypeError(f"gains: expected Gains or a TuneResult, got {type(gains).__name__}")
+    flags = {
+        "--Ts": None if Ts is None else float(Ts), "--horizon-s": float(horizon_s),
+        "--sampled": bool(sampled),
+        "--reference": None if reference is None else _os.fspath(reference),
+        "--noise-sd": None if noise_sd is None else float(noise_sd),
+        "--seed": None if seed is None else int(seed),
+        "--load-disturbance": None if load_disturbance is None else float(load_disturbance),
+        "--load-disturbance-time-s":
+            None if load_disturbance_time_s is None else float(load_disturbance_time_s),
+    }
+    return Analysis(_core._analyze(model._require_plant(), plain, tuned, _arguments(flags)))
+
+
+# ---- export ------------------------------------------------------------------------------
+
+def export_c(gains, Ts=None, type="float", prefix="identune", *, umin=None, umax=None, Tt=None,
+             model=None, format="c", source="gains.json"):
+    """The C99 header (``format="json"``: the JSON for run-time loading) that runs exactly
+    the simulated controller (``identune export``).
+
+    ``gains``: a :class:`TuneResult` (its gains.json, provenance and dead-zone compensator,
+    as ``export gains.json`` reads them; ``source`` names it in the header), a path to a
+    gains file, or a :class:`Gains` (``Ts`` then required). ``model``: a :class:`Model`
+    whose input characteristic sets the dead-zone compensator. Returns the text.
+    """
+    flags = {"--Ts": None if Ts is None else float(Ts), "--type": type, "--prefix": prefix,
+             "--umin": None if umin is None else float(umin),
+             "--umax": None if umax is None else float(umax),
+             "--Tt": None if Tt is None else float(Tt)}
+    if format not in ("c", "json"):
+        raise InvalidInputError(f"format: '{format}' is not one of c, json")
+    args, as_json = _arguments(flags), format == "json"
+    if isinstance(gains, (str, _os.PathLike)):
+        if model is not None:
+            raise InvalidInputError("model: not with a gains file path (give the TuneResult)")
+        return _core._export_file(_os.fspath(gains), args, as_json)
+    plant = None if model is None else model._require_plant()
+    if isinstance(gains, TuneResult):
+        return _core._export(gains._tuned, source, plant, args, as_json)
+    if isinstance(gains, Gains):
+        return _core._export(gains, source, plant, args, as_json)
+    raise TypeError(f"expected a TuneResult, Gains or a path, got {type(gains).__name__}")

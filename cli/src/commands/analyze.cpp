@@ -131,29 +131,8 @@ void AddAnalyzeCommand(CLI::App& app, Action& action) {
       ->check(CLI::Range(1, 3));
   CLI::Option* pid = command->add_option(
       "--pid", o->pid, "Gains file {\"Kp\", \"Ti\", \"Td\", \"b\", \"N\"}; omit: L = G");
-  command->add_option("--Ts", a.Ts, "Sample time [s] of the simulated loop (and of --sampled)")
-      ->check(kPositive)
-      ->capture_default_str();
-  command
-      ->add_flag("--sampled", a.sampled,
-                 "Also analyse the sampled loop at --Ts (discrete controller, exact ZOH "
-                 "plant); needs --pid")
-      ->needs(pid);
-  command->add_option("--horizon-s", a.horizon_s, "Simulated time [s]")
-      ->check(kPositive)
-      ->capture_default_str();
-  command->add_option("--reference", a.reference,
-                      "Reference profile (CSV or .mat: time, r) at --Ts; default a unit step over "
-                      "--horizon-s");
-  command->add_option("--noise-sd", a.noise_sd, "Measurement noise on y in the simulated loop")
-      ->check(kNonNegative);
-  command->add_option("--seed", a.seed, "Seed of the measurement noise");
-  command->add_option("--load-disturbance", a.load_disturbance,
-                      "Step added to the plant input in the simulated loop [input unit]");
-  command
-      ->add_option("--load-disturbance-time-s", a.load_disturbance_time_s,
-                   "When the load disturbance starts [s]")
-      ->check(kNonNegative);
+  AddAnalyzeOptions(*command, a);
+  command->get_option("--sampled")->needs(pid);
   AddOutputOptions(*command, o->out, o->force, "Write analysis.json here");
   command->add_flag("--json", o->json, "Print the JSON instead of the table");
   command->callback([&action, o] { action = [o] { return RunAnalyze(*o); }; });

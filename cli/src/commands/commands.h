@@ -146,6 +146,14 @@ ident::ComparisonOptions ComparisonOptionsOf(const FitSettings& settings, bool v
 
 /// --type, --prefix, --umin, --umax and --Tt of `export` (and `batch --export`).
 void AddExportOptions(CLI::App& command, ExportOptions& options);
+/// --Ts of `export` (batch's --Ts is the tuning's, so it is declared apart).
+void AddExportSampleTime(CLI::App& command, ExportOptions& options);
+
+struct AnalyzeOptions;
+/// The loop options of `analyze` (and the Python identune.analyze): --Ts, --sampled (the
+/// caller adds ->needs(--pid)), --horizon-s, --reference, --noise-sd, --seed and the load
+/// disturbance.
+void AddAnalyzeOptions(CLI::App& command, AnalyzeOptions& options);
 
 /// --frf-segment L: the Welch segment length of the empirical frequency response [samples],
 /// 0 (default) for the resolution rule; the help states the rule.

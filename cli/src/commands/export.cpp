@@ -218,7 +218,7 @@ void AddExportCommand(CLI::App& app, Action& action) {
       "export", "Write tuned gains as a C99 header (or JSON) that runs the simulated controller");
   c->add_option("GAINS", o->gains, "Gains file (gains.json from identune tune, or hand-written)")
       ->required();
-  c->add_option("--Ts", e.Ts, "Sample time [s] (default: the gains file's Ts)")->check(kPositive);
+  AddExportSampleTime(*c, e);
   c->add_option("--format", o->format, "c: a header; json: the coefficients for run-time loading")
       ->transform(Choice(kExportFormats))
       ->default_str("c");

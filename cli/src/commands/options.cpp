@@ -111,6 +111,34 @@ ident::ComparisonOptions ComparisonOptionsOf(const FitSettings& settings, bool v
   return comparison;
 }
 
+void AddAnalyzeOptions(CLI::App& command, AnalyzeOptions& a) {
+  command.add_option("--Ts", a.Ts, "Sample time [s] of the simulated loop (and of --sampled)")
+      ->check(kPositive)
+      ->capture_default_str();
+  command.add_flag("--sampled", a.sampled,
+                   "Also analyse the sampled loop at --Ts (discrete controller, exact ZOH "
+                   "plant); needs --pid");
+  command.add_option("--horizon-s", a.horizon_s, "Simulated time [s]")
+      ->check(kPositive)
+      ->capture_default_str();
+  command.add_option("--reference", a.reference,
+                     "Reference profile (CSV or .mat: time, r) at --Ts; default a unit step over "
+                     "--horizon-s");
+  command.add_option("--noise-sd", a.noise_sd, "Measurement noise on y in the simulated loop")
+      ->check(kNonNegative);
+  command.add_option("--seed", a.seed, "Seed of the measurement noise");
+  command.add_option("--load-disturbance", a.load_disturbance,
+                     "Step added to the plant input in the simulated loop [input unit]");
+  command
+      .add_option("--load-disturbance-time-s", a.load_disturbance_time_s,
+                  "When the load disturbance starts [s]")
+      ->check(kNonNegative);
+}
+
+void AddExportSampleTime(CLI::App& c, ExportOptions& e) {
+  c.add_option("--Ts", e.Ts, "Sample time [s] (default: the gains file's Ts)")->check(kPositive);
+}
+
 void AddExportOptions(CLI::App& c, ExportOptions& e) {
   c.add_option("--type", e.type, "Real type of the firmware")
       ->transform(Choice(kRealTypes))
