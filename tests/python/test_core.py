@@ -1,0 +1,309 @@
+"""The Python API against the CLI on the same files (number for number, to_json() byte for
+byte), against closed forms, and on bad input.
+
+Reference values: the paper's identified model G(s) = 1778/(s^2 + 81.15 s + 1813)
+e^(-0.0188 s) (Hsieh & Chang 2014, Eq. 8), and the CLI's own outputs on the same data.
+"""
+import csv
+import pickle
+import sys
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import identune
+
+
+@pytest.fixture(scope="module")
+def paper(paper_csv):
+    return identune.read(paper_csv)
+
+
+@pytest.fixture(scope="module")
+def paper_fit(paper):
+    return identune.fit(paper)
+
+
+@pytest.fixture(scope="module")
+def cli_files(tmp_path_factory, cli, paper_csv):
+    """models.json, gains.json, analysis.json and the header as the CLI writes them."""
+    d = tmp_path_factory.mktemp("cli")
+    files = {name: d / name for name in ("models.json", "gains.json", "analysis.json", "pid.h")}
+    cli("fit", paper_csv, "--out", files["models.json"])
+    cli("tune", "--model", files["models.json"], "--out", files["gains.json"])
+    cli("analyze", "--model", files["models.json"], "--pid", files["gains.json"], "--out",
+        files["analysis.json"])
+    cli("export", files["gains.json"], "--out", files["pid.h"])
+    return files
+
+
+# ---- read --------------------------------------------------------------------------------
+
+def test_read_returns_the_file_columns_exactly(paper, paper_csv):
+    with open(paper_csv) as f:
+        rows = [r for r in csv.DictReader(line for line in f if not line.startswith("#"))]
+    assert len(paper) == len(rows)
+    # float() of the CSV text is the same correctly rounded double as the C++ reader's.
+    np.testing.assert_array_equal(paper.u, [float(r["u"]) for r in rows])
+    np.testing.assert_array_equal(paper.y, [float(r["y"]) for r in rows])
+    np.testing.assert_array_equal(paper.t, [float(r["time"]) for r in rows])
+    assert paper.Ts == pytest.approx(0.001, rel=1e-9)
+    assert paper.name.endswith("data.csv")
+
+
+def test_recording_arrays_are_read_only_views(paper):
+    assert not paper.u.flags.writeable
+    with pytest.raises(ValueError):
+        paper.u[0] = 1.0
+    assert paper.u.base is not None  # a view of the C++ recording, not a copy
+
+
+def test_recording_pickles(paper):
+    back = pickle.loads(pickle.dumps(paper))
+    np.testing.assert_array_equal(back.y, paper.y)
+    assert back.Ts == paper.Ts and back.name == paper.name
+
+
+# ---- fit: the CLI's numbers and text -----------------------------------------------------
+
+def test_fit_to_json_is_byte_identical_to_the_cli(paper_fit, cli_files):
+    assert paper_fit.to_json() == cli_files["models.json"].read_text()
+
+
+def test_fit_recovers_the_papers_model(paper_fit):
+    m = paper_fit.selected
+    assert m.structure == "P2D"
+    # The paper's Eq. 8 model, within 1 % (coefficients) and 0.5 ms (deadtime).
+    assert m.num[0] == pytest.approx(1778, rel=0.01)
+    assert m.den.tolist() == pytest.approx([1.0, 81.15, 1813], rel=0.01)
+    assert m.delay_s == pytest.approx(0.0188, abs=5e-4)
+    assert m.fit_percent > 95
+    assert [x.structure for x in paper_fit.models] == ["P1D", "P2D", "P3D"]
+    assert "P2D" in paper_fit.recommendation
+
+
+def test_fit_models_carry_the_models_json_numbers(paper_fit, cli_files):
+    import json
+    doc = json.loads(cli_files["models.json"].read_text())
+    for model, entry in zip(paper_fit.models, doc["models"]):
+        assert model.num.tolist() == entry["num"]
+        assert model.den.tolist() == entry["den"]
+        assert model.delay_s == entry["delay_s"]
+        assert model.parameters == entry["parameters"]
+        assert model.stddev == entry["stddev"]
+        assert model.aic == entry["aic"] and model.bic == entry["bic"]
+        if entry["covariance"] is None:  # not computed for this fit (e.g. ill-conditioned)
+            assert model.covariance is None
+        else:
+            np.testing.assert_array_equal(model.covariance, entry["covariance"]["matrix"])
+            assert model.covariance_parameters == entry["covariance"]["parameters"]
+
+
+def test_fit_empirical_frequency_response_matches_models_json(paper_fit, cli_files):
+    import json
+    frf = json.loads(cli_files["models.json"].read_text())["frequency_response"]["empirical"]
+    e = paper_fit.frequency_response
+    assert e is not None
+    # The same estimate as the file's, bin for bin (the file's numbers round-trip).
+    assert e["w"].tolist() == frf["frequency_rad_per_s"]
+    assert [m if np.isfinite(m) else None for m in e["magnitude_db"]] == frf["magnitude_db"]
+    assert e["reliable"].tolist() == [bool(r) for r in frf["reliable"]]
+    assert e["response"].dtype == np.complex128
+    # As in the paper's Fig. 12: at the reliable bins the P2D model's magnitude lies in the
+    # estimate's 95 % band almost everywhere (30 of 32 bins here; asserted: 85 %), the
+    # first-order model's mostly outside it (6 of 32; asserted: under half).
+    w, reliable = e["w"], e["reliable"]
+
+    def inside(model):
+        g = 20 * np.log10(np.abs(model.frequency_response(w[reliable])))
+        return np.mean((g >= e["magnitude_db_low"][reliable]) & (g <= e["magnitude_db_high"][reliable]))
+    assert inside(paper_fit.selected) >= 0.85
+    assert inside(paper_fit.models[0]) < 0.5
+
+
+def test_fit_accepts_a_dataframe_and_a_path(paper, paper_csv, paper_fit):
+    pd = pytest.importorskip("pandas")
+    frame = pd.DataFrame({"time": paper.t, "u": paper.u, "y": paper.y})
+    by_frame = identune.fit(frame)
+    assert by_frame.selected.num.tolist() == paper_fit.selected.num.tolist()
+    assert by_frame.selected.delay_s == paper_fit.selected.delay_s
+    assert identune.fit(paper_csv).to_json() == paper_fit.to_json()
+
+
+# ---- models: closed forms ----------------------------------------------------------------
+
+def test_frequency_response_equals_the_closed_form_with_exact_deadtime():
+    m = identune.Model([1778.0], [1.0, 81.15, 1813.0], 0.0188)
+    w = np.logspace(-1, 3, 200)
+    s = 1j * w
+    expected = 1778.0 / (s**2 + 81.15 * s + 1813.0) * np.exp(-0.0188 * s)
+    np.testing.assert_allclose(m.frequency_response(w), expected, rtol=1e-12)
+
+
+def test_simulate_and_step_equal_the_first_order_closed_form():
+    K, tau, theta, Ts = 2.0, 0.05, 0.01, 0.001  # theta = 10 samples
+    m = identune.Model([K], [tau, 1.0], theta)
+    t = np.arange(500) * Ts
+    # Step at t = 0 through the exact ZOH: y(kTs) = K (1 - exp(-(kTs - theta)/tau)).
+    expected = np.where(t > theta, K * (1 - np.exp(-(t - theta) / tau)), 0.0)
+    np.testing.assert_allclose(m.step(t), expected, atol=1e-12)
+    np.testing.assert_allclose(m.simulate(np.ones(500), Ts), expected, atol=1e-12)
+
+
+def test_simulate_goes_through_the_dead_zone():
+    m = identune.Model([1.0], [0.1, 1.0], 0.0, deadzone=(-1.0, 1.0))
+    y = m.simulate(np.full(2000, 3.0), 0.001)
+    assert y[-1] == pytest.approx(2.0, rel=1e-6)  # dz(3) = 3 - 1
+
+
+# ---- tune, analyze, export: the CLI's text -----------------------------------------------
+
+@pytest.fixture(scope="module")
+def paper_tune(paper_fit, cli_files):
+    return identune.tune(paper_fit.selected, model_name=str(cli_files["models.json"]))
+
+
+def test_tune_to_json_is_byte_identical_to_the_cli(paper_tune, cli_files):
+    assert paper_tune.to_json() == cli_files["gains.json"].read_text()
+
+
+def test_tune_of_a_models_json_path_is_byte_identical_too(cli_files):
+    assert identune.tune(cli_files["models.json"]).to_json() == cli_files["gains.json"].read_text()
+
+
+def test_tune_result_numbers(paper_tune, cli_files):
+    import json
+    g = json.loads(cli_files["gains.json"].read_text())
+    assert isinstance(paper_tune.gains, identune.Gains)
+    assert (paper_tune.gains.Kp, paper_tune.gains.Ti, paper_tune.gains.Td, paper_tune.gains.b) \
+        == (g["Kp"], g["Ti"], g["Td"], g["b"])
+    assert paper_tune.ise == g["objective"]["ise"] and paper_tune.ms == g["Ms"]
+    assert paper_tune.ms <= 1.4 + 1e-9
+    assert {b["key"] for b in paper_tune.baselines} == set(g["baselines"])
+
+
+def test_analyze_to_json_is_byte_identical_to_the_cli(paper_fit, paper_tune, cli_files):
+    a = identune.analyze(paper_fit.selected, paper_tune)
+    assert a.to_json() == cli_files["analysis.json"].read_text()
+    assert a.stable and a.Ms == pytest.approx(1.4, abs=1e-6)
+    assert a.curves["frequency_rad_per_s"].dtype == np.float64
+    # The Nyquist curve is 1 + L's distance to -1: its minimum is 1/Ms.
+    distance = np.hypot(a.curves["nyquist_real"] + 1, a.curves["nyquist_imag"])
+    assert distance.min() == pytest.approx(1 / a.Ms, rel=1e-3)
+
+
+def test_export_c_is_byte_identical_to_the_cli(paper_tune, cli_files):
+    header = identune.export_c(paper_tune, source=str(cli_files["gains.json"]))
+    assert header == cli_files["pid.h"].read_text()
+    assert identune.export_c(cli_files["gains.json"]) == header
+
+
+def test_papers_gains_export_and_analyze():
+    g = identune.Gains(Kp=1.5396, Ti=0.5203, Td=0.01808, b=1.6685)
+    assert (g.Kp, g.Ti, g.Td, g.b, g.N) == (1.5396, 0.5203, 0.01808, 1.6685, 10.0)
+    header = identune.export_c(g, Ts=0.001, prefix="motor1")
+    assert "motor1_pid_step" in header
+    a = identune.analyze(identune.Model([1778.0], [1.0, 81.15, 1813.0], 0.0188), g)
+    assert a.stable
+
+
+# ---- errors ------------------------------------------------------------------------------
+
+def _recording(u, y=None, Ts=0.01):
+    return identune.Recording(u, np.ones(20) if y is None else y, Ts)
+
+
+@pytest.mark.parametrize("u, message", [
+    (np.r_[np.ones(5), np.nan, np.ones(14)], "u[5] is nan"),
+    (np.ones((4, 5)), "one-dimensional array, got shape (4, 5)"),
+    (np.ones(20) * 1j, "dtype complex128 is not a real number type"),
+    (np.array(["a"] * 20), "is not a real number type"),
+    (np.ones(20, dtype=bool), "dtype bool is not a real number type"),
+    (object(), "dtype object is not a real number type"),
+])
+def test_bad_arrays_raise_invalid_input_with_the_rule(u, message):
+    with pytest.raises(identune.InvalidInputError) as e:
+        _recording(u)
+    assert message in str(e.value)
+    assert isinstance(e.value, ValueError)
+
+
+def test_non_contiguous_and_integer_arrays_are_converted():
+    base = np.arange(40, dtype=float)
+    view = _recording(base[::2], np.arange(20, dtype=np.int32))
+    np.testing.assert_array_equal(view.u, base[::2])
+    np.testing.assert_array_equal(view.y, np.arange(20.0))
+
+
+def test_errors_of_files_and_options_carry_the_cli_messages(tmp_path, paper):
+    with pytest.raises(identune.InvalidInputError, match="missing.csv: cannot open"):
+        identune.read(tmp_path / "missing.csv")
+    bad = tmp_path / "bad.csv"
+    bad.write_text("time,u,y\n0,1,2\n0.1,1,oops\n")
+    with pytest.raises(identune.InvalidInputError, match=r"bad.csv:3: column 'y'"):
+        identune.read(bad)
+    with pytest.raises(identune.InvalidInputError, match="--max-delay-s: must be >= 0"):
+        identune.fit(paper, max_delay_s=-1.0)
+    with pytest.raises(identune.InvalidInputError, match="--ms"):
+        identune.tune(identune.Model([1.0], [1.0, 1.0], 0.1), ms=0.5)
+
+
+def test_an_infeasible_tuning_raises_numerical_error():
+    unstable = identune.Model([1.0], [1.0, -10.0], 1.0)  # e^(-s)/(s - 10): no PID stabilises it
+    with pytest.raises(identune.NumericalError, match="no stable controller") as e:
+        identune.tune(unstable, population=10, generations=5)
+    assert isinstance(e.value, RuntimeError)
+
+
+# ---- the GIL -----------------------------------------------------------------------------
+
+def _counts_during(work):
+    """How far a counting thread advances while `work` runs on another thread. With the
+    switch interval made huge, no thread is ever preempted: the counter can advance only
+    when the working thread gives the GIL up, which a C++ call does if and only if the
+    binding releases it. So a held GIL leaves the count unchanged across the call, exactly,
+    whatever the speed of the machine."""
+    count, stop, seen = [0], threading.Event(), {}
+
+    def counter():
+        while not stop.is_set():
+            count[0] += 1
+            time.sleep(0)  # releases the GIL, so the working thread can take it back
+
+    def worker():
+        seen["before"] = count[0]
+        work()
+        seen["after"] = count[0]
+
+    interval = sys.getswitchinterval()
+    sys.setswitchinterval(1000.0)
+    try:
+        counting, working = threading.Thread(target=counter), threading.Thread(target=worker)
+        counting.start()
+        working.start()
+        working.join()
+        stop.set()
+        counting.join()
+    finally:
+        sys.setswitchinterval(interval)
+    return seen["after"] - seen["before"]
+
+
+def test_the_gil_is_released_while_a_fit_runs(paper):
+    assert _counts_during(lambda: identune._core._fit([paper], [], ["--structures=P2D"])) > 0
+    # The control: pure Python work of similar length holds the GIL, and the count stays.
+    assert _counts_during(lambda: sum(range(3_000_000))) == 0
+
+
+def test_the_gil_is_released_while_a_tuning_runs():
+    model = identune.Model([1778.0], [1.0, 81.15, 1813.0], 0.0188)
+    assert _counts_during(lambda: identune.tune(model, population=20, generations=20)) > 0
+
+
+def test_threads_fit_in_parallel_with_the_same_results(paper, paper_fit):
+    from concurrent.futures import ThreadPoolExecutor
+    with ThreadPoolExecutor(2) as pool:
+        results = list(pool.map(lambda _: identune.fit(paper).to_json(), range(2)))
+    assert results == [paper_fit.to_json()] * 2
