@@ -5,7 +5,10 @@ IDENTUNE_PACKAGES=(
   libeigen3-dev libceres-dev libsuitesparse-dev libgoogle-glog-dev libfmt-dev libcli11-dev
   nlohmann-json3-dev libmatio-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  python3-dev pybind11-dev python3-numpy python3-venv python3-setuptools
 )
+# What the Python tests, identune.fleet and the example need beyond the package itself.
+IDENTUNE_PYTHON_TEST_PACKAGES=(python3-pytest python3-pandas python3-distributed python3-matplotlib)
 
 identune_install_packages() {
   local missing=() package
@@ -29,6 +32,27 @@ identune_use_ccache() {
   command -v ccache >/dev/null || return 0
   export CMAKE_C_COMPILER_LAUNCHER=ccache CMAKE_CXX_COMPILER_LAUNCHER=ccache
   export CCACHE_BASEDIR="$PWD"
+}
+
+# The interpreter the package is built for: Debian's, whose dist-packages hold NumPy and
+# the rest (a python3 earlier on PATH, e.g. pyenv's, has none of them). The presets name it
+# too (Python_EXECUTABLE).
+identune_python() {
+  if [ -x /usr/bin/python3 ]; then echo /usr/bin/python3; else command -v python3; fi
+}
+
+# Installs the package as a user would, with pip into a fresh venv in build/venv (setup.py
+# builds it in build/pip, through ccache when the release build filled it), then runs the
+# Python tests with that venv's interpreter, from outside the source tree so that the
+# installed package is the one imported.
+identune_python_tests() {
+  local python venv=build/venv
+  python=$(identune_python)
+  rm -rf "$venv"
+  "$python" -m venv --system-site-packages "$venv"
+  "$venv/bin/pip" install --no-build-isolation --no-deps --quiet .
+  (cd build && IDENTUNE_EXE="$PWD/release/cli/identune" venv/bin/python -m pytest -q \
+    -p no:cacheprovider ../tests/python)
 }
 
 identune_jobs() { nproc 2>/dev/null || echo 2; }

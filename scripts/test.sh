@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The README's test command: installs what is missing, builds and runs the whole suite in
 # the release preset, runs clang-tidy on the libraries and the CLI (when clang-tidy is
-# installed; it is on a fresh machine), runs the suite again under AddressSanitizer +
+# installed; it is on a fresh machine), installs the Python package with pip into a venv
+# and runs its tests (pytest), runs the C++ suite again under AddressSanitizer +
 # UndefinedBehaviorSanitizer, then each fuzz target for a fixed number of inputs.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -10,7 +11,8 @@ source scripts/common.sh
 # libFuzzer targets (fuzz/).
 # ccache: a compiler cache that survives between runs on the same machine (a cold run only
 # fills it); the tidy target keeps a cache of its own (scripts/tidy-cache).
-identune_install_packages chromium clang-14 libclang-rt-14-dev ccache
+identune_install_packages chromium clang-14 libclang-rt-14-dev ccache \
+  "${IDENTUNE_PYTHON_TEST_PACKAGES[@]}"
 identune_use_ccache
 jobs=$(identune_jobs)
 for preset in release asan-ubsan; do
@@ -25,6 +27,8 @@ for preset in release asan-ubsan; do
     else
       echo "=== tidy: skipped, clang-tidy is not installed ==="
     fi
+    echo "=== python (pip install into build/venv, then pytest tests/python) ==="
+    identune_python_tests
   fi
 done
 echo "=== fuzz (a short, fixed number of runs per target; scripts/fuzz.sh runs longer) ==="
