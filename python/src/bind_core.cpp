@@ -49,7 +49,7 @@
 namespace identune::python {
 
 namespace py = pybind11;
-using namespace pybind11::literals;
+using pybind11::literals::operator""_a;
 
 namespace {
 
@@ -91,8 +91,8 @@ PyPlant MakePlant(const py::handle& num, const py::handle& den, double delay_s,
   if (offset) p.input.offset = *offset;
   if (lower) {
     if (!std::isfinite(*lower) || !std::isfinite(*upper) || *lower > *upper) {
-      throw InvalidInput(fmt::format("deadzone: needs finite lower <= upper, got {} and {}",
-                                     *lower, *upper));
+      throw InvalidInput(
+          fmt::format("deadzone: needs finite lower <= upper, got {} and {}", *lower, *upper));
     }
     p.input.deadzone = analysis::DeadZone{*lower, *upper, false};
   }
@@ -114,8 +114,9 @@ py::array_t<std::complex<double>> FrequencyResponseOf(const PyPlant& p, const py
 std::vector<double> CheckedOutput(std::vector<double> y, double Ts) {
   for (std::size_t k = 0; k < y.size(); ++k) {
     if (!std::isfinite(y[k])) {
-      throw NumericalFailure(fmt::format(
-          "the response overflows at t = {} s (the model is unstable)", static_cast<double>(k) * Ts));
+      throw NumericalFailure(
+          fmt::format("the response overflows at t = {} s (the model is unstable)",
+                      static_cast<double>(k) * Ts));
     }
   }
   return y;
@@ -188,8 +189,7 @@ FitPtr Fit(const std::vector<RecordingPtr>& recordings, const std::vector<Record
     // What FitFiles does after reading (steps.h), on recordings already read.
     fit->step = cli::FitRecordings(fit->data, fit->validation, fit->files, options,
                                    settings.structures, settings.frf_segment_samples);
-    fit->models_json =
-        cli::FormatModelsFile(cli::ModelsContent(fit->step, fit->data, fit->files));
+    fit->models_json = cli::FormatModelsFile(cli::ModelsContent(fit->step, fit->data, fit->files));
   }
   return fit;
 }
@@ -202,15 +202,14 @@ py::dict EmpiricalOf(const ident::EmpiricalFrequencyResponse& e) {
   for (std::size_t k = 0; k < e.reliable.size(); ++k) {
     reliable_mask.mutable_data()[k] = e.reliable[k] != 0;
   }
-  return py::dict("w"_a = Copy(e.frequency_rad_per_s), "response"_a = response,
-                  "magnitude_db"_a = Copy(e.magnitude_db), "phase_deg"_a = Copy(e.phase_deg),
-                  "coherence"_a = Copy(e.coherence), "magnitude_db_low"_a = Copy(e.magnitude_db_low),
-                  "magnitude_db_high"_a = Copy(e.magnitude_db_high),
-                  "phase_deg_low"_a = Copy(e.phase_deg_low),
-                  "phase_deg_high"_a = Copy(e.phase_deg_high), "reliable"_a = reliable_mask,
-                  "segment_samples"_a = e.segment_samples, "segments"_a = e.segments,
-                  "resolution_rad_per_s"_a = e.resolution_rad_per_s,
-                  "confidence"_a = e.confidence);
+  return py::dict(
+      "w"_a = Copy(e.frequency_rad_per_s), "response"_a = response,
+      "magnitude_db"_a = Copy(e.magnitude_db), "phase_deg"_a = Copy(e.phase_deg),
+      "coherence"_a = Copy(e.coherence), "magnitude_db_low"_a = Copy(e.magnitude_db_low),
+      "magnitude_db_high"_a = Copy(e.magnitude_db_high), "phase_deg_low"_a = Copy(e.phase_deg_low),
+      "phase_deg_high"_a = Copy(e.phase_deg_high), "reliable"_a = reliable_mask,
+      "segment_samples"_a = e.segment_samples, "segments"_a = e.segments,
+      "resolution_rad_per_s"_a = e.resolution_rad_per_s, "confidence"_a = e.confidence);
 }
 
 // ---- tune ---------------------------------------------------------------------------
@@ -256,8 +255,7 @@ TunePtr TuneFit(const FitPtr& fit, std::size_t index, const std::string& name,
   py::gil_scoped_release release;
   cli::PlantSet plants = cli::PlantsOf(fit->step.comparison, index, name);
   plants.order = std::nullopt;  // as `tune --model models.json` names it: no --order
-  return Finish(
-      cli::Tune(plants, cli::ResolveTuning(settings, fit->data.front().Ts()), settings));
+  return Finish(cli::Tune(plants, cli::ResolveTuning(settings, fit->data.front().Ts()), settings));
 }
 
 // A plant given by its coefficients, alone (no recorded Ts: --Ts or the default).
@@ -266,8 +264,7 @@ TunePtr TunePlant(const PyPlant& plant, const std::string& name,
   const cli::TuningSettings settings = TuningSettingsOf(args);
   py::gil_scoped_release release;
   const cli::ModelEntry entry{plant.model.order(), plant.model, plant.input};
-  const cli::PlantSet plants{{entry}, plant.model, std::nullopt, std::nullopt, name,
-                             plant.input};
+  const cli::PlantSet plants{{entry}, plant.model, std::nullopt, std::nullopt, name, plant.input};
   return Finish(cli::Tune(plants, cli::ResolveTuning(settings, std::nullopt), settings));
 }
 
@@ -292,9 +289,8 @@ struct PyAnalysis {
 };
 
 std::shared_ptr<PyAnalysis> Analyze(const PyPlant& plant,
-                                          const std::optional<design::PidGains>& gains,
-                                          const TunePtr& tuned,
-                                          const std::vector<std::string>& args) {
+                                    const std::optional<design::PidGains>& gains,
+                                    const TunePtr& tuned, const std::vector<std::string>& args) {
   cli::AnalyzeOptions options;
   ParseArguments("analyze", args, [&](CLI::App& app) { cli::AddAnalyzeOptions(app, options); });
   if (options.sampled && !gains) throw InvalidInput("analyze: sampled=True needs gains");
@@ -314,8 +310,8 @@ cli::GainsDocument DocumentOf(const py::object& gains, const std::string& source
     return cli::GainsDocumentOf(cli::GainsObject(gains.cast<const PyTune&>().step), source);
   }
   const auto& g = gains.cast<const design::PidGains&>();
-  nlohmann::json object = {{"Kp", g.Kp()}, {"Ti", g.Ti()}, {"Td", g.Td()}, {"b", g.b()},
-                           {"N", g.N()}};
+  nlohmann::json object = {
+      {"Kp", g.Kp()}, {"Ti", g.Ti()}, {"Td", g.Td()}, {"b", g.b()}, {"N", g.N()}};
   if (std::isfinite(g.umin())) object["umin"] = g.umin();
   if (std::isfinite(g.umax())) object["umax"] = g.umax();
   object["Tt"] = g.Tt();
@@ -348,13 +344,11 @@ void BindCore(py::module_& m) {
                    ident::IoData::FromSamples(ToVector(u, "u"), ToVector(y, "y"), *Ts));
              } else {
                std::vector<double> time = ToVector(t, "t");
-               const double mean_step =
-                   time.size() > 1 ? (time.back() - time.front()) /
-                                         static_cast<double>(time.size() - 1)
-                                   : 0.0;
-               r->data = std::make_shared<const ident::IoData>(std::move(time), ToVector(u, "u"),
-                                                               ToVector(y, "y"),
-                                                               Ts.value_or(mean_step));
+               const double mean_step = time.size() > 1 ? (time.back() - time.front()) /
+                                                              static_cast<double>(time.size() - 1)
+                                                        : 0.0;
+               r->data = std::make_shared<const ident::IoData>(
+                   std::move(time), ToVector(u, "u"), ToVector(y, "y"), Ts.value_or(mean_step));
              }
              return r;
            }),
@@ -428,7 +422,8 @@ void BindCore(py::module_& m) {
           },
           [](const py::tuple& s) {
             return MakePlant(s[0], s[1], s[2].cast<double>(), s[3].cast<double>(),
-                             s[4].cast<std::optional<double>>(), s[5].cast<std::optional<double>>());
+                             s[4].cast<std::optional<double>>(),
+                             s[5].cast<std::optional<double>>());
           }));
 
   py::class_<PyFit, FitPtr>(m, "_Fit")
@@ -458,8 +453,9 @@ void BindCore(py::module_& m) {
                              })
       .def("plant", [](const PyFit& f, std::size_t index) {
         const ident::ModelAssessment& a = f.step.comparison.models.at(index);
-        if (!a.fit.model) throw InvalidInput(fmt::format("{} has no model (its fit failed)",
-                                                         a.structure.Code()));
+        if (!a.fit.model) {
+          throw InvalidInput(fmt::format("{} has no model (its fit failed)", a.structure.Code()));
+        }
         const cli::ModelEntry entry = cli::EntryOf(a);
         return PyPlant{entry.model, entry.input};
       });
@@ -468,8 +464,8 @@ void BindCore(py::module_& m) {
   py::class_<design::PidGains>(m, "Gains", "The refined PID of Eq. (9)-(11)")
       .def(py::init<double, double, double, double, double, std::optional<double>,
                     std::optional<double>, std::optional<double>>(),
-           py::kw_only(), "Kp"_a, "Ti"_a, "Td"_a, "b"_a = 1.0, "N"_a = 10.0,
-           "umin"_a = py::none(), "umax"_a = py::none(), "Tt"_a = py::none())
+           py::kw_only(), "Kp"_a, "Ti"_a, "Td"_a, "b"_a = 1.0, "N"_a = 10.0, "umin"_a = py::none(),
+           "umax"_a = py::none(), "Tt"_a = py::none())
       .def_property_readonly("Kp", &design::PidGains::Kp)
       .def_property_readonly("Ti", &design::PidGains::Ti)
       .def_property_readonly("Td", &design::PidGains::Td)
@@ -513,9 +509,8 @@ void BindCore(py::module_& m) {
   m.def(
       "_export",
       [](const py::object& gains, const std::string& source, const std::optional<PyPlant>& plant,
-         const std::vector<std::string>& args, bool json) {
-        return ExportDocument(DocumentOf(gains, source), plant, args, json);
-      },
+         const std::vector<std::string>& args,
+         bool json) { return ExportDocument(DocumentOf(gains, source), plant, args, json); },
       "gains"_a, "source"_a, "plant"_a, "args"_a, "json"_a);
   m.def(
       "_export_file",

@@ -41,11 +41,12 @@ std::vector<double> ToVector(const py::handle& values, const std::string& name) 
                                    name, py::str(array.dtype()).cast<std::string>()));
   }
   if (array.ndim() != 1) {
-    throw InvalidInput(fmt::format("{}: expected a one-dimensional array, got shape {}", name,
-                                   ShapeText(array)));
+    throw InvalidInput(
+        fmt::format("{}: expected a one-dimensional array, got shape {}", name, ShapeText(array)));
   }
   // Contiguous float64: read in place; anything else: NumPy converts (one copy).
-  const auto doubles = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(array);
+  const auto doubles =
+      py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(array);
   if (!doubles) throw InvalidInput(fmt::format("{}: cannot be converted to float64", name));
   const double* data = doubles.data();
   return {data, data + doubles.size()};

@@ -20,6 +20,8 @@ void BindErrors(py::module_& m) {
   numerical.doc() =
       "A numerical failure: no model converged, no feasible controller (a RuntimeError); "
       "the CLI's exit code 3.";
+  // By value: pybind11's translator type is void (*)(std::exception_ptr).
+  // NOLINTNEXTLINE(performance-unnecessary-value-param)
   py::register_exception_translator([](std::exception_ptr error) {
     try {
       if (error) std::rethrow_exception(error);
