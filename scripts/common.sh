@@ -5,7 +5,7 @@ IDENTUNE_PACKAGES=(
   libeigen3-dev libceres-dev libsuitesparse-dev libgoogle-glog-dev libfmt-dev libcli11-dev
   nlohmann-json3-dev libmatio-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  python3-dev pybind11-dev python3-numpy python3-venv python3-setuptools
+  python3-dev pybind11-dev python3-numpy python3-venv python3-setuptools python3-wheel
 )
 # What the Python tests, identune.fleet and the example need beyond the package itself.
 IDENTUNE_PYTHON_TEST_PACKAGES=(python3-pytest python3-pandas python3-distributed python3-matplotlib)
