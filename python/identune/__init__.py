@@ -77,20 +77,26 @@ def read(path, input="u", output="y", time="time", Ts=None):
 
 
 def _recording(value, input="u", output="y", time="time"):
-    """A Recording from a Recording, a path, or a pandas DataFrame with named columns
-    (``time`` optional: without it the index must not matter and ``Ts`` is required, so a
-    DataFrame without a time column is refused)."""
+    """A Recording from a Recording, a path, or a pandas DataFrame with named columns: the
+    time stamps are its column ``time``, else its index when that is numeric (a DataFrame
+    indexed by time [s])."""
     if isinstance(value, Recording):
         return value
     if isinstance(value, (str, _os.PathLike)):
         return read(value, input=input, output=output, time=time)
     if hasattr(value, "columns") and hasattr(value, "to_numpy"):  # a pandas DataFrame
-        for column in (input, output, time):
+        for column in (input, output):
             if column not in value.columns:
                 raise InvalidInputError(
                     f"DataFrame: no column '{column}' (columns: {', '.join(map(str, value.columns))})")
-        return Recording(value[input].to_numpy(), value[output].to_numpy(),
-                         t=value[time].to_numpy(), name="<DataFrame>")
+        if time in value.columns:
+            t = value[time].to_numpy()
+        elif value.index.dtype.kind in "fiu":
+            t = value.index.to_numpy()
+        else:
+            raise InvalidInputError(f"DataFrame: no column '{time}', and the index is not numeric "
+                                    "time stamps [s]")
+        return Recording(value[input].to_numpy(), value[output].to_numpy(), t=t, name="<DataFrame>")
     raise TypeError(f"expected a Recording, a path or a pandas DataFrame, got {type(value).__name__}")
 
 

@@ -129,7 +129,11 @@ def test_fit_accepts_a_dataframe_and_a_path(paper, paper_csv, paper_fit):
     by_frame = identune.fit(frame)
     assert by_frame.selected.num.tolist() == paper_fit.selected.num.tolist()
     assert by_frame.selected.delay_s == paper_fit.selected.delay_s
+    by_index = identune.fit(frame.set_index("time"))
+    assert by_index.selected.num.tolist() == paper_fit.selected.num.tolist()
     assert identune.fit(paper_csv).to_json() == paper_fit.to_json()
+    with pytest.raises(identune.InvalidInputError, match="DataFrame: no column 'speed'"):
+        identune.fit(frame, output="speed")
 
 
 # ---- models: closed forms ----------------------------------------------------------------
