@@ -194,14 +194,15 @@ class OutputErrorCost final : public ceres::CostFunction {
   LossShape shape_;
 };
 
-// Plain SSR of one experiment for given parameters (double path).
+// The SSR of one experiment's first `count` samples for given parameters (double path), of
+// the residuals shaped by `shape` (the robust loss; the default: plain residuals).
 template <typename Structure>
 double SumSquares(const double* dynamics, const double* experiment, const IoData& data,
-                  std::size_t count) {
+                  std::size_t count, const LossShape& shape = {}) {
   double sum = 0.0;
   Structure::Simulate(dynamics, experiment[kLevel], experiment[kOffset], data.u().data(), count,
                       data.Ts(), [&](std::size_t k, double model) {
-                        const double r = data.y()[k] - model;
+                        const double r = Shape(data.y()[k] - model, shape);
                         sum += r * r;
                       });
   return std::isfinite(sum) ? sum : std::numeric_limits<double>::infinity();
@@ -483,18 +484,6 @@ inline void FixLevels(const std::vector<IoData>& experiments,
   }
 }
 
-// The plain SSR of a start over the first counts[e] samples of each experiment.
-template <typename Structure>
-double TotalSumSquares(const std::vector<IoData>& experiments,
-                       const std::vector<std::size_t>& counts, const Start& parameters) {
-  double sum = 0.0;
-  for (std::size_t e = 0; e < experiments.size(); ++e) {
-    sum += SumSquares<Structure>(parameters.dynamics.data(), parameters.experiments[e].data(),
-                                 experiments[e], counts[e]);
-  }
-  return sum;
-}
-
 // The normal matrix J^T J of the shaped residuals over the first counts[e] samples, in the
 // column order dynamics, then [u_pre, offset] per experiment; and the gradient J^T r and the
 // shaped sum of squares when asked for. Streamed sample by sample: no Jacobian is stored.
@@ -517,22 +506,18 @@ Eigen::MatrixXd NormalMatrix(const std::vector<IoData>& experiments,
   return normal;
 }
 
-// The shaped sum of squares (the criterion, robust loss included) of a start.
+// The shaped sum of squares (the criterion, robust loss included) of a start over the first
+// counts[e] samples of each experiment; with the default shape, the plain SSR.
 template <typename Structure>
 double ShapedSumSquares(const std::vector<IoData>& experiments,
                         const std::vector<std::size_t>& counts, const Start& parameters,
-                        const LossShape& shape) {
+                        const LossShape& shape = {}) {
   double sum = 0.0;
   for (std::size_t e = 0; e < experiments.size(); ++e) {
-    const IoData& data = experiments[e];
-    const double* block = parameters.experiments[e].data();
-    Structure::Simulate(parameters.dynamics.data(), block[kLevel], block[kOffset], data.u().data(),
-                        counts[e], data.Ts(), [&](std::size_t k, double model) {
-                          const double r = Shape(data.y()[k] - model, shape);
-                          sum += r * r;
-                        });
+    sum += SumSquares<Structure>(parameters.dynamics.data(), parameters.experiments[e].data(),
+                                 experiments[e], counts[e], shape);
   }
-  return std::isfinite(sum) ? sum : std::numeric_limits<double>::infinity();
+  return sum;
 }
 
 // The refinement by Ceres (Levenberg-Marquardt, dense normal Cholesky, one residual block
@@ -748,7 +733,7 @@ Refined Refine(const std::vector<IoData>& experiments, const std::vector<std::si
                                                         initial, options, bounds, max_iterations)
                              : SolveWithCeres<Structure>(experiments, counts, refined.parameters,
                                                          initial, options, bounds, max_iterations);
-  refined.parameters.cost = TotalSumSquares<Structure>(experiments, counts, refined.parameters);
+  refined.parameters.cost = ShapedSumSquares<Structure>(experiments, counts, refined.parameters);
   if (stage != Stage::kFinal) return refined;
 
   // The normal matrix of the solved problem, streamed sample by sample, then factored.
