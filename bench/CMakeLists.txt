@@ -11,3 +11,27 @@ target_link_libraries(identune_bench PRIVATE identune::ident identune::design id
 # The process benchmarks run the identune executable itself.
 add_dependencies(identune_bench identune)
 target_compile_definitions(identune_bench PRIVATE IDENTUNE_EXECUTABLE="$<TARGET_FILE:identune>")
+
+# The Python call overhead (python_bench.cpp): an embedded interpreter importing the package
+# from the build folder, against the library functions the binding calls. Only with the
+# package; the embedding needs libpython (Development.Embed: python3-dev), which the
+# extension module itself does not link.
+if(TARGET identune_python)
+  find_package(Python ${Python_VERSION} EXACT REQUIRED COMPONENTS Interpreter Development.Embed)
+  # Where the configured interpreter has NumPy (Debian's: /usr/lib/python3/dist-packages):
+  # the embedded interpreter's own sys.path depends on how libpython finds its prefix.
+  execute_process(
+    COMMAND ${Python_EXECUTABLE} -c
+            "import numpy, os; print(os.path.dirname(os.path.dirname(numpy.__file__)))"
+    OUTPUT_VARIABLE identune_numpy_parent OUTPUT_STRIP_TRAILING_WHITESPACE
+    RESULT_VARIABLE identune_numpy_found)
+  if(NOT identune_numpy_found EQUAL 0)
+    message(FATAL_ERROR "identune_bench: ${Python_EXECUTABLE} cannot import numpy")
+  endif()
+  target_sources(identune_bench PRIVATE python_bench.cpp)
+  target_link_libraries(identune_bench PRIVATE identune_pipeline pybind11::embed Python::Python)
+  add_dependencies(identune_bench identune_python_package)
+  target_compile_definitions(identune_bench PRIVATE
+    IDENTUNE_PYTHON_PATH="${CMAKE_BINARY_DIR}/python:${identune_numpy_parent}"
+    IDENTUNE_PAPER_CSV="${PROJECT_SOURCE_DIR}/datasets/paper-servo/data.csv")
+endif()

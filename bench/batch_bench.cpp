@@ -18,7 +18,7 @@
 #include <string>
 #include <vector>
 
-#include "child_process.h"
+#include "child_benchmark.h"
 #include "paper_recording.h"
 
 namespace {
@@ -66,18 +66,13 @@ void BM_IdentuneBatchProcess(benchmark::State& state) {
   const std::vector<std::string> argv = {IDENTUNE_EXECUTABLE, "batch", Fleet().string(), "--out",
                                          out.string(), "--force", "--jobs", std::to_string(jobs)};
   double rate = 0.0, wall = 0.0, cpu = 0.0;
-  for (auto _ : state) {
-    const identune::bench::ChildRun run = identune::bench::RunChild(argv);
-    if (run.exit_code != 0) {
-      state.SkipWithError(fmt::format("identune batch exited with {}", run.exit_code).c_str());
-      return;
-    }
-    state.SetIterationTime(run.wall_s);
+  const bool ran = identune::bench::TimeChildRuns(state, argv, [&](const auto& run) {
     wall = run.wall_s;
     cpu = run.cpu_s;
     rate = kRecordings / run.wall_s;
     state.counters["peak_rss_MB"] = static_cast<double>(run.peak_rss_bytes) / (1 << 20);
-  }
+  });
+  if (!ran) return;
   state.counters["recordings_per_s"] = rate;
   state.counters["cpu_per_recording_ms"] = cpu / kRecordings * 1e3;
   state.counters["cores_used"] = cpu / wall;

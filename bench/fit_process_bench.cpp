@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "child_process.h"
+#include "child_benchmark.h"
 #include "paper_recording.h"
 
 namespace {
@@ -40,15 +40,9 @@ void BM_IdentuneFitProcess(benchmark::State& state) {
   const std::vector<std::string> argv = {IDENTUNE_EXECUTABLE, "fit",    csv.string(), "--out",
                                          out.string(),        "--force"};
   double peak = 0.0;
-  for (auto _ : state) {
-    const bench::ChildRun run = bench::RunChild(argv);
-    if (run.exit_code != 0) {
-      state.SkipWithError(fmt::format("identune fit exited with {}", run.exit_code).c_str());
-      break;
-    }
-    state.SetIterationTime(run.wall_s);
+  bench::TimeChildRuns(state, argv, [&](const bench::ChildRun& run) {
     peak = std::max(peak, static_cast<double>(run.peak_rss_bytes) / (1 << 20));
-  }
+  });
   state.counters["peak_rss_MB"] = peak;
 }
 BENCHMARK(BM_IdentuneFitProcess)
