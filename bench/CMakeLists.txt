@@ -15,9 +15,11 @@ target_compile_definitions(identune_bench PRIVATE IDENTUNE_EXECUTABLE="$<TARGET_
 # The Python call overhead (python_bench.cpp): an embedded interpreter importing the package
 # from the build folder, against the library functions the binding calls. Only with the
 # package; the embedding needs libpython (Development.Embed: python3-dev), which the
-# extension module itself does not link.
+# extension module itself does not link; and NumPy (python3-numpy).
 if(TARGET identune_python)
-  find_package(Python ${Python_VERSION} EXACT REQUIRED COMPONENTS Interpreter Development.Embed)
+  find_package(Python ${Python_VERSION} EXACT COMPONENTS Interpreter Development.Embed)
+endif()
+if(TARGET identune_python AND Python_Development.Embed_FOUND)
   # Where the configured interpreter has NumPy (Debian's: /usr/lib/python3/dist-packages):
   # the embedded interpreter's own sys.path depends on how libpython finds its prefix.
   execute_process(
@@ -25,9 +27,8 @@ if(TARGET identune_python)
             "import numpy, os; print(os.path.dirname(os.path.dirname(numpy.__file__)))"
     OUTPUT_VARIABLE identune_numpy_parent OUTPUT_STRIP_TRAILING_WHITESPACE
     RESULT_VARIABLE identune_numpy_found)
-  if(NOT identune_numpy_found EQUAL 0)
-    message(FATAL_ERROR "identune_bench: ${Python_EXECUTABLE} cannot import numpy")
-  endif()
+endif()
+if(TARGET identune_python AND Python_Development.Embed_FOUND AND identune_numpy_found EQUAL 0)
   target_sources(identune_bench PRIVATE python_bench.cpp)
   target_link_libraries(identune_bench PRIVATE identune_pipeline pybind11::embed Python::Python)
   add_dependencies(identune_bench identune_python_package)
