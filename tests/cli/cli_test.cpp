@@ -887,6 +887,22 @@ TEST_F(Cli, RunWritesTheFilesTheSeparateCommandsWrite) {
   }
 }
 
+TEST_F(Cli, RunTakesEveryOptionOfFitWithFitsMeaning) {
+  // run declares fit's options by the same function (AddFitOptions): a robust loss and a
+  // fixed initial condition give run the models.json that fit writes with them.
+  const char* options = " --robust-loss huber:0.05 --initial rest --structures P2D";
+  const Result run = Run(std::string("run --out out --generations 5 --horizon-s 0.5") + options);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  ASSERT_EQ(std::system(("cd '" IDENTUNE_SOURCE_DIR "' && '" IDENTUNE_EXE
+                         "' fit datasets/paper-servo/data.csv --out '" +
+                         (folder_ / "models.json").string() + "'" + options + " >/dev/null")
+                            .c_str()),
+            0);
+  const std::string separate = Slurp(folder_ / "models.json");
+  EXPECT_THAT(separate, HasSubstr(R"("initial": "rest")"));
+  EXPECT_TRUE(separate == Slurp(folder_ / "out/models.json"));
+}
+
 TEST_F(Cli, RunRefusesAMissingFileAnExistingFolderAndUnidentifiableData) {
   Result r = Run("run missing.csv --out out");
   EXPECT_EQ(r.exit_code, 2);

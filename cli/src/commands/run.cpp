@@ -48,11 +48,8 @@ struct RunOptions {
   std::vector<std::string> files;  // empty: the embedded default recording
   std::string out = "identune-out";
   bool force = false;
-  ident::CsvOptions columns;
-  StructureSettings structures;
-  double validation_fraction = 0.3;
-  std::optional<double> max_delay_s;
-  int frf_segment_samples = 0;
+  FitSettings fit;  // as `fit` takes them (the recording's sample time is --data-Ts)
+  ident::ComparisonOptions comparison;  // resolved from `fit` when parsed
   TuningSettings tuning;
 };
 
@@ -88,7 +85,7 @@ int RunMainJob(const RunOptions& o) {
   if (o.files.empty()) {
     const std::string_view text = DefaultDatasetCsv();
     names.emplace_back(kDefaultDatasetName);
-    data.push_back(ident::ParseCsv(text, kDefaultDatasetName, o.columns));
+    data.push_back(ident::ParseCsv(text, kDefaultDatasetName, o.fit.columns));
     inputs.push_back({{"file", std::string(kDefaultDatasetName) + " (built in)"},
                       {"sha256", Sha256Hex(text)},
                       {"bytes", text.size()}});
@@ -96,7 +93,7 @@ int RunMainJob(const RunOptions& o) {
     for (const std::string& file : o.files) {
       const std::string text = ReadFile(file);
       names.push_back(file);
-      data.push_back(ident::ParseRecording(text, file, o.columns));
+      data.push_back(ident::ParseRecording(text, file, o.fit.columns));
       inputs.push_back({{"file", fs::absolute(file).string()},
                         {"sha256", Sha256Hex(text)},
                         {"bytes", text.size()}});
@@ -109,11 +106,8 @@ int RunMainJob(const RunOptions& o) {
   }
   clock.Done("read");
 
-  ident::ComparisonOptions comparison;
-  comparison.validation_fraction = o.validation_fraction;
-  comparison.fit.max_delay_s = o.max_delay_s;
-  const FitStep fit =
-      FitRecordings(data, {}, names, comparison, o.structures, o.frf_segment_samples);
+  const FitStep fit = FitRecordings(data, {}, names, o.comparison, o.fit.structures,
+                                    o.fit.frf_segment_samples);
   clock.Done("fit");
   std::vector<std::string> fitted;
   for (const ident::ModelAssessment& m : fit.comparison.models) fitted.push_back(ModelName(m));
@@ -216,17 +210,11 @@ void AddRunCommand(CLI::App& app, Action& action) {
   c->add_option("DATA", o->files, "Recordings (CSV, or MATLAB .mat); omit for the shipped default");
   c->add_option("--out", o->out, "Output folder")->capture_default_str();
   c->add_flag("--force", o->force, "Replace the files of an existing output folder");
-  AddColumnOptions(*c, o->columns, "--data-Ts");
-  AddStructureOptions(*c, o->structures);
-  c->add_option("--validation-fraction", o->validation_fraction, "Share of each record held out")
-      ->check(CLI::Range(0.0, 0.9))
-      ->capture_default_str();
-  c->add_option("--max-delay-s", o->max_delay_s, "Largest deadtime scanned [s]")
-      ->check(kNonNegative);
-  AddFrfOption(*c, o->frf_segment_samples);
+  AddFitOptions(*c, o->fit, "--data-Ts");
   AddTuningOptions(*c, o->tuning);
   c->callback([&action, o, c] {
     o->tuning.Ts_given = c->count("--Ts") > 0;
+    o->comparison = ComparisonOptionsOf(o->fit, false, "run");
     action = [o] { return RunMainJob(*o); };
   });
 }
