@@ -32,6 +32,15 @@ __all__ = [
 ]
 
 
+def __getattr__(name):
+    # identune.fleet without an explicit import, loaded on first use: it imports pandas and
+    # Dask, which the rest of the package does not need.
+    if name == "fleet":
+        import importlib
+        return importlib.import_module(".fleet", __name__)
+    raise AttributeError(f"module 'identune' has no attribute '{name}'")
+
+
 # ---- options: keyword arguments as the command's arguments ------------------------------
 
 def _text(value):
