@@ -47,6 +47,7 @@ add_library(identune_pipeline STATIC
   src/commands/fit.cpp
   src/commands/run.cpp
   src/commands/batch.cpp
+  src/commands/batch_recording.cpp
   src/commands/simulate.cpp
   src/commands/tune.cpp
   src/commands/export.cpp

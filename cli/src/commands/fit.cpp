@@ -8,6 +8,7 @@
 #include <memory>
 #include <numbers>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "atomic_file.h"
@@ -131,19 +132,26 @@ FitStep FitRecordings(const std::vector<ident::IoData>& data,
 FitFilesResult FitFiles(const std::vector<std::string>& files,
                         const std::vector<std::string>& validate, const FitSettings& settings,
                         const ident::ComparisonOptions& options) {
-  FitFilesResult result;
-  std::vector<ident::IoData> validation;
-  result.data.reserve(files.size());
+  std::vector<ident::IoData> data, validation;
+  data.reserve(files.size());
   validation.reserve(validate.size());
-  for (const std::string& file : files) {
-    result.data.push_back(ident::ReadRecording(file, settings.columns));
-  }
+  for (const std::string& file : files)
+    data.push_back(ident::ReadRecording(file, settings.columns));
   for (const std::string& file : validate) {
     validation.push_back(ident::ReadRecording(file, settings.columns));
   }
-  result.step = FitRecordings(result.data, validation, files, options, settings.structures,
+  return FitRecorded(std::move(data), validation, files, settings, options);
+}
+
+FitFilesResult FitRecorded(std::vector<ident::IoData> data,
+                           const std::vector<ident::IoData>& validation,
+                           const std::vector<std::string>& names, const FitSettings& settings,
+                           const ident::ComparisonOptions& options) {
+  FitFilesResult result;
+  result.data = std::move(data);
+  result.step = FitRecordings(result.data, validation, names, options, settings.structures,
                               settings.frf_segment_samples);
-  result.models_json = FormatModelsFile(ModelsContent(result.step, result.data, files));
+  result.models_json = FormatModelsFile(ModelsContent(result.step, result.data, names));
   return result;
 }
 

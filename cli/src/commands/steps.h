@@ -59,6 +59,12 @@ struct FitFilesResult {
 FitFilesResult FitFiles(const std::vector<std::string>& files,
                         const std::vector<std::string>& validate, const FitSettings& settings,
                         const ident::ComparisonOptions& options);
+/// FitFiles on recordings already read: `names` name them in messages and models.json
+/// (settings.columns is not used).
+FitFilesResult FitRecorded(std::vector<ident::IoData> data,
+                           const std::vector<ident::IoData>& validation,
+                           const std::vector<std::string>& names, const FitSettings& settings,
+                           const ident::ComparisonOptions& options);
 
 /// The tuning settings that `tune` and `run` share (one declaration: AddTuningOptions in
 /// commands.h). `tuning` holds the library's options as parsed; Ts and the reference are

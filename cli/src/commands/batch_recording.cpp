@@ -1,0 +1,447 @@
+// One recording of `identune batch` (batch_recording.h): its options, the plan of a
+// source, its computation in memory and its summary row.
+#include "batch_recording.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <array>
+#include <exception>
+#include <filesystem>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "atomic_file.h"
+#include "csv_writer.h"
+#include "exit_codes.h"
+#include "files/export_file.h"
+#include "files/gains_file.h"
+#include "files/gains_json.h"
+#include "files/manifest_file.h"
+#include "files/models_file.h"
+#include "flag_names.h"
+#include "identune/analysis/error.h"
+#include "json_util.h"
+#include "steps.h"
+#include "text_format.h"
+
+namespace identune::cli {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+std::map<std::string, Step> DeclareRecordingOptions(CLI::App& c, RecordingOptions& o) {
+  std::map<std::string, Step> steps;
+  std::size_t declared = c.get_options().size();  // the command's own options come first
+  const auto claim = [&](Step step) {
+    const auto options = c.get_options();
+    for (std::size_t i = declared; i < options.size(); ++i) {
+      if (!options[i]->get_lnames().empty()) steps.emplace(options[i]->get_lnames().front(), step);
+    }
+    declared = options.size();
+  };
+  AddFitOptions(c, o.fit, "--data-Ts");
+  claim(Step::kFit);
+  AddTuningOptions(c, o.tuning);
+  c.remove_option(c.get_option("--threads"));
+  claim(Step::kTune);
+  AddExportOptions(c, o.exported);
+  claim(Step::kExport);
+  return steps;
+}
+
+void DeclareBatchSettings(CLI::App& c, BatchSettings& b) {
+  c.add_flag("--tune", b.tune, "Also tune each recording's recommended model (as tune)");
+  c.add_flag("--export", b.exported, "Also export each recording's gains (as export)")
+      ->needs(c.get_option("--tune"));
+  b.steps = DeclareRecordingOptions(c, b.recording);
+}
+
+namespace {
+
+// An option's parsed values as one text ("P1D,P2D" for a list).
+std::string ResultText(const CLI::Option& option) {
+  std::string text;
+  for (const std::string& r : option.results()) text += (text.empty() ? "" : ",") + r;
+  return text;
+}
+
+}  // namespace
+
+void FinishBatchSettings(const CLI::App& c, BatchSettings& b) {
+  for (const auto& [name, step] : b.steps) {
+    const CLI::Option* option = c.get_option("--" + name);
+    if (option->count() > 0) b.given[name] = ResultText(*option);
+  }
+  b.recording.tuning.Ts_given = c.count("--Ts") > 0;
+  // Checked before any recording starts (a row's overrides are checked with it).
+  ComparisonOptionsOf(b.recording.fit, false, "batch");
+}
+
+bool Runs(const BatchSettings& b, Step step) {
+  return step == Step::kFit || (step == Step::kTune && b.tune) ||
+         (step == Step::kExport && b.exported);
+}
+
+BatchRecording Prepare(const BatchSettings& b, const ManifestRow& row, const std::string& manifest,
+                       const fs::path& base) {
+  BatchRecording r;
+  r.id = row.id;
+  r.file = fs::path(row.file).is_absolute() ? row.file : (base / row.file).string();
+  r.options = b.recording;
+  std::map<std::string, std::string> effective = b.given;
+  const auto has = [&row](const char* column) {
+    return std::any_of(row.options.begin(), row.options.end(),
+                       [column](const ManifestCell& c) { return c.column == column; });
+  };
+  const auto where = [&](const std::string& column) {
+    return fmt::format("{}:{}: column '{}'", manifest, row.line, column);
+  };
+  if (has("structures") && has("orders")) {
+    throw InvalidInput(
+        fmt::format("{}: excludes column 'orders' (as --structures excludes "
+                    "--orders)",
+                    where("structures")));
+  }
+  for (const ManifestCell& cell : row.options) {
+    CLI::App app;
+    app.set_help_flag();
+    DeclareRecordingOptions(app, r.options);
+    std::vector<std::string> args = {"--" + cell.column + "=" + cell.value};
+    try {
+      app.parse(args);
+    } catch (const CLI::ParseError& e) {
+      throw InvalidInput(fmt::format("{}: {}", where(cell.column), e.what()));
+    }
+    effective[cell.column] = ResultText(*app.get_option("--" + cell.column));
+  }
+  // A list of structures replaces the batch's --orders, and the other way round.
+  if (has("structures")) {
+    r.options.fit.structures.orders.clear();
+    effective.erase("orders");
+  }
+  if (has("orders")) effective.erase("structures");
+  if (has("Ts")) r.options.tuning.Ts_given = true;
+  try {
+    r.comparison = ComparisonOptionsOf(r.options.fit, false, "batch");
+  } catch (const CLI::ParseError& e) {
+    throw InvalidInput(fmt::format("{}:{}: {}", manifest, row.line, e.what()));
+  }
+  // One thread per recording: the work is spread over the recordings. Neither result
+  // depends on it.
+  r.comparison.fit.num_threads = 1;
+  r.options.tuning.tuning.ga.threads = 1;
+  r.options.tuning.progress = false;
+  r.effective = json::object();
+  for (const auto& [name, value] : effective) {
+    if (Runs(b, b.steps.at(name))) r.effective[name] = value;
+  }
+  return r;
+}
+
+namespace {
+
+// The rows of a folder: every *.csv and *.mat in it, sorted by name, each named by its file
+// name without the extension.
+std::vector<ManifestRow> FolderRows(const fs::path& folder) {
+  std::vector<fs::path> files;
+  for (const fs::directory_entry& entry : fs::directory_iterator(folder)) {
+    const std::string extension = entry.path().extension().string();
+    if (entry.is_regular_file() && (extension == ".csv" || extension == ".mat")) {
+      files.push_back(entry.path().filename());
+    }
+  }
+  std::sort(files.begin(), files.end());
+  if (files.empty()) {
+    throw InvalidInput(
+        fmt::format("{}: no recordings (*.csv or *.mat) in the folder", folder.string()));
+  }
+  std::vector<ManifestRow> rows;
+  std::map<std::string, std::string> ids;
+  for (const fs::path& file : files) {
+    const std::string id = file.stem().string();
+    std::string why;
+    if (!IsSafeId(id, &why)) {
+      throw InvalidInput(fmt::format("{}: the recording's id (its name without the extension): {}",
+                                     (folder / file).string(), why));
+    }
+    if (const auto [first, added] = ids.emplace(id, file.string()); !added) {
+      throw InvalidInput(fmt::format("{}: {} and {} have the same id '{}'", folder.string(),
+                                     first->second, file.string(), id));
+    }
+    rows.push_back({0, id, file.string(), {}});
+  }
+  return rows;
+}
+
+}  // namespace
+
+BatchPlan PlanBatch(const BatchSettings& b, const std::string& source_text,
+                    const std::string& out) {
+  const fs::path source = source_text;
+  BatchPlan plan;
+  if (fs::is_directory(source)) {
+    std::error_code error;
+    if (!out.empty() && fs::exists(out) && fs::equivalent(source, out, error)) {
+      throw InvalidInput(fmt::format(
+          "{}: the output folder is the recordings' folder; give --out another folder", out));
+    }
+    for (const ManifestRow& row : FolderRows(source)) {
+      plan.recordings.push_back(Prepare(b, row, source.string(), source));
+    }
+    return plan;
+  }
+  std::vector<std::string> columns;
+  for (const auto& [name, step] : b.steps) columns.push_back(name);
+  const std::vector<ManifestRow> rows = ParseManifest(ReadFile(source), source_text, columns);
+  std::vector<std::string> unused;
+  for (const ManifestRow& row : rows) {
+    plan.recordings.push_back(Prepare(b, row, source_text, source.parent_path()));
+    for (const ManifestCell& cell : row.options) {
+      if (!Runs(b, b.steps.at(cell.column)) &&
+          std::find(unused.begin(), unused.end(), cell.column) == unused.end()) {
+        unused.push_back(cell.column);
+      }
+    }
+  }
+  for (const std::string& column : unused) {
+    const bool tune = b.steps.at(column) == Step::kTune;
+    plan.notes.push_back(fmt::format("{}: column '{}' is an option of {}, unused without {}",
+                                     source_text, column, tune ? "tune" : "export",
+                                     tune ? "--tune" : "--export"));
+  }
+  return plan;
+}
+
+// ---- the summary ----------------------------------------------------------------------
+
+namespace {
+
+// The parameters of every structure (ident/process_fit.h), and the first recording's own.
+constexpr std::array<const char*, 14> kParameters = {"K",
+                                                     "tau",
+                                                     "Tz",
+                                                     "b1",
+                                                     "b0",
+                                                     "a2",
+                                                     "a1",
+                                                     "a0",
+                                                     "delay_s",
+                                                     "u0",
+                                                     "c_lo",
+                                                     "c_hi",
+                                                     "output_offset",
+                                                     "initial_input_level"};
+
+}  // namespace
+
+std::vector<std::string> SummaryColumns(bool tune) {
+  std::vector<std::string> columns = {"id",
+                                      "file",
+                                      "sha256",
+                                      "samples",
+                                      "Ts_s",
+                                      "status",
+                                      "exit_code",
+                                      "error",
+                                      "selected_structure",
+                                      "selected_order",
+                                      "selected_model",
+                                      "estimation_fit_percent",
+                                      "validation_fit_percent"};
+  for (const char* p : kParameters) {
+    columns.emplace_back(p);
+    columns.push_back(std::string(p) + "_sd");
+  }
+  columns.emplace_back("warnings");
+  if (tune) {
+    for (const char* c : {"Kp", "Ti", "Td", "b", "N", "controller_Ts_s", "ise", "Ms"}) {
+      columns.emplace_back(c);
+    }
+  }
+  return columns;
+}
+
+namespace {
+
+json ValueAt(const SummaryRow& row, const std::string& column) {
+  return row.contains(column) ? row[column] : json();
+}
+
+// A value as a CSV field: numbers in their shortest round-trip form (as every file identune
+// writes them), lists joined by "; ".
+std::string CsvValue(const json& value) {
+  if (value.is_null()) return {};
+  if (value.is_string()) return CsvField(value.get<std::string>());
+  if (value.is_array()) {
+    std::string text;
+    for (const json& v : value) text += (text.empty() ? "" : "; ") + v.get<std::string>();
+    return CsvField(text);
+  }
+  return FormatJson(value);
+}
+
+}  // namespace
+
+std::string SummaryCsvLine(const SummaryRow& row, const std::vector<std::string>& columns) {
+  std::string line;
+  for (std::size_t c = 0; c < columns.size(); ++c) {
+    line += (c ? "," : "") + CsvValue(ValueAt(row, columns[c]));
+  }
+  return line;
+}
+
+std::string SummaryJsonLine(const SummaryRow& row, const std::vector<std::string>& columns) {
+  std::string line = "{";
+  for (std::size_t c = 0; c < columns.size(); ++c) {
+    const json value = ValueAt(row, columns[c]);
+    line += fmt::format("{}{}:{}", c ? "," : "", json(columns[c]).dump(),
+                        value.is_null() && columns[c] == "warnings" ? "[]" : FormatJson(value));
+  }
+  return line + "}";
+}
+
+SummaryText FormatSummary(const std::vector<std::optional<SummaryRow>>& rows, bool tune) {
+  const std::vector<std::string> columns = SummaryColumns(tune);
+  SummaryText text;
+  for (std::size_t c = 0; c < columns.size(); ++c) text.csv += (c ? "," : "") + columns[c];
+  text.csv += '\n';
+  for (const std::optional<SummaryRow>& row : rows) {
+    if (!row) continue;
+    text.csv += SummaryCsvLine(*row, columns) + '\n';
+    text.jsonl += SummaryJsonLine(*row, columns) + '\n';
+  }
+  return text;
+}
+
+// ---- one recording --------------------------------------------------------------------
+
+namespace {
+
+void AddFit(SummaryRow& row, const FitFilesResult& fitted) {
+  const ident::IoData& data = fitted.data.front();
+  row["samples"] = data.size();
+  row["Ts_s"] = FiniteOrNull(data.Ts());
+  const ident::Comparison& c = fitted.step.comparison;
+  const ident::ModelAssessment& m = c.models[c.selected_index];
+  row["selected_structure"] = m.structure.Code();
+  row["selected_order"] = m.structure.order();
+  row["selected_model"] = ModelName(m);
+  row["estimation_fit_percent"] = FiniteOrNull(m.fit_estimation_percent);
+  row["validation_fit_percent"] = FiniteOrNull(m.fit_validation_percent);
+  for (const ident::Parameter& p : m.fit.parameters) {
+    row[p.name] = FiniteOrNull(p.value);
+    row[p.name + "_sd"] = FiniteOrNull(p.stddev);
+  }
+  if (!m.fit.experiments.empty()) {
+    const ident::ExperimentFit& first = m.fit.experiments.front();
+    row["output_offset"] = FiniteOrNull(first.output_offset);
+    row["output_offset_sd"] = FiniteOrNull(first.output_offset_stddev);
+    row["initial_input_level"] = FiniteOrNull(first.initial_input_level);
+    row["initial_input_level_sd"] = FiniteOrNull(first.initial_input_level_stddev);
+  }
+  json& warnings = row["warnings"];
+  for (const std::string& w : fitted.step.data_warnings.front()) warnings.push_back(w);
+  for (const std::string& w : c.warnings) warnings.push_back(w);
+}
+
+void AddTuning(SummaryRow& row, const TuneStep& step) {
+  const design::PidGains& g = *step.result.gains;
+  row["Kp"] = g.Kp();
+  row["Ti"] = g.Ti();
+  row["Td"] = g.Td();
+  row["b"] = g.b();
+  row["N"] = g.N();
+  row["controller_Ts_s"] = step.tuning.closed_loop.Ts;
+  row["ise"] = FiniteOrNull(step.result.objective);
+  row["Ms"] = FiniteOrNull(step.result.Ms);
+  for (const std::string& w : step.warnings) row["warnings"].push_back(w);
+}
+
+void Fail(SummaryRow& row, int code, const std::string& message) {
+  row["status"] = "failed";
+  row["exit_code"] = code;
+  row["error"] = message;
+}
+
+}  // namespace
+
+void RecordFailure(SummaryRow& row, std::exception_ptr e) {
+  try {
+    std::rethrow_exception(std::move(e));
+  } catch (const InvalidInput& error) {
+    Fail(row, kInvalidInput, InFlagTerms(error.what(), "batch"));
+  } catch (const FileError& error) {
+    Fail(row, kInvalidInput, error.what());
+  } catch (const std::exception& error) {
+    Fail(row, kInternalError, fmt::format("internal error: {}", error.what()));
+  }
+}
+
+RecordingOutputs ComputeRecording(const BatchSettings& b, const BatchRecording& r,
+                                  const fs::path& folder, const std::optional<std::string>& sha256,
+                                  const RecordingData* data) {
+  RecordingOutputs o;
+  SummaryRow& row = o.row;
+  row["id"] = r.id;
+  row["file"] = r.file;
+  if (sha256) row["sha256"] = *sha256;
+  const auto fail = [&](int code, const std::string& message) {
+    Fail(row, code, message);
+    o.failed = true;
+    return o;
+  };
+  try {
+    const std::string models = (folder / kModelsFile).string();
+    const FitFilesResult fitted =
+        data ? FitRecorded({data->data}, {}, {data->name}, r.options.fit, r.comparison)
+             : FitFiles({r.file}, {}, r.options.fit, r.comparison);
+    o.models_json = fitted.models_json;
+    AddFit(row, fitted);
+    const ident::Comparison& comparison = fitted.step.comparison;
+    const ident::ModelAssessment& selected = comparison.models[comparison.selected_index];
+    if (selected.fit.termination != ident::FitTermination::kConvergence) {
+      return fail(kNumericalFailure,
+                  fmt::format("no model order converged ({})", selected.fit.message));
+    }
+    if (b.tune) {
+      // What `tune --model FOLDER/models.json` computes, from the fit in memory: the
+      // recording's Ts (as models.json records it, in round-trip form) and the models as
+      // models.json holds them (PlantsOf), named as the file, with no --order asked for
+      // (gains.json then calls the recommended model "nominal"). The resolution comes
+      // first, as in TuneModelFile, so that an invalid setting is reported as tune does.
+      const design::TuningOptions tuning =
+          ResolveTuning(r.options.tuning, fitted.data.front().Ts());
+      PlantSet plants = PlantsOf(comparison, comparison.selected_index, models);
+      plants.order.reset();
+      const TuneStep tuned = Tune(plants, tuning, r.options.tuning);
+      if (!tuned.result.IsSolutionUsable()) {
+        return fail(kNumericalFailure, InFlagTerms(tuned.result.message, "batch"));
+      }
+      o.gains_json = FormatGainsFile(tuned);
+      AddTuning(row, tuned);
+      if (b.exported) {
+        // `export FOLDER/gains.json`: the gains file's text as written, parsed back.
+        const std::string gains = (folder / kGainsFile).string();
+        const ExportStep exported =
+            Export(ParseGainsDocument(o.gains_json, gains), r.options.exported);
+        o.header = FormatExportHeader(exported);
+        o.header_json = FormatExportJson(exported);
+      }
+    }
+  } catch (...) {
+    RecordFailure(row, std::current_exception());
+    o.failed = true;
+    return o;
+  }
+  row["status"] = "ok";
+  row["exit_code"] = kSuccess;
+  row["error"] = "";
+  return o;
+}
+
+}  // namespace identune::cli
