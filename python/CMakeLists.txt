@@ -20,7 +20,7 @@ target_link_libraries(identune_python PRIVATE identune_pipeline)
 
 # The pure-Python files, copied next to the module on every build (copy_if_different: a
 # change to one is picked up without a reconfigure).
-set(identune_python_files __init__.py __init__.pyi fleet.py py.typed)
+set(identune_python_files __init__.py __init__.pyi fleet.py fleet.pyi py.typed)
 set(identune_python_copies)
 foreach(file IN LISTS identune_python_files)
   list(APPEND identune_python_copies COMMAND ${CMAKE_COMMAND} -E copy_if_different

@@ -1,8 +1,170 @@
-// identune.fleet's worker side (bindings.h).
+// identune.fleet's C++ side (bindings.h): what `identune batch` computes, one recording at
+// a time, for the Dask tasks of identune.fleet.fit_many. Private functions (underscore
+// names): the plan of a batch source and a recording's computation are those of
+// cli/src/commands/batch_recording.h, so that a row from a worker is the line batch writes
+// into summary.jsonl, byte for byte.
+//
+// Options travel as batch's command-line arguments ("--max-delay-s=0.2", "--tune"): the
+// plan turns the batch-wide ones and a manifest row's overrides into each recording's own
+// list (its .batch.json options), which the worker parses back with the same declarations.
+#include <fmt/format.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
 #include "bindings.h"
+#include "commands/batch_recording.h"
+#include "flag_names.h"
+#include "identune/analysis/error.h"
+#include "recording.h"
 
 namespace identune::python {
 
-void BindFleet(pybind11::module_& /*m*/) {}
+namespace py = pybind11;
+using namespace pybind11::literals;
+
+namespace {
+
+// The batch-wide settings of `args` (batch's options but SOURCE, --out, --jobs, --force),
+// parsed and checked as `identune batch` does. @throws InvalidInput with CLI11's message in
+// batch's terms.
+cli::BatchSettings SettingsOf(std::vector<std::string> args) {
+  cli::BatchSettings b;
+  CLI::App app("identune batch", "batch");
+  app.set_help_flag();
+  cli::DeclareBatchSettings(app, b);
+  std::reverse(args.begin(), args.end());  // CLI11 consumes the vector from its back
+  try {
+    app.parse(args);
+    cli::FinishBatchSettings(app, b);
+  } catch (const CLI::ParseError& e) {
+    throw InvalidInput(cli::InFlagTerms(e.what(), "batch"));
+  }
+  return b;
+}
+
+// A recording's own arguments: the flags of the steps that run, then its effective options.
+std::vector<std::string> ArgumentsOf(const cli::BatchSettings& b, const cli::BatchRecording& r) {
+  std::vector<std::string> args;
+  if (b.tune) args.emplace_back("--tune");
+  if (b.exported) args.emplace_back("--export");
+  for (const auto& [name, value] : r.effective.items()) {
+    args.push_back(fmt::format("--{}={}", name, value.get<std::string>()));
+  }
+  return args;
+}
+
+// The recording `id` read from `file` (or given as `data`) with `args` as its own.
+cli::BatchRecording RecordingOf(const cli::BatchSettings& b, const std::string& id,
+                                const std::string& file) {
+  return cli::Prepare(b, cli::ManifestRow{0, id, file, {}}, "", "");
+}
+
+py::dict Result(const cli::BatchSettings& b, const cli::RecordingOutputs& o, bool results) {
+  const auto text = [](const std::string& t) -> py::object {
+    return t.empty() ? py::object(py::none()) : py::str(t);
+  };
+  py::dict d("row"_a = cli::SummaryJsonLine(o.row, cli::SummaryColumns(b.tune)),
+             "failed"_a = o.failed);
+  if (results) {
+    d["models"] = text(o.models_json);
+    d["gains"] = text(o.gains_json);
+    d["header"] = text(o.header);
+    d["header_json"] = text(o.header_json);
+  }
+  return d;
+}
+
+}  // namespace
+
+void BindFleet(py::module_& m) {
+  m.def(
+      "_summary_columns", [](bool tune) { return cli::SummaryColumns(tune); }, "tune"_a,
+      "The columns of `identune batch`'s summary.csv (the keys of summary.jsonl), in order; "
+      "with tune=True also the tuning's.");
+
+  m.def(
+      "_plan",
+      [](const std::string& source, const std::vector<std::string>& args) {
+        std::vector<std::tuple<std::string, std::string, std::vector<std::string>>> rows;
+        cli::BatchPlan plan;
+        {
+          py::gil_scoped_release release;
+          const cli::BatchSettings b = SettingsOf(args);
+          plan = cli::PlanBatch(b, source, "");
+          for (const cli::BatchRecording& r : plan.recordings) {
+            rows.emplace_back(r.id, r.file, ArgumentsOf(b, r));
+          }
+        }
+        py::list recordings;
+        for (auto& [id, file, arguments] : rows) {
+          recordings.append(py::dict("id"_a = id, "file"_a = file, "arguments"_a = arguments));
+        }
+        return py::dict("recordings"_a = recordings, "notes"_a = plan.notes);
+      },
+      "source"_a, "arguments"_a,
+      "The recordings of `identune batch SOURCE [ARGUMENTS]`: SOURCE a manifest CSV or a "
+      "folder, ARGUMENTS batch's options as command-line arguments (['--tune', "
+      "'--max-delay-s=0.2']). Returns {'recordings': [{'id', 'file', 'arguments'}], 'notes': "
+      "[...]}: each recording's own arguments (the batch's with its manifest row's "
+      "overrides), and the notes batch prints. Raises InvalidInputError with batch's message "
+      "for a bad option or manifest.");
+
+  m.def(
+      "_arguments",
+      [](const std::vector<std::string>& args) {
+        py::gil_scoped_release release;
+        const cli::BatchSettings b = SettingsOf(args);
+        return ArgumentsOf(b, RecordingOf(b, "0", ""));
+      },
+      "arguments"_a,
+      "A recording's own arguments for batch's options ARGUMENTS, without a manifest row: "
+      "the options checked as batch checks them. Raises InvalidInputError.");
+
+  m.def(
+      "_compute_file",
+      [](const std::string& id, const std::string& file, const std::vector<std::string>& args,
+         const std::string& folder, bool results) {
+        cli::RecordingOutputs o;
+        cli::BatchSettings b;
+        {
+          py::gil_scoped_release release;
+          b = SettingsOf(args);
+          o = cli::ComputeRecording(b, RecordingOf(b, id, file), folder.empty() ? id : folder);
+        }
+        return Result(b, o, results);
+      },
+      "id"_a, "file"_a, "arguments"_a, "folder"_a = "", "results"_a = false,
+      "One recording as `identune batch` computes it into FOLDER (default: ID), writing "
+      "nothing, on one thread, without the GIL. ARGUMENTS: the recording's own (from _plan). "
+      "Returns {'row': its summary.jsonl line, 'failed': bool} and with results=True the "
+      "texts 'models', 'gains', 'header', 'header_json' (None where not made). A failing "
+      "recording is a row with status 'failed', never an exception.");
+
+  m.def(
+      "_compute_recording",
+      [](const std::string& id, const PyRecording& recording, const std::vector<std::string>& args,
+         const std::string& folder, bool results) {
+        cli::RecordingOutputs o;
+        cli::BatchSettings b;
+        {
+          py::gil_scoped_release release;
+          b = SettingsOf(args);
+          const cli::RecordingData data{*recording.data, recording.name};
+          o = cli::ComputeRecording(b, RecordingOf(b, id, recording.name),
+                                    folder.empty() ? id : folder, std::nullopt, &data);
+        }
+        return Result(b, o, results);
+      },
+      "id"_a, "recording"_a, "arguments"_a, "folder"_a = "", "results"_a = false,
+      "As _compute_file for a Recording in memory: its name is the row's 'file', its sha256 "
+      "is null.");
+}
 
 }  // namespace identune::python

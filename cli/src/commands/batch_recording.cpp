@@ -26,6 +26,7 @@
 #include "flag_names.h"
 #include "identune/analysis/error.h"
 #include "json_util.h"
+#include "sha256.h"
 #include "steps.h"
 #include "text_format.h"
 
@@ -389,7 +390,17 @@ RecordingOutputs ComputeRecording(const BatchSettings& b, const BatchRecording& 
   SummaryRow& row = o.row;
   row["id"] = r.id;
   row["file"] = r.file;
-  if (sha256) row["sha256"] = *sha256;
+  if (sha256) {
+    row["sha256"] = *sha256;
+  } else if (data == nullptr) {
+    try {
+      row["sha256"] = Sha256Hex(ReadFile(r.file));
+    } catch (const FileError&) {
+      RecordFailure(row, std::current_exception());
+      o.failed = true;
+      return o;
+    }
+  }
   const auto fail = [&](int code, const std::string& message) {
     Fail(row, code, message);
     o.failed = true;

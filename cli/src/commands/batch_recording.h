@@ -147,7 +147,8 @@ inline constexpr const char* kHeaderJsonFile = "pid_gains.json";
 /// would write (the tuning starts from the fit in memory, the same doubles as models.json
 /// holds), and the summary row. `folder` only names the files where their texts name one
 /// another (gains.json's model file, the export's gains file). `sha256`: the file's, for
-/// the row (absent: null). `data`: the recording itself instead of reading r.file.
+/// the row, when the caller has it (absent: the file is read to hash it, as batch does).
+/// `data`: the recording itself instead of reading r.file (the row's sha256 is null).
 /// Never throws for the recording's own failures (unreadable file, bad data, no
 /// convergence, no feasible controller): they are the row's status "failed", with the exit
 /// code and the one-line message the single command would give.
