@@ -12,35 +12,18 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <cstddef>
-#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
 
 #include "child_process.h"
-#include "paper_recording.h"
+#include "fleet_recordings.h"
 
 namespace {
 
 namespace fs = std::filesystem;
-constexpr int kRecordings = 200;
-constexpr std::size_t kSamples = 10'000;
-
-fs::path Fleet() {
-  static const fs::path folder = [] {
-    const fs::path f = fs::temp_directory_path() / "identune_bench" / "fleet";
-    fs::remove_all(f);
-    fs::create_directories(f);
-    for (int i = 0; i < kRecordings; ++i) {
-      const double gain = 1.0 + 0.05 * (static_cast<double>(i % 21) - 10.0) / 10.0;
-      identune::bench::WritePaperRecording(f / fmt::format("drive-{:03}.csv", i), kSamples, gain,
-                                           static_cast<std::uint64_t>(i) + 1);
-    }
-    return f;
-  }();
-  return folder;
-}
+using identune::bench::Fleet;
+constexpr int kRecordings = identune::bench::kFleetRecordings;
 
 // Wall time of one `identune fit` of the fleet's first recording (default threads).
 double SingleFitSeconds() {
@@ -63,8 +46,9 @@ void BM_IdentuneBatchProcess(benchmark::State& state) {
   static double jobs1_rate = 0.0, jobs1_cpu = 0.0;
   const int jobs = static_cast<int>(state.range(0));
   const fs::path out = Fleet().parent_path() / fmt::format("batch_jobs{}", jobs);
-  const std::vector<std::string> argv = {IDENTUNE_EXECUTABLE, "batch", Fleet().string(), "--out",
-                                         out.string(), "--force", "--jobs", std::to_string(jobs)};
+  const std::vector<std::string> argv = {
+      IDENTUNE_EXECUTABLE, "batch",   Fleet().string(), "--out",
+      out.string(),        "--force", "--jobs",         std::to_string(jobs)};
   double rate = 0.0, wall = 0.0, cpu = 0.0;
   for (auto _ : state) {
     const identune::bench::ChildRun run = identune::bench::RunChild(argv);

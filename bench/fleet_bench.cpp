@@ -1,0 +1,93 @@
+// identune.fleet.fit_many against `identune batch --jobs 2` on the batch benchmarks' fleet
+// (fleet_recordings.h: 200 recordings of 10^4 samples), default fit settings, each run as
+// one child process: batch writes every DIR/ID/models.json and the summary; fit_many runs
+// in a /usr/bin/python3 child (PYTHONPATH: the built package) on a LocalCluster of 2 worker
+// processes (one thread each) and returns the table. Counters: recordings_per_s of the
+// whole process; for fit_many also call_recordings_per_s, the fit_many call alone (the
+// cluster already started, as on a running cluster), and against the batch of the same
+// process: startup_s (interpreter, imports, cluster start and shutdown) and
+// dask_overhead_ms_per_recording (the call's time per recording over batch's).
+#include <benchmark/benchmark.h>
+#include <fmt/format.h>
+#include <stdlib.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "child_process.h"
+#include "fleet_recordings.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using identune::bench::Fleet;
+constexpr int kRecordings = identune::bench::kFleetRecordings;
+
+// The wall time of `identune batch --jobs 2` on the fleet, from BM_FleetBatchJobs2.
+double batch_wall_s = 0.0;
+
+void BM_FleetBatchJobs2(benchmark::State& state) {
+  const fs::path out = Fleet().parent_path() / "fleet_batch_jobs2";
+  const std::vector<std::string> argv = {IDENTUNE_EXECUTABLE, "batch",   Fleet().string(), "--out",
+                                         out.string(),        "--force", "--jobs",         "2"};
+  for (auto _ : state) {
+    const identune::bench::ChildRun run = identune::bench::RunChild(argv);
+    if (run.exit_code != 0) {
+      state.SkipWithError(fmt::format("identune batch exited with {}", run.exit_code).c_str());
+      return;
+    }
+    state.SetIterationTime(run.wall_s);
+    batch_wall_s = run.wall_s;
+  }
+  state.counters["recordings_per_s"] = kRecordings / batch_wall_s;
+}
+BENCHMARK(BM_FleetBatchJobs2)->Unit(benchmark::kSecond)->UseManualTime()->Iterations(1);
+
+// The child: fit_many on a LocalCluster of 2 workers; writes the call's seconds to argv[2].
+constexpr const char* kFitManyScript = R"(
+import sys, time
+from distributed import Client, LocalCluster
+from identune.fleet import fit_many
+with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                  dashboard_address=":0") as cluster, Client(cluster) as client:
+    start = time.perf_counter()
+    table = fit_many(sys.argv[1], client=client)
+    seconds = time.perf_counter() - start
+if len(table) != 200 or not (table["status"] == "ok").all():
+    sys.exit(f"fit_many: {len(table)} rows, {(table['status'] != 'ok').sum()} not ok")
+open(sys.argv[2], "w").write(repr(seconds))
+)";
+
+void BM_FleetFitManyLocalCluster2(benchmark::State& state) {
+  setenv("PYTHONPATH", IDENTUNE_PYTHON_DIR, 1);
+  const fs::path seconds_file = Fleet().parent_path() / "fit_many_seconds.txt";
+  const std::vector<std::string> argv = {IDENTUNE_PYTHON_EXECUTABLE, "-c", kFitManyScript,
+                                         Fleet().string(), seconds_file.string()};
+  double wall = 0.0, call = 0.0;
+  for (auto _ : state) {
+    fs::remove(seconds_file);
+    const identune::bench::ChildRun run = identune::bench::RunChild(argv);
+    if (run.exit_code != 0) {
+      state.SkipWithError(
+          fmt::format("the fit_many child exited with {} (is identune's Python package built, "
+                      "and python3-distributed installed?)",
+                      run.exit_code)
+              .c_str());
+      return;
+    }
+    state.SetIterationTime(run.wall_s);
+    wall = run.wall_s;
+    std::ifstream(seconds_file) >> call;
+  }
+  state.counters["recordings_per_s"] = kRecordings / wall;
+  state.counters["call_recordings_per_s"] = kRecordings / call;
+  state.counters["startup_s"] = wall - call;
+  if (batch_wall_s > 0.0) {
+    state.counters["dask_overhead_ms_per_recording"] = (call - batch_wall_s) / kRecordings * 1e3;
+  }
+}
+BENCHMARK(BM_FleetFitManyLocalCluster2)->Unit(benchmark::kSecond)->UseManualTime()->Iterations(1);
+
+}  // namespace
