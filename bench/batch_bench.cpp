@@ -46,12 +46,9 @@ void BM_IdentuneBatchProcess(benchmark::State& state) {
   static double jobs1_rate = 0.0, jobs1_cpu = 0.0;
   const int jobs = static_cast<int>(state.range(0));
   const fs::path out = Fleet().parent_path() / fmt::format("batch_jobs{}", jobs);
-  const std::vector<std::string> argv = {
-      IDENTUNE_EXECUTABLE, "batch",   Fleet().string(), "--out",
-      out.string(),        "--force", "--jobs",         std::to_string(jobs)};
   double rate = 0.0, wall = 0.0, cpu = 0.0;
   for (auto _ : state) {
-    const identune::bench::ChildRun run = identune::bench::RunChild(argv);
+    const identune::bench::ChildRun run = identune::bench::RunBatchOnFleet(jobs, out);
     if (run.exit_code != 0) {
       state.SkipWithError(fmt::format("identune batch exited with {}", run.exit_code).c_str());
       return;

@@ -2,11 +2,12 @@
 // (fleet_recordings.h: 200 recordings of 10^4 samples), default fit settings, each run as
 // one child process: batch writes every DIR/ID/models.json and the summary; fit_many runs
 // in a /usr/bin/python3 child (PYTHONPATH: the built package) on a LocalCluster of 2 worker
-// processes (one thread each) and returns the table. Counters: recordings_per_s of the
-// whole process; for fit_many also call_recordings_per_s, the fit_many call alone (the
-// cluster already started, as on a running cluster), and against the batch of the same
-// process: startup_s (interpreter, imports, cluster start and shutdown) and
-// dask_overhead_ms_per_recording (the call's time per recording over batch's).
+// processes (one thread each) and returns the table. The batch runs right before each
+// fit_many, under the same load. Counters: recordings_per_s of the fit_many process,
+// call_recordings_per_s of the fit_many call alone (the cluster already started, as on a
+// running cluster), batch_jobs2_recordings_per_s, startup_s (the interpreter, the imports,
+// the cluster's start and shutdown) and dask_overhead_ms_per_recording (the call's time per
+// recording over batch's).
 #include <benchmark/benchmark.h>
 #include <fmt/format.h>
 #include <stdlib.h>
@@ -24,26 +25,6 @@ namespace {
 namespace fs = std::filesystem;
 using identune::bench::Fleet;
 constexpr int kRecordings = identune::bench::kFleetRecordings;
-
-// The wall time of `identune batch --jobs 2` on the fleet, from BM_FleetBatchJobs2.
-double batch_wall_s = 0.0;
-
-void BM_FleetBatchJobs2(benchmark::State& state) {
-  const fs::path out = Fleet().parent_path() / "fleet_batch_jobs2";
-  const std::vector<std::string> argv = {IDENTUNE_EXECUTABLE, "batch",   Fleet().string(), "--out",
-                                         out.string(),        "--force", "--jobs",         "2"};
-  for (auto _ : state) {
-    const identune::bench::ChildRun run = identune::bench::RunChild(argv);
-    if (run.exit_code != 0) {
-      state.SkipWithError(fmt::format("identune batch exited with {}", run.exit_code).c_str());
-      return;
-    }
-    state.SetIterationTime(run.wall_s);
-    batch_wall_s = run.wall_s;
-  }
-  state.counters["recordings_per_s"] = kRecordings / batch_wall_s;
-}
-BENCHMARK(BM_FleetBatchJobs2)->Unit(benchmark::kSecond)->UseManualTime()->Iterations(1);
 
 // The child: fit_many on a LocalCluster of 2 workers; writes the call's seconds to argv[2].
 constexpr const char* kFitManyScript = R"(
@@ -65,8 +46,17 @@ void BM_FleetFitManyLocalCluster2(benchmark::State& state) {
   const fs::path seconds_file = Fleet().parent_path() / "fit_many_seconds.txt";
   const std::vector<std::string> argv = {IDENTUNE_PYTHON_EXECUTABLE, "-c", kFitManyScript,
                                          Fleet().string(), seconds_file.string()};
-  double wall = 0.0, call = 0.0;
+  double wall = 0.0, call = 0.0, batch = 0.0;
   for (auto _ : state) {
+    // The reference, right before, under the same load.
+    const identune::bench::ChildRun batch_run =
+        identune::bench::RunBatchOnFleet(2, Fleet().parent_path() / "fleet_batch_jobs2");
+    if (batch_run.exit_code != 0) {
+      state.SkipWithError(
+          fmt::format("identune batch exited with {}", batch_run.exit_code).c_str());
+      return;
+    }
+    batch = batch_run.wall_s;
     fs::remove(seconds_file);
     const identune::bench::ChildRun run = identune::bench::RunChild(argv);
     if (run.exit_code != 0) {
@@ -84,9 +74,8 @@ void BM_FleetFitManyLocalCluster2(benchmark::State& state) {
   state.counters["recordings_per_s"] = kRecordings / wall;
   state.counters["call_recordings_per_s"] = kRecordings / call;
   state.counters["startup_s"] = wall - call;
-  if (batch_wall_s > 0.0) {
-    state.counters["dask_overhead_ms_per_recording"] = (call - batch_wall_s) / kRecordings * 1e3;
-  }
+  state.counters["batch_jobs2_recordings_per_s"] = kRecordings / batch;
+  state.counters["dask_overhead_ms_per_recording"] = (call - batch) / kRecordings * 1e3;
 }
 BENCHMARK(BM_FleetFitManyLocalCluster2)->Unit(benchmark::kSecond)->UseManualTime()->Iterations(1);
 

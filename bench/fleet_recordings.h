@@ -9,7 +9,9 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <string>
 
+#include "child_process.h"
 #include "paper_recording.h"
 
 namespace identune::bench {
@@ -32,6 +34,13 @@ inline std::filesystem::path Fleet() {
     return f;
   }();
   return folder;
+}
+
+/// `identune batch FLEET --out OUT --force --jobs JOBS` as a child process (IDENTUNE_EXECUTABLE:
+/// the executable, bench/CMakeLists.txt).
+inline ChildRun RunBatchOnFleet(int jobs, const std::filesystem::path& out) {
+  return RunChild({IDENTUNE_EXECUTABLE, "batch", Fleet().string(), "--out", out.string(), "--force",
+                   "--jobs", std::to_string(jobs)});
 }
 
 }  // namespace identune::bench
