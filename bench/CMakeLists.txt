@@ -36,3 +36,13 @@ if(TARGET identune_python AND Python_Development.Embed_FOUND AND identune_numpy_
     IDENTUNE_PYTHON_PATH="${CMAKE_BINARY_DIR}/python:${identune_numpy_parent}"
     IDENTUNE_PAPER_CSV="${PROJECT_SOURCE_DIR}/datasets/paper-servo/data.csv")
 endif()
+
+# fleet_bench.cpp runs identune.fleet.fit_many in a Python child, on the package the build
+# lays out (python/CMakeLists.txt); without the package the benchmark reports an error.
+if(TARGET identune_python_package)
+  add_dependencies(identune_bench identune_python_package)
+  target_sources(identune_bench PRIVATE fleet_bench.cpp)
+  target_compile_definitions(identune_bench PRIVATE
+    IDENTUNE_PYTHON_DIR="${CMAKE_BINARY_DIR}/python"
+    IDENTUNE_PYTHON_EXECUTABLE="${Python_EXECUTABLE}")
+endif()
