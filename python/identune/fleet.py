@@ -37,22 +37,14 @@ def _arguments(tune: bool, options: Dict[str, Any]) -> List[str]:
     """batch's command-line arguments for fit_many's keyword options.
 
     ``max_delay_s=0.2`` is ``--max-delay-s=0.2`` (underscores become dashes, the case is
-    kept: ``data_Ts`` is ``--data-Ts``); a list or tuple is joined by commas
-    (``structures=["P1D", "P2D"]``); True is the bare flag, False and None leave the option
-    out; anything else is ``str(value)`` (a float's shortest round-trip text).
+    kept: ``data_Ts`` is ``--data-Ts``); the values are spelt as everywhere in the package
+    (identune._arguments: lists joined by commas, True the bare flag, False and None left
+    out, floats in their shortest round-trip form).
     """
-    arguments = ["--tune"] if tune else []
-    for name, value in options.items():
-        flag = "--" + name.replace("_", "-")
-        if value is None or value is False:
-            continue
-        if value is True:
-            arguments.append(flag)
-        elif isinstance(value, (list, tuple)):
-            arguments.append(f"{flag}={','.join(str(v) for v in value)}")
-        else:
-            arguments.append(f"{flag}={value}")
-    return arguments
+    from . import _arguments as spelt
+
+    flags = {"--" + name.replace("_", "-"): value for name, value in options.items()}
+    return (["--tune"] if tune else []) + spelt(flags)
 
 
 def _is_path(value: Any) -> bool:
