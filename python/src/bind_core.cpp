@@ -253,8 +253,7 @@ TunePtr TuneFit(const FitPtr& fit, std::size_t index, const std::string& name,
   const cli::TuningSettings settings = TuningSettingsOf(args);
   if (index >= fit->step.comparison.models.size()) throw InvalidInput("tune: no such model");
   py::gil_scoped_release release;
-  cli::PlantSet plants = cli::PlantsOf(fit->step.comparison, index, name);
-  plants.order = std::nullopt;  // as `tune --model models.json` names it: no --order
+  const cli::PlantSet plants = cli::PlantsOf(fit->step.comparison, index, name);
   return Finish(cli::Tune(plants, cli::ResolveTuning(settings, fit->data.front().Ts()), settings));
 }
 

@@ -427,8 +427,7 @@ RecordingOutputs ComputeRecording(const BatchSettings& b, const BatchRecording& 
       // first, as in TuneModelFile, so that an invalid setting is reported as tune does.
       const design::TuningOptions tuning =
           ResolveTuning(r.options.tuning, fitted.data.front().Ts());
-      PlantSet plants = PlantsOf(comparison, comparison.selected_index, models);
-      plants.order.reset();
+      const PlantSet plants = PlantsOf(comparison, comparison.selected_index, models);
       const TuneStep tuned = Tune(plants, tuning, r.options.tuning);
       if (!tuned.result.IsSolutionUsable()) {
         return fail(kNumericalFailure, InFlagTerms(tuned.result.message, "batch"));

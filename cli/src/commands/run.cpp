@@ -134,7 +134,9 @@ int RunMainJob(const RunOptions& o) {
   // A controller runs at the rate the plant was recorded at, unless told otherwise; the
   // models as models.json holds them, named as it lies beside gains.json.
   const design::TuningOptions tuning = ResolveTuning(settings, data.front().Ts());
-  const PlantSet plants = PlantsOf(fit.comparison, fit.comparison.selected_index, "models.json");
+  // As `tune --model models.json --order K` with the recommended order K names them.
+  PlantSet plants = PlantsOf(fit.comparison, fit.comparison.selected_index, "models.json");
+  plants.order = selected.structure.order();
   const TuneStep tuned = Tune(plants, tuning, settings);
   clock.Done("tune");
   if (!tuned.result.IsSolutionUsable()) {

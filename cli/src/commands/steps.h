@@ -100,7 +100,8 @@ struct PlantSet {
 };
 /// The models of `comparison` as a models.json written from it holds them (the same
 /// doubles: every number is written in round-trip form), comparison.models[index] the
-/// nominal one.
+/// nominal one, as `tune --model models.json` reads them: no order asked for (gains.json
+/// calls the nominal model "nominal"; set `order` for `tune --order K`'s names).
 PlantSet PlantsOf(const ident::Comparison& comparison, std::size_t index, std::string name);
 
 struct BaselineRow {

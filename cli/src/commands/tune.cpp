@@ -212,11 +212,10 @@ PlantSet PlantsOf(const ident::Comparison& comparison, std::size_t index, std::s
                                    comparison.models.at(index).structure.Code()));
   }
   const auto nominal = entries.begin() + static_cast<std::ptrdiff_t>(*at);
-  const int order = nominal->order;
   const analysis::TransferFunction g = nominal->model;
   const analysis::InputMap input = nominal->input;
   const std::optional<double> fit = NominalFit(entries, g);
-  return PlantSet{std::move(entries), g, order, fit, std::move(name), input};
+  return PlantSet{std::move(entries), g, std::nullopt, fit, std::move(name), input};
 }
 
 TuneStep Tune(const PlantSet& plants, const design::TuningOptions& options,
