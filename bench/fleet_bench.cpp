@@ -29,10 +29,9 @@ constexpr int kRecordings = identune::bench::kFleetRecordings;
 // The child: fit_many on a LocalCluster of 2 workers; writes the call's seconds to argv[2].
 constexpr const char* kFitManyScript = R"(
 import sys, time
-from distributed import Client, LocalCluster
-from identune.fleet import fit_many
-with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                  dashboard_address=":0") as cluster, Client(cluster) as client:
+from distributed import Client
+from identune.fleet import fit_many, local_cluster
+with local_cluster(2) as cluster, Client(cluster) as client:
     start = time.perf_counter()
     table = fit_many(sys.argv[1], client=client)
     seconds = time.perf_counter() - start

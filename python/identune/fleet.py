@@ -25,7 +25,7 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
 from . import _core
 
-__all__ = ["fit_many"]
+__all__ = ["fit_many", "local_cluster"]
 
 # A task that raised (after its retries) rather than returning its row, e.g. a worker that
 # kept dying or could not import identune: the row says so with batch's exit code for an
@@ -45,6 +45,37 @@ def _arguments(tune: bool, options: Dict[str, Any]) -> List[str]:
 
     flags = {"--" + name.replace("_", "-"): value for name, value in options.items()}
     return (["--tune"] if tune else []) + spelt(flags)
+
+
+def _worker_environment() -> Dict[str, Any]:
+    """The environment Dask's Nannies give the workers they start, without
+    MALLOC_TRIM_THRESHOLD_. Dask sets it (65536) to return freed memory to the system
+    sooner; but setting it also turns off glibc's adaptive mmap threshold, so every large
+    buffer of a fit becomes a fresh mapping whose pages are touched afresh, which made each
+    recording 45 % slower than in `identune batch` (127 against 88 ms at 10^4 samples, on
+    a machine where a first touch costs 10 us per page). Without it the workers fit as fast
+    as batch."""
+    import dask
+
+    environ = dict(dask.config.get("distributed.nanny.pre-spawn-environ", default={}) or {})
+    environ.pop("MALLOC_TRIM_THRESHOLD_", None)
+    return environ
+
+
+def local_cluster(n_workers: Optional[int] = None, **kwargs: Any):
+    """A ``distributed.LocalCluster`` of worker processes for identune: ``n_workers``
+    (default: one per core), one thread each, no dashboard port of its own, and the workers'
+    environment without MALLOC_TRIM_THRESHOLD_ (see _worker_environment); ``kwargs`` go to
+    LocalCluster. fit_many(client=None) uses one; start one yourself to keep it across
+    calls: ``with local_cluster() as c, distributed.Client(c) as client: ...``."""
+    import dask
+    from distributed import LocalCluster
+
+    # The Nannies read the environment when they are made (a worker they restart gets it
+    # too), so the setting need only hold while the cluster starts.
+    with dask.config.set({"distributed.nanny.pre-spawn-environ": _worker_environment()}):
+        return LocalCluster(n_workers=n_workers or os.cpu_count() or 1, threads_per_worker=1,
+                            processes=True, **{"dashboard_address": ":0", **kwargs})
 
 
 def _is_path(value: Any) -> bool:
@@ -98,18 +129,20 @@ def _run(client: Any, tasks: Sequence[Tuple[str, Any, List[str]]], retries: int,
                          with_results=with_results)
     index = {future.key: i for i, future in enumerate(futures)}
     outputs: List[Optional[Dict[str, Any]]] = [None] * len(tasks)
-    for future in as_completed(futures):
+    # with_results: the results come back in batches as they finish, not in one round trip
+    # per future; raise_errors=False: a task that failed yields its exception.
+    for future, result in as_completed(futures, with_results=True, raise_errors=False):
         i = index[future.key]
         if future.status == "error":
             recording_id, source, _ = tasks[i]
             file = source if isinstance(source, str) else source.name
             row = {"id": recording_id, "file": file, "status": "failed",
                    "exit_code": _INTERNAL_ERROR,
-                   "error": f"dask: {type(future.exception()).__name__}: {future.exception()}",
+                   "error": f"dask: {type(result).__name__}: {result}",
                    "warnings": []}
             outputs[i] = {"row": json.dumps(row), "failed": True}
         else:
-            outputs[i] = future.result()
+            outputs[i] = result
         future.release()
     return outputs  # type: ignore[return-value]
 
@@ -173,10 +206,9 @@ def fit_many(recordings: Union[str, "os.PathLike[str]", Sequence[Any]], client: 
 
     tasks = _tasks(recordings, _arguments(tune, options))
     if client is None:
-        from distributed import Client, LocalCluster
+        from distributed import Client
 
-        with LocalCluster(n_workers=os.cpu_count() or 1, threads_per_worker=1, processes=True,
-                          dashboard_address=":0") as cluster, Client(cluster) as local:
+        with local_cluster() as cluster, Client(cluster) as local:
             outputs = _run(local, tasks, retries, return_results)
     else:
         outputs = _run(client, tasks, retries, return_results)

@@ -10,7 +10,9 @@ _Recordings = Union[str, os.PathLike[str], Sequence[Union[str, os.PathLike[str],
 # By id: the parsed models.json and gains.json batch writes (None where not made).
 _Results = Dict[str, Dict[str, Optional[Dict[str, Any]]]]
 
-__all__ = ["fit_many"]
+__all__ = ["fit_many", "local_cluster"]
+
+def local_cluster(n_workers: Optional[int] = ..., **kwargs: Any) -> Any: ...
 
 @overload
 def fit_many(recordings: _Recordings, client: Any = ..., tune: bool = ...,

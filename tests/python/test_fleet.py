@@ -99,8 +99,7 @@ def fleet(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def client():
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  dashboard_address=":0") as cluster:
+    with identune.fleet.local_cluster(2) as cluster:
         with distributed.Client(cluster) as c:
             yield c
 
@@ -153,9 +152,7 @@ def test_fit_many_on_a_list_of_files_names_them_by_stem(fleet, client):
 
 def test_fit_many_survives_a_worker_killed_mid_run(fleet):
     folder, out = fleet
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  dashboard_address=":0") as cluster, \
-            distributed.Client(cluster) as client:
+    with identune.fleet.local_cluster(2) as cluster, distributed.Client(cluster) as client:
         pids = client.run(os.getpid)  # worker address -> its process id
 
         def state(dask_scheduler):
@@ -245,3 +242,10 @@ def test_fit_many_refuses_an_invalid_option_before_sending_work(fleet):
     folder, _ = fleet
     with pytest.raises(identune.InvalidInputError, match="--max-delay-s"):
         fit_many(folder, max_delay_s=-1)
+
+
+def test_local_cluster_workers_keep_glibcs_adaptive_mmap_threshold(client):
+    # Dask's default sets MALLOC_TRIM_THRESHOLD_ in its workers, which fixes glibc's mmap
+    # threshold and made every recording 45 % slower (fleet._worker_environment).
+    assert set(client.run(lambda: os.environ.get("MALLOC_TRIM_THRESHOLD_")).values()) == {None}
+    assert len(client.run(os.getpid)) == 2
