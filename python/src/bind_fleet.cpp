@@ -27,7 +27,7 @@
 namespace identune::python {
 
 namespace py = pybind11;
-using namespace pybind11::literals;
+using pybind11::literals::operator""_a;
 
 namespace {
 

@@ -127,6 +127,9 @@ struct RecordingData {
 /// What batch writes for one recording, and its summary row. A file's text is empty where
 /// the recording does not make it (models.json is made by a fit that ran, also one that
 /// did not converge; gains.json by a tuning that succeeded; the exports with --export).
+// Its implicit noexcept move moves a nlohmann::json, whose move constructor is noexcept
+// too but calls an invariant check that clang-tidy 14 cannot prove does not throw.
+// NOLINTNEXTLINE(bugprone-exception-escape)
 struct RecordingOutputs {
   SummaryRow row;
   bool failed = false;  ///< row["status"] is "failed", with its exit_code and error

@@ -135,8 +135,9 @@ FitFilesResult FitFiles(const std::vector<std::string>& files,
   std::vector<ident::IoData> data, validation;
   data.reserve(files.size());
   validation.reserve(validate.size());
-  for (const std::string& file : files)
+  for (const std::string& file : files) {
     data.push_back(ident::ReadRecording(file, settings.columns));
+  }
   for (const std::string& file : validate) {
     validation.push_back(ident::ReadRecording(file, settings.columns));
   }
