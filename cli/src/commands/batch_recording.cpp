@@ -334,16 +334,9 @@ void AddFit(SummaryRow& row, const FitFilesResult& fitted) {
   row["selected_model"] = ModelName(m);
   row["estimation_fit_percent"] = FiniteOrNull(m.fit_estimation_percent);
   row["validation_fit_percent"] = FiniteOrNull(m.fit_validation_percent);
-  for (const ident::Parameter& p : m.fit.parameters) {
+  for (const ReportedParameter& p : ReportedParameters(m)) {
     row[p.name] = FiniteOrNull(p.value);
     row[p.name + "_sd"] = FiniteOrNull(p.stddev);
-  }
-  if (!m.fit.experiments.empty()) {
-    const ident::ExperimentFit& first = m.fit.experiments.front();
-    row["output_offset"] = FiniteOrNull(first.output_offset);
-    row["output_offset_sd"] = FiniteOrNull(first.output_offset_stddev);
-    row["initial_input_level"] = FiniteOrNull(first.initial_input_level);
-    row["initial_input_level_sd"] = FiniteOrNull(first.initial_input_level_stddev);
   }
   json& warnings = row["warnings"];
   for (const std::string& w : fitted.step.data_warnings.front()) warnings.push_back(w);

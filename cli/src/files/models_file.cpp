@@ -62,16 +62,9 @@ json InputJson(const analysis::InputMap& input) {
 
 json ModelJson(const ident::ModelAssessment& m, const std::vector<std::string>& files) {
   json parameters = json::object(), stddev = json::object();
-  for (const auto& p : m.fit.parameters) {
+  for (const ReportedParameter& p : ReportedParameters(m)) {
     parameters[p.name] = FiniteOrNull(p.value);
     stddev[p.name] = FiniteOrNull(p.stddev);
-  }
-  if (!m.fit.experiments.empty()) {
-    const ident::ExperimentFit& first = m.fit.experiments.front();
-    parameters["output_offset"] = FiniteOrNull(first.output_offset);
-    stddev["output_offset"] = FiniteOrNull(first.output_offset_stddev);
-    parameters["initial_input_level"] = FiniteOrNull(first.initial_input_level);
-    stddev["initial_input_level"] = FiniteOrNull(first.initial_input_level_stddev);
   }
   json experiments = json::array();
   for (std::size_t e = 0; e < m.fit.experiments.size(); ++e) {
@@ -146,9 +139,9 @@ json FrequencyResponseJson(const ModelsFileContent& content) {
     per_model[key] = {{"magnitude_db", Numbers(db)}, {"phase_deg", Numbers(bode.phase_deg)}};
     const ident::EstimateAgreement& a = (*content.agreement)[i];
     agreement[key] = {{"reliable_bins", a.reliable_bins},
-                        {"inside_band", a.inside_band},
-                        {"rms_error_db", FiniteOrNull(a.rms_error_db)},
-                        {"rms_error_deg", FiniteOrNull(a.rms_error_deg)}};
+                      {"inside_band", a.inside_band},
+                      {"rms_error_db", FiniteOrNull(a.rms_error_db)},
+                      {"rms_error_deg", FiniteOrNull(a.rms_error_deg)}};
   }
   json reliable = json::array();
   for (const std::uint8_t r : e.reliable) reliable.push_back(r != 0);
@@ -226,6 +219,19 @@ json StaticCharacteristicJson(const ident::ModelAssessment& m,
 }
 
 }  // namespace
+
+std::vector<ReportedParameter> ReportedParameters(const ident::ModelAssessment& m) {
+  std::vector<ReportedParameter> reported;
+  for (const ident::Parameter& p : m.fit.parameters)
+    reported.push_back({p.name, p.value, p.stddev});
+  if (!m.fit.experiments.empty()) {
+    const ident::ExperimentFit& first = m.fit.experiments.front();
+    reported.push_back({"output_offset", first.output_offset, first.output_offset_stddev});
+    reported.push_back(
+        {"initial_input_level", first.initial_input_level, first.initial_input_level_stddev});
+  }
+  return reported;
+}
 
 std::string ModelName(const ident::ModelAssessment& m) {
   return m.structure.Code() + (HasDeadZone(m) ? " + dead zone" : "");
@@ -322,7 +328,7 @@ std::string FormatModelsFile(const ModelsFileContent& content) {
       const std::string key = ModelKey(m);
       simulated[key] = every(ident::SimulateFit(m.fit, 0, d));
       residuals[key] = {{"autocorrelation", Numbers(m.residuals.autocorrelation)},
-                          {"band_99", FiniteOrNull(m.residuals.band_99)}};
+                        {"band_99", FiniteOrNull(m.residuals.band_99)}};
     }
     root["recording"] = {{"file", content.files.empty() ? "" : content.files.front()},
                          {"stride", stride},

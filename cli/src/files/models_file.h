@@ -12,6 +12,7 @@
 // covariance, no model: num, den and delay_s of a failed fit) are JSON null.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -58,6 +59,17 @@ std::string ModelName(const ident::ModelAssessment& m);
 /// linear all-pole structures, as before structures existed, else the code ("P1DI", with
 /// "+DZ" behind a dead zone). The top-level "selected_key" names the recommended one.
 std::string ModelKey(const ident::ModelAssessment& m);
+
+/// A reported parameter of a model: its value and standard deviation (absent: not computed).
+struct ReportedParameter {
+  std::string name;
+  double value = 0.0;
+  std::optional<double> stddev;
+};
+/// What models.json's "parameters"/"stddev" and batch's summary list for a model: the
+/// fitted parameters (ident/process_fit.h), then the first recording's output_offset and
+/// initial_input_level.
+std::vector<ReportedParameter> ReportedParameters(const ident::ModelAssessment& m);
 
 /// A model of the comparison as its models.json entry reads back (ReadModelSet): the same
 /// doubles, since every number is written in round-trip form, and only finite ones.
