@@ -222,8 +222,9 @@ json StaticCharacteristicJson(const ident::ModelAssessment& m,
 
 std::vector<ReportedParameter> ReportedParameters(const ident::ModelAssessment& m) {
   std::vector<ReportedParameter> reported;
-  for (const ident::Parameter& p : m.fit.parameters)
+  for (const ident::Parameter& p : m.fit.parameters) {
     reported.push_back({p.name, p.value, p.stddev});
+  }
   if (!m.fit.experiments.empty()) {
     const ident::ExperimentFit& first = m.fit.experiments.front();
     reported.push_back({"output_offset", first.output_offset, first.output_offset_stddev});
