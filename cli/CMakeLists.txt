@@ -41,6 +41,7 @@ add_library(identune_pipeline STATIC
   src/report.cpp
   src/report_assets.cpp
   src/sha256.cpp
+  src/solver_log.cpp
   src/commands/options.cpp
   src/commands/analyze.cpp
   src/commands/data.cpp
@@ -62,6 +63,8 @@ target_compile_definitions(identune_pipeline PUBLIC IDENTUNE_VERSION="${PROJECT_
 target_link_libraries(identune_pipeline PUBLIC
   identune_cli_files identune::ident identune::analysis identune::design
   CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
+# solver_log.cpp routes Ceres' log (glog, which Ceres' package brings along).
+target_link_libraries(identune_pipeline PRIVATE glog::glog)
 
 add_executable(identune src/main.cpp)
 target_link_libraries(identune PRIVATE identune_pipeline)

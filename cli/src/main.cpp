@@ -14,6 +14,7 @@
 #include "exit_codes.h"
 #include "flag_names.h"
 #include "identune/analysis/error.h"
+#include "solver_log.h"
 
 namespace identune::cli {
 namespace {
@@ -28,6 +29,13 @@ int Main(int argc, char** argv) {
   CLI::App app{"identune: identify servo models with deadtime, tune a refined PID, export it"};
   app.set_version_flag("--version", std::string("identune ") + IDENTUNE_VERSION);
   app.require_subcommand(1);
+  // The solver's own log (Ceres through glog) stays off the terminal unless asked for.
+  bool verbose = false;
+  app.add_flag("--verbose", verbose,
+               "Also print the solver's own log (Ceres, through glog) on stderr; so does the "
+               "environment variable IDENTUNE_LOG=1");
+  app.fallthrough();  // --verbose after the subcommand too
+  RouteSolverLog(false);
   for (int i = 0; i < argc; ++i) CommandLine() += (i > 0 ? " " : "") + std::string(argv[i]);
   Action action;
   AddDataCommand(app, action);
@@ -62,6 +70,7 @@ int Main(int argc, char** argv) {
     fmt::print(stderr, "identune: {}\n", InFlagTerms(e.what(), command()));
     return kInvalidInput;
   }
+  if (verbose) RouteSolverLog(true);
   try {
     return action();
   } catch (const InvalidInput& e) {

@@ -54,6 +54,20 @@ constexpr std::array<double, 10> kDeadZoneGrid = {0.0, 0.05, 0.1, 0.15, 0.2,
                                                   0.3, 0.4,  0.5, 0.6,  0.75};
 constexpr std::size_t kStageGrowth = 10;  // prefix growth between refinement stages
 constexpr int kFinalMaxIterations = 50;   // from the coarse optimum, a few are usually enough
+// The work bound of one solve: at most this many evaluations of its cost (each one
+// simulation of the records it is solved on; with the Jacobian, one dual-number one).
+// Levenberg-Marquardt needs one or two per iteration; the rest is a trial point that
+// fails again and again (a flat valley, a projected line search along a bound). So a fit
+// costs at most kMaxEvaluationsPerSolve simulations of its prefix per start and per
+// biproper deadtime move, and as many of the whole record per stage: bounded by a
+// multiple of the record's length whatever its start, however badly it goes.
+constexpr std::size_t kMaxEvaluationsPerSolve = 600;
+// The optimum's own test (ConvergedAt): a solve stopped by its iteration or evaluation
+// limit is converged when the Gauss-Newton step that remains is shorter than this many
+// standard deviations (the Mahalanobis length under the parameters' covariance).
+constexpr double kConvergedStepSd = 0.1;
+constexpr double kAdmissibleSlack = 1e6;  // Admissible: the caps' slack for derived coefficients
+constexpr double kSlowestPoleOverNyquist = 1e-9;  // Admissible: the slowest stable pole
 
 // ---------------------------------------------------------------------------------------
 // Internal parameters: a dynamics block per structure (model_structures.h), one block
@@ -95,6 +109,49 @@ T Shape(const T& r, const LossShape& shape) {
   return r;
 }
 
+// Whether a trial point may be simulated: its parameters finite, its model formed, and
+// every coefficient of its denominator within kAdmissibleSlack times the caps that the
+// structures put on their raw coefficients (CoefficientCaps: those of N poles at
+// kPoleLimitOverNyquist times the Nyquist frequency), also the coefficients the raw ones
+// derive (the third order's a1 = a0/a2 + e^p grows without bound as a2 falls). Far beyond
+// them the exponential of the discretisation needs hundreds of squarings of underflowing
+// numbers (minutes per evaluation), and the response is that of no plant the data can
+// show: such a point is a rejected step (the cost returns false to Ceres, an infinite
+// criterion to the streamed solver), never a NaN residual. The slack costs at most 20
+// squarings more and leaves every point the raw box admits, and its neighbours, alone.
+template <typename Structure>
+bool Admissible(const double* dynamics, double Ts) {
+  for (int i = 0; i < Structure::kSize; ++i) {
+    if (!std::isfinite(dynamics[i])) return false;
+  }
+  const double w_max = kPoleLimitOverNyquist * std::numbers::pi / Ts;
+  try {
+    const analysis::TransferFunction g = Structure::Model(dynamics, Ts).ToTransferFunction();
+    const std::vector<double>& den = g.den();
+    const int n = g.order();
+    for (int i = 1; i <= n; ++i) {
+      const double cap = kAdmissibleSlack * structures::Binomial(n, i) * std::pow(w_max, i);
+      if (!(std::abs(den[static_cast<std::size_t>(i)]) <= cap)) return false;
+    }
+    // Not integrating: the slowest pole, at least den[n] / den[n - 1] (Sum 1/p_i =
+    // den[n - 1] / den[n] for real poles), no slower than kSlowestPoleOverNyquist times the
+    // Nyquist frequency. A slower one is an integrator within any record of fewer than 10^8
+    // samples (the integrating structures describe it), and its steady state, which the
+    // model's simulation from a held level needs, is singular in double precision.
+    if (!Structure::kIntegrating &&
+        !(den[static_cast<std::size_t>(n)] >=
+          kSlowestPoleOverNyquist * std::numbers::pi / Ts * den[static_cast<std::size_t>(n - 1)])) {
+      return false;
+    }
+    for (const double b : g.num()) {
+      if (!std::isfinite(b)) return false;
+    }
+  } catch (const std::exception&) {
+    return false;  // no model at this point (a parameter out of its domain)
+  }
+  return true;
+}
+
 // The output-error residuals of one experiment, r[k] = shape(y[k] - y_model[k]), with the
 // Jacobian by forward-mode automatic differentiation (ceres::Jet) through the simulation.
 // Written as a CostFunction rather than an AutoDiffCostFunction because that one would
@@ -107,8 +164,11 @@ class OutputErrorCost final : public ceres::CostFunction {
   static constexpr int kBlocks = P + kExperimentSize;  // dual components: both blocks
   using Dual = ceres::Jet<double, kBlocks>;
 
-  OutputErrorCost(const double* u, const double* y, std::size_t count, double Ts, LossShape shape)
-      : u_(u), y_(y), count_(count), Ts_(Ts), shape_(shape) {
+  /// `evaluations`, when given, counts the calls of Evaluate (the solve's work bound);
+  /// past twice kMaxEvaluationsPerSolve every evaluation fails, which ends any inner search.
+  OutputErrorCost(const double* u, const double* y, std::size_t count, double Ts, LossShape shape,
+                  std::size_t* evaluations = nullptr)
+      : u_(u), y_(y), count_(count), Ts_(Ts), shape_(shape), evaluations_(evaluations) {
     set_num_residuals(static_cast<int>(count));
     mutable_parameter_block_sizes()->push_back(P);
     mutable_parameter_block_sizes()->push_back(kExperimentSize);
@@ -118,15 +178,24 @@ class OutputErrorCost final : public ceres::CostFunction {
                 double** jacobians) const override {
     const double* dynamics_in = parameters[0];
     const double* experiment_in = parameters[1];
+    if (evaluations_ != nullptr && ++*evaluations_ > 2 * kMaxEvaluationsPerSolve) return false;
+    if (!Admissible<Structure>(dynamics_in, Ts_) || !std::isfinite(experiment_in[kLevel]) ||
+        !std::isfinite(experiment_in[kOffset])) {
+      return false;
+    }
+    bool finite = true;
     if (jacobians == nullptr) {
-      Structure::Simulate(
-          dynamics_in, experiment_in[kLevel], experiment_in[kOffset], u_, count_, Ts_,
-          [&](std::size_t k, double model) { residuals[k] = Shape(y_[k] - model, shape_); });
-      return true;
+      Structure::Simulate(dynamics_in, experiment_in[kLevel], experiment_in[kOffset], u_, count_,
+                          Ts_, [&](std::size_t k, double model) {
+                            residuals[k] = Shape(y_[k] - model, shape_);
+                            finite = finite && std::isfinite(residuals[k]);
+                          });
+      return finite;
     }
     SimulateDual(dynamics_in, experiment_in, [&](std::size_t k, const Dual& model) {
       const Dual r = Shape(Dual(y_[k]) - model, shape_);
       residuals[k] = r.a;
+      finite = finite && std::isfinite(r.a) && r.v.allFinite();
       if (jacobians[0] != nullptr) {
         for (int i = 0; i < P; ++i) jacobians[0][k * P + i] = r.v[i];
       }
@@ -136,7 +205,7 @@ class OutputErrorCost final : public ceres::CostFunction {
         }
       }
     });
-    return true;
+    return finite;
   }
 
   /// Adds this block's J^T J into `normal` without storing J: rows [0, P) and the
@@ -192,6 +261,7 @@ class OutputErrorCost final : public ceres::CostFunction {
   std::size_t count_;
   double Ts_;
   LossShape shape_;
+  std::size_t* evaluations_;
 };
 
 // The SSR of one experiment's first `count` samples for given parameters (double path), of
@@ -199,6 +269,7 @@ class OutputErrorCost final : public ceres::CostFunction {
 template <typename Structure>
 double SumSquares(const double* dynamics, const double* experiment, const IoData& data,
                   std::size_t count, const LossShape& shape = {}) {
+  if (!Admissible<Structure>(dynamics, data.Ts())) return std::numeric_limits<double>::infinity();
   double sum = 0.0;
   Structure::Simulate(dynamics, experiment[kLevel], experiment[kOffset], data.u().data(), count,
                       data.Ts(), [&](std::size_t k, double model) {
@@ -408,6 +479,7 @@ struct SolveSummary {
 struct Refined {
   Start parameters;
   SolveSummary summary;
+  double residual_count = 0.0;  // samples the final stage was solved on
   std::optional<Eigen::MatrixXd> dynamics_covariance;  // unscaled (J^T J)^-1
   std::vector<std::optional<Eigen::Matrix2d>> experiment_covariance;
 };
@@ -532,10 +604,12 @@ SolveSummary SolveWithCeres(const std::vector<IoData>& experiments,
   std::vector<double>& dynamics = parameters.dynamics;
   ceres::Problem problem;
   const LossShape shape{options.loss, options.loss_scale};
+  // Evaluations of the first block's cost: one per evaluation of the problem.
+  std::size_t evaluations = 0;
   for (std::size_t e = 0; e < experiments.size(); ++e) {
-    auto* cost =
-        new OutputErrorCost<Structure>(experiments[e].u().data(), experiments[e].y().data(),
-                                       counts[e], experiments[e].Ts(), shape);
+    auto* cost = new OutputErrorCost<Structure>(
+        experiments[e].u().data(), experiments[e].y().data(), counts[e], experiments[e].Ts(),
+        shape, e == 0 ? &evaluations : nullptr);
     double* block = parameters.experiments[e].data();
     problem.AddResidualBlock(cost, nullptr, dynamics.data(), block);
     if (initial[e] != InitialCondition::kEstimate) {
@@ -562,10 +636,32 @@ SolveSummary SolveWithCeres(const std::vector<IoData>& experiments,
   // Per solve, nothing printed: no progress lines, no per-iteration log.
   solver.logging_type = ceres::SILENT;
   solver.minimizer_progress_to_stdout = false;
+  // The work bound (kMaxEvaluationsPerSolve), checked after every iteration; the cost
+  // itself refuses to be evaluated far beyond it, which ends a runaway inner search.
+  struct WorkBound final : ceres::IterationCallback {
+    explicit WorkBound(const std::size_t& count) : count_(count) {}
+    ceres::CallbackReturnType operator()(const ceres::IterationSummary&) override {
+      return count_ >= kMaxEvaluationsPerSolve ? ceres::SOLVER_TERMINATE_SUCCESSFULLY
+                                               : ceres::SOLVER_CONTINUE;
+    }
+    const std::size_t& count_;
+  } bound(evaluations);
+  solver.callbacks.push_back(&bound);
+  // Ceres keeps the last accepted point in the parameter blocks, whatever ends the solve.
+  solver.update_state_every_iteration = false;
   ceres::Solver::Summary summary;
   ceres::Solve(solver, &problem, &summary);
-  return {TerminationOf(summary.termination_type), summary.message,
-          static_cast<int>(summary.iterations.size()), summary.final_cost};
+  SolveSummary result{TerminationOf(summary.termination_type), summary.message,
+                      static_cast<int>(summary.iterations.size()), summary.final_cost};
+  if (evaluations >= kMaxEvaluationsPerSolve) {
+    result.termination = FitTermination::kNoConvergence;
+    result.message = fmt::format("Work bound reached ({} evaluations of the cost).", evaluations);
+  }
+  if (!std::isfinite(summary.final_cost)) {
+    result.termination = FitTermination::kFailure;
+    result.message = "The criterion is not finite.";
+  }
+  return result;
 }
 
 // The same Levenberg-Marquardt iteration with the normal equations streamed (NormalMatrix):
@@ -653,8 +749,13 @@ SolveSummary SolveStreamed(const std::vector<IoData>& experiments,
     summary.termination = FitTermination::kConvergence;
     summary.message = "Gradient tolerance reached.";
   }
+  std::size_t evaluations = 1;
   while (summary.termination == FitTermination::kNoConvergence &&
          summary.iterations < max_iterations) {
+    if (evaluations >= kMaxEvaluationsPerSolve) {
+      summary.message = fmt::format("Work bound reached ({} evaluations of the cost).", evaluations);
+      break;
+    }
     Eigen::MatrixXd damped = A;
     for (Eigen::Index i = 0; i < n; ++i) damped(i, i) += std::clamp(A(i, i), 1e-6, 1e32) / radius;
     const Eigen::LDLT<Eigen::MatrixXd> ldlt(damped);
@@ -676,6 +777,7 @@ SolveSummary SolveStreamed(const std::vector<IoData>& experiments,
         value(trial, free[static_cast<std::size_t>(i)]) = target(i);
       }
       const double trial_cost = ShapedSumSquares<Structure>(experiments, counts, trial, shape);
+      ++evaluations;
       const double rho = predicted > 0.0 ? (cost - trial_cost) / predicted : -1.0;
       if (std::isfinite(trial_cost) && rho > kMinRelativeDecrease) {
         kept = true;
@@ -690,6 +792,7 @@ SolveSummary SolveStreamed(const std::vector<IoData>& experiments,
           break;
         }
         normal = NormalMatrix<Structure>(experiments, counts, parameters, shape, &gradient, &cost);
+        ++evaluations;
         gather();
         if (gradient_converged()) {
           summary.termination = FitTermination::kConvergence;
@@ -708,6 +811,64 @@ SolveSummary SolveStreamed(const std::vector<IoData>& experiments,
   }
   summary.final_cost = 0.5 * cost;
   return summary;
+}
+
+// The optimum's own test, for a solve that its iteration or work bound stopped: the
+// Gauss-Newton step from the point, dx = -(J^T J)^-1 J^T r over the free columns, measured
+// in standard deviations of the estimate, sqrt(dx' J^T J dx / s^2) = sqrt(g' H^-1 g / s^2)
+// with s^2 = SSR / (N - p). Below kConvergedStepSd every parameter is within that share of
+// its standard deviation of where the linearised problem puts the optimum: moving on
+// changes nothing the data can tell, and the fit is converged. A parameter at a bound of
+// its box (a deadtime at 0 or at the end of the range, a pole at its cap) is held there, not
+// counted; a deadtime at a whole sample, where the fractional delay's derivative jumps (a
+// kink: the one-sided derivative is not zero at the optimum), is held too when the test
+// fails with it free. Sets the summary's termination and message.
+template <typename Structure>
+void JudgeConvergence(const Eigen::MatrixXd& normal, const Eigen::VectorXd& gradient,
+                      double squares, const std::vector<Eigen::Index>& free_columns,
+                      const std::vector<structures::Bound>& bounds, Refined& refined) {
+  const std::vector<double>& dynamics = refined.parameters.dynamics;
+  auto at_bound = [&](Eigen::Index c) {
+    for (const structures::Bound& b : bounds) {
+      if (b.index != c) continue;
+      const double x = dynamics[static_cast<std::size_t>(c)];
+      const double tolerance = 1e-9 * std::max(1.0, std::abs(x));
+      if (std::abs(x - b.lower) <= tolerance || std::abs(x - b.upper) <= tolerance) return true;
+    }
+    return false;
+  };
+  auto step_sd = [&](bool hold_delay) {
+    std::vector<Eigen::Index> used;
+    for (const Eigen::Index c : free_columns) {
+      if (c < Structure::kSize && at_bound(c)) continue;
+      if (hold_delay && c == Structure::kDelaySamples) continue;
+      used.push_back(c);
+    }
+    const Eigen::MatrixXd h = normal(used, used);
+    const Eigen::VectorXd g = gradient(used);
+    const Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> solve(h);
+    return std::sqrt(std::max(0.0, g.dot(solve.solve(g))));
+  };
+  const double dof = std::max(1.0, refined.residual_count - static_cast<double>(free_columns.size()));
+  const double sd = std::sqrt(squares / dof);
+  if (!(sd > 0.0)) return;
+  double length = step_sd(false) / sd;
+  const double delay = dynamics[static_cast<std::size_t>(Structure::kDelaySamples)];
+  if (!(length < kConvergedStepSd) && std::abs(delay - std::round(delay)) < 1e-6) {
+    length = step_sd(true) / sd;
+  }
+  if (length < kConvergedStepSd) {
+    refined.summary.termination = FitTermination::kConvergence;
+    refined.summary.message =
+        fmt::format("{} The point is an optimum: the Gauss-Newton step left is {:.2g} standard "
+                    "deviations.",
+                    refined.summary.message, length);
+  } else {
+    refined.summary.message = fmt::format(
+        "{} The point is not an optimum yet: the Gauss-Newton step left is {:.2g} standard "
+        "deviations (converged below {}).",
+        refined.summary.message, length, kConvergedStepSd);
+  }
 }
 
 // Where a refinement runs and what it returns: on the prefix of the starts (Ceres); on a
@@ -735,10 +896,14 @@ Refined Refine(const std::vector<IoData>& experiments, const std::vector<std::si
                                                          initial, options, bounds, max_iterations);
   refined.parameters.cost = ShapedSumSquares<Structure>(experiments, counts, refined.parameters);
   if (stage != Stage::kFinal) return refined;
+  for (const std::size_t c : counts) refined.residual_count += static_cast<double>(c);
 
   // The normal matrix of the solved problem, streamed sample by sample, then factored.
-  const Eigen::MatrixXd normal = NormalMatrix<Structure>(
-      experiments, counts, refined.parameters, LossShape{options.loss, options.loss_scale});
+  Eigen::VectorXd gradient;
+  double squares = 0.0;
+  const Eigen::MatrixXd normal =
+      NormalMatrix<Structure>(experiments, counts, refined.parameters,
+                              LossShape{options.loss, options.loss_scale}, &gradient, &squares);
   std::vector<double>& dynamics = refined.parameters.dynamics;
   // R = Lambda^(1/2) V^T (symmetric eigendecomposition: defined for a singular matrix too,
   // which ceres::Covariance then reports as rank deficient).
@@ -763,6 +928,9 @@ Refined Refine(const std::vector<IoData>& experiments, const std::vector<std::si
       }
     }
     all.insert(all.end(), block.begin(), block.end());
+  }
+  if (refined.summary.termination == FitTermination::kNoConvergence) {
+    JudgeConvergence<Structure>(normal, gradient, squares, free_columns, bounds, refined);
   }
   refined.experiment_covariance.resize(experiments.size());
   ceres::Covariance::Options covariance_options;
@@ -1037,6 +1205,8 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
       best.iterations += refined.summary.iterations;
       if (refined.parameters.cost < best.refined.parameters.cost) best.refined = std::move(refined);
     }
+    // Every start rejected (no admissible point, Admissible): this hypothesis has no fit.
+    if (!std::isfinite(best.refined.parameters.cost)) return;
     if constexpr (Structure::kBiproper) {
       // Each solve holds the feedthrough's input sample L (Refine): a search over L, from
       // the best start, moves to the neighbouring sample on whichever edge of (L - 1, L] the

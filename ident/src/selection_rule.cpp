@@ -10,8 +10,9 @@
 namespace identune::ident {
 namespace {
 
-bool Usable(const ModelAssessment& m) {
-  return m.fit.model.has_value() && m.fit.termination == FitTermination::kConvergence;
+bool Usable(const ModelAssessment& m, bool converged_only) {
+  return m.fit.model.has_value() &&
+         (m.fit.termination == FitTermination::kConvergence || !converged_only);
 }
 
 // How candidate m fares against candidate n under the rule (selection_rule.h).
@@ -64,7 +65,8 @@ std::string Describe(const Verdict& v) {
 }  // namespace
 
 Selection SelectModel(const std::vector<ModelAssessment>& models,
-                      const std::vector<std::string>& labels, std::size_t validation_samples) {
+                      const std::vector<std::string>& labels, std::size_t validation_samples,
+                      bool converged_only) {
   // Simplest first; among equal complexity, the caller's order.
   std::vector<std::size_t> order(models.size());
   std::iota(order.begin(), order.end(), std::size_t{0});
@@ -72,12 +74,12 @@ Selection SelectModel(const std::vector<ModelAssessment>& models,
     return models[a].fit.free_parameters < models[b].fit.free_parameters;
   });
   const auto at_least_as_complex = [&](std::size_t m, std::size_t n) {
-    return m != n && Usable(models[m]) &&
+    return m != n && Usable(models[m], converged_only) &&
            models[m].fit.free_parameters >= models[n].fit.free_parameters;
   };
   Selection selection;
   for (const std::size_t n : order) {
-    if (!Usable(models[n])) continue;
+    if (!Usable(models[n], converged_only)) continue;
     bool beaten = false;
     for (std::size_t m = 0; m < models.size() && !beaten; ++m) {
       beaten = at_least_as_complex(m, n) && Compare(models[m], models[n], validation_samples).beats;
@@ -96,7 +98,7 @@ Selection SelectModel(const std::vector<ModelAssessment>& models,
   std::string reason = labels[c] + ": ";
   std::optional<std::size_t> simpler;
   for (const std::size_t n : order) {
-    if (n == c || !Usable(models[n]) ||
+    if (n == c || !Usable(models[n], converged_only) ||
         models[n].fit.free_parameters > models[c].fit.free_parameters) {
       continue;
     }

@@ -408,9 +408,9 @@ RecordingOutputs ComputeRecording(const BatchSettings& b, const BatchRecording& 
     AddFit(row, fitted);
     const ident::Comparison& comparison = fitted.step.comparison;
     const ident::ModelAssessment& selected = comparison.models[comparison.selected_index];
-    if (selected.fit.termination != ident::FitTermination::kConvergence) {
+    if (!selected.fit.IsSolutionUsable()) {
       return fail(kNumericalFailure,
-                  fmt::format("no model order converged ({})", selected.fit.message));
+                  fmt::format("no candidate produced a usable model ({})", selected.fit.message));
     }
     if (b.tune) {
       // What `tune --model FOLDER/models.json` computes, from the fit in memory: the

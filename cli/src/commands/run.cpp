@@ -115,8 +115,8 @@ int RunMainJob(const RunOptions& o) {
              fmt::join(names, ", "), data.front().size(), FormatNumber(data.front().Ts()));
   for (const std::string& note : fit.notes) fmt::print("note: {}\n", note);
   const ident::ModelAssessment& selected = fit.comparison.models[fit.comparison.selected_index];
-  if (selected.fit.termination != ident::FitTermination::kConvergence) {
-    fmt::print(stderr, "identune: no model order converged ({})\n", selected.fit.message);
+  if (!selected.fit.IsSolutionUsable()) {
+    fmt::print(stderr, "identune: no candidate produced a usable model ({})\n", selected.fit.message);
     return kNumericalFailure;
   }
   fs::create_directories(dir);

@@ -49,8 +49,11 @@ struct Selection {
 /// in the reason ("order 2", "P2D"); complexity is `fit.free_parameters`, the BIC
 /// `criteria.bic`, the validation score `fit_validation_percent` (scored on
 /// `validation_samples` samples). A candidate without a converged fit and a model neither
-/// is recommended nor beats another. @pre labels.size() == models.size().
+/// is recommended nor beats another; with `converged_only` false, every candidate with a
+/// model competes (FitAndCompare's fallback when none converged). @pre labels.size() ==
+/// models.size().
 Selection SelectModel(const std::vector<ModelAssessment>& models,
-                      const std::vector<std::string>& labels, std::size_t validation_samples);
+                      const std::vector<std::string>& labels, std::size_t validation_samples,
+                      bool converged_only = true);
 
 }  // namespace identune::ident
