@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <functional>
 #include <optional>
 #include <cmath>
 #include <limits>
@@ -11,6 +12,7 @@
 #include <string>
 
 #include "identune/analysis/error.h"
+#include "identune/ident/data_features.h"
 #include "identune/ident/fit_metrics.h"
 #include "identune/ident/selection_rule.h"
 
@@ -18,6 +20,12 @@ namespace identune::ident {
 namespace {
 
 constexpr int kResidualLags = 25;
+// Screening (model_comparison.h).
+constexpr std::size_t kScreenSamples = 5000;
+constexpr std::size_t kScreenFactor = 4;
+constexpr double kScreenMseRatio = 1.5;
+constexpr double kScreenMinGain = 0.01;
+constexpr const char* kRefusal = "the data do not identify it: ";
 
 // Samples [begin[e], end[e]) of every experiment, measured and simulated, end to end.
 struct Pooled {
@@ -95,7 +103,180 @@ ExperimentFit FitStart(const ProcessFit& fit, const IoData& data) {
   return start;
 }
 
+
+// The candidates of options.structures x options.deadzones (those `wanted` accepts; all
+// when it is empty) fitted on the first `estimation` samples of each record (unset: all),
+// in that order. Every structure's linear fit is the seed of the structures above it and
+// of its own dead-zone fits; it is listed when options.deadzones holds kNone. With
+// options.screen a candidate that refuses the data (an integrator on an output that does
+// not move, a dead zone the data never leave) is not listed but added to `refused`.
+std::vector<ModelAssessment> FitCandidates(
+    const std::vector<IoData>& experiments, const ComparisonOptions& options,
+    std::optional<std::size_t> estimation,
+    const std::function<bool(const analysis::ProcessStructure&, DeadZoneFit)>& wanted,
+    std::vector<ScreenedOut>& refused) {
+  auto is_wanted = [&](const analysis::ProcessStructure& structure, DeadZoneFit form) {
+    return !wanted || wanted(structure, form);
+  };
+  auto refuse = [&](const analysis::ProcessStructure& structure, DeadZoneFit form,
+                    const std::string& why) {
+    for (const ScreenedOut& out : refused) {
+      if (out.structure == structure && out.deadzone == form) return;
+    }
+    ModelAssessment probe;
+    probe.structure = structure;
+    probe.deadzone = form;
+    refused.push_back({CandidateLabel(probe), structure, form, std::string(kRefusal) + why});
+  };
+  // Capacity reserved: the seeds' addresses stay valid.
+  std::vector<ProcessFit> linear;
+  linear.reserve(options.structures.size());
+  const bool lists_linear =
+      std::find(options.deadzones.begin(), options.deadzones.end(), DeadZoneFit::kNone) !=
+      options.deadzones.end();
+  std::vector<ModelAssessment> candidates;
+  for (std::size_t s = 0; s < options.structures.size(); ++s) {
+    const analysis::ProcessStructure& structure = options.structures[s];
+    bool any = false;
+    for (const DeadZoneFit form : options.deadzones) any = any || is_wanted(structure, form);
+    if (!any) {
+      linear.emplace_back();  // no model: seeds nothing
+      continue;
+    }
+    ProcessFitOptions fit_options = options.fit;
+    fit_options.structure = structure;
+    FitRequest request;
+    request.estimation_samples = estimation;
+    // The fit of this structure's seed, when it came earlier and converged.
+    for (std::size_t earlier = 0; earlier < s; ++earlier) {
+      if (options.structures[earlier] == structure.Seed() && linear[earlier].model &&
+          linear[earlier].termination == FitTermination::kConvergence) {
+        request.seed = &linear[earlier];
+      }
+    }
+    try {
+      linear.push_back(FitProcessModel(experiments, fit_options, request));
+    } catch (const InvalidInput& e) {
+      if (!options.screen) throw;
+      linear.emplace_back();
+      for (const DeadZoneFit form : options.deadzones) refuse(structure, form, e.what());
+      continue;
+    }
+    for (const DeadZoneFit form : options.deadzones) {
+      if (!is_wanted(structure, form)) continue;
+      ModelAssessment assessment;
+      assessment.structure = structure;
+      assessment.deadzone = form;
+      if (form == DeadZoneFit::kNone) {
+        assessment.fit = linear.back();
+      } else {
+        ProcessFitOptions zone_options = fit_options;
+        zone_options.deadzone = form;
+        FitRequest from_linear = request;
+        from_linear.seed = linear.back().model ? &linear.back() : nullptr;
+        try {
+          assessment.fit = FitProcessModel(experiments, zone_options, from_linear);
+        } catch (const InvalidInput& e) {
+          // Asked for explicitly (no linear candidate), the refusal is the answer; screened,
+          // the candidate is left out with the reason; beside the linear candidates
+          // otherwise, it is one candidate that has no model.
+          if (!lists_linear) throw;
+          if (options.screen) {
+            refuse(structure, form, e.what());
+            continue;
+          }
+          assessment.fit.termination = FitTermination::kNoStart;
+          assessment.fit.message = e.what();
+        }
+      }
+      candidates.push_back(std::move(assessment));
+    }
+  }
+  return candidates;
+}
+
+// The screening rule (model_comparison.h): which of the screened candidates cannot win
+// on the whole record, and why. A candidate's screening MSE is its SSR over its
+// estimation samples.
+std::vector<ScreenedOut> ScreenOut(const std::vector<ModelAssessment>& screened,
+                                   const std::vector<ScreenedOut>& already) {
+  auto mse = [](const ModelAssessment& m) {
+    return m.fit.model && m.fit.estimation_samples > 0
+               ? m.fit.sum_squared_residuals / static_cast<double>(m.fit.estimation_samples)
+               : std::numeric_limits<double>::infinity();
+  };
+  double best = std::numeric_limits<double>::infinity();
+  std::string best_label;
+  for (const ModelAssessment& m : screened) {
+    if (mse(m) < best) {
+      best = mse(m);
+      best_label = CandidateLabel(m);
+    }
+  }
+  std::vector<ScreenedOut> out;
+  for (const ModelAssessment& m : screened) {
+    const bool refused = std::any_of(already.begin(), already.end(), [&](const ScreenedOut& o) {
+      return o.structure == m.structure && o.deadzone == m.deadzone;
+    });
+    if (refused) continue;
+    const std::string label = CandidateLabel(m);
+    if (!m.fit.model) {
+      out.push_back({label, m.structure, m.deadzone,
+                     "no model on the screening problem (" + m.fit.message + ")"});
+      continue;
+    }
+    if (mse(m) > kScreenMseRatio * best) {
+      out.push_back({label, m.structure, m.deadzone,
+                     fmt::format("its screening MSE is {:.3g} times that of {}", mse(m) / best,
+                                 best_label)});
+      continue;
+    }
+    // The simpler candidate it extends: its linear form, else its seed structure's.
+    const ModelAssessment* parent = nullptr;
+    for (const ModelAssessment& n : screened) {
+      const bool linear_form = m.deadzone != DeadZoneFit::kNone &&
+                               n.deadzone == DeadZoneFit::kNone && n.structure == m.structure;
+      const bool seed_form = m.deadzone == n.deadzone && m.structure.Seed() &&
+                             *m.structure.Seed() == n.structure;
+      if (n.fit.model && (linear_form || (seed_form && parent == nullptr))) parent = &n;
+    }
+    if (parent != nullptr && mse(m) > (1.0 - kScreenMinGain) * mse(*parent)) {
+      out.push_back(
+          {label, m.structure, m.deadzone,
+           fmt::format("on the screening problem its MSE is {:.2f} % below that of {}, which is "
+                       "simpler: it cannot clearly beat it (the rule asks for 2 %)",
+                       100.0 * (1.0 - mse(m) / mse(*parent)), CandidateLabel(*parent))});
+    }
+  }
+  return out;
+}
+
 }  // namespace
+
+ComparisonOptions AutoCandidates(const std::vector<IoData>& experiments, ComparisonOptions base,
+                                 std::optional<std::size_t> estimation_samples) {
+  base.structures = {{1, false, false}, {2, false, false}, {3, false, false},
+                     {0, false, true},  {1, false, true},  {2, false, true}};
+  double reach = 0.0;
+  for (const IoData& d : experiments) {
+    const std::size_t n = std::min(estimation_samples.value_or(d.size()), d.size());
+    for (std::size_t k = 0; k < n; ++k) reach = std::max(reach, std::abs(d.u()[k]));
+  }
+  std::size_t inside = 0, beyond = 0;
+  for (const IoData& d : experiments) {
+    const std::size_t n = std::min(estimation_samples.value_or(d.size()), d.size());
+    for (std::size_t k = 0; k < n; ++k) {
+      const double magnitude = std::abs(d.u()[k]);
+      inside += magnitude <= 0.2 * reach ? 1 : 0;
+      beyond += magnitude >= 0.4 * reach ? 1 : 0;
+    }
+  }
+  const bool zone = reach > 0.0 && inside >= kMinHoldSamples && beyond >= kMinHoldSamples;
+  base.deadzones = zone ? std::vector<DeadZoneFit>{DeadZoneFit::kNone, DeadZoneFit::kAsymmetric}
+                        : std::vector<DeadZoneFit>{DeadZoneFit::kNone};
+  base.screen = true;
+  return base;
+}
 
 std::string CandidateLabel(const ModelAssessment& m) {
   return m.deadzone == DeadZoneFit::kNone ? m.structure.Code() : m.structure.Code() + "+DZ";
@@ -108,7 +289,8 @@ const char* const kSelectionRule =
     "estimation data is lower by more than 10, and on the validation data its mean squared "
     "error is lower by more than 2 % with N_v ln(MSE ratio) > 10 (N_v validation samples); "
     "without validation data the BIC and an estimation MSE more than 2 % lower decide. "
-    "Fits that did not converge are neither recommended nor beat another.";
+    "Fits that did not converge are neither recommended nor beat another, unless no fit "
+    "converged: then every fit with a model competes, and a warning says so.";
 
 bool ComparisonOptions::IsValid(std::string* why) const {
   auto fail = [&](std::string message) {
@@ -172,52 +354,40 @@ Comparison FitAndCompare(const std::vector<IoData>& experiments, const Compariso
     for (const IoData& d : validation) comparison.validation_samples += d.size();
   }
 
-  // Every structure's linear fit, the seed of the structures above it and of its own
-  // dead-zone fits; listed when options.deadzones holds kNone. Capacity reserved: the
-  // seeds' addresses stay valid.
-  std::vector<ProcessFit> linear;
-  linear.reserve(options.structures.size());
-  const bool lists_linear =
-      std::find(options.deadzones.begin(), options.deadzones.end(), DeadZoneFit::kNone) !=
-      options.deadzones.end();
+  const std::optional<std::size_t> estimation =
+      held_out ? std::optional<std::size_t>(head) : std::nullopt;
   std::vector<ModelAssessment> candidates;
-  for (std::size_t s = 0; s < options.structures.size(); ++s) {
-    const analysis::ProcessStructure& structure = options.structures[s];
-    ProcessFitOptions fit_options = options.fit;
-    fit_options.structure = structure;
-    FitRequest request;
-    request.estimation_samples = held_out ? std::optional<std::size_t>(head) : std::nullopt;
-    // The fit of this structure's seed, when it came earlier and converged.
-    for (std::size_t earlier = 0; earlier < s; ++earlier) {
-      if (options.structures[earlier] == structure.Seed() && linear[earlier].model &&
-          linear[earlier].termination == FitTermination::kConvergence) {
-        request.seed = &linear[earlier];
-      }
+  if (options.screen && head > kScreenFactor * kScreenSamples) {
+    // The screening problem: every candidate on the first kScreenSamples of each record.
+    const std::vector<ModelAssessment> screened =
+        FitCandidates(experiments, options, kScreenSamples, {}, comparison.screened_out);
+    std::vector<std::pair<analysis::ProcessStructure, DeadZoneFit>> kept;
+    for (const ScreenedOut& out : ScreenOut(screened, comparison.screened_out)) {
+      comparison.screened_out.push_back(out);
     }
-    linear.push_back(FitProcessModel(experiments, fit_options, request));
-    for (const DeadZoneFit form : options.deadzones) {
-      ModelAssessment assessment;
-      assessment.structure = structure;
-      assessment.deadzone = form;
-      if (form == DeadZoneFit::kNone) {
-        assessment.fit = linear.back();
-      } else {
-        ProcessFitOptions zone_options = fit_options;
-        zone_options.deadzone = form;
-        FitRequest from_linear = request;
-        from_linear.seed = linear.back().model ? &linear.back() : nullptr;
-        try {
-          assessment.fit = FitProcessModel(experiments, zone_options, from_linear);
-        } catch (const InvalidInput& e) {
-          // Asked for explicitly (no linear candidate), the refusal is the answer; beside
-          // the linear candidates (auto), it is one candidate that has no model.
-          if (!lists_linear) throw;
-          assessment.fit.termination = FitTermination::kNoStart;
-          assessment.fit.message = e.what();
-        }
-      }
-      candidates.push_back(std::move(assessment));
+    for (const ModelAssessment& m : screened) {
+      const bool dropped = std::any_of(
+          comparison.screened_out.begin(), comparison.screened_out.end(),
+          [&](const ScreenedOut& out) {
+            return out.structure == m.structure && out.deadzone == m.deadzone;
+          });
+      if (!dropped) kept.emplace_back(m.structure, m.deadzone);
     }
+    candidates = FitCandidates(
+        experiments, options, estimation,
+        [&](const analysis::ProcessStructure& structure, DeadZoneFit form) {
+          return std::find(kept.begin(), kept.end(), std::pair(structure, form)) != kept.end();
+        },
+        comparison.screened_out);
+  } else {
+    candidates = FitCandidates(experiments, options, estimation, {}, comparison.screened_out);
+  }
+  if (candidates.empty()) {
+    // Every candidate refused the data: what they refuse is the data's problem (a constant
+    // input, a record too short for the deadtime scan), said as the first refusal says it.
+    const std::string& reason = comparison.screened_out.front().reason;
+    const std::string prefix = kRefusal;
+    throw InvalidInput(reason.starts_with(prefix) ? reason.substr(prefix.size()) : reason);
   }
   comparison.models.reserve(candidates.size());
   for (ModelAssessment& assessment : candidates) {
@@ -230,8 +400,19 @@ Comparison FitAndCompare(const std::vector<IoData>& experiments, const Compariso
     }
 
     std::vector<std::vector<double>> simulated;
-    for (std::size_t e = 0; e < experiments.size(); ++e) {
-      simulated.push_back(SimulateFit(fit, e, experiments[e]));
+    try {
+      for (std::size_t e = 0; e < experiments.size(); ++e) {
+        simulated.push_back(SimulateFit(fit, e, experiments[e]));
+      }
+    } catch (const InvalidInput& e) {
+      // A model that its own simulation refuses (a pole so slow that its steady state is
+      // singular in double precision) is a failed fit of this candidate, not of the others.
+      if (!options.screen) throw;
+      comparison.screened_out.push_back(
+          {CandidateLabel(assessment), assessment.structure, assessment.deadzone,
+           fmt::format("its fitted model {} cannot be simulated: {}",
+                       fit.model->structure().Code(), e.what())});
+      continue;
     }
     const std::vector<std::size_t> starts(experiments.size(), 0);
     const Pooled head = Pool(simulated, experiments, starts, first);
@@ -274,12 +455,20 @@ Comparison FitAndCompare(const std::vector<IoData>& experiments, const Compariso
   std::vector<std::string> labels;
   labels.reserve(models.size());
   for (const ModelAssessment& m : models) labels.push_back(CandidateLabel(m));
-  const Selection selection = SelectModel(models, labels, comparison.validation_samples);
+  Selection selection = SelectModel(models, labels, comparison.validation_samples);
   if (!selection.index) {
-    comparison.selected_index = 0;
-    comparison.reason = "no structure converged; the first one is shown";
-    comparison.warnings.push_back("no fit converged: the models are unreliable");
-    return comparison;
+    // No candidate met the optimum's tests: the rule among those with a model, said so.
+    selection = SelectModel(models, labels, comparison.validation_samples, false);
+    if (!selection.index) {
+      comparison.selected_index = 0;
+      comparison.reason = "no candidate has a model; the first one is shown";
+      comparison.warnings.push_back("no fit produced a model: nothing can be recommended");
+      return comparison;
+    }
+    comparison.warnings.push_back(fmt::format(
+        "no candidate met the convergence tests; {} is recommended from a fit that stopped "
+        "early ({}): it may not be the optimum",
+        labels[*selection.index], models[*selection.index].fit.message));
   }
   comparison.selected_index = *selection.index;
   comparison.reason = selection.reason;

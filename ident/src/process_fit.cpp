@@ -81,6 +81,43 @@ Beyond SamplesBeyond(const std::vector<IoData>& experiments, std::optional<std::
   return beyond;
 }
 
+// A second start of a dead-zone fit (not behind an integrator): the linear structure fitted
+// on the input mapped through the zone that the held levels of the first record show
+// (data_features.h), when they show one. The plain linear fit is distorted by the zone (its
+// lag stretched to explain motion that starts late, its gain lowered), and a start from it
+// can stay in that basin. The detector only proposes a start; the fit decides (FitDeadZone
+// keeps the better of the two). Empty when nothing is shown or the fit has no model.
+std::optional<ProcessFit> MappedLinearSeed(const std::vector<IoData>& experiments,
+                                           const ProcessFitOptions& options,
+                                           const FitRequest& request) {
+  if (options.structure.integrator) return std::nullopt;
+  const DeadZoneEvidence zone = DetectFeatures(experiments.front()).dead_zone;
+  if (!zone.shown || (!zone.lower && !zone.upper)) return std::nullopt;
+  const double upper = std::max(0.0, zone.upper.value_or(-*zone.lower));
+  const double lower = std::min(0.0, zone.lower.value_or(-*zone.upper));
+  const analysis::InputMap map{0.0, analysis::DeadZone{lower, upper}};
+  std::vector<IoData> mapped;
+  mapped.reserve(experiments.size());
+  for (const IoData& data : experiments) {
+    std::vector<double> v;
+    v.reserve(data.size());
+    for (const double u : data.u()) v.push_back(map(u));
+    if (std::all_of(v.begin(), v.end(), [&](double x) { return x == v.front(); })) {
+      return std::nullopt;  // the zone covers the record: nothing to fit
+    }
+    mapped.push_back(IoData::FromSamples(v, data.y(), data.Ts()));
+  }
+  ProcessFitOptions linear_options = options;
+  linear_options.deadzone = DeadZoneFit::kNone;
+  try {
+    ProcessFit fit = FitProcessModel(mapped, linear_options, {request.estimation_samples, nullptr});
+    if (fit.IsSolutionUsable()) return fit;
+  } catch (const InvalidInput&) {
+    // The mapped record identifies nothing: no second start.
+  }
+  return std::nullopt;
+}
+
 // The dead-zone fit of process_fit.h: from the linear fit of the same structure, asymmetric
 // unless the data reach one side only, then symmetric with the assumption recorded.
 ProcessFit FitDeadZone(const std::vector<IoData>& experiments, const ProcessFitOptions& options,
@@ -94,8 +131,8 @@ ProcessFit FitDeadZone(const std::vector<IoData>& experiments, const ProcessFitO
     if (!linear_fit.IsSolutionUsable()) return linear_fit;
     linear = &linear_fit;
   }
-  const FitRequest from_linear{request.estimation_samples, linear};
   const auto [u_min, u_max] = fitting::InputRange(experiments, request.estimation_samples);
+  const std::optional<ProcessFit> mapped = MappedLinearSeed(experiments, options, request);
   // The zone lies about 0, or about an integrator's input offset u0.
   const double centre = linear->model->input().offset;
   // Behind an integrator the zone is symmetric about u0 by definition: dz(u - u0) with
@@ -113,13 +150,13 @@ ProcessFit FitDeadZone(const std::vector<IoData>& experiments, const ProcessFitO
   // the data tells the two apart (dz is zero there: the level's column of the Jacobian
   // vanishes). Such experiments are refitted from rest, from a copy of the linear fit.
   ProcessFit from_rest;
-  auto fit_zone = [&](bool symmetric_zone) {
-    ProcessFit zone_fit =
-        fitting::FitBehindDeadZone(experiments, options, from_linear, symmetric_zone);
+  auto fit_zone_from = [&](const ProcessFit* seed, bool symmetric_zone) {
+    ProcessFit zone_fit = fitting::FitBehindDeadZone(
+        experiments, options, {request.estimation_samples, seed}, symmetric_zone);
     if (!zone_fit.model) return zone_fit;
     const analysis::DeadZone& zone = *zone_fit.model->input().deadzone;
     bool inside = false;
-    from_rest = *linear;
+    from_rest = *seed;
     for (std::size_t e = 0; e < zone_fit.experiments.size(); ++e) {
       const ExperimentFit& x = zone_fit.experiments[e];
       if (x.initial == InitialCondition::kEstimate && x.initial_input_level >= zone.lower &&
@@ -135,6 +172,19 @@ ProcessFit FitDeadZone(const std::vector<IoData>& experiments, const ProcessFitO
     refit.initial_condition_note +=
         ": an estimated pre-record level inside the dead zone is rest, so rest is used";
     return refit;
+  };
+  // From the plain linear fit, and from the one on the mapped input when there is one: the
+  // lower SSR wins.
+  auto fit_zone = [&](bool symmetric_zone) {
+    ProcessFit best = fit_zone_from(linear, symmetric_zone);
+    if (!mapped) return best;
+    ProcessFit other = fit_zone_from(&*mapped, symmetric_zone);
+    if (other.model && (!best.model || other.sum_squared_residuals < best.sum_squared_residuals)) {
+      other.initial_condition_note += "; started from a linear fit on the input mapped through "
+                                      "the dead zone the held levels show";
+      return other;
+    }
+    return best;
   };
   ProcessFit fit = fit_zone(symmetric);
   if (!fit.model) return fit;
@@ -180,7 +230,8 @@ ProcessFit FitDeadZone(const std::vector<IoData>& experiments, const ProcessFitO
         "dead zone [{:.4g}, {:.4g}]{}: {} estimation samples below it, {} above", zone.lower,
         zone.upper,
         integrating ? fmt::format(" about u0 {:.4g} (its centre)", fit.model->input().offset)
-        : symmetric ? ", symmetric as asked"
+        : options.deadzone == DeadZoneFit::kSymmetric ? ", symmetric as asked"
+        : symmetric ? fmt::format(", symmetric: {}", why_symmetric)
                     : "",
         beyond.below, beyond.above);
   }

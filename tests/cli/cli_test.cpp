@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 #include <string>
 
@@ -201,7 +202,19 @@ TEST_F(Cli, FitAutoAddsTheIntegratorsForAPositionRecordingAndRunTunesIt) {
   EXPECT_THAT(r.out, HasSubstr("ramps under constant input"));
   EXPECT_THAT(r.out, HasSubstr("recording 1: initial output"));
   const nlohmann::json m = nlohmann::json::parse(Slurp(folder_ / "models.json"));
-  EXPECT_EQ(m["models"].size(), 6U);  // P1D..P3D and P0DI..P2DI
+  // auto: P1D..P3D and P0DI..P2DI, each also behind a dead zone (the input holds levels
+  // near 0 and beyond); each candidate either fitted or screened out with its reason.
+  std::set<std::string> linear, zoned;
+  for (const nlohmann::json& model : m["models"]) {
+    (model["input"].contains("deadzone") ? zoned : linear).insert(model["structure"]);
+  }
+  for (const nlohmann::json& out : m["screened_out"]) {
+    EXPECT_FALSE(out["reason"].get<std::string>().empty());
+    (out["deadzone"].get<bool>() ? zoned : linear).insert(out["structure"]);
+  }
+  const std::set<std::string> all = {"P1D", "P2D", "P3D", "P0DI", "P1DI", "P2DI"};
+  EXPECT_EQ(linear, all);
+  EXPECT_EQ(zoned, all);
   EXPECT_EQ(m["selected_structure"], "P1DI");
   const nlohmann::json& best = m["models"][m["selected_model"].get<std::size_t>()];
   // Noise 0.01 on a 10^4-sample estimation part: the parameters within a few percent.
@@ -209,8 +222,8 @@ TEST_F(Cli, FitAutoAddsTheIntegratorsForAPositionRecordingAndRunTunesIt) {
   EXPECT_NEAR(best["parameters"]["K"].get<double>(), 0.8, 0.01);
   EXPECT_NEAR(best["parameters"]["tau"].get<double>(), 0.05, 0.0025);
   EXPECT_NEAR(best["delay_s"].get<double>(), 0.012, 0.001);
-  // --orders keeps to the all-pole structures.
-  const Result o = Run("fit pos.csv --orders 1,2 --json");
+  // --orders keeps to the all-pole structures (with and without the dead zone).
+  const Result o = Run("fit pos.csv --orders 1,2 --deadzone none --json");
   ASSERT_EQ(o.exit_code, 0) << o.err;
   EXPECT_EQ(nlohmann::json::parse(o.out)["models"].size(), 2U);
   // The main job tunes the integrating model (its bounds from Eq. 15).
@@ -302,15 +315,20 @@ TEST_F(Cli, FitAssumesASymmetricZoneWhereTheDataReachOneSideAndRefusesAZoneNever
   EXPECT_DOUBLE_EQ(zone["lower"].get<double>(), -zone["upper"].get<double>());
   EXPECT_THAT(m["models"][0]["solver"]["deadzone"].get<std::string>(),
               HasSubstr("assumed symmetric (c_lo = -c_hi)"));
-  // An APRBS between 2.9 and 4.7 V never enters the zone: auto adds none, and asking for one
-  // is refused (its threshold would trade with the output offset).
+  // An APRBS between 2.9 and 4.7 V never comes near 0: auto adds no zone, and asking for
+  // one is refused (its threshold would trade with the output offset).
   ASSERT_EQ(Run("simulate --model motor.json --signal steps --levels 2.9:4.7 --hold 1 --Ts 0.01 "
                 "--duration 60 --noise-sd 2 --seed 7 --out aprbs.csv")
                 .exit_code,
             0);
   const Result a = Run("fit aprbs.csv --json");
   ASSERT_EQ(a.exit_code, 0) << a.err;
-  EXPECT_EQ(nlohmann::json::parse(a.out)["models"].size(), 3U);
+  const nlohmann::json aprbs = nlohmann::json::parse(a.out);
+  for (const nlohmann::json& model : aprbs["models"]) {
+    EXPECT_FALSE(model["input"].contains("deadzone")) << model["structure"];
+  }
+  for (const nlohmann::json& out : aprbs["screened_out"]) EXPECT_FALSE(out["deadzone"].get<bool>());
+  EXPECT_EQ(aprbs["selected_structure"], "P1D");
   const Result asked = Run("fit aprbs.csv --deadzone symmetric --orders 1");
   EXPECT_EQ(asked.exit_code, 2);
   EXPECT_THAT(asked.err, HasSubstr("aprbs.csv: the estimation input [2.9"));
@@ -434,7 +452,9 @@ TEST_F(Cli, FitRecommendsSecondOrderForThePaperRecordingAndWritesModelsJson) {
   // The keys of the model family beside the old ones: each entry's code, the recommended
   // entry by index and by code, and per-model series keyed by the order as before.
   const nlohmann::json parsed = nlohmann::json::parse(json);
-  ASSERT_EQ(parsed["models"].size(), 3U);
+  // auto's all-pole candidates come first, in order: their dead-zone forms are screened out
+  // (the input never enters a zone about 0) and the integrating ones follow.
+  ASSERT_GE(parsed["models"].size(), 3U);
   for (std::size_t i = 0; i < 3; ++i) {
     EXPECT_EQ(parsed["models"][i]["structure"], fmt::format("P{}D", i + 1));
     EXPECT_EQ(parsed["models"][i]["order"], i + 1);

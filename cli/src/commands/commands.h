@@ -108,16 +108,18 @@ struct StructureSettings {
 void AddStructureOptions(CLI::App& command, StructureSettings& settings);
 
 /// The structures to fit, simplest first: --orders' P{N}D, the codes given, or with auto
-/// the all-pole P1D, P2D, P3D, and the integrating P0DI, P1DI, P2DI when the data look
-/// integrating. Duplicates are fitted once.
-std::vector<analysis::ProcessStructure> ResolveStructures(const StructureSettings& settings,
-                                                          bool looks_integrating);
+/// every structure without a zero (P1D, P2D, P3D, P0DI, P1DI, P2DI: ident::AutoCandidates).
+/// Duplicates are fitted once.
+std::vector<analysis::ProcessStructure> ResolveStructures(const StructureSettings& settings);
+
+/// Whether the candidates are auto's (screened: ComparisonOptions::screen).
+bool UsesAuto(const StructureSettings& settings);
 
 /// The dead-zone forms to fit (ComparisonOptions::deadzones): none {kNone}; symmetric
 /// {kSymmetric}; asymmetric {kAsymmetric} (symmetric where the data reach one side only);
-/// auto {kNone, kAsymmetric} when the data show a dead zone, else {kNone}.
+/// auto `automatic`, the forms ident::AutoCandidates finds for the data.
 std::vector<ident::DeadZoneFit> ResolveDeadZones(const StructureSettings& settings,
-                                                 bool shows_dead_zone);
+                                                 const std::vector<ident::DeadZoneFit>& automatic);
 
 /// The options of `fit` that say how a recording is read and fitted (`batch` takes the
 /// same): everything but the files, --validate and where the result goes.

@@ -37,21 +37,21 @@ FitStep FitRecordings(const std::vector<ident::IoData>& data,
                       const std::vector<std::string>& files, ident::ComparisonOptions options,
                       const StructureSettings& structures, int frf_segment_samples) {
   FitStep step;
-  bool integrating = false, dead_zone = false;
   for (std::size_t i = 0; i < data.size(); ++i) {
     try {
       const ident::DataSummary summary = ident::Summarize(data[i]);
       ident::ThrowIfUnidentifiable(summary);
       step.data_warnings.push_back(summary.warnings);
-      integrating = integrating || summary.features.integrating.shown;
-      dead_zone = dead_zone || summary.features.dead_zone.shown;
     } catch (const InvalidInput& e) {
       throw InvalidInput(
           fmt::format("{}: {}", i < files.size() ? files[i] : "recording", e.what()));
     }
   }
-  options.structures = ResolveStructures(structures, integrating);
-  options.deadzones = ResolveDeadZones(structures, dead_zone);
+  // The candidates come from the evidence (ident::AutoCandidates), not from the detectors,
+  // which only describe the data (their warnings above).
+  options.structures = ResolveStructures(structures);
+  options.screen = UsesAuto(structures);
+  options.deadzones = ResolveDeadZones(structures, ident::AutoCandidates(data, options).deadzones);
   try {
     step.comparison = ident::FitAndCompare(data, options, validation);
   } catch (const InvalidInput& e) {
@@ -191,8 +191,8 @@ int RunFit(const FitCommandOptions& options, const ident::ComparisonOptions& com
     if (!options.out.empty()) fmt::print("wrote {}\n", options.out);
   }
   const ident::ModelAssessment& selected = step.comparison.models[step.comparison.selected_index];
-  if (selected.fit.termination != ident::FitTermination::kConvergence) {
-    fmt::print(stderr, "identune: no model order converged ({})\n", selected.fit.message);
+  if (!selected.fit.IsSolutionUsable()) {
+    fmt::print(stderr, "identune: no candidate produced a usable model ({})\n", selected.fit.message);
     return kNumericalFailure;
   }
   return kSuccess;

@@ -101,8 +101,9 @@ CLI::Option* AddFitOptions(CLI::App& command, FitSettings& settings, const char*
 ident::ComparisonOptions ComparisonOptionsOf(const FitSettings& settings, bool validation_files,
                                              const std::string& command) {
   ident::ComparisonOptions comparison;
-  // Checked as far as the data are not needed (auto's integrators are added on the data).
-  comparison.structures = ResolveStructures(settings.structures, false);
+  // Checked as far as the data are not needed (auto's dead zones are added on the data).
+  comparison.structures = ResolveStructures(settings.structures);
+  comparison.screen = UsesAuto(settings.structures);
   comparison.validation_fraction = validation_files ? 0.0 : settings.validation_fraction;
   comparison.fit.max_delay_s = settings.max_delay_s;
   ParseRobustLoss(settings.robust_loss, comparison.fit);
@@ -224,8 +225,13 @@ void AddStructureOptions(CLI::App& command, StructureSettings& settings) {
       command
           .add_option("--structures", settings.structures,
                       "Structures to fit, MATLAB's process-model codes: P + poles + D (deadtime) "
-                      "+ Z (a zero) + I (an integrator), e.g. P2DZ,P1DI; auto: P1D, P2D, P3D, and "
-                      "P0DI, P1DI, P2DI when the output ramps under constant input")
+                      "+ Z (a zero) + I (an integrator), e.g. P2DZ,P1DI; auto: every structure "
+                      "without a zero (P1D, P2D, P3D, P0DI, P1DI, P2DI), each also behind a dead "
+                      "zone when the input holds levels inside and beyond one (--deadzone auto); "
+                      "a candidate the data cannot identify is left out, and on records of more "
+                      "than 20000 estimation samples every candidate is first fitted on the first "
+                      "5000 and only those that can still win are fitted on the whole record "
+                      "(models.json lists the others under screened_out, with the reason)")
           ->delimiter(',')
           ->check(code)
           ->capture_default_str();
@@ -235,14 +241,15 @@ void AddStructureOptions(CLI::App& command, StructureSettings& settings) {
       ->excludes(structures);
   AddChoice(command, "--deadzone", settings.deadzone, kDeadZoneChoices,
             "Input dead zone (static friction: no motion for c_lo <= u - u0 <= c_hi) in front of "
-            "the candidates: auto fits each candidate with and without one when the data show "
-            "one (held levels at which the output does not move, while it moves at others); "
+            "the candidates: auto fits each candidate with and without one when the input holds "
+            "at least 20 samples within a fifth of its reach max |u| of 0 and as many beyond "
+            "two fifths; "
             "symmetric: c_lo = -c_hi; asymmetric: both estimated, symmetric assumed (and said) "
             "where the data reach one side only, and about u0 behind an integrator; none");
 }
 
 std::vector<ident::DeadZoneFit> ResolveDeadZones(const StructureSettings& settings,
-                                                 bool shows_dead_zone) {
+                                                 const std::vector<ident::DeadZoneFit>& automatic) {
   switch (settings.deadzone) {
     case DeadZoneChoice::kNone:
       return {ident::DeadZoneFit::kNone};
@@ -253,12 +260,16 @@ std::vector<ident::DeadZoneFit> ResolveDeadZones(const StructureSettings& settin
     case DeadZoneChoice::kAuto:
       break;
   }
-  if (shows_dead_zone) return {ident::DeadZoneFit::kNone, ident::DeadZoneFit::kAsymmetric};
-  return {ident::DeadZoneFit::kNone};
+  return automatic;
 }
 
-std::vector<analysis::ProcessStructure> ResolveStructures(const StructureSettings& settings,
-                                                          bool looks_integrating) {
+bool UsesAuto(const StructureSettings& settings) {
+  return settings.orders.empty() &&
+         std::find(settings.structures.begin(), settings.structures.end(), "auto") !=
+             settings.structures.end();
+}
+
+std::vector<analysis::ProcessStructure> ResolveStructures(const StructureSettings& settings) {
   std::vector<analysis::ProcessStructure> chosen;
   auto add = [&chosen](const analysis::ProcessStructure& s) {
     if (std::find(chosen.begin(), chosen.end(), s) == chosen.end()) chosen.push_back(s);
@@ -275,7 +286,7 @@ std::vector<analysis::ProcessStructure> ResolveStructures(const StructureSetting
       continue;
     }
     for (const analysis::ProcessStructure& s : analysis::AllProcessStructures()) {
-      if (!s.zero && (!s.integrator || looks_integrating)) add(s);
+      if (!s.zero) add(s);
     }
   }
   return chosen;

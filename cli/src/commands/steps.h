@@ -42,7 +42,7 @@ struct FitStep {
 /// segments of `frf_segment_samples`, 0: the resolution rule with the recommended model's
 /// response length, ident/spectral_analysis.h).
 /// The candidates are `structures` resolved on the data (ResolveStructures, commands.h:
-/// auto adds the integrating ones when a recording ramps under constant input).
+/// auto: every structure without a zero, screened; ident::AutoCandidates).
 FitStep FitRecordings(const std::vector<ident::IoData>& data,
                       const std::vector<ident::IoData>& validation,
                       const std::vector<std::string>& files, ident::ComparisonOptions options,

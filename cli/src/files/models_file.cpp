@@ -312,6 +312,15 @@ std::string FormatModelsFile(const ModelsFileContent& content) {
       {"selection_rule", ident::kSelectionRule},
       {"warnings", c.warnings},
   };
+  // auto's candidates that were not fitted on the whole record (ident/model_comparison.h).
+  json screened = json::array();
+  for (const ident::ScreenedOut& out : c.screened_out) {
+    screened.push_back({{"candidate", out.label},
+                        {"structure", out.structure.Code()},
+                        {"deadzone", out.deadzone != ident::DeadZoneFit::kNone},
+                        {"reason", out.reason}});
+  }
+  root["screened_out"] = std::move(screened);
   if (content.first_recording != nullptr) {
     const ident::IoData& d = *content.first_recording;
     constexpr std::size_t kMaxPoints = 4000;

@@ -66,6 +66,9 @@ std::string FormatComparison(const ident::Comparison& c, const std::vector<ident
         m.fit.initial_condition_note);
     if (!m.fit.deadzone_note.empty()) add("  {}\n", m.fit.deadzone_note);
   }
+  for (const ident::ScreenedOut& out : c.screened_out) {
+    add("\n{}: not fitted on the whole record: {}\n", out.label, out.reason);
+  }
   add("\nrecommended: {}\n", c.reason);
   for (const std::string& w : c.warnings) add("warning: {}\n", w);
   return fmt::to_string(out);

@@ -24,6 +24,23 @@
 // estimation MSE decide. Fits that did not converge are not recommended.
 // Each structure is seeded from the fit of its ProcessStructure::Seed() when that one was
 // fitted earlier in the list and converged.
+//
+// Candidates from the evidence (`auto`, AutoCandidates). No detector decides which families
+// exist: every structure without a zero is a candidate (P1D-P3D and the integrating
+// P0DI-P2DI), and each also behind an input dead zone when the estimation input visits both
+// a candidate zone and levels beyond it (AutoCandidates). With ComparisonOptions::screen a
+// candidate the data cannot identify (a fit that refuses them: an integrator on an output
+// that barely moves, a zone the data never leave) is left out with the refusal as its
+// reason. Screening: on an estimation record longer than kScreenFactor (4) times
+// kScreenSamples (5000), every candidate is first fitted on the first kScreenSamples samples
+// of each record (the screening problem, which costs about one start stage of a fit), and
+// only those that can still win are fitted on the whole record. A candidate is screened
+// out when its screening MSE exceeds kScreenMseRatio (1.5) times the best candidate's (the
+// rule would need a simpler model to be that much worse before choosing it, and none is),
+// or when it extends a simpler candidate (its linear form, or the structure it is seeded
+// from) and improves on its screening MSE by less than kScreenMinGain (1 %): the rule's
+// "clearly beats" asks for 2 % on the validation data. Comparison::screened_out lists each
+// candidate left out, with its reason.
 #pragma once
 
 #include <optional>
@@ -56,6 +73,10 @@ struct ComparisonOptions {
   /// Fit options shared by every structure (ProcessFitOptions::structure and ::deadzone are
   /// set per fit; fit.deadzone must be kNone).
   ProcessFitOptions fit;
+  /// Screen the candidates (above): leave out those the data do not identify, and on long
+  /// records those that cannot win. Default false: every candidate is fitted, and a
+  /// candidate that refuses the data throws.
+  bool screen = false;
 
   bool IsValid(std::string* why) const;
 };
@@ -71,6 +92,14 @@ struct ModelAssessment {
   ResidualTest residuals;                        ///< of the first experiment's estimation part
 };
 
+/// A candidate that was not fitted on the whole record, and why.
+struct ScreenedOut {
+  std::string label;  ///< CandidateLabel's: "P3D", "P1DI+DZ"
+  analysis::ProcessStructure structure{};
+  DeadZoneFit deadzone = DeadZoneFit::kNone;
+  std::string reason;
+};
+
 struct Comparison {
   /// In the order of options.structures, each structure's forms in options.deadzones' order.
   std::vector<ModelAssessment> models;
@@ -79,7 +108,17 @@ struct Comparison {
   std::size_t estimation_samples = 0;  ///< over all experiments
   std::size_t validation_samples = 0;
   std::vector<std::string> warnings;  ///< e.g. a poor best fit
+  /// With ComparisonOptions::screen: the candidates left out, in the order of the options.
+  std::vector<ScreenedOut> screened_out;
 };
+
+/// `auto`'s candidates for these experiments: `base` with its structures set to P1D, P2D,
+/// P3D, P0DI, P1DI, P2DI, its dead-zone forms to {kNone, kAsymmetric} when the first
+/// `estimation_samples` of the records (unset: all) hold at least kMinHoldSamples samples
+/// with |u| at most a fifth of the input's reach max |u| and as many at least two fifths
+/// (inside and beyond a candidate zone about 0), else {kNone}, and screen set.
+ComparisonOptions AutoCandidates(const std::vector<IoData>& experiments, ComparisonOptions base,
+                                 std::optional<std::size_t> estimation_samples = std::nullopt);
 
 /// A candidate's name in reasons and warnings: its code, "+DZ" behind a dead zone ("P1D+DZ").
 std::string CandidateLabel(const ModelAssessment& m);
