@@ -82,8 +82,13 @@ HoldShape Shape(const IoData& data, std::size_t begin, std::size_t end, double s
   h.spacing_s = static_cast<double>(segment) * data.Ts();
   const double limit = kSignificance * sigma * std::sqrt(2.0 / static_cast<double>(segment));
   const double d12 = h.m2 - h.m1, d23 = h.m3 - h.m2;
-  h.settled = std::abs(d23) <= limit;
-  h.ramps = std::abs(d12) > limit && std::abs(d23) > limit && d12 * d23 > 0 &&
+  // What the hold moved the output by: a change of the last segments that is a small share
+  // of it is a settled response, however significant against the noise (the ripple of a
+  // moving drive is coloured and grows with speed: a white-noise bar calls every moving
+  // hold unsettled); a ramp moves on by a large share of it.
+  const double moved = kSettledShare * std::abs(h.m3 - y[begin]);
+  h.settled = std::abs(d23) <= std::max(limit, moved);
+  h.ramps = std::abs(d12) > limit && std::abs(d23) > std::max(limit, moved) && d12 * d23 > 0 &&
             d23 / d12 <= kLinearRamp && d23 / d12 >= 1.0 / kLinearRamp;
   return h;
 }

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "fit_structure.h"
 #include "identune/analysis/error.h"
 
 namespace identune::ident {
@@ -32,35 +33,27 @@ SignalStatistics Statistics(const std::vector<double>& values) {
   return statistics;
 }
 
-// Estimates the pole a of y[k] = a y[k-1] + b u[k-1] + c by least squares. Removing the
-// regressors' means eliminates c and leaves 2x2 normal equations.
-std::optional<double> EstimateArxPole(const std::vector<double>& u, const std::vector<double>& y) {
-  const std::size_t n = y.size();
-  const auto m = static_cast<double>(n - 1);
-  double mean_y_prev = 0.0;
-  double mean_u_prev = 0.0;
-  double mean_y_next = 0.0;
-  for (std::size_t k = 1; k < n; ++k) {
-    mean_y_prev += y[k - 1];
-    mean_u_prev += u[k - 1];
-    mean_y_next += y[k];
-  }
-  mean_y_prev /= m;
-  mean_u_prev /= m;
-  mean_y_next /= m;
-
-  Eigen::Matrix2d normal = Eigen::Matrix2d::Zero();
-  Eigen::Vector2d right = Eigen::Vector2d::Zero();
-  for (std::size_t k = 1; k < n; ++k) {
-    const Eigen::Vector2d phi(y[k - 1] - mean_y_prev, u[k - 1] - mean_u_prev);
-    normal += phi * phi.transpose();
-    right += phi * (y[k] - mean_y_next);
-  }
-  const Eigen::ColPivHouseholderQR<Eigen::Matrix2d> qr(normal);
-  if (qr.rank() < 2) return std::nullopt;
-  const Eigen::Vector2d theta = qr.solve(right);
-  if (!std::isfinite(theta(0))) return std::nullopt;
-  return theta(0);
+// The dominant time constant with the deadtime seen: the first-order start that the fit's
+// deadtime scan picks (fit_structure.h: a first-order ARX at each candidate whole-sample
+// delay, each scored by its simulation error), on the first kSummarySamples samples (from
+// rest, the initial condition the scan assumes). A one-step ARX without delay is blind to a
+// deadtime, which it explains by a slow pole (the paper's plant, lags of 45 and 30 ms behind
+// 19 ms of deadtime, came out at 0.83 s). Empty when the scan finds no start.
+constexpr std::size_t kSummarySamples = 20000;
+std::optional<double> ScanTimeConstant(const IoData& data) {
+  const std::size_t n = std::min(data.size(), kSummarySamples);
+  const std::vector<double> u(data.u().begin(), data.u().begin() + static_cast<std::ptrdiff_t>(n));
+  const std::vector<double> y(data.y().begin(), data.y().begin() + static_cast<std::ptrdiff_t>(n));
+  const std::vector<IoData> prefix = {IoData::FromSamples(u, y, data.Ts())};
+  const std::vector<std::size_t> counts = {n};
+  const auto max_delay = static_cast<int>(fitting::kDefaultDelayFraction * static_cast<double>(n));
+  const std::vector<fitting::Start> starts =
+      fitting::BestStarts(fitting::CandidateDelays(prefix, counts, max_delay, false), [&](int d) {
+        return fitting::DelayStart(prefix, counts, d, InitialCondition::kRest);
+      });
+  if (starts.empty() || !std::isfinite(starts.front().cost)) return std::nullopt;
+  const double tau = std::exp(starts.front().dynamics[structures::FirstOrderLag::kFirstPole]);
+  return std::isfinite(tau) && tau > 0.0 ? std::optional<double>(tau) : std::nullopt;
 }
 
 // Counts the samples exactly at `level`, leaving out the initial rest: a recording that
@@ -170,9 +163,8 @@ DataSummary Summarize(const IoData& data) {
   }
 
   if (!input_constant && !output_constant) {
-    const std::optional<double> a = EstimateArxPole(data.u(), data.y());
-    if (a && *a > 0.0 && *a < 1.0) {
-      const double tau = -data.Ts() / std::log(*a);
+    if (const std::optional<double> scanned = ScanTimeConstant(data)) {
+      const double tau = *scanned;
       summary.time_constant_estimate_s = tau;
       const double per_tau = tau / data.Ts();
       if (per_tau < kMinSamplesPerTimeConstant) {

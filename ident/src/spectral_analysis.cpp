@@ -350,6 +350,10 @@ EstimateAgreement CompareWithEstimate(const EmpiricalFrequencyResponse& estimate
 double ResponseLengthS(const analysis::TransferFunction& g) {
   double slowest = kInf;  // the smallest |Re p|
   for (const std::complex<double>& p : g.Poles()) {
+    // An integrator (a pole at the origin, exactly 0 in the integrating structures) has no
+    // settling time, and needs none: its impulse response is a step once the lag behind it
+    // has settled, so the lag and the deadtime set the length.
+    if (p == 0.0) continue;
     if (p.real() >= 0.0) return kInf;
     slowest = std::min(slowest, -p.real());
   }

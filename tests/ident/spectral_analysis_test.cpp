@@ -364,7 +364,10 @@ TEST(ResponseLengthS, IsTheDeadtimePlusFourTimeConstantsOfTheSlowestPole) {
   EXPECT_DOUBLE_EQ(ResponseLengthS(analysis::TransferFunction({1.0}, {2.0, 1.0}, 0.5)), 8.5);
   // Eq. 19: poles -40.575 +- 10.96 j, so 4 / 40.575 + 0.0188.
   EXPECT_NEAR(ResponseLengthS(kPaperPlant), 0.0188 + 4.0 / 40.575, 1e-9);
-  EXPECT_TRUE(std::isinf(ResponseLengthS(analysis::TransferFunction({1.0}, {1.0, 0.0}))));
+  // An integrator does not count: 1/(s (0.5 s + 1)) e^(-0.1 s) takes its lag's 4 * 0.5 s.
+  EXPECT_DOUBLE_EQ(ResponseLengthS(analysis::TransferFunction({1.0}, {0.5, 1.0, 0.0}, 0.1)), 2.1);
+  // An unstable pole never settles.
+  EXPECT_TRUE(std::isinf(ResponseLengthS(analysis::TransferFunction({1.0}, {1.0, -1.0}))));
   EXPECT_DOUBLE_EQ(ResponseLengthS(analysis::TransferFunction({3.0}, {1.0}, 0.2)), 0.2);
 }
 

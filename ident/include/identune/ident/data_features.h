@@ -13,8 +13,11 @@
 // difference of two segment means is significant beyond kSignificance sigma sqrt(2/n).
 //   - A hold ramps when m2 - m1 and m3 - m2 are both significant, of one sign and within a
 //     factor kLinearRamp of each other (a ramp, not a settling exponential, whose steps
-//     shrink by e^(-T/(4 tau)) for a hold of T).
-//   - A hold is settled when m3 - m2 is not significant; its level is m3.
+//     shrink by e^(-T/(4 tau)) for a hold of T), and m3 - m2 is more than kSettledShare of
+//     what the hold moved the output by (m3 minus the hold's first sample).
+//   - A hold is settled when m3 - m2 is not significant, or within kSettledShare of what
+//     the hold moved the output by (the ripple of a moving drive is coloured and grows with
+//     speed: against a white-noise bar alone no moving hold would settle); its level is m3.
 // Integrating: at least two ramping holds at two input levels, a third or more of the
 // classified holds, and the ramp rates r = (m3 - m1) / (segment spacing) follow the input,
 // not the output: in the least-squares fit r = alpha u + beta m + c over the holds,
@@ -49,6 +52,9 @@ namespace identune::ident {
 inline constexpr std::size_t kMinHoldSamples = 20;
 /// Standard errors beyond which a change of the output's mean is significant.
 inline constexpr double kSignificance = 5.0;
+/// Share of a hold's own output change (m3 - y at the hold's first sample) within which the
+/// change m3 - m2 counts as settled whatever the noise, and beyond which a ramp must go on.
+inline constexpr double kSettledShare = 0.03;
 /// Largest ratio between the two steps of a ramping hold (and its inverse the smallest).
 inline constexpr double kLinearRamp = 1.0 / 0.6;
 

@@ -13,15 +13,13 @@
 //   }
 //   if (summary.time_constant_estimate_s) { ... *summary.time_constant_estimate_s ... }
 //
-// The time constant is estimated by least squares on a first-order ARX model with an
-// offset,
-//   y[k] = a y[k-1] + b u[k-1] + c,   k = 1 .. n-1,
-// solved on mean-removed regressors (equivalent to the 3x3 normal equations, better
-// conditioned), and tau = -Ts / ln(a) when 0 < a < 1.
+// The time constant is the first-order start with deadtime that the fit's deadtime scan
+// picks (process_fit.h): a first-order ARX y[k] = a y[k-1] + b u[k-1-d] + c at each
+// candidate whole-sample delay d up to a fifth of the record, each scored by its simulation
+// error, on the first 20000 samples; tau = -Ts / ln(a).
 //
-// WARNING: the estimate is for sampling advice only, not a model. ARX least squares is
-// biased when the output is noisy (a shrinks towards 0, so tau comes out too small), it
-// sees only the dominant pole, and it ignores deadtime.
+// WARNING: the estimate is for sampling advice only, not a model. It sees only the dominant
+// pole; behind a dead zone or in closed loop it is biased.
 // WARNING: the saturation rule looks only at how often the output sits exactly at its
 // extremes. The initial rest (the leading run of samples equal to y[0]) is not counted,
 // but a noise-free (simulated) or coarsely quantised response that settles exactly at its
@@ -57,9 +55,8 @@ struct DataSummary {
   double duration_s = 0.0;
   SignalStatistics input;
   SignalStatistics output;
-  /// Dominant time constant [s] from the first-order ARX fit; std::nullopt when input or
-  /// output is constant, the regression is singular, or a is not in (0, 1) (no stable,
-  /// non-oscillating first-order behaviour).
+  /// Dominant time constant [s] from the deadtime scan's first-order start; std::nullopt
+  /// when input or output is constant or the scan finds no stable first-order start.
   std::optional<double> time_constant_estimate_s;
   /// Share of the samples [0, 1] exactly at the output's maximum or minimum (the larger),
   /// not counting an initial rest; 0 for a constant output.

@@ -155,9 +155,10 @@ EstimateAgreement CompareWithEstimate(const EmpiricalFrequencyResponse& estimate
                                       const analysis::SampledPlant& plant);
 
 /// The response length the rule wants for a plant: its deadtime plus 4 time constants of
-/// its slowest pole (4 / |Re p|, the envelope down to 2 %) [s]. A pole at or right of the
-/// imaginary axis has no settling time: the result is then +inf, which makes the rule
-/// take the longest segment the records allow.
+/// its slowest pole (4 / |Re p|, the envelope down to 2 %) [s]. A pole at the origin (an
+/// integrator, whose impulse response is a step once its lag has settled) does not count.
+/// Another pole at or right of the imaginary axis has no settling time: the result is then
+/// +inf, which makes the rule take the longest segment the records allow.
 double ResponseLengthS(const analysis::TransferFunction& g);
 
 }  // namespace identune::ident
