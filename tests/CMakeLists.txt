@@ -16,6 +16,7 @@ function(identune_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
+add_subdirectory(support)
 add_subdirectory(analysis)
 add_subdirectory(ident)
 add_subdirectory(design)
