@@ -38,7 +38,8 @@ SignalStatistics Statistics(const std::vector<double>& values) {
 // delay, each scored by its simulation error), on the first kSummarySamples samples (from
 // rest, the initial condition the scan assumes). A one-step ARX without delay is blind to a
 // deadtime, which it explains by a slow pole (the paper's plant, lags of 45 and 30 ms behind
-// 19 ms of deadtime, came out at 0.83 s). Empty when the scan finds no start.
+// 19 ms of deadtime, came out at 0.83 s). Empty when the scan finds no start or an
+// integrator.
 constexpr std::size_t kSummarySamples = 20000;
 std::optional<double> ScanTimeConstant(const IoData& data) {
   const std::size_t n = std::min(data.size(), kSummarySamples);
@@ -53,7 +54,13 @@ std::optional<double> ScanTimeConstant(const IoData& data) {
       });
   if (starts.empty() || !std::isfinite(starts.front().cost)) return std::nullopt;
   const double tau = std::exp(starts.front().dynamics[structures::FirstOrderLag::kFirstPole]);
-  return std::isfinite(tau) && tau > 0.0 ? std::optional<double>(tau) : std::nullopt;
+  // The scan clamps its ARX pole to a <= 1 - 1e-6 (tau = 1e6 Ts): there, an integrator or a
+  // drift, no time constant.
+  constexpr double kClampedSamples = 0.99e6;
+  if (!std::isfinite(tau) || !(tau > 0.0) || tau >= kClampedSamples * data.Ts()) {
+    return std::nullopt;
+  }
+  return tau;
 }
 
 // Counts the samples exactly at `level`, leaving out the initial rest: a recording that

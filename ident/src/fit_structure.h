@@ -61,7 +61,7 @@ constexpr int kFinalMaxIterations = 50;   // from the coarse optimum, a few are 
 // costs at most kMaxEvaluationsPerSolve simulations of its prefix per start and per
 // biproper deadtime move, and as many of the whole record per stage: bounded by a
 // multiple of the record's length whatever its start, however badly it goes.
-constexpr std::size_t kMaxEvaluationsPerSolve = 600;
+constexpr std::size_t kMaxEvaluationsPerSolve = ident::kMaxEvaluationsPerSolve;
 // The optimum's own test (ConvergedAt): a solve stopped by its iteration or evaluation
 // limit is converged when the Gauss-Newton step that remains is shorter than this many
 // standard deviations (the Mahalanobis length under the parameters' covariance).
@@ -164,8 +164,9 @@ class OutputErrorCost final : public ceres::CostFunction {
   static constexpr int kBlocks = P + kExperimentSize;  // dual components: both blocks
   using Dual = ceres::Jet<double, kBlocks>;
 
-  /// `evaluations`, when given, counts the calls of Evaluate (the solve's work bound);
-  /// past twice kMaxEvaluationsPerSolve every evaluation fails, which ends any inner search.
+  /// `evaluations`, when given, counts the evaluations (the solve's work bound); once it
+  /// reaches kMaxEvaluationsPerSolve every evaluation fails unsimulated, which ends any inner
+  /// search, and the solve's callback ends the solve.
   OutputErrorCost(const double* u, const double* y, std::size_t count, double Ts, LossShape shape,
                   std::size_t* evaluations = nullptr)
       : u_(u), y_(y), count_(count), Ts_(Ts), shape_(shape), evaluations_(evaluations) {
@@ -178,7 +179,10 @@ class OutputErrorCost final : public ceres::CostFunction {
                 double** jacobians) const override {
     const double* dynamics_in = parameters[0];
     const double* experiment_in = parameters[1];
-    if (evaluations_ != nullptr && ++*evaluations_ > 2 * kMaxEvaluationsPerSolve) return false;
+    if (evaluations_ != nullptr) {
+      if (*evaluations_ >= kMaxEvaluationsPerSolve) return false;
+      ++*evaluations_;
+    }
     if (!Admissible<Structure>(dynamics_in, Ts_) || !std::isfinite(experiment_in[kLevel]) ||
         !std::isfinite(experiment_in[kOffset])) {
       return false;
@@ -474,6 +478,7 @@ struct SolveSummary {
   std::string message;
   int iterations = 0;       // including the evaluation at the start, as Ceres counts them
   double final_cost = 0.0;  // half the shaped sum of squares, as Ceres reports it
+  std::size_t evaluations = 0;  // of the cost, at most kMaxEvaluationsPerSolve (+ the last)
 };
 
 struct Refined {
@@ -637,7 +642,7 @@ SolveSummary SolveWithCeres(const std::vector<IoData>& experiments,
   solver.logging_type = ceres::SILENT;
   solver.minimizer_progress_to_stdout = false;
   // The work bound (kMaxEvaluationsPerSolve), checked after every iteration; the cost
-  // itself refuses to be evaluated far beyond it, which ends a runaway inner search.
+  // itself refuses to be evaluated beyond it, which ends a runaway inner search.
   struct WorkBound final : ceres::IterationCallback {
     explicit WorkBound(const std::size_t& count) : count_(count) {}
     ceres::CallbackReturnType operator()(const ceres::IterationSummary&) override {
@@ -652,7 +657,8 @@ SolveSummary SolveWithCeres(const std::vector<IoData>& experiments,
   ceres::Solver::Summary summary;
   ceres::Solve(solver, &problem, &summary);
   SolveSummary result{TerminationOf(summary.termination_type), summary.message,
-                      static_cast<int>(summary.iterations.size()), summary.final_cost};
+                      static_cast<int>(summary.iterations.size()), summary.final_cost,
+                      evaluations};
   if (evaluations >= kMaxEvaluationsPerSolve) {
     result.termination = FitTermination::kNoConvergence;
     result.message = fmt::format("Work bound reached ({} evaluations of the cost).", evaluations);
@@ -725,6 +731,7 @@ SolveSummary SolveStreamed(const std::vector<IoData>& experiments,
     summary.termination = FitTermination::kFailure;
     summary.message = "The criterion is not finite at the start.";
     summary.final_cost = 0.5 * cost;
+    summary.evaluations = 1;
     return summary;
   }
   Eigen::MatrixXd A(n, n);
@@ -810,6 +817,7 @@ SolveSummary SolveStreamed(const std::vector<IoData>& experiments,
     }
   }
   summary.final_cost = 0.5 * cost;
+  summary.evaluations = evaluations;
   return summary;
 }
 
@@ -1120,6 +1128,8 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
     Refined refined;
     std::vector<InitialCondition> initial;
     int iterations = 0;
+    std::size_t evaluations = 0;
+    int solves = 0;
   };
   // Each hypothesis is an independent problem: solve them on separate threads. Results go
   // to fixed slots, so the outcome does not depend on the scheduling.
@@ -1203,6 +1213,8 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
       Refined refined = Refine<Structure>(experiments, coarse, std::move(start), initial, options,
                                           limits, Stage::kStart);
       best.iterations += refined.summary.iterations;
+      best.evaluations += refined.summary.evaluations;
+      ++best.solves;
       if (refined.parameters.cost < best.refined.parameters.cost) best.refined = std::move(refined);
     }
     // Every start rejected (no admissible point, Admissible): this hypothesis has no fit.
@@ -1233,6 +1245,8 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
         last = Refine<Structure>(experiments, coarse, std::move(moved), initial, options, limits,
                                  Stage::kStart);
         best.iterations += last.summary.iterations;
+        best.evaluations += last.summary.evaluations;
+        ++best.solves;
         if (last.parameters.cost < best.refined.parameters.cost) {
           best.refined = last;
           without_improvement = 0;
@@ -1362,6 +1376,8 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
     Refined step = Refine<Structure>(experiments, stage, parameters, outcome.initial, options,
                                      limits, Stage::kGrowing, /*streamed=*/true);
     outcome.iterations += step.summary.iterations;
+    outcome.evaluations += step.summary.evaluations;
+    ++outcome.solves;
     parameters = std::move(step.parameters);
   }
   bool longer = false;  // than the prefix the starts were refined on
@@ -1370,6 +1386,8 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
                                             outcome.initial, options, limits, Stage::kFinal,
                                             /*streamed=*/longer);
   outcome.iterations += refined.summary.iterations;
+  outcome.evaluations += refined.summary.evaluations;
+  ++outcome.solves;
   const std::vector<double>& dynamics = refined.parameters.dynamics;
 
   ProcessFit fit;
@@ -1379,7 +1397,11 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
   fit.termination = summary.termination;
   fit.message = summary.message;
   fit.iterations = 0;
-  for (const Outcome& o : outcomes) fit.iterations += o.iterations;
+  for (const Outcome& o : outcomes) {
+    fit.iterations += o.iterations;
+    fit.evaluations += o.evaluations;
+    fit.solves += o.solves;
+  }
   fit.final_cost = summary.final_cost;
   fit.estimation_samples = std::accumulate(counts.begin(), counts.end(), std::size_t{0});
   int free_parameters = P;

@@ -19,6 +19,7 @@
 #include <string>
 
 #include "identune/analysis/discretization.h"
+#include "realistic_recording.h"
 #include "identune/analysis/loop_analysis.h"
 #include "identune/analysis/simulation.h"
 #include "identune/design/refined_pid.h"
@@ -186,6 +187,22 @@ TEST_F(Cli, ModelsFileSelectsByIndexWhereTwoEntriesShareAnOrder) {
   EXPECT_NEAR(identune::ident::ReadCsv(folder_ / "i.csv").y().back(),
               2.0 * (t - 1.0 + std::exp(-t)), 1e-9);
   EXPECT_NEAR(identune::ident::ReadCsv(folder_ / "l.csv").y().back(), 1.0 - std::exp(-t), 1e-9);
+}
+
+// Issue 25: on a position staircase the all-pole candidates' poles run off to their caps
+// (the former ten-minute fit, whose NaN residuals filled 180 KB of Ceres log): every fit
+// ends, nothing of the solver reaches the terminal, and the integrating model is chosen.
+TEST_F(Cli, FitsOfStructuresThatCannotDescribeTheDataEndQuietly) {
+  identune::testing::WriteCsv(identune::testing::PositionStaircase(2),
+                              (folder_ / "position.csv").string());
+  const Result r = Run("fit position.csv --structures P3D,P1DI --out models.json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  EXPECT_THAT(r.out, HasSubstr("P1DI (recommended)"));
+  const Result automatic = Run("fit position.csv --json");
+  ASSERT_EQ(automatic.exit_code, 0) << automatic.err;
+  EXPECT_EQ(automatic.err, "");
+  EXPECT_EQ(nlohmann::json::parse(automatic.out)["selected_structure"], "P1DI");
 }
 
 TEST_F(Cli, FitAutoAddsTheIntegratorsForAPositionRecordingAndRunTunesIt) {

@@ -8,11 +8,12 @@ if(NOT IDENTUNE_ARM_COMPILER)
 endif()
 identune_add_test(export_test
   SOURCES export_test.cpp
-  LIBS identune::design identune::analysis)
+  LIBS identune::design identune::analysis nlohmann_json::nlohmann_json)
 target_compile_definitions(export_test PRIVATE
   IDENTUNE_EXE="$<TARGET_FILE:identune>"
   IDENTUNE_C_COMPILER="${IDENTUNE_C_COMPILER}"
   IDENTUNE_CXX_COMPILER="${CMAKE_CXX_COMPILER}"
   IDENTUNE_ARM_COMPILER="${IDENTUNE_ARM_COMPILER}"
-  IDENTUNE_HARNESS="${CMAKE_CURRENT_SOURCE_DIR}/harness.c")
+  IDENTUNE_HARNESS="${CMAKE_CURRENT_SOURCE_DIR}/harness.c"
+  IDENTUNE_REFERENCE_HARNESS="${CMAKE_CURRENT_SOURCE_DIR}/harness_reference.c")
 add_dependencies(export_test identune)

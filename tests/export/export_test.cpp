@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -20,6 +21,7 @@
 #include "identune/design/closed_loop.h"
 #include "identune/design/firmware_header.h"
 #include "identune/design/input_compensator.h"
+#include "support/real_recording.h"
 #include "support/shell.h"
 
 namespace {
@@ -62,8 +64,9 @@ class Export : public ::testing::Test {
 
   // plant.h: the sampled plant (the paper's by default) with every matrix entry as an exact
   // hex float, and its input characteristic when it has one.
-  void WritePlant(const TransferFunction& g = kPaper, const InputMap& input = {}) const {
-    const SampledPlant plant(g, kTs);
+  void WritePlant(const TransferFunction& g = kPaper, const InputMap& input = {},
+                  double Ts = kTs, const std::string& extra = "") const {
+    const SampledPlant plant(g, Ts);
     ASSERT_EQ(plant.D(), 0.0);
     const int n = plant.state_dimension();
     auto list = [](const std::vector<double>& v) {
@@ -91,7 +94,8 @@ class Export : public ::testing::Test {
                       "static const double plant_gamma_a[] = {{{}}};\n"
                       "static const double plant_gamma_b[] = {{{}}};\n"
                       "static const double plant_c[] = {{{}}};\n",
-                      n, plant.delay_samples(), kSteps, list(phi), list(ga), list(gb), list(c)));
+                      n, plant.delay_samples(), kSteps, list(phi), list(ga), list(gb), list(c)) +
+          extra);
   }
 
   // Builds and runs the harness; u[k] per tag.
@@ -336,6 +340,49 @@ TEST(FormatCLiteral, RoundTripsInTheChosenType) {
   EXPECT_EQ(std::strtod(FormatCLiteral(v, RealType::kDouble).c_str(), nullptr), v);
   EXPECT_EQ(std::strtof(FormatCLiteral(v, RealType::kFloat).c_str(), nullptr),
             static_cast<float>(v));
+}
+
+// Issue 25: `identune run` on the real geared motor (a dead zone of about +-2 V) succeeds,
+// and its controller, exported in double and closed in C around a dead-zone motor of the
+// fitted parameters (the model run recommends, its exact ZOH and its zone), settles within
+// 2 % + 1 RPM of set points 150, -100 and 20 RPM from 1.5 s after each step on (3 s holds).
+TEST_F(Export, RunOnTheRealMotorTracksInCAroundTheFittedDeadZoneMotor) {
+  const std::string data = identune::testing::RealRecording("dcmotor-l298n-staircase");
+  if (data.empty()) IDENTUNE_MISSING_REAL_RECORDING("dcmotor-l298n-staircase");
+  std::string err;
+  ASSERT_EQ(Identune(fmt::format("run '{}' --out out", data), &err), 0) << err;
+  const nlohmann::json models = nlohmann::json::parse(Slurp(dir_ / "out" / "models.json"));
+  const nlohmann::json& m = models["models"][models["selected_model"].get<std::size_t>()];
+  ASSERT_EQ(m["structure"], "P1D");
+  ASSERT_TRUE(m["input"].contains("deadzone")) << m["input"].dump();
+  const TransferFunction g(m["num"].get<std::vector<double>>(), m["den"].get<std::vector<double>>(),
+                           m["delay_s"].get<double>());
+  const InputMap input{m["input"].value("offset", 0.0),
+                       DeadZone{m["input"]["deadzone"]["lower"].get<double>(),
+                                m["input"]["deadzone"]["upper"].get<double>()}};
+  ASSERT_EQ(Identune("export out/gains.json --type double --prefix m --out ctrl.h", &err), 0)
+      << err;
+  constexpr double kRecordTs = 0.01;
+  constexpr int kHold = 300;  // 3 s
+  const std::vector<double> levels = {150.0, -100.0, 20.0};
+  WritePlant(g, input, kRecordTs,
+             fmt::format("#define REF_HOLD {}\n#define REF_LEVELS {}\n", kHold,
+                         fmt::join(levels, ", ")));
+  const std::string compile =
+      fmt::format("cd '{}' && '{}' {} -I. '{}' -o tracking 2>compile.txt", dir_.string(),
+                  IDENTUNE_C_COMPILER, kStrictC, IDENTUNE_REFERENCE_HARNESS);
+  ASSERT_EQ(Shell(compile), 0) << Slurp(dir_ / "compile.txt");
+  ASSERT_EQ(Shell(fmt::format("cd '{}' && ./tracking >y.txt", dir_.string())), 0);
+  std::istringstream lines(Slurp(dir_ / "y.txt"));
+  std::size_t k = 0;
+  double r = 0.0, y = 0.0;
+  std::size_t checked = 0;
+  while (lines >> k >> r >> y) {
+    if (k % kHold < 150) continue;  // the first 1.5 s of each hold
+    EXPECT_LE(std::abs(y - r), 0.02 * std::abs(r) + 1.0) << "k " << k << ": r " << r << ", y " << y;
+    ++checked;
+  }
+  EXPECT_EQ(checked, levels.size() * 150);
 }
 
 }  // namespace

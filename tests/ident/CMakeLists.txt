@@ -15,4 +15,5 @@ identune_add_test(ident_test
     model_comparison_test.cpp
     selection_rule_test.cpp
     model_draws_test.cpp
-  LIBS identune::ident PkgConfig::MATIO)
+    auto_candidates_test.cpp
+  LIBS identune::ident identune_test_support PkgConfig::MATIO)

@@ -98,6 +98,13 @@ namespace identune::ident {
 
 struct ProcessFit;
 
+/// The work bound of one solve of a fit: at most this many evaluations of its cost (each
+/// one simulation of the records it is solved on; process_fit.h). A fit makes a bounded
+/// number of solves (ProcessFit::solves: per initial-condition hypothesis its refined
+/// starts, for P1DZ its deadtime-sample moves, then one per refinement stage), so its work
+/// is bounded by a multiple of its record's length whatever its start.
+inline constexpr std::size_t kMaxEvaluationsPerSolve = 600;
+
 /// How each experiment starts.
 enum class InitialCondition {
   kEstimate,  ///< estimate the pre-record input level (default; falls back, see below)
@@ -192,6 +199,9 @@ struct ProcessFit {
   FitTermination termination = FitTermination::kFailure;
   std::string message;                 ///< why the solver stopped, or what failed
   int iterations = 0;                  ///< over all refined starts
+  int solves = 0;                      ///< solver runs (starts, moves, stages)
+  /// Cost evaluations over all solves, at most solves * (kMaxEvaluationsPerSolve + 1).
+  std::size_t evaluations = 0;
   double final_cost = 0.0;             ///< 1/2 sum of squared (loss-shaped) residuals
   double sum_squared_residuals = 0.0;  ///< plain SSR on the estimation samples
   std::size_t estimation_samples = 0;  ///< over all experiments
