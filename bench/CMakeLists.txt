@@ -11,6 +11,11 @@ target_link_libraries(identune_bench PRIVATE identune::ident identune::design id
 # The process benchmarks run the identune executable itself.
 add_dependencies(identune_bench identune)
 target_compile_definitions(identune_bench PRIVATE IDENTUNE_EXECUTABLE="$<TARGET_FILE:identune>")
+# The realistic fleet (fleet_spread_bench.cpp) comes from the tests' recording generator.
+if(TARGET identune_test_support)
+  target_sources(identune_bench PRIVATE fleet_spread_bench.cpp)
+  target_link_libraries(identune_bench PRIVATE identune_test_support)
+endif()
 
 # The Python call overhead (python_bench.cpp): an embedded interpreter importing the package
 # from the build folder, against the library functions the binding calls. Only with the

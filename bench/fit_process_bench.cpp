@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -21,22 +22,24 @@ namespace {
 
 using namespace identune;
 
-// The recording of `samples` samples, written once into the benchmark's temporary folder.
-std::filesystem::path PaperCsv(std::size_t samples) {
-  static std::map<std::size_t, std::filesystem::path> written;
-  if (auto it = written.find(samples); it != written.end()) return it->second;
+// The recording of `samples` samples (steps, or a PRBS), written once into the benchmark's
+// temporary folder.
+std::filesystem::path PaperCsv(std::size_t samples, bool prbs = false) {
+  static std::map<std::pair<std::size_t, bool>, std::filesystem::path> written;
+  if (auto it = written.find({samples, prbs}); it != written.end()) return it->second;
   const std::filesystem::path folder = std::filesystem::temp_directory_path() / "identune_bench";
   std::filesystem::create_directories(folder);
-  const std::filesystem::path path = folder / fmt::format("paper_{}.csv", samples);
-  bench::WritePaperRecording(path, samples);
-  written[samples] = path;
+  const std::filesystem::path path =
+      folder / fmt::format("paper_{}{}.csv", prbs ? "prbs_" : "", samples);
+  bench::WritePaperRecording(path, samples, 1.0, 1, prbs);
+  written[{samples, prbs}] = path;
   return path;
 }
 
-void BM_IdentuneFitProcess(benchmark::State& state) {
-  const std::filesystem::path csv = PaperCsv(static_cast<std::size_t>(state.range(0)));
+void FitProcess(benchmark::State& state, bool prbs) {
+  const std::filesystem::path csv = PaperCsv(static_cast<std::size_t>(state.range(0)), prbs);
   const std::filesystem::path out =
-      csv.parent_path() / fmt::format("models_{}.json", state.range(0));
+      csv.parent_path() / fmt::format("models_{}{}.json", prbs ? "prbs_" : "", state.range(0));
   const std::vector<std::string> argv = {IDENTUNE_EXECUTABLE, "fit",    csv.string(), "--out",
                                          out.string(),        "--force"};
   double peak = 0.0;
@@ -45,6 +48,18 @@ void BM_IdentuneFitProcess(benchmark::State& state) {
   });
   state.counters["peak_rss_MB"] = peak;
 }
+
+void BM_IdentuneFitProcess(benchmark::State& state) { FitProcess(state, false); }
+// Issue 25: the same with a PRBS input (10 ms bits): auto screens the other families out
+// as cheaply as on steps.
+void BM_IdentuneFitProcessPrbs(benchmark::State& state) { FitProcess(state, true); }
+
+BENCHMARK(BM_IdentuneFitProcessPrbs)
+    ->Arg(100'000)
+    ->Arg(1'000'000)
+    ->Unit(benchmark::kMillisecond)
+    ->UseManualTime()
+    ->Iterations(1);
 BENCHMARK(BM_IdentuneFitProcess)
     ->Arg(100'000)
     ->Arg(1'000'000)

@@ -21,14 +21,18 @@
 namespace identune::bench {
 
 /// Writes `samples` samples of the plant, its gain scaled by `gain_scale`, the steps and
-/// the noise drawn from `seed`, to `path`.
+/// the noise drawn from `seed`, to `path`; with `prbs` the input is a PRBS of 10 ms bits
+/// between 0 and 5 V instead of the multi-level steps.
 inline void WritePaperRecording(const std::filesystem::path& path, std::size_t samples,
-                                double gain_scale = 1.0, std::uint64_t seed = 1) {
+                                double gain_scale = 1.0, std::uint64_t seed = 1,
+                                bool prbs = false) {
   ident::ExcitationOptions excitation;
   excitation.Ts = 0.001;
   excitation.duration_s = static_cast<double>(samples - 1) * excitation.Ts;
   excitation.seed = seed;
-  const std::vector<double> u = ident::MultiLevelSteps(excitation);
+  if (prbs) excitation.hold_s = 0.01;
+  const std::vector<double> u =
+      prbs ? ident::Prbs(excitation) : ident::MultiLevelSteps(excitation);
   const analysis::SampledPlant plant(
       analysis::TransferFunction({1778 * gain_scale}, {1, 81.15, 1813}, 0.0188), excitation.Ts);
   std::vector<double> y = analysis::Simulate(plant, u);

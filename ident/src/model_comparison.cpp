@@ -26,6 +26,8 @@ constexpr std::size_t kScreenFactor = 4;
 constexpr double kScreenMseRatio = 1.5;
 constexpr double kScreenMinGain = 0.01;
 constexpr const char* kRefusal = "the data do not identify it: ";
+constexpr double kFamilyRatio = 100.0;
+constexpr double kZoneRatio = 1000.0;
 
 // Samples [begin[e], end[e]) of every experiment, measured and simulated, end to end.
 struct Pooled {
@@ -118,16 +120,30 @@ std::vector<ModelAssessment> FitCandidates(
   auto is_wanted = [&](const analysis::ProcessStructure& structure, DeadZoneFit form) {
     return !wanted || wanted(structure, form);
   };
-  auto refuse = [&](const analysis::ProcessStructure& structure, DeadZoneFit form,
-                    const std::string& why) {
+  auto leave_out = [&](const analysis::ProcessStructure& structure, DeadZoneFit form,
+                       const std::string& why) {
     for (const ScreenedOut& out : refused) {
       if (out.structure == structure && out.deadzone == form) return;
     }
     ModelAssessment probe;
     probe.structure = structure;
     probe.deadzone = form;
-    refused.push_back({CandidateLabel(probe), structure, form, std::string(kRefusal) + why});
+    refused.push_back({CandidateLabel(probe), structure, form, why});
   };
+  auto refuse = [&](const analysis::ProcessStructure& structure, DeadZoneFit form,
+                    const std::string& why) { leave_out(structure, form, kRefusal + why); };
+  // This pass's refusal of `structure` behind `form`, if any (a copy: `refused` grows).
+  const std::size_t refused_before = refused.size();
+  auto refusal_of = [&](const analysis::ProcessStructure& structure,
+                        DeadZoneFit form) -> std::optional<ScreenedOut> {
+    for (std::size_t i = refused_before; i < refused.size(); ++i) {
+      if (refused[i].structure == structure && refused[i].deadzone == form) return refused[i];
+    }
+    return std::nullopt;
+  };
+  // The lowest screening MSE of the linear fits so far, and whose.
+  double best_mse = std::numeric_limits<double>::infinity();
+  std::string best_code;
   // Capacity reserved: the seeds' addresses stay valid.
   std::vector<ProcessFit> linear;
   linear.reserve(options.structures.size());
@@ -142,6 +158,37 @@ std::vector<ModelAssessment> FitCandidates(
     if (!any) {
       linear.emplace_back();  // no model: seeds nothing
       continue;
+    }
+    if (options.screen) {
+      // A family is not continued past a lower order that fits kFamilyRatio times worse than
+      // the best linear candidate so far (an integrator on a plant that settles: a further
+      // lag cannot make up orders of magnitude), nor past one it left out.
+      std::optional<std::string> why;
+      for (std::size_t earlier = 0; earlier < s && !why; ++earlier) {
+        if (options.structures[earlier] != structure.Seed()) continue;
+        const ProcessFit& lower = linear[earlier];
+        const std::optional<ScreenedOut> out =
+            refusal_of(options.structures[earlier], DeadZoneFit::kNone);
+        if (out) {
+          why = out->reason.starts_with("as ")
+                    ? out->reason
+                    : fmt::format("as its lower order {}: {}", out->label, out->reason);
+        } else if (lower.model && lower.estimation_samples > 0) {
+          const double mse =
+              lower.sum_squared_residuals / static_cast<double>(lower.estimation_samples);
+          if (mse > kFamilyRatio * best_mse) {
+            why = fmt::format(
+                "its family's lower order {} fits {:.3g} times worse than {} (MSE): a further "
+                "lag cannot make that up",
+                options.structures[earlier].Code(), mse / best_mse, best_code);
+          }
+        }
+      }
+      if (why) {
+        for (const DeadZoneFit form : options.deadzones) leave_out(structure, form, *why);
+        linear.emplace_back();
+        continue;
+      }
     }
     ProcessFitOptions fit_options = options.fit;
     fit_options.structure = structure;
@@ -162,8 +209,40 @@ std::vector<ModelAssessment> FitCandidates(
       for (const DeadZoneFit form : options.deadzones) refuse(structure, form, e.what());
       continue;
     }
+    if (const ProcessFit& fit = linear.back(); fit.model && fit.estimation_samples > 0) {
+      const double mse = fit.sum_squared_residuals / static_cast<double>(fit.estimation_samples);
+      if (mse < best_mse) {
+        best_mse = mse;
+        best_code = structure.Code();
+      }
+    }
     for (const DeadZoneFit form : options.deadzones) {
       if (!is_wanted(structure, form)) continue;
+      if (options.screen && form != DeadZoneFit::kNone && linear.back().model &&
+          linear.back().estimation_samples > 0) {
+        // A zone lowers the MSE of a structure by a large factor (the real motor's: about
+        // 90), never by kZoneRatio: not behind a structure that fits that much worse than the
+        // best linear candidate.
+        const ProcessFit& fit = linear.back();
+        const double mse = fit.sum_squared_residuals / static_cast<double>(fit.estimation_samples);
+        if (mse > kZoneRatio * best_mse) {
+          leave_out(structure, form,
+                    fmt::format("its linear fit is {:.3g} times worse than {} (MSE): a dead "
+                                "zone cannot make that up",
+                                mse / best_mse, best_code));
+          continue;
+        }
+      }
+      if (options.screen && form != DeadZoneFit::kNone && structure.Seed()) {
+        // The data that refused the zone of the family's lower order refuse this one's.
+        if (const std::optional<ScreenedOut> out = refusal_of(*structure.Seed(), form)) {
+          leave_out(structure, form,
+                    out->reason.starts_with("as ")
+                        ? out->reason
+                        : fmt::format("as {}: {}", out->label, out->reason));
+          continue;
+        }
+      }
       ModelAssessment assessment;
       assessment.structure = structure;
       assessment.deadzone = form;
