@@ -11,8 +11,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
-#include <utility>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "child_benchmark.h"

@@ -31,8 +31,7 @@ inline void WritePaperRecording(const std::filesystem::path& path, std::size_t s
   excitation.duration_s = static_cast<double>(samples - 1) * excitation.Ts;
   excitation.seed = seed;
   if (prbs) excitation.hold_s = 0.01;
-  const std::vector<double> u =
-      prbs ? ident::Prbs(excitation) : ident::MultiLevelSteps(excitation);
+  const std::vector<double> u = prbs ? ident::Prbs(excitation) : ident::MultiLevelSteps(excitation);
   const analysis::SampledPlant plant(
       analysis::TransferFunction({1778 * gain_scale}, {1, 81.15, 1813}, 0.0188), excitation.Ts);
   std::vector<double> y = analysis::Simulate(plant, u);

@@ -48,10 +48,9 @@ std::optional<double> ScanTimeConstant(const IoData& data) {
   const std::vector<IoData> prefix = {IoData::FromSamples(u, y, data.Ts())};
   const std::vector<std::size_t> counts = {n};
   const auto max_delay = static_cast<int>(fitting::kDefaultDelayFraction * static_cast<double>(n));
-  const std::vector<fitting::Start> starts =
-      fitting::BestStarts(fitting::CandidateDelays(prefix, counts, max_delay, false), [&](int d) {
-        return fitting::DelayStart(prefix, counts, d, InitialCondition::kRest);
-      });
+  const std::vector<fitting::Start> starts = fitting::BestStarts(
+      fitting::CandidateDelays(prefix, counts, max_delay, false),
+      [&](int d) { return fitting::DelayStart(prefix, counts, d, InitialCondition::kRest); });
   if (starts.empty() || !std::isfinite(starts.front().cost)) return std::nullopt;
   const double tau = std::exp(starts.front().dynamics[structures::FirstOrderLag::kFirstPole]);
   // The scan clamps its ARX pole to a <= 1 - 1e-6 (tau = 1e6 Ts): there, an integrator or a

@@ -484,7 +484,7 @@ struct SolveSummary {
 struct Refined {
   Start parameters;
   SolveSummary summary;
-  double residual_count = 0.0;  // samples the final stage was solved on
+  double residual_count = 0.0;                         // samples the final stage was solved on
   std::optional<Eigen::MatrixXd> dynamics_covariance;  // unscaled (J^T J)^-1
   std::vector<std::optional<Eigen::Matrix2d>> experiment_covariance;
 };
@@ -613,8 +613,8 @@ SolveSummary SolveWithCeres(const std::vector<IoData>& experiments,
   std::size_t evaluations = 0;
   for (std::size_t e = 0; e < experiments.size(); ++e) {
     auto* cost = new OutputErrorCost<Structure>(
-        experiments[e].u().data(), experiments[e].y().data(), counts[e], experiments[e].Ts(),
-        shape, e == 0 ? &evaluations : nullptr);
+        experiments[e].u().data(), experiments[e].y().data(), counts[e], experiments[e].Ts(), shape,
+        e == 0 ? &evaluations : nullptr);
     double* block = parameters.experiments[e].data();
     problem.AddResidualBlock(cost, nullptr, dynamics.data(), block);
     if (initial[e] != InitialCondition::kEstimate) {
@@ -657,8 +657,7 @@ SolveSummary SolveWithCeres(const std::vector<IoData>& experiments,
   ceres::Solver::Summary summary;
   ceres::Solve(solver, &problem, &summary);
   SolveSummary result{TerminationOf(summary.termination_type), summary.message,
-                      static_cast<int>(summary.iterations.size()), summary.final_cost,
-                      evaluations};
+                      static_cast<int>(summary.iterations.size()), summary.final_cost, evaluations};
   if (evaluations >= kMaxEvaluationsPerSolve) {
     result.termination = FitTermination::kNoConvergence;
     result.message = fmt::format("Work bound reached ({} evaluations of the cost).", evaluations);
@@ -760,7 +759,8 @@ SolveSummary SolveStreamed(const std::vector<IoData>& experiments,
   while (summary.termination == FitTermination::kNoConvergence &&
          summary.iterations < max_iterations) {
     if (evaluations >= kMaxEvaluationsPerSolve) {
-      summary.message = fmt::format("Work bound reached ({} evaluations of the cost).", evaluations);
+      summary.message =
+          fmt::format("Work bound reached ({} evaluations of the cost).", evaluations);
       break;
     }
     Eigen::MatrixXd damped = A;
@@ -857,7 +857,8 @@ void JudgeConvergence(const Eigen::MatrixXd& normal, const Eigen::VectorXd& grad
     const Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> solve(h);
     return std::sqrt(std::max(0.0, g.dot(solve.solve(g))));
   };
-  const double dof = std::max(1.0, refined.residual_count - static_cast<double>(free_columns.size()));
+  const double dof =
+      std::max(1.0, refined.residual_count - static_cast<double>(free_columns.size()));
   const double sd = std::sqrt(squares / dof);
   if (!(sd > 0.0)) return;
   double length = step_sd(false) / sd;
@@ -867,10 +868,10 @@ void JudgeConvergence(const Eigen::MatrixXd& normal, const Eigen::VectorXd& grad
   }
   if (length < kConvergedStepSd) {
     refined.summary.termination = FitTermination::kConvergence;
-    refined.summary.message =
-        fmt::format("{} The point is an optimum: the Gauss-Newton step left is {:.2g} standard "
-                    "deviations.",
-                    refined.summary.message, length);
+    refined.summary.message = fmt::format(
+        "{} The point is an optimum: the Gauss-Newton step left is {:.2g} standard "
+        "deviations.",
+        refined.summary.message, length);
   } else {
     refined.summary.message = fmt::format(
         "{} The point is not an optimum yet: the Gauss-Newton step left is {:.2g} standard "

@@ -3,11 +3,11 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <functional>
-#include <optional>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <numbers>
+#include <optional>
 #include <span>
 #include <string>
 
@@ -105,7 +105,6 @@ ExperimentFit FitStart(const ProcessFit& fit, const IoData& data) {
   return start;
 }
 
-
 // The candidates of options.structures x options.deadzones (those `wanted` accepts; all
 // when it is empty) fitted on the first `estimation` samples of each record (unset: all),
 // in that order. Every structure's linear fit is the seed of the structures above it and
@@ -147,9 +146,8 @@ std::vector<ModelAssessment> FitCandidates(
   // Capacity reserved: the seeds' addresses stay valid.
   std::vector<ProcessFit> linear;
   linear.reserve(options.structures.size());
-  const bool lists_linear =
-      std::find(options.deadzones.begin(), options.deadzones.end(), DeadZoneFit::kNone) !=
-      options.deadzones.end();
+  const bool lists_linear = std::find(options.deadzones.begin(), options.deadzones.end(),
+                                      DeadZoneFit::kNone) != options.deadzones.end();
   std::vector<ModelAssessment> candidates;
   for (std::size_t s = 0; s < options.structures.size(); ++s) {
     const analysis::ProcessStructure& structure = options.structures[s];
@@ -305,9 +303,9 @@ std::vector<ScreenedOut> ScreenOut(const std::vector<ModelAssessment>& screened,
       continue;
     }
     if (mse(m) > kScreenMseRatio * best) {
-      out.push_back({label, m.structure, m.deadzone,
-                     fmt::format("its screening MSE is {:.3g} times that of {}", mse(m) / best,
-                                 best_label)});
+      out.push_back(
+          {label, m.structure, m.deadzone,
+           fmt::format("its screening MSE is {:.3g} times that of {}", mse(m) / best, best_label)});
       continue;
     }
     // The simpler candidate it extends: its linear form, else its seed structure's.
@@ -315,8 +313,8 @@ std::vector<ScreenedOut> ScreenOut(const std::vector<ModelAssessment>& screened,
     for (const ModelAssessment& n : screened) {
       const bool linear_form = m.deadzone != DeadZoneFit::kNone &&
                                n.deadzone == DeadZoneFit::kNone && n.structure == m.structure;
-      const bool seed_form = m.deadzone == n.deadzone && m.structure.Seed() &&
-                             *m.structure.Seed() == n.structure;
+      const bool seed_form =
+          m.deadzone == n.deadzone && m.structure.Seed() && *m.structure.Seed() == n.structure;
       if (n.fit.model && (linear_form || (seed_form && parent == nullptr))) parent = &n;
     }
     if (parent != nullptr && mse(m) > (1.0 - kScreenMinGain) * mse(*parent)) {
@@ -445,11 +443,11 @@ Comparison FitAndCompare(const std::vector<IoData>& experiments, const Compariso
       comparison.screened_out.push_back(out);
     }
     for (const ModelAssessment& m : screened) {
-      const bool dropped = std::any_of(
-          comparison.screened_out.begin(), comparison.screened_out.end(),
-          [&](const ScreenedOut& out) {
-            return out.structure == m.structure && out.deadzone == m.deadzone;
-          });
+      const bool dropped =
+          std::any_of(comparison.screened_out.begin(), comparison.screened_out.end(),
+                      [&](const ScreenedOut& out) {
+                        return out.structure == m.structure && out.deadzone == m.deadzone;
+                      });
       if (!dropped) kept.emplace_back(m.structure, m.deadzone);
     }
     candidates = FitCandidates(
@@ -487,10 +485,10 @@ Comparison FitAndCompare(const std::vector<IoData>& experiments, const Compariso
       // A model that its own simulation refuses (a pole so slow that its steady state is
       // singular in double precision) is a failed fit of this candidate, not of the others.
       if (!options.screen) throw;
-      comparison.screened_out.push_back(
-          {CandidateLabel(assessment), assessment.structure, assessment.deadzone,
-           fmt::format("its fitted model {} cannot be simulated: {}",
-                       fit.model->structure().Code(), e.what())});
+      comparison.screened_out.push_back({CandidateLabel(assessment), assessment.structure,
+                                         assessment.deadzone,
+                                         fmt::format("its fitted model {} cannot be simulated: {}",
+                                                     fit.model->structure().Code(), e.what())});
       continue;
     }
     const std::vector<std::size_t> starts(experiments.size(), 0);

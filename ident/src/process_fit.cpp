@@ -180,8 +180,9 @@ ProcessFit FitDeadZone(const std::vector<IoData>& experiments, const ProcessFitO
     if (!mapped) return best;
     ProcessFit other = fit_zone_from(&*mapped, symmetric_zone);
     if (other.model && (!best.model || other.sum_squared_residuals < best.sum_squared_residuals)) {
-      other.initial_condition_note += "; started from a linear fit on the input mapped through "
-                                      "the dead zone the held levels show";
+      other.initial_condition_note +=
+          "; started from a linear fit on the input mapped through "
+          "the dead zone the held levels show";
       return other;
     }
     return best;

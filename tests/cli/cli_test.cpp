@@ -19,12 +19,12 @@
 #include <string>
 
 #include "identune/analysis/discretization.h"
-#include "realistic_recording.h"
 #include "identune/analysis/loop_analysis.h"
 #include "identune/analysis/simulation.h"
 #include "identune/design/refined_pid.h"
 #include "identune/ident/csv_reader.h"
 #include "identune/ident/model_comparison.h"
+#include "realistic_recording.h"
 #include "support/interrupt.h"
 #include "support/shell.h"
 

@@ -64,8 +64,8 @@ class Export : public ::testing::Test {
 
   // plant.h: the sampled plant (the paper's by default) with every matrix entry as an exact
   // hex float, and its input characteristic when it has one.
-  void WritePlant(const TransferFunction& g = kPaper, const InputMap& input = {},
-                  double Ts = kTs, const std::string& extra = "") const {
+  void WritePlant(const TransferFunction& g = kPaper, const InputMap& input = {}, double Ts = kTs,
+                  const std::string& extra = "") const {
     const SampledPlant plant(g, Ts);
     ASSERT_EQ(plant.D(), 0.0);
     const int n = plant.state_dimension();
@@ -87,15 +87,15 @@ class Export : public ::testing::Test {
                         "#define PLANT_UPPER {:a}\n",
                         input.offset, input.deadzone->lower, input.deadzone->upper);
     }
-    Write("plant.h",
-          map +
-          fmt::format("#define PLANT_N {}\n#define PLANT_D {}\n#define STEPS {}\n"
-                      "static const double plant_phi[] = {{{}}};\n"
-                      "static const double plant_gamma_a[] = {{{}}};\n"
-                      "static const double plant_gamma_b[] = {{{}}};\n"
-                      "static const double plant_c[] = {{{}}};\n",
-                      n, plant.delay_samples(), kSteps, list(phi), list(ga), list(gb), list(c)) +
-          extra);
+    Write("plant.h", map +
+                         fmt::format("#define PLANT_N {}\n#define PLANT_D {}\n#define STEPS {}\n"
+                                     "static const double plant_phi[] = {{{}}};\n"
+                                     "static const double plant_gamma_a[] = {{{}}};\n"
+                                     "static const double plant_gamma_b[] = {{{}}};\n"
+                                     "static const double plant_c[] = {{{}}};\n",
+                                     n, plant.delay_samples(), kSteps, list(phi), list(ga),
+                                     list(gb), list(c)) +
+                         extra);
   }
 
   // Builds and runs the harness; u[k] per tag.
@@ -365,9 +365,9 @@ TEST_F(Export, RunOnTheRealMotorTracksInCAroundTheFittedDeadZoneMotor) {
   constexpr double kRecordTs = 0.01;
   constexpr int kHold = 300;  // 3 s
   const std::vector<double> levels = {150.0, -100.0, 20.0};
-  WritePlant(g, input, kRecordTs,
-             fmt::format("#define REF_HOLD {}\n#define REF_LEVELS {}\n", kHold,
-                         fmt::join(levels, ", ")));
+  WritePlant(
+      g, input, kRecordTs,
+      fmt::format("#define REF_HOLD {}\n#define REF_LEVELS {}\n", kHold, fmt::join(levels, ", ")));
   const std::string compile =
       fmt::format("cd '{}' && '{}' {} -I. '{}' -o tracking 2>compile.txt", dir_.string(),
                   IDENTUNE_C_COMPILER, kStrictC, IDENTUNE_REFERENCE_HARNESS);

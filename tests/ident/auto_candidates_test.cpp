@@ -153,16 +153,15 @@ TEST_P(RealRecordings, AutoRecommendsTheFamilyAHandFitFinds) {
 // The motor: the hand fit of the issue (--deadzone symmetric --structures P1D) reaches
 // 91.66 %; the dryer's published ARX reaches about 81 % (PROVENANCE.md); the MotoShield's
 // first-order check about 80 %.
-INSTANTIATE_TEST_SUITE_P(
-    Shared, RealRecordings,
-    ::testing::Values(RealCase{"dcmotor-l298n-staircase", "P1D", true, 91.15},
-                      RealCase{"daisy-dryer", "P2D", false, 85.7},
-                      RealCase{"motoshield-r1-aprbs", "P1D", false, 83.1}),
-    [](const ::testing::TestParamInfo<RealCase>& info) {
-      std::string name = info.param.name;
-      for (char& ch : name) ch = ch == '-' ? '_' : ch;
-      return name;
-    });
+INSTANTIATE_TEST_SUITE_P(Shared, RealRecordings,
+                         ::testing::Values(RealCase{"dcmotor-l298n-staircase", "P1D", true, 91.15},
+                                           RealCase{"daisy-dryer", "P2D", false, 85.7},
+                                           RealCase{"motoshield-r1-aprbs", "P1D", false, 83.1}),
+                         [](const ::testing::TestParamInfo<RealCase>& info) {
+                           std::string name = info.param.name;
+                           for (char& ch : name) ch = ch == '-' ? '_' : ch;
+                           return name;
+                         });
 
 }  // namespace
 }  // namespace identune::ident

@@ -15,8 +15,8 @@ namespace identune::testing {
 
 /// ../shared/datasets/real/NAME/data.csv beside the source tree, or "" when it is not there.
 inline std::string RealRecording(const std::string& name) {
-  const std::filesystem::path path = std::filesystem::path(IDENTUNE_SOURCE_DIR) / ".." /
-                                     "shared" / "datasets" / "real" / name / "data.csv";
+  const std::filesystem::path path = std::filesystem::path(IDENTUNE_SOURCE_DIR) / ".." / "shared" /
+                                     "datasets" / "real" / name / "data.csv";
   return std::filesystem::is_regular_file(path) ? path.lexically_normal().string() : "";
 }
 

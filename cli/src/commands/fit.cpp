@@ -192,7 +192,8 @@ int RunFit(const FitCommandOptions& options, const ident::ComparisonOptions& com
   }
   const ident::ModelAssessment& selected = step.comparison.models[step.comparison.selected_index];
   if (!selected.fit.IsSolutionUsable()) {
-    fmt::print(stderr, "identune: no candidate produced a usable model ({})\n", selected.fit.message);
+    fmt::print(stderr, "identune: no candidate produced a usable model ({})\n",
+               selected.fit.message);
     return kNumericalFailure;
   }
   return kSuccess;

@@ -116,7 +116,8 @@ int RunMainJob(const RunOptions& o) {
   for (const std::string& note : fit.notes) fmt::print("note: {}\n", note);
   const ident::ModelAssessment& selected = fit.comparison.models[fit.comparison.selected_index];
   if (!selected.fit.IsSolutionUsable()) {
-    fmt::print(stderr, "identune: no candidate produced a usable model ({})\n", selected.fit.message);
+    fmt::print(stderr, "identune: no candidate produced a usable model ({})\n",
+               selected.fit.message);
     return kNumericalFailure;
   }
   fs::create_directories(dir);

@@ -64,8 +64,8 @@ std::string FormatDataSummary(const std::string& source, const ident::IoData& da
   AppendSignal(out, "output", data.output_name(), data.output_unit(), summary.output);
   if (summary.time_constant_estimate_s) {
     const double tau = *summary.time_constant_estimate_s;
-    add("dominant time constant (the deadtime scan's first-order start): {} s, {} samples\n", FormatNumber(tau),
-        FormatNumber(std::round(tau / summary.Ts)));
+    add("dominant time constant (the deadtime scan's first-order start): {} s, {} samples\n",
+        FormatNumber(tau), FormatNumber(std::round(tau / summary.Ts)));
   } else {
     add("dominant time constant: no first-order estimate (the data do not look like a stable "
         "lag)\n");
