@@ -28,6 +28,7 @@ constexpr double kScreenMinGain = 0.01;
 constexpr const char* kRefusal = "the data do not identify it: ";
 constexpr double kFamilyRatio = 100.0;
 constexpr double kZoneRatio = 1000.0;
+constexpr int kZeroEvidenceLags = 5;
 
 // Samples [begin[e], end[e]) of every experiment, measured and simulated, end to end.
 struct Pooled {
@@ -466,14 +467,16 @@ Comparison FitAndCompare(const std::vector<IoData>& experiments, const Compariso
     const std::string prefix = kRefusal;
     throw InvalidInput(reason.starts_with(prefix) ? reason.substr(prefix.size()) : reason);
   }
-  comparison.models.reserve(candidates.size());
-  for (ModelAssessment& assessment : candidates) {
+  comparison.models.reserve(candidates.size() + 1);
+  // Scores a candidate into comparison.models (or, when its model cannot be simulated,
+  // screened_out under auto).
+  auto score = [&](ModelAssessment assessment) {
     const ProcessFit& fit = assessment.fit;
     if (!fit.model) {
       // Nothing to score: the assessment says so with its fit's termination.
       assessment.fit_estimation_percent = std::numeric_limits<double>::quiet_NaN();
       comparison.models.push_back(std::move(assessment));
-      continue;
+      return;
     }
 
     std::vector<std::vector<double>> simulated;
@@ -489,7 +492,7 @@ Comparison FitAndCompare(const std::vector<IoData>& experiments, const Compariso
                                          assessment.deadzone,
                                          fmt::format("its fitted model {} cannot be simulated: {}",
                                                      fit.model->structure().Code(), e.what())});
-      continue;
+      return;
     }
     const std::vector<std::size_t> starts(experiments.size(), 0);
     const Pooled head = Pool(simulated, experiments, starts, first);
@@ -525,6 +528,51 @@ Comparison FitAndCompare(const std::vector<IoData>& experiments, const Compariso
       // A perfect fit has constant residuals: nothing to test, nothing flagged.
     }
     comparison.models.push_back(std::move(assessment));
+  };
+  for (ModelAssessment& assessment : candidates) score(std::move(assessment));
+
+  // A zero where the data support it (auto): when the candidate the rule chooses is an
+  // all-pole linear one whose residuals still follow the input (more than kZeroEvidenceLags
+  // of the 51 cross-correlation lags outside the 99 % band: input dynamics its poles do not
+  // describe), every all-pole linear candidate of as many poles or fewer is joined by its
+  // structure with a zero, fitted from it (a zero can make a lower order right: a third
+  // order stands in for a second-order plant with a zero); the rule then decides.
+  auto all_pole_linear = [](const ModelAssessment& m) {
+    return m.fit.model && !m.structure.zero && !m.structure.integrator &&
+           m.deadzone == DeadZoneFit::kNone;
+  };
+  if (options.screen) {
+    std::vector<std::string> first_labels;
+    for (const ModelAssessment& m : comparison.models) first_labels.push_back(CandidateLabel(m));
+    const Selection first =
+        SelectModel(comparison.models, first_labels, comparison.validation_samples);
+    const ModelAssessment* chosen = first.index ? &comparison.models[*first.index] : nullptr;
+    if (chosen != nullptr && all_pole_linear(*chosen) &&
+        chosen->residuals.cross_correlation_lags_outside > kZeroEvidenceLags) {
+      std::vector<ProcessFit> seeds;  // copies: comparison.models grows below
+      for (const ModelAssessment& m : comparison.models) {
+        if (all_pole_linear(m) && m.structure.poles <= chosen->structure.poles) {
+          seeds.push_back(m.fit);
+        }
+      }
+      for (const ProcessFit& seed : seeds) {
+        ModelAssessment zero;
+        zero.structure = {seed.model->structure().poles, true, false};
+        ProcessFitOptions zero_options = options.fit;
+        zero_options.structure = zero.structure;
+        FitRequest request;
+        request.estimation_samples = estimation;
+        request.seed = &seed;
+        try {
+          zero.fit = FitProcessModel(experiments, zero_options, request);
+          score(std::move(zero));
+        } catch (const InvalidInput& e) {
+          comparison.screened_out.push_back({CandidateLabel(zero), zero.structure,
+                                             DeadZoneFit::kNone,
+                                             kRefusal + std::string(e.what())});
+        }
+      }
+    }
   }
 
   // Recommendation (selection_rule.h).

@@ -8,9 +8,11 @@
 #include <string>
 #include <vector>
 
+#include "identune/analysis/transfer_function.h"
 #include "identune/ident/csv_reader.h"
 #include "identune/ident/model_comparison.h"
 #include "realistic_recording.h"
+#include "synthetic_recording.h"
 #include "support/real_recording.h"
 
 namespace identune::ident {
@@ -123,6 +125,27 @@ TEST(AutoCandidates, PicksTheOrderOfEachDriveOfAFleet) {
                               : ParameterOf(best.fit, "b0") / ParameterOf(best.fit, "a0");
     EXPECT_NEAR(fitted, K, 0.03 * std::abs(K));
   }
+}
+
+TEST(AutoCandidates, AddsTheZeroTheResidualsAskForAndKeepsItOutOtherwise) {
+  // A non-minimum-phase plant (a right-half-plane zero at 10 rad/s): the all-pole candidates
+  // leave residuals that follow the input, so the zero structure is fitted from the best of
+  // them, and wins with the generating parameters (b1, b0 within 2 %, the poles within 2 %).
+  const analysis::TransferFunction g({-40.0, 400.0}, {1.0, 30.0, 200.0}, 0.01);
+  const std::vector<IoData> data = {testing::Record(g, 0.001, 10.0, 0.01, 5)};
+  const Comparison c = FitAndCompare(data, AutoCandidates(data, ComparisonOptions{}));
+  const ModelAssessment& best = c.models[c.selected_index];
+  ASSERT_EQ(best.structure.Code(), "P2DZ") << c.reason;
+  EXPECT_NEAR(ParameterOf(best.fit, "b1"), -40.0, 0.8);
+  EXPECT_NEAR(ParameterOf(best.fit, "b0"), 400.0, 8.0);
+  EXPECT_NEAR(ParameterOf(best.fit, "a1"), 30.0, 0.6);
+  EXPECT_NEAR(ParameterOf(best.fit, "a0"), 200.0, 4.0);
+  ExpectBoundedWork(c);
+  // The paper's plant has no zero: its P2D's residuals do not follow the input, and no
+  // zero structure is fitted.
+  const RealisticRecording paper = identune::testing::LongHoldStable(2);
+  const Comparison p = FitAuto(paper);
+  for (const ModelAssessment& m : p.models) EXPECT_FALSE(m.structure.zero) << CandidateLabel(m);
 }
 
 // The real recordings (../shared/datasets/real, see their PROVENANCE.md): the recommended

@@ -231,7 +231,9 @@ void AddStructureOptions(CLI::App& command, StructureSettings& settings) {
                       "a candidate the data cannot identify is left out, and on records of more "
                       "than 20000 estimation samples every candidate is first fitted on the first "
                       "5000 and only those that can still win are fitted on the whole record "
-                      "(models.json lists the others under screened_out, with the reason)")
+                      "(models.json lists the others under screened_out, with the reason); the "
+                      "zero structures join when the chosen all-pole model's residuals still "
+                      "follow the input")
           ->delimiter(',')
           ->check(code)
           ->capture_default_str();

@@ -27,7 +27,7 @@
 //
 // Candidates from the evidence (`auto`, AutoCandidates). No detector decides which families
 // exist: every structure without a zero is a candidate (P1D-P3D and the integrating
-// P0DI-P2DI), and each also behind an input dead zone when the estimation input visits both
+// P0DI-P2DI; the zero structures join as below), and each also behind an input dead zone when the estimation input visits both
 // a candidate zone and levels beyond it (AutoCandidates). With ComparisonOptions::screen a
 // candidate the data cannot identify (a fit that refuses them: an integrator on an output
 // that barely moves, a zone the data never leave) is left out with the refusal as its
@@ -39,8 +39,15 @@
 // rule would need a simpler model to be that much worse before choosing it, and none is),
 // or when it extends a simpler candidate (its linear form, or the structure it is seeded
 // from) and improves on its screening MSE by less than kScreenMinGain (1 %): the rule's
-// "clearly beats" asks for 2 % on the validation data. Comparison::screened_out lists each
-// candidate left out, with its reason.
+// "clearly beats" asks for 2 % on the validation data. To keep the screen cheap, a family
+// is not continued past a lower order that fits 100 times worse than the best linear
+// candidate so far, no zone is fitted behind a structure 1000 times worse, and a zone
+// refused by a family's lower order is refused for its higher ones. A zero where the data
+// support it: when the candidate the rule chooses is all-pole and linear and its residuals
+// still follow the input (more than 5 of the 51 input cross-correlation lags outside the
+// 99 % band), every all-pole linear candidate of as many poles or fewer is joined by its
+// structure with a zero, fitted from it, and the rule decides again. Comparison::screened_out
+// lists each candidate left out, with its reason.
 #pragma once
 
 #include <optional>
