@@ -254,6 +254,13 @@ class FitResult:
     frequency_response = property(lambda self: self._fit.empirical,
                                   doc="the empirical frequency response, or None")
 
+    @property
+    def screened_out(self):
+        """auto's candidates that were not fitted on the whole record, each a dict of
+        ``candidate`` ("P1DI+DZ"), ``structure``, ``deadzone`` (bool) and ``reason``
+        (models.json's ``screened_out``)."""
+        return self.document["screened_out"]
+
     def __repr__(self):
         names = ", ".join(m.structure for m in self.models)
         return f"FitResult({names}; selected {self.selected.structure})"

@@ -42,6 +42,12 @@ def test_auto_recommends_the_generating_family(recordings, name):
     assert model.structure == expected["family"], result.recommendation
     assert ((model.input or {}).get("deadzone") is not None) == expected["dead_zone"]
     assert model.fit_percent >= 85.0
+    # Every structure without a zero is a candidate: fitted, or screened out with a reason.
+    considered = {m.structure for m in result.models}
+    for out in result.screened_out:
+        assert out["reason"]
+        considered.add(out["structure"])
+    assert {"P1D", "P2D", "P3D", "P0DI", "P1DI", "P2DI"} <= considered
     # The gain within 3 % (10 % in closed loop): K for P1D and P1DI, b0/a0 for P2D.
     p = model.parameters
     gain = p["K"] if "K" in p else p["b0"] / p["a0"]
