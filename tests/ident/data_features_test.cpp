@@ -10,6 +10,8 @@
 #include "identune/analysis/simulation.h"
 #include "identune/ident/csv_reader.h"
 #include "identune/ident/excitation.h"
+#include "realistic_recording.h"
+#include "support/real_recording.h"
 
 namespace identune::ident {
 namespace {
@@ -147,6 +149,50 @@ TEST(DetectFeatures, SeesNeitherInThePaperServoRecording) {
   EXPECT_FALSE(f.integrating.shown);
   EXPECT_FALSE(f.dead_zone.shown);
   EXPECT_GT(f.holds, 20u);
+}
+
+// Issue 25: the detectors describe what real drives record. Realistic recordings
+// (tests/support/realistic_recording.h): the motor's zone is seen though its moving holds
+// ripple (coloured, growing with speed); 40-sample holds of a stable plant, none settled,
+// are not called integrating; a bounded position staircase and a closed-loop position
+// record are.
+TEST(DetectFeatures, DescribesRealisticDrivesAsTheyAre) {
+  const auto features_of = [](const identune::testing::RealisticRecording& r) {
+    return DetectFeatures(IoData::FromSamples(r.u, r.y, r.Ts));
+  };
+  const DataFeatures motor = features_of(identune::testing::DeadZoneMotor(3));
+  EXPECT_TRUE(motor.dead_zone.shown);
+  EXPECT_FALSE(motor.integrating.shown);
+  // The edges between the last flat and the first moving held level on each side.
+  ASSERT_TRUE(motor.dead_zone.upper.has_value());
+  EXPECT_GT(*motor.dead_zone.upper, 1.5);
+  EXPECT_LT(*motor.dead_zone.upper, 4.0);
+  EXPECT_FALSE(features_of(identune::testing::ShortHoldStable(3)).integrating.shown);
+  EXPECT_FALSE(features_of(identune::testing::LongHoldStable(3)).integrating.shown);
+  EXPECT_FALSE(features_of(identune::testing::LongHoldStable(3)).dead_zone.shown);
+  EXPECT_TRUE(features_of(identune::testing::PositionStaircase(3)).integrating.shown);
+  EXPECT_TRUE(features_of(identune::testing::ClosedLoopPosition(3)).integrating.shown);
+}
+
+// The real geared motor (../shared/datasets/real/dcmotor-l298n-staircase: no motion for
+// |u| <= 2 V, moving from 4 V on) shows its dead zone; the hair dryer none.
+TEST(DetectFeatures, SeesTheDeadZoneOfTheRealMotorAndNoneInTheDryer) {
+  const std::string motor = identune::testing::RealRecording("dcmotor-l298n-staircase");
+  if (motor.empty()) IDENTUNE_MISSING_REAL_RECORDING("dcmotor-l298n-staircase");
+  const DataFeatures m = DetectFeatures(ReadCsv(motor));
+  EXPECT_TRUE(m.dead_zone.shown);
+  EXPECT_FALSE(m.integrating.shown);
+  ASSERT_TRUE(m.dead_zone.upper.has_value());
+  EXPECT_GE(*m.dead_zone.upper, 2.0);
+  EXPECT_LE(*m.dead_zone.upper, 4.0);
+  ASSERT_TRUE(m.dead_zone.lower.has_value());
+  EXPECT_LE(*m.dead_zone.lower, -2.0);
+  EXPECT_GE(*m.dead_zone.lower, -4.0);
+  const std::string dryer = identune::testing::RealRecording("daisy-dryer");
+  if (dryer.empty()) IDENTUNE_MISSING_REAL_RECORDING("daisy-dryer");
+  const DataFeatures d = DetectFeatures(ReadCsv(dryer));
+  EXPECT_FALSE(d.dead_zone.shown);
+  EXPECT_FALSE(d.integrating.shown);
 }
 
 }  // namespace
