@@ -109,9 +109,10 @@ ExperimentFit FitStart(const ProcessFit& fit, const IoData& data) {
 // The candidates of options.structures x options.deadzones (those `wanted` accepts; all
 // when it is empty) fitted on the first `estimation` samples of each record (unset: all),
 // in that order. Every structure's linear fit is the seed of the structures above it and
-// of its own dead-zone fits; it is listed when options.deadzones holds kNone. With
-// options.screen a candidate that refuses the data (an integrator on an output that does
-// not move, a dead zone the data never leave) is not listed but added to `refused`.
+// of its own dead-zone fits; it is listed when options.deadzones holds kNone. A candidate
+// that refuses the data (with options.screen any: an integrator on an output that does not
+// move; else a dead zone beside the linear candidates: one the data never enter or leave)
+// is not listed but added to `refused`.
 std::vector<ModelAssessment> FitCandidates(
     const std::vector<IoData>& experiments, const ComparisonOptions& options,
     std::optional<std::size_t> estimation,
@@ -255,16 +256,11 @@ std::vector<ModelAssessment> FitCandidates(
         try {
           assessment.fit = FitProcessModel(experiments, zone_options, from_linear);
         } catch (const InvalidInput& e) {
-          // Asked for explicitly (no linear candidate), the refusal is the answer; screened,
-          // the candidate is left out with the reason; beside the linear candidates
-          // otherwise, it is one candidate that has no model.
+          // Asked for explicitly (no linear candidate), the refusal is the answer; beside the
+          // linear candidates the candidate is left out, with the refusal as its reason.
           if (!lists_linear) throw;
-          if (options.screen) {
-            refuse(structure, form, e.what());
-            continue;
-          }
-          assessment.fit.termination = FitTermination::kNoStart;
-          assessment.fit.message = e.what();
+          refuse(structure, form, e.what());
+          continue;
         }
       }
       candidates.push_back(std::move(assessment));

@@ -80,7 +80,12 @@ def test_fit_recovers_the_papers_model(paper_fit):
     assert m.den.tolist() == pytest.approx([1.0, 81.15, 1813], rel=0.01)
     assert m.delay_s == pytest.approx(0.0188, abs=5e-4)
     assert m.fit_percent > 95
-    assert [x.structure for x in paper_fit.models] == ["P1D", "P2D", "P3D"]
+    # auto's candidates: the all-pole ones first, then the integrating root (its higher
+    # orders and every dead zone are left out, each with its reason).
+    assert [x.structure for x in paper_fit.models] == ["P1D", "P2D", "P3D", "P0DI"]
+    assert {out["candidate"] for out in paper_fit.screened_out} == {
+        "P1D+DZ", "P2D+DZ", "P3D+DZ", "P0DI+DZ", "P1DI", "P1DI+DZ", "P2DI", "P2DI+DZ"}
+    assert all(out["reason"] for out in paper_fit.screened_out)
     assert "P2D" in paper_fit.recommendation
 
 

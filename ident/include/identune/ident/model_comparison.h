@@ -72,7 +72,8 @@ struct ComparisonOptions {
   /// Each structure is fitted once per entry, in this order: kNone linear, kSymmetric or
   /// kAsymmetric behind a dead zone (process_fit.h, seeded from the same structure's
   /// linear fit, which is made but not listed when kNone is absent). Default {kNone}; each
-  /// form at most once.
+  /// form at most once. Beside kNone, a zone the data refuse (never entered, or never left)
+  /// is left out into Comparison::screened_out with the refusal; without kNone it throws.
   std::vector<DeadZoneFit> deadzones = {DeadZoneFit::kNone};
   /// Share of each record held out for validation, in [0, 0.9]; 0: no validation. Ignored
   /// when validation experiments are given.
@@ -115,7 +116,7 @@ struct Comparison {
   std::size_t estimation_samples = 0;  ///< over all experiments
   std::size_t validation_samples = 0;
   std::vector<std::string> warnings;  ///< e.g. a poor best fit
-  /// With ComparisonOptions::screen: the candidates left out, in the order of the options.
+  /// The candidates left out (screening, refusals), in the order of the options.
   std::vector<ScreenedOut> screened_out;
 };
 
