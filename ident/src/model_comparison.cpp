@@ -106,6 +106,13 @@ ExperimentFit FitStart(const ProcessFit& fit, const IoData& data) {
   return start;
 }
 
+// A fit's mean squared (plain) residual on its estimation samples; +inf without a model.
+double EstimationMse(const ProcessFit& fit) {
+  return fit.model && fit.estimation_samples > 0
+             ? fit.sum_squared_residuals / static_cast<double>(fit.estimation_samples)
+             : std::numeric_limits<double>::infinity();
+}
+
 // The candidates of options.structures x options.deadzones (those `wanted` accepts; all
 // when it is empty) fitted on the first `estimation` samples of each record (unset: all),
 // in that order. Every structure's linear fit is the seed of the structures above it and
@@ -173,9 +180,7 @@ std::vector<ModelAssessment> FitCandidates(
           why = out->reason.starts_with("as ")
                     ? out->reason
                     : fmt::format("as its lower order {}: {}", out->label, out->reason);
-        } else if (lower.model && lower.estimation_samples > 0) {
-          const double mse =
-              lower.sum_squared_residuals / static_cast<double>(lower.estimation_samples);
+        } else if (const double mse = EstimationMse(lower); std::isfinite(mse)) {
           if (mse > kFamilyRatio * best_mse) {
             why = fmt::format(
                 "its family's lower order {} fits {:.3g} times worse than {} (MSE): a further "
@@ -209,22 +214,17 @@ std::vector<ModelAssessment> FitCandidates(
       for (const DeadZoneFit form : options.deadzones) refuse(structure, form, e.what());
       continue;
     }
-    if (const ProcessFit& fit = linear.back(); fit.model && fit.estimation_samples > 0) {
-      const double mse = fit.sum_squared_residuals / static_cast<double>(fit.estimation_samples);
-      if (mse < best_mse) {
-        best_mse = mse;
-        best_code = structure.Code();
-      }
+    if (const double mse = EstimationMse(linear.back()); mse < best_mse) {
+      best_mse = mse;
+      best_code = structure.Code();
     }
     for (const DeadZoneFit form : options.deadzones) {
       if (!is_wanted(structure, form)) continue;
-      if (options.screen && form != DeadZoneFit::kNone && linear.back().model &&
-          linear.back().estimation_samples > 0) {
+      if (const double mse = EstimationMse(linear.back());
+          options.screen && form != DeadZoneFit::kNone && std::isfinite(mse)) {
         // A zone lowers the MSE of a structure by a large factor (the real motor's: about
         // 90), never by kZoneRatio: not behind a structure that fits that much worse than the
         // best linear candidate.
-        const ProcessFit& fit = linear.back();
-        const double mse = fit.sum_squared_residuals / static_cast<double>(fit.estimation_samples);
         if (mse > kZoneRatio * best_mse) {
           leave_out(structure, form,
                     fmt::format("its linear fit is {:.3g} times worse than {} (MSE): a dead "
@@ -274,11 +274,7 @@ std::vector<ModelAssessment> FitCandidates(
 // estimation samples.
 std::vector<ScreenedOut> ScreenOut(const std::vector<ModelAssessment>& screened,
                                    const std::vector<ScreenedOut>& already) {
-  auto mse = [](const ModelAssessment& m) {
-    return m.fit.model && m.fit.estimation_samples > 0
-               ? m.fit.sum_squared_residuals / static_cast<double>(m.fit.estimation_samples)
-               : std::numeric_limits<double>::infinity();
-  };
+  auto mse = [](const ModelAssessment& m) { return EstimationMse(m.fit); };
   double best = std::numeric_limits<double>::infinity();
   std::string best_label;
   for (const ModelAssessment& m : screened) {
