@@ -203,6 +203,10 @@ TEST_F(Cli, FitsOfStructuresThatCannotDescribeTheDataEndQuietly) {
   ASSERT_EQ(automatic.exit_code, 0) << automatic.err;
   EXPECT_EQ(automatic.err, "");
   EXPECT_EQ(nlohmann::json::parse(automatic.out)["selected_structure"], "P1DI");
+  // Asked for, the solver's log is there (glog's lines name their source file).
+  const Result verbose = Run("--verbose fit position.csv --json");
+  ASSERT_EQ(verbose.exit_code, 0) << verbose.err;
+  EXPECT_THAT(verbose.err, HasSubstr(".cc:"));
 }
 
 TEST_F(Cli, FitAutoAddsTheIntegratorsForAPositionRecordingAndRunTunesIt) {
