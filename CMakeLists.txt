@@ -37,6 +37,7 @@ find_package(Threads REQUIRED)
 add_subdirectory(analysis)
 add_subdirectory(ident)
 add_subdirectory(design)
+add_subdirectory(workflow)
 add_subdirectory(cli)
 if(NOT IDENTUNE_BUILD_PYTHON STREQUAL "OFF")
   # FindPython (not pybind11's older FindPythonInterp): Python_EXECUTABLE picks the

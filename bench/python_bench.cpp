@@ -27,10 +27,13 @@
 
 #include "child_benchmark.h"
 #include "commands/commands.h"
-#include "commands/steps.h"
-#include "files/gains_json.h"
-#include "files/models_file.h"
 #include "identune/ident/recording_reader.h"
+#include "identune/workflow/analyze.h"
+#include "identune/workflow/export.h"
+#include "identune/workflow/fit.h"
+#include "identune/workflow/gains_json.h"
+#include "identune/workflow/models_file.h"
+#include "identune/workflow/tune.h"
 
 namespace {
 
@@ -80,38 +83,37 @@ def tune(model):
 struct LibraryFit {
   std::vector<ident::IoData> data;
   std::vector<std::string> files{kPaperCsv};
-  cli::FitSettings settings;
+  workflow::FitSettings settings;
   ident::ComparisonOptions options = cli::ComparisonOptionsOf(settings, false, "fit");
 
   LibraryFit() { data.push_back(ident::ReadRecording(kPaperCsv)); }
 
-  cli::FitStep Step() const {
-    return cli::FitRecordings(data, {}, files, options, settings.structures,
-                              settings.frf_segment_samples);
+  workflow::FitStep Step() const {
+    return workflow::FitRecordings(data, {}, files, options, settings.structures,
+                                   settings.frf_segment_samples);
   }
-  std::string ModelsJson(const cli::FitStep& step) const {
-    return cli::FormatModelsFile(cli::ModelsContent(step, data, files));
+  std::string ModelsJson(const workflow::FitStep& step) const {
+    return workflow::FormatModelsFile(workflow::ModelsContent(step, data, files));
   }
 };
 
 // `identune tune` on the fit's selected model, as the binding's TuneFit (population 100,
 // 200 generations, Ms <= 1.4, the recording's Ts), gains.json included.
-std::string LibraryTune(const LibraryFit& fit, const cli::FitStep& step) {
-  cli::TuningSettings settings;
-  settings.progress = false;
-  const cli::PlantSet plants =
-      cli::PlantsOf(step.comparison, step.comparison.selected_index, "models.json");
-  const cli::TuneStep tuned =
-      cli::Tune(plants, cli::ResolveTuning(settings, fit.data.front().Ts()), settings);
+std::string LibraryTune(const LibraryFit& fit, const workflow::FitStep& step) {
+  workflow::TuningSettings settings;
+  const workflow::PlantSet plants =
+      workflow::PlantsOf(step.comparison, step.comparison.selected_index, "models.json");
+  const workflow::TuneStep tuned =
+      workflow::Tune(plants, workflow::ResolveTuning(settings, fit.data.front().Ts()), settings);
   if (!tuned.result.IsSolutionUsable()) throw std::runtime_error(tuned.result.message);
-  return cli::FormatGainsFile(tuned);
+  return workflow::FormatGainsFile(tuned);
 }
 
 // Whether the package returns what the library computes (the benchmarks' premise).
 bool SameAsPackage(benchmark::State& state) {
   static const std::string verdict = [] {
     const LibraryFit library;
-    const cli::FitStep step = library.Step();
+    const workflow::FitStep step = library.Step();
     py::dict& g = Python();
     const py::object fit = g["fit"]();
     if (library.ModelsJson(step) != fit.attr("to_json")().cast<std::string>()) {
@@ -141,7 +143,7 @@ void BM_LibraryFit(benchmark::State& state) {
   if (!SameAsPackage(state)) return;
   const LibraryFit library;
   for (auto _ : state) {
-    const cli::FitStep step = library.Step();
+    const workflow::FitStep step = library.Step();
     benchmark::DoNotOptimize(library.ModelsJson(step).size());
   }
 }
@@ -162,7 +164,7 @@ BENCHMARK(BM_PythonTune)->Apply(InProcess);
 void BM_LibraryTune(benchmark::State& state) {
   if (!SameAsPackage(state)) return;
   const LibraryFit library;
-  const cli::FitStep step = library.Step();
+  const workflow::FitStep step = library.Step();
   for (auto _ : state) benchmark::DoNotOptimize(LibraryTune(library, step).size());
 }
 BENCHMARK(BM_LibraryTune)->Apply(InProcess);

@@ -15,7 +15,7 @@ if(IDENTUNE_RUN_CLANG_TIDY AND IDENTUNE_CLANG_TIDY)
     COMMAND ${CMAKE_COMMAND} -E env IDENTUNE_CLANG_TIDY=${IDENTUNE_CLANG_TIDY}
             ${IDENTUNE_RUN_CLANG_TIDY} -quiet -p ${CMAKE_BINARY_DIR}
             -clang-tidy-binary ${PROJECT_SOURCE_DIR}/scripts/tidy-cache -j ${identune_cores}
-            "^${PROJECT_SOURCE_DIR}/(analysis|ident|design|cli|python)/.*\\.cpp$"
+            "^${PROJECT_SOURCE_DIR}/(analysis|ident|design|workflow|cli|python)/.*\\.cpp$"
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
     COMMENT "clang-tidy on analysis/ ident/ design/ cli/ python/"
     VERBATIM USES_TERMINAL)

@@ -22,17 +22,16 @@ add_library(identune_fuzz_readers STATIC
   ${PROJECT_SOURCE_DIR}/design/src/input_compensator.cpp
   ${PROJECT_SOURCE_DIR}/design/src/mechanism.cpp
   ${PROJECT_SOURCE_DIR}/design/src/synthesis_options.cpp
-  ${PROJECT_SOURCE_DIR}/cli/src/atomic_file.cpp
-  ${PROJECT_SOURCE_DIR}/cli/src/json_util.cpp
-  ${PROJECT_SOURCE_DIR}/cli/src/files/model_file.cpp
-  ${PROJECT_SOURCE_DIR}/cli/src/files/gains_file.cpp
-  ${PROJECT_SOURCE_DIR}/cli/src/files/mechanism_files.cpp)
+  ${PROJECT_SOURCE_DIR}/workflow/src/read_file.cpp
+  ${PROJECT_SOURCE_DIR}/workflow/src/json_util.cpp
+  ${PROJECT_SOURCE_DIR}/workflow/src/model_file.cpp
+  ${PROJECT_SOURCE_DIR}/workflow/src/gains_file.cpp
+  ${PROJECT_SOURCE_DIR}/workflow/src/mechanism_files.cpp)
 target_include_directories(identune_fuzz_readers PUBLIC
   ${PROJECT_SOURCE_DIR}/analysis/include
   ${PROJECT_SOURCE_DIR}/ident/include
   ${PROJECT_SOURCE_DIR}/design/include
-  ${PROJECT_SOURCE_DIR}/cli/src
-  ${PROJECT_SOURCE_DIR}/cli/src/files)
+  ${PROJECT_SOURCE_DIR}/workflow/include)
 # matio and HDF5 are Debian's, not instrumented: ASan still sees their heap through its
 # malloc, but a fault inside them is reported in uninstrumented code.
 target_link_libraries(identune_fuzz_readers PUBLIC

@@ -11,7 +11,7 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);
   try {
-    const auto m = identune::cli::ParseDimensions(text, "fuzz.json");
+    const auto m = identune::workflow::ParseDimensions(text, "fuzz.json");
     identune::design::CheckAssembly(m, 36);
   } catch (const identune::InvalidInput&) {
   }

@@ -9,7 +9,7 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);
   try {
-    identune::cli::ParseGains(text, "fuzz.json");
+    identune::workflow::ParseGains(text, "fuzz.json");
   } catch (const identune::InvalidInput&) {
   }
   return 0;

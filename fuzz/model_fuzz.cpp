@@ -10,11 +10,11 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);
   try {
-    identune::cli::ParsePlant(text, "fuzz.json");
+    identune::workflow::ParsePlant(text, "fuzz.json");
   } catch (const identune::InvalidInput&) {
   }
   try {
-    identune::cli::ParseModelSet(text, "fuzz.json");
+    identune::workflow::ParseModelSet(text, "fuzz.json");
   } catch (const identune::InvalidInput&) {
   }
   return 0;

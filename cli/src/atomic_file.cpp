@@ -11,8 +11,6 @@
 #include <cerrno>
 #include <csignal>
 #include <cstring>
-#include <fstream>
-#include <sstream>
 #include <string>
 
 #include "identune/analysis/error.h"
@@ -198,19 +196,6 @@ void WriteFileAtomically(const std::filesystem::path& path, std::string_view con
   if (::close(fd) != 0) abandon("flush");
   if (::rename(temporary.c_str(), path.c_str()) != 0) abandon("rename the temporary file onto");
   slot->state.store(kFree);
-}
-
-std::string ReadFile(const std::filesystem::path& path) {
-  std::error_code error;
-  if (std::filesystem::is_directory(path, error)) {
-    throw FileError(fmt::format("{}: is a folder, not a file", path.string()));
-  }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) Fail(path, "open");
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  if (in.bad()) Fail(path, "read");
-  return std::move(buffer).str();
 }
 
 }  // namespace identune::cli

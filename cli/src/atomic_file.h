@@ -24,7 +24,4 @@ void RefuseToReplace(const std::filesystem::path& path, bool replace);
 /// 128 + the signal (130, 143): an interrupted command leaves no partial file.
 void InstallInterruptHandlers();
 
-/// Reads a whole file. @throws identune::FileError naming the path if it cannot be read.
-std::string ReadFile(const std::filesystem::path& path);
-
 }  // namespace identune::cli

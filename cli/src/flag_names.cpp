@@ -1,6 +1,8 @@
 #include "flag_names.h"
 
+#include <algorithm>
 #include <array>
+#include <string>
 #include <string_view>
 #include <utility>
 
@@ -27,7 +29,25 @@ constexpr std::array<FlagName, 9> kFlags = {{
     {"TuningOptions::N", "--N", ""},
 }};
 
+// The settings fields whose flag is not the field's name with dashes.
+constexpr std::array<std::pair<std::string_view, std::string_view>, 5> kOtherFlags = {{
+    {"ms_limit", "--ms"},
+    {"frf_segment_samples", "--frf-segment"},
+    {"input_column", "--input"},
+    {"output_column", "--output"},
+    {"time_column", "--time"},
+}};
+
 }  // namespace
+
+std::string FlagOf(std::string_view field, std::string_view /*command*/) {
+  for (const auto& [name, flag] : kOtherFlags) {
+    if (name == field) return std::string(flag);
+  }
+  std::string flag = "--" + std::string(field);
+  std::replace(flag.begin() + 2, flag.end(), '_', '-');
+  return flag;
+}
 
 std::string InFlagTerms(std::string message, std::string_view command) {
   for (const auto& [field, flag, only_in] : kFlags) {

@@ -4,7 +4,10 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
+
+#include "identune/workflow/text_format.h"
 
 namespace identune::cli {
 
@@ -25,6 +28,13 @@ void ProgressBar::Update(int done, const std::string& status) {
              std::string(kWidth - filled, '-'), done, total_, status);
   std::fflush(stderr);
   drawn_ = true;
+}
+
+design::TuningProgress TuningStatus(ProgressBar& bar) {
+  return [&bar](int generation, double best) {
+    bar.Update(generation, std::isfinite(best) ? "best ISE " + workflow::FormatNumber(best)
+                                               : std::string("no feasible candidate yet"));
+  };
 }
 
 }  // namespace identune::cli

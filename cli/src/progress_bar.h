@@ -5,6 +5,8 @@
 
 #include <string>
 
+#include "identune/design/pid_tuner.h"
+
 namespace identune::cli {
 
 class ProgressBar {
@@ -23,5 +25,9 @@ class ProgressBar {
   bool enabled_;
   bool drawn_ = false;
 };
+
+/// The tuner's progress (workflow::Tune's callback) drawn on `bar`: "best ISE 0.04578", or
+/// "no feasible candidate yet".
+design::TuningProgress TuningStatus(ProgressBar& bar);
 
 }  // namespace identune::cli

@@ -29,13 +29,7 @@
 #include "atomic_file.h"
 #include "bindings.h"
 #include "commands/commands.h"
-#include "commands/steps.h"
 #include "conversions.h"
-#include "files/analysis_file.h"
-#include "files/export_file.h"
-#include "files/gains_file.h"
-#include "files/gains_json.h"
-#include "files/models_file.h"
 #include "flag_names.h"
 #include "identune/analysis/discretization.h"
 #include "identune/analysis/error.h"
@@ -43,9 +37,19 @@
 #include "identune/analysis/simulation.h"
 #include "identune/ident/recording_reader.h"
 #include "identune/ident/uniform_sampling.h"
-#include "json_util.h"
+#include "identune/workflow/analysis_file.h"
+#include "identune/workflow/analyze.h"
+#include "identune/workflow/export.h"
+#include "identune/workflow/export_file.h"
+#include "identune/workflow/fit.h"
+#include "identune/workflow/gains_file.h"
+#include "identune/workflow/gains_json.h"
+#include "identune/workflow/json_util.h"
+#include "identune/workflow/models_file.h"
+#include "identune/workflow/read_file.h"
+#include "identune/workflow/text_format.h"
+#include "identune/workflow/tune.h"
 #include "recording.h"
-#include "text_format.h"
 
 namespace identune::python {
 
@@ -167,7 +171,7 @@ py::array_t<double> StepOf(const PyPlant& p, const py::handle& t_values) {
 struct PyFit {
   std::vector<ident::IoData> data, validation;
   std::vector<std::string> files;
-  cli::FitStep step;
+  workflow::FitStep step;
   std::string models_json;
 };
 using FitPtr = std::shared_ptr<PyFit>;
@@ -175,7 +179,7 @@ using FitPtr = std::shared_ptr<PyFit>;
 FitPtr Fit(const std::vector<RecordingPtr>& recordings, const std::vector<RecordingPtr>& validate,
            const std::vector<std::string>& args) {
   if (recordings.empty()) throw InvalidInput("fit: no recordings");
-  cli::FitSettings settings;
+  workflow::FitSettings settings;
   ParseArguments("fit", args, [&](CLI::App& app) { cli::AddFitOptions(app, settings); });
   const ident::ComparisonOptions options =
       cli::ComparisonOptionsOf(settings, !validate.empty(), "fit");
@@ -188,9 +192,10 @@ FitPtr Fit(const std::vector<RecordingPtr>& recordings, const std::vector<Record
     }
     for (const RecordingPtr& r : validate) fit->validation.push_back(*r->data);
     // What FitFiles does after reading (steps.h), on recordings already read.
-    fit->step = cli::FitRecordings(fit->data, fit->validation, fit->files, options,
-                                   settings.structures, settings.frf_segment_samples);
-    fit->models_json = cli::FormatModelsFile(cli::ModelsContent(fit->step, fit->data, fit->files));
+    fit->step = workflow::FitRecordings(fit->data, fit->validation, fit->files, options,
+                                        settings.structures, settings.frf_segment_samples);
+    fit->models_json =
+        workflow::FormatModelsFile(workflow::ModelsContent(fit->step, fit->data, fit->files));
   }
   return fit;
 }
@@ -216,25 +221,24 @@ py::dict EmpiricalOf(const ident::EmpiricalFrequencyResponse& e) {
 // ---- tune ---------------------------------------------------------------------------
 
 struct PyTune {
-  cli::TuneStep step;
+  workflow::TuneStep step;
   std::string gains_json;
 };
 using TunePtr = std::shared_ptr<PyTune>;
 
-cli::TuningSettings TuningSettingsOf(const std::vector<std::string>& args) {
-  cli::TuningSettings settings;
+workflow::TuningSettings TuningSettingsOf(const std::vector<std::string>& args) {
+  workflow::TuningSettings settings;
   settings.Ts_given =
       ParseArguments("tune", args, [&](CLI::App& app) { cli::AddTuningOptions(app, settings); });
-  settings.progress = false;
   return settings;
 }
 
-TunePtr Finish(cli::TuneStep step) {
+TunePtr Finish(workflow::TuneStep step) {
   if (!step.result.IsSolutionUsable()) {
     throw NumericalFailure(cli::InFlagTerms(step.result.message, "tune"));
   }
   auto t = std::make_shared<PyTune>();
-  t->gains_json = cli::FormatGainsFile(step);
+  t->gains_json = workflow::FormatGainsFile(step);
   t->step = std::move(step);
   return t;
 }
@@ -242,35 +246,37 @@ TunePtr Finish(cli::TuneStep step) {
 // `identune tune --model FILE [--order K]`: byte for byte.
 TunePtr TuneFile(const std::string& file, std::optional<int> order,
                  const std::vector<std::string>& args) {
-  const cli::TuningSettings settings = TuningSettingsOf(args);
+  const workflow::TuningSettings settings = TuningSettingsOf(args);
   py::gil_scoped_release release;
-  return Finish(cli::TuneModelFile(file, order, settings));
+  return Finish(workflow::TuneModelFile(file, order, settings));
 }
 
 // A model of a fit, with the fit's other models (--robust) and its recording's Ts, as
 // `tune --model models.json` on that fit's models.json named `name`.
 TunePtr TuneFit(const FitPtr& fit, std::size_t index, const std::string& name,
                 const std::vector<std::string>& args) {
-  const cli::TuningSettings settings = TuningSettingsOf(args);
+  const workflow::TuningSettings settings = TuningSettingsOf(args);
   if (index >= fit->step.comparison.models.size()) throw InvalidInput("tune: no such model");
   py::gil_scoped_release release;
-  const cli::PlantSet plants = cli::PlantsOf(fit->step.comparison, index, name);
-  return Finish(cli::Tune(plants, cli::ResolveTuning(settings, fit->data.front().Ts()), settings));
+  const workflow::PlantSet plants = workflow::PlantsOf(fit->step.comparison, index, name);
+  return Finish(
+      workflow::Tune(plants, workflow::ResolveTuning(settings, fit->data.front().Ts()), settings));
 }
 
 // A plant given by its coefficients, alone (no recorded Ts: --Ts or the default).
 TunePtr TunePlant(const PyPlant& plant, const std::string& name,
                   const std::vector<std::string>& args) {
-  const cli::TuningSettings settings = TuningSettingsOf(args);
+  const workflow::TuningSettings settings = TuningSettingsOf(args);
   py::gil_scoped_release release;
-  const cli::ModelEntry entry{plant.model.order(), plant.model, plant.input};
-  const cli::PlantSet plants{{entry}, plant.model, std::nullopt, std::nullopt, name, plant.input};
-  return Finish(cli::Tune(plants, cli::ResolveTuning(settings, std::nullopt), settings));
+  const workflow::ModelEntry entry{plant.model.order(), plant.model, plant.input};
+  const workflow::PlantSet plants{{entry},      plant.model, std::nullopt,
+                                  std::nullopt, name,        plant.input};
+  return Finish(workflow::Tune(plants, workflow::ResolveTuning(settings, std::nullopt), settings));
 }
 
-py::list BaselinesOf(const cli::TuneStep& step) {
+py::list BaselinesOf(const workflow::TuneStep& step) {
   py::list rows;
-  for (const cli::BaselineRow& row : step.baselines) {
+  for (const workflow::BaselineRow& row : step.baselines) {
     py::dict d("key"_a = row.key, "label"_a = row.label, "note"_a = row.note);
     d["gains"] = row.gains ? py::cast(*row.gains) : py::none();
     d["ise"] = row.gains ? py::cast(row.performance.ise) : py::none();
@@ -284,30 +290,32 @@ py::list BaselinesOf(const cli::TuneStep& step) {
 // ---- analyze and export ---------------------------------------------------------------
 
 struct PyAnalysis {
-  cli::AnalyzeStep step;
+  workflow::AnalyzeStep step;
   std::string json;
 };
 
 std::shared_ptr<PyAnalysis> Analyze(const PyPlant& plant,
                                     const std::optional<design::PidGains>& gains,
                                     const TunePtr& tuned, const std::vector<std::string>& args) {
-  cli::AnalyzeOptions options;
+  workflow::AnalyzeOptions options;
   ParseArguments("analyze", args, [&](CLI::App& app) { cli::AddAnalyzeOptions(app, options); });
   if (options.sampled && !gains) throw InvalidInput("analyze: sampled=True needs gains");
   py::gil_scoped_release release;
   // The controller as tuned: its dead-zone compensator (analyze --pid gains.json).
   std::optional<design::InputCompensator> compensator;
   if (tuned) compensator = tuned->step.tuning.closed_loop.compensator;
-  cli::AnalyzeStep step = cli::Analyze(plant.model, gains, options, plant.input, compensator);
-  std::string json = cli::FormatAnalysisFile(step);
+  workflow::AnalyzeStep step =
+      workflow::Analyze(plant.model, gains, options, plant.input, compensator);
+  std::string json = workflow::FormatAnalysisFile(step);
   return std::make_shared<PyAnalysis>(PyAnalysis{std::move(step), std::move(json)});
 }
 
 // The gains document `export` reads: a tuning's gains.json (as just written), a gains file,
 // or bare gains.
-cli::GainsDocument DocumentOf(const py::object& gains, const std::string& source) {
+workflow::GainsDocument DocumentOf(const py::object& gains, const std::string& source) {
   if (py::isinstance<PyTune>(gains)) {
-    return cli::GainsDocumentOf(cli::GainsObject(gains.cast<const PyTune&>().step), source);
+    return workflow::GainsDocumentOf(workflow::GainsObject(gains.cast<const PyTune&>().step),
+                                     source);
   }
   const auto& g = gains.cast<const design::PidGains&>();
   nlohmann::json object = {
@@ -315,19 +323,20 @@ cli::GainsDocument DocumentOf(const py::object& gains, const std::string& source
   if (std::isfinite(g.umin())) object["umin"] = g.umin();
   if (std::isfinite(g.umax())) object["umax"] = g.umax();
   object["Tt"] = g.Tt();
-  return cli::GainsDocumentOf(object, source);
+  return workflow::GainsDocumentOf(object, source);
 }
 
-std::string ExportDocument(const cli::GainsDocument& document, const std::optional<PyPlant>& plant,
+std::string ExportDocument(const workflow::GainsDocument& document,
+                           const std::optional<PyPlant>& plant,
                            const std::vector<std::string>& args, bool json) {
-  cli::ExportOptions options;
+  workflow::ExportOptions options;
   ParseArguments("export", args, [&](CLI::App& app) {
     cli::AddExportSampleTime(app, options);
     cli::AddExportOptions(app, options);
   });
   if (plant) options.plant_input = plant->input;
-  const cli::ExportStep step = cli::Export(document, options);
-  return json ? cli::FormatExportJson(step) : cli::FormatExportHeader(step);
+  const workflow::ExportStep step = workflow::Export(document, options);
+  return json ? workflow::FormatExportJson(step) : workflow::FormatExportHeader(step);
 }
 
 }  // namespace
@@ -456,7 +465,7 @@ void BindCore(py::module_& m) {
         if (!a.fit.model) {
           throw InvalidInput(fmt::format("{} has no model (its fit failed)", a.structure.Code()));
         }
-        const cli::ModelEntry entry = cli::EntryOf(a);
+        const workflow::ModelEntry entry = workflow::EntryOf(a);
         return PyPlant{entry.model, entry.input};
       });
   m.def("_fit", &Fit, "recordings"_a, "validate"_a, "args"_a);
@@ -485,9 +494,10 @@ void BindCore(py::module_& m) {
       .def_property_readonly("Tt", &design::PidGains::Tt)
       .def("__repr__",
            [](const design::PidGains& g) {
-             return fmt::format("Gains(Kp={}, Ti={}, Td={}, b={}, N={})", cli::FormatNumber(g.Kp()),
-                                cli::FormatNumber(g.Ti()), cli::FormatNumber(g.Td()),
-                                cli::FormatNumber(g.b()), cli::FormatNumber(g.N()));
+             return fmt::format("Gains(Kp={}, Ti={}, Td={}, b={}, N={})",
+                                workflow::FormatNumber(g.Kp()), workflow::FormatNumber(g.Ti()),
+                                workflow::FormatNumber(g.Td()), workflow::FormatNumber(g.b()),
+                                workflow::FormatNumber(g.N()));
            })
       .def(py::pickle(
           [](const design::PidGains& g) {
@@ -524,8 +534,8 @@ void BindCore(py::module_& m) {
   m.def(
       "_export_file",
       [](const std::string& path, const std::vector<std::string>& args, bool json) {
-        return ExportDocument(cli::ParseGainsDocument(cli::ReadFile(path), path), std::nullopt,
-                              args, json);
+        return ExportDocument(workflow::ParseGainsDocument(workflow::ReadFile(path), path),
+                              std::nullopt, args, json);
       },
       "path"_a, "args"_a, "json"_a);
 }

@@ -63,7 +63,7 @@ std::vector<std::string> ArgumentsOf(const cli::BatchSettings& b, const cli::Bat
 // The recording `id` read from `file` (or given as `data`) with `args` as its own.
 cli::BatchRecording RecordingOf(const cli::BatchSettings& b, const std::string& id,
                                 const std::string& file) {
-  return cli::Prepare(b, cli::ManifestRow{0, id, file, {}}, "", "");
+  return cli::Prepare(b, workflow::ManifestRow{0, id, file, {}}, "", "");
 }
 
 py::dict Result(const cli::BatchSettings& b, const cli::RecordingOutputs& o, bool results) {

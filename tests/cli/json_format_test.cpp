@@ -11,11 +11,11 @@
 #include <random>
 #include <string>
 
-#include "json_util.h"
+#include "identune/workflow/json_util.h"
 
 namespace {
 
-using identune::cli::FormatJson;
+using identune::workflow::FormatJson;
 
 // Significant digits of a number's text: "-1.25e-07" has 3, "1200" has 2.
 int SignificantDigits(const std::string& text) {

@@ -27,10 +27,11 @@
 #include "commands.h"
 #include "exit_codes.h"
 #include "identune/analysis/error.h"
-#include "json_util.h"
+#include "identune/workflow/json_util.h"
+#include "identune/workflow/read_file.h"
+#include "identune/workflow/text_format.h"
 #include "progress_bar.h"
 #include "sha256.h"
-#include "text_format.h"
 
 namespace identune::cli {
 namespace {
@@ -90,7 +91,7 @@ Outcome Process(const BatchOptions& o, const BatchRecording& r, SummaryRow& row)
               {"steps", steps},
               {"options", r.effective}};
   try {
-    key["sha256"] = Sha256Hex(ReadFile(r.file));
+    key["sha256"] = Sha256Hex(workflow::ReadFile(r.file));
   } catch (const FileError&) {
     row = {{"id", r.id}, {"file", r.file}};
     RecordFailure(row, std::current_exception());
@@ -101,7 +102,7 @@ Outcome Process(const BatchOptions& o, const BatchRecording& r, SummaryRow& row)
   const std::vector<const char*> outputs = Outputs(b);
   if (!o.force && fs::is_regular_file(record)) {
     try {
-      const json previous = ParseJsonObject(ReadFile(record), record.string());
+      const json previous = workflow::ParseJsonObject(workflow::ReadFile(record), record.string());
       const bool complete = std::all_of(outputs.begin(), outputs.end(), [&](const char* f) {
         return fs::is_regular_file(folder / f);
       });
@@ -139,7 +140,7 @@ Outcome Process(const BatchOptions& o, const BatchRecording& r, SummaryRow& row)
   }
   // Last, so that a folder with a record is complete.
   if (!outcome.failed) {
-    WriteFileAtomically(record, FormatJson({{"key", key}, {"summary", row}}, 1) + "\n");
+    WriteFileAtomically(record, workflow::FormatJson({{"key", key}, {"summary", row}}, 1) + "\n");
   }
   return outcome;
 }
@@ -243,7 +244,7 @@ void AddBatchCommand(CLI::App& app, Action& action) {
   auto b = std::make_shared<BatchOptions>();
   CLI::App* c = app.add_subcommand(
       "batch", "Fit (tune, export) many recordings in parallel and summarise them in one table");
-  c->footer(Wrap(
+  c->footer(workflow::Wrap(
       "Each recording goes into OUT/ID/, and OUT/summary.csv and OUT/summary.jsonl summarise "
       "them.\n\n"
       "SOURCE is a manifest CSV with a header row: 'id' (the output folder's name: letters, "

@@ -18,17 +18,21 @@
 #include "atomic_file.h"
 #include "csv_writer.h"
 #include "exit_codes.h"
-#include "files/export_file.h"
-#include "files/gains_file.h"
-#include "files/gains_json.h"
-#include "files/manifest_file.h"
-#include "files/models_file.h"
 #include "flag_names.h"
 #include "identune/analysis/error.h"
-#include "json_util.h"
+#include "identune/workflow/analyze.h"
+#include "identune/workflow/export.h"
+#include "identune/workflow/export_file.h"
+#include "identune/workflow/fit.h"
+#include "identune/workflow/gains_file.h"
+#include "identune/workflow/gains_json.h"
+#include "identune/workflow/json_util.h"
+#include "identune/workflow/manifest_file.h"
+#include "identune/workflow/models_file.h"
+#include "identune/workflow/read_file.h"
+#include "identune/workflow/text_format.h"
+#include "identune/workflow/tune.h"
 #include "sha256.h"
-#include "steps.h"
-#include "text_format.h"
 
 namespace identune::cli {
 
@@ -88,8 +92,8 @@ bool Runs(const BatchSettings& b, Step step) {
          (step == Step::kExport && b.exported);
 }
 
-BatchRecording Prepare(const BatchSettings& b, const ManifestRow& row, const std::string& manifest,
-                       const fs::path& base) {
+BatchRecording Prepare(const BatchSettings& b, const workflow::ManifestRow& row,
+                       const std::string& manifest, const fs::path& base) {
   BatchRecording r;
   r.id = row.id;
   r.file = fs::path(row.file).is_absolute() ? row.file : (base / row.file).string();
@@ -97,7 +101,7 @@ BatchRecording Prepare(const BatchSettings& b, const ManifestRow& row, const std
   std::map<std::string, std::string> effective = b.given;
   const auto has = [&row](const char* column) {
     return std::any_of(row.options.begin(), row.options.end(),
-                       [column](const ManifestCell& c) { return c.column == column; });
+                       [column](const workflow::ManifestCell& c) { return c.column == column; });
   };
   const auto where = [&](const std::string& column) {
     return fmt::format("{}:{}: column '{}'", manifest, row.line, column);
@@ -108,7 +112,7 @@ BatchRecording Prepare(const BatchSettings& b, const ManifestRow& row, const std
                     "--orders)",
                     where("structures")));
   }
-  for (const ManifestCell& cell : row.options) {
+  for (const workflow::ManifestCell& cell : row.options) {
     CLI::App app;
     app.set_help_flag();
     DeclareRecordingOptions(app, r.options);
@@ -136,7 +140,6 @@ BatchRecording Prepare(const BatchSettings& b, const ManifestRow& row, const std
   // depends on it.
   r.comparison.fit.num_threads = 1;
   r.options.tuning.tuning.ga.threads = 1;
-  r.options.tuning.progress = false;
   r.effective = json::object();
   for (const auto& [name, value] : effective) {
     if (Runs(b, b.steps.at(name))) r.effective[name] = value;
@@ -148,7 +151,7 @@ namespace {
 
 // The rows of a folder: every *.csv and *.mat in it, sorted by name, each named by its file
 // name without the extension.
-std::vector<ManifestRow> FolderRows(const fs::path& folder) {
+std::vector<workflow::ManifestRow> FolderRows(const fs::path& folder) {
   std::vector<fs::path> files;
   for (const fs::directory_entry& entry : fs::directory_iterator(folder)) {
     const std::string extension = entry.path().extension().string();
@@ -161,12 +164,12 @@ std::vector<ManifestRow> FolderRows(const fs::path& folder) {
     throw InvalidInput(
         fmt::format("{}: no recordings (*.csv or *.mat) in the folder", folder.string()));
   }
-  std::vector<ManifestRow> rows;
+  std::vector<workflow::ManifestRow> rows;
   std::map<std::string, std::string> ids;
   for (const fs::path& file : files) {
     const std::string id = file.stem().string();
     std::string why;
-    if (!IsSafeId(id, &why)) {
+    if (!workflow::IsSafeId(id, &why)) {
       throw InvalidInput(fmt::format("{}: the recording's id (its name without the extension): {}",
                                      (folder / file).string(), why));
     }
@@ -191,18 +194,19 @@ BatchPlan PlanBatch(const BatchSettings& b, const std::string& source_text,
       throw InvalidInput(fmt::format(
           "{}: the output folder is the recordings' folder; give --out another folder", out));
     }
-    for (const ManifestRow& row : FolderRows(source)) {
+    for (const workflow::ManifestRow& row : FolderRows(source)) {
       plan.recordings.push_back(Prepare(b, row, source.string(), source));
     }
     return plan;
   }
   std::vector<std::string> columns;
   for (const auto& [name, step] : b.steps) columns.push_back(name);
-  const std::vector<ManifestRow> rows = ParseManifest(ReadFile(source), source_text, columns);
+  const std::vector<workflow::ManifestRow> rows =
+      workflow::ParseManifest(workflow::ReadFile(source), source_text, columns);
   std::vector<std::string> unused;
-  for (const ManifestRow& row : rows) {
+  for (const workflow::ManifestRow& row : rows) {
     plan.recordings.push_back(Prepare(b, row, source_text, source.parent_path()));
-    for (const ManifestCell& cell : row.options) {
+    for (const workflow::ManifestCell& cell : row.options) {
       if (!Runs(b, b.steps.at(cell.column)) &&
           std::find(unused.begin(), unused.end(), cell.column) == unused.end()) {
         unused.push_back(cell.column);
@@ -283,7 +287,7 @@ std::string CsvValue(const json& value) {
     for (const json& v : value) text += (text.empty() ? "" : "; ") + v.get<std::string>();
     return CsvField(text);
   }
-  return FormatJson(value);
+  return workflow::FormatJson(value);
 }
 
 }  // namespace
@@ -300,8 +304,9 @@ std::string SummaryJsonLine(const SummaryRow& row, const std::vector<std::string
   std::string line = "{";
   for (std::size_t c = 0; c < columns.size(); ++c) {
     const json value = ValueAt(row, columns[c]);
-    line += fmt::format("{}{}:{}", c ? "," : "", json(columns[c]).dump(),
-                        value.is_null() && columns[c] == "warnings" ? "[]" : FormatJson(value));
+    line += fmt::format(
+        "{}{}:{}", c ? "," : "", json(columns[c]).dump(),
+        value.is_null() && columns[c] == "warnings" ? "[]" : workflow::FormatJson(value));
   }
   return line + "}";
 }
@@ -323,27 +328,27 @@ SummaryText FormatSummary(const std::vector<std::optional<SummaryRow>>& rows, bo
 
 namespace {
 
-void AddFit(SummaryRow& row, const FitFilesResult& fitted) {
+void AddFit(SummaryRow& row, const workflow::FitFilesResult& fitted) {
   const ident::IoData& data = fitted.data.front();
   row["samples"] = data.size();
-  row["Ts_s"] = FiniteOrNull(data.Ts());
+  row["Ts_s"] = workflow::FiniteOrNull(data.Ts());
   const ident::Comparison& c = fitted.step.comparison;
   const ident::ModelAssessment& m = c.models[c.selected_index];
   row["selected_structure"] = m.structure.Code();
   row["selected_order"] = m.structure.order();
-  row["selected_model"] = ModelName(m);
-  row["estimation_fit_percent"] = FiniteOrNull(m.fit_estimation_percent);
-  row["validation_fit_percent"] = FiniteOrNull(m.fit_validation_percent);
-  for (const ReportedParameter& p : ReportedParameters(m)) {
-    row[p.name] = FiniteOrNull(p.value);
-    row[p.name + "_sd"] = FiniteOrNull(p.stddev);
+  row["selected_model"] = workflow::ModelName(m);
+  row["estimation_fit_percent"] = workflow::FiniteOrNull(m.fit_estimation_percent);
+  row["validation_fit_percent"] = workflow::FiniteOrNull(m.fit_validation_percent);
+  for (const workflow::ReportedParameter& p : workflow::ReportedParameters(m)) {
+    row[p.name] = workflow::FiniteOrNull(p.value);
+    row[p.name + "_sd"] = workflow::FiniteOrNull(p.stddev);
   }
   json& warnings = row["warnings"];
   for (const std::string& w : fitted.step.data_warnings.front()) warnings.push_back(w);
   for (const std::string& w : c.warnings) warnings.push_back(w);
 }
 
-void AddTuning(SummaryRow& row, const TuneStep& step) {
+void AddTuning(SummaryRow& row, const workflow::TuneStep& step) {
   const design::PidGains& g = *step.result.gains;
   row["Kp"] = g.Kp();
   row["Ti"] = g.Ti();
@@ -351,8 +356,8 @@ void AddTuning(SummaryRow& row, const TuneStep& step) {
   row["b"] = g.b();
   row["N"] = g.N();
   row["controller_Ts_s"] = step.tuning.closed_loop.Ts;
-  row["ise"] = FiniteOrNull(step.result.objective);
-  row["Ms"] = FiniteOrNull(step.result.Ms);
+  row["ise"] = workflow::FiniteOrNull(step.result.objective);
+  row["Ms"] = workflow::FiniteOrNull(step.result.Ms);
   for (const std::string& w : step.warnings) row["warnings"].push_back(w);
 }
 
@@ -387,7 +392,7 @@ RecordingOutputs ComputeRecording(const BatchSettings& b, const BatchRecording& 
     row["sha256"] = *sha256;
   } else if (data == nullptr) {
     try {
-      row["sha256"] = Sha256Hex(ReadFile(r.file));
+      row["sha256"] = Sha256Hex(workflow::ReadFile(r.file));
     } catch (const FileError&) {
       RecordFailure(row, std::current_exception());
       o.failed = true;
@@ -401,9 +406,9 @@ RecordingOutputs ComputeRecording(const BatchSettings& b, const BatchRecording& 
   };
   try {
     const std::string models = (folder / kModelsFile).string();
-    const FitFilesResult fitted =
-        data ? FitRecorded({data->data}, {}, {data->name}, r.options.fit, r.comparison)
-             : FitFiles({r.file}, {}, r.options.fit, r.comparison);
+    const workflow::FitFilesResult fitted =
+        data ? workflow::FitRecorded({data->data}, {}, {data->name}, r.options.fit, r.comparison)
+             : workflow::FitFiles({r.file}, {}, r.options.fit, r.comparison);
     o.models_json = fitted.models_json;
     AddFit(row, fitted);
     const ident::Comparison& comparison = fitted.step.comparison;
@@ -419,21 +424,22 @@ RecordingOutputs ComputeRecording(const BatchSettings& b, const BatchRecording& 
       // (gains.json then calls the recommended model "nominal"). The resolution comes
       // first, as in TuneModelFile, so that an invalid setting is reported as tune does.
       const design::TuningOptions tuning =
-          ResolveTuning(r.options.tuning, fitted.data.front().Ts());
-      const PlantSet plants = PlantsOf(comparison, comparison.selected_index, models);
-      const TuneStep tuned = Tune(plants, tuning, r.options.tuning);
+          workflow::ResolveTuning(r.options.tuning, fitted.data.front().Ts());
+      const workflow::PlantSet plants =
+          workflow::PlantsOf(comparison, comparison.selected_index, models);
+      const workflow::TuneStep tuned = workflow::Tune(plants, tuning, r.options.tuning);
       if (!tuned.result.IsSolutionUsable()) {
         return fail(kNumericalFailure, InFlagTerms(tuned.result.message, "batch"));
       }
-      o.gains_json = FormatGainsFile(tuned);
+      o.gains_json = workflow::FormatGainsFile(tuned);
       AddTuning(row, tuned);
       if (b.exported) {
         // `export FOLDER/gains.json`: the gains file's text as written, parsed back.
         const std::string gains = (folder / kGainsFile).string();
-        const ExportStep exported =
-            Export(ParseGainsDocument(o.gains_json, gains), r.options.exported);
-        o.header = FormatExportHeader(exported);
-        o.header_json = FormatExportJson(exported);
+        const workflow::ExportStep exported =
+            workflow::Export(workflow::ParseGainsDocument(o.gains_json, gains), r.options.exported);
+        o.header = workflow::FormatExportHeader(exported);
+        o.header_json = workflow::FormatExportJson(exported);
       }
     }
   } catch (...) {

@@ -24,18 +24,21 @@
 #include <vector>
 
 #include "commands.h"
-#include "files/manifest_file.h"
 #include "identune/ident/io_data.h"
 #include "identune/ident/model_comparison.h"
-#include "steps.h"
+#include "identune/workflow/analyze.h"
+#include "identune/workflow/export.h"
+#include "identune/workflow/fit.h"
+#include "identune/workflow/manifest_file.h"
+#include "identune/workflow/tune.h"
 
 namespace identune::cli {
 
 /// What one recording runs with: the options of fit, tune and export.
 struct RecordingOptions {
-  FitSettings fit;
-  TuningSettings tuning;
-  ExportOptions exported;
+  workflow::FitSettings fit;
+  workflow::TuningSettings tuning;
+  workflow::ExportOptions exported;
 };
 
 enum class Step { kFit, kTune, kExport };
@@ -80,8 +83,8 @@ struct BatchRecording {
 /// `manifest` names the source in messages; a relative `file` is taken from `base`.
 /// Each recording runs on one thread (neither result depends on it).
 /// @throws InvalidInput "<manifest>:<line>: column '<name>': ..." for a bad cell.
-BatchRecording Prepare(const BatchSettings& b, const ManifestRow& row, const std::string& manifest,
-                       const std::filesystem::path& base);
+BatchRecording Prepare(const BatchSettings& b, const workflow::ManifestRow& row,
+                       const std::string& manifest, const std::filesystem::path& base);
 
 /// The recordings of a batch source, in order, as `identune batch SOURCE --out OUT` runs
 /// them, and the notes it prints (a manifest column of a step that does not run).

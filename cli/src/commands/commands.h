@@ -9,11 +9,15 @@
 #include <string>
 #include <vector>
 
-#include "choices.h"
 #include "flag_names.h"
 #include "identune/analysis/process_structure.h"
 #include "identune/ident/csv_reader.h"
 #include "identune/ident/model_comparison.h"
+#include "identune/workflow/analyze.h"
+#include "identune/workflow/choices.h"
+#include "identune/workflow/export.h"
+#include "identune/workflow/fit.h"
+#include "identune/workflow/tune.h"
 
 namespace identune::cli {
 
@@ -66,7 +70,7 @@ void RefuseInvalidOptions(const T& options, const std::string& command) {
 /// other text is a usage error naming the choices ("'discrete' is not one of continuous,
 /// sampled"); the help lists them.
 template <typename E>
-CLI::Validator Choice(const ChoiceTable<E>& table) {
+CLI::Validator Choice(const workflow::ChoiceTable<E>& table) {
   std::string names;
   for (const auto& [name, value] : table) names += (names.empty() ? "" : ", ") + name;
   return CLI::Validator(
@@ -85,89 +89,47 @@ CLI::Validator Choice(const ChoiceTable<E>& table) {
 /// An option taking one of `table`'s names into `value` (its current value the default).
 template <typename E>
 CLI::Option* AddChoice(CLI::App& command, const std::string& name, E& value,
-                       const ChoiceTable<E>& table, const std::string& description) {
+                       const workflow::ChoiceTable<E>& table, const std::string& description) {
   return command.add_option(name, value, description)
       ->transform(Choice(table))
-      ->default_str(NameOf(table, value));
+      ->default_str(workflow::NameOf(table, value));
 }
 
-struct TuningSettings;
-struct ExportOptions;
 /// The tuning options of `tune` and `run`, declared once: the Ms limit, the GA (Table 2),
 /// Ts, the objective's horizon and reference, N and the bounds, the constrained loop,
 /// --robust with its draws and objective, the threads, the polish and the paper's
 /// baseline. The caller sets settings.Ts_given from the parsed --Ts.
-void AddTuningOptions(CLI::App& command, TuningSettings& settings);
+void AddTuningOptions(CLI::App& command, workflow::TuningSettings& settings);
 
 /// --time, --input, --output and --Ts: which CSV columns or .mat variables hold the recording.
 /// `Ts_option` renames --Ts where the command's own --Ts means the controller's (run: --data-Ts).
 void AddColumnOptions(CLI::App& command, ident::CsvOptions& options,
                       const char* Ts_option = "--Ts");
 
-/// The candidate structures of `fit` and `run`, as typed.
-struct StructureSettings {
-  /// --structures: "auto", or codes checked at parse time ("P2DZ,P1DI").
-  std::vector<std::string> structures = {"auto"};
-  /// --orders: the shorthand P{N}D for each N (as before structures existed); given, it
-  /// replaces --structures.
-  std::vector<int> orders;
-  /// --deadzone: auto (a dead zone on the candidates when the data show one), none,
-  /// symmetric or asymmetric (every candidate behind a dead zone).
-  DeadZoneChoice deadzone = DeadZoneChoice::kAuto;
-};
-
 /// --structures LIST|auto and --orders N,...; the help states what auto fits.
-void AddStructureOptions(CLI::App& command, StructureSettings& settings);
-
-/// The structures to fit, simplest first: --orders' P{N}D, the codes given, or with auto
-/// every structure without a zero (P1D, P2D, P3D, P0DI, P1DI, P2DI: ident::AutoCandidates).
-/// Duplicates are fitted once.
-std::vector<analysis::ProcessStructure> ResolveStructures(const StructureSettings& settings);
-
-/// Whether the candidates are auto's (screened: ComparisonOptions::screen).
-bool UsesAuto(const StructureSettings& settings);
-
-/// The dead-zone forms to fit (ComparisonOptions::deadzones): none {kNone}; symmetric
-/// {kSymmetric}; asymmetric {kAsymmetric} (symmetric where the data reach one side only);
-/// auto `automatic`, the forms ident::AutoCandidates finds for the data.
-std::vector<ident::DeadZoneFit> ResolveDeadZones(const StructureSettings& settings,
-                                                 const std::vector<ident::DeadZoneFit>& automatic);
-
-/// The options of `fit` that say how a recording is read and fitted (`batch` takes the
-/// same): everything but the files, --validate and where the result goes.
-struct FitSettings {
-  StructureSettings structures;
-  double validation_fraction = 0.3;
-  std::optional<double> max_delay_s;
-  std::string robust_loss = "none";  ///< none, huber:SCALE or cauchy:SCALE
-  ident::InitialCondition initial = ident::InitialCondition::kEstimate;
-  int frf_segment_samples = 0;
-  ident::CsvOptions columns;
-};
+void AddStructureOptions(CLI::App& command, workflow::StructureSettings& settings);
 
 /// Declares FitSettings' options: --structures/--orders/--deadzone, --validation-fraction,
 /// --max-delay-s, --robust-loss, --initial, --frf-segment and the column options (the
 /// recording's sample time as `Ts_option`). Returns --validation-fraction, which fit's
 /// --validate excludes.
-CLI::Option* AddFitOptions(CLI::App& command, FitSettings& settings,
+CLI::Option* AddFitOptions(CLI::App& command, workflow::FitSettings& settings,
                            const char* Ts_option = "--Ts");
 
-/// The library's options for `settings`; `validation_files`: the validation data are files
-/// of their own (fit --validate), so no tail is held out. @throws CLI::ValidationError (a
-/// usage error of `command`) for settings the library refuses.
-ident::ComparisonOptions ComparisonOptionsOf(const FitSettings& settings, bool validation_files,
-                                             const std::string& command);
+/// ComparisonOptionsOf, its refusals a usage error of `command` (exit 1) in the
+/// terms of its flags. @throws CLI::ValidationError.
+ident::ComparisonOptions ComparisonOptionsOf(const workflow::FitSettings& settings,
+                                             bool validation_files, const std::string& command);
 
 /// --type, --prefix, --umin, --umax and --Tt of `export` (and `batch --export`).
-void AddExportOptions(CLI::App& command, ExportOptions& options);
+void AddExportOptions(CLI::App& command, workflow::ExportOptions& options);
 /// --Ts of `export` (batch's --Ts is the tuning's, so it is declared apart).
-void AddExportSampleTime(CLI::App& command, ExportOptions& options);
+void AddExportSampleTime(CLI::App& command, workflow::ExportOptions& options);
 
-struct AnalyzeOptions;
 /// The loop options of `analyze` (and the Python identune.analyze): --Ts, --sampled (the
 /// caller adds ->needs(--pid)), --horizon-s, --reference, --noise-sd, --seed and the load
 /// disturbance.
-void AddAnalyzeOptions(CLI::App& command, AnalyzeOptions& options);
+void AddAnalyzeOptions(CLI::App& command, workflow::AnalyzeOptions& options);
 
 /// --frf-segment L: the Welch segment length of the empirical frequency response [samples],
 /// 0 (default) for the resolution rule; the help states the rule.

@@ -13,8 +13,8 @@
 #include "identune/ident/data_summary.h"
 #include "identune/ident/mat_reader.h"
 #include "identune/ident/recording_reader.h"
+#include "identune/workflow/text_format.h"
 #include "render/summary_printer.h"
-#include "text_format.h"
 
 namespace identune::cli {
 namespace {
@@ -64,8 +64,8 @@ void AddDataCommand(CLI::App& app, Action& action) {
   CLI::App* info = data->add_subcommand(
       "info", "Samples, Ts, signal ranges and the warnings to read before identifying");
   info->footer(
-      Wrap("Example:\n"
-           "  identune data info datasets/paper-servo/data.csv"));
+      workflow::Wrap("Example:\n"
+                     "  identune data info datasets/paper-servo/data.csv"));
   info->add_option("FILE", options->file,
                    "Recording: CSV with a header row, or MATLAB .mat (its variables are listed)")
       ->required();

@@ -17,14 +17,14 @@
 #include "commands.h"
 #include "csv_writer.h"
 #include "exit_codes.h"
-#include "files/gains_file.h"
-#include "files/mechanism_files.h"
-#include "files/model_file.h"
 #include "identune/analysis/error.h"
 #include "identune/design/closed_loop.h"
 #include "identune/design/mechanism_drive.h"
 #include "identune/design/mechanism_synthesis.h"
-#include "text_format.h"
+#include "identune/workflow/gains_file.h"
+#include "identune/workflow/mechanism_files.h"
+#include "identune/workflow/model_file.h"
+#include "identune/workflow/text_format.h"
 
 namespace identune::cli {
 namespace {
@@ -37,17 +37,18 @@ void RequireAssembly(const design::MechanismDimensions& m, const std::string& so
   if (!a.assembles) {
     throw InvalidInput(fmt::format(
         "{}: the linkage cannot be assembled at the input angle {} rad ({} deg); it is a {}",
-        source, FormatNumber(*a.first_failing_angle),
-        FormatNumber(*a.first_failing_angle * 180 / kPi), a.type));
+        source, workflow::FormatNumber(*a.first_failing_angle),
+        workflow::FormatNumber(*a.first_failing_angle * 180 / kPi), a.type));
   }
 }
 
 // --branch: which assembly branch, or the dimensions file's when not given.
 enum class Branch { kFromFile, kLeading, kOther };
-const ChoiceTable<Branch> kBranches = {{"leading", Branch::kLeading}, {"other", Branch::kOther}};
+const workflow::ChoiceTable<Branch> kBranches = {{"leading", Branch::kLeading},
+                                                 {"other", Branch::kOther}};
 
 design::MechanismDimensions ReadDims(const std::string& path, Branch branch) {
-  design::MechanismDimensions m = ReadDimensionsFile(path);
+  design::MechanismDimensions m = workflow::ReadDimensionsFile(path);
   if (branch != Branch::kFromFile) m.other_branch = branch == Branch::kOther;
   return m;
 }
@@ -97,11 +98,11 @@ int RunAnalyzeMechanism(const AnalyzeMechanismOptions& o) {
   fmt::print(
       "at {} rpm input: slider stroke {} mm, peak screw speed {} rad/s ({} rpm), peak "
       "screw acceleration {} rad/s^2\n",
-      FormatNumber(o.input_rpm),
-      FormatNumber(*std::max_element(r7.begin(), r7.end()) -
-                   *std::min_element(r7.begin(), r7.end())),
-      FormatNumber(peak_speed), FormatNumber(peak_speed / kRpmToRadPerS),
-      FormatNumber(peak_acceleration));
+      workflow::FormatNumber(o.input_rpm),
+      workflow::FormatNumber(*std::max_element(r7.begin(), r7.end()) -
+                             *std::min_element(r7.begin(), r7.end())),
+      workflow::FormatNumber(peak_speed), workflow::FormatNumber(peak_speed / kRpmToRadPerS),
+      workflow::FormatNumber(peak_acceleration));
   fmt::print("wrote {}\n", o.out);
   return kSuccess;
 }
@@ -116,9 +117,9 @@ struct SynthesizeOptions {
 
 int RunSynthesize(const SynthesizeOptions& o) {
   RefuseToReplace(o.out, o.force);
-  const std::vector<design::SpeedTarget> targets = ReadTargetsFile(o.targets);
+  const std::vector<design::SpeedTarget> targets = workflow::ReadTargetsFile(o.targets);
   design::SynthesisOptions options;
-  if (!o.bounds.empty()) ReadBoundsFile(o.bounds, options);
+  if (!o.bounds.empty()) workflow::ReadBoundsFile(o.bounds, options);
   options.starts = o.starts;
   options.seed = o.seed;
   options.other_branch = o.other_branch;
@@ -132,16 +133,18 @@ int RunSynthesize(const SynthesizeOptions& o) {
     fmt::print(stderr, "identune: {}\n", r.message);
     return kNumericalFailure;
   }
-  WriteFileAtomically(o.out, FormatDimensions(r.dimensions));
+  WriteFileAtomically(o.out, workflow::FormatDimensions(r.dimensions));
   const auto& m = r.dimensions;
   fmt::print("synthesised from {} targets ({} of {} starts could be assembled):\n", targets.size(),
              r.feasible_starts, o.starts);
   fmt::print("  r1 {} r2 {} r3 {} r4 {} r5 {} r6 {} mm, gamma {} rad, pitch {} mm\n",
-             FormatNumber(m.r1), FormatNumber(m.r2), FormatNumber(m.r3), FormatNumber(m.r4),
-             FormatNumber(m.r5), FormatNumber(m.r6), FormatNumber(m.gamma_rad),
-             FormatNumber(m.pitch_mm));
+             workflow::FormatNumber(m.r1), workflow::FormatNumber(m.r2),
+             workflow::FormatNumber(m.r3), workflow::FormatNumber(m.r4),
+             workflow::FormatNumber(m.r5), workflow::FormatNumber(m.r6),
+             workflow::FormatNumber(m.gamma_rad), workflow::FormatNumber(m.pitch_mm));
   fmt::print("  Eq. 4 residual {} rpm^2 (largest relative speed error {})\n",
-             FormatNumber(r.sum_squared_rpm), FormatNumber(r.max_relative_error));
+             workflow::FormatNumber(r.sum_squared_rpm),
+             workflow::FormatNumber(r.max_relative_error));
   fmt::print("  {}\n", r.assembly.type);
   for (const auto& b : r.active_bounds) fmt::print("  active bound: {}\n", b);
   fmt::print("wrote {}\n", o.out);
@@ -171,8 +174,8 @@ int RunTrack(const TrackOptions& o) {
   RefuseToReplace(o.out, o.force);
   const design::MechanismDimensions m = ReadDims(o.dims, o.branch);
   RequireAssembly(m, o.dims);
-  const analysis::TransferFunction plant = ReadModelFile(o.model, o.order);
-  const design::PidGains gains = ReadGainsFile(o.pid);
+  const analysis::TransferFunction plant = workflow::ReadModelFile(o.model, o.order);
+  const design::PidGains gains = workflow::ReadGainsFile(o.pid);
   const double motor_rpm = o.input_rpm * o.gear_ratio;
   design::ClosedLoopOptions loop;
   loop.Ts = o.Ts;
@@ -205,13 +208,13 @@ int RunTrack(const TrackOptions& o) {
                                           {"screw_rpm_without_controller", screw_without}}));
   }
   fmt::print("motor speed {} rpm ({} rpm input x gear ratio {}), {} cycles at Ts {} s\n",
-             FormatNumber(motor_rpm), FormatNumber(o.input_rpm), FormatNumber(o.gear_ratio),
-             o.cycles, FormatNumber(o.Ts));
+             workflow::FormatNumber(motor_rpm), workflow::FormatNumber(o.input_rpm),
+             workflow::FormatNumber(o.gear_ratio), o.cycles, workflow::FormatNumber(o.Ts));
   fmt::print("screw speed error (sum of squares): with controller {} rpm^2, without {} rpm^2\n",
-             FormatNumber(sse_with), FormatNumber(sse_without));
+             workflow::FormatNumber(sse_with), workflow::FormatNumber(sse_without));
   if (sse_without > 0.0) {
     fmt::print("reduction by the controller: {} % (the paper reports 92 % on its hardware)\n",
-               FormatNumber(100.0 * (1.0 - sse_with / sse_without)));
+               workflow::FormatNumber(100.0 * (1.0 - sse_with / sse_without)));
   }
   if (!o.out.empty()) fmt::print("wrote {}\n", o.out);
   return kSuccess;
@@ -222,12 +225,12 @@ int RunTrack(const TrackOptions& o) {
 void AddMechanismCommand(CLI::App& app, Action& action) {
   CLI::App* mechanism = app.add_subcommand(
       "mechanism", "The paper's ball-screw mechanism: analyze, synthesize, track");
-  mechanism->footer(
-      Wrap("Examples:\n"
-           "  identune mechanism analyze --dims datasets/paper-table1/dims.json --out profile.csv\n"
-           "  identune mechanism synthesize --targets targets.csv --out dims.json\n"
-           "  identune mechanism track --dims datasets/paper-table1/dims.json --model models.json "
-           "--pid gains.json --out track.csv"));
+  mechanism->footer(workflow::Wrap(
+      "Examples:\n"
+      "  identune mechanism analyze --dims datasets/paper-table1/dims.json --out profile.csv\n"
+      "  identune mechanism synthesize --targets targets.csv --out dims.json\n"
+      "  identune mechanism track --dims datasets/paper-table1/dims.json --model models.json "
+      "--pid gains.json --out track.csv"));
   mechanism->require_subcommand(1);
 
   auto a = std::make_shared<AnalyzeMechanismOptions>();

@@ -5,7 +5,7 @@
 #include <string>
 
 #include "commands.h"
-#include "steps.h"
+#include "identune/workflow/setting_error.h"
 
 namespace identune::cli {
 namespace {
@@ -21,27 +21,6 @@ CLI::Validator NumberCheck(const char* rule, bool (*accept)(double)) {
         return {};
       },
       rule);
-}
-
-void ParseRobustLoss(const std::string& text, ident::ProcessFitOptions& fit) {
-  const auto colon = text.find(':');
-  const std::string name = text.substr(0, colon);
-  if (name == "none" && colon == std::string::npos) return;
-  if (name != "huber" && name != "cauchy") {
-    throw CLI::ValidationError("--robust-loss",
-                               "'" + text + "' is not none, huber:SCALE or cauchy:SCALE");
-  }
-  fit.loss = name == "huber" ? ident::RobustLoss::kHuber : ident::RobustLoss::kCauchy;
-  if (colon != std::string::npos) {
-    const std::string scale = text.substr(colon + 1);
-    double value = 0.0;
-    const auto result = std::from_chars(scale.data(), scale.data() + scale.size(), value);
-    if (result.ec != std::errc() || result.ptr != scale.data() + scale.size() || !(value > 0.0) ||
-        !std::isfinite(value)) {
-      throw CLI::ValidationError("--robust-loss", "scale '" + scale + "' is not a positive number");
-    }
-    fit.loss_scale = value;
-  }
 }
 
 }  // namespace
@@ -93,7 +72,8 @@ void AddColumnOptions(CLI::App& command, ident::CsvOptions& options, const char*
       ->check(kPositive);
 }
 
-CLI::Option* AddFitOptions(CLI::App& command, FitSettings& settings, const char* Ts_option) {
+CLI::Option* AddFitOptions(CLI::App& command, workflow::FitSettings& settings,
+                           const char* Ts_option) {
   AddColumnOptions(command, settings.columns, Ts_option);
   AddStructureOptions(command, settings.structures);
   auto* fraction = command
@@ -109,26 +89,24 @@ CLI::Option* AddFitOptions(CLI::App& command, FitSettings& settings, const char*
       .add_option("--robust-loss", settings.robust_loss,
                   "none, huber:SCALE or cauchy:SCALE (output units)")
       ->capture_default_str();
-  AddChoice(command, "--initial", settings.initial, kInitialConditions, "Initial condition");
+  AddChoice(command, "--initial", settings.initial, workflow::kInitialConditions,
+            "Initial condition");
   AddFrfOption(command, settings.frf_segment_samples);
   return fraction;
 }
 
-ident::ComparisonOptions ComparisonOptionsOf(const FitSettings& settings, bool validation_files,
-                                             const std::string& command) {
-  ident::ComparisonOptions comparison;
-  // Checked as far as the data are not needed (auto's dead zones are added on the data).
-  comparison.structures = ResolveStructures(settings.structures);
-  comparison.screen = UsesAuto(settings.structures);
-  comparison.validation_fraction = validation_files ? 0.0 : settings.validation_fraction;
-  comparison.fit.max_delay_s = settings.max_delay_s;
-  ParseRobustLoss(settings.robust_loss, comparison.fit);
-  comparison.fit.initial = settings.initial;
-  RefuseInvalidOptions(comparison, command);
-  return comparison;
+ident::ComparisonOptions ComparisonOptionsOf(const workflow::FitSettings& settings,
+                                             bool validation_files, const std::string& command) {
+  try {
+    return workflow::ComparisonOptionsOf(settings, validation_files);
+  } catch (const workflow::SettingError& e) {
+    throw CLI::ValidationError(FlagOf(e.field(), command), e.rule());
+  } catch (const InvalidInput& e) {
+    throw CLI::ValidationError(command, InFlagTerms(e.what(), command));
+  }
 }
 
-void AddAnalyzeOptions(CLI::App& command, AnalyzeOptions& a) {
+void AddAnalyzeOptions(CLI::App& command, workflow::AnalyzeOptions& a) {
   BeginGroup(command, "Loop simulation");
   command.add_option("--Ts", a.Ts, "Sample time [s] of the simulated loop (and of --sampled)")
       ->check(kPositive)
@@ -153,15 +131,15 @@ void AddAnalyzeOptions(CLI::App& command, AnalyzeOptions& a) {
       ->check(kNonNegative);
 }
 
-void AddExportSampleTime(CLI::App& c, ExportOptions& e) {
+void AddExportSampleTime(CLI::App& c, workflow::ExportOptions& e) {
   BeginGroup(c, kExportGroup);
   c.add_option("--Ts", e.Ts, "Sample time [s] (default: the gains file's Ts)")->check(kPositive);
 }
 
-void AddExportOptions(CLI::App& c, ExportOptions& e) {
+void AddExportOptions(CLI::App& c, workflow::ExportOptions& e) {
   BeginGroup(c, kExportGroup);
   c.add_option("--type", e.type, "Real type of the firmware")
-      ->transform(Choice(kRealTypes))
+      ->transform(Choice(workflow::kRealTypes))
       ->default_str("float");
   c.add_option("--prefix", e.prefix, "Identifier prefix (motor1 -> motor1_pid_step)")
       ->capture_default_str();
@@ -171,7 +149,7 @@ void AddExportOptions(CLI::App& c, ExportOptions& e) {
       ->check(kPositive);
 }
 
-void AddTuningOptions(CLI::App& c, TuningSettings& s) {
+void AddTuningOptions(CLI::App& c, workflow::TuningSettings& s) {
   design::TuningOptions& t = s.tuning;
   design::GeneticOptions& ga = t.ga;
   BeginGroup(c, "Tuning");
@@ -216,14 +194,14 @@ void AddTuningOptions(CLI::App& c, TuningSettings& s) {
       ->check(kPositive);
   c.add_option("--td-max", t.td_max, "Upper bound of Td [s] (default Tu, Eq. 15)")
       ->check(kPositive);
-  AddChoice(c, "--ms-loop", t.ms_loop, kLoops, "Loop whose Ms is constrained");
+  AddChoice(c, "--ms-loop", t.ms_loop, workflow::kLoops, "Loop whose Ms is constrained");
   c.add_flag("--robust", s.robust,
              "Tune for every model of the models.json (every fitted order) at once");
   c.add_option("--robust-samples", s.robust_samples,
                "With --robust: also this many parameter draws per model (from its standard "
                "deviations)")
       ->check(CLI::Range(0, 1000));
-  AddChoice(c, "--robust-objective", t.objective, kRobustObjectives,
+  AddChoice(c, "--robust-objective", t.objective, workflow::kRobustObjectives,
             "With --robust: worst-case or mean ISE");
   c.add_option("--threads", ga.threads,
                "Worker threads (0: all cores); results do not depend on it")
@@ -233,7 +211,7 @@ void AddTuningOptions(CLI::App& c, TuningSettings& s) {
   c.add_flag("--compare-paper", s.compare_paper, "Add the paper's Table 3 gains to the baselines");
 }
 
-void AddStructureOptions(CLI::App& command, StructureSettings& settings) {
+void AddStructureOptions(CLI::App& command, workflow::StructureSettings& settings) {
   BeginGroup(command, kModelGroup);
   const CLI::Validator code(
       [](std::string& text) -> std::string {
@@ -255,56 +233,12 @@ void AddStructureOptions(CLI::App& command, StructureSettings& settings) {
       ->delimiter(',')
       ->check(CLI::Range(1, 3))
       ->excludes(structures);
-  AddChoice(command, "--deadzone", settings.deadzone, kDeadZoneChoices,
+  AddChoice(command, "--deadzone", settings.deadzone, workflow::kDeadZoneChoices,
             "Input dead zone (static friction: no motion for c_lo <= u - u0 <= c_hi) in front of "
             "the candidates: auto: with and without one, when the input holds levels inside and "
             "beyond one (see 'Candidates' below); symmetric: c_lo = -c_hi; asymmetric: both "
             "estimated, symmetric assumed (and said) where the data reach one side only, and "
             "about u0 behind an integrator; none");
-}
-
-std::vector<ident::DeadZoneFit> ResolveDeadZones(const StructureSettings& settings,
-                                                 const std::vector<ident::DeadZoneFit>& automatic) {
-  switch (settings.deadzone) {
-    case DeadZoneChoice::kNone:
-      return {ident::DeadZoneFit::kNone};
-    case DeadZoneChoice::kSymmetric:
-      return {ident::DeadZoneFit::kSymmetric};
-    case DeadZoneChoice::kAsymmetric:
-      return {ident::DeadZoneFit::kAsymmetric};
-    case DeadZoneChoice::kAuto:
-      break;
-  }
-  return automatic;
-}
-
-bool UsesAuto(const StructureSettings& settings) {
-  return settings.orders.empty() &&
-         std::find(settings.structures.begin(), settings.structures.end(), "auto") !=
-             settings.structures.end();
-}
-
-std::vector<analysis::ProcessStructure> ResolveStructures(const StructureSettings& settings) {
-  std::vector<analysis::ProcessStructure> chosen;
-  auto add = [&chosen](const analysis::ProcessStructure& s) {
-    if (std::find(chosen.begin(), chosen.end(), s) == chosen.end()) chosen.push_back(s);
-  };
-  if (!settings.orders.empty()) {
-    std::vector<int> orders = settings.orders;
-    std::sort(orders.begin(), orders.end());
-    for (const int n : orders) add({n, false, false});
-    return chosen;
-  }
-  for (const std::string& text : settings.structures) {
-    if (text != "auto") {
-      add(*analysis::ProcessStructure::Parse(text));
-      continue;
-    }
-    for (const analysis::ProcessStructure& s : analysis::AllProcessStructures()) {
-      if (!s.zero) add(s);
-    }
-  }
-  return chosen;
 }
 
 void AddFrfOption(CLI::App& command, int& segment_samples) {

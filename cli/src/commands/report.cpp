@@ -1,6 +1,6 @@
 // identune report: report.html from the files of a run (models.json, gains.json,
 // analysis.json and optionally run.json), as `identune run` writes it.
-#include "report.h"
+#include "identune/workflow/report.h"
 
 #include <fmt/format.h>
 
@@ -10,7 +10,8 @@
 #include "atomic_file.h"
 #include "commands.h"
 #include "exit_codes.h"
-#include "text_format.h"
+#include "identune/workflow/read_file.h"
+#include "identune/workflow/text_format.h"
 
 namespace identune::cli {
 namespace {
@@ -22,12 +23,12 @@ struct ReportOptions {
 
 int RunReport(const ReportOptions& o) {
   RefuseToReplace(o.out, o.force);
-  ReportInputs in;
-  in.models_json = ReadFile(o.models);
-  in.gains_json = ReadFile(o.gains);
-  in.analysis_json = ReadFile(o.analysis);
-  if (!o.run.empty()) in.run_json = ReadFile(o.run);
-  WriteFileAtomically(o.out, BuildReport(in));
+  workflow::ReportInputs in;
+  in.models_json = workflow::ReadFile(o.models);
+  in.gains_json = workflow::ReadFile(o.gains);
+  in.analysis_json = workflow::ReadFile(o.analysis);
+  if (!o.run.empty()) in.run_json = workflow::ReadFile(o.run);
+  WriteFileAtomically(o.out, workflow::BuildReport(in));
   fmt::print("wrote {}\n", o.out);
   return kSuccess;
 }
@@ -37,12 +38,12 @@ int RunReport(const ReportOptions& o) {
 void AddReportCommand(CLI::App& app, Action& action) {
   auto o = std::make_shared<ReportOptions>();
   CLI::App* c = app.add_subcommand("report", "Build report.html from the files of a run");
-  c->footer(
-      Wrap("One self-contained page (Plotly inlined, nothing fetched when it opens). run writes "
-           "it itself; report rebuilds it from the files.\n\n"
-           "Example:\n"
-           "  identune report --models models.json --gains gains.json --analysis analysis.json "
-           "--out report.html"));
+  c->footer(workflow::Wrap(
+      "One self-contained page (Plotly inlined, nothing fetched when it opens). run writes "
+      "it itself; report rebuilds it from the files.\n\n"
+      "Example:\n"
+      "  identune report --models models.json --gains gains.json --analysis analysis.json "
+      "--out report.html"));
   BeginGroup(*c, kInputGroup);
   c->add_option("--models", o->models, "models.json (identune fit)")->required();
   c->add_option("--gains", o->gains, "gains.json (identune tune)")->required();

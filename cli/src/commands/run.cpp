@@ -23,20 +23,25 @@
 #include "commands.h"
 #include "default_dataset.h"
 #include "exit_codes.h"
-#include "files/analysis_file.h"
-#include "files/export_file.h"
-#include "files/gains_json.h"
-#include "files/models_file.h"
 #include "flag_names.h"
 #include "identune/analysis/error.h"
 #include "identune/ident/csv_reader.h"
 #include "identune/ident/data_summary.h"
 #include "identune/ident/recording_reader.h"
-#include "json_util.h"
-#include "report.h"
+#include "identune/workflow/analysis_file.h"
+#include "identune/workflow/analyze.h"
+#include "identune/workflow/export.h"
+#include "identune/workflow/export_file.h"
+#include "identune/workflow/fit.h"
+#include "identune/workflow/gains_json.h"
+#include "identune/workflow/json_util.h"
+#include "identune/workflow/models_file.h"
+#include "identune/workflow/read_file.h"
+#include "identune/workflow/report.h"
+#include "identune/workflow/text_format.h"
+#include "identune/workflow/tune.h"
+#include "progress_bar.h"
 #include "sha256.h"
-#include "steps.h"
-#include "text_format.h"
 
 namespace identune::cli {
 namespace {
@@ -48,9 +53,9 @@ struct RunOptions {
   std::vector<std::string> files;  // empty: the embedded default recording
   std::string out = "identune-out";
   bool force = false;
-  FitSettings fit;  // as `fit` takes them (the recording's sample time is --data-Ts)
+  workflow::FitSettings fit;  // as `fit` takes them (the recording's sample time is --data-Ts)
   ident::ComparisonOptions comparison;  // resolved from `fit` when parsed
-  TuningSettings tuning;
+  workflow::TuningSettings tuning;
 };
 
 class StepClock {
@@ -91,7 +96,7 @@ int RunMainJob(const RunOptions& o) {
                       {"bytes", text.size()}});
   } else {
     for (const std::string& file : o.files) {
-      const std::string text = ReadFile(file);
+      const std::string text = workflow::ReadFile(file);
       names.push_back(file);
       data.push_back(ident::ParseRecording(text, file, o.fit.columns));
       inputs.push_back({{"file", fs::absolute(file).string()},
@@ -106,13 +111,15 @@ int RunMainJob(const RunOptions& o) {
   }
   clock.Done("read");
 
-  const FitStep fit = FitRecordings(data, {}, names, o.comparison, o.fit.structures,
-                                    o.fit.frf_segment_samples);
+  const workflow::FitStep fit = workflow::FitRecordings(
+      data, {}, names, o.comparison, o.fit.structures, o.fit.frf_segment_samples);
   clock.Done("fit");
   std::vector<std::string> fitted;
-  for (const ident::ModelAssessment& m : fit.comparison.models) fitted.push_back(ModelName(m));
+  for (const ident::ModelAssessment& m : fit.comparison.models)
+    fitted.push_back(workflow::ModelName(m));
   fmt::print("fit: {} on {} ({} samples at Ts {} s)\n", fmt::join(fitted, ", "),
-             fmt::join(names, ", "), data.front().size(), FormatNumber(data.front().Ts()));
+             fmt::join(names, ", "), data.front().size(),
+             workflow::FormatNumber(data.front().Ts()));
   for (const std::string& note : fit.notes) fmt::print("note: {}\n", note);
   const ident::ModelAssessment& selected = fit.comparison.models[fit.comparison.selected_index];
   if (!selected.fit.IsSolutionUsable()) {
@@ -125,46 +132,52 @@ int RunMainJob(const RunOptions& o) {
                  analysis = dir / "analysis.json", header = dir / "pid_gains.h",
                  header_json = dir / "pid_gains.json", report = dir / "report.html",
                  run = dir / "run.json";
-  const std::string models_json = FormatModelsFile(ModelsContent(fit, data, names));
+  const std::string models_json =
+      workflow::FormatModelsFile(workflow::ModelsContent(fit, data, names));
   WriteFileAtomically(models, models_json);
 
-  fmt::print("model: {} recommended ({})\n", ModelName(selected), fit.comparison.reason);
-  const TuningSettings& settings = o.tuning;
+  fmt::print("model: {} recommended ({})\n", workflow::ModelName(selected), fit.comparison.reason);
+  const workflow::TuningSettings& settings = o.tuning;
   fmt::print("tune: GA {} x {}, Ms <= {}\n", settings.tuning.ga.population,
-             settings.tuning.ga.generations, FormatNumber(settings.tuning.ms_limit));
+             settings.tuning.ga.generations, workflow::FormatNumber(settings.tuning.ms_limit));
   // A controller runs at the rate the plant was recorded at, unless told otherwise; the
   // models as models.json holds them, named as it lies beside gains.json.
-  const design::TuningOptions tuning = ResolveTuning(settings, data.front().Ts());
+  const design::TuningOptions tuning = workflow::ResolveTuning(settings, data.front().Ts());
   // As `tune --model models.json --order K` with the recommended order K names them.
-  PlantSet plants = PlantsOf(fit.comparison, fit.comparison.selected_index, "models.json");
+  workflow::PlantSet plants =
+      workflow::PlantsOf(fit.comparison, fit.comparison.selected_index, "models.json");
   plants.order = selected.structure.order();
-  const TuneStep tuned = Tune(plants, tuning, settings);
+  const workflow::TuneStep tuned = [&] {
+    ProgressBar bar("tune", tuning.ga.generations);
+    return workflow::Tune(plants, tuning, settings, TuningStatus(bar));
+  }();
   clock.Done("tune");
   if (!tuned.result.IsSolutionUsable()) {
     fmt::print(stderr, "identune: {}\n", InFlagTerms(tuned.result.message));
     return kNumericalFailure;
   }
   const design::PidGains& pid = *tuned.result.gains;
-  nlohmann::json gains_object = GainsObject(tuned);
-  const std::string gains_json = FormatJson(gains_object, 1) + "\n";
+  nlohmann::json gains_object = workflow::GainsObject(tuned);
+  const std::string gains_json = workflow::FormatJson(gains_object, 1) + "\n";
   WriteFileAtomically(gains, gains_json);
 
-  AnalyzeOptions a;
+  workflow::AnalyzeOptions a;
   a.Ts = tuning.closed_loop.Ts;
   a.horizon_s = tuning.closed_loop.horizon_s;
   if (settings.reference != "step") a.reference = settings.reference;
   a.sampled = true;
-  const AnalyzeStep analysed = Analyze(plants.nominal, pid, a, plants.input);
-  const std::string analysis_json = FormatAnalysisFile(analysed);
+  const workflow::AnalyzeStep analysed = workflow::Analyze(plants.nominal, pid, a, plants.input);
+  const std::string analysis_json = workflow::FormatAnalysisFile(analysed);
   WriteFileAtomically(analysis, analysis_json);
   clock.Done("analyze");
 
   // The export of the gains just tuned, with the analysis just made for its provenance.
-  const GainsDocument document{pid, tuning.closed_loop.Ts, false, std::move(gains_object),
-                               gains.string()};
-  const ExportStep exported = Export(document, ExportOptions{}, analysed.loop);
-  WriteFileAtomically(header, FormatExportHeader(exported));
-  WriteFileAtomically(header_json, FormatExportJson(exported));
+  const workflow::GainsDocument document{pid, tuning.closed_loop.Ts, false, std::move(gains_object),
+                                         gains.string()};
+  const workflow::ExportStep exported =
+      workflow::Export(document, workflow::ExportOptions{}, analysed.loop);
+  WriteFileAtomically(header, workflow::FormatExportHeader(exported));
+  WriteFileAtomically(header_json, workflow::FormatExportJson(exported));
   clock.Done("export");
 
   json record = {{"identune", IDENTUNE_VERSION},
@@ -175,25 +188,28 @@ int RunMainJob(const RunOptions& o) {
                   {"models.json", "gains.json", "analysis.json", "pid_gains.h", "pid_gains.json",
                    "report.html", "run.json"}},
                  {"steps", steps}};
-  WriteFileAtomically(report,
-                      BuildReport({models_json, gains_json, analysis_json, FormatJson(record, 1)}));
+  WriteFileAtomically(report, workflow::BuildReport({models_json, gains_json, analysis_json,
+                                                     workflow::FormatJson(record, 1)}));
   clock.Done("report");
   record["steps"] = steps;
-  WriteFileAtomically(run, FormatJson(record, 1) + "\n");
+  WriteFileAtomically(run, workflow::FormatJson(record, 1) + "\n");
 
   // The summary, from the results themselves.
   const analysis::LoopAnalysis& loop = analysed.loop;
-  fmt::print("\nselected model: {}, G(s) = {}, fit {} % (validation)\n", ModelName(selected),
-             FormatTransferFunction(selected.fit.model->ToTransferFunction()),
-             FormatFinite(selected.fit_validation_percent, "n/a"));
-  fmt::print("gains: Kp {}, Ti {} s, Td {} s, b {}, N {} (Ts {} s)\n", FormatFinite(pid.Kp()),
-             FormatFinite(pid.Ti()), FormatFinite(pid.Td()), FormatFinite(pid.b()),
-             FormatFinite(pid.N()), FormatNumber(tuning.closed_loop.Ts));
+  fmt::print("\nselected model: {}, G(s) = {}, fit {} % (validation)\n",
+             workflow::ModelName(selected),
+             workflow::FormatTransferFunction(selected.fit.model->ToTransferFunction()),
+             workflow::FormatFinite(selected.fit_validation_percent, "n/a"));
+  fmt::print("gains: Kp {}, Ti {} s, Td {} s, b {}, N {} (Ts {} s)\n",
+             workflow::FormatFinite(pid.Kp()), workflow::FormatFinite(pid.Ti()),
+             workflow::FormatFinite(pid.Td()), workflow::FormatFinite(pid.b()),
+             workflow::FormatFinite(pid.N()), workflow::FormatNumber(tuning.closed_loop.Ts));
   fmt::print("ISE {}, Ms {} (limit {}), gain margin {}, phase margin {} deg, delay margin {} s\n",
-             FormatFinite(tuned.result.objective), FormatFinite(loop.peaks.Ms),
-             FormatNumber(tuning.ms_limit), FormatFinite(loop.margins.gain_margin),
-             FormatFinite(loop.margins.phase_margin_deg),
-             FormatFinite(loop.margins.delay_margin_s));
+             workflow::FormatFinite(tuned.result.objective), workflow::FormatFinite(loop.peaks.Ms),
+             workflow::FormatNumber(tuning.ms_limit),
+             workflow::FormatFinite(loop.margins.gain_margin),
+             workflow::FormatFinite(loop.margins.phase_margin_deg),
+             workflow::FormatFinite(loop.margins.delay_margin_s));
   for (const auto& w : tuned.warnings) fmt::print("warning: {}\n", w);
   fmt::print(
       "\nwrote {}/: models.json gains.json analysis.json pid_gains.h pid_gains.json run.json\n",
@@ -208,18 +224,18 @@ void AddRunCommand(CLI::App& app, Action& action) {
   auto o = std::make_shared<RunOptions>();
   CLI::App* c = app.add_subcommand(
       "run", "The main job: fit, tune, analyze, export and report, in one output folder");
-  c->footer(
-      Wrap("Writes OUT/models.json, gains.json, analysis.json, pid_gains.h, run.json and "
-           "report.html: what fit, tune, analyze --sampled, export and report write, byte for "
-           "byte. Without DATA it runs on the shipped paper-servo recording "
-           "(datasets/paper-servo/data.csv). The recording's sample time is --data-Ts here; --Ts "
-           "is the controller's.\n\n" +
-           std::string(kCandidatesHelp) +
-           "\n\n"
-           "Examples:\n"
-           "  identune run\n"
-           "  identune run motor.csv --out motor-out --ms 1.3\n"
-           "  identune run drive.mat --input u --output speed --data-Ts 0.001 --Ts 0.001"));
+  c->footer(workflow::Wrap(
+      "Writes OUT/models.json, gains.json, analysis.json, pid_gains.h, run.json and "
+      "report.html: what fit, tune, analyze --sampled, export and report write, byte for "
+      "byte. Without DATA it runs on the shipped paper-servo recording "
+      "(datasets/paper-servo/data.csv). The recording's sample time is --data-Ts here; --Ts "
+      "is the controller's.\n\n" +
+      std::string(kCandidatesHelp) +
+      "\n\n"
+      "Examples:\n"
+      "  identune run\n"
+      "  identune run motor.csv --out motor-out --ms 1.3\n"
+      "  identune run drive.mat --input u --output speed --data-Ts 0.001 --Ts 0.001"));
   c->add_option("DATA", o->files, "Recordings (CSV, or MATLAB .mat); omit for the shipped default");
   AddFitOptions(*c, o->fit, "--data-Ts");
   AddTuningOptions(*c, o->tuning);

@@ -14,12 +14,12 @@
 #include "commands.h"
 #include "csv_writer.h"
 #include "exit_codes.h"
-#include "files/model_file.h"
 #include "identune/analysis/error.h"
 #include "identune/analysis/simulation.h"
 #include "identune/ident/excitation.h"
 #include "identune/ident/recording_reader.h"
-#include "text_format.h"
+#include "identune/workflow/model_file.h"
+#include "identune/workflow/text_format.h"
 
 namespace identune::cli {
 namespace {
@@ -53,7 +53,7 @@ void ParseLevels(const std::string& text, ident::ExcitationOptions& excitation) 
 
 int RunSimulate(SimulateOptions options) {
   RefuseToReplace(options.out, options.force);
-  const Plant model = ReadPlantFile(options.model, options.order);
+  const workflow::Plant model = workflow::ReadPlantFile(options.model, options.order);
   std::vector<double> u;
   double Ts = options.excitation.Ts;
   if (options.signal == "steps" || options.signal == "prbs") {
@@ -81,7 +81,7 @@ int RunSimulate(SimulateOptions options) {
       fmt::print(stderr,
                  "identune: {}: the response overflows at t = {} s (the model is unstable); "
                  "nothing written: shorten --duration or check the model\n",
-                 options.model, FormatNumber(static_cast<double>(k) * Ts));
+                 options.model, workflow::FormatNumber(static_cast<double>(k) * Ts));
       return kNumericalFailure;
     }
   }
@@ -105,10 +105,10 @@ void AddSimulateCommand(CLI::App& app, Action& action) {
   auto options = std::make_shared<SimulateOptions>();
   CLI::App* command = app.add_subcommand(
       "simulate", "Simulate a model's response to a designed or recorded input (writes time,u,y)");
-  command->footer(
-      Wrap("Examples:\n"
-           "  identune simulate --model plant.json --signal steps --duration 60 --out steps.csv\n"
-           "  identune simulate --model models.json --signal recorded.csv --out replay.csv"));
+  command->footer(workflow::Wrap(
+      "Examples:\n"
+      "  identune simulate --model plant.json --signal steps --duration 60 --out steps.csv\n"
+      "  identune simulate --model models.json --signal recorded.csv --out replay.csv"));
   BeginGroup(*command, kInputGroup);
   command
       ->add_option("--model", options->model,

@@ -6,15 +6,16 @@
 #include <optional>
 #include <utility>
 
-#include "files/models_file.h"
-#include "text_format.h"
+#include "identune/workflow/models_file.h"
+#include "identune/workflow/text_format.h"
 
 namespace identune::cli {
 namespace {
 
 std::string PlusMinus(double value, const std::optional<double>& stddev) {
-  return stddev ? fmt::format("{} ± {}", FormatNumber(value), fmt::format("{:.2g}", *stddev))
-                : fmt::format("{} ± ?", FormatNumber(value));
+  return stddev
+             ? fmt::format("{} ± {}", workflow::FormatNumber(value), fmt::format("{:.2g}", *stddev))
+             : fmt::format("{} ± ?", workflow::FormatNumber(value));
 }
 
 }  // namespace
@@ -25,16 +26,16 @@ std::string FormatComparison(const ident::Comparison& c, const std::vector<ident
     fmt::format_to(std::back_inserter(out), format, std::forward<Args>(args)...);
   };
   add("{} recording(s), Ts {} s; {} estimation samples, {} validation samples\n", data.size(),
-      FormatNumber(data.front().Ts()), c.estimation_samples, c.validation_samples);
+      workflow::FormatNumber(data.front().Ts()), c.estimation_samples, c.validation_samples);
   for (std::size_t i = 0; i < c.models.size(); ++i) {
     const ident::ModelAssessment& m = c.models[i];
     if (!m.fit.model) {
-      add("\n{}: no model ({}: {})\n", ModelName(m), ident::ToString(m.fit.termination),
+      add("\n{}: no model ({}: {})\n", workflow::ModelName(m), ident::ToString(m.fit.termination),
           m.fit.message);
       continue;
     }
-    add("\n{}{}: {}\n", ModelName(m), i == c.selected_index ? " (recommended)" : "",
-        FormatTransferFunction(m.fit.model->ToTransferFunction()));
+    add("\n{}{}: {}\n", workflow::ModelName(m), i == c.selected_index ? " (recommended)" : "",
+        workflow::FormatTransferFunction(m.fit.model->ToTransferFunction()));
     std::string parameters;
     for (const auto& p : m.fit.parameters) {
       parameters += fmt::format("  {} {}", p.name, PlusMinus(p.value, p.stddev));
@@ -51,13 +52,14 @@ std::string FormatComparison(const ident::Comparison& c, const std::vector<ident
           PlusMinus(x.output_offset, x.output_offset_stddev),
           x.initial == ident::InitialCondition::kEstimate
               ? PlusMinus(x.initial_input_level, x.initial_input_level_stddev)
-              : FormatNumber(x.initial_input_level) + " (fixed)");
+              : workflow::FormatNumber(x.initial_input_level) + " (fixed)");
     }
     add("  fit {:.2f} % estimation, {} validation; MSE {}, AIC {}, AICc {}, BIC {}, FPE {}\n",
         m.fit_estimation_percent,
         m.fit_validation_percent ? fmt::format("{:.2f} %", *m.fit_validation_percent) : "no",
-        FormatNumber(m.criteria.mse), FormatNumber(m.criteria.aic), FormatNumber(m.criteria.aicc),
-        FormatNumber(m.criteria.bic), FormatNumber(m.criteria.fpe));
+        workflow::FormatNumber(m.criteria.mse), workflow::FormatNumber(m.criteria.aic),
+        workflow::FormatNumber(m.criteria.aicc), workflow::FormatNumber(m.criteria.bic),
+        workflow::FormatNumber(m.criteria.fpe));
     add("  residuals: {} of 25 autocorrelation lags and {} of 51 input cross-correlation lags "
         "outside "
         "the 99 % band\n",
@@ -88,7 +90,7 @@ std::string FormatAgreement(const ident::Comparison& c,
     line += fmt::format(
         "{}{} inside at {} of {} reliable frequencies (rms {:.2g} dB, "
         "{:.2g} deg)",
-        separator, ModelName(c.models[i]), a.inside_band, a.reliable_bins, a.rms_error_db,
+        separator, workflow::ModelName(c.models[i]), a.inside_band, a.reliable_bins, a.rms_error_db,
         a.rms_error_deg);
     separator = "; ";
   }

@@ -7,7 +7,7 @@
 #include <iterator>
 #include <utility>
 
-#include "text_format.h"
+#include "identune/workflow/text_format.h"
 
 namespace identune::cli {
 namespace {
@@ -15,8 +15,9 @@ namespace {
 void AppendSignal(fmt::memory_buffer& out, const char* role, const std::string& name,
                   const std::string& unit, const ident::SignalStatistics& s) {
   fmt::format_to(std::back_inserter(out), "  {:<7} {:<12} {:<8} {:>11} {:>11} {:>11} {:>11}\n",
-                 role, name, unit.empty() ? "-" : unit, FormatNumber(s.min), FormatNumber(s.max),
-                 FormatNumber(s.mean), FormatNumber(s.std));
+                 role, name, unit.empty() ? "-" : unit, workflow::FormatNumber(s.min),
+                 workflow::FormatNumber(s.max), workflow::FormatNumber(s.mean),
+                 workflow::FormatNumber(s.std));
 }
 
 // How a .mat variable can be selected as a signal.
@@ -57,7 +58,8 @@ std::string FormatDataSummary(const std::string& source, const ident::IoData& da
     fmt::format_to(std::back_inserter(out), format, std::forward<Args>(args)...);
   };
   add("{}: {} samples, Ts {} s ({} Hz), duration {} s\n", source, summary.samples,
-      FormatNumber(summary.Ts), FormatNumber(1.0 / summary.Ts), FormatNumber(summary.duration_s));
+      workflow::FormatNumber(summary.Ts), workflow::FormatNumber(1.0 / summary.Ts),
+      workflow::FormatNumber(summary.duration_s));
   add("  {:<7} {:<12} {:<8} {:>11} {:>11} {:>11} {:>11}\n", "signal", "column", "unit", "min",
       "max", "mean", "std");
   AppendSignal(out, "input", data.input_name(), data.input_unit(), summary.input);
@@ -65,7 +67,7 @@ std::string FormatDataSummary(const std::string& source, const ident::IoData& da
   if (summary.time_constant_estimate_s) {
     const double tau = *summary.time_constant_estimate_s;
     add("dominant time constant (the deadtime scan's first-order start): {} s, {} samples\n",
-        FormatNumber(tau), FormatNumber(std::round(tau / summary.Ts)));
+        workflow::FormatNumber(tau), workflow::FormatNumber(std::round(tau / summary.Ts)));
   } else {
     add("dominant time constant: no first-order estimate (the data do not look like a stable "
         "lag)\n");

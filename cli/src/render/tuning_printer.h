@@ -3,12 +3,15 @@
 
 #include <string>
 
-#include "commands/steps.h"
+#include "identune/workflow/analyze.h"
+#include "identune/workflow/export.h"
+#include "identune/workflow/fit.h"
+#include "identune/workflow/tune.h"
 
 namespace identune::cli {
 
 /// The gains, ISE and Ms, the bounds and their warnings, every model of a robust tuning,
 /// and the baselines on the nominal model; lines ending in '\n'. `step` is feasible.
-std::string FormatTuning(const TuneStep& step);
+std::string FormatTuning(const workflow::TuneStep& step);
 
 }  // namespace identune::cli

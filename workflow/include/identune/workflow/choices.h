@@ -1,0 +1,67 @@
+// The string choices of the command line and the files, one table per enum: the CLI maps
+// the text to the enum when it parses (Choice in commands/commands.h), and the writers name
+// the enum with the same text (gains.json "ms_loop", the export's "type"). The first entry
+// of each table is the library's default.
+#pragma once
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "identune/design/firmware_header.h"
+#include "identune/design/loop_screen.h"
+#include "identune/design/pid_tuner.h"
+#include "identune/ident/process_fit.h"
+
+namespace identune::workflow {
+
+template <typename E>
+using ChoiceTable = std::vector<std::pair<std::string, E>>;
+
+/// --ms-loop, gains.json "ms_loop".
+inline const ChoiceTable<design::LoopScreen::Loop> kLoops = {
+    {"continuous", design::LoopScreen::Loop::kContinuous},
+    {"sampled", design::LoopScreen::Loop::kSampled}};
+/// --robust-objective, gains.json "objective": {"robust"}.
+inline const ChoiceTable<design::RobustObjective> kRobustObjectives = {
+    {"max", design::RobustObjective::kWorstCase}, {"mean", design::RobustObjective::kMean}};
+/// export --type, the export JSON's "type".
+inline const ChoiceTable<design::RealType> kRealTypes = {{"float", design::RealType::kFloat},
+                                                         {"double", design::RealType::kDouble}};
+/// export --format: what `export` writes.
+enum class ExportFormat { kC, kJson };
+inline const ChoiceTable<ExportFormat> kExportFormats = {{"c", ExportFormat::kC},
+                                                         {"json", ExportFormat::kJson}};
+/// fit --initial, models.json "initial".
+inline const ChoiceTable<ident::InitialCondition> kInitialConditions = {
+    {"estimate", ident::InitialCondition::kEstimate},
+    {"steady", ident::InitialCondition::kSteady},
+    {"rest", ident::InitialCondition::kRest}};
+
+/// fit --deadzone: auto adds a dead zone to the candidates when the data show one.
+enum class DeadZoneChoice { kAuto, kNone, kSymmetric, kAsymmetric };
+inline const ChoiceTable<DeadZoneChoice> kDeadZoneChoices = {
+    {"auto", DeadZoneChoice::kAuto},
+    {"none", DeadZoneChoice::kNone},
+    {"symmetric", DeadZoneChoice::kSymmetric},
+    {"asymmetric", DeadZoneChoice::kAsymmetric}};
+
+/// The text of `value` in `table` (every enum value has one: the tables are complete).
+template <typename E>
+const std::string& NameOf(const ChoiceTable<E>& table, E value) {
+  for (const auto& [name, v] : table) {
+    if (v == value) return name;
+  }
+  return table.front().first;
+}
+
+inline const std::string& LoopName(design::LoopScreen::Loop v) { return NameOf(kLoops, v); }
+inline const std::string& RobustObjectiveName(design::RobustObjective v) {
+  return NameOf(kRobustObjectives, v);
+}
+inline const std::string& RealTypeName(design::RealType v) { return NameOf(kRealTypes, v); }
+inline const std::string& InitialName(ident::InitialCondition v) {
+  return NameOf(kInitialConditions, v);
+}
+
+}  // namespace identune::workflow

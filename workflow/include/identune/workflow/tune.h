@@ -1,0 +1,87 @@
+// The tuning step of the workflow (`identune tune`, `run`, `batch` and identune.tune): the
+// settings, the plant set a tuning starts from (a fit in memory or a models file), the
+// GA's result with the baselines and warnings. Progress is reported through a callback;
+// gains_json.h turns a TuneStep into gains.json.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "identune/analysis/input_map.h"
+#include "identune/analysis/transfer_function.h"
+#include "identune/design/pid_tuner.h"
+#include "identune/ident/model_comparison.h"
+#include "identune/workflow/model_file.h"
+
+namespace identune::workflow {
+
+/// The tuning settings that `tune` and `run` share (one declaration: AddTuningOptions in
+/// commands.h). `tuning` holds the library's options as parsed; Ts and the reference are
+/// resolved by ResolveTuning.
+struct TuningSettings {
+  design::TuningOptions tuning;
+  std::string reference = "step";  ///< "step" or a CSV (time,r) at Ts
+  bool robust = false;
+  int robust_samples = 0;
+  bool no_polish = false;
+  bool compare_paper = false;
+  bool Ts_given = false;  ///< --Ts on the command line (else the recording's)
+};
+
+/// The library's options for this tuning: Ts from the command line, else the recording's
+/// (`recorded_Ts`, from a models.json), else the default; the reference profile read at
+/// that Ts (it sets the horizon); the polish. @throws InvalidInput for invalid settings.
+design::TuningOptions ResolveTuning(const TuningSettings& settings,
+                                    std::optional<double> recorded_Ts);
+
+/// The plant models a tuning starts from: as a models.json (or a model file) holds them, or
+/// as the fit has just produced them (`identune run`).
+struct PlantSet {
+  std::vector<ModelEntry> entries;     ///< every model, in file order
+  analysis::TransferFunction nominal;  ///< the requested order, else the selected one
+  std::optional<int> order;            ///< the order asked for (names the nominal model)
+  std::optional<double> nominal_fit_percent;
+  std::string name;  ///< how gains.json names the model file
+  /// The nominal model's input characteristic (dead zone, offset); identity: linear. The
+  /// tuning simulates it with its compensator for every model.
+  analysis::InputMap input{};
+};
+/// The models of `comparison` as a models.json written from it holds them (the same
+/// doubles: every number is written in round-trip form), comparison.models[index] the
+/// nominal one, as `tune --model models.json` reads them: no order asked for (gains.json
+/// calls the nominal model "nominal"; set `order` for `tune --order K`'s names).
+PlantSet PlantsOf(const ident::Comparison& comparison, std::size_t index, std::string name);
+
+struct BaselineRow {
+  std::string key, label;
+  std::optional<design::PidGains> gains;  ///< absent: the rule does not apply (note says why)
+  std::string note;
+  design::LoopPerformance performance;
+};
+
+struct TuneStep {
+  design::TuningResult result;   ///< feasible or not, and why
+  design::TuningOptions tuning;  ///< as resolved (Ts, horizon, reference, polish)
+  TuningSettings settings;
+  std::vector<analysis::TransferFunction> models;  ///< nominal first
+  std::vector<std::string> names;                  ///< of `models`, e.g. "order 2 draw 1"
+  std::vector<BaselineRow> baselines;              ///< on the nominal model
+  std::vector<std::string> warnings;               ///< the active bounds, what to widen
+  std::optional<double> nominal_fit_percent;
+  std::string model_name;  ///< gains.json's "model": "file"
+  double seconds = 0.0;    ///< the GA's wall-clock time (printed, never written)
+};
+/// @throws InvalidInput for a plant set the options cannot use (e.g. draws without
+/// standard deviations).
+TuneStep Tune(const PlantSet& plants, const design::TuningOptions& tuning,
+              const TuningSettings& settings, const design::TuningProgress& progress = {});
+/// What `identune tune --model MODEL [--order K]` tunes: the plant set read from the model
+/// file or models.json, the tuning resolved on its recorded Ts. The caller checks
+/// result.IsSolutionUsable() and writes FormatGainsFile(step) (files/gains_json.h).
+/// @throws InvalidInput, FileError.
+TuneStep TuneModelFile(const std::string& model, std::optional<int> order,
+                       const TuningSettings& settings, const design::TuningProgress& progress = {});
+
+}  // namespace identune::workflow

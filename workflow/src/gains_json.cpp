@@ -1,0 +1,117 @@
+#include "identune/workflow/gains_json.h"
+
+#include <fmt/format.h>
+
+#include "identune/workflow/choices.h"
+#include "identune/workflow/json_util.h"
+
+namespace identune::workflow {
+namespace {
+
+using nlohmann::json;
+
+json GainsJson(const design::PidGains& g) {
+  return {{"Kp", g.Kp()}, {"Ti", g.Ti()}, {"Td", g.Td()}, {"b", g.b()}};
+}
+
+json ModelJson(const analysis::TransferFunction& g) {
+  return {{"num", g.num()}, {"den", g.den()}, {"delay_s", g.delay_s()}};
+}
+
+}  // namespace
+
+json GainsObject(const TuneStep& step) {
+  const design::TuningResult& r = step.result;
+  const design::TuningOptions& t = step.tuning;
+  const design::PidGains& g = *r.gains;
+  json active = json::array();
+  for (const auto& a : r.active_bounds) {
+    active.push_back(
+        {{"parameter", a.parameter}, {"side", a.upper ? "upper" : "lower"}, {"bound", a.bound}});
+  }
+  json history = json::array();
+  for (const double h : r.ga.history) history.push_back(FiniteOrNull(h));
+  json per_model = json::array();
+  for (std::size_t m = 0; m < r.per_model.size(); ++m) {
+    json entry = {{"model", step.names[m]},
+                  {"ise", FiniteOrNull(r.per_model[m].ise)},
+                  {"Ms", r.per_model[m].Ms},
+                  {"stable", r.per_model[m].stable}};
+    entry.update(ModelJson(step.models[m]));
+    per_model.push_back(entry);
+  }
+  json baselines = json::object();
+  for (const BaselineRow& row : step.baselines) {
+    if (!row.gains) {
+      baselines[row.key] = {{"note", row.note}};
+      continue;
+    }
+    json b = GainsJson(*row.gains);
+    b["ise"] = FiniteOrNull(row.performance.ise);
+    b["Ms"] = row.performance.Ms;
+    b["stable"] = row.performance.stable;
+    b["note"] = row.note;
+    baselines[row.key] = b;
+  }
+  const design::GeneticOptions& ga = t.ga;
+  json root = GainsJson(g);
+  root["N"] = g.N();
+  root["Ts"] = t.closed_loop.Ts;
+  root["identune"] = IDENTUNE_VERSION;
+  root["objective"] = {
+      {"ise", r.objective},
+      {"horizon_s", t.closed_loop.horizon_s},
+      {"reference", step.settings.reference},
+      {"robust", step.settings.robust ? json(RobustObjectiveName(t.objective)) : json(nullptr)}};
+  root["Ms"] = r.Ms;
+  root["ms_limit"] = t.ms_limit;
+  root["ms_loop"] = LoopName(t.ms_loop);
+  root["stable"] = true;
+  root["ga"] = {{"population", ga.population},
+                {"generations", ga.generations},
+                {"crossover", ga.crossover},
+                {"mutation", ga.mutation},
+                {"selective_pressure", ga.selective_pressure},
+                {"seed", ga.seed},
+                {"encoding", fmt::format("Gray-coded binary, {} bits per variable", ga.bits)},
+                {"evaluations", r.ga.evaluations},
+                {"ise", FiniteOrNull(r.ga_objective)},
+                {"history", history}};
+  root["polish"] = t.polish;
+  root["bounds"] = {{"Kp", {0.0, r.bounds.kp_max}},    {"Ti", {0.0, r.bounds.ti_max}},
+                    {"Td", {0.0, r.bounds.td_max}},    {"b", {0.0, r.bounds.b_max}},
+                    {"Ku", FiniteOrNull(r.bounds.Ku)}, {"Tu_s", FiniteOrNull(r.bounds.Tu_s)}};
+  root["active_bounds"] = active;
+  root["baselines"] = baselines;
+  const analysis::TransferFunction& nominal = step.models.front();
+  json model = ModelJson(nominal);
+  model["order"] = nominal.order();
+  model["fit_percent"] = FiniteOrNull(step.nominal_fit_percent);
+  model["file"] = step.model_name;
+  const analysis::InputMap& input = t.closed_loop.plant_input;
+  if (!input.IsIdentity()) {
+    model["input"] = {{"offset", input.offset}};
+    if (input.deadzone) {
+      model["input"]["deadzone"] = {{"lower", input.deadzone->lower},
+                                    {"upper", input.deadzone->upper}};
+    }
+  }
+  root["model"] = model;
+  root["per_model"] = per_model;
+  root["warnings"] = step.warnings;
+  if (const auto& k = t.closed_loop.compensator) {
+    root["compensator"] = {{"u0", k->u0}, {"lower", k->lower}, {"upper", k->upper}, {"w", k->w}};
+  }
+  json notes = json::array();
+  for (const std::string* note : {&r.note, &r.bounds.explanation}) {
+    if (!note->empty()) notes.push_back(*note);
+  }
+  if (!notes.empty()) root["notes"] = notes;
+  return root;
+}
+
+std::string FormatGainsFile(const TuneStep& step) {
+  return FormatJson(GainsObject(step), 1) + "\n";
+}
+
+}  // namespace identune::workflow
