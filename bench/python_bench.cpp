@@ -90,7 +90,7 @@ struct LibraryFit {
 
   workflow::FitStep Step() const {
     return workflow::FitRecordings(data, {}, files, options, settings.structures,
-                                   settings.frf_segment_samples);
+                                   settings.frf_segment);
   }
   std::string ModelsJson(const workflow::FitStep& step) const {
     return workflow::FormatModelsFile(workflow::ModelsContent(step, data, files));

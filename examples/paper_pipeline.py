@@ -73,14 +73,14 @@ def bode(ax_mag, ax_phase, result):
 
 
 def step(ax_y, ax_u, analysis):
-    series = analysis.step_response["series"]
-    t = series["time_s"]
-    ax_y.plot(t, series["r"], "k--", label="reference r")
-    ax_y.plot(t, series["y"], label="output y")
+    series = analysis.step_response
+    t = series.time_s
+    ax_y.plot(t, series.r, "k--", label="reference r")
+    ax_y.plot(t, series.y, label="output y")
     ax_y.set_ylabel("y")
     ax_y.set_title(f"Closed-loop step response (Ms {analysis.Ms:.2f})")
     ax_y.legend(fontsize=8)
-    ax_u.plot(t, series["u"], color="tab:red")
+    ax_u.plot(t, series.u, color="tab:red")
     ax_u.set_ylabel("controller output u")
     ax_u.set_xlabel("time [s]")
     for ax in (ax_y, ax_u):
@@ -126,8 +126,8 @@ def main():
           f"gain margin {analysis.gain_margin:.4g}, phase margin {analysis.phase_margin_deg:.4g} deg, "
           f"delay margin {1e3 * analysis.delay_margin_s:.4g} ms")
     s = analysis.step_response
-    print(f"step: overshoot {s['overshoot_percent']:.3g} %, rise time {1e3 * s['rise_time_s']:.4g} ms, "
-          f"settling time {1e3 * s['settling_time_s']:.4g} ms")
+    print(f"step: overshoot {s.overshoot_percent:.3g} %, rise time {1e3 * s.rise_time_s:.4g} ms, "
+          f"settling time {1e3 * s.settling_time_s:.4g} ms")
     print(f"wrote {args.out} and {header_path}")
 
 

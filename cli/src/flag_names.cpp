@@ -32,7 +32,7 @@ constexpr std::array<FlagName, 9> kFlags = {{
 // The settings fields whose flag is not the field's name with dashes.
 constexpr std::array<std::pair<std::string_view, std::string_view>, 5> kOtherFlags = {{
     {"ms_limit", "--ms"},
-    {"frf_segment_samples", "--frf-segment"},
+    {"frf_segment", "--frf-segment"},
     {"input_column", "--input"},
     {"output_column", "--output"},
     {"time_column", "--time"},

@@ -10,20 +10,20 @@ The pipeline of the ``identune`` command line, from Python, on NumPy arrays::
     loop = identune.analyze(model, tuned.gains)    # margins, Ms, Nyquist, step response
     header = identune.export_c(tuned, prefix="motor1")
 
-Every function runs the very C++ code of the command of the same name, with the same
-defaults, checks and messages: keyword arguments become the command's options
-(``max_delay_s=0.2`` is ``--max-delay-s 0.2``; a message names the keyword:
-``max_delay_s: must be >= 0, got -1.0``), and ``to_json()`` returns the exact text the
-command writes with ``--out``. Quantities keep their textbook symbols (``Ms``, ``Ts``,
-``Kp``); settings are snake case (``ms_limit``, ``kp_max``). The GIL is released while C++ computes, so Python
-threads run fits and tunings in parallel. Errors raise :class:`InvalidInputError` (a
+Every function runs the very C++ step of the command of the same name (workflow/), with
+the same defaults and checks: keyword arguments are the fields of the step's settings
+struct (``identune._core.FitSettings`` ...; ``max_delay_s=0.2`` is the CLI's
+``--max-delay-s 0.2``), checked by the rules the CLI checks its flags by, and a message
+names the keyword (``max_delay_s: must be >= 0, got -1``). ``to_json()`` returns the exact
+text the command writes with ``--out``. Quantities keep their textbook symbols (``Ms``,
+``Ts``, ``Kp``); settings are snake case (``ms_limit``, ``kp_max``). The GIL is released
+while C++ computes, so Python threads run fits and tunings in parallel. Errors raise :class:`InvalidInputError` (a
 ``ValueError``: bad arrays, files, options) or :class:`NumericalError` (a ``RuntimeError``:
 no convergence, no feasible controller).
 """
 import json as _json
 import math as _math
 import os as _os
-import re as _re
 
 import numpy as _np
 
@@ -46,54 +46,27 @@ def __getattr__(name):
     raise AttributeError(f"module 'identune' has no attribute '{name}'")
 
 
-# ---- options: keyword arguments as the command's arguments ------------------------------
+# ---- options: keyword arguments as the settings structs' fields --------------------------
 
-def _text(value):
-    """A value as the command line spells it; floats in their shortest round-trip form, so
-    the C++ side parses the very same double."""
-    if isinstance(value, bool):
-        raise TypeError("a flag is given as True, not as a value")
-    if isinstance(value, float):
-        return repr(value)
-    return str(value)
+# The settings structs as new objects hold them: the keywords' defaults.
+_FIT = _core.FitSettings()
+_TUNE = _core.TuningSettings()
+_ANALYZE = _core.AnalyzeOptions()
+_EXPORT = _core.ExportOptions()
 
 
-def _arguments(options):
-    """``{"max_delay_s": ("--max-delay-s", 0.2), "robust": ("--robust", True)}`` (each
-    keyword's flag and value) as ``["--max-delay-s=0.2", "--robust"]``; a list is joined by
-    commas; None and False are left out (the command's default)."""
-    args = []
-    for flag, value in options.values():
-        if value is None or value is False:
-            continue
-        if value is True:
-            args.append(flag)
-        elif isinstance(value, (list, tuple)):
-            args.append(f"{flag}={','.join(_text(v) for v in value)}")
-        else:
-            args.append(f"{flag}={_text(value)}")
-    return args
-
-
-def _optional(value, kind=float):
-    """None (the command's default) or ``kind(value)``."""
-    return None if value is None else kind(value)
-
-
-def _call(options, function, *args):
-    """``function(*args, arguments)`` with the options as the command's arguments; a
-    message that names a flag names its keyword instead (``--max-delay-s: must be >= 0``
-    is ``max_delay_s: must be >= 0``)."""
-    try:
-        return function(*args, _arguments(options))
-    except (InvalidInputError, NumericalError) as error:
-        message = str(error)
-        # Longest flags first: --ms is a prefix of --ms-loop.
-        for keyword, (flag, _) in sorted(options.items(), key=lambda o: -len(o[1][0])):
-            message = _re.sub(_re.escape(flag) + r"(?![\w-])", keyword, message)
-        if message == str(error):
-            raise
-        raise type(error)(message) from None
+def _settings(kind, **values):
+    """A new ``kind`` (one of the settings structs) with ``values`` set field by field: a
+    keyword is the field of the same name, and a value of the wrong type is a TypeError that
+    names it."""
+    settings = kind()
+    for name, value in values.items():
+        try:
+            setattr(settings, name, value)
+        except TypeError:
+            raise TypeError(f"{name}: expected {type(getattr(settings, name)).__name__}, "
+                            f"got {value!r}") from None
+    return settings
 
 
 class _RobustLoss:
@@ -119,6 +92,7 @@ class _RobustLoss:
         return f"{type(self).__name__}({self._scale!r})"
 
     def _text(self):
+        """The text FitSettings.robust_loss holds (the CLI's --robust-loss)."""
         return f"{self._name}:{self._scale!r}"
 
 
@@ -334,10 +308,10 @@ class FitResult:
         return f"FitResult({names}; selected {self.selected.structure})"
 
 
-def fit(recordings, structures="auto", validation_fraction=0.3, max_delay_s=None,
-        initial="estimate", robust_loss=None, *, orders=None, deadzone="auto",
-        frf_segment=0, validation=None, input_column="u", output_column="y",
-        time_column="time"):
+def fit(recordings, structures="auto", validation_fraction=_FIT.validation_fraction,
+        max_delay_s=_FIT.max_delay_s, initial=_FIT.initial, robust_loss=None, *, orders=None,
+        deadzone=_FIT.deadzone, frf_segment=_FIT.frf_segment, validation=None,
+        input_column="u", output_column="y", time_column="time"):
     """Fits process models with deadtime and recommends one (``identune fit``).
 
     ``recordings``: a :class:`Recording`, a path, a pandas DataFrame, or a list of them
@@ -363,18 +337,13 @@ def fit(recordings, structures="auto", validation_fraction=0.3, max_delay_s=None
     if robust_loss is not None and not isinstance(robust_loss, _RobustLoss):
         raise TypeError(f"robust_loss: expected None, identune.Huber(scale) or "
                         f"identune.Cauchy(scale), got {robust_loss!r}")
-    options = {
-        "structures": ("--structures", None if orders is not None else list(structures)),
-        "orders": ("--orders", None if orders is None else list(orders)),
-        "validation_fraction":
-            ("--validation-fraction", None if validate else float(validation_fraction)),
-        "max_delay_s": ("--max-delay-s", None if max_delay_s is None else float(max_delay_s)),
-        "initial": ("--initial", initial),
-        "robust_loss": ("--robust-loss", None if robust_loss is None else robust_loss._text()),
-        "deadzone": ("--deadzone", deadzone),
-        "frf_segment": ("--frf-segment", int(frf_segment)),
-    }
-    return FitResult(_call(options, _core._fit, data, validate))
+    settings = _settings(
+        _core.FitSettings, structures=list(structures), orders=list(orders or []),
+        validation_fraction=float(validation_fraction),
+        max_delay_s=None if max_delay_s is None else float(max_delay_s), initial=initial,
+        robust_loss="none" if robust_loss is None else robust_loss._text(), deadzone=deadzone,
+        frf_segment=int(frf_segment))
+    return FitResult(_core._fit(data, validate, settings))
 
 
 # ---- tuning ------------------------------------------------------------------------------
@@ -403,11 +372,14 @@ class TuneResult:
         return f"TuneResult({self.gains!r}, ise={self.ise!r}, Ms={self.Ms!r})"
 
 
-def tune(model, ms_limit=1.4, Ts=None, population=100, generations=200, seed=1, threads=0, *,
-         crossover=0.4, mutation=0.01, selective_pressure=2.0, horizon_s=2.0, reference="step",
-         N=10.0, b_max=1.0, kp_max=None, ti_max=None, td_max=None, ms_loop="continuous",
-         robust=False, robust_samples=None, robust_objective="max", polish=True,
-         compare_paper=False, order=None, model_name="models.json"):
+def tune(model, ms_limit=_TUNE.ms_limit, Ts=None, population=_TUNE.population,
+         generations=_TUNE.generations, seed=_TUNE.seed, threads=_TUNE.threads, *,
+         crossover=_TUNE.crossover, mutation=_TUNE.mutation,
+         selective_pressure=_TUNE.selective_pressure, horizon_s=_TUNE.horizon_s,
+         reference=_TUNE.reference, N=_TUNE.N, b_max=_TUNE.b_max, kp_max=None, ti_max=None,
+         td_max=None, ms_loop=_TUNE.ms_loop, robust=False, robust_samples=_TUNE.robust_samples,
+         robust_objective=_TUNE.robust_objective, polish=True, compare_paper=False, order=None,
+         model_name="models.json"):
     """Tunes the refined PID by the paper's genetic algorithm under an Ms limit
     (``identune tune``; Table 2's settings are the defaults).
 
@@ -420,75 +392,77 @@ def tune(model, ms_limit=1.4, Ts=None, population=100, generations=200, seed=1, 
     snake_case. Returns a :class:`TuneResult`; raises
     :class:`NumericalError` when no feasible controller was found.
     """
-    options = {
-        "ms_limit": ("--ms", float(ms_limit)), "population": ("--population", int(population)),
-        "generations": ("--generations", int(generations)),
-        "crossover": ("--crossover", float(crossover)), "mutation": ("--mutation", float(mutation)),
-        "selective_pressure": ("--selective-pressure", float(selective_pressure)),
-        "seed": ("--seed", int(seed)), "Ts": ("--Ts", _optional(Ts, float)),
-        "horizon_s": ("--horizon-s", float(horizon_s)),
-        "reference": ("--reference", _os.fspath(reference)), "N": ("--N", float(N)),
-        "b_max": ("--b-max", float(b_max)), "kp_max": ("--kp-max", _optional(kp_max, float)),
-        "ti_max": ("--ti-max", _optional(ti_max, float)),
-        "td_max": ("--td-max", _optional(td_max, float)), "ms_loop": ("--ms-loop", ms_loop),
-        "robust": ("--robust", bool(robust)),
-        "robust_samples": ("--robust-samples", _optional(robust_samples, int)),
-        "robust_objective": ("--robust-objective", robust_objective),
-        "threads": ("--threads", int(threads)), "polish": ("--no-polish", not polish),
-        "compare_paper": ("--compare-paper", bool(compare_paper)),
-    }
+    settings = _settings(
+        _core.TuningSettings, ms_limit=float(ms_limit), population=int(population),
+        generations=int(generations), crossover=float(crossover), mutation=float(mutation),
+        selective_pressure=float(selective_pressure), seed=int(seed),
+        Ts=None if Ts is None else float(Ts), horizon_s=float(horizon_s),
+        reference=_os.fspath(reference), N=float(N), b_max=float(b_max),
+        kp_max=None if kp_max is None else float(kp_max),
+        ti_max=None if ti_max is None else float(ti_max),
+        td_max=None if td_max is None else float(td_max), ms_loop=ms_loop, robust=bool(robust),
+        robust_samples=int(robust_samples), robust_objective=robust_objective,
+        threads=int(threads), polish=bool(polish), compare_paper=bool(compare_paper))
     if isinstance(model, (str, _os.PathLike)):
-        return TuneResult(_call(options, _core._tune_file, _os.fspath(model), order))
+        return TuneResult(_core._tune_file(_os.fspath(model), order, settings))
     if not isinstance(model, Model):
         raise TypeError(f"expected a Model or a path, got {type(model).__name__}")
     if model._fit is not None:
-        return TuneResult(_call(options, _core._tune_fit, model._fit, model._index, model_name))
-    return TuneResult(_call(options, _core._tune_plant, model._plant, model_name))
+        return TuneResult(_core._tune_fit(model._fit, model._index, model_name, settings))
+    return TuneResult(_core._tune_plant(model._plant, model_name, settings))
 
 
 # ---- analysis ----------------------------------------------------------------------------
 
 class Analysis:
-    """What ``identune analyze`` computes, as analysis.json holds it: ``loop`` (Nyquist
-    verdict ``stable``, ``Ms``, ``Mt``, gain, phase and delay margins, every crossing),
-    ``sampled_loop`` (or None), ``plant`` (``Ku``, ``Tu_s``), ``curves`` (NumPy arrays:
-    frequency, Nyquist, Bode of L, |S| and |T| in dB) and ``step_response`` (the closed
-    loop's ISE, overshoot, ... and its series as arrays). The common numbers are attributes
-    too."""
+    """What ``identune analyze`` computes, as objects over the C++ results (named as
+    analysis.json's keys; None where the file writes null): ``loop`` (a ``LoopAnalysis``:
+    the Nyquist verdict ``stable``, ``Ms``, ``Mt``, gain, phase and delay margins, every
+    crossing), ``sampled_loop`` (or None), ``plant`` (``Ku``, ``Tu_s``, ``w180_rad_per_s``),
+    ``curves`` (``LoopCurves``: NumPy arrays of the frequency, Nyquist, Bode of L, |S| and
+    |T| in dB), ``sampled_curves``, ``step_response`` (the closed loop's ``ise``, ``iae``,
+    ``overshoot_percent``, ... and its series ``time_s``, ``r``, ``y``, ``u``, ``e``; None
+    without gains) and ``open_loop_response`` (r/K fed in without the controller). The
+    common numbers are attributes too; ``document`` is analysis.json as a dict."""
 
     def __init__(self, analysis):
         self._analysis = analysis
-        self.document = _json.loads(analysis.json)
+        self._document = None
 
-        def arrays(d):
-            return None if d is None else {
-                k: (_np.array(v, dtype=float) if isinstance(v, list) else arrays(v)
-                    if isinstance(v, dict) else v) for k, v in d.items()}
-        self.loop = self.document["loop"]
-        self.sampled_loop = self.document["sampled_loop"]
-        self.plant = self.document["plant"]
-        self.curves = arrays(self.document["curves"])
-        self.sampled_curves = arrays(self.document.get("sampled_curves"))
-        step = dict(self.document["step"])
-        for key in ("series",):
-            if key in step:
-                step[key] = arrays(step[key])
-        self.step_response = step
+    loop = property(lambda self: self._analysis.loop)
+    sampled_loop = property(lambda self: self._analysis.sampled_loop)
+    plant = property(lambda self: self._analysis.plant)
+    curves = property(lambda self: self._analysis.curves)
+    sampled_curves = property(lambda self: self._analysis.sampled_curves)
+    step_response = property(lambda self: self._analysis.step_response)
+    open_loop_response = property(lambda self: self._analysis.open_loop_response)
+    stable = property(lambda self: self.loop.stable)
+    Ms = property(lambda self: self.loop.Ms)
+    Mt = property(lambda self: self.loop.Mt)
+    gain_margin = property(lambda self: self.loop.gain_margin)
+    phase_margin_deg = property(lambda self: self.loop.phase_margin_deg)
+    delay_margin_s = property(lambda self: self.loop.delay_margin_s)
 
-    stable = property(lambda self: self.loop["stable"])
-    Ms = property(lambda self: self.loop["Ms"])
-    Mt = property(lambda self: self.loop["Mt"])
-    gain_margin = property(lambda self: self.loop["gain_margin"])
-    phase_margin_deg = property(lambda self: self.loop["phase_margin_deg"])
-    delay_margin_s = property(lambda self: self.loop["delay_margin_s"])
+    @property
+    def document(self):
+        """analysis.json as a dict."""
+        if self._document is None:
+            self._document = _json.loads(self._analysis.json)
+        return self._document
 
     def to_json(self):
         """The text ``identune analyze --out analysis.json`` writes, byte for byte."""
         return self._analysis.json
 
+    def __repr__(self):
+        return (f"Analysis(stable={self.stable}, Ms={self.Ms!r}, "
+                f"phase_margin_deg={self.phase_margin_deg!r})")
 
-def analyze(model, gains=None, Ts=None, horizon_s=2.0, *, sampled=False, reference=None,
-            noise_sd=None, seed=None, load_disturbance=None, load_disturbance_time_s=None):
+
+def analyze(model, gains=None, Ts=None, horizon_s=_ANALYZE.horizon_s, *, sampled=False,
+            reference=None, noise_sd=_ANALYZE.noise_sd, seed=_ANALYZE.seed,
+            load_disturbance=_ANALYZE.load_disturbance,
+            load_disturbance_time_s=_ANALYZE.load_disturbance_time_s):
     """Nyquist stability, Ms/Mt, gain, phase and delay margins (deadtime exact) and the
     closed loop's step response (``identune analyze``).
 
@@ -505,23 +479,19 @@ def analyze(model, gains=None, Ts=None, horizon_s=2.0, *, sampled=False, referen
     plain = tuned.gains if tuned is not None else gains
     if plain is not None and not isinstance(plain, Gains):
         raise TypeError(f"gains: expected Gains or a TuneResult, got {type(gains).__name__}")
-    options = {
-        "Ts": ("--Ts", _optional(Ts, float)), "horizon_s": ("--horizon-s", float(horizon_s)),
-        "sampled": ("--sampled", bool(sampled)),
-        "reference": ("--reference", _optional(reference, _os.fspath)),
-        "noise_sd": ("--noise-sd", _optional(noise_sd, float)),
-        "seed": ("--seed", _optional(seed, int)),
-        "load_disturbance": ("--load-disturbance", _optional(load_disturbance, float)),
-        "load_disturbance_time_s":
-            ("--load-disturbance-time-s", _optional(load_disturbance_time_s, float)),
-    }
-    return Analysis(_call(options, _core._analyze, model._require_plant(), plain, tuned))
+    options = _settings(
+        _core.AnalyzeOptions, Ts=_ANALYZE.Ts if Ts is None else float(Ts),
+        horizon_s=float(horizon_s), sampled=bool(sampled),
+        reference="" if reference is None else _os.fspath(reference), noise_sd=float(noise_sd),
+        seed=int(seed), load_disturbance=float(load_disturbance),
+        load_disturbance_time_s=float(load_disturbance_time_s))
+    return Analysis(_core._analyze(model._require_plant(), plain, tuned, options))
 
 
 # ---- export ------------------------------------------------------------------------------
 
-def export_c(gains, Ts=None, real_type="float", prefix="identune", *, umin=None, umax=None,
-             Tt=None, model=None, output_format="c", source="gains.json"):
+def export_c(gains, Ts=None, real_type=_EXPORT.real_type, prefix=_EXPORT.prefix, *, umin=None,
+             umax=None, Tt=None, model=None, output_format="c", source="gains.json"):
     """The C99 header (``output_format="json"``: the JSON for run-time loading) that runs
     exactly the simulated controller (``identune export``); ``real_type``: "float" or
     "double", the firmware's.
@@ -531,9 +501,10 @@ def export_c(gains, Ts=None, real_type="float", prefix="identune", *, umin=None,
     gains file, or a :class:`Gains` (``Ts`` then required). ``model``: a :class:`Model`
     whose input characteristic sets the dead-zone compensator. Returns the text.
     """
-    options = {"Ts": ("--Ts", _optional(Ts)), "real_type": ("--type", real_type),
-               "prefix": ("--prefix", prefix), "umin": ("--umin", _optional(umin)),
-               "umax": ("--umax", _optional(umax)), "Tt": ("--Tt", _optional(Tt))}
+    def number(value):
+        return None if value is None else float(value)
+    options = _settings(_core.ExportOptions, Ts=number(Ts), real_type=real_type, prefix=prefix,
+                        umin=number(umin), umax=number(umax), Tt=number(Tt))
     if output_format not in ("c", "json"):
         raise InvalidInputError(f"output_format: '{output_format}' is not one of c, json")
     as_json = output_format == "json"
@@ -541,10 +512,9 @@ def export_c(gains, Ts=None, real_type="float", prefix="identune", *, umin=None,
         if model is not None:
             raise InvalidInputError("model: not with a gains file path (give the TuneResult)")
         path = _os.fspath(gains)
-        return _call(options, lambda arguments: _core._export_file(path, arguments, as_json))
+        return _core._export_file(path, options, as_json)
     plant = None if model is None else model._require_plant()
     if isinstance(gains, (TuneResult, Gains)):
         tuned = gains._tuned if isinstance(gains, TuneResult) else gains
-        return _call(options, lambda arguments: _core._export(tuned, source, plant, arguments,
-                                                              as_json))
+        return _core._export(tuned, source, plant, options, as_json)
     raise TypeError(f"expected a TuneResult, Gains or a path, got {type(gains).__name__}")

@@ -158,18 +158,85 @@ def tune(model: Model | PathLike, ms_limit: float = ..., Ts: float | None = ...,
          horizon_s: float = ..., reference: PathLike = ..., N: float = ..., b_max: float = ...,
          kp_max: float | None = ..., ti_max: float | None = ..., td_max: float | None = ...,
          ms_loop: Literal["continuous", "sampled"] = ..., robust: bool = ...,
-         robust_samples: int | None = ..., robust_objective: Literal["max", "mean"] = ...,
+         robust_samples: int = ..., robust_objective: Literal["max", "mean"] = ...,
          polish: bool = ..., compare_paper: bool = ..., order: int | None = ...,
          model_name: str = ...) -> TuneResult: ...
 
+# The result objects of analyze (identune._core, over the C++ structs; None: null in
+# analysis.json).
+class GainCrossing:
+    frequency_rad_per_s: float
+    phase_margin_deg: float
+    delay_margin_s: float
+
+class PhaseCrossing:
+    frequency_rad_per_s: float
+    gain_margin: float
+
+class LoopAnalysis:
+    stable: bool
+    encirclements: int
+    open_loop_rhp_poles: int
+    closed_loop_rhp_poles: int | None
+    neutral: bool
+    Ms: float | None
+    Ms_frequency_rad_per_s: float | None
+    Mt: float | None
+    Mt_frequency_rad_per_s: float | None
+    noise_to_control_peak: float | None
+    gain_margin: float | None
+    gain_margin_db: float | None
+    phase_crossover_rad_per_s: float | None
+    phase_margin_deg: float | None
+    gain_crossover_rad_per_s: float | None
+    delay_margin_s: float | None
+    gain_crossings: list[GainCrossing]
+    phase_crossings: list[PhaseCrossing]
+
+class LoopCurves:
+    frequency_rad_per_s: FloatArray
+    nyquist_real: FloatArray
+    nyquist_imag: FloatArray
+    loop_magnitude_db: FloatArray
+    loop_phase_deg: FloatArray
+    sensitivity_db: FloatArray
+    complementary_sensitivity_db: FloatArray
+
+class UltimateGain:
+    Ku: float | None
+    Tu_s: float | None
+    w180_rad_per_s: float | None
+
+class StepResponse:
+    diverges: bool
+    ise: float | None
+    iae: float | None
+    overshoot_percent: float | None
+    rise_time_s: float | None
+    settling_time_s: float | None
+    time_s: FloatArray
+    r: FloatArray
+    y: FloatArray
+    u: FloatArray
+    e: FloatArray
+
 class Analysis:
-    document: dict[str, Any]
-    loop: dict[str, Any]
-    sampled_loop: dict[str, Any] | None
-    plant: dict[str, Any]
-    curves: dict[str, FloatArray]
-    sampled_curves: dict[str, FloatArray] | None
-    step_response: dict[str, Any]
+    @property
+    def loop(self) -> LoopAnalysis: ...
+    @property
+    def sampled_loop(self) -> LoopAnalysis | None: ...
+    @property
+    def plant(self) -> UltimateGain: ...
+    @property
+    def curves(self) -> LoopCurves: ...
+    @property
+    def sampled_curves(self) -> LoopCurves | None: ...
+    @property
+    def step_response(self) -> StepResponse | None: ...
+    @property
+    def open_loop_response(self) -> StepResponse | None: ...
+    @property
+    def document(self) -> dict[str, Any]: ...
     @property
     def stable(self) -> bool: ...
     @property
@@ -186,9 +253,8 @@ class Analysis:
 
 def analyze(model: Model, gains: Gains | TuneResult | None = ..., Ts: float | None = ...,
             horizon_s: float = ..., *, sampled: bool = ..., reference: PathLike | None = ...,
-            noise_sd: float | None = ..., seed: int | None = ...,
-            load_disturbance: float | None = ...,
-            load_disturbance_time_s: float | None = ...) -> Analysis: ...
+            noise_sd: float = ..., seed: int = ..., load_disturbance: float = ...,
+            load_disturbance_time_s: float = ...) -> Analysis: ...
 
 def export_c(gains: TuneResult | Gains | PathLike, Ts: float | None = ...,
              real_type: Literal["float", "double"] = ..., prefix: str = ..., *,

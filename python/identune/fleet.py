@@ -34,17 +34,31 @@ _INTERNAL_ERROR = 70
 
 
 def _arguments(tune: bool, options: Dict[str, Any]) -> List[str]:
-    """batch's command-line arguments for fit_many's keyword options.
+    """batch's command-line arguments for fit_many's keyword options (fit_many keeps
+    batch's option names, so that a fleet's options are the manifest's columns).
 
     ``max_delay_s=0.2`` is ``--max-delay-s=0.2`` (underscores become dashes, the case is
-    kept: ``data_Ts`` is ``--data-Ts``); the values are spelt as everywhere in the package
-    (identune._arguments: lists joined by commas, True the bare flag, False and None left
-    out, floats in their shortest round-trip form).
+    kept: ``data_Ts`` is ``--data-Ts``); a list is joined by commas, True is the bare flag,
+    False and None are left out (batch's default), and a float is spelt in its shortest
+    round-trip form, so that batch parses the very same double.
     """
-    from . import _arguments as spelt
+    def text(value: Any) -> str:
+        if isinstance(value, bool):
+            raise TypeError("a flag is given as True, not as a value")
+        return repr(value) if isinstance(value, float) else str(value)
 
-    flags = {name: ("--" + name.replace("_", "-"), value) for name, value in options.items()}
-    return (["--tune"] if tune else []) + spelt(flags)
+    args = ["--tune"] if tune else []
+    for name, value in options.items():
+        flag = "--" + name.replace("_", "-")
+        if value is None or value is False:
+            continue
+        if value is True:
+            args.append(flag)
+        elif isinstance(value, (list, tuple)):
+            args.append(f"{flag}={','.join(text(v) for v in value)}")
+        else:
+            args.append(f"{flag}={text(value)}")
+    return args
 
 
 def _worker_environment() -> Dict[str, Any]:

@@ -1,9 +1,8 @@
-// BindCore (bindings.h): the core of the Python API. Every option reaches the C++ side as
-// the CLI's arguments ("--max-delay-s=0.2") and is parsed by the very CLI11 declarations
-// of the commands (AddFitOptions, AddTuningOptions, AddAnalyzeOptions, AddExportOptions in
-// cli/src/commands/commands.h): the same defaults, the same checks, the same messages.
-// The Python layer (python/identune/__init__.py) maps keyword arguments to those
-// arguments and wraps the handles defined here.
+// BindCore (bindings.h): the core of the Python API. The options arrive as the workflow's
+// settings structs (bind_settings.cpp), set keyword by keyword by the Python layer
+// (python/identune/__init__.py), checked here by the rules the CLI checks its flags by
+// (workflow::Check*), and run by the very steps the CLI runs (workflow/): the same
+// defaults, the same checks, messages that name the keyword.
 //
 // Copies: a Recording's arrays are copied once into its IoData (the libraries own their
 // data) and read back as read-only views; fit() copies the IoData of its recordings into
@@ -15,7 +14,6 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
-#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cmath>
 #include <complex>
@@ -26,11 +24,8 @@
 #include <utility>
 #include <vector>
 
-#include "atomic_file.h"
 #include "bindings.h"
-#include "commands/commands.h"
 #include "conversions.h"
-#include "flag_names.h"
 #include "identune/analysis/discretization.h"
 #include "identune/analysis/error.h"
 #include "identune/analysis/frequency_response.h"
@@ -47,6 +42,7 @@
 #include "identune/workflow/json_util.h"
 #include "identune/workflow/models_file.h"
 #include "identune/workflow/read_file.h"
+#include "identune/workflow/setting_rules.h"
 #include "identune/workflow/text_format.h"
 #include "identune/workflow/tune.h"
 #include "recording.h"
@@ -59,23 +55,6 @@ using pybind11::literals::operator""_a;
 namespace {
 
 using RecordingPtr = std::shared_ptr<PyRecording>;
-
-// Parses `args` ("--name=value", in order) with the options `declare` puts on an app named
-// after `command`; returns the app's count of `--Ts` (whether it was given).
-template <typename Declare>
-bool ParseArguments(const std::string& command, std::vector<std::string> args, Declare declare) {
-  CLI::App app("identune " + command, command);
-  app.set_help_flag();
-  declare(app);
-  std::reverse(args.begin(), args.end());  // CLI11 consumes the vector from its back
-  try {
-    app.parse(args);
-  } catch (const CLI::ParseError& e) {
-    throw InvalidInput(cli::InFlagTerms(e.what(), command));
-  }
-  const CLI::Option* Ts = app.get_option_no_throw("--Ts");
-  return Ts != nullptr && Ts->count() > 0;
-}
 
 // ---- plants --------------------------------------------------------------------------
 
@@ -177,12 +156,11 @@ struct PyFit {
 using FitPtr = std::shared_ptr<PyFit>;
 
 FitPtr Fit(const std::vector<RecordingPtr>& recordings, const std::vector<RecordingPtr>& validate,
-           const std::vector<std::string>& args) {
+           const workflow::FitSettings& settings) {
   if (recordings.empty()) throw InvalidInput("fit: no recordings");
-  workflow::FitSettings settings;
-  ParseArguments("fit", args, [&](CLI::App& app) { cli::AddFitOptions(app, settings); });
+  workflow::CheckFitSettings(settings);
   const ident::ComparisonOptions options =
-      cli::ComparisonOptionsOf(settings, !validate.empty(), "fit");
+      workflow::ComparisonOptionsOf(settings, !validate.empty());
   auto fit = std::make_shared<PyFit>();
   {
     py::gil_scoped_release release;
@@ -193,7 +171,7 @@ FitPtr Fit(const std::vector<RecordingPtr>& recordings, const std::vector<Record
     for (const RecordingPtr& r : validate) fit->validation.push_back(*r->data);
     // What FitFiles does after reading (steps.h), on recordings already read.
     fit->step = workflow::FitRecordings(fit->data, fit->validation, fit->files, options,
-                                        settings.structures, settings.frf_segment_samples);
+                                        settings.structures, settings.frf_segment);
     fit->models_json =
         workflow::FormatModelsFile(workflow::ModelsContent(fit->step, fit->data, fit->files));
   }
@@ -226,16 +204,9 @@ struct PyTune {
 };
 using TunePtr = std::shared_ptr<PyTune>;
 
-workflow::TuningSettings TuningSettingsOf(const std::vector<std::string>& args) {
-  workflow::TuningSettings settings;
-  settings.Ts_given =
-      ParseArguments("tune", args, [&](CLI::App& app) { cli::AddTuningOptions(app, settings); });
-  return settings;
-}
-
 TunePtr Finish(workflow::TuneStep step) {
   if (!step.result.IsSolutionUsable()) {
-    throw NumericalFailure(cli::InFlagTerms(step.result.message, "tune"));
+    throw NumericalFailure(step.result.message);
   }
   auto t = std::make_shared<PyTune>();
   t->gains_json = workflow::FormatGainsFile(step);
@@ -245,8 +216,9 @@ TunePtr Finish(workflow::TuneStep step) {
 
 // `identune tune --model FILE [--order K]`: byte for byte.
 TunePtr TuneFile(const std::string& file, std::optional<int> order,
-                 const std::vector<std::string>& args) {
-  const workflow::TuningSettings settings = TuningSettingsOf(args);
+                 const workflow::TuningSettings& settings) {
+  workflow::CheckTuningSettings(settings);
+  if (order) workflow::Require("order", *order);
   py::gil_scoped_release release;
   return Finish(workflow::TuneModelFile(file, order, settings));
 }
@@ -254,8 +226,8 @@ TunePtr TuneFile(const std::string& file, std::optional<int> order,
 // A model of a fit, with the fit's other models (--robust) and its recording's Ts, as
 // `tune --model models.json` on that fit's models.json named `name`.
 TunePtr TuneFit(const FitPtr& fit, std::size_t index, const std::string& name,
-                const std::vector<std::string>& args) {
-  const workflow::TuningSettings settings = TuningSettingsOf(args);
+                const workflow::TuningSettings& settings) {
+  workflow::CheckTuningSettings(settings);
   if (index >= fit->step.comparison.models.size()) throw InvalidInput("tune: no such model");
   py::gil_scoped_release release;
   const workflow::PlantSet plants = workflow::PlantsOf(fit->step.comparison, index, name);
@@ -265,8 +237,8 @@ TunePtr TuneFit(const FitPtr& fit, std::size_t index, const std::string& name,
 
 // A plant given by its coefficients, alone (no recorded Ts: --Ts or the default).
 TunePtr TunePlant(const PyPlant& plant, const std::string& name,
-                  const std::vector<std::string>& args) {
-  const workflow::TuningSettings settings = TuningSettingsOf(args);
+                  const workflow::TuningSettings& settings) {
+  workflow::CheckTuningSettings(settings);
   py::gil_scoped_release release;
   const workflow::ModelEntry entry{plant.model.order(), plant.model, plant.input};
   const workflow::PlantSet plants{{entry},      plant.model, std::nullopt,
@@ -296,9 +268,8 @@ struct PyAnalysis {
 
 std::shared_ptr<PyAnalysis> Analyze(const PyPlant& plant,
                                     const std::optional<design::PidGains>& gains,
-                                    const TunePtr& tuned, const std::vector<std::string>& args) {
-  workflow::AnalyzeOptions options;
-  ParseArguments("analyze", args, [&](CLI::App& app) { cli::AddAnalyzeOptions(app, options); });
+                                    const TunePtr& tuned, const workflow::AnalyzeOptions& options) {
+  workflow::CheckAnalyzeOptions(options);
   if (options.sampled && !gains) throw InvalidInput("analyze: sampled=True needs gains");
   py::gil_scoped_release release;
   // The controller as tuned: its dead-zone compensator (analyze --pid gains.json).
@@ -327,13 +298,9 @@ workflow::GainsDocument DocumentOf(const py::object& gains, const std::string& s
 }
 
 std::string ExportDocument(const workflow::GainsDocument& document,
-                           const std::optional<PyPlant>& plant,
-                           const std::vector<std::string>& args, bool json) {
-  workflow::ExportOptions options;
-  ParseArguments("export", args, [&](CLI::App& app) {
-    cli::AddExportSampleTime(app, options);
-    cli::AddExportOptions(app, options);
-  });
+                           const std::optional<PyPlant>& plant, workflow::ExportOptions options,
+                           bool json) {
+  workflow::CheckExportOptions(options);
   if (plant) options.plant_input = plant->input;
   const workflow::ExportStep step = workflow::Export(document, options);
   return json ? workflow::FormatExportJson(step) : workflow::FormatExportHeader(step);
@@ -468,7 +435,7 @@ void BindCore(py::module_& m) {
         const workflow::ModelEntry entry = workflow::EntryOf(a);
         return PyPlant{entry.model, entry.input};
       });
-  m.def("_fit", &Fit, "recordings"_a, "validate"_a, "args"_a);
+  m.def("_fit", &Fit, "recordings"_a, "validate"_a, "settings"_a);
 
   py::class_<design::PidGains>(m, "Gains", "The refined PID of Eq. (9)-(11)")
       .def(py::init<double, double, double, double, double, std::optional<double>,
@@ -517,27 +484,60 @@ void BindCore(py::module_& m) {
       .def_property_readonly("Ts", [](const PyTune& t) { return t.step.tuning.closed_loop.Ts; })
       .def_property_readonly("warnings", [](const PyTune& t) { return t.step.warnings; })
       .def_property_readonly("baselines", [](const PyTune& t) { return BaselinesOf(t.step); });
-  m.def("_tune_file", &TuneFile, "path"_a, "order"_a, "args"_a);
-  m.def("_tune_fit", &TuneFit, "fit"_a, "index"_a, "name"_a, "args"_a);
-  m.def("_tune_plant", &TunePlant, "plant"_a, "name"_a, "args"_a);
+  m.def("_tune_file", &TuneFile, "path"_a, "order"_a, "settings"_a);
+  m.def("_tune_fit", &TuneFit, "fit"_a, "index"_a, "name"_a, "settings"_a);
+  m.def("_tune_plant", &TunePlant, "plant"_a, "name"_a, "settings"_a);
 
+  // The step's parts as the objects of bind_analysis.cpp, each kept alive by this handle
+  // (reference_internal: their arrays view the step's vectors).
+  constexpr auto kPart = py::return_value_policy::reference_internal;
   py::class_<PyAnalysis, std::shared_ptr<PyAnalysis>>(m, "_Analysis")
-      .def_readonly("json", &PyAnalysis::json);
-  m.def("_analyze", &Analyze, "plant"_a, "gains"_a, "tuned"_a, "args"_a);
+      .def_readonly("json", &PyAnalysis::json)
+      .def_property_readonly(
+          "loop", [](const PyAnalysis& a) -> const auto& { return a.step.loop; }, kPart)
+      .def_property_readonly(
+          "sampled_loop",
+          [](const PyAnalysis& a) -> const analysis::LoopAnalysis* {
+            return a.step.sampled ? &*a.step.sampled : nullptr;
+          },
+          kPart)
+      .def_property_readonly(
+          "plant", [](const PyAnalysis& a) -> const auto& { return a.step.ultimate; }, kPart)
+      .def_property_readonly(
+          "curves", [](const PyAnalysis& a) -> const auto& { return a.step.curves; }, kPart)
+      .def_property_readonly(
+          "sampled_curves",
+          [](const PyAnalysis& a) -> const analysis::LoopCurves* {
+            return a.step.sampled_curves ? &*a.step.sampled_curves : nullptr;
+          },
+          kPart)
+      .def_property_readonly(
+          "step_response",
+          [](const PyAnalysis& a) -> const design::ClosedLoopResponse* {
+            return a.step.closed ? &*a.step.closed : nullptr;
+          },
+          kPart)
+      .def_property_readonly(
+          "open_loop_response",
+          [](const PyAnalysis& a) -> const design::ClosedLoopResponse* {
+            return a.step.open ? &*a.step.open : nullptr;
+          },
+          kPart);
+  m.def("_analyze", &Analyze, "plant"_a, "gains"_a, "tuned"_a, "options"_a);
 
   m.def(
       "_export",
       [](const py::object& gains, const std::string& source, const std::optional<PyPlant>& plant,
-         const std::vector<std::string>& args,
-         bool json) { return ExportDocument(DocumentOf(gains, source), plant, args, json); },
-      "gains"_a, "source"_a, "plant"_a, "args"_a, "json"_a);
+         const workflow::ExportOptions& options,
+         bool json) { return ExportDocument(DocumentOf(gains, source), plant, options, json); },
+      "gains"_a, "source"_a, "plant"_a, "options"_a, "json"_a);
   m.def(
       "_export_file",
-      [](const std::string& path, const std::vector<std::string>& args, bool json) {
+      [](const std::string& path, const workflow::ExportOptions& options, bool json) {
         return ExportDocument(workflow::ParseGainsDocument(workflow::ReadFile(path), path),
-                              std::nullopt, args, json);
+                              std::nullopt, options, json);
       },
-      "path"_a, "args"_a, "json"_a);
+      "path"_a, "options"_a, "json"_a);
 }
 
 }  // namespace identune::python

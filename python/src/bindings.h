@@ -1,7 +1,7 @@
 // The parts of the extension module identune._core, each registered by one function
 // (module.cpp calls them in order). The module is a thin binding: conversions between
-// NumPy/Python values and the C++ types, then the very functions the CLI calls
-// (cli/src/commands/steps.h), so that every number and every JSON text is the CLI's.
+// NumPy/Python values and the C++ types, the workflow's settings structs, then the very
+// steps the CLI calls (workflow/), so that every number and every JSON text is the CLI's.
 #pragma once
 
 #include <pybind11/pybind11.h>
@@ -12,6 +12,13 @@ namespace identune::python {
 /// translation of the C++ exceptions: identune::InvalidInput, identune::FileError and
 /// CLI11's parse errors become InvalidInputError with the same message.
 void BindErrors(pybind11::module_& m);
+
+/// FitSettings, TuningSettings, AnalyzeOptions, ExportOptions: the workflow's settings
+/// structs, one attribute per keyword.
+void BindSettings(pybind11::module_& m);
+
+/// LoopAnalysis, LoopCurves, UltimateGain, StepResponse: identune.analyze's results.
+void BindAnalysis(pybind11::module_& m);
 
 /// Recording, read, Model, fit, Gains, tune, analyze, export_c.
 void BindCore(pybind11::module_& m);

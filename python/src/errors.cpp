@@ -5,6 +5,7 @@
 #include "bindings.h"
 #include "conversions.h"
 #include "identune/analysis/error.h"
+#include "identune/workflow/setting_rules.h"
 
 namespace identune::python {
 
@@ -26,13 +27,13 @@ void BindErrors(py::module_& m) {
     try {
       if (error) std::rethrow_exception(error);
     } catch (const InvalidInput& e) {
-      PyErr_SetString(invalid.ptr(), e.what());
+      PyErr_SetString(invalid.ptr(), workflow::InSettingTerms(e.what()).c_str());
     } catch (const FileError& e) {
       PyErr_SetString(invalid.ptr(), e.what());
     } catch (const CLI::Error& e) {  // an option refused by its CLI11 declaration
       PyErr_SetString(invalid.ptr(), e.what());
     } catch (const NumericalFailure& e) {
-      PyErr_SetString(numerical.ptr(), e.what());
+      PyErr_SetString(numerical.ptr(), workflow::InSettingTerms(e.what()).c_str());
     }
   });
 }

@@ -10,6 +10,8 @@ PYBIND11_MODULE(_core, m) {
   // Ceres' log (glog) stays off the interpreter's stderr unless IDENTUNE_LOG is set.
   identune::cli::RouteSolverLog(false);
   identune::python::BindErrors(m);
+  identune::python::BindSettings(m);
+  identune::python::BindAnalysis(m);
   identune::python::BindCore(m);
   identune::python::BindFleet(m);
 }

@@ -369,7 +369,7 @@ TEST_F(Batch, RefusesABadManifestNamingItsLineAndColumn) {
        "id, file and batch's options without their dashes: "},
       {"id,ms\na,1.4\n", "m.csv:1: no column 'file' (the header must name id and file)"},
       {"id,file,ms\na,fleet/a.csv,0.5\n",
-       "m.csv:2: column 'ms': --ms: Value 0.5 not in range 1.000100 to 100.000000"},
+       "m.csv:2: column 'ms': --ms: must be in [1.0001, 100], got 0.5"},
       {"id,file,structures\na,fleet/a.csv,P9D\n", "m.csv:2: column 'structures': --structures: "},
       {"id,file,max-delay-s\na,fleet/a.csv,soon\n",
        "m.csv:2: column 'max-delay-s': --max-delay-s: 'soon' is not a number"},

@@ -81,8 +81,6 @@ def test_no_name_is_a_method_of_one_type_and_a_property_of_another():
             if name.startswith("_"):
                 continue
             (properties if isinstance(member, property) else methods).add(name)
-    # Analysis sets its arrays as attributes in __init__.
-    properties |= {"loop", "sampled_loop", "plant", "curves", "sampled_curves", "step_response"}
     assert not methods & properties
 
 
@@ -90,3 +88,59 @@ def test_ms_is_spelt_Ms_as_a_quantity_and_ms_limit_as_a_setting():
     assert "Ms" in vars(identune.TuneResult) and "Ms" in vars(identune.Analysis)
     assert "ms" not in vars(identune.TuneResult)
     assert "ms_limit" in inspect.signature(identune.tune).parameters
+
+
+# The keywords are the fields of the step's settings struct (workflow/), with its defaults.
+SETTINGS = [
+    (identune.fit, identune._core.FitSettings,
+     {"recordings", "validation", "input_column", "output_column", "time_column",
+      "robust_loss", "structures", "orders"}),
+    (identune.tune, identune._core.TuningSettings, {"model", "order", "model_name", "Ts",
+                                                    "kp_max", "ti_max", "td_max", "robust",
+                                                    "polish", "compare_paper"}),
+    (identune.analyze, identune._core.AnalyzeOptions, {"model", "gains", "Ts", "sampled",
+                                                       "reference"}),
+    (identune.export_c, identune._core.ExportOptions, {"gains", "model", "output_format",
+                                                       "source", "Ts", "umin", "umax", "Tt"}),
+]
+
+
+@pytest.mark.parametrize("function, settings, others", SETTINGS)
+def test_every_keyword_is_a_field_of_the_steps_settings_with_its_default(function, settings,
+                                                                         others):
+    fields = {name for name in dir(settings) if not name.startswith("_")}
+    defaults = settings()
+    for name, parameter in inspect.signature(function).parameters.items():
+        if name in others:
+            # A keyword that selects the input, or whose None is the struct's "not given".
+            continue
+        assert name in fields, name
+        assert parameter.default == getattr(defaults, name), name
+    # And the other way round: every field is a keyword.
+    assert fields <= set(inspect.signature(function).parameters), \
+        fields - set(inspect.signature(function).parameters)
+
+
+@pytest.mark.parametrize("call, message", [
+    (lambda m: identune.tune(m, population=1), "^population: must be in \\[2, 100000\\], got 1$"),
+    (lambda m: identune.tune(m, kp_max=-1), "^kp_max: must be > 0, got -1$"),
+    (lambda m: identune.tune(m, ms_loop="discrete"),
+     "^ms_loop: 'discrete' is not one of continuous, sampled$"),
+    (lambda m: identune.analyze(m, noise_sd=-1), "^noise_sd: must be >= 0, got -1$"),
+    (lambda m: identune.export_c(identune.Gains(Kp=1, Ti=1, Td=0), Ts=0.001, real_type="half"),
+     "^real_type: 'half' is not one of float, double$"),
+    (lambda m: identune.export_c(identune.Gains(Kp=1, Ti=1, Td=0), Ts=-1.0),
+     "^Ts: must be > 0, got -1$"),
+])
+def test_a_broken_setting_is_refused_naming_the_keyword_before_any_work(call, message):
+    model = identune.Model([1778.0], [1.0, 81.15, 1813.0], 0.0188)
+    with pytest.raises(identune.InvalidInputError, match=message):
+        call(model)
+
+
+def test_the_cli_refuses_the_same_setting_by_the_same_rule(cli):
+    """One rule per setting: the CLI's flag and Python's keyword read the same words."""
+    model = Path(__file__).resolve().parents[2] / "datasets" / "paper-servo" / "model.json"
+    r = cli("tune", "--model", model, "--population", "1", check=False)
+    assert r.returncode == 1
+    assert "--population: must be in [2, 100000], got 1" in r.stderr

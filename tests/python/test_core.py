@@ -267,10 +267,56 @@ def test_analyze_to_json_is_byte_identical_to_the_cli(paper_fit, paper_tune, cli
     a = identune.analyze(paper_fit.selected, paper_tune)
     assert a.to_json() == cli_files["analysis.json"].read_text()
     assert a.stable and a.Ms == pytest.approx(1.4, abs=1e-6)
-    assert a.curves["frequency_rad_per_s"].dtype == np.float64
+    assert a.curves.frequency_rad_per_s.dtype == np.float64
     # The Nyquist curve is 1 + L's distance to -1: its minimum is 1/Ms.
-    distance = np.hypot(a.curves["nyquist_real"] + 1, a.curves["nyquist_imag"])
+    distance = np.hypot(a.curves.nyquist_real + 1, a.curves.nyquist_imag)
     assert distance.min() == pytest.approx(1 / a.Ms, rel=1e-3)
+
+
+def _same(attribute, value):
+    """An attribute of the result objects against analysis.json's value for its key."""
+    if isinstance(attribute, np.ndarray):
+        return not attribute.flags.writeable and np.array_equal(attribute, np.array(value))
+    return attribute == value
+
+
+@pytest.mark.parametrize("sampled", [False, True])
+def test_analysis_attributes_are_what_analysis_json_writes(paper_fit, paper_tune, sampled):
+    """The objects are the C++ structs, not the parsed file; the file is written from the
+    same structs by another path (analysis_file.cpp), so every key is checked against it."""
+    a = identune.analyze(paper_fit.selected, paper_tune, sampled=sampled)
+    d = a.document
+    loops = [(a.loop, d["loop"])] + ([(a.sampled_loop, d["sampled_loop"])] if sampled else [])
+    if not sampled:
+        assert a.sampled_loop is None and d["sampled_loop"] is None and a.sampled_curves is None
+    for loop, doc in loops:
+        for key, value in doc.items():
+            if key == "crossings":
+                assert [(c.frequency_rad_per_s, c.phase_margin_deg, c.delay_margin_s)
+                        for c in loop.gain_crossings] == [
+                    (c["frequency_rad_per_s"], c["phase_margin_deg"], c["delay_margin_s"])
+                    for c in value["gain"]]
+                assert [(c.frequency_rad_per_s, c.gain_margin) for c in loop.phase_crossings] == [
+                    (c["frequency_rad_per_s"], c["gain_margin"]) for c in value["phase"]]
+            elif key != "largest_listed_gain_margin":
+                assert _same(getattr(loop, key), value), key
+    for curves, doc in [(a.curves, d["curves"])] + (
+            [(a.sampled_curves, d["sampled_curves"])] if sampled else []):
+        for key, value in doc.items():
+            assert _same(getattr(curves, key), value), key
+    for key, value in d["plant"].items():
+        assert _same(getattr(a.plant, key), value), key
+    for response, doc in [(a.step_response, d["step"]),
+                          (a.open_loop_response, d["step"]["without_controller"])]:
+        assert response.diverges == doc.get("diverges", False)
+        for key in ("ise", "iae", "overshoot_percent", "rise_time_s", "settling_time_s"):
+            assert _same(getattr(response, key), doc.get(key)), key
+        for key, value in doc.get("series", {}).items():
+            assert _same(getattr(response, key), value), key
+    # The arrays outlive the Analysis they came from (they keep the C++ result alive).
+    y = a.step_response.y
+    del a
+    assert y.shape == (len(d["step"]["series"]["y"]),) and np.array_equal(y, d["step"]["series"]["y"])
 
 
 def test_export_c_is_byte_identical_to_the_cli(paper_tune, cli_files):
@@ -399,7 +445,9 @@ def _counts_during(work):
 
 
 def test_the_gil_is_released_while_a_fit_runs(paper):
-    assert _counts_during(lambda: identune._core._fit([paper], [], ["--structures=P2D"])) > 0
+    settings = identune._core.FitSettings()
+    settings.structures = ["P2D"]
+    assert _counts_during(lambda: identune._core._fit([paper], [], settings)) > 0
     # The control: pure Python work of similar length holds the GIL, and the count stays.
     assert _counts_during(lambda: sum(range(3_000_000))) == 0
 

@@ -19,12 +19,20 @@
 #include "identune/workflow/fit.h"
 #include "identune/workflow/gains_file.h"
 #include "identune/workflow/model_file.h"
-#include "identune/workflow/read_file.h"
 #include "identune/workflow/reference_profile.h"
+#include "identune/workflow/setting_rules.h"
 #include "identune/workflow/text_format.h"
 #include "identune/workflow/tune.h"
 
 namespace identune::workflow {
+
+void CheckAnalyzeOptions(const AnalyzeOptions& o) {
+  Require("Ts", o.Ts);
+  Require("horizon_s", o.horizon_s);
+  Require("noise_sd", o.noise_sd);
+  Require("load_disturbance", o.load_disturbance);
+  Require("load_disturbance_time_s", o.load_disturbance_time_s);
+}
 
 bool Diverges(const design::ClosedLoopResponse& r) {
   if (!std::isfinite(r.ise) || !std::isfinite(r.iae)) return true;

@@ -23,6 +23,7 @@
 #include "identune/workflow/json_util.h"
 #include "identune/workflow/model_file.h"
 #include "identune/workflow/read_file.h"
+#include "identune/workflow/setting_rules.h"
 #include "identune/workflow/text_format.h"
 #include "identune/workflow/tune.h"
 
@@ -127,6 +128,13 @@ void Describe(const json& file, const std::optional<analysis::TransferFunction>&
 
 }  // namespace
 
+void CheckExportOptions(const ExportOptions& o) {
+  Require("Ts", o.Ts);
+  Require("umin", o.umin);
+  Require("umax", o.umax);
+  Require("Tt", o.Tt);
+}
+
 ExportStep Export(const GainsDocument& file, const ExportOptions& o,
                   const std::optional<analysis::LoopAnalysis>& analysis) {
   const design::PidGains& read = file.gains;
@@ -176,7 +184,8 @@ ExportStep Export(const GainsDocument& file, const ExportOptions& o,
     compensator = from_model;
   }
   ExportStep step{
-      g, design::Discretize(g, Ts), Ts, o.type, o.prefix, {}, json::object(), note, compensator};
+      g,          design::Discretize(g, Ts), Ts, o.real_type, o.prefix, {}, json::object(), note,
+      compensator};
   Describe(file.object, RecordedModel(file), analysis, step);
   return step;
 }

@@ -10,7 +10,7 @@ namespace identune::workflow {
 
 std::string FormatExportHeader(const ExportStep& step) {
   design::HeaderOptions header;
-  header.type = step.type;
+  header.type = step.real_type;
   header.prefix = step.prefix;
   header.provenance = step.provenance_lines;
   header.compensator = step.compensator;
@@ -24,11 +24,12 @@ std::string FormatExportJson(const ExportStep& step) {
   // Values as the firmware's type holds them: rounded to float for --type float.
   auto value = [&](double v) {
     if (!std::isfinite(v)) return json(nullptr);
-    return step.type == design::RealType::kFloat ? json(static_cast<double>(static_cast<float>(v)))
-                                                 : json(v);
+    return step.real_type == design::RealType::kFloat
+               ? json(static_cast<double>(static_cast<float>(v)))
+               : json(v);
   };
   json root = {{"identune", IDENTUNE_VERSION},
-               {"type", RealTypeName(step.type)},
+               {"type", RealTypeName(step.real_type)},
                {"prefix", step.prefix},
                {"Ts", step.Ts},
                {"coefficients",

@@ -26,6 +26,7 @@
 #include "identune/workflow/models_file.h"
 #include "identune/workflow/read_file.h"
 #include "identune/workflow/setting_error.h"
+#include "identune/workflow/setting_rules.h"
 #include "identune/workflow/text_format.h"
 #include "identune/workflow/tune.h"
 
@@ -59,7 +60,7 @@ constexpr int kEmpiricalPoints = 120;
 FitStep FitRecordings(const std::vector<ident::IoData>& data,
                       const std::vector<ident::IoData>& validation,
                       const std::vector<std::string>& files, ident::ComparisonOptions options,
-                      const StructureSettings& structures, int frf_segment_samples) {
+                      const StructureSettings& structures, int frf_segment) {
   FitStep step;
   for (std::size_t i = 0; i < data.size(); ++i) {
     try {
@@ -96,7 +97,7 @@ FitStep FitRecordings(const std::vector<ident::IoData>& data,
     step.notes.push_back("no empirical frequency response: no model to size its segments");
   } else {
     ident::SpectralOptions spectral;
-    spectral.segment_samples = frf_segment_samples;
+    spectral.segment_samples = frf_segment;
     spectral.points = kEmpiricalPoints;
     spectral.response_length_s = ident::ResponseLengthS(selected_model->ToTransferFunction());
     // Behind a dead zone the linear part is driven by v = dz(u), not u: the estimate is made
@@ -175,7 +176,7 @@ FitFilesResult FitRecorded(std::vector<ident::IoData> data,
   FitFilesResult result;
   result.data = std::move(data);
   result.step = FitRecordings(result.data, validation, names, options, settings.structures,
-                              settings.frf_segment_samples);
+                              settings.frf_segment);
   result.models_json = FormatModelsFile(ModelsContent(result.step, result.data, names));
   return result;
 }
@@ -236,6 +237,24 @@ ident::ComparisonOptions ComparisonOptionsOf(const FitSettings& settings, bool v
   std::string why;
   if (!comparison.IsValid(&why)) throw InvalidInput(why);
   return comparison;
+}
+
+std::string StructureViolation(const std::string& code) {
+  if (code == "auto" || analysis::ProcessStructure::Parse(code)) return {};
+  return "'" + code +
+         "' is not auto or a structure (P1D, P2D, P3D, P1DZ, P2DZ, P3DZ, P0DI, P1DI, P2DI)";
+}
+
+void CheckFitSettings(const FitSettings& s) {
+  for (const std::string& code : s.structures.structures) {
+    std::string why = StructureViolation(code);
+    if (!why.empty()) throw SettingError("structures", std::move(why));
+  }
+  for (const int order : s.structures.orders) Require("orders", order);
+  Require("validation_fraction", s.validation_fraction);
+  Require("max_delay_s", s.max_delay_s);
+  Require("frf_segment", s.frf_segment);
+  Require("Ts", s.columns.Ts);
 }
 
 }  // namespace identune::workflow

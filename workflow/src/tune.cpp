@@ -28,6 +28,7 @@
 #include "identune/workflow/models_file.h"
 #include "identune/workflow/read_file.h"
 #include "identune/workflow/reference_profile.h"
+#include "identune/workflow/setting_rules.h"
 #include "identune/workflow/text_format.h"
 
 namespace identune::workflow {
@@ -182,6 +183,25 @@ std::vector<std::string> BoundWarnings(const design::TuningResult& r) {
 }
 
 }  // namespace
+
+void CheckTuningSettings(const TuningSettings& s) {
+  const design::TuningOptions& t = s.tuning;
+  Require("ms_limit", t.ms_limit);
+  Require("population", t.ga.population);
+  Require("generations", t.ga.generations);
+  Require("crossover", t.ga.crossover);
+  Require("mutation", t.ga.mutation);
+  Require("selective_pressure", t.ga.selective_pressure);
+  Require("Ts", t.closed_loop.Ts);
+  Require("horizon_s", t.closed_loop.horizon_s);
+  Require("N", t.N);
+  Require("b_max", t.b_max);
+  Require("kp_max", t.kp_max);
+  Require("ti_max", t.ti_max);
+  Require("td_max", t.td_max);
+  Require("robust_samples", s.robust_samples);
+  Require("threads", t.ga.threads);
+}
 
 design::TuningOptions ResolveTuning(const TuningSettings& s, std::optional<double> recorded_Ts) {
   design::TuningOptions t = s.tuning;

@@ -84,7 +84,7 @@ void AddAnalyzeCommand(CLI::App& app, Action& action) {
   BeginGroup(*command, kInputGroup);
   command->add_option("--model", o->model, "Plant: model file or models.json")->required();
   command->add_option("--order", o->order, "With a models.json: the order to use")
-      ->check(CLI::Range(1, 3));
+      ->check(Rule("order"));
   CLI::Option* pid = command->add_option(
       "--pid", o->pid, "Gains file {\"Kp\", \"Ti\", \"Td\", \"b\", \"N\"}; omit: L = G");
   AddAnalyzeOptions(*command, a);

@@ -40,6 +40,9 @@ std::string& CommandLine();
 /// Option checks with one-line messages ("must be > 0, got -1").
 extern const CLI::Validator kPositive;
 extern const CLI::Validator kNonNegative;
+/// The check of a flag that sets the settings field `field`, by its rule
+/// (workflow/setting_rules.h): "must be in [1.0001, 100], got 0.5".
+CLI::Validator Rule(std::string_view field);
 
 /// The groups of options in a command's --help, in this order where a command has them:
 /// what is read, the model fitted, the tuning, the loop simulated, the export, what is
@@ -71,19 +74,17 @@ void RefuseInvalidOptions(const T& options, const std::string& command) {
 /// sampled"); the help lists them.
 template <typename E>
 CLI::Validator Choice(const workflow::ChoiceTable<E>& table) {
-  std::string names;
-  for (const auto& [name, value] : table) names += (names.empty() ? "" : ", ") + name;
   return CLI::Validator(
-      [table, names](std::string& text) -> std::string {
-        for (const auto& [name, value] : table) {
-          if (name == text) {
-            text = std::to_string(static_cast<int>(value));
-            return {};
+      [table](std::string& text) -> std::string {
+        std::string why = workflow::ChoiceViolation(table, text);
+        if (why.empty()) {
+          for (const auto& [name, value] : table) {
+            if (name == text) text = std::to_string(static_cast<int>(value));
           }
         }
-        return "'" + text + "' is not one of " + names;
+        return why;
       },
-      "{" + names + "}");
+      "{" + workflow::ChoiceNames(table) + "}");
 }
 
 /// An option taking one of `table`'s names into `value` (its current value the default).

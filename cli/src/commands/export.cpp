@@ -50,7 +50,7 @@ int RunExport(const ExportCommandOptions& o) {
                                  : workflow::FormatExportJson(step));
   fmt::print("wrote {} ({} {}, Ts {} s)\n", o.out,
              o.format == workflow::ExportFormat::kC ? "C header" : "JSON",
-             workflow::RealTypeName(step.type), workflow::FormatNumber(step.Ts));
+             workflow::RealTypeName(step.real_type), workflow::FormatNumber(step.Ts));
   return kSuccess;
 }
 

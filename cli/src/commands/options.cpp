@@ -6,27 +6,30 @@
 
 #include "commands.h"
 #include "identune/workflow/setting_error.h"
+#include "identune/workflow/setting_rules.h"
 
 namespace identune::cli {
 namespace {
 
-CLI::Validator NumberCheck(const char* rule, bool (*accept)(double)) {
+CLI::Validator NumberCheck(const workflow::NumberRule& rule) {
   return CLI::Validator(
-      [rule, accept](std::string& text) -> std::string {
+      [rule](std::string& text) -> std::string {
         double value = 0.0;
         if (!CLI::detail::lexical_cast(text, value)) return "'" + text + "' is not a number";
-        if (!std::isfinite(value) || !accept(value)) {
-          return std::string("must be ") + rule + ", got " + text;
-        }
-        return {};
+        return workflow::Violation(rule, value, text);
       },
-      rule);
+      // As --help shows it beside the type and default ("FLOAT:POSITIVE", CLI11's words;
+      // a "= 0" there would read as the default).
+      rule.lower == 0.0 && std::isinf(rule.upper) ? (rule.lower_open ? "POSITIVE" : "NONNEGATIVE")
+                                                  : rule.Text());
 }
 
 }  // namespace
 
-const CLI::Validator kPositive = NumberCheck("> 0", [](double v) { return v > 0.0; });
-const CLI::Validator kNonNegative = NumberCheck(">= 0", [](double v) { return v >= 0.0; });
+const CLI::Validator kPositive = NumberCheck(workflow::RuleOf("Ts"));
+const CLI::Validator kNonNegative = NumberCheck(workflow::RuleOf("max_delay_s"));
+
+CLI::Validator Rule(std::string_view field) { return NumberCheck(workflow::RuleOf(field)); }
 
 const char* const kCandidatesHelp =
     "Candidates (--structures auto): every structure without a zero (P1D, P2D, P3D, P0DI,\n"
@@ -69,7 +72,7 @@ void AddColumnOptions(CLI::App& command, ident::CsvOptions& options, const char*
           Ts_option, options.Ts,
           "Sample time [s]; needed when the file has no time column or variable (a .mat file's "
           "variable Ts serves too)")
-      ->check(kPositive);
+      ->check(Rule("Ts"));
 }
 
 CLI::Option* AddFitOptions(CLI::App& command, workflow::FitSettings& settings,
@@ -79,19 +82,19 @@ CLI::Option* AddFitOptions(CLI::App& command, workflow::FitSettings& settings,
   auto* fraction = command
                        .add_option("--validation-fraction", settings.validation_fraction,
                                    "Share of each record held out (its tail) for validation")
-                       ->check(CLI::Range(0.0, 0.9))
+                       ->check(Rule("validation_fraction"))
                        ->capture_default_str();
   command
       .add_option("--max-delay-s", settings.max_delay_s,
                   "Largest deadtime scanned [s] (default 20 % of the record)")
-      ->check(kNonNegative);
+      ->check(Rule("max_delay_s"));
   command
       .add_option("--robust-loss", settings.robust_loss,
                   "none, huber:SCALE or cauchy:SCALE (output units)")
       ->capture_default_str();
   AddChoice(command, "--initial", settings.initial, workflow::kInitialConditions,
             "Initial condition");
-  AddFrfOption(command, settings.frf_segment_samples);
+  AddFrfOption(command, settings.frf_segment);
   return fraction;
 }
 
@@ -109,36 +112,36 @@ ident::ComparisonOptions ComparisonOptionsOf(const workflow::FitSettings& settin
 void AddAnalyzeOptions(CLI::App& command, workflow::AnalyzeOptions& a) {
   BeginGroup(command, "Loop simulation");
   command.add_option("--Ts", a.Ts, "Sample time [s] of the simulated loop (and of --sampled)")
-      ->check(kPositive)
+      ->check(Rule("Ts"))
       ->capture_default_str();
   command.add_flag("--sampled", a.sampled,
                    "Also analyse the sampled loop at --Ts (discrete controller, exact ZOH "
                    "plant); needs --pid");
   command.add_option("--horizon-s", a.horizon_s, "Simulated time [s]")
-      ->check(kPositive)
+      ->check(Rule("horizon_s"))
       ->capture_default_str();
   command.add_option("--reference", a.reference,
                      "Reference profile (CSV or .mat: time, r) at --Ts; default a unit step over "
                      "--horizon-s");
   command.add_option("--noise-sd", a.noise_sd, "Measurement noise on y in the simulated loop")
-      ->check(kNonNegative);
+      ->check(Rule("noise_sd"));
   command.add_option("--seed", a.seed, "Seed of the measurement noise");
   command.add_option("--load-disturbance", a.load_disturbance,
                      "Step added to the plant input in the simulated loop [input unit]");
   command
       .add_option("--load-disturbance-time-s", a.load_disturbance_time_s,
                   "When the load disturbance starts [s]")
-      ->check(kNonNegative);
+      ->check(Rule("load_disturbance_time_s"));
 }
 
 void AddExportSampleTime(CLI::App& c, workflow::ExportOptions& e) {
   BeginGroup(c, kExportGroup);
-  c.add_option("--Ts", e.Ts, "Sample time [s] (default: the gains file's Ts)")->check(kPositive);
+  c.add_option("--Ts", e.Ts, "Sample time [s] (default: the gains file's Ts)")->check(Rule("Ts"));
 }
 
 void AddExportOptions(CLI::App& c, workflow::ExportOptions& e) {
   BeginGroup(c, kExportGroup);
-  c.add_option("--type", e.type, "Real type of the firmware")
+  c.add_option("--type", e.real_type, "Real type of the firmware")
       ->transform(Choice(workflow::kRealTypes))
       ->default_str("float");
   c.add_option("--prefix", e.prefix, "Identifier prefix (motor1 -> motor1_pid_step)")
@@ -146,7 +149,7 @@ void AddExportOptions(CLI::App& c, workflow::ExportOptions& e) {
   c.add_option("--umin", e.umin, "Lower output limit (overrides the gains file)");
   c.add_option("--umax", e.umax, "Upper output limit (overrides the gains file)");
   c.add_option("--Tt", e.Tt, "Anti-windup tracking time [s] (default sqrt(Ti Td))")
-      ->check(kPositive);
+      ->check(Rule("Tt"));
 }
 
 void AddTuningOptions(CLI::App& c, workflow::TuningSettings& s) {
@@ -154,58 +157,59 @@ void AddTuningOptions(CLI::App& c, workflow::TuningSettings& s) {
   design::GeneticOptions& ga = t.ga;
   BeginGroup(c, "Tuning");
   c.add_option("--ms", t.ms_limit, "Largest allowed Ms = max |1/(1+L)| (Eq. 17)")
-      ->check(CLI::Range(1.0001, 100.0))
+      ->check(Rule("ms_limit"))
       ->capture_default_str();
   c.add_option("--population", ga.population, "GA population (Table 2)")
-      ->check(CLI::Range(2, 100000))
+      ->check(Rule("population"))
       ->capture_default_str();
   c.add_option("--generations", ga.generations, "GA generations (Table 2)")
-      ->check(CLI::Range(0, 100000))
+      ->check(Rule("generations"))
       ->capture_default_str();
   c.add_option("--crossover", ga.crossover, "Crossover probability per pair (Table 2)")
-      ->check(CLI::Range(0.0, 1.0))
+      ->check(Rule("crossover"))
       ->capture_default_str();
   c.add_option("--mutation", ga.mutation, "Mutation probability per bit (Table 2)")
-      ->check(CLI::Range(0.0, 1.0))
+      ->check(Rule("mutation"))
       ->capture_default_str();
   c.add_option("--selective-pressure", ga.selective_pressure,
                "Linear-ranking selective pressure in [1, 2]; our reading of the paper's "
                "'sensitivity 2.0' (Table 2)")
-      ->check(CLI::Range(1.0, 2.0))
+      ->check(Rule("selective_pressure"))
       ->capture_default_str();
   c.add_option("--seed", ga.seed, "GA seed (also of --robust-samples)")->capture_default_str();
   c.add_option("--Ts", t.closed_loop.Ts,
                "Controller sample time [s] of the simulated loop (default: the recording's, "
                "from a models.json; else 0.001)")
-      ->check(kPositive);
+      ->check(Rule("Ts"));
   c.add_option("--horizon-s", t.closed_loop.horizon_s, "Simulated time [s] of the objective")
-      ->check(kPositive)
+      ->check(Rule("horizon_s"))
       ->capture_default_str();
   c.add_option("--reference", s.reference, "'step' or a recording (CSV or .mat: time, r) at --Ts")
       ->capture_default_str();
   c.add_option("--N", t.N, "Derivative filter constant, fixed")
-      ->check(kPositive)
+      ->check(Rule("N"))
       ->capture_default_str();
   c.add_option("--b-max", t.b_max, "Upper bound of the set-point weight b")
-      ->check(kPositive)
+      ->check(Rule("b_max"))
       ->capture_default_str();
-  c.add_option("--kp-max", t.kp_max, "Upper bound of Kp (default Ku, Eq. 15)")->check(kPositive);
+  c.add_option("--kp-max", t.kp_max, "Upper bound of Kp (default Ku, Eq. 15)")
+      ->check(Rule("kp_max"));
   c.add_option("--ti-max", t.ti_max, "Upper bound of Ti [s] (default Tu, Eq. 15)")
-      ->check(kPositive);
+      ->check(Rule("ti_max"));
   c.add_option("--td-max", t.td_max, "Upper bound of Td [s] (default Tu, Eq. 15)")
-      ->check(kPositive);
+      ->check(Rule("td_max"));
   AddChoice(c, "--ms-loop", t.ms_loop, workflow::kLoops, "Loop whose Ms is constrained");
   c.add_flag("--robust", s.robust,
              "Tune for every model of the models.json (every fitted order) at once");
   c.add_option("--robust-samples", s.robust_samples,
                "With --robust: also this many parameter draws per model (from its standard "
                "deviations)")
-      ->check(CLI::Range(0, 1000));
+      ->check(Rule("robust_samples"));
   AddChoice(c, "--robust-objective", t.objective, workflow::kRobustObjectives,
             "With --robust: worst-case or mean ISE");
   c.add_option("--threads", ga.threads,
                "Worker threads (0: all cores); results do not depend on it")
-      ->check(CLI::Range(0, 1024))
+      ->check(Rule("threads"))
       ->capture_default_str();
   c.add_flag("--no-polish", s.no_polish, "Skip the local polish after the GA");
   c.add_flag("--compare-paper", s.compare_paper, "Add the paper's Table 3 gains to the baselines");
@@ -214,11 +218,7 @@ void AddTuningOptions(CLI::App& c, workflow::TuningSettings& s) {
 void AddStructureOptions(CLI::App& command, workflow::StructureSettings& settings) {
   BeginGroup(command, kModelGroup);
   const CLI::Validator code(
-      [](std::string& text) -> std::string {
-        if (text == "auto" || analysis::ProcessStructure::Parse(text)) return {};
-        return "'" + text +
-               "' is not auto or a structure (P1D, P2D, P3D, P1DZ, P2DZ, P3DZ, P0DI, P1DI, P2DI)";
-      },
+      [](std::string& text) -> std::string { return workflow::StructureViolation(text); },
       "STRUCTURE");
   auto* structures =
       command
@@ -231,7 +231,7 @@ void AddStructureOptions(CLI::App& command, workflow::StructureSettings& setting
           ->capture_default_str();
   command.add_option("--orders", settings.orders, "Shorthand for --structures P{N}D, e.g. 1,2,3")
       ->delimiter(',')
-      ->check(CLI::Range(1, 3))
+      ->check(Rule("orders"))
       ->excludes(structures);
   AddChoice(command, "--deadzone", settings.deadzone, workflow::kDeadZoneChoices,
             "Input dead zone (static friction: no motion for c_lo <= u - u0 <= c_hi) in front of "
@@ -247,7 +247,7 @@ void AddFrfOption(CLI::App& command, int& segment_samples) {
                   "Empirical frequency response (Welch, Hann, 50 % overlap): segment length L "
                   "[samples]. 0: the smallest power of two >= 8 response lengths of the "
                   "recommended model and >= N/32, at most N/8 (at least 15 averages)")
-      ->check(CLI::NonNegativeNumber)
+      ->check(Rule("frf_segment"))
       ->capture_default_str();
 }
 

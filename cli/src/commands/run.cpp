@@ -111,8 +111,8 @@ int RunMainJob(const RunOptions& o) {
   }
   clock.Done("read");
 
-  const workflow::FitStep fit = workflow::FitRecordings(
-      data, {}, names, o.comparison, o.fit.structures, o.fit.frf_segment_samples);
+  const workflow::FitStep fit =
+      workflow::FitRecordings(data, {}, names, o.comparison, o.fit.structures, o.fit.frf_segment);
   clock.Done("fit");
   std::vector<std::string> fitted;
   for (const ident::ModelAssessment& m : fit.comparison.models)

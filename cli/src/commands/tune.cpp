@@ -88,8 +88,7 @@ void AddTuneCommand(CLI::App& app, Action& action) {
       "  identune tune --model models.json --robust --robust-samples 20"));
   BeginGroup(*c, kInputGroup);
   c->add_option("--model", o->model, "Plant: model file or models.json")->required();
-  c->add_option("--order", o->order, "With a models.json: the order to use")
-      ->check(CLI::Range(1, 3));
+  c->add_option("--order", o->order, "With a models.json: the order to use")->check(Rule("order"));
   AddTuningOptions(*c, o->settings);
   AddOutputOptions(*c, o->out, o->force, "Write gains.json here");
   c->add_flag("--json", o->json, "Print the JSON instead of the table");

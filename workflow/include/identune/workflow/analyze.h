@@ -25,6 +25,10 @@ struct AnalyzeOptions {
   double load_disturbance_time_s = 0.0;
   bool sampled = false;  ///< also the sampled loop at Ts (with a controller)
 };
+/// Checks options set field by field (Python; the CLI checks each flag by the same rules as
+/// it parses). @throws SettingError naming the field.
+void CheckAnalyzeOptions(const AnalyzeOptions& options);
+
 struct AnalyzeStep {
   analysis::TransferFunction plant;
   std::optional<design::PidGains> gains;  ///< absent: L = G

@@ -1,7 +1,8 @@
-// The string choices of the command line and the files, one table per enum: the CLI maps
-// the text to the enum when it parses (Choice in commands/commands.h), and the writers name
-// the enum with the same text (gains.json "ms_loop", the export's "type"). The first entry
-// of each table is the library's default.
+// The string choices of the settings and the files, one table per enum: the CLI maps the
+// text to the enum when it parses (Choice in cli/src/commands/commands.h), Python when a
+// keyword is set (python/src/settings.cpp), and the writers name the enum with the same
+// text (gains.json "ms_loop", the export's "type"). The first entry of each table is the
+// library's default.
 #pragma once
 
 #include <string>
@@ -45,6 +46,24 @@ inline const ChoiceTable<DeadZoneChoice> kDeadZoneChoices = {
     {"none", DeadZoneChoice::kNone},
     {"symmetric", DeadZoneChoice::kSymmetric},
     {"asymmetric", DeadZoneChoice::kAsymmetric}};
+
+/// The table's names as a message lists them: "continuous, sampled".
+template <typename E>
+std::string ChoiceNames(const ChoiceTable<E>& table) {
+  std::string names;
+  for (const auto& [name, value] : table) names += (names.empty() ? "" : ", ") + name;
+  return names;
+}
+
+/// "" when `text` is one of the table's names, else "'discrete' is not one of continuous,
+/// sampled".
+template <typename E>
+std::string ChoiceViolation(const ChoiceTable<E>& table, const std::string& text) {
+  for (const auto& [name, value] : table) {
+    if (name == text) return {};
+  }
+  return "'" + text + "' is not one of " + ChoiceNames(table);
+}
 
 /// The text of `value` in `table` (every enum value has one: the tables are complete).
 template <typename E>

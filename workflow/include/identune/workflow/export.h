@@ -19,18 +19,22 @@ namespace identune::workflow {
 
 struct ExportOptions {
   std::optional<double> Ts;
-  design::RealType type = design::RealType::kFloat;
+  design::RealType real_type = design::RealType::kFloat;
   std::string prefix = "identune";
   std::optional<double> umin, umax, Tt;
   /// A model file's input characteristic (--model): its compensator (CompensatorFor; none
   /// for a linear model) replaces the one the gains file records.
   std::optional<analysis::InputMap> plant_input;
 };
+/// Checks options set field by field (Python; the CLI checks each flag by the same rules as
+/// it parses). @throws SettingError naming the field.
+void CheckExportOptions(const ExportOptions& options);
+
 struct ExportStep {
   design::PidGains gains;  ///< with the command's limits
   design::PidCoefficients coefficients;
   double Ts = 0.0;
-  design::RealType type = design::RealType::kFloat;
+  design::RealType real_type = design::RealType::kFloat;
   std::string prefix;
   std::vector<std::string> provenance_lines;  ///< the header's comment block
   nlohmann::json provenance;                  ///< the same, for the JSON

@@ -51,9 +51,18 @@ struct FitSettings {
   std::optional<double> max_delay_s;
   std::string robust_loss = "none";  ///< none, huber:SCALE or cauchy:SCALE
   ident::InitialCondition initial = ident::InitialCondition::kEstimate;
-  int frf_segment_samples = 0;
+  int frf_segment = 0;
   ident::CsvOptions columns;
 };
+
+/// "" when `code` is "auto" or a structure's code, else "'P4D' is not auto or a structure
+/// (P1D, P2D, ...)".
+std::string StructureViolation(const std::string& code);
+
+/// Checks settings set field by field (Python; the CLI checks each flag by the same rules
+/// as it parses): every number by its rule (setting_rules.h) and every structure code.
+/// @throws SettingError naming the field.
+void CheckFitSettings(const FitSettings& settings);
 
 /// The library's options for `settings`; `validation_files`: the validation data are files
 /// of their own (fit --validate), so no tail is held out.
@@ -74,14 +83,14 @@ struct FitStep {
   std::string empirical_input = "u";
 };
 /// Fits and compares; the empirical frequency response is of all recordings (Welch
-/// segments of `frf_segment_samples`, 0: the resolution rule with the recommended model's
+/// segments of `frf_segment`, 0: the resolution rule with the recommended model's
 /// response length, ident/spectral_analysis.h).
 /// The candidates are `structures` resolved on the data (ResolveStructures, commands.h:
 /// auto: every structure without a zero, screened; ident::AutoCandidates).
 FitStep FitRecordings(const std::vector<ident::IoData>& data,
                       const std::vector<ident::IoData>& validation,
                       const std::vector<std::string>& files, ident::ComparisonOptions options,
-                      const StructureSettings& structures, int frf_segment_samples = 0);
+                      const StructureSettings& structures, int frf_segment = 0);
 
 /// What `identune fit FILES [--validate VALIDATE]` computes: the recordings as read (the
 /// one reader of fit and batch), the fit, and the models.json text it writes. Prints

@@ -30,6 +30,11 @@ struct TuningSettings {
   bool Ts_given = false;  ///< --Ts on the command line (else the recording's)
 };
 
+/// Checks settings set field by field (Python; the CLI checks each flag by the same rules
+/// as it parses): every number by its rule (setting_rules.h), named as Python's keywords
+/// name them (ms_limit, population, kp_max, ...). @throws SettingError naming the field.
+void CheckTuningSettings(const TuningSettings& settings);
+
 /// The library's options for this tuning: Ts from the command line, else the recording's
 /// (`recorded_Ts`, from a models.json), else the default; the reference profile read at
 /// that Ts (it sets the horizon); the polish. @throws InvalidInput for invalid settings.
