@@ -12,6 +12,7 @@ pybind11_add_module(identune_python MODULE NO_EXTRAS
   src/errors.cpp
   src/bind_settings.cpp
   src/bind_analysis.cpp
+  src/bind_model.cpp
   src/bind_core.cpp
   src/bind_fleet.cpp)
 set_target_properties(identune_python PROPERTIES

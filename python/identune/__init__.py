@@ -175,21 +175,21 @@ class Model:
         self._plant = _core._Plant(num, den, float(delay_s), offset, lower, upper)
         self._fit = None
         self._index = None
-        self.entry = None
 
     @classmethod
-    def _of_fit(cls, fit, index, entry):
+    def _of_fit(cls, result, index):
         model = cls.__new__(cls)
-        model._plant = fit.plant(index) if entry["num"] is not None else None
-        model._fit = fit
+        model._fit = result._fit
         model._index = index
-        model.entry = entry
+        model._result = result
+        model._assessment = result._fit.assessment(index)
+        model._plant = result._fit.plant(index) if model._assessment.has_model else None
         return model
 
     def _require_plant(self):
         if self._plant is None:
             raise NumericalError(f"{self.structure} has no model (its fit failed: "
-                                 f"{self.entry['solver'].get('message', '')})")
+                                 f"{self._assessment.solver_message})")
         return self._plant
 
     num = property(lambda self: self._require_plant().num, doc="numerator, highest power first")
@@ -197,7 +197,8 @@ class Model:
     delay_s = property(lambda self: self._require_plant().delay_s, doc="deadtime [s]")
 
     def _field(name, doc):
-        return property(lambda self: None if self.entry is None else self.entry.get(name), doc=doc)
+        return property(lambda self: None if self._fit is None
+                        else getattr(self._assessment, name), doc=doc)
 
     structure = _field("structure", "MATLAB's process-model code, e.g. 'P2D' (None: not fitted)")
     input = _field("input", "input offset and dead zone in front of the linear part, or None")
@@ -209,26 +210,18 @@ class Model:
     fpe = _field("fpe", "Akaike's final prediction error")
     mse = _field("mse", "mean squared simulation error on the estimation data")
     residuals = _field("residuals", "residual whiteness and independence statistics")
+    fit_percent = _field("fit_percent",
+                         "fit % (MATLAB compare) on the validation data, else on the estimation data")
+    covariance = _field("covariance",
+                        "the fitted parameters' covariance (order: covariance_parameters), or None")
+    covariance_parameters = _field("covariance_parameters",
+                                   "the parameters of the covariance's rows, or None")
     del _field
 
     @property
-    def fit_percent(self):
-        """Fit % (MATLAB compare) on the validation data, else on the estimation data."""
-        if self.entry is None:
-            return None
-        f = self.entry["fit_percent"]
-        return f["validation"] if f["validation"] is not None else f["estimation"]
-
-    @property
-    def covariance(self):
-        """The fitted parameters' covariance (order: ``covariance_parameters``), or None."""
-        c = None if self.entry is None else self.entry.get("covariance")
-        return None if c is None else _np.array(c["matrix"], dtype=float)
-
-    @property
-    def covariance_parameters(self):
-        c = None if self.entry is None else self.entry.get("covariance")
-        return None if c is None else list(c["parameters"])
+    def entry(self):
+        """The model's entry of models.json, as a dict (None: not of a fit)."""
+        return None if self._fit is None else self._result.document["models"][self._index]
 
     def frequency_response(self, w):
         """G(j w) of the linear part at the frequencies ``w`` [rad/s], deadtime exact
@@ -281,8 +274,7 @@ class FitResult:
     @property
     def models(self):
         if self._models is None:
-            self._models = [Model._of_fit(self._fit, i, entry)
-                            for i, entry in enumerate(self.document["models"])]
+            self._models = [Model._of_fit(self, i) for i in range(self._fit.size)]
         return self._models
 
     @property

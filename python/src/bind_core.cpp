@@ -285,8 +285,7 @@ std::shared_ptr<PyAnalysis> Analyze(const PyPlant& plant,
 // or bare gains.
 workflow::GainsDocument DocumentOf(const py::object& gains, const std::string& source) {
   if (py::isinstance<PyTune>(gains)) {
-    return workflow::GainsDocumentOf(workflow::GainsObject(gains.cast<const PyTune&>().step),
-                                     source);
+    return workflow::GainsDocumentOf(gains.cast<const PyTune&>().step, source);
   }
   const auto& g = gains.cast<const design::PidGains&>();
   nlohmann::json object = {
@@ -427,6 +426,13 @@ void BindCore(py::module_& m) {
                                if (!f.step.empirical) return py::none();
                                return EmpiricalOf(*f.step.empirical);
                              })
+      .def(
+          "assessment",
+          [](const PyFit& f, std::size_t index) -> const ident::ModelAssessment& {
+            return f.step.comparison.models.at(index);
+          },
+          py::return_value_policy::reference_internal)
+      .def_property_readonly("size", [](const PyFit& f) { return f.step.comparison.models.size(); })
       .def("plant", [](const PyFit& f, std::size_t index) {
         const ident::ModelAssessment& a = f.step.comparison.models.at(index);
         if (!a.fit.model) {

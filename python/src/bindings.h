@@ -20,6 +20,9 @@ void BindSettings(pybind11::module_& m);
 /// LoopAnalysis, LoopCurves, UltimateGain, StepResponse: identune.analyze's results.
 void BindAnalysis(pybind11::module_& m);
 
+/// ModelAssessment: a fitted candidate of identune.fit.
+void BindModelAssessment(pybind11::module_& m);
+
 /// Recording, read, Model, fit, Gains, tune, analyze, export_c.
 void BindCore(pybind11::module_& m);
 

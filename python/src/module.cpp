@@ -12,6 +12,7 @@ PYBIND11_MODULE(_core, m) {
   identune::python::BindErrors(m);
   identune::python::BindSettings(m);
   identune::python::BindAnalysis(m);
+  identune::python::BindModelAssessment(m);
   identune::python::BindCore(m);
   identune::python::BindFleet(m);
 }

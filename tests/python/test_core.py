@@ -462,3 +462,45 @@ def test_threads_fit_in_parallel_with_the_same_results(paper, paper_fit):
     with ThreadPoolExecutor(2) as pool:
         results = list(pool.map(lambda _: identune.fit(paper).to_json(), range(2)))
     assert results == [paper_fit.to_json()] * 2
+
+
+def _dead_zone_drive():
+    """A drive behind a dead zone of +-0.5 V: a staircase through standstill, the speed
+    quantised to 0.01 (an encoder's count), with a little coloured noise while it turns."""
+    Ts = 0.01
+    levels = [0, 0.3, 1.0, 2.0, 0.4, -1.0, -2.0, 0, 1.5, -0.3, 0.8, 0]
+    u = np.repeat(levels, 150).astype(float)
+    plant = identune.Model([20.0], [0.2, 1.0], 0.03, deadzone=(-0.5, 0.5))
+    y = plant.simulate(u, Ts)
+    rng = np.random.default_rng(7)
+    noise = np.convolve(rng.normal(0, 0.02, len(u)), np.ones(5) / 5, mode="same")
+    y = np.round((y + np.where(np.abs(y) > 0.05, noise, 0.0)) / 0.01) * 0.01
+    return identune.Recording(u, y, Ts=Ts, name="deadzone-drive")
+
+
+@pytest.mark.parametrize("deadzone", ["none", "symmetric"])
+def test_model_attributes_are_what_models_json_records_of_them(paper, deadzone):
+    """The attributes are the C++ fit results (ident::ModelAssessment), not the parsed
+    file; models.json is written from the same results by another path (models_file.cpp),
+    so each attribute is checked against its entry."""
+    recording = paper if deadzone == "none" else _dead_zone_drive()
+    result = identune.fit(recording, structures=["P1D", "P2D"], deadzone=deadzone)
+    for m in result.models:
+        e = m.entry
+        assert m.structure == e["structure"]
+        assert m.input == e["input"]
+        if deadzone == "symmetric":  # the drive's +-0.5 V, within 1 % (quantised, noisy data)
+            assert m.input["deadzone"]["upper"] == pytest.approx(0.5, rel=0.01)
+            assert m.input["deadzone"]["lower"] == -m.input["deadzone"]["upper"]
+        assert m.parameters == e["parameters"] and m.stddev == e["stddev"]
+        for key in ("mse", "aic", "aicc", "bic", "fpe", "residuals"):
+            assert getattr(m, key) == e[key], key
+        f = e["fit_percent"]
+        assert m.fit_percent == (f["validation"] if f["validation"] is not None
+                                 else f["estimation"])
+        c = e["covariance"]
+        if c is None:
+            assert m.covariance is None and m.covariance_parameters is None
+        else:
+            assert m.covariance_parameters == c["parameters"]
+            np.testing.assert_array_equal(m.covariance, np.array(c["matrix"], dtype=float))

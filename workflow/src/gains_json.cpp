@@ -114,4 +114,8 @@ std::string FormatGainsFile(const TuneStep& step) {
   return FormatJson(GainsObject(step), 1) + "\n";
 }
 
+GainsDocument GainsDocumentOf(const TuneStep& step, std::string_view source) {
+  return GainsDocumentOf(GainsObject(step), source);
+}
+
 }  // namespace identune::workflow

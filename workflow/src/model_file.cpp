@@ -126,12 +126,11 @@ struct SelectedModel {
   bool single = false;  // a {"num", "den", "delay_s"[, "input"]} file
 };
 
-SelectedModel SelectModel(std::string_view text, std::string_view source,
+SelectedModel SelectModel(const nlohmann::json& object, std::string_view source,
                           std::optional<int> order) {
-  nlohmann::json object = ParseJsonObject(text, source);
   if (!object.contains("models")) {
     RequireOnlyKeys(object, {"num", "den", "delay_s", "input"}, source);
-    return {std::move(object), std::string(source), true};
+    return {object, std::string(source), true};
   }
   const nlohmann::json& models = object["models"];
   if (!models.is_array() || models.empty()) {
@@ -168,8 +167,17 @@ analysis::TransferFunction ParseModel(std::string_view text, std::string_view so
   return ParsePlant(text, source, order).model;
 }
 
+ModelDocument ParseModelDocument(std::string_view text, std::string_view source) {
+  return {ParseJsonObject(text, source), std::string(source)};
+}
+
 Plant ParsePlant(std::string_view text, std::string_view source, std::optional<int> order) {
-  const SelectedModel selected = SelectModel(text, source, order);
+  return PlantOf(ParseModelDocument(text, source), order);
+}
+
+Plant PlantOf(const ModelDocument& document, std::optional<int> order) {
+  const std::string_view source = document.source;
+  const SelectedModel selected = SelectModel(document.object, source, order);
   Plant plant{ModelFromObject(selected.object, selected.where),
               InputFromObject(selected.object, selected.where)};
   if (!selected.single) {  // refuses a structure that contradicts the entry's order
@@ -197,13 +205,18 @@ std::vector<ModelEntry> ReadModelSet(const std::filesystem::path& path) {
 }
 
 std::vector<ModelEntry> ParseModelSet(std::string_view text, std::string_view source) {
-  const nlohmann::json object = ParseJsonObject(text, source);
+  return ModelSetOf(ParseModelDocument(text, source));
+}
+
+std::vector<ModelEntry> ModelSetOf(const ModelDocument& document) {
+  const nlohmann::json& object = document.object;
+  const std::string_view source = document.source;
   if (!object.contains("models")) {
-    Plant plant = ParsePlant(text, source);
+    Plant plant = PlantOf(document);
     ModelEntry entry{plant.model.order(), std::move(plant.model), plant.input};
     return {std::move(entry)};
   }
-  ParseModel(text, source);  // validates the selected model and the array's shape
+  PlantOf(document);  // validates the selected model and the array's shape
   std::vector<ModelEntry> entries;
   const nlohmann::json& models = object["models"];
   for (std::size_t i = 0; i < models.size(); ++i) {
@@ -239,7 +252,12 @@ std::optional<double> RecordedSampleTime(const std::filesystem::path& path) {
 }
 
 std::optional<double> RecordedSampleTime(std::string_view text, std::string_view source) {
-  const nlohmann::json object = ParseJsonObject(text, source);
+  return RecordedSampleTime(ParseModelDocument(text, source));
+}
+
+std::optional<double> RecordedSampleTime(const ModelDocument& document) {
+  const nlohmann::json& object = document.object;
+  const std::string_view source = document.source;
   if (!object.contains("data") || !object["data"].is_object()) return std::nullopt;
   const double Ts = RequireNumber(object["data"], "Ts_s", std::string(source) + ": data");
   if (!(Ts > 0.0)) {

@@ -261,35 +261,36 @@ namespace {
 
 // The plant set of a model file or models.json; with --robust the whole set is checked
 // before the nominal model, without it after.
-PlantSet ReadPlants(const std::string& text, const std::string& model, std::optional<int> order,
-                    bool robust) {
+PlantSet ReadPlants(const ModelDocument& document, std::optional<int> order, bool robust) {
   if (robust) {
-    std::vector<ModelEntry> entries = ParseModelSet(text, model);
-    Plant nominal = ParsePlant(text, model, order);
+    std::vector<ModelEntry> entries = ModelSetOf(document);
+    Plant nominal = PlantOf(document, order);
     const std::optional<double> fit = NominalFit(entries, nominal.model);
-    return PlantSet{std::move(entries), std::move(nominal.model), order, fit, model, nominal.input};
+    return PlantSet{std::move(entries), std::move(nominal.model), order, fit, document.source,
+                    nominal.input};
   }
-  Plant nominal = ParsePlant(text, model, order);
-  std::vector<ModelEntry> entries = ParseModelSet(text, model);
+  Plant nominal = PlantOf(document, order);
+  std::vector<ModelEntry> entries = ModelSetOf(document);
   const std::optional<double> fit = NominalFit(entries, nominal.model);
-  return PlantSet{std::move(entries), std::move(nominal.model), order, fit, model, nominal.input};
+  return PlantSet{std::move(entries), std::move(nominal.model), order, fit, document.source,
+                  nominal.input};
 }
 
 }  // namespace
 
 TuneStep TuneModelFile(const std::string& model, std::optional<int> order,
                        const TuningSettings& settings, const design::TuningProgress& progress) {
-  // The file is read once; the recording's Ts is looked up first (when needed), the
-  // models after the reference profile, the order in which the checks have always run.
-  std::optional<std::string> text;
+  // The file is read and parsed once; the recording's Ts is looked up first (when needed),
+  // the models after the reference profile, the order in which the checks have always run.
+  std::optional<ModelDocument> document;
   std::optional<double> recorded;
   if (!settings.Ts_given) {
-    text = ReadFile(model);
-    recorded = RecordedSampleTime(*text, model);
+    document = ParseModelDocument(ReadFile(model), model);
+    recorded = RecordedSampleTime(*document);
   }
   const design::TuningOptions tuning = ResolveTuning(settings, recorded);
-  if (!text) text = ReadFile(model);
-  return Tune(ReadPlants(*text, model, order, settings.robust), tuning, settings, progress);
+  if (!document) document = ParseModelDocument(ReadFile(model), model);
+  return Tune(ReadPlants(*document, order, settings.robust), tuning, settings, progress);
 }
 
 }  // namespace identune::workflow

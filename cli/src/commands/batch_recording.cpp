@@ -434,10 +434,9 @@ RecordingOutputs ComputeRecording(const BatchSettings& b, const BatchRecording& 
       o.gains_json = workflow::FormatGainsFile(tuned);
       AddTuning(row, tuned);
       if (b.exported) {
-        // `export FOLDER/gains.json`: the gains file's text as written, parsed back.
-        const std::string gains = (folder / kGainsFile).string();
-        const workflow::ExportStep exported =
-            workflow::Export(workflow::ParseGainsDocument(o.gains_json, gains), r.options.exported);
+        // `export FOLDER/gains.json`, from the tuning in memory.
+        const workflow::ExportStep exported = workflow::Export(
+            workflow::GainsDocumentOf(tuned, (folder / kGainsFile).string()), r.options.exported);
         o.header = workflow::FormatExportHeader(exported);
         o.header_json = workflow::FormatExportJson(exported);
       }

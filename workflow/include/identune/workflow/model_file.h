@@ -7,11 +7,12 @@
 // A models.json written by `identune fit` is accepted too: its selected model (the entry
 // "selected_model" names, or in older files the one of "selected_order"), or the first
 // entry of the requested order.
-// The writer of models.json is files/models_file.h.
+// The writer of models.json is models_file.h.
 #pragma once
 
 #include <filesystem>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -75,6 +76,18 @@ std::vector<ModelEntry> ParseModelSet(std::string_view text, std::string_view so
 /// controller of that plant; std::nullopt for a single model file.
 std::optional<double> RecordedSampleTime(const std::filesystem::path& path);
 std::optional<double> RecordedSampleTime(std::string_view text, std::string_view source);
+
+/// A model file or models.json parsed once, for the readers below that take it (a tuning
+/// reads the recording's Ts, the nominal plant and the whole set from one parse).
+/// @throws identune::InvalidInput when the text is not a JSON object.
+struct ModelDocument {
+  nlohmann::json object;
+  std::string source;  ///< names it in messages
+};
+ModelDocument ParseModelDocument(std::string_view text, std::string_view source);
+Plant PlantOf(const ModelDocument& document, std::optional<int> order = std::nullopt);
+std::vector<ModelEntry> ModelSetOf(const ModelDocument& document);
+std::optional<double> RecordedSampleTime(const ModelDocument& document);
 
 /// The JSON text of a model file for `g` (full double precision).
 std::string FormatModel(const analysis::TransferFunction& g);
