@@ -17,7 +17,7 @@ struct FlagName {
 
 // The more specific rows first: `run` and `batch` read the recording's sample time from --data-Ts
 // (their --Ts is the controller's).
-constexpr std::array<FlagName, 9> kFlags = {{
+constexpr std::array<FlagName, 10> kFlags = {{
     {"CsvOptions::Ts", "--data-Ts", "run"},
     {"CsvOptions::Ts", "--data-Ts", "batch"},
     {"CsvOptions::Ts", "--Ts", ""},
@@ -27,6 +27,7 @@ constexpr std::array<FlagName, 9> kFlags = {{
     {"TuningOptions::td_max", "--td-max", ""},
     {"TuningOptions::b_max", "--b-max", ""},
     {"TuningOptions::N", "--N", ""},
+    {"ProcessFitOptions::max_delay_s", "--max-delay-s", ""},
 }};
 
 // The settings fields whose flag is not the field's name with dashes.

@@ -603,7 +603,8 @@ Comparison FitAndCompare(const std::vector<IoData>& experiments, const Compariso
   if (best.fit.model && best.fit.model->theta() >= best.fit.max_delay_s - edge) {
     comparison.warnings.push_back(fmt::format(
         "the recommended model's deadtime {:.4g} s lies at the end of the searched range "
-        "[0, {:.4g}] s: the true deadtime may be longer; widen the range (--max-delay-s)",
+        "[0, {:.4g}] s: the true deadtime may be longer; widen the range "
+        "(ProcessFitOptions::max_delay_s)",
         best.fit.model->theta(), best.fit.max_delay_s));
   }
   const double nyquist = std::numbers::pi / Ts;

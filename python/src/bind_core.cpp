@@ -416,7 +416,7 @@ void BindCore(py::module_& m) {
                                  }
                                }
                                for (const std::string& w : f.step.comparison.warnings) {
-                                 all.push_back(w);
+                                 all.push_back(workflow::InSettingTerms(w));
                                }
                                return all;
                              })
@@ -488,7 +488,14 @@ void BindCore(py::module_& m) {
       .def_property_readonly("ise", [](const PyTune& t) { return t.step.result.objective; })
       .def_property_readonly("Ms", [](const PyTune& t) { return t.step.result.Ms; })
       .def_property_readonly("Ts", [](const PyTune& t) { return t.step.tuning.closed_loop.Ts; })
-      .def_property_readonly("warnings", [](const PyTune& t) { return t.step.warnings; })
+      .def_property_readonly("warnings",
+                             [](const PyTune& t) {
+                               std::vector<std::string> all;
+                               for (const std::string& w : t.step.warnings) {
+                                 all.push_back(workflow::InSettingTerms(w));
+                               }
+                               return all;
+                             })
       .def_property_readonly("baselines", [](const PyTune& t) { return BaselinesOf(t.step); });
   m.def("_tune_file", &TuneFile, "path"_a, "order"_a, "settings"_a);
   m.def("_tune_fit", &TuneFit, "fit"_a, "index"_a, "name"_a, "settings"_a);

@@ -165,10 +165,9 @@ TEST(FitAndCompare, WarnsOfADeadtimeAtTheEndOfTheSearchedRange) {
   ASSERT_TRUE(narrow.models[0].fit.model.has_value());
   EXPECT_NEAR(narrow.models[0].fit.max_delay_s, 0.2 * 701 * 0.01, 1e-12);
   EXPECT_GT(narrow.models[0].fit.model->theta(), 1.402 - 0.0281);  // within 2 % of the range
-  EXPECT_THAT(narrow.warnings,
-              ::testing::Contains(::testing::AllOf(
-                  HasSubstr("lies at the end of the searched range [0, 1.402] s"),
-                  HasSubstr("widen the range (--max-delay-s)"))));
+  EXPECT_THAT(narrow.warnings, ::testing::Contains(::testing::AllOf(
+                                   HasSubstr("lies at the end of the searched range [0, 1.402] s"),
+                                   HasSubstr("widen the range (ProcessFitOptions::max_delay_s)"))));
   options.fit.max_delay_s = 3.0;
   const Comparison wide = FitAndCompare({data}, options);
   ASSERT_TRUE(wide.models[0].fit.model.has_value());

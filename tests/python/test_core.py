@@ -504,3 +504,18 @@ def test_model_attributes_are_what_models_json_records_of_them(paper, deadzone):
         else:
             assert m.covariance_parameters == c["parameters"]
             np.testing.assert_array_equal(m.covariance, np.array(c["matrix"], dtype=float))
+
+
+def test_a_warning_names_the_setting_in_python_and_the_file_and_the_flag_on_the_terminal(
+        paper, paper_csv, cli, tmp_path):
+    """The library names the field (ProcessFitOptions::max_delay_s); models.json and Python
+    name the setting, the CLI's terminal the flag that sets it."""
+    result = identune.fit(paper, structures=["P2D"], max_delay_s=0.01)  # the truth: 0.0188 s
+    edge = [w for w in result.warnings if "end of the searched range" in w]
+    assert len(edge) == 1 and edge[0].endswith("widen the range (max_delay_s)")
+    assert result.document["warnings"] == [w for w in result.warnings
+                                           if not w.startswith(paper.name)]
+    out = tmp_path / "models.json"
+    done = cli("fit", paper_csv, "--structures", "P2D", "--max-delay-s", "0.01", "--out", out)
+    assert "widen the range (--max-delay-s)" in done.stdout
+    assert out.read_text() == result.to_json().replace(paper.name, paper_csv)

@@ -4,6 +4,7 @@
 
 #include "identune/workflow/choices.h"
 #include "identune/workflow/json_util.h"
+#include "identune/workflow/setting_rules.h"
 
 namespace identune::workflow {
 namespace {
@@ -98,7 +99,9 @@ json GainsObject(const TuneStep& step) {
   }
   root["model"] = model;
   root["per_model"] = per_model;
-  root["warnings"] = step.warnings;
+  json warnings = json::array();
+  for (const std::string& w : step.warnings) warnings.push_back(InSettingTerms(w));
+  root["warnings"] = warnings;
   if (const auto& k = t.closed_loop.compensator) {
     root["compensator"] = {{"u0", k->u0}, {"lower", k->lower}, {"upper", k->upper}, {"w", k->w}};
   }

@@ -14,11 +14,20 @@
 #include "identune/ident/data_features.h"
 #include "identune/workflow/choices.h"
 #include "identune/workflow/json_util.h"
+#include "identune/workflow/setting_rules.h"
 
 namespace identune::workflow {
 namespace {
 
 using nlohmann::json;
+
+// Library messages in the terms of the settings (setting_rules.h): a file is read by users
+// of the CLI and of Python alike.
+json SettingTerms(const std::vector<std::string>& messages) {
+  json array = json::array();
+  for (const std::string& m : messages) array.push_back(InSettingTerms(m));
+  return array;
+}
 
 json Numbers(const std::vector<double>& values) {
   json array = json::array();
@@ -310,7 +319,7 @@ std::string FormatModelsFile(const ModelsFileContent& content) {
       {"selected_key", ModelKey(c.models[c.selected_index])},
       {"selection_reason", c.reason},
       {"selection_rule", ident::kSelectionRule},
-      {"warnings", c.warnings},
+      {"warnings", SettingTerms(c.warnings)},
   };
   // auto's candidates that were not fitted on the whole record (ident/model_comparison.h).
   json screened = json::array();

@@ -169,10 +169,12 @@ std::vector<BaselineRow> Baselines(const analysis::TransferFunction& plant,
 std::vector<std::string> BoundWarnings(const design::TuningResult& r) {
   std::vector<std::string> warnings;
   for (const auto& a : r.active_bounds) {
-    const std::string option = a.parameter == "Kp"   ? "--kp-max"
-                               : a.parameter == "Ti" ? "--ti-max"
-                               : a.parameter == "Td" ? "--td-max"
-                                                     : "--b-max";
+    // The bound's field: the files name it as a setting (kp_max), the CLI as its flag
+    // (--kp-max): InSettingTerms, InFlagTerms.
+    const std::string option = a.parameter == "Kp"   ? "TuningOptions::kp_max"
+                               : a.parameter == "Ti" ? "TuningOptions::ti_max"
+                               : a.parameter == "Td" ? "TuningOptions::td_max"
+                                                     : "TuningOptions::b_max";
     warnings.push_back(
         a.upper ? fmt::format("{} sits on its upper bound {}: the optimum may lie beyond it "
                               "(widen {})",

@@ -345,7 +345,7 @@ void AddFit(SummaryRow& row, const workflow::FitFilesResult& fitted) {
   }
   json& warnings = row["warnings"];
   for (const std::string& w : fitted.step.data_warnings.front()) warnings.push_back(w);
-  for (const std::string& w : c.warnings) warnings.push_back(w);
+  for (const std::string& w : c.warnings) warnings.push_back(InFlagTerms(w, "batch"));
 }
 
 void AddTuning(SummaryRow& row, const workflow::TuneStep& step) {
@@ -358,7 +358,7 @@ void AddTuning(SummaryRow& row, const workflow::TuneStep& step) {
   row["controller_Ts_s"] = step.tuning.closed_loop.Ts;
   row["ise"] = workflow::FiniteOrNull(step.result.objective);
   row["Ms"] = workflow::FiniteOrNull(step.result.Ms);
-  for (const std::string& w : step.warnings) row["warnings"].push_back(w);
+  for (const std::string& w : step.warnings) row["warnings"].push_back(InFlagTerms(w, "batch"));
 }
 
 void Fail(SummaryRow& row, int code, const std::string& message) {

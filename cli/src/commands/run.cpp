@@ -210,7 +210,7 @@ int RunMainJob(const RunOptions& o) {
              workflow::FormatFinite(loop.margins.gain_margin),
              workflow::FormatFinite(loop.margins.phase_margin_deg),
              workflow::FormatFinite(loop.margins.delay_margin_s));
-  for (const auto& w : tuned.warnings) fmt::print("warning: {}\n", w);
+  for (const auto& w : tuned.warnings) fmt::print("warning: {}\n", InFlagTerms(w, "run"));
   fmt::print(
       "\nwrote {}/: models.json gains.json analysis.json pid_gains.h pid_gains.json run.json\n",
       dir.string());
