@@ -1,8 +1,10 @@
 // The output-error fit of one structure (private to ident), written once against the
 // structure interface of model_structures.h: the cost and its Jacobian, the starts (the
-// deadtime scans, the lifts from a seed structure), the Ceres refinement with its
+// root's deadtime scan, the lifts from a seed structure), the Ceres refinement with its
 // covariance, and FitStructure, which runs them for the initial-condition hypotheses. The
-// procedure is described in process_fit.h.
+// procedure is described in process_fit.h. Nothing here names a structure family: where
+// the fit depends on the structure beyond its parameters and simulation (its starts, its
+// deadtime search, its initial-condition hypotheses), it calls the structure's hooks.
 //
 // A template header so that the structures' instantiations can be spread over several
 // translation units (process_fit.cpp: the nine linear structures; process_fit_deadzone*.cpp:
@@ -30,6 +32,7 @@
 #include <utility>
 #include <vector>
 
+#include "fit_start.h"
 #include "identune/analysis/error.h"
 #include "identune/ident/io_data.h"
 #include "identune/ident/process_fit.h"
@@ -42,16 +45,12 @@ constexpr int kScanMaxCandidates = 200;        // delays scored per level of the
 constexpr int kScanLevelRatio = 8;             // decimation factor between scan levels
 constexpr std::size_t kScanLevelKept = 3;      // local minima a scan level passes on,
 constexpr double kScanLevelRivalRatio = 2.0;   // those within this ratio of the best cost
-constexpr int kStartsRefined = 3;              // best scan candidates refined by Ceres
 // Starts and initial-condition hypotheses are compared on a prefix of each record of at
 // least this many samples; only the winner is refined on the whole record. From a start
 // that close the full problem converges in a few iterations, so a long record costs a few
 // full Jacobians rather than dozens per start.
 constexpr std::size_t kCoarseSamples = 5000;
 constexpr double kPoleLimitOverNyquist = 10.0;
-// The dead-zone starts: each threshold at these shares of its side's input reach.
-constexpr std::array<double, 10> kDeadZoneGrid = {0.0, 0.05, 0.1, 0.15, 0.2,
-                                                  0.3, 0.4,  0.5, 0.6,  0.75};
 constexpr std::size_t kStageGrowth = 10;  // prefix growth between refinement stages
 constexpr int kFinalMaxIterations = 50;   // from the coarse optimum, a few are usually enough
 // The work bound of one solve: at most this many evaluations of its cost (each one
@@ -71,11 +70,7 @@ constexpr double kSlowestPoleOverNyquist = 1e-9;  // Admissible: the slowest sta
 
 // ---------------------------------------------------------------------------------------
 // Internal parameters: a dynamics block per structure (model_structures.h), one block
-// per experiment [u_pre, offset].
-
-constexpr int kLevel = 0;   // u_pre, the input level held before the record
-constexpr int kOffset = 1;  // the output offset
-constexpr int kExperimentSize = 2;
+// per experiment [u_pre, offset] (fit_start.h).
 
 struct LossShape {
   RobustLoss loss = RobustLoss::kNone;
@@ -133,12 +128,12 @@ bool Admissible(const double* dynamics, double Ts) {
       const double cap = kAdmissibleSlack * structures::Binomial(n, i) * std::pow(w_max, i);
       if (!(std::abs(den[static_cast<std::size_t>(i)]) <= cap)) return false;
     }
-    // Not integrating: the slowest pole, at least den[n] / den[n - 1] (Sum 1/p_i =
+    // Started at a steady state: the slowest pole, at least den[n] / den[n - 1] (Sum 1/p_i =
     // den[n - 1] / den[n] for real poles), no slower than kSlowestPoleOverNyquist times the
     // Nyquist frequency. A slower one is an integrator within any record of fewer than 10^8
     // samples (the integrating structures describe it), and its steady state, which the
     // model's simulation from a held level needs, is singular in double precision.
-    if (!Structure::kIntegrating &&
+    if (Structure::kStartsAtSteadyState &&
         !(den[static_cast<std::size_t>(n)] >=
           kSlowestPoleOverNyquist * std::numbers::pi / Ts * den[static_cast<std::size_t>(n - 1)])) {
       return false;
@@ -285,49 +280,9 @@ double SumSquares(const double* dynamics, const double* experiment, const IoData
 
 // ---------------------------------------------------------------------------------------
 
-struct Start {
-  std::vector<double> dynamics;
-  std::vector<std::array<double, kExperimentSize>> experiments;
-  double cost = std::numeric_limits<double>::infinity();
-};
-
 // The initial level of a hypothesis for one experiment, given a first-order guess of the
 // static gain K and the output offset.
 double InitialLevel(InitialCondition initial, const IoData& data, double K, double offset);
-
-// The start at whole-sample delay d: the first-order ARX y[k] = a y[k-1] + b u[k-1-d] + c_e
-// (linear least squares, one offset per experiment) gives K, tau and offsets, and the start
-// is scored by its simulation error on the first counts[e] samples, the criterion being
-// minimised. Empty when the regression is degenerate.
-std::optional<Start> DelayStart(const std::vector<IoData>& experiments,
-                                const std::vector<std::size_t>& counts, int d,
-                                InitialCondition initial);
-
-// The start at whole-sample delay d of the integrator K e^(-theta s)/s behind v = u - u0:
-// its exact ZOH form at theta = d Ts is y[k] - y[k-1] = K Ts (u[k-1-d] - u0), a linear
-// regression of the differenced output on the delayed input and a constant (shared by the
-// experiments, as u0 is). Differencing leaves the regression unbiased (the input is
-// exogenous). The start is simulated at rest (the integrating initial condition) and scored
-// by its simulation error, with each experiment's offset its mean residual.
-std::optional<Start> IntegratorStart(const std::vector<IoData>& experiments,
-                                     const std::vector<std::size_t>& counts, int d);
-
-// The whole-sample delays in [0, max_delay_samples] that the full-rate scan tries: all of
-// them up to kScanMaxCandidates; beyond, the search goes coarse to fine, so that its cost
-// does not grow with the range. The first level scores kScanMaxCandidates (at most) delays,
-// multiples of a factor q, on the records' means over blocks of q samples (sampled at q Ts,
-// the delay d becomes d / q: a global search at a fraction of the cost), each by the
-// simulation error of a first-order ARX with a fractional delay (fit_structure.cpp); each
-// further level divides q by kScanLevelRatio and scores the multiples of the finer factor
-// within one coarse step of each of the kScanLevelKept best local minima of the level
-// above (those within kScanLevelRivalRatio of the best cost), until q is 1: each of the
-// last level's minima gives a window of whole delays (a few dozen in all), returned apart.
-// A block-mean record is at most kCoarseSamples long, or four times the delay reached if
-// longer, like the full-rate scan's prefix. Up to kScanMaxCandidates, one window holds
-// every delay. `integrating`: the ARX of the differenced output (IntegratorStart's).
-std::vector<std::vector<int>> CandidateDelays(const std::vector<IoData>& experiments,
-                                              const std::vector<std::size_t>& counts,
-                                              int max_delay_samples, bool integrating);
 
 // The kStartsRefined best starts over the windows' delays: the best of each window (each
 // window a basin the coarse levels found: a start from each, as a first-order start can
@@ -352,48 +307,46 @@ std::vector<Start> StartsFromLower(const analysis::ProcessModel& lower,
   return starts;
 }
 
-// A start with its gain K (and a zero structure's Tz) replaced by the linear least-squares
-// ones for its poles, deadtime, dead zone and experiment levels: the output is
-// K r0 + offset_e, or K r0 + K Tz r1 + offset_e with a zero, r0 and r1 the responses of
-// the numerators aN and aN s; the offsets come with them, and the start's cost is its
-// simulation error. Left as it is (cost infinite) when the problem is singular.
+// A start with its gain K and gain terms (Structure::kGainTerms, a zero's Tz) replaced by
+// the linear least-squares ones for its poles, deadtime, dead zone and experiment levels:
+// the output is K r0 + K t1 r1 + ... + offset_e, r0 the response with K = 1 and every term
+// 0, r_i that with term i at 1 less r0; the offsets come with them, and the start's cost is
+// its simulation error. Left as it is (cost infinite) when the problem is singular.
 template <typename Structure>
 void FitGains(Start& start, const std::vector<IoData>& experiments,
               const std::vector<std::size_t>& counts) {
-  constexpr Eigen::Index G = Structure::kZero ? 2 : 1;  // gain columns
+  constexpr auto& kTerms = Structure::kGainTerms;
+  constexpr Eigen::Index G = 1 + static_cast<Eigen::Index>(kTerms.size());  // gain columns
   const auto E = static_cast<Eigen::Index>(experiments.size());
   Eigen::MatrixXd normal = Eigen::MatrixXd::Zero(G + E, G + E);
   Eigen::VectorXd rhs = Eigen::VectorXd::Zero(G + E);
   std::vector<double> unit = start.dynamics;
   unit[Structure::kGain] = 1.0;
-  std::vector<double> r0, r1;
+  std::array<std::vector<double>, G> r;
   for (std::size_t e = 0; e < experiments.size(); ++e) {
     const double level = start.experiments[e][kLevel];
     const IoData& data = experiments[e];
-    r0.assign(counts[e], 0.0);
-    r1.assign(counts[e], 0.0);
-    if constexpr (Structure::kZero) unit[Structure::kZeroTime] = 0.0;
+    for (std::vector<double>& response : r) response.assign(counts[e], 0.0);
+    for (const int t : kTerms) unit[static_cast<std::size_t>(t)] = 0.0;
     Structure::Simulate(unit.data(), level, 0.0, data.u().data(), counts[e], data.Ts(),
-                        [&](std::size_t k, double y) { r0[k] = y; });
-    if constexpr (Structure::kZero) {
-      unit[Structure::kZeroTime] = 1.0;
+                        [&](std::size_t k, double y) { r[0][k] = y; });
+    for (std::size_t i = 0; i < kTerms.size(); ++i) {
+      unit[static_cast<std::size_t>(kTerms[i])] = 1.0;
       Structure::Simulate(unit.data(), level, 0.0, data.u().data(), counts[e], data.Ts(),
-                          [&](std::size_t k, double y) { r1[k] = y - r0[k]; });
+                          [&](std::size_t k, double y) { r[i + 1][k] = y - r[0][k]; });
+      unit[static_cast<std::size_t>(kTerms[i])] = 0.0;
     }
     const Eigen::Index c = G + static_cast<Eigen::Index>(e);
     for (std::size_t k = 0; k < counts[e]; ++k) {
       const double y = data.y()[k];
-      normal(0, 0) += r0[k] * r0[k];
-      normal(0, c) += r0[k];
-      normal(c, c) += 1.0;
-      rhs(0) += r0[k] * y;
-      rhs(c) += y;
-      if constexpr (Structure::kZero) {
-        normal(0, 1) += r0[k] * r1[k];
-        normal(1, 1) += r1[k] * r1[k];
-        normal(1, c) += r1[k];
-        rhs(1) += r1[k] * y;
+      for (Eigen::Index i = 0; i < G; ++i) {
+        const double ri = r[static_cast<std::size_t>(i)][k];
+        for (Eigen::Index j = i; j < G; ++j) normal(i, j) += ri * r[static_cast<std::size_t>(j)][k];
+        normal(i, c) += ri;
+        rhs(i) += ri * y;
       }
+      normal(c, c) += 1.0;
+      rhs(c) += y;
     }
   }
   const Eigen::LDLT<Eigen::MatrixXd, Eigen::Upper> ldlt =
@@ -403,7 +356,10 @@ void FitGains(Start& start, const std::vector<IoData>& experiments,
   start.cost = std::numeric_limits<double>::infinity();
   if (!beta.allFinite() || beta(0) == 0.0) return;
   start.dynamics[Structure::kGain] = beta(0);
-  if constexpr (Structure::kZero) start.dynamics[Structure::kZeroTime] = beta(1) / beta(0);
+  for (std::size_t i = 0; i < kTerms.size(); ++i) {
+    start.dynamics[static_cast<std::size_t>(kTerms[i])] =
+        beta(static_cast<Eigen::Index>(i) + 1) / beta(0);
+  }
   start.cost = 0.0;
   for (std::size_t e = 0; e < experiments.size(); ++e) {
     start.experiments[e][kOffset] = beta(G + static_cast<Eigen::Index>(e));
@@ -416,8 +372,8 @@ std::vector<std::array<double, kExperimentSize>> Blocks(const ProcessFit& fit);
 
 // Starts of the deadtime scan (at the root of Structure's seed chain, P1D or P0DI) lifted
 // to Structure through every structure between: the first lift keeps all its starts (the
-// deadtime shift), later lifts their first one (they keep the deadtime), except a lift to a
-// zero structure, which keeps its zero guesses (either half plane).
+// deadtime shift), later lifts the structure's kLiftedStartsKept (the first: they keep the
+// deadtime; a zero structure keeps its zero guesses, either half plane).
 template <typename Structure>
 std::vector<Start> LiftScanStart(const Start& scanned, double Ts) {
   using Lower = typename Structure::Lower;
@@ -429,7 +385,7 @@ std::vector<Start> LiftScanStart(const Start& scanned, double Ts) {
     for (const Start& below : LiftScanStart<Lower>(scanned, Ts)) {
       std::vector<Start> up = StartsFromLower<Structure>(Lower::Model(below.dynamics.data(), Ts),
                                                          below.experiments, Ts);
-      if (!Structure::kZero) up.resize(1);
+      if (up.size() > Structure::kLiftedStartsKept) up.resize(Structure::kLiftedStartsKept);
       for (Start& start : up) lifted.push_back(std::move(start));
     }
     return lifted;
@@ -508,33 +464,23 @@ struct Limits {
   double u_max = 0.0;
 };
 
-// The box of the dynamics parameters: the deadtime's range (for a biproper structure, the
-// interval (L - 1, L] of the input sample its feedthrough holds, see Refine), the
-// structure's bounds on its poles, for poles up to ten times the Nyquist frequency, and a
-// dead zone's thresholds within the input range. `dynamics` is moved into it.
+// The box of the dynamics parameters: the deadtime's range (the structure's DelayInterval
+// about its start: for a biproper structure, the interval (L - 1, L] of the input sample
+// its feedthrough holds), the structure's bounds on its poles, for poles up to ten times
+// the Nyquist frequency, and its InputBounds (a dead zone's thresholds within the input
+// range). `dynamics` is moved into it.
 template <typename Structure>
 std::vector<structures::Bound> DynamicsBox(std::vector<double>& dynamics, double Ts,
                                            const Limits& limits) {
   constexpr int kDelay = Structure::kDelaySamples;
   dynamics[kDelay] = std::clamp(dynamics[kDelay], 0.0, limits.max_delay_samples);
-  double delay_lower = 0.0, delay_upper = limits.max_delay_samples;
-  if constexpr (Structure::kBiproper) {
-    // The feedthrough reads the input sample L = ceil(theta/Ts) back: the cost steps at
-    // every whole sample of deadtime, a step the derivatives do not see and the solver
-    // cannot cross (every step across it fails, the trust region collapses). A solve
-    // holds L, theta in (L - 1, L] samples, where the cost is smooth and exact; the
-    // neighbouring samples are tried by restarts (FitStructure).
-    const double L = std::ceil(dynamics[kDelay] - 1e-9);
-    delay_upper = std::min(limits.max_delay_samples, L);
-    delay_lower = std::min(delay_upper, std::max(0.0, L - 1.0 + 1e-6));
-  }
+  const auto [delay_lower, delay_upper] =
+      Structure::DelayInterval(dynamics[kDelay], limits.max_delay_samples);
   const double w_max = kPoleLimitOverNyquist * std::numbers::pi / Ts;
   std::vector<structures::Bound> bounds = {{kDelay, delay_lower, delay_upper}};
   for (const structures::Bound& bound : Structure::Bounds(w_max)) bounds.push_back(bound);
-  if constexpr (Structure::kDeadZone) {
-    for (const structures::Bound& bound : Structure::InputBounds(limits.u_min, limits.u_max)) {
-      bounds.push_back(bound);
-    }
+  for (const structures::Bound& bound : Structure::InputBounds(limits.u_min, limits.u_max)) {
+    bounds.push_back(bound);
   }
   for (const structures::Bound& bound : bounds) {
     double& p = dynamics[static_cast<std::size_t>(bound.index)];
@@ -1093,8 +1039,8 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
   const Limits limits{max_delay_samples, u_min, u_max};
 
   const ProcessFit* seed = request.seed;
-  using IsIntegratorRoot =
-      std::is_same<typename structures::RootOf<Structure>::type, structures::IntegratorOnly>;
+  // The root of the seed chain, whose scan starts the fit when no seed does.
+  using Root = typename structures::RootOf<Structure>::type;
   // The whole delays the scan tries (when there is one: no seed, or a seed the structure
   // does not lift from), found over the whole range at a cost independent of its width.
   std::vector<std::vector<int>> delays;
@@ -1103,8 +1049,7 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
   double reach = 0.0;
   if (seed != nullptr && seed->model) reach = seed->model->theta() / Ts;
   if (seed == nullptr || std::is_void_v<typename Structure::Lower>) {
-    delays = CandidateDelays(experiments, counts, static_cast<int>(std::floor(max_delay_samples)),
-                             IsIntegratorRoot::value);
+    delays = Root::ScanDelays(experiments, counts, static_cast<int>(std::floor(max_delay_samples)));
     for (const std::vector<int>& window : delays) {
       if (!window.empty()) reach = std::max(reach, static_cast<double>(window.back()));
     }
@@ -1113,16 +1058,10 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
       static_cast<std::size_t>(std::max<double>(kCoarseSamples, 4.0 * std::ceil(reach)));
   std::vector<std::size_t> coarse(counts.size());
   for (std::size_t e = 0; e < counts.size(); ++e) coarse[e] = std::min(counts[e], coarse_length);
-  // Hypotheses for the initial condition: the one asked for; with kEstimate also the two
-  // fixed ones, to fall back on when the estimate is implausible.
-  // An integrating model has one: at rest with respect to v = u - u0, its offset the initial
-  // output (model_structures.h); kRest is that condition, whatever options.initial asks.
-  std::vector<InitialCondition> hypotheses = {options.initial};
-  if constexpr (Structure::kIntegrating) hypotheses = {InitialCondition::kRest};
-  if (options.initial == InitialCondition::kEstimate && seed == nullptr &&
-      !Structure::kIntegrating) {
-    hypotheses = {InitialCondition::kEstimate, InitialCondition::kRest, InitialCondition::kSteady};
-  }
+  // Hypotheses for the initial condition: the structure's for the one asked for (with
+  // kEstimate, also the two fixed ones; an integrator's single one, model_structures.h).
+  const std::vector<InitialCondition> hypotheses =
+      Structure::InitialHypotheses(options.initial, seed != nullptr);
 
   struct Outcome {
     bool valid = false;
@@ -1141,17 +1080,15 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
     std::vector<Start> starts;
     if (seed != nullptr) {
       for (std::size_t e = 0; e < experiments.size(); ++e) {
-        if (!Structure::kIntegrating) initial[e] = seed->experiments[e].initial;
+        if (Structure::kInitialFromSeed) initial[e] = seed->experiments[e].initial;
       }
       if constexpr (!std::is_void_v<typename Structure::Lower>) {
         starts = StartsFromLower<Structure>(*seed->model, Blocks(*seed), Ts);
       }
     }
     if (starts.empty()) {
-      starts = BestStarts(delays, [&](int d) {
-        if constexpr (IsIntegratorRoot::value) return IntegratorStart(experiments, coarse, d);
-        return DelayStart(experiments, coarse, d, hypothesis);
-      });
+      starts = BestStarts(
+          delays, [&](int d) { return Root::ScanStart(experiments, coarse, d, hypothesis); });
       if constexpr (!std::is_void_v<typename Structure::Lower>) {
         std::vector<Start> lifted;
         for (const Start& s : starts) {
@@ -1161,51 +1098,9 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
       }
     }
     if (starts.empty()) return;
-    if constexpr (Structure::kZero && !Structure::kDeadZone) {
-      // Refined: the guessed starts from the best lower model (the first block of
-      // StartsFrom's), and the best grid candidate, its numerator by least squares.
-      constexpr std::size_t kBlock = Structure::kGuessedStarts + Structure::kGridStarts;
-      std::vector<Start> kept;
-      std::optional<Start> best_grid;
-      for (std::size_t i = 0; i < starts.size(); ++i) {
-        if (i % kBlock < Structure::kGuessedStarts) {
-          if (i < kBlock) kept.push_back(std::move(starts[i]));
-          continue;
-        }
-        FitGains<Structure>(starts[i], experiments, coarse);
-        if (!best_grid || starts[i].cost < best_grid->cost) best_grid = std::move(starts[i]);
-      }
-      if (best_grid && std::isfinite(best_grid->cost)) kept.push_back(std::move(*best_grid));
-      starts = std::move(kept);
-    }
-    if constexpr (Structure::kDeadZone) {
-      // The linear fit's dynamics with the thresholds on a grid over the input range (the
-      // same share of each side's reach), the gain by least squares at each: a dead zone
-      // lowers the apparent gain, and the linear fit's is too low for any threshold. The
-      // kStartsRefined best are refined.
-      std::vector<Start> grid;
-      for (const Start& linear : starts) {
-        double centre = 0.0;  // the zone lies about an integrator's u0
-        if constexpr (Structure::kIntegrating) centre = linear.dynamics[Structure::kInputOffset];
-        const double above = std::max(limits.u_max - centre, 0.0);
-        const double below = std::min(limits.u_min - centre, 0.0);
-        for (const double share : kDeadZoneGrid) {
-          Start start = linear;
-          start.dynamics[Structure::kUpper] = share * above;
-          if constexpr (Structure::kSymmetric) {
-            start.dynamics[Structure::kUpper] = share * std::max(above, -below);
-          } else {
-            start.dynamics[Structure::kLower] = share * below;
-          }
-          FitGains<Structure>(start, experiments, coarse);
-          if (std::isfinite(start.cost)) grid.push_back(std::move(start));
-        }
-      }
-      std::sort(grid.begin(), grid.end(),
-                [](const Start& x, const Start& y) { return x.cost < y.cost; });
-      if (grid.size() > kStartsRefined) grid.resize(kStartsRefined);
-      starts = std::move(grid);
-    }
+    // The structure's choice among them (a zero's guesses and best grid candidate, a dead
+    // zone's best thresholds).
+    Structure::SelectStarts(starts, StartContext{experiments, coarse, limits.u_min, limits.u_max});
     Outcome best;
     best.valid = true;
     best.refined.parameters.cost = std::numeric_limits<double>::infinity();
@@ -1220,29 +1115,21 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
     }
     // Every start rejected (no admissible point, Admissible): this hypothesis has no fit.
     if (!std::isfinite(best.refined.parameters.cost)) return;
-    if constexpr (Structure::kBiproper) {
-      // Each solve holds the feedthrough's input sample L (Refine): a search over L, from
-      // the best start, moves to the neighbouring sample on whichever edge of (L - 1, L] the
-      // deadtime ended, keeps the best, and stops at an interior optimum, at the record's
-      // bounds, or after kPatience moves without improvement (a bump on the way).
+    {
+      // The structure's deadtime search (NextDelay; a biproper structure's over the input
+      // sample its feedthrough holds), from the best start: moves while the structure names
+      // a next deadtime, keeps the best, and stops after kPatience moves without
+      // improvement (a bump on the way).
       constexpr int kMaxSampleMoves = 200;
       constexpr int kPatience = 3;
       Refined last = best.refined;
       int without_improvement = 0;
       for (int move = 0; move < kMaxSampleMoves && without_improvement < kPatience; ++move) {
-        const double delay = last.parameters.dynamics[Structure::kDelaySamples];
-        const double L = std::ceil(delay - 1e-9);
-        double next = 0.0;
-        if (delay >= L - 1e-6) {
-          next = L + 0.5;
-        } else if (delay <= L - 1.0 + 1e-5 && L >= 1.0) {
-          next = L - 1.5;
-        } else {
-          break;  // inside its interval: a smooth optimum
-        }
-        if (next < 0.0 || next > max_delay_samples) break;
+        const std::optional<double> next = Structure::NextDelay(
+            last.parameters.dynamics[Structure::kDelaySamples], max_delay_samples);
+        if (!next) break;
         Start moved = last.parameters;
-        moved.dynamics[Structure::kDelaySamples] = next;
+        moved.dynamics[Structure::kDelaySamples] = *next;
         last = Refine<Structure>(experiments, coarse, std::move(moved), initial, options, limits,
                                  Stage::kStart);
         best.iterations += last.summary.iterations;
@@ -1351,10 +1238,8 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
     initial_condition_note =
         fmt::format("initial condition '{}'", InitialName(outcomes[0].initial.front()));
   }
-  if constexpr (Structure::kIntegrating) {
-    initial_condition_note =
-        "initial condition: the initial output (integrating model, at rest with v = u - u0 = 0 "
-        "before the record)";
+  if (!Structure::kInitialConditionNote.empty()) {
+    initial_condition_note = std::string(Structure::kInitialConditionNote);
   }
   if (!outcomes[chosen].valid) {
     ProcessFit fit = NoStart();
@@ -1419,11 +1304,9 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
   Report<Structure>(dynamics, Ts, refined.dynamics_covariance, variance, fit);
   for (std::size_t e = 0; e < experiments.size(); ++e) {
     ExperimentFit experiment;
-    // An integrating model's pre-record input is u0 (v = 0).
-    experiment.initial_input_level = refined.parameters.experiments[e][kLevel];
-    if constexpr (Structure::kIntegrating) {
-      experiment.initial_input_level = dynamics[static_cast<std::size_t>(Structure::kInputOffset)];
-    }
+    // The structure's reading of it (an integrating model's pre-record input is u0).
+    experiment.initial_input_level =
+        Structure::PreRecordInput(dynamics.data(), refined.parameters.experiments[e][kLevel]);
     experiment.output_offset = refined.parameters.experiments[e][kOffset];
     experiment.initial = outcome.initial[e];
     if (refined.experiment_covariance[e]) {

@@ -8,15 +8,23 @@
 //     gives a model of the class (stable by construction), and the solver's bounds on them;
 //   - the reported parameters (kNames), their values and the Jacobian of the map from the
 //     raw ones, through which the covariance is carried over (delta method);
-//   - its code (kStructure, analysis::ProcessStructure: the fit dispatches on it) and
+//   - its code (kStructure, analysis::ProcessStructure: the registry dispatches on it) and
 //     whether it integrates (kIntegrating: its raw block then holds the input offset u0);
 //   - the starts from its seed structure (Lower, ProcessStructure::Seed(); void: a root,
-//     started by a deadtime scan in process_fit.cpp: P1D's ARX scan, P0DI's scan on the
-//     differenced output);
+//     whose ScanDelays and ScanStart hooks start it by a deadtime scan: P1D's ARX scan,
+//     P0DI's scan on the differenced output);
 //   - its simulation through the shared plant step, for double and for dual numbers;
-//   - the way back from reported values to a model, refusing values outside the class.
-// The fit is written once against this interface. To add a structure, define it here and
-// append it to Registry.
+//   - the way back from reported values to a model, refusing values outside the class;
+//   - its fit hooks, where the fit (fit_structure.h) asks the structure rather than naming
+//     a family: the starts (kLiftedStartsKept, SelectStarts, kGainTerms, InputBounds:
+//     StartHooks), the deadtime search (DelayInterval, NextDelay: ContinuousDelay or
+//     FeedthroughDelay) and the initial-condition hypotheses (kStartsAtSteadyState,
+//     InitialHypotheses, kInitialFromSeed, kInitialConditionNote, PreRecordInput:
+//     HeldLevelStart or the integrators' own).
+// The fit is written once against this interface and names no structure but through it.
+// To add a structure, define it (here, or wherever fit_structure.h is included: the fit
+// template FitStructure<S> takes any definition) and, for the CLI to offer it, append it
+// to Registry.
 //
 // The all-pole structures with deadtime, K e^(-theta s) / (den(s)/a_N) with a monic den of
 // order N, share their raw layout [K, p1..pN, theta in samples], their simulation and their
@@ -55,11 +63,14 @@
 #include <utility>
 #include <vector>
 
-#include "identune/analysis/plant_step.h"
+#include "fit_start.h"
 #include "identune/analysis/input_map.h"
+#include "identune/analysis/plant_step.h"
 #include "identune/analysis/process_model.h"
 #include "identune/analysis/process_structure.h"
 #include "identune/analysis/zoh_kernel.h"
+#include "identune/ident/io_data.h"
+#include "identune/ident/process_fit.h"
 
 namespace identune::analysis {
 // Dual numbers pass through the generic ZOH kernel; their value is the real part.
@@ -131,16 +142,98 @@ inline double ExtraPole(const analysis::ProcessModel& lower) {
   return 5.0 * std::max(fastest, 1e-6);
 }
 
+// ---------------------------------------------------------------------------------------
+// The fit hooks' common definitions, which a structure inherits and overrides by defining a
+// member of the same name.
+
+/// The start hooks most structures take.
+struct StartHooks {
+  /// Lifting the scan's starts through this structure to a richer one (LiftScanStart), the
+  /// starts kept from this structure's StartsFrom of each lower start: the first.
+  static constexpr std::size_t kLiftedStartsKept = 1;
+  /// Raw entries t besides K in which the output is linear as K t (FitGains solves for K
+  /// and each K t by least squares): none.
+  static constexpr std::array<int, 0> kGainTerms{};
+  /// The starts to refine, from those of StartsFrom or the lifted scan (not empty): all.
+  static void SelectStarts(std::vector<fitting::Start>& /*starts*/,
+                           const fitting::StartContext& /*context*/) {}
+  /// Bounds that the estimation input's range puts on the raw parameters: none.
+  static std::vector<Bound> InputBounds(double /*u_min*/, double /*u_max*/) { return {}; }
+};
+
+/// The deadtime of a strictly proper structure: the cost is smooth in it over the whole
+/// range, and one solve moves it anywhere in [0, max] samples; no search beyond the solves.
+struct ContinuousDelay {
+  /// The deadtime interval [samples] of one solve from `delay_samples`.
+  static std::pair<double, double> DelayInterval(double /*delay_samples*/,
+                                                 double max_delay_samples) {
+    return {0.0, max_delay_samples};
+  }
+  /// The deadtime [samples] to solve from next after a solve ended at `delay_samples`, or
+  /// none: the search is over.
+  static std::optional<double> NextDelay(double /*delay_samples*/, double /*max_delay_samples*/) {
+    return std::nullopt;
+  }
+};
+
+/// The deadtime of a biproper structure, whose feedthrough reads the input sample
+/// L = ceil(theta/Ts) back: the cost steps at every whole sample of deadtime, a step the
+/// derivatives do not see and the solver cannot cross (every step across it fails, the trust
+/// region collapses). A solve holds L, theta in (L - 1, L] samples, where the cost is smooth
+/// and exact; a search moves to the neighbouring sample on whichever edge of (L - 1, L] the
+/// deadtime ended, and stops at an interior optimum or at the record's bounds (FitStructure
+/// also stops after a few moves without improvement).
+struct FeedthroughDelay {
+  static std::pair<double, double> DelayInterval(double delay_samples, double max_delay_samples) {
+    const double L = std::ceil(delay_samples - 1e-9);
+    const double upper = std::min(max_delay_samples, L);
+    return {std::min(upper, std::max(0.0, L - 1.0 + 1e-6)), upper};
+  }
+  static std::optional<double> NextDelay(double delay_samples, double max_delay_samples) {
+    const double L = std::ceil(delay_samples - 1e-9);
+    double next = 0.0;
+    if (delay_samples >= L - 1e-6) {
+      next = L + 0.5;
+    } else if (delay_samples <= L - 1.0 + 1e-5 && L >= 1.0) {
+      next = L - 1.5;
+    } else {
+      return std::nullopt;  // inside its interval: a smooth optimum
+    }
+    if (next < 0.0 || next > max_delay_samples) return std::nullopt;
+    return next;
+  }
+};
+
+/// The initial-condition hooks of a structure with a steady state: simulated from the
+/// steady state of a pre-record input level u_pre, estimated or fixed at rest (0) or at
+/// u[0] (process_fit.h).
+struct HeldLevelStart {
+  /// The simulation starts at a steady state, so the model must have one (Admissible).
+  static constexpr bool kStartsAtSteadyState = true;
+  /// The hypotheses compared for `asked`: with kEstimate and no seed, also the two fixed
+  /// ones, to fall back on when the estimate is implausible.
+  static std::vector<InitialCondition> InitialHypotheses(InitialCondition asked, bool seeded) {
+    if (asked == InitialCondition::kEstimate && !seeded) {
+      return {InitialCondition::kEstimate, InitialCondition::kRest, InitialCondition::kSteady};
+    }
+    return {asked};
+  }
+  /// A seeded fit keeps the seed's initial condition per experiment.
+  static constexpr bool kInitialFromSeed = true;
+  /// The fit's note on its initial condition, when it is the structure's own (empty: the
+  /// fit says which hypothesis it chose and why).
+  static constexpr std::string_view kInitialConditionNote{};
+  /// The reported pre-record input level: the experiment block's.
+  static double PreRecordInput(const double* /*dynamics*/, double level) { return level; }
+};
+
 /// What every all-pole structure of order N shares; `Lag` supplies Denominator (raw poles
 /// -> a1..aN) and InternalFromDenominator (its inverse on the stable denominators).
 template <typename Lag, int N>
-struct AllPoleLag {
+struct AllPoleLag : StartHooks, ContinuousDelay, HeldLevelStart {
   static constexpr int kOrder = N;
   static constexpr analysis::ProcessStructure kStructure{N, false, false};
   static constexpr bool kIntegrating = false;
-  static constexpr bool kZero = false;
-  static constexpr bool kBiproper = false;
-  static constexpr bool kDeadZone = false;
   // The raw dynamics block [K, p1..pN, theta / Ts].
   static constexpr int kGain = 0;           ///< static gain K, in every order
   static constexpr int kFirstPole = 1;      ///< p1..pN at kFirstPole + i
@@ -221,6 +314,19 @@ struct AllPoleLag {
 struct FirstOrderLag : AllPoleLag<FirstOrderLag, 1> {
   using Lower = void;
   static constexpr std::array<std::string_view, 3> kNames = {"K", "tau", "delay_s"};
+
+  /// The root's scan (every structure of its seed chain starts from it): the whole delays
+  /// the scan tries, up to `max_delay_samples`, and the start at each, by first-order ARX.
+  static std::vector<std::vector<int>> ScanDelays(const std::vector<IoData>& experiments,
+                                                  const std::vector<std::size_t>& counts,
+                                                  int max_delay_samples) {
+    return fitting::CandidateDelays(experiments, counts, max_delay_samples, false);
+  }
+  static std::optional<fitting::Start> ScanStart(const std::vector<IoData>& experiments,
+                                                 const std::vector<std::size_t>& counts, int d,
+                                                 InitialCondition hypothesis) {
+    return fitting::DelayStart(experiments, counts, d, hypothesis);
+  }
 
   template <typename T>
   static std::array<T, 1> Denominator(const T* p) {
@@ -382,19 +488,23 @@ struct ThirdOrderLag : AllPoleLag<ThirdOrderLag, 3> {
 /// least-squares numerator (for given poles and deadtime the output is linear in b0 and
 /// b1): an all-pole fit of a lead-lag plant may buy the lead with far faster poles.
 template <typename Lag>
-struct WithZero {
+struct WithZero
+    : StartHooks,
+      std::conditional_t<Lag::kOrder == 1, FeedthroughDelay, ContinuousDelay>,  // biproper
+      HeldLevelStart {
   static constexpr int N = Lag::kOrder;
   static constexpr analysis::ProcessStructure kStructure{N, true, false};
   static constexpr bool kIntegrating = false;
-  static constexpr bool kZero = true;
-  static constexpr bool kBiproper = N == 1;  ///< a direct (delayed) feedthrough
-  static constexpr bool kDeadZone = false;
   using Lower = Lag;
   static constexpr int kGain = 0;
   static constexpr int kFirstPole = 1;
   static constexpr int kDelaySamples = N + 1;
   static constexpr int kZeroTime = N + 2;  ///< Tz [s]
   static constexpr int kSize = N + 3;
+  /// Lifted from a scan, every zero guess is kept (either half plane).
+  static constexpr std::size_t kLiftedStartsKept = std::numeric_limits<std::size_t>::max();
+  /// The output is K r0 + K Tz r1 (r0, r1 the responses of the numerators aN and aN s).
+  static constexpr std::array<int, 1> kGainTerms = {kZeroTime};
   static constexpr std::array<std::string_view, N + 3> kNames = [] {
     std::array<std::string_view, N + 3> names{};
     if constexpr (N == 1) {
@@ -474,6 +584,24 @@ struct WithZero {
       push(a, 0.5 * theta, 0.0);
     }
     return starts;
+  }
+  /// Refined: the guessed starts from the best lower model (the first block of
+  /// StartsFrom's), and the best grid candidate, its numerator by least squares.
+  static void SelectStarts(std::vector<fitting::Start>& starts,
+                           const fitting::StartContext& context) {
+    constexpr std::size_t kBlock = kGuessedStarts + kGridStarts;
+    std::vector<fitting::Start> kept;
+    std::optional<fitting::Start> best_grid;
+    for (std::size_t i = 0; i < starts.size(); ++i) {
+      if (i % kBlock < kGuessedStarts) {
+        if (i < kBlock) kept.push_back(std::move(starts[i]));
+        continue;
+      }
+      fitting::FitGains<WithZero>(starts[i], context.experiments, context.counts);
+      if (!best_grid || starts[i].cost < best_grid->cost) best_grid = std::move(starts[i]);
+    }
+    if (best_grid && std::isfinite(best_grid->cost)) kept.push_back(std::move(*best_grid));
+    starts = std::move(kept);
   }
   static std::vector<Bound> Bounds(double w_max) { return Lag::Bounds(w_max); }
   /// The raw vector of a model of this structure (num {b1, b0}, Tz = b1 / b0).
@@ -568,18 +696,44 @@ struct IntegratingSeed<0, Lag> {
 };
 
 template <int N, typename Lag>
-struct Integrating {
+struct Integrating : StartHooks, ContinuousDelay {
   using Lower = typename IntegratingSeed<N, Lag>::type;
   static constexpr analysis::ProcessStructure kStructure{N, false, true};
   static constexpr bool kIntegrating = true;
-  static constexpr bool kZero = false;
-  static constexpr bool kBiproper = false;
-  static constexpr bool kDeadZone = false;
   static constexpr int kGain = 0;
   static constexpr int kFirstPole = 1;
   static constexpr int kDelaySamples = N + 1;
   static constexpr int kInputOffset = N + 2;  ///< u0 [input unit]
   static constexpr int kSize = N + 3;
+
+  // The initial-condition hooks (HeldLevelStart's, for the integrators): one condition, at
+  // rest with respect to v = u - u0 = 0 before the record, whatever is asked or seeded.
+  static constexpr bool kStartsAtSteadyState = false;  ///< the state starts at 0, no steady state
+  static std::vector<InitialCondition> InitialHypotheses(InitialCondition /*asked*/,
+                                                         bool /*seeded*/) {
+    return {InitialCondition::kRest};
+  }
+  static constexpr bool kInitialFromSeed = false;
+  static constexpr std::string_view kInitialConditionNote =
+      "initial condition: the initial output (integrating model, at rest with v = u - u0 = 0 "
+      "before the record)";
+  /// The pre-record input is u0 (v = 0).
+  static double PreRecordInput(const double* dynamics, double /*level*/) {
+    return dynamics[kInputOffset];
+  }
+
+  /// P0DI's scan (the root of the integrators' seed chain): the whole delays the scan
+  /// tries and the start at each, by the ARX of the differenced output.
+  static std::vector<std::vector<int>> ScanDelays(const std::vector<IoData>& experiments,
+                                                  const std::vector<std::size_t>& counts,
+                                                  int max_delay_samples) requires(N == 0) {
+    return fitting::CandidateDelays(experiments, counts, max_delay_samples, true);
+  }
+  static std::optional<fitting::Start> ScanStart(const std::vector<IoData>& experiments,
+                                                 const std::vector<std::size_t>& counts, int d,
+                                                 InitialCondition /*hypothesis*/) requires(N == 0) {
+    return fitting::IntegratorStart(experiments, counts, d);
+  }
   static constexpr std::array<std::string_view, N + 3> kNames = [] {
     std::array<std::string_view, N + 3> names{};
     if constexpr (N == 0) {
@@ -799,7 +953,6 @@ struct DeadZoneInput {
 template <typename S, bool Symmetric>
 struct WithDeadZone : S {
   using Lower = S;  ///< the seed is a fit of S itself (without the dead zone)
-  static constexpr bool kDeadZone = true;
   static constexpr bool kSymmetric = Symmetric;
   static constexpr int kUpper = S::kSize;                      ///< c_hi
   static constexpr int kLower = Symmetric ? -1 : S::kSize + 1;  ///< c_lo (asymmetric only)
@@ -852,6 +1005,37 @@ struct WithDeadZone : S {
   static std::vector<std::vector<double>> StartsFrom(const analysis::ProcessModel& linear,
                                                      double Ts) {
     return {RawOf(linear, Ts, 0.0, 0.0)};
+  }
+  /// The linear fit's dynamics with the thresholds on a grid over the input range (the
+  /// same share of each side's reach), the gain by least squares at each: a dead zone
+  /// lowers the apparent gain, and the linear fit's is too low for any threshold. The
+  /// kStartsRefined best are refined.
+  static constexpr std::array<double, 10> kGrid = {0.0, 0.05, 0.1, 0.15, 0.2,
+                                                   0.3, 0.4,  0.5, 0.6,  0.75};
+  static void SelectStarts(std::vector<fitting::Start>& starts,
+                           const fitting::StartContext& context) {
+    std::vector<fitting::Start> grid;
+    for (const fitting::Start& linear : starts) {
+      double centre = 0.0;  // the zone lies about an integrator's u0
+      if constexpr (S::kIntegrating) centre = linear.dynamics[S::kInputOffset];
+      const double above = std::max(context.u_max - centre, 0.0);
+      const double below = std::min(context.u_min - centre, 0.0);
+      for (const double share : kGrid) {
+        fitting::Start start = linear;
+        start.dynamics[kUpper] = share * above;
+        if constexpr (Symmetric) {
+          start.dynamics[kUpper] = share * std::max(above, -below);
+        } else {
+          start.dynamics[kLower] = share * below;
+        }
+        fitting::FitGains<WithDeadZone>(start, context.experiments, context.counts);
+        if (std::isfinite(start.cost)) grid.push_back(std::move(start));
+      }
+    }
+    std::sort(grid.begin(), grid.end(),
+              [](const fitting::Start& x, const fitting::Start& y) { return x.cost < y.cost; });
+    if (grid.size() > fitting::kStartsRefined) grid.resize(fitting::kStartsRefined);
+    starts = std::move(grid);
   }
   /// c_lo in [min(u_min, 0), 0] and c_hi in [0, max(u_max, 0)] (Symmetric: c_hi up to the
   /// larger of u_max and -u_min); behind an integrator, whose u0 moves, up to the input's
