@@ -435,4 +435,445 @@ ProcessFit NoStart() {
   return fit;
 }
 
+namespace {
+
+// r = R x with R^T R = J^T J: the same normal matrix as the output-error problem in a few
+// rows instead of one per sample. ceres::Covariance on this problem computes exactly the
+// covariance of the full one ((J^T J)^-1, through the same manifolds) while needing memory
+// for a p x p matrix rather than the several dense copies of a 10^6-row Jacobian it would
+// make there.
+class NormalEquationResidual final : public ceres::CostFunction {
+ public:
+  NormalEquationResidual(Eigen::MatrixXd root, std::vector<int> block_sizes)
+      : root_(std::move(root)) {
+    set_num_residuals(static_cast<int>(root_.rows()));
+    *mutable_parameter_block_sizes() = std::move(block_sizes);
+  }
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    const auto& sizes = parameter_block_sizes();
+    Eigen::Index column = 0;
+    Eigen::Map<Eigen::VectorXd> r(residuals, root_.rows());
+    r.setZero();
+    for (std::size_t b = 0; b < sizes.size(); ++b) {
+      const Eigen::Map<const Eigen::VectorXd> x(parameters[b], sizes[b]);
+      r += root_.middleCols(column, sizes[b]) * x;
+      if (jacobians != nullptr && jacobians[b] != nullptr) {
+        Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+            jacobians[b], root_.rows(), sizes[b]) = root_.middleCols(column, sizes[b]);
+      }
+      column += sizes[b];
+    }
+    return true;
+  }
+
+ private:
+  Eigen::MatrixXd root_;
+};
+
+// The optimum's own test, for a solve that its iteration or work bound stopped: the
+// Gauss-Newton step from the point, dx = -(J^T J)^-1 J^T r over the free columns, measured
+// in standard deviations of the estimate, sqrt(dx' J^T J dx / s^2) = sqrt(g' H^-1 g / s^2)
+// with s^2 = SSR / (N - p). Below kConvergedStepSd every parameter is within that share of
+// its standard deviation of where the linearised problem puts the optimum: moving on
+// changes nothing the data can tell, and the fit is converged. A parameter at a bound of
+// its box (a deadtime at 0 or at the end of the range, a pole at its cap) is held there, not
+// counted; a deadtime at a whole sample, where the fractional delay's derivative jumps (a
+// kink: the one-sided derivative is not zero at the optimum), is held too when the test
+// fails with it free. Sets the summary's termination and message.
+void JudgeConvergence(const Eigen::MatrixXd& normal, const Eigen::VectorXd& gradient,
+                      double squares, const std::vector<Eigen::Index>& free_columns,
+                      const std::vector<structures::Bound>& bounds, int dynamics_size,
+                      int delay_index, Refined& refined) {
+  const std::vector<double>& dynamics = refined.parameters.dynamics;
+  auto at_bound = [&](Eigen::Index c) {
+    for (const structures::Bound& b : bounds) {
+      if (b.index != c) continue;
+      const double x = dynamics[static_cast<std::size_t>(c)];
+      const double tolerance = 1e-9 * std::max(1.0, std::abs(x));
+      if (std::abs(x - b.lower) <= tolerance || std::abs(x - b.upper) <= tolerance) return true;
+    }
+    return false;
+  };
+  auto step_sd = [&](bool hold_delay) {
+    std::vector<Eigen::Index> used;
+    for (const Eigen::Index c : free_columns) {
+      if (c < dynamics_size && at_bound(c)) continue;
+      if (hold_delay && c == delay_index) continue;
+      used.push_back(c);
+    }
+    const Eigen::MatrixXd h = normal(used, used);
+    const Eigen::VectorXd g = gradient(used);
+    const Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> solve(h);
+    return std::sqrt(std::max(0.0, g.dot(solve.solve(g))));
+  };
+  const double dof =
+      std::max(1.0, refined.residual_count - static_cast<double>(free_columns.size()));
+  const double sd = std::sqrt(squares / dof);
+  if (!(sd > 0.0)) return;
+  double length = step_sd(false) / sd;
+  const double delay = dynamics[static_cast<std::size_t>(delay_index)];
+  if (!(length < kConvergedStepSd) && std::abs(delay - std::round(delay)) < 1e-6) {
+    length = step_sd(true) / sd;
+  }
+  if (length < kConvergedStepSd) {
+    refined.summary.termination = FitTermination::kConvergence;
+    refined.summary.message = fmt::format(
+        "{} The point is an optimum: the Gauss-Newton step left is {:.2g} standard "
+        "deviations.",
+        refined.summary.message, length);
+  } else {
+    refined.summary.message = fmt::format(
+        "{} The point is not an optimum yet: the Gauss-Newton step left is {:.2g} standard "
+        "deviations (converged below {}).",
+        refined.summary.message, length, kConvergedStepSd);
+  }
+}
+
+// Implausible estimated start: the slowest time constant longer than the record, or a
+// pre-record level far outside the recorded input range.
+std::string Implausibility(const Refined& refined, const Refined* fixed,
+                           const std::vector<IoData>& experiments, const StructureView& structure) {
+  const analysis::ProcessModel model = structure.model(refined.parameters.dynamics.data());
+  const auto gain = static_cast<std::size_t>(structure.gain_index);
+  const double K = refined.parameters.dynamics[gain];
+  if (fixed != nullptr && K * fixed->parameters.dynamics[gain] < 0.0) {
+    return fmt::format(
+        "the estimated level needs a static gain of {:.3g}, of the opposite sign "
+        "to the {:.3g} of the fixed hypothesis",
+        K, fixed->parameters.dynamics[gain]);
+  }
+  const double slowest = SlowestTimeConstant(model);
+  if (slowest > experiments.front().duration_s()) {
+    return fmt::format(
+        "the estimated level needs a time constant of {:.3g} s, longer than the record", slowest);
+  }
+  for (std::size_t e = 0; e < experiments.size(); ++e) {
+    const auto [lo, hi] = std::minmax_element(experiments[e].u().begin(), experiments[e].u().end());
+    const double range = *hi - *lo;
+    const double level = refined.parameters.experiments[e][kLevel];
+    if (level < *lo - range || level > *hi + range) {
+      return fmt::format("the estimated pre-record level {:.3g} lies far outside the input range",
+                         level);
+    }
+  }
+  return {};
+}
+
+}  // namespace
+
+SolveSummary StreamedLevenbergMarquardt(const StreamedCriterion& criterion, Start& parameters,
+                                        const std::vector<InitialCondition>& initial,
+                                        const std::vector<structures::Bound>& bounds,
+                                        int max_iterations) {
+  const int P = criterion.dynamics_size;
+  // The free columns: the dynamics, each offset, the estimated levels.
+  std::vector<Eigen::Index> free;
+  for (Eigen::Index c = 0; c < P; ++c) free.push_back(c);
+  for (std::size_t e = 0; e < initial.size(); ++e) {
+    const Eigen::Index at = P + kExperimentSize * static_cast<Eigen::Index>(e);
+    if (initial[e] == InitialCondition::kEstimate) free.push_back(at + kLevel);
+    free.push_back(at + kOffset);
+  }
+  const auto n = static_cast<Eigen::Index>(free.size());
+  auto value = [&](Start& start, Eigen::Index column) -> double& {
+    if (column < P) return start.dynamics[static_cast<std::size_t>(column)];
+    const auto e = static_cast<std::size_t>((column - P) / kExperimentSize);
+    return start.experiments[e][static_cast<std::size_t>((column - P) % kExperimentSize)];
+  };
+  const Eigen::Index columns = P + kExperimentSize * static_cast<Eigen::Index>(initial.size());
+  Eigen::VectorXd lower =
+      Eigen::VectorXd::Constant(columns, -std::numeric_limits<double>::infinity());
+  Eigen::VectorXd upper =
+      Eigen::VectorXd::Constant(columns, std::numeric_limits<double>::infinity());
+  for (const structures::Bound& bound : bounds) {
+    lower(bound.index) = std::max(lower(bound.index), bound.lower);
+    upper(bound.index) = std::min(upper(bound.index), bound.upper);
+  }
+  SolveSummary summary;
+  summary.termination = FitTermination::kNoConvergence;
+  summary.message = "Maximum number of iterations reached.";
+  // Ceres' Levenberg-Marquardt strategy and its defaults: the trust region radius mu (the
+  // damping is 1/mu), a step kept when the criterion falls by at least kMinRelativeDecrease
+  // of what the linearised model predicts (a kink of the cost, where the model promises
+  // more than the cost gives, shrinks the region instead of crawling along it).
+  constexpr double kMinRelativeDecrease = 1e-3;
+  constexpr double kMinRadius = 1e-32;
+  double radius = 1e4;
+  double decrease_factor = 2.0;
+  Eigen::VectorXd gradient;
+  double cost = 0.0;
+  Eigen::MatrixXd normal = criterion.normal(parameters, &gradient, &cost);
+  summary.iterations = 1;
+  if (!std::isfinite(cost)) {
+    summary.termination = FitTermination::kFailure;
+    summary.message = "The criterion is not finite at the start.";
+    summary.final_cost = 0.5 * cost;
+    summary.evaluations = 1;
+    return summary;
+  }
+  Eigen::MatrixXd A(n, n);
+  Eigen::VectorXd g(n), x(n);
+  auto gather = [&] {
+    for (Eigen::Index i = 0; i < n; ++i) {
+      g(i) = gradient(free[static_cast<std::size_t>(i)]);
+      x(i) = value(parameters, free[static_cast<std::size_t>(i)]);
+      for (Eigen::Index j = 0; j < n; ++j) {
+        A(i, j) = normal(free[static_cast<std::size_t>(i)], free[static_cast<std::size_t>(j)]);
+      }
+    }
+  };
+  gather();
+  const Eigen::VectorXd low = lower(free), high = upper(free);
+  auto gradient_converged = [&] {
+    // The projected gradient: the change the box lets a unit step of -g make.
+    const Eigen::VectorXd moved = (x - g).cwiseMax(low).cwiseMin(high);
+    return (moved - x).lpNorm<Eigen::Infinity>() <= kGradientTolerance;
+  };
+  if (gradient_converged()) {
+    summary.termination = FitTermination::kConvergence;
+    summary.message = "Gradient tolerance reached.";
+  }
+  std::size_t evaluations = 1;
+  while (summary.termination == FitTermination::kNoConvergence &&
+         summary.iterations < max_iterations) {
+    if (evaluations >= kMaxEvaluationsPerSolve) {
+      summary.message =
+          fmt::format("Work bound reached ({} evaluations of the cost).", evaluations);
+      break;
+    }
+    Eigen::MatrixXd damped = A;
+    for (Eigen::Index i = 0; i < n; ++i) damped(i, i) += std::clamp(A(i, i), 1e-6, 1e32) / radius;
+    const Eigen::LDLT<Eigen::MatrixXd> ldlt(damped);
+    Eigen::VectorXd step = ldlt.solve(-g);
+    ++summary.iterations;
+    bool kept = false;
+    if (ldlt.info() == Eigen::Success && step.allFinite()) {
+      const Eigen::VectorXd target = (x + step).cwiseMax(low).cwiseMin(high);
+      step = target - x;
+      if (step.norm() <= kParameterTolerance * (x.norm() + kParameterTolerance)) {
+        summary.termination = FitTermination::kConvergence;
+        summary.message = "Parameter tolerance reached.";
+        break;
+      }
+      // The criterion is sum r^2: its linearisation falls by -(2 g.step + step' A step).
+      const double predicted = -(2.0 * g.dot(step) + step.dot(A * step));
+      Start trial = parameters;
+      for (Eigen::Index i = 0; i < n; ++i) {
+        value(trial, free[static_cast<std::size_t>(i)]) = target(i);
+      }
+      const double trial_cost = criterion.squares(trial);
+      ++evaluations;
+      const double rho = predicted > 0.0 ? (cost - trial_cost) / predicted : -1.0;
+      if (std::isfinite(trial_cost) && rho > kMinRelativeDecrease) {
+        kept = true;
+        const double decrease = (cost - trial_cost) / cost;
+        parameters = std::move(trial);
+        radius /= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * rho - 1.0, 3));
+        decrease_factor = 2.0;
+        if (decrease <= kFunctionTolerance) {
+          cost = trial_cost;
+          summary.termination = FitTermination::kConvergence;
+          summary.message = "Function tolerance reached.";
+          break;
+        }
+        normal = criterion.normal(parameters, &gradient, &cost);
+        ++evaluations;
+        gather();
+        if (gradient_converged()) {
+          summary.termination = FitTermination::kConvergence;
+          summary.message = "Gradient tolerance reached.";
+        }
+      }
+    }
+    if (!kept) {
+      radius /= decrease_factor;
+      decrease_factor *= 2.0;
+      if (radius < kMinRadius) {
+        summary.termination = FitTermination::kConvergence;
+        summary.message = "Minimum trust region radius reached.";
+      }
+    }
+  }
+  summary.final_cost = 0.5 * cost;
+  summary.evaluations = evaluations;
+  return summary;
+}
+
+void FinalCovariance(const Eigen::MatrixXd& normal, const Eigen::VectorXd& gradient, double squares,
+                     int P, int delay_index, const std::vector<InitialCondition>& initial,
+                     const std::vector<structures::Bound>& bounds, Refined& refined) {
+  std::vector<double>& dynamics = refined.parameters.dynamics;
+  // R = Lambda^(1/2) V^T (symmetric eigendecomposition: defined for a singular matrix too,
+  // which ceres::Covariance then reports as rank deficient).
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(normal);
+  const Eigen::VectorXd roots = eigen.eigenvalues().cwiseMax(0.0).cwiseSqrt();
+  Eigen::MatrixXd root = roots.asDiagonal() * eigen.eigenvectors().transpose();
+  // One parameter block holding every parameter: Ceres orders blocks by address, and a
+  // single block keeps the arithmetic, and so the result, the same from run to run.
+  std::vector<double> all(dynamics.begin(), dynamics.end());
+  std::vector<int> fixed;
+  std::vector<Eigen::Index> free_columns;
+  for (Eigen::Index c = 0; c < P; ++c) free_columns.push_back(c);
+  for (std::size_t e = 0; e < initial.size(); ++e) {
+    const auto& block = refined.parameters.experiments[e];
+    const auto at = static_cast<Eigen::Index>(all.size());
+    for (int i = 0; i < kExperimentSize; ++i) {
+      const bool is_fixed = i == kLevel && initial[e] != InitialCondition::kEstimate;
+      if (is_fixed) {
+        fixed.push_back(static_cast<int>(at + i));
+      } else {
+        free_columns.push_back(at + i);
+      }
+    }
+    all.insert(all.end(), block.begin(), block.end());
+  }
+  if (refined.summary.termination == FitTermination::kNoConvergence) {
+    JudgeConvergence(normal, gradient, squares, free_columns, bounds, P, delay_index, refined);
+  }
+  refined.experiment_covariance.resize(initial.size());
+  ceres::Covariance::Options covariance_options;
+  covariance_options.algorithm_type = ceres::DENSE_SVD;
+  covariance_options.num_threads = 1;
+  // Ceres' test in tangent space (the fixed levels' columns dropped), made here first; a
+  // matrix that passes it is never truncated (null_space_rank -1 only silences the test).
+  if (RankDeficient(root(Eigen::all, free_columns),
+                    covariance_options.min_reciprocal_condition_number)) {
+    return;
+  }
+  covariance_options.null_space_rank = -1;
+  ceres::Problem compact;
+  compact.AddResidualBlock(
+      new NormalEquationResidual(std::move(root), {static_cast<int>(all.size())}), nullptr,
+      all.data());
+  if (!fixed.empty()) {
+    compact.SetManifold(all.data(), new ceres::SubsetManifold(static_cast<int>(all.size()), fixed));
+  }
+
+  ceres::Covariance covariance(covariance_options);
+  const std::vector<std::pair<const double*, const double*>> blocks = {{all.data(), all.data()}};
+  if (covariance.Compute(blocks, &compact)) {
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> c(all.size(),
+                                                                             all.size());
+    covariance.GetCovarianceBlock(all.data(), all.data(), c.data());
+    refined.dynamics_covariance = c.topLeftCorner(P, P);
+    for (std::size_t e = 0; e < initial.size(); ++e) {
+      const Eigen::Index at = P + kExperimentSize * static_cast<Eigen::Index>(e);
+      refined.experiment_covariance[e] = c.block<kExperimentSize, kExperimentSize>(at, at);
+    }
+  }
+}
+
+void Report(const structures::Reported& reported, std::span<const std::string_view> names,
+            const std::optional<Eigen::MatrixXd>& covariance, double variance, ProcessFit& fit) {
+  const auto count = static_cast<Eigen::Index>(reported.values.size());
+  for (Eigen::Index i = 0; i < count; ++i) {
+    fit.parameters.push_back({std::string(names[static_cast<std::size_t>(i)]),
+                              reported.values[static_cast<std::size_t>(i)],
+                              {}});
+  }
+  if (!covariance) return;
+  const Eigen::MatrixXd& jacobian = reported.jacobian;
+  const Eigen::MatrixXd matrix = jacobian * *covariance * jacobian.transpose() * variance;
+  for (Eigen::Index i = 0; i < count; ++i) {
+    const double v = matrix(i, i);
+    if (std::isfinite(v) && v >= 0.0) {
+      fit.parameters[static_cast<std::size_t>(i)].stddev = std::sqrt(v);
+    }
+  }
+  if (!matrix.allFinite()) return;
+  fit.covariance.assign(static_cast<std::size_t>(count), {});
+  for (Eigen::Index i = 0; i < count; ++i) {
+    for (Eigen::Index j = 0; j < count; ++j) {
+      fit.covariance[static_cast<std::size_t>(i)].push_back(matrix(i, j));
+    }
+  }
+}
+
+InitialChoice ChooseInitialCondition(const std::vector<IoData>& experiments,
+                                     const std::vector<std::size_t>& counts,
+                                     const std::vector<std::size_t>& coarse,
+                                     const std::vector<InitialCondition>& hypotheses,
+                                     const std::vector<Outcome>& outcomes,
+                                     const StructureView& structure) {
+  std::size_t chosen = 0;
+  const auto cost = [&](std::size_t i) {
+    return outcomes[i].valid ? outcomes[i].refined.parameters.cost
+                             : std::numeric_limits<double>::infinity();
+  };
+  std::string initial_condition_note;
+  if (hypotheses.size() > 1) {
+    // Slots: estimate, rest, steady (ChooseInitialCondition).
+    std::size_t samples = 0;
+    for (const std::size_t c : coarse) samples += c;
+    const std::size_t fixed = cost(2) < cost(1) ? 2 : 1;
+    const Refined* fixed_fit = outcomes[fixed].valid ? &outcomes[fixed].refined : nullptr;
+    const std::string ssr =
+        fmt::format("SSR estimate {:.4g}, rest {:.4g}, steady {:.4g} on {} samples", cost(0),
+                    cost(1), cost(2), samples);
+    std::string settled;
+    if (fixed_fit != nullptr) {
+      const analysis::ProcessModel model = structure.model(fixed_fit->parameters.dynamics.data());
+      settled = StartsSettled(experiments, SlowestTimeConstant(model));
+    }
+    // Settled, the start is rest or the steady state of u[0], whichever fits: a flat start
+    // under a non-zero u[0] is a steady state, or rest with the input still in the deadtime.
+    if (!settled.empty() && fixed_fit != nullptr) {
+      chosen = fixed;
+      initial_condition_note = fmt::format("initial condition '{}' used: {} ({})",
+                                           InitialName(hypotheses[fixed]), settled, ssr);
+    } else {
+      std::string why = outcomes[0].valid
+                            ? Implausibility(outcomes[0].refined, fixed_fit, experiments, structure)
+                            : std::string("the scan found no start for it");
+      if (why.empty() && fixed_fit != nullptr) {
+        why = EstimateUnpaid(cost(0), cost(fixed), samples, experiments.size());
+      }
+      // Confirmed on the validation data (the samples after the estimation part), when
+      // there are any: the estimate's model must not predict them worse than the fixed
+      // hypothesis's. Both are the prefix solutions, simulated through the whole record.
+      std::string validation;
+      if (why.empty() && fixed_fit != nullptr) {
+        double tail_estimate = 0.0, tail_fixed = 0.0;
+        std::size_t tail_samples = 0;
+        for (std::size_t e = 0; e < experiments.size(); ++e) {
+          const std::size_t all = experiments[e].size();
+          if (all == counts[e]) continue;
+          tail_samples += all - counts[e];
+          for (const auto& [tail, outcome] :
+               {std::pair<double*, const Refined*>{&tail_estimate, &outcomes[0].refined},
+                std::pair<double*, const Refined*>{&tail_fixed, fixed_fit}}) {
+            const double* dynamics = outcome->parameters.dynamics.data();
+            const double* block = outcome->parameters.experiments[e].data();
+            *tail += structure.sum_squares(dynamics, block, experiments[e], all) -
+                     structure.sum_squares(dynamics, block, experiments[e], counts[e]);
+          }
+        }
+        if (tail_samples > 0) {
+          validation =
+              fmt::format("; validation SSR estimate {:.4g}, {} {:.4g} on {} samples",
+                          tail_estimate, InitialName(hypotheses[fixed]), tail_fixed, tail_samples);
+          if (!(tail_estimate <= tail_fixed)) {
+            why = "the estimated level predicts the validation data worse" + validation;
+            validation.clear();
+          }
+        }
+      }
+      if (why.empty()) {
+        initial_condition_note =
+            fmt::format("initial condition estimated: its BIC beats the fixed hypotheses' ({}{})",
+                        ssr, validation);
+      } else {
+        chosen = fixed;
+        initial_condition_note = fmt::format("initial condition '{}' used: {} ({})",
+                                             InitialName(hypotheses[fixed]), why, ssr);
+      }
+    }
+  } else {
+    initial_condition_note =
+        fmt::format("initial condition '{}'", InitialName(outcomes[0].initial.front()));
+  }
+  return {chosen, std::move(initial_condition_note)};
+}
+
 }  // namespace identune::ident::fitting

@@ -8,8 +8,12 @@
 //
 // A template header so that the structures' instantiations can be spread over several
 // translation units (process_fit.cpp: the nine linear structures; process_fit_deadzone*.cpp:
-// the same behind a dead zone), which compile side by side. The functions that do not
-// depend on the structure are in fit_structure.cpp.
+// the same behind a dead zone), which compile side by side, and so that a structure
+// defined elsewhere (a test's) can be fitted. What does not depend on the structure is
+// compiled once in fit_structure.cpp: the scans' regressions, the streamed
+// Levenberg-Marquardt iteration (StreamedLevenbergMarquardt), the final stage's convergence
+// test and covariance (FinalCovariance), the report (Report) and the choice of the initial
+// condition (ChooseInitialCondition); the structure reaches them through callbacks.
 #pragma once
 
 #include <ceres/ceres.h>
@@ -392,40 +396,6 @@ std::vector<Start> LiftScanStart(const Start& scanned, double Ts) {
   }
 }
 
-// r = R x with R^T R = J^T J: the same normal matrix as the output-error problem in a few
-// rows instead of one per sample. ceres::Covariance on this problem computes exactly the
-// covariance of the full one ((J^T J)^-1, through the same manifolds) while needing memory
-// for a p x p matrix rather than the several dense copies of a 10^6-row Jacobian it would
-// make there.
-class NormalEquationResidual final : public ceres::CostFunction {
- public:
-  NormalEquationResidual(Eigen::MatrixXd root, std::vector<int> block_sizes)
-      : root_(std::move(root)) {
-    set_num_residuals(static_cast<int>(root_.rows()));
-    *mutable_parameter_block_sizes() = std::move(block_sizes);
-  }
-  bool Evaluate(double const* const* parameters, double* residuals,
-                double** jacobians) const override {
-    const auto& sizes = parameter_block_sizes();
-    Eigen::Index column = 0;
-    Eigen::Map<Eigen::VectorXd> r(residuals, root_.rows());
-    r.setZero();
-    for (std::size_t b = 0; b < sizes.size(); ++b) {
-      const Eigen::Map<const Eigen::VectorXd> x(parameters[b], sizes[b]);
-      r += root_.middleCols(column, sizes[b]) * x;
-      if (jacobians != nullptr && jacobians[b] != nullptr) {
-        Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
-            jacobians[b], root_.rows(), sizes[b]) = root_.middleCols(column, sizes[b]);
-      }
-      column += sizes[b];
-    }
-    return true;
-  }
-
- private:
-  Eigen::MatrixXd root_;
-};
-
 FitTermination TerminationOf(ceres::TerminationType type);
 
 // How a solve ended (Ceres' summary, or the streamed solver's).
@@ -444,12 +414,6 @@ struct Refined {
   std::optional<Eigen::MatrixXd> dynamics_covariance;  // unscaled (J^T J)^-1
   std::vector<std::optional<Eigen::Matrix2d>> experiment_covariance;
 };
-
-// Ceres' DENSE_SVD covariance refuses a Jacobian whose smallest singular value is below
-// sqrt(min_reciprocal_condition_number) of its largest, and says so through glog. The same
-// test on the same matrix, made first, keeps that message off the user's terminal without
-// touching glog's process-wide flags: a refused matrix is not handed to Ceres at all.
-bool RankDeficient(const Eigen::MatrixXd& jacobian, double min_reciprocal_condition_number);
 
 // The smallest and largest estimation input over the experiments (the first `samples` of
 // each, unset: all).
@@ -615,6 +579,16 @@ SolveSummary SolveWithCeres(const std::vector<IoData>& experiments,
   return result;
 }
 
+// The criterion a streamed solve minimises, at a point: its normal matrix J^T J in the
+// column order dynamics, then [u_pre, offset] per experiment, with the gradient J^T r and
+// the shaped sum of squares (NormalMatrix); and the shaped sum of squares alone
+// (ShapedSumSquares).
+struct StreamedCriterion {
+  int dynamics_size = 0;  // the structure's kSize
+  std::function<Eigen::MatrixXd(const Start&, Eigen::VectorXd* gradient, double* squares)> normal;
+  std::function<double(const Start&)> squares;
+};
+
 // The same Levenberg-Marquardt iteration with the normal equations streamed (NormalMatrix):
 // memory for a few p x p matrices instead of Ceres' dense N x p Jacobian (for a 10^7-sample
 // record, 400 MB per solve), and none of its per-residual bookkeeping. Used where the record
@@ -625,206 +599,39 @@ SolveSummary SolveWithCeres(const std::vector<IoData>& experiments,
 // strategy does with its defaults. It stops by Ceres' rules: the relative decrease of the
 // criterion below kFunctionTolerance, the step below kParameterTolerance of the
 // parameters, the projected gradient below kGradientTolerance, or max_iterations.
+// Compiled once (fit_structure.cpp); the structure enters through the criterion.
+SolveSummary StreamedLevenbergMarquardt(const StreamedCriterion& criterion, Start& parameters,
+                                        const std::vector<InitialCondition>& initial,
+                                        const std::vector<structures::Bound>& bounds,
+                                        int max_iterations);
+
 template <typename Structure>
 SolveSummary SolveStreamed(const std::vector<IoData>& experiments,
                            const std::vector<std::size_t>& counts, Start& parameters,
                            const std::vector<InitialCondition>& initial,
                            const ProcessFitOptions& options,
                            const std::vector<structures::Bound>& bounds, int max_iterations) {
-  constexpr int P = Structure::kSize;
   const LossShape shape{options.loss, options.loss_scale};
-  // The free columns: the dynamics, each offset, the estimated levels.
-  std::vector<Eigen::Index> free;
-  for (Eigen::Index c = 0; c < P; ++c) free.push_back(c);
-  for (std::size_t e = 0; e < experiments.size(); ++e) {
-    const Eigen::Index at = P + kExperimentSize * static_cast<Eigen::Index>(e);
-    if (initial[e] == InitialCondition::kEstimate) free.push_back(at + kLevel);
-    free.push_back(at + kOffset);
-  }
-  const auto n = static_cast<Eigen::Index>(free.size());
-  auto value = [&](Start& start, Eigen::Index column) -> double& {
-    if (column < P) return start.dynamics[static_cast<std::size_t>(column)];
-    const auto e = static_cast<std::size_t>((column - P) / kExperimentSize);
-    return start.experiments[e][static_cast<std::size_t>((column - P) % kExperimentSize)];
-  };
-  const Eigen::Index columns = P + kExperimentSize * static_cast<Eigen::Index>(experiments.size());
-  Eigen::VectorXd lower =
-      Eigen::VectorXd::Constant(columns, -std::numeric_limits<double>::infinity());
-  Eigen::VectorXd upper =
-      Eigen::VectorXd::Constant(columns, std::numeric_limits<double>::infinity());
-  for (const structures::Bound& bound : bounds) {
-    lower(bound.index) = std::max(lower(bound.index), bound.lower);
-    upper(bound.index) = std::min(upper(bound.index), bound.upper);
-  }
-  SolveSummary summary;
-  summary.termination = FitTermination::kNoConvergence;
-  summary.message = "Maximum number of iterations reached.";
-  // Ceres' Levenberg-Marquardt strategy and its defaults: the trust region radius mu (the
-  // damping is 1/mu), a step kept when the criterion falls by at least kMinRelativeDecrease
-  // of what the linearised model predicts (a kink of the cost, where the model promises
-  // more than the cost gives, shrinks the region instead of crawling along it).
-  constexpr double kMinRelativeDecrease = 1e-3;
-  constexpr double kMinRadius = 1e-32;
-  double radius = 1e4;
-  double decrease_factor = 2.0;
-  Eigen::VectorXd gradient;
-  double cost = 0.0;
-  Eigen::MatrixXd normal =
-      NormalMatrix<Structure>(experiments, counts, parameters, shape, &gradient, &cost);
-  summary.iterations = 1;
-  if (!std::isfinite(cost)) {
-    summary.termination = FitTermination::kFailure;
-    summary.message = "The criterion is not finite at the start.";
-    summary.final_cost = 0.5 * cost;
-    summary.evaluations = 1;
-    return summary;
-  }
-  Eigen::MatrixXd A(n, n);
-  Eigen::VectorXd g(n), x(n);
-  auto gather = [&] {
-    for (Eigen::Index i = 0; i < n; ++i) {
-      g(i) = gradient(free[static_cast<std::size_t>(i)]);
-      x(i) = value(parameters, free[static_cast<std::size_t>(i)]);
-      for (Eigen::Index j = 0; j < n; ++j) {
-        A(i, j) = normal(free[static_cast<std::size_t>(i)], free[static_cast<std::size_t>(j)]);
-      }
-    }
-  };
-  gather();
-  const Eigen::VectorXd low = lower(free), high = upper(free);
-  auto gradient_converged = [&] {
-    // The projected gradient: the change the box lets a unit step of -g make.
-    const Eigen::VectorXd moved = (x - g).cwiseMax(low).cwiseMin(high);
-    return (moved - x).lpNorm<Eigen::Infinity>() <= kGradientTolerance;
-  };
-  if (gradient_converged()) {
-    summary.termination = FitTermination::kConvergence;
-    summary.message = "Gradient tolerance reached.";
-  }
-  std::size_t evaluations = 1;
-  while (summary.termination == FitTermination::kNoConvergence &&
-         summary.iterations < max_iterations) {
-    if (evaluations >= kMaxEvaluationsPerSolve) {
-      summary.message =
-          fmt::format("Work bound reached ({} evaluations of the cost).", evaluations);
-      break;
-    }
-    Eigen::MatrixXd damped = A;
-    for (Eigen::Index i = 0; i < n; ++i) damped(i, i) += std::clamp(A(i, i), 1e-6, 1e32) / radius;
-    const Eigen::LDLT<Eigen::MatrixXd> ldlt(damped);
-    Eigen::VectorXd step = ldlt.solve(-g);
-    ++summary.iterations;
-    bool kept = false;
-    if (ldlt.info() == Eigen::Success && step.allFinite()) {
-      const Eigen::VectorXd target = (x + step).cwiseMax(low).cwiseMin(high);
-      step = target - x;
-      if (step.norm() <= kParameterTolerance * (x.norm() + kParameterTolerance)) {
-        summary.termination = FitTermination::kConvergence;
-        summary.message = "Parameter tolerance reached.";
-        break;
-      }
-      // The criterion is sum r^2: its linearisation falls by -(2 g.step + step' A step).
-      const double predicted = -(2.0 * g.dot(step) + step.dot(A * step));
-      Start trial = parameters;
-      for (Eigen::Index i = 0; i < n; ++i) {
-        value(trial, free[static_cast<std::size_t>(i)]) = target(i);
-      }
-      const double trial_cost = ShapedSumSquares<Structure>(experiments, counts, trial, shape);
-      ++evaluations;
-      const double rho = predicted > 0.0 ? (cost - trial_cost) / predicted : -1.0;
-      if (std::isfinite(trial_cost) && rho > kMinRelativeDecrease) {
-        kept = true;
-        const double decrease = (cost - trial_cost) / cost;
-        parameters = std::move(trial);
-        radius /= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * rho - 1.0, 3));
-        decrease_factor = 2.0;
-        if (decrease <= kFunctionTolerance) {
-          cost = trial_cost;
-          summary.termination = FitTermination::kConvergence;
-          summary.message = "Function tolerance reached.";
-          break;
-        }
-        normal = NormalMatrix<Structure>(experiments, counts, parameters, shape, &gradient, &cost);
-        ++evaluations;
-        gather();
-        if (gradient_converged()) {
-          summary.termination = FitTermination::kConvergence;
-          summary.message = "Gradient tolerance reached.";
-        }
-      }
-    }
-    if (!kept) {
-      radius /= decrease_factor;
-      decrease_factor *= 2.0;
-      if (radius < kMinRadius) {
-        summary.termination = FitTermination::kConvergence;
-        summary.message = "Minimum trust region radius reached.";
-      }
-    }
-  }
-  summary.final_cost = 0.5 * cost;
-  summary.evaluations = evaluations;
-  return summary;
+  const StreamedCriterion criterion{
+      Structure::kSize,
+      [&](const Start& at, Eigen::VectorXd* gradient, double* squares) {
+        return NormalMatrix<Structure>(experiments, counts, at, shape, gradient, squares);
+      },
+      [&](const Start& at) { return ShapedSumSquares<Structure>(experiments, counts, at, shape); }};
+  return StreamedLevenbergMarquardt(criterion, parameters, initial, bounds, max_iterations);
 }
 
-// The optimum's own test, for a solve that its iteration or work bound stopped: the
-// Gauss-Newton step from the point, dx = -(J^T J)^-1 J^T r over the free columns, measured
-// in standard deviations of the estimate, sqrt(dx' J^T J dx / s^2) = sqrt(g' H^-1 g / s^2)
-// with s^2 = SSR / (N - p). Below kConvergedStepSd every parameter is within that share of
-// its standard deviation of where the linearised problem puts the optimum: moving on
-// changes nothing the data can tell, and the fit is converged. A parameter at a bound of
-// its box (a deadtime at 0 or at the end of the range, a pole at its cap) is held there, not
-// counted; a deadtime at a whole sample, where the fractional delay's derivative jumps (a
-// kink: the one-sided derivative is not zero at the optimum), is held too when the test
-// fails with it free. Sets the summary's termination and message.
-template <typename Structure>
-void JudgeConvergence(const Eigen::MatrixXd& normal, const Eigen::VectorXd& gradient,
-                      double squares, const std::vector<Eigen::Index>& free_columns,
-                      const std::vector<structures::Bound>& bounds, Refined& refined) {
-  const std::vector<double>& dynamics = refined.parameters.dynamics;
-  auto at_bound = [&](Eigen::Index c) {
-    for (const structures::Bound& b : bounds) {
-      if (b.index != c) continue;
-      const double x = dynamics[static_cast<std::size_t>(c)];
-      const double tolerance = 1e-9 * std::max(1.0, std::abs(x));
-      if (std::abs(x - b.lower) <= tolerance || std::abs(x - b.upper) <= tolerance) return true;
-    }
-    return false;
-  };
-  auto step_sd = [&](bool hold_delay) {
-    std::vector<Eigen::Index> used;
-    for (const Eigen::Index c : free_columns) {
-      if (c < Structure::kSize && at_bound(c)) continue;
-      if (hold_delay && c == Structure::kDelaySamples) continue;
-      used.push_back(c);
-    }
-    const Eigen::MatrixXd h = normal(used, used);
-    const Eigen::VectorXd g = gradient(used);
-    const Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> solve(h);
-    return std::sqrt(std::max(0.0, g.dot(solve.solve(g))));
-  };
-  const double dof =
-      std::max(1.0, refined.residual_count - static_cast<double>(free_columns.size()));
-  const double sd = std::sqrt(squares / dof);
-  if (!(sd > 0.0)) return;
-  double length = step_sd(false) / sd;
-  const double delay = dynamics[static_cast<std::size_t>(Structure::kDelaySamples)];
-  if (!(length < kConvergedStepSd) && std::abs(delay - std::round(delay)) < 1e-6) {
-    length = step_sd(true) / sd;
-  }
-  if (length < kConvergedStepSd) {
-    refined.summary.termination = FitTermination::kConvergence;
-    refined.summary.message = fmt::format(
-        "{} The point is an optimum: the Gauss-Newton step left is {:.2g} standard "
-        "deviations.",
-        refined.summary.message, length);
-  } else {
-    refined.summary.message = fmt::format(
-        "{} The point is not an optimum yet: the Gauss-Newton step left is {:.2g} standard "
-        "deviations (converged below {}).",
-        refined.summary.message, length, kConvergedStepSd);
-  }
-}
+// The final stage's judgement and covariance (Refine), from the normal matrix J^T J of the
+// solved problem (the dynamics' P columns, then [u_pre, offset] per experiment), its
+// gradient J^T r and shaped sum of squares: a solve its iteration or work bound stopped is
+// judged by the optimum's own test (the Gauss-Newton step left, in standard deviations,
+// below kConvergedStepSd: converged; a parameter at a bound of its box, a deadtime
+// `delay_index` at a whole sample where the test fails with it free, held), and the
+// covariance (J^T J)^-1 of the dynamics and of each experiment block is Ceres' (DENSE_SVD,
+// none for a rank-deficient matrix) on a compact problem of the same normal matrix.
+void FinalCovariance(const Eigen::MatrixXd& normal, const Eigen::VectorXd& gradient, double squares,
+                     int P, int delay_index, const std::vector<InitialCondition>& initial,
+                     const std::vector<structures::Bound>& bounds, Refined& refined);
 
 // Where a refinement runs and what it returns: on the prefix of the starts (Ceres); on a
 // longer stage, warm from the stage before (streamed); on the whole record, streamed when
@@ -859,133 +666,20 @@ Refined Refine(const std::vector<IoData>& experiments, const std::vector<std::si
   const Eigen::MatrixXd normal =
       NormalMatrix<Structure>(experiments, counts, refined.parameters,
                               LossShape{options.loss, options.loss_scale}, &gradient, &squares);
-  std::vector<double>& dynamics = refined.parameters.dynamics;
-  // R = Lambda^(1/2) V^T (symmetric eigendecomposition: defined for a singular matrix too,
-  // which ceres::Covariance then reports as rank deficient).
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(normal);
-  const Eigen::VectorXd roots = eigen.eigenvalues().cwiseMax(0.0).cwiseSqrt();
-  Eigen::MatrixXd root = roots.asDiagonal() * eigen.eigenvectors().transpose();
-  // One parameter block holding every parameter: Ceres orders blocks by address, and a
-  // single block keeps the arithmetic, and so the result, the same from run to run.
-  std::vector<double> all(dynamics.begin(), dynamics.end());
-  std::vector<int> fixed;
-  std::vector<Eigen::Index> free_columns;
-  for (Eigen::Index c = 0; c < P; ++c) free_columns.push_back(c);
-  for (std::size_t e = 0; e < experiments.size(); ++e) {
-    const auto& block = refined.parameters.experiments[e];
-    const auto at = static_cast<Eigen::Index>(all.size());
-    for (int i = 0; i < kExperimentSize; ++i) {
-      const bool is_fixed = i == kLevel && initial[e] != InitialCondition::kEstimate;
-      if (is_fixed) {
-        fixed.push_back(static_cast<int>(at + i));
-      } else {
-        free_columns.push_back(at + i);
-      }
-    }
-    all.insert(all.end(), block.begin(), block.end());
-  }
-  if (refined.summary.termination == FitTermination::kNoConvergence) {
-    JudgeConvergence<Structure>(normal, gradient, squares, free_columns, bounds, refined);
-  }
-  refined.experiment_covariance.resize(experiments.size());
-  ceres::Covariance::Options covariance_options;
-  covariance_options.algorithm_type = ceres::DENSE_SVD;
-  covariance_options.num_threads = 1;
-  // Ceres' test in tangent space (the fixed levels' columns dropped), made here first; a
-  // matrix that passes it is never truncated (null_space_rank -1 only silences the test).
-  if (RankDeficient(root(Eigen::all, free_columns),
-                    covariance_options.min_reciprocal_condition_number)) {
-    return refined;
-  }
-  covariance_options.null_space_rank = -1;
-  ceres::Problem compact;
-  compact.AddResidualBlock(
-      new NormalEquationResidual(std::move(root), {static_cast<int>(all.size())}), nullptr,
-      all.data());
-  if (!fixed.empty()) {
-    compact.SetManifold(all.data(), new ceres::SubsetManifold(static_cast<int>(all.size()), fixed));
-  }
-
-  ceres::Covariance covariance(covariance_options);
-  const std::vector<std::pair<const double*, const double*>> blocks = {{all.data(), all.data()}};
-  if (covariance.Compute(blocks, &compact)) {
-    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> c(all.size(),
-                                                                             all.size());
-    covariance.GetCovarianceBlock(all.data(), all.data(), c.data());
-    refined.dynamics_covariance = c.topLeftCorner(P, P);
-    for (std::size_t e = 0; e < experiments.size(); ++e) {
-      const Eigen::Index at = P + kExperimentSize * static_cast<Eigen::Index>(e);
-      refined.experiment_covariance[e] = c.block<kExperimentSize, kExperimentSize>(at, at);
-    }
-  }
+  FinalCovariance(normal, gradient, squares, P, Structure::kDelaySamples, initial, bounds, refined);
   return refined;
 }
 
 // The reported parameters with their covariance (the structure's Jacobian carries the raw
 // covariance over: delta method) and standard deviations.
-template <typename Structure>
-void Report(const std::vector<double>& dynamics, double Ts,
-            const std::optional<Eigen::MatrixXd>& covariance, double variance, ProcessFit& fit) {
-  const structures::Reported reported = Structure::Report(dynamics.data(), Ts);
-  const auto count = static_cast<Eigen::Index>(reported.values.size());
-  for (Eigen::Index i = 0; i < count; ++i) {
-    fit.parameters.push_back({std::string(Structure::kNames[static_cast<std::size_t>(i)]),
-                              reported.values[static_cast<std::size_t>(i)],
-                              {}});
-  }
-  if (!covariance) return;
-  const Eigen::MatrixXd& jacobian = reported.jacobian;
-  const Eigen::MatrixXd matrix = jacobian * *covariance * jacobian.transpose() * variance;
-  for (Eigen::Index i = 0; i < count; ++i) {
-    const double v = matrix(i, i);
-    if (std::isfinite(v) && v >= 0.0) {
-      fit.parameters[static_cast<std::size_t>(i)].stddev = std::sqrt(v);
-    }
-  }
-  if (!matrix.allFinite()) return;
-  fit.covariance.assign(static_cast<std::size_t>(count), {});
-  for (Eigen::Index i = 0; i < count; ++i) {
-    for (Eigen::Index j = 0; j < count; ++j) {
-      fit.covariance[static_cast<std::size_t>(i)].push_back(matrix(i, j));
-    }
-  }
-}
+// `reported`: the structure's Report of the dynamics, `names` its kNames.
+void Report(const structures::Reported& reported, std::span<const std::string_view> names,
+            const std::optional<Eigen::MatrixXd>& covariance, double variance, ProcessFit& fit);
 
 const char* InitialName(InitialCondition initial);
 
 // The slowest time constant of a model [s] (1 / the smallest |Re p| of its poles).
 double SlowestTimeConstant(const analysis::ProcessModel& model);
-
-// Implausible estimated start: the slowest time constant longer than the record, or a
-// pre-record level far outside the recorded input range.
-template <typename Structure>
-std::string Implausibility(const Refined& refined, const Refined* fixed,
-                           const std::vector<IoData>& experiments) {
-  const analysis::ProcessModel model =
-      Structure::Model(refined.parameters.dynamics.data(), experiments.front().Ts());
-  const double K = refined.parameters.dynamics[Structure::kGain];
-  if (fixed != nullptr && K * fixed->parameters.dynamics[Structure::kGain] < 0.0) {
-    return fmt::format(
-        "the estimated level needs a static gain of {:.3g}, of the opposite sign "
-        "to the {:.3g} of the fixed hypothesis",
-        K, fixed->parameters.dynamics[Structure::kGain]);
-  }
-  const double slowest = SlowestTimeConstant(model);
-  if (slowest > experiments.front().duration_s()) {
-    return fmt::format(
-        "the estimated level needs a time constant of {:.3g} s, longer than the record", slowest);
-  }
-  for (std::size_t e = 0; e < experiments.size(); ++e) {
-    const auto [lo, hi] = std::minmax_element(experiments[e].u().begin(), experiments[e].u().end());
-    const double range = *hi - *lo;
-    const double level = refined.parameters.experiments[e][kLevel];
-    if (level < *lo - range || level > *hi + range) {
-      return fmt::format("the estimated pre-record level {:.3g} lies far outside the input range",
-                         level);
-    }
-  }
-  return {};
-}
 
 // Samples a record must hold its first input for before its start counts as visibly settled.
 constexpr std::size_t kMinSettledSamples = 10;
@@ -1010,6 +704,47 @@ std::string EstimateUnpaid(double ssr_estimate, double ssr_fixed, std::size_t sa
                            std::size_t experiments);
 
 ProcessFit NoStart();
+
+// The fit of one initial-condition hypothesis (FitStructure): its best refined start, the
+// initial condition per experiment, and the work spent.
+struct Outcome {
+  bool valid = false;
+  Refined refined;
+  std::vector<InitialCondition> initial;
+  int iterations = 0;
+  std::size_t evaluations = 0;
+  int solves = 0;
+};
+
+// What choosing the initial condition asks of the structure: the raw index of its gain, its
+// model of a dynamics block, and the SSR of one experiment's first `count` samples
+// (SumSquares).
+struct StructureView {
+  int gain_index = 0;
+  std::function<analysis::ProcessModel(const double* dynamics)> model;
+  std::function<double(const double* dynamics, const double* experiment, const IoData& data,
+                       std::size_t count)>
+      sum_squares;
+};
+
+struct InitialChoice {
+  std::size_t chosen = 0;  // the slot of the hypothesis kept
+  std::string note;        // ProcessFit::initial_condition_note
+};
+
+// The initial condition a fit keeps among its hypotheses' outcomes (slots: estimate, rest,
+// steady when there are three; each fitted on the first coarse[e] samples of the estimation
+// records counts[e]), and why: settled records keep the better fixed hypothesis; otherwise
+// the estimate is kept unless it is implausible (a gain of the fixed fit's opposite sign, a
+// time constant longer than the record, a pre-record level far outside the input range),
+// does not pay for its parameters (BIC), or predicts the validation samples worse. Compiled
+// once (fit_structure.cpp); the structure enters through `structure`.
+InitialChoice ChooseInitialCondition(const std::vector<IoData>& experiments,
+                                     const std::vector<std::size_t>& counts,
+                                     const std::vector<std::size_t>& coarse,
+                                     const std::vector<InitialCondition>& hypotheses,
+                                     const std::vector<Outcome>& outcomes,
+                                     const StructureView& structure);
 
 template <typename Structure>
 ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFitOptions& options,
@@ -1063,14 +798,6 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
   const std::vector<InitialCondition> hypotheses =
       Structure::InitialHypotheses(options.initial, seed != nullptr);
 
-  struct Outcome {
-    bool valid = false;
-    Refined refined;
-    std::vector<InitialCondition> initial;
-    int iterations = 0;
-    std::size_t evaluations = 0;
-    int solves = 0;
-  };
   // Each hypothesis is an independent problem: solve them on separate threads. Results go
   // to fixed slots, so the outcome does not depend on the scheduling.
   std::vector<Outcome> outcomes(hypotheses.size());
@@ -1160,84 +887,13 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
   if (std::none_of(outcomes.begin(), outcomes.end(), [](const Outcome& o) { return o.valid; })) {
     return NoStart();
   }
-  std::size_t chosen = 0;
-  const auto cost = [&](std::size_t i) {
-    return outcomes[i].valid ? outcomes[i].refined.parameters.cost
-                             : std::numeric_limits<double>::infinity();
-  };
-  std::string initial_condition_note;
-  if (hypotheses.size() > 1) {
-    // Slots: estimate, rest, steady (ChooseInitialCondition).
-    std::size_t samples = 0;
-    for (const std::size_t c : coarse) samples += c;
-    const std::size_t fixed = cost(2) < cost(1) ? 2 : 1;
-    const Refined* fixed_fit = outcomes[fixed].valid ? &outcomes[fixed].refined : nullptr;
-    const std::string ssr =
-        fmt::format("SSR estimate {:.4g}, rest {:.4g}, steady {:.4g} on {} samples", cost(0),
-                    cost(1), cost(2), samples);
-    std::string settled;
-    if (fixed_fit != nullptr) {
-      const analysis::ProcessModel model =
-          Structure::Model(fixed_fit->parameters.dynamics.data(), Ts);
-      settled = StartsSettled(experiments, SlowestTimeConstant(model));
-    }
-    // Settled, the start is rest or the steady state of u[0], whichever fits: a flat start
-    // under a non-zero u[0] is a steady state, or rest with the input still in the deadtime.
-    if (!settled.empty() && fixed_fit != nullptr) {
-      chosen = fixed;
-      initial_condition_note = fmt::format("initial condition '{}' used: {} ({})",
-                                           InitialName(hypotheses[fixed]), settled, ssr);
-    } else {
-      std::string why = outcomes[0].valid
-                            ? Implausibility<Structure>(outcomes[0].refined, fixed_fit, experiments)
-                            : std::string("the scan found no start for it");
-      if (why.empty() && fixed_fit != nullptr) {
-        why = EstimateUnpaid(cost(0), cost(fixed), samples, experiments.size());
-      }
-      // Confirmed on the validation data (the samples after the estimation part), when
-      // there are any: the estimate's model must not predict them worse than the fixed
-      // hypothesis's. Both are the prefix solutions, simulated through the whole record.
-      std::string validation;
-      if (why.empty() && fixed_fit != nullptr) {
-        double tail_estimate = 0.0, tail_fixed = 0.0;
-        std::size_t tail_samples = 0;
-        for (std::size_t e = 0; e < experiments.size(); ++e) {
-          const std::size_t all = experiments[e].size();
-          if (all == counts[e]) continue;
-          tail_samples += all - counts[e];
-          for (const auto& [tail, outcome] :
-               {std::pair<double*, const Refined*>{&tail_estimate, &outcomes[0].refined},
-                std::pair<double*, const Refined*>{&tail_fixed, fixed_fit}}) {
-            const double* dynamics = outcome->parameters.dynamics.data();
-            const double* block = outcome->parameters.experiments[e].data();
-            *tail += SumSquares<Structure>(dynamics, block, experiments[e], all) -
-                     SumSquares<Structure>(dynamics, block, experiments[e], counts[e]);
-          }
-        }
-        if (tail_samples > 0) {
-          validation =
-              fmt::format("; validation SSR estimate {:.4g}, {} {:.4g} on {} samples",
-                          tail_estimate, InitialName(hypotheses[fixed]), tail_fixed, tail_samples);
-          if (!(tail_estimate <= tail_fixed)) {
-            why = "the estimated level predicts the validation data worse" + validation;
-            validation.clear();
-          }
-        }
-      }
-      if (why.empty()) {
-        initial_condition_note =
-            fmt::format("initial condition estimated: its BIC beats the fixed hypotheses' ({}{})",
-                        ssr, validation);
-      } else {
-        chosen = fixed;
-        initial_condition_note = fmt::format("initial condition '{}' used: {} ({})",
-                                             InitialName(hypotheses[fixed]), why, ssr);
-      }
-    }
-  } else {
-    initial_condition_note =
-        fmt::format("initial condition '{}'", InitialName(outcomes[0].initial.front()));
-  }
+  const StructureView view{
+      Structure::kGain, [&](const double* dynamics) { return Structure::Model(dynamics, Ts); },
+      [](const double* dynamics, const double* experiment, const IoData& data, std::size_t count) {
+        return SumSquares<Structure>(dynamics, experiment, data, count);
+      }};
+  auto [chosen, initial_condition_note] =
+      ChooseInitialCondition(experiments, counts, coarse, hypotheses, outcomes, view);
   if (!Structure::kInitialConditionNote.empty()) {
     initial_condition_note = std::string(Structure::kInitialConditionNote);
   }
@@ -1301,7 +957,8 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
   fit.model = Structure::Model(dynamics.data(), Ts);
   const double dof = static_cast<double>(fit.estimation_samples) - free_parameters;
   const double variance = dof > 0 ? fit.sum_squared_residuals / dof : 0.0;
-  Report<Structure>(dynamics, Ts, refined.dynamics_covariance, variance, fit);
+  Report(Structure::Report(dynamics.data(), Ts), Structure::kNames, refined.dynamics_covariance,
+         variance, fit);
   for (std::size_t e = 0; e < experiments.size(); ++e) {
     ExperimentFit experiment;
     // The structure's reading of it (an integrating model's pre-record input is u0).
