@@ -1092,6 +1092,13 @@ using Registry = std::tuple<FirstOrderLag, SecondOrderLag, ThirdOrderLag, FirstO
                             SecondOrderZero, ThirdOrderZero, IntegratorOnly, FirstOrderIntegrator,
                             SecondOrderIntegrator>;
 
+/// The order of the parameter names across the structures (ProcessParameterNames): the
+/// time-constant form, the polynomial coefficients by descending power, the deadtime, the
+/// input map's. It orders names only: a registered structure's name that it lacks comes
+/// after them, and a name that no structure has is not listed.
+constexpr std::array<std::string_view, 12> kParameterOrder = {
+    "K", "tau", "Tz", "b1", "b0", "a2", "a1", "a0", "delay_s", "u0", "c_lo", "c_hi"};
+
 /// True when this structure is registered.
 inline bool IsRegistered(const analysis::ProcessStructure& structure) {
   return [&structure]<typename... S>(std::tuple<S...>*) {

@@ -14,13 +14,14 @@
 #include <span>
 #include <string>
 #include <thread>
+#include <tuple>
 #include <type_traits>
 #include <utility>
 
+#include "fit_structure.h"
 #include "identune/analysis/discretization.h"
 #include "identune/analysis/error.h"
 #include "identune/analysis/simulation.h"
-#include "fit_structure.h"
 #include "identune/ident/data_features.h"
 #include "model_structures.h"
 
@@ -343,6 +344,27 @@ ProcessFit FitProcessModel(const std::vector<IoData>& experiments,
   return structures::WithStructure<ProcessFit>(options.structure, [&](auto structure) {
     return fitting::FitStructure<decltype(structure)>(experiments, options, request);
   });
+}
+
+std::vector<std::string> ProcessParameterNames() {
+  // Each name once, in the registry's order, each structure's own, then behind a dead zone.
+  std::vector<std::string_view> names;
+  auto add = [&names](const auto& own) {
+    for (const std::string_view name : own) {
+      if (std::find(names.begin(), names.end(), name) == names.end()) names.push_back(name);
+    }
+  };
+  [&]<typename... S>(std::tuple<S...>*) {
+    (add(S::kNames), ...);
+    (add(structures::WithDeadZone<S, false>::kNames), ...);
+  }(static_cast<structures::Registry*>(nullptr));
+  auto rank = [](std::string_view name) {
+    return std::find(structures::kParameterOrder.begin(), structures::kParameterOrder.end(), name) -
+           structures::kParameterOrder.begin();
+  };
+  std::stable_sort(names.begin(), names.end(),
+                   [&](std::string_view x, std::string_view y) { return rank(x) < rank(y); });
+  return {names.begin(), names.end()};
 }
 
 std::vector<double> SimulateFit(const ProcessFit& fit, std::size_t experiment, const IoData& data) {

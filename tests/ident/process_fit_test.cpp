@@ -746,5 +746,13 @@ TEST(FitProcessModel, RecoversAnIntegratingDriveBehindADeadZoneAboutItsInputOffs
   for (std::size_t k = 0; k < y.size(); ++k) ssr += (y[k] - data.y()[k]) * (y[k] - data.y()[k]);
   EXPECT_NEAR(std::sqrt(ssr / static_cast<double>(y.size())), 0.002, 0.0002);
 }
+
+// The batch summary's columns (cli) come from here: its order is the summary's, which
+// predates the function (a hand-kept list), so that summary.csv reads as before.
+TEST(ProcessParameterNames, ListsEveryStructuresParametersOnceInTheSummaryOrder) {
+  EXPECT_EQ(ProcessParameterNames(),
+            (std::vector<std::string>{"K", "tau", "Tz", "b1", "b0", "a2", "a1", "a0", "delay_s",
+                                      "u0", "c_lo", "c_hi"}));
+}
 }  // namespace
 }  // namespace identune::ident

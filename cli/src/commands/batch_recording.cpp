@@ -25,6 +25,7 @@
 #include "files/models_file.h"
 #include "flag_names.h"
 #include "identune/analysis/error.h"
+#include "identune/ident/process_fit.h"
 #include "json_util.h"
 #include "sha256.h"
 #include "steps.h"
@@ -223,20 +224,11 @@ BatchPlan PlanBatch(const BatchSettings& b, const std::string& source_text,
 namespace {
 
 // The parameters of every structure (ident/process_fit.h), and the first recording's own.
-constexpr std::array<const char*, 14> kParameters = {"K",
-                                                     "tau",
-                                                     "Tz",
-                                                     "b1",
-                                                     "b0",
-                                                     "a2",
-                                                     "a1",
-                                                     "a0",
-                                                     "delay_s",
-                                                     "u0",
-                                                     "c_lo",
-                                                     "c_hi",
-                                                     "output_offset",
-                                                     "initial_input_level"};
+std::vector<std::string> Parameters() {
+  std::vector<std::string> names = ident::ProcessParameterNames();
+  names.insert(names.end(), {"output_offset", "initial_input_level"});
+  return names;
+}
 
 }  // namespace
 
@@ -254,9 +246,9 @@ std::vector<std::string> SummaryColumns(bool tune) {
                                       "selected_model",
                                       "estimation_fit_percent",
                                       "validation_fit_percent"};
-  for (const char* p : kParameters) {
-    columns.emplace_back(p);
-    columns.push_back(std::string(p) + "_sd");
+  for (const std::string& p : Parameters()) {
+    columns.push_back(p);
+    columns.push_back(p + "_sd");
   }
   columns.emplace_back("warnings");
   if (tune) {

@@ -239,4 +239,12 @@ ProcessFit FitProcessModel(const std::vector<IoData>& experiments,
 /// fit has no model or no such experiment.
 std::vector<double> SimulateFit(const ProcessFit& fit, std::size_t experiment, const IoData& data);
 
+/// Every name that ProcessFit::parameters holds for some structure the fit knows, linear or
+/// behind a dead zone, each once, from the structures' own definitions (a table's columns:
+/// the CLI's batch summary). In a stable order: the time-constant form (K, tau, Tz), the
+/// polynomial coefficients by descending power (b1, b0, a2, a1, a0), the deadtime, the input
+/// map's (u0, c_lo, c_hi); a name of none of these after them, in the order the structures
+/// are registered.
+std::vector<std::string> ProcessParameterNames();
+
 }  // namespace identune::ident
