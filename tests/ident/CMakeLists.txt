@@ -17,3 +17,11 @@ identune_add_test(ident_test
     model_draws_test.cpp
     auto_candidates_test.cpp
   LIBS identune::ident identune_test_support PkgConfig::MATIO)
+
+# White-box: a structure defined in the test and fitted by the private fit template
+# (ident/src/fit_structure.h), which no public header exposes.
+identune_add_test(ident_structure_test
+  SOURCES
+    structure_extension_test.cpp
+  LIBS identune::ident Ceres::ceres)
+target_include_directories(ident_structure_test PRIVATE ${PROJECT_SOURCE_DIR}/ident/src)
