@@ -545,7 +545,7 @@ struct WithZero
 
   /// The first kGuessedStarts starts guess the zero: Tz = 0 at the lag's deadtime, Tz = half
   /// the lag's slowest time constant, and Tz = -theta/2 at theta/2. The kGridStarts after
-  /// them are candidates with Tz = 0 whose K and Tz process_fit.cpp sets by linear least
+  /// them are candidates with Tz = 0 whose K and Tz SelectStarts sets by linear least
   /// squares (the output is linear in b0 and b1 for given poles and deadtime): the lag's
   /// poles scaled by 4, 1, 1/4, ..., 1/4^6, each at the lag's deadtime and at half of it.
   static constexpr std::size_t kGuessedStarts = 3;
@@ -677,7 +677,7 @@ using ThirdOrderZero = WithZero<ThirdOrderLag>;
 /// parameters (P0DI K, delay_s; P1DI K, tau, delay_s; P2DI b0, a1, a0, delay_s), then u0.
 /// K is the velocity gain: the output's slope per unit of v in steady motion.
 ///
-/// Starts: P0DI from the integrating scan (process_fit.cpp); P1DI from P0DI with part of its
+/// Starts: P0DI from the integrating scan (ScanStart); P1DI from P0DI with part of its
 /// deadtime, which absorbed the lag, moved into tau (a half and nine tenths, or tau = 5 Ts
 /// when the deadtime is below a sample); P2DI from P1DI as the all-pole lags do (an extra
 /// pole five times faster, with and without moving its lag out of the deadtime). K and u0
@@ -946,10 +946,10 @@ struct DeadZoneInput {
 /// exact derivatives; where a threshold crosses a recorded value the derivative changes,
 /// and Ceres' trust region steps across that kink like any other curvature change. At a
 /// sample exactly on a threshold the derivative is taken from inside the zone (zero).
-/// A threshold is seen only through the samples beyond it: process_fit.cpp bounds c_lo to
-/// [min(u), 0] and c_hi to [0, max(u)] and assumes the symmetric zone when the data never
-/// reach one side. Behind an integrating structure the thresholds are relative to its input
-/// offset u0 (v = dz(u - u0), input_map.h).
+/// A threshold is seen only through the samples beyond it: InputBounds bounds c_lo to
+/// [min(u), 0] and c_hi to [0, max(u)], and process_fit.cpp assumes the symmetric zone when
+/// the data never reach one side. Behind an integrating structure the thresholds are relative to
+/// its input offset u0 (v = dz(u - u0), input_map.h).
 template <typename S, bool Symmetric>
 struct WithDeadZone : S {
   using Lower = S;  ///< the seed is a fit of S itself (without the dead zone)
@@ -1000,7 +1000,7 @@ struct WithDeadZone : S {
     if constexpr (!Symmetric) dynamics[kLower] = lower;
     return dynamics;
   }
-  /// One start: the linear fit with a zone of zero width (process_fit.cpp sets the
+  /// One start: the linear fit with a zone of zero width (SelectStarts sets the
   /// thresholds from a grid over the input range, and the gain by least squares).
   static std::vector<std::vector<double>> StartsFrom(const analysis::ProcessModel& linear,
                                                      double Ts) {
