@@ -1,13 +1,19 @@
 // The output-error fit of one structure (private to ident), written once against the
 // structure interface of model_structures.h: the cost and its Jacobian, the starts (the
-// deadtime scans, the lifts from a seed structure), the Ceres refinement with its
+// root's deadtime scan, the lifts from a seed structure), the Ceres refinement with its
 // covariance, and FitStructure, which runs them for the initial-condition hypotheses. The
-// procedure is described in process_fit.h.
+// procedure is described in process_fit.h. Nothing here names a structure family: where
+// the fit depends on the structure beyond its parameters and simulation (its starts, its
+// deadtime search, its initial-condition hypotheses), it calls the structure's hooks.
 //
 // A template header so that the structures' instantiations can be spread over several
 // translation units (process_fit.cpp: the nine linear structures; process_fit_deadzone*.cpp:
-// the same behind a dead zone), which compile side by side. The functions that do not
-// depend on the structure are in fit_structure.cpp.
+// the same behind a dead zone), which compile side by side, and so that a structure
+// defined elsewhere (a test's) can be fitted. What does not depend on the structure is
+// compiled once in fit_structure.cpp: the scans' regressions, the streamed
+// Levenberg-Marquardt iteration (StreamedLevenbergMarquardt), the final stage's convergence
+// test and covariance (FinalCovariance), the report (Report) and the choice of the initial
+// condition (ChooseInitialCondition); the structure reaches them through callbacks.
 #pragma once
 
 #include <ceres/ceres.h>
@@ -30,6 +36,7 @@
 #include <utility>
 #include <vector>
 
+#include "fit_start.h"
 #include "identune/analysis/error.h"
 #include "identune/ident/io_data.h"
 #include "identune/ident/process_fit.h"
@@ -42,16 +49,12 @@ constexpr int kScanMaxCandidates = 200;        // delays scored per level of the
 constexpr int kScanLevelRatio = 8;             // decimation factor between scan levels
 constexpr std::size_t kScanLevelKept = 3;      // local minima a scan level passes on,
 constexpr double kScanLevelRivalRatio = 2.0;   // those within this ratio of the best cost
-constexpr int kStartsRefined = 3;              // best scan candidates refined by Ceres
 // Starts and initial-condition hypotheses are compared on a prefix of each record of at
 // least this many samples; only the winner is refined on the whole record. From a start
 // that close the full problem converges in a few iterations, so a long record costs a few
 // full Jacobians rather than dozens per start.
 constexpr std::size_t kCoarseSamples = 5000;
 constexpr double kPoleLimitOverNyquist = 10.0;
-// The dead-zone starts: each threshold at these shares of its side's input reach.
-constexpr std::array<double, 10> kDeadZoneGrid = {0.0, 0.05, 0.1, 0.15, 0.2,
-                                                  0.3, 0.4,  0.5, 0.6,  0.75};
 constexpr std::size_t kStageGrowth = 10;  // prefix growth between refinement stages
 constexpr int kFinalMaxIterations = 50;   // from the coarse optimum, a few are usually enough
 // The work bound of one solve: at most this many evaluations of its cost (each one
@@ -71,11 +74,7 @@ constexpr double kSlowestPoleOverNyquist = 1e-9;  // Admissible: the slowest sta
 
 // ---------------------------------------------------------------------------------------
 // Internal parameters: a dynamics block per structure (model_structures.h), one block
-// per experiment [u_pre, offset].
-
-constexpr int kLevel = 0;   // u_pre, the input level held before the record
-constexpr int kOffset = 1;  // the output offset
-constexpr int kExperimentSize = 2;
+// per experiment [u_pre, offset] (fit_start.h).
 
 struct LossShape {
   RobustLoss loss = RobustLoss::kNone;
@@ -133,12 +132,12 @@ bool Admissible(const double* dynamics, double Ts) {
       const double cap = kAdmissibleSlack * structures::Binomial(n, i) * std::pow(w_max, i);
       if (!(std::abs(den[static_cast<std::size_t>(i)]) <= cap)) return false;
     }
-    // Not integrating: the slowest pole, at least den[n] / den[n - 1] (Sum 1/p_i =
+    // Started at a steady state: the slowest pole, at least den[n] / den[n - 1] (Sum 1/p_i =
     // den[n - 1] / den[n] for real poles), no slower than kSlowestPoleOverNyquist times the
     // Nyquist frequency. A slower one is an integrator within any record of fewer than 10^8
     // samples (the integrating structures describe it), and its steady state, which the
     // model's simulation from a held level needs, is singular in double precision.
-    if (!Structure::kIntegrating &&
+    if (Structure::kStartsAtSteadyState &&
         !(den[static_cast<std::size_t>(n)] >=
           kSlowestPoleOverNyquist * std::numbers::pi / Ts * den[static_cast<std::size_t>(n - 1)])) {
       return false;
@@ -285,49 +284,9 @@ double SumSquares(const double* dynamics, const double* experiment, const IoData
 
 // ---------------------------------------------------------------------------------------
 
-struct Start {
-  std::vector<double> dynamics;
-  std::vector<std::array<double, kExperimentSize>> experiments;
-  double cost = std::numeric_limits<double>::infinity();
-};
-
 // The initial level of a hypothesis for one experiment, given a first-order guess of the
 // static gain K and the output offset.
 double InitialLevel(InitialCondition initial, const IoData& data, double K, double offset);
-
-// The start at whole-sample delay d: the first-order ARX y[k] = a y[k-1] + b u[k-1-d] + c_e
-// (linear least squares, one offset per experiment) gives K, tau and offsets, and the start
-// is scored by its simulation error on the first counts[e] samples, the criterion being
-// minimised. Empty when the regression is degenerate.
-std::optional<Start> DelayStart(const std::vector<IoData>& experiments,
-                                const std::vector<std::size_t>& counts, int d,
-                                InitialCondition initial);
-
-// The start at whole-sample delay d of the integrator K e^(-theta s)/s behind v = u - u0:
-// its exact ZOH form at theta = d Ts is y[k] - y[k-1] = K Ts (u[k-1-d] - u0), a linear
-// regression of the differenced output on the delayed input and a constant (shared by the
-// experiments, as u0 is). Differencing leaves the regression unbiased (the input is
-// exogenous). The start is simulated at rest (the integrating initial condition) and scored
-// by its simulation error, with each experiment's offset its mean residual.
-std::optional<Start> IntegratorStart(const std::vector<IoData>& experiments,
-                                     const std::vector<std::size_t>& counts, int d);
-
-// The whole-sample delays in [0, max_delay_samples] that the full-rate scan tries: all of
-// them up to kScanMaxCandidates; beyond, the search goes coarse to fine, so that its cost
-// does not grow with the range. The first level scores kScanMaxCandidates (at most) delays,
-// multiples of a factor q, on the records' means over blocks of q samples (sampled at q Ts,
-// the delay d becomes d / q: a global search at a fraction of the cost), each by the
-// simulation error of a first-order ARX with a fractional delay (fit_structure.cpp); each
-// further level divides q by kScanLevelRatio and scores the multiples of the finer factor
-// within one coarse step of each of the kScanLevelKept best local minima of the level
-// above (those within kScanLevelRivalRatio of the best cost), until q is 1: each of the
-// last level's minima gives a window of whole delays (a few dozen in all), returned apart.
-// A block-mean record is at most kCoarseSamples long, or four times the delay reached if
-// longer, like the full-rate scan's prefix. Up to kScanMaxCandidates, one window holds
-// every delay. `integrating`: the ARX of the differenced output (IntegratorStart's).
-std::vector<std::vector<int>> CandidateDelays(const std::vector<IoData>& experiments,
-                                              const std::vector<std::size_t>& counts,
-                                              int max_delay_samples, bool integrating);
 
 // The kStartsRefined best starts over the windows' delays: the best of each window (each
 // window a basin the coarse levels found: a start from each, as a first-order start can
@@ -352,48 +311,46 @@ std::vector<Start> StartsFromLower(const analysis::ProcessModel& lower,
   return starts;
 }
 
-// A start with its gain K (and a zero structure's Tz) replaced by the linear least-squares
-// ones for its poles, deadtime, dead zone and experiment levels: the output is
-// K r0 + offset_e, or K r0 + K Tz r1 + offset_e with a zero, r0 and r1 the responses of
-// the numerators aN and aN s; the offsets come with them, and the start's cost is its
-// simulation error. Left as it is (cost infinite) when the problem is singular.
+// A start with its gain K and gain terms (Structure::kGainTerms, a zero's Tz) replaced by
+// the linear least-squares ones for its poles, deadtime, dead zone and experiment levels:
+// the output is K r0 + K t1 r1 + ... + offset_e, r0 the response with K = 1 and every term
+// 0, r_i that with term i at 1 less r0; the offsets come with them, and the start's cost is
+// its simulation error. Left as it is (cost infinite) when the problem is singular.
 template <typename Structure>
 void FitGains(Start& start, const std::vector<IoData>& experiments,
               const std::vector<std::size_t>& counts) {
-  constexpr Eigen::Index G = Structure::kZero ? 2 : 1;  // gain columns
+  constexpr auto& kTerms = Structure::kGainTerms;
+  constexpr Eigen::Index G = 1 + static_cast<Eigen::Index>(kTerms.size());  // gain columns
   const auto E = static_cast<Eigen::Index>(experiments.size());
   Eigen::MatrixXd normal = Eigen::MatrixXd::Zero(G + E, G + E);
   Eigen::VectorXd rhs = Eigen::VectorXd::Zero(G + E);
   std::vector<double> unit = start.dynamics;
   unit[Structure::kGain] = 1.0;
-  std::vector<double> r0, r1;
+  std::array<std::vector<double>, G> r;
   for (std::size_t e = 0; e < experiments.size(); ++e) {
     const double level = start.experiments[e][kLevel];
     const IoData& data = experiments[e];
-    r0.assign(counts[e], 0.0);
-    r1.assign(counts[e], 0.0);
-    if constexpr (Structure::kZero) unit[Structure::kZeroTime] = 0.0;
+    for (std::vector<double>& response : r) response.assign(counts[e], 0.0);
+    for (const int t : kTerms) unit[static_cast<std::size_t>(t)] = 0.0;
     Structure::Simulate(unit.data(), level, 0.0, data.u().data(), counts[e], data.Ts(),
-                        [&](std::size_t k, double y) { r0[k] = y; });
-    if constexpr (Structure::kZero) {
-      unit[Structure::kZeroTime] = 1.0;
+                        [&](std::size_t k, double y) { r[0][k] = y; });
+    for (std::size_t i = 0; i < kTerms.size(); ++i) {
+      unit[static_cast<std::size_t>(kTerms[i])] = 1.0;
       Structure::Simulate(unit.data(), level, 0.0, data.u().data(), counts[e], data.Ts(),
-                          [&](std::size_t k, double y) { r1[k] = y - r0[k]; });
+                          [&](std::size_t k, double y) { r[i + 1][k] = y - r[0][k]; });
+      unit[static_cast<std::size_t>(kTerms[i])] = 0.0;
     }
     const Eigen::Index c = G + static_cast<Eigen::Index>(e);
     for (std::size_t k = 0; k < counts[e]; ++k) {
       const double y = data.y()[k];
-      normal(0, 0) += r0[k] * r0[k];
-      normal(0, c) += r0[k];
-      normal(c, c) += 1.0;
-      rhs(0) += r0[k] * y;
-      rhs(c) += y;
-      if constexpr (Structure::kZero) {
-        normal(0, 1) += r0[k] * r1[k];
-        normal(1, 1) += r1[k] * r1[k];
-        normal(1, c) += r1[k];
-        rhs(1) += r1[k] * y;
+      for (Eigen::Index i = 0; i < G; ++i) {
+        const double ri = r[static_cast<std::size_t>(i)][k];
+        for (Eigen::Index j = i; j < G; ++j) normal(i, j) += ri * r[static_cast<std::size_t>(j)][k];
+        normal(i, c) += ri;
+        rhs(i) += ri * y;
       }
+      normal(c, c) += 1.0;
+      rhs(c) += y;
     }
   }
   const Eigen::LDLT<Eigen::MatrixXd, Eigen::Upper> ldlt =
@@ -403,7 +360,10 @@ void FitGains(Start& start, const std::vector<IoData>& experiments,
   start.cost = std::numeric_limits<double>::infinity();
   if (!beta.allFinite() || beta(0) == 0.0) return;
   start.dynamics[Structure::kGain] = beta(0);
-  if constexpr (Structure::kZero) start.dynamics[Structure::kZeroTime] = beta(1) / beta(0);
+  for (std::size_t i = 0; i < kTerms.size(); ++i) {
+    start.dynamics[static_cast<std::size_t>(kTerms[i])] =
+        beta(static_cast<Eigen::Index>(i) + 1) / beta(0);
+  }
   start.cost = 0.0;
   for (std::size_t e = 0; e < experiments.size(); ++e) {
     start.experiments[e][kOffset] = beta(G + static_cast<Eigen::Index>(e));
@@ -416,8 +376,8 @@ std::vector<std::array<double, kExperimentSize>> Blocks(const ProcessFit& fit);
 
 // Starts of the deadtime scan (at the root of Structure's seed chain, P1D or P0DI) lifted
 // to Structure through every structure between: the first lift keeps all its starts (the
-// deadtime shift), later lifts their first one (they keep the deadtime), except a lift to a
-// zero structure, which keeps its zero guesses (either half plane).
+// deadtime shift), later lifts the structure's kLiftedStartsKept (the first: they keep the
+// deadtime; a zero structure keeps its zero guesses, either half plane).
 template <typename Structure>
 std::vector<Start> LiftScanStart(const Start& scanned, double Ts) {
   using Lower = typename Structure::Lower;
@@ -429,46 +389,12 @@ std::vector<Start> LiftScanStart(const Start& scanned, double Ts) {
     for (const Start& below : LiftScanStart<Lower>(scanned, Ts)) {
       std::vector<Start> up = StartsFromLower<Structure>(Lower::Model(below.dynamics.data(), Ts),
                                                          below.experiments, Ts);
-      if (!Structure::kZero) up.resize(1);
+      if (up.size() > Structure::kLiftedStartsKept) up.resize(Structure::kLiftedStartsKept);
       for (Start& start : up) lifted.push_back(std::move(start));
     }
     return lifted;
   }
 }
-
-// r = R x with R^T R = J^T J: the same normal matrix as the output-error problem in a few
-// rows instead of one per sample. ceres::Covariance on this problem computes exactly the
-// covariance of the full one ((J^T J)^-1, through the same manifolds) while needing memory
-// for a p x p matrix rather than the several dense copies of a 10^6-row Jacobian it would
-// make there.
-class NormalEquationResidual final : public ceres::CostFunction {
- public:
-  NormalEquationResidual(Eigen::MatrixXd root, std::vector<int> block_sizes)
-      : root_(std::move(root)) {
-    set_num_residuals(static_cast<int>(root_.rows()));
-    *mutable_parameter_block_sizes() = std::move(block_sizes);
-  }
-  bool Evaluate(double const* const* parameters, double* residuals,
-                double** jacobians) const override {
-    const auto& sizes = parameter_block_sizes();
-    Eigen::Index column = 0;
-    Eigen::Map<Eigen::VectorXd> r(residuals, root_.rows());
-    r.setZero();
-    for (std::size_t b = 0; b < sizes.size(); ++b) {
-      const Eigen::Map<const Eigen::VectorXd> x(parameters[b], sizes[b]);
-      r += root_.middleCols(column, sizes[b]) * x;
-      if (jacobians != nullptr && jacobians[b] != nullptr) {
-        Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
-            jacobians[b], root_.rows(), sizes[b]) = root_.middleCols(column, sizes[b]);
-      }
-      column += sizes[b];
-    }
-    return true;
-  }
-
- private:
-  Eigen::MatrixXd root_;
-};
 
 FitTermination TerminationOf(ceres::TerminationType type);
 
@@ -489,12 +415,6 @@ struct Refined {
   std::vector<std::optional<Eigen::Matrix2d>> experiment_covariance;
 };
 
-// Ceres' DENSE_SVD covariance refuses a Jacobian whose smallest singular value is below
-// sqrt(min_reciprocal_condition_number) of its largest, and says so through glog. The same
-// test on the same matrix, made first, keeps that message off the user's terminal without
-// touching glog's process-wide flags: a refused matrix is not handed to Ceres at all.
-bool RankDeficient(const Eigen::MatrixXd& jacobian, double min_reciprocal_condition_number);
-
 // The smallest and largest estimation input over the experiments (the first `samples` of
 // each, unset: all).
 std::pair<double, double> InputRange(const std::vector<IoData>& experiments,
@@ -508,33 +428,23 @@ struct Limits {
   double u_max = 0.0;
 };
 
-// The box of the dynamics parameters: the deadtime's range (for a biproper structure, the
-// interval (L - 1, L] of the input sample its feedthrough holds, see Refine), the
-// structure's bounds on its poles, for poles up to ten times the Nyquist frequency, and a
-// dead zone's thresholds within the input range. `dynamics` is moved into it.
+// The box of the dynamics parameters: the deadtime's range (the structure's DelayInterval
+// about its start: for a biproper structure, the interval (L - 1, L] of the input sample
+// its feedthrough holds), the structure's bounds on its poles, for poles up to ten times
+// the Nyquist frequency, and its InputBounds (a dead zone's thresholds within the input
+// range). `dynamics` is moved into it.
 template <typename Structure>
 std::vector<structures::Bound> DynamicsBox(std::vector<double>& dynamics, double Ts,
                                            const Limits& limits) {
   constexpr int kDelay = Structure::kDelaySamples;
   dynamics[kDelay] = std::clamp(dynamics[kDelay], 0.0, limits.max_delay_samples);
-  double delay_lower = 0.0, delay_upper = limits.max_delay_samples;
-  if constexpr (Structure::kBiproper) {
-    // The feedthrough reads the input sample L = ceil(theta/Ts) back: the cost steps at
-    // every whole sample of deadtime, a step the derivatives do not see and the solver
-    // cannot cross (every step across it fails, the trust region collapses). A solve
-    // holds L, theta in (L - 1, L] samples, where the cost is smooth and exact; the
-    // neighbouring samples are tried by restarts (FitStructure).
-    const double L = std::ceil(dynamics[kDelay] - 1e-9);
-    delay_upper = std::min(limits.max_delay_samples, L);
-    delay_lower = std::min(delay_upper, std::max(0.0, L - 1.0 + 1e-6));
-  }
+  const auto [delay_lower, delay_upper] =
+      Structure::DelayInterval(dynamics[kDelay], limits.max_delay_samples);
   const double w_max = kPoleLimitOverNyquist * std::numbers::pi / Ts;
   std::vector<structures::Bound> bounds = {{kDelay, delay_lower, delay_upper}};
   for (const structures::Bound& bound : Structure::Bounds(w_max)) bounds.push_back(bound);
-  if constexpr (Structure::kDeadZone) {
-    for (const structures::Bound& bound : Structure::InputBounds(limits.u_min, limits.u_max)) {
-      bounds.push_back(bound);
-    }
+  for (const structures::Bound& bound : Structure::InputBounds(limits.u_min, limits.u_max)) {
+    bounds.push_back(bound);
   }
   for (const structures::Bound& bound : bounds) {
     double& p = dynamics[static_cast<std::size_t>(bound.index)];
@@ -669,6 +579,16 @@ SolveSummary SolveWithCeres(const std::vector<IoData>& experiments,
   return result;
 }
 
+// The criterion a streamed solve minimises, at a point: its normal matrix J^T J in the
+// column order dynamics, then [u_pre, offset] per experiment, with the gradient J^T r and
+// the shaped sum of squares (NormalMatrix); and the shaped sum of squares alone
+// (ShapedSumSquares).
+struct StreamedCriterion {
+  int dynamics_size = 0;  // the structure's kSize
+  std::function<Eigen::MatrixXd(const Start&, Eigen::VectorXd* gradient, double* squares)> normal;
+  std::function<double(const Start&)> squares;
+};
+
 // The same Levenberg-Marquardt iteration with the normal equations streamed (NormalMatrix):
 // memory for a few p x p matrices instead of Ceres' dense N x p Jacobian (for a 10^7-sample
 // record, 400 MB per solve), and none of its per-residual bookkeeping. Used where the record
@@ -679,206 +599,39 @@ SolveSummary SolveWithCeres(const std::vector<IoData>& experiments,
 // strategy does with its defaults. It stops by Ceres' rules: the relative decrease of the
 // criterion below kFunctionTolerance, the step below kParameterTolerance of the
 // parameters, the projected gradient below kGradientTolerance, or max_iterations.
+// Compiled once (fit_structure.cpp); the structure enters through the criterion.
+SolveSummary StreamedLevenbergMarquardt(const StreamedCriterion& criterion, Start& parameters,
+                                        const std::vector<InitialCondition>& initial,
+                                        const std::vector<structures::Bound>& bounds,
+                                        int max_iterations);
+
 template <typename Structure>
 SolveSummary SolveStreamed(const std::vector<IoData>& experiments,
                            const std::vector<std::size_t>& counts, Start& parameters,
                            const std::vector<InitialCondition>& initial,
                            const ProcessFitOptions& options,
                            const std::vector<structures::Bound>& bounds, int max_iterations) {
-  constexpr int P = Structure::kSize;
   const LossShape shape{options.loss, options.loss_scale};
-  // The free columns: the dynamics, each offset, the estimated levels.
-  std::vector<Eigen::Index> free;
-  for (Eigen::Index c = 0; c < P; ++c) free.push_back(c);
-  for (std::size_t e = 0; e < experiments.size(); ++e) {
-    const Eigen::Index at = P + kExperimentSize * static_cast<Eigen::Index>(e);
-    if (initial[e] == InitialCondition::kEstimate) free.push_back(at + kLevel);
-    free.push_back(at + kOffset);
-  }
-  const auto n = static_cast<Eigen::Index>(free.size());
-  auto value = [&](Start& start, Eigen::Index column) -> double& {
-    if (column < P) return start.dynamics[static_cast<std::size_t>(column)];
-    const auto e = static_cast<std::size_t>((column - P) / kExperimentSize);
-    return start.experiments[e][static_cast<std::size_t>((column - P) % kExperimentSize)];
-  };
-  const Eigen::Index columns = P + kExperimentSize * static_cast<Eigen::Index>(experiments.size());
-  Eigen::VectorXd lower =
-      Eigen::VectorXd::Constant(columns, -std::numeric_limits<double>::infinity());
-  Eigen::VectorXd upper =
-      Eigen::VectorXd::Constant(columns, std::numeric_limits<double>::infinity());
-  for (const structures::Bound& bound : bounds) {
-    lower(bound.index) = std::max(lower(bound.index), bound.lower);
-    upper(bound.index) = std::min(upper(bound.index), bound.upper);
-  }
-  SolveSummary summary;
-  summary.termination = FitTermination::kNoConvergence;
-  summary.message = "Maximum number of iterations reached.";
-  // Ceres' Levenberg-Marquardt strategy and its defaults: the trust region radius mu (the
-  // damping is 1/mu), a step kept when the criterion falls by at least kMinRelativeDecrease
-  // of what the linearised model predicts (a kink of the cost, where the model promises
-  // more than the cost gives, shrinks the region instead of crawling along it).
-  constexpr double kMinRelativeDecrease = 1e-3;
-  constexpr double kMinRadius = 1e-32;
-  double radius = 1e4;
-  double decrease_factor = 2.0;
-  Eigen::VectorXd gradient;
-  double cost = 0.0;
-  Eigen::MatrixXd normal =
-      NormalMatrix<Structure>(experiments, counts, parameters, shape, &gradient, &cost);
-  summary.iterations = 1;
-  if (!std::isfinite(cost)) {
-    summary.termination = FitTermination::kFailure;
-    summary.message = "The criterion is not finite at the start.";
-    summary.final_cost = 0.5 * cost;
-    summary.evaluations = 1;
-    return summary;
-  }
-  Eigen::MatrixXd A(n, n);
-  Eigen::VectorXd g(n), x(n);
-  auto gather = [&] {
-    for (Eigen::Index i = 0; i < n; ++i) {
-      g(i) = gradient(free[static_cast<std::size_t>(i)]);
-      x(i) = value(parameters, free[static_cast<std::size_t>(i)]);
-      for (Eigen::Index j = 0; j < n; ++j) {
-        A(i, j) = normal(free[static_cast<std::size_t>(i)], free[static_cast<std::size_t>(j)]);
-      }
-    }
-  };
-  gather();
-  const Eigen::VectorXd low = lower(free), high = upper(free);
-  auto gradient_converged = [&] {
-    // The projected gradient: the change the box lets a unit step of -g make.
-    const Eigen::VectorXd moved = (x - g).cwiseMax(low).cwiseMin(high);
-    return (moved - x).lpNorm<Eigen::Infinity>() <= kGradientTolerance;
-  };
-  if (gradient_converged()) {
-    summary.termination = FitTermination::kConvergence;
-    summary.message = "Gradient tolerance reached.";
-  }
-  std::size_t evaluations = 1;
-  while (summary.termination == FitTermination::kNoConvergence &&
-         summary.iterations < max_iterations) {
-    if (evaluations >= kMaxEvaluationsPerSolve) {
-      summary.message =
-          fmt::format("Work bound reached ({} evaluations of the cost).", evaluations);
-      break;
-    }
-    Eigen::MatrixXd damped = A;
-    for (Eigen::Index i = 0; i < n; ++i) damped(i, i) += std::clamp(A(i, i), 1e-6, 1e32) / radius;
-    const Eigen::LDLT<Eigen::MatrixXd> ldlt(damped);
-    Eigen::VectorXd step = ldlt.solve(-g);
-    ++summary.iterations;
-    bool kept = false;
-    if (ldlt.info() == Eigen::Success && step.allFinite()) {
-      const Eigen::VectorXd target = (x + step).cwiseMax(low).cwiseMin(high);
-      step = target - x;
-      if (step.norm() <= kParameterTolerance * (x.norm() + kParameterTolerance)) {
-        summary.termination = FitTermination::kConvergence;
-        summary.message = "Parameter tolerance reached.";
-        break;
-      }
-      // The criterion is sum r^2: its linearisation falls by -(2 g.step + step' A step).
-      const double predicted = -(2.0 * g.dot(step) + step.dot(A * step));
-      Start trial = parameters;
-      for (Eigen::Index i = 0; i < n; ++i) {
-        value(trial, free[static_cast<std::size_t>(i)]) = target(i);
-      }
-      const double trial_cost = ShapedSumSquares<Structure>(experiments, counts, trial, shape);
-      ++evaluations;
-      const double rho = predicted > 0.0 ? (cost - trial_cost) / predicted : -1.0;
-      if (std::isfinite(trial_cost) && rho > kMinRelativeDecrease) {
-        kept = true;
-        const double decrease = (cost - trial_cost) / cost;
-        parameters = std::move(trial);
-        radius /= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * rho - 1.0, 3));
-        decrease_factor = 2.0;
-        if (decrease <= kFunctionTolerance) {
-          cost = trial_cost;
-          summary.termination = FitTermination::kConvergence;
-          summary.message = "Function tolerance reached.";
-          break;
-        }
-        normal = NormalMatrix<Structure>(experiments, counts, parameters, shape, &gradient, &cost);
-        ++evaluations;
-        gather();
-        if (gradient_converged()) {
-          summary.termination = FitTermination::kConvergence;
-          summary.message = "Gradient tolerance reached.";
-        }
-      }
-    }
-    if (!kept) {
-      radius /= decrease_factor;
-      decrease_factor *= 2.0;
-      if (radius < kMinRadius) {
-        summary.termination = FitTermination::kConvergence;
-        summary.message = "Minimum trust region radius reached.";
-      }
-    }
-  }
-  summary.final_cost = 0.5 * cost;
-  summary.evaluations = evaluations;
-  return summary;
+  const StreamedCriterion criterion{
+      Structure::kSize,
+      [&](const Start& at, Eigen::VectorXd* gradient, double* squares) {
+        return NormalMatrix<Structure>(experiments, counts, at, shape, gradient, squares);
+      },
+      [&](const Start& at) { return ShapedSumSquares<Structure>(experiments, counts, at, shape); }};
+  return StreamedLevenbergMarquardt(criterion, parameters, initial, bounds, max_iterations);
 }
 
-// The optimum's own test, for a solve that its iteration or work bound stopped: the
-// Gauss-Newton step from the point, dx = -(J^T J)^-1 J^T r over the free columns, measured
-// in standard deviations of the estimate, sqrt(dx' J^T J dx / s^2) = sqrt(g' H^-1 g / s^2)
-// with s^2 = SSR / (N - p). Below kConvergedStepSd every parameter is within that share of
-// its standard deviation of where the linearised problem puts the optimum: moving on
-// changes nothing the data can tell, and the fit is converged. A parameter at a bound of
-// its box (a deadtime at 0 or at the end of the range, a pole at its cap) is held there, not
-// counted; a deadtime at a whole sample, where the fractional delay's derivative jumps (a
-// kink: the one-sided derivative is not zero at the optimum), is held too when the test
-// fails with it free. Sets the summary's termination and message.
-template <typename Structure>
-void JudgeConvergence(const Eigen::MatrixXd& normal, const Eigen::VectorXd& gradient,
-                      double squares, const std::vector<Eigen::Index>& free_columns,
-                      const std::vector<structures::Bound>& bounds, Refined& refined) {
-  const std::vector<double>& dynamics = refined.parameters.dynamics;
-  auto at_bound = [&](Eigen::Index c) {
-    for (const structures::Bound& b : bounds) {
-      if (b.index != c) continue;
-      const double x = dynamics[static_cast<std::size_t>(c)];
-      const double tolerance = 1e-9 * std::max(1.0, std::abs(x));
-      if (std::abs(x - b.lower) <= tolerance || std::abs(x - b.upper) <= tolerance) return true;
-    }
-    return false;
-  };
-  auto step_sd = [&](bool hold_delay) {
-    std::vector<Eigen::Index> used;
-    for (const Eigen::Index c : free_columns) {
-      if (c < Structure::kSize && at_bound(c)) continue;
-      if (hold_delay && c == Structure::kDelaySamples) continue;
-      used.push_back(c);
-    }
-    const Eigen::MatrixXd h = normal(used, used);
-    const Eigen::VectorXd g = gradient(used);
-    const Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> solve(h);
-    return std::sqrt(std::max(0.0, g.dot(solve.solve(g))));
-  };
-  const double dof =
-      std::max(1.0, refined.residual_count - static_cast<double>(free_columns.size()));
-  const double sd = std::sqrt(squares / dof);
-  if (!(sd > 0.0)) return;
-  double length = step_sd(false) / sd;
-  const double delay = dynamics[static_cast<std::size_t>(Structure::kDelaySamples)];
-  if (!(length < kConvergedStepSd) && std::abs(delay - std::round(delay)) < 1e-6) {
-    length = step_sd(true) / sd;
-  }
-  if (length < kConvergedStepSd) {
-    refined.summary.termination = FitTermination::kConvergence;
-    refined.summary.message = fmt::format(
-        "{} The point is an optimum: the Gauss-Newton step left is {:.2g} standard "
-        "deviations.",
-        refined.summary.message, length);
-  } else {
-    refined.summary.message = fmt::format(
-        "{} The point is not an optimum yet: the Gauss-Newton step left is {:.2g} standard "
-        "deviations (converged below {}).",
-        refined.summary.message, length, kConvergedStepSd);
-  }
-}
+// The final stage's judgement and covariance (Refine), from the normal matrix J^T J of the
+// solved problem (the dynamics' P columns, then [u_pre, offset] per experiment), its
+// gradient J^T r and shaped sum of squares: a solve its iteration or work bound stopped is
+// judged by the optimum's own test (the Gauss-Newton step left, in standard deviations,
+// below kConvergedStepSd: converged; a parameter at a bound of its box, a deadtime
+// `delay_index` at a whole sample where the test fails with it free, held), and the
+// covariance (J^T J)^-1 of the dynamics and of each experiment block is Ceres' (DENSE_SVD,
+// none for a rank-deficient matrix) on a compact problem of the same normal matrix.
+void FinalCovariance(const Eigen::MatrixXd& normal, const Eigen::VectorXd& gradient, double squares,
+                     int P, int delay_index, const std::vector<InitialCondition>& initial,
+                     const std::vector<structures::Bound>& bounds, Refined& refined);
 
 // Where a refinement runs and what it returns: on the prefix of the starts (Ceres); on a
 // longer stage, warm from the stage before (streamed); on the whole record, streamed when
@@ -913,133 +666,20 @@ Refined Refine(const std::vector<IoData>& experiments, const std::vector<std::si
   const Eigen::MatrixXd normal =
       NormalMatrix<Structure>(experiments, counts, refined.parameters,
                               LossShape{options.loss, options.loss_scale}, &gradient, &squares);
-  std::vector<double>& dynamics = refined.parameters.dynamics;
-  // R = Lambda^(1/2) V^T (symmetric eigendecomposition: defined for a singular matrix too,
-  // which ceres::Covariance then reports as rank deficient).
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(normal);
-  const Eigen::VectorXd roots = eigen.eigenvalues().cwiseMax(0.0).cwiseSqrt();
-  Eigen::MatrixXd root = roots.asDiagonal() * eigen.eigenvectors().transpose();
-  // One parameter block holding every parameter: Ceres orders blocks by address, and a
-  // single block keeps the arithmetic, and so the result, the same from run to run.
-  std::vector<double> all(dynamics.begin(), dynamics.end());
-  std::vector<int> fixed;
-  std::vector<Eigen::Index> free_columns;
-  for (Eigen::Index c = 0; c < P; ++c) free_columns.push_back(c);
-  for (std::size_t e = 0; e < experiments.size(); ++e) {
-    const auto& block = refined.parameters.experiments[e];
-    const auto at = static_cast<Eigen::Index>(all.size());
-    for (int i = 0; i < kExperimentSize; ++i) {
-      const bool is_fixed = i == kLevel && initial[e] != InitialCondition::kEstimate;
-      if (is_fixed) {
-        fixed.push_back(static_cast<int>(at + i));
-      } else {
-        free_columns.push_back(at + i);
-      }
-    }
-    all.insert(all.end(), block.begin(), block.end());
-  }
-  if (refined.summary.termination == FitTermination::kNoConvergence) {
-    JudgeConvergence<Structure>(normal, gradient, squares, free_columns, bounds, refined);
-  }
-  refined.experiment_covariance.resize(experiments.size());
-  ceres::Covariance::Options covariance_options;
-  covariance_options.algorithm_type = ceres::DENSE_SVD;
-  covariance_options.num_threads = 1;
-  // Ceres' test in tangent space (the fixed levels' columns dropped), made here first; a
-  // matrix that passes it is never truncated (null_space_rank -1 only silences the test).
-  if (RankDeficient(root(Eigen::all, free_columns),
-                    covariance_options.min_reciprocal_condition_number)) {
-    return refined;
-  }
-  covariance_options.null_space_rank = -1;
-  ceres::Problem compact;
-  compact.AddResidualBlock(
-      new NormalEquationResidual(std::move(root), {static_cast<int>(all.size())}), nullptr,
-      all.data());
-  if (!fixed.empty()) {
-    compact.SetManifold(all.data(), new ceres::SubsetManifold(static_cast<int>(all.size()), fixed));
-  }
-
-  ceres::Covariance covariance(covariance_options);
-  const std::vector<std::pair<const double*, const double*>> blocks = {{all.data(), all.data()}};
-  if (covariance.Compute(blocks, &compact)) {
-    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> c(all.size(),
-                                                                             all.size());
-    covariance.GetCovarianceBlock(all.data(), all.data(), c.data());
-    refined.dynamics_covariance = c.topLeftCorner(P, P);
-    for (std::size_t e = 0; e < experiments.size(); ++e) {
-      const Eigen::Index at = P + kExperimentSize * static_cast<Eigen::Index>(e);
-      refined.experiment_covariance[e] = c.block<kExperimentSize, kExperimentSize>(at, at);
-    }
-  }
+  FinalCovariance(normal, gradient, squares, P, Structure::kDelaySamples, initial, bounds, refined);
   return refined;
 }
 
 // The reported parameters with their covariance (the structure's Jacobian carries the raw
 // covariance over: delta method) and standard deviations.
-template <typename Structure>
-void Report(const std::vector<double>& dynamics, double Ts,
-            const std::optional<Eigen::MatrixXd>& covariance, double variance, ProcessFit& fit) {
-  const structures::Reported reported = Structure::Report(dynamics.data(), Ts);
-  const auto count = static_cast<Eigen::Index>(reported.values.size());
-  for (Eigen::Index i = 0; i < count; ++i) {
-    fit.parameters.push_back({std::string(Structure::kNames[static_cast<std::size_t>(i)]),
-                              reported.values[static_cast<std::size_t>(i)],
-                              {}});
-  }
-  if (!covariance) return;
-  const Eigen::MatrixXd& jacobian = reported.jacobian;
-  const Eigen::MatrixXd matrix = jacobian * *covariance * jacobian.transpose() * variance;
-  for (Eigen::Index i = 0; i < count; ++i) {
-    const double v = matrix(i, i);
-    if (std::isfinite(v) && v >= 0.0) {
-      fit.parameters[static_cast<std::size_t>(i)].stddev = std::sqrt(v);
-    }
-  }
-  if (!matrix.allFinite()) return;
-  fit.covariance.assign(static_cast<std::size_t>(count), {});
-  for (Eigen::Index i = 0; i < count; ++i) {
-    for (Eigen::Index j = 0; j < count; ++j) {
-      fit.covariance[static_cast<std::size_t>(i)].push_back(matrix(i, j));
-    }
-  }
-}
+// `reported`: the structure's Report of the dynamics, `names` its kNames.
+void Report(const structures::Reported& reported, std::span<const std::string_view> names,
+            const std::optional<Eigen::MatrixXd>& covariance, double variance, ProcessFit& fit);
 
 const char* InitialName(InitialCondition initial);
 
 // The slowest time constant of a model [s] (1 / the smallest |Re p| of its poles).
 double SlowestTimeConstant(const analysis::ProcessModel& model);
-
-// Implausible estimated start: the slowest time constant longer than the record, or a
-// pre-record level far outside the recorded input range.
-template <typename Structure>
-std::string Implausibility(const Refined& refined, const Refined* fixed,
-                           const std::vector<IoData>& experiments) {
-  const analysis::ProcessModel model =
-      Structure::Model(refined.parameters.dynamics.data(), experiments.front().Ts());
-  const double K = refined.parameters.dynamics[Structure::kGain];
-  if (fixed != nullptr && K * fixed->parameters.dynamics[Structure::kGain] < 0.0) {
-    return fmt::format(
-        "the estimated level needs a static gain of {:.3g}, of the opposite sign "
-        "to the {:.3g} of the fixed hypothesis",
-        K, fixed->parameters.dynamics[Structure::kGain]);
-  }
-  const double slowest = SlowestTimeConstant(model);
-  if (slowest > experiments.front().duration_s()) {
-    return fmt::format(
-        "the estimated level needs a time constant of {:.3g} s, longer than the record", slowest);
-  }
-  for (std::size_t e = 0; e < experiments.size(); ++e) {
-    const auto [lo, hi] = std::minmax_element(experiments[e].u().begin(), experiments[e].u().end());
-    const double range = *hi - *lo;
-    const double level = refined.parameters.experiments[e][kLevel];
-    if (level < *lo - range || level > *hi + range) {
-      return fmt::format("the estimated pre-record level {:.3g} lies far outside the input range",
-                         level);
-    }
-  }
-  return {};
-}
 
 // Samples a record must hold its first input for before its start counts as visibly settled.
 constexpr std::size_t kMinSettledSamples = 10;
@@ -1064,6 +704,47 @@ std::string EstimateUnpaid(double ssr_estimate, double ssr_fixed, std::size_t sa
                            std::size_t experiments);
 
 ProcessFit NoStart();
+
+// The fit of one initial-condition hypothesis (FitStructure): its best refined start, the
+// initial condition per experiment, and the work spent.
+struct Outcome {
+  bool valid = false;
+  Refined refined;
+  std::vector<InitialCondition> initial;
+  int iterations = 0;
+  std::size_t evaluations = 0;
+  int solves = 0;
+};
+
+// What choosing the initial condition asks of the structure: the raw index of its gain, its
+// model of a dynamics block, and the SSR of one experiment's first `count` samples
+// (SumSquares).
+struct StructureView {
+  int gain_index = 0;
+  std::function<analysis::ProcessModel(const double* dynamics)> model;
+  std::function<double(const double* dynamics, const double* experiment, const IoData& data,
+                       std::size_t count)>
+      sum_squares;
+};
+
+struct InitialChoice {
+  std::size_t chosen = 0;  // the slot of the hypothesis kept
+  std::string note;        // ProcessFit::initial_condition_note
+};
+
+// The initial condition a fit keeps among its hypotheses' outcomes (slots: estimate, rest,
+// steady when there are three; each fitted on the first coarse[e] samples of the estimation
+// records counts[e]), and why: settled records keep the better fixed hypothesis; otherwise
+// the estimate is kept unless it is implausible (a gain of the fixed fit's opposite sign, a
+// time constant longer than the record, a pre-record level far outside the input range),
+// does not pay for its parameters (BIC), or predicts the validation samples worse. Compiled
+// once (fit_structure.cpp); the structure enters through `structure`.
+InitialChoice ChooseInitialCondition(const std::vector<IoData>& experiments,
+                                     const std::vector<std::size_t>& counts,
+                                     const std::vector<std::size_t>& coarse,
+                                     const std::vector<InitialCondition>& hypotheses,
+                                     const std::vector<Outcome>& outcomes,
+                                     const StructureView& structure);
 
 template <typename Structure>
 ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFitOptions& options,
@@ -1093,8 +774,8 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
   const Limits limits{max_delay_samples, u_min, u_max};
 
   const ProcessFit* seed = request.seed;
-  using IsIntegratorRoot =
-      std::is_same<typename structures::RootOf<Structure>::type, structures::IntegratorOnly>;
+  // The root of the seed chain, whose scan starts the fit when no seed does.
+  using Root = typename structures::RootOf<Structure>::type;
   // The whole delays the scan tries (when there is one: no seed, or a seed the structure
   // does not lift from), found over the whole range at a cost independent of its width.
   std::vector<std::vector<int>> delays;
@@ -1103,8 +784,7 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
   double reach = 0.0;
   if (seed != nullptr && seed->model) reach = seed->model->theta() / Ts;
   if (seed == nullptr || std::is_void_v<typename Structure::Lower>) {
-    delays = CandidateDelays(experiments, counts, static_cast<int>(std::floor(max_delay_samples)),
-                             IsIntegratorRoot::value);
+    delays = Root::ScanDelays(experiments, counts, static_cast<int>(std::floor(max_delay_samples)));
     for (const std::vector<int>& window : delays) {
       if (!window.empty()) reach = std::max(reach, static_cast<double>(window.back()));
     }
@@ -1113,25 +793,11 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
       static_cast<std::size_t>(std::max<double>(kCoarseSamples, 4.0 * std::ceil(reach)));
   std::vector<std::size_t> coarse(counts.size());
   for (std::size_t e = 0; e < counts.size(); ++e) coarse[e] = std::min(counts[e], coarse_length);
-  // Hypotheses for the initial condition: the one asked for; with kEstimate also the two
-  // fixed ones, to fall back on when the estimate is implausible.
-  // An integrating model has one: at rest with respect to v = u - u0, its offset the initial
-  // output (model_structures.h); kRest is that condition, whatever options.initial asks.
-  std::vector<InitialCondition> hypotheses = {options.initial};
-  if constexpr (Structure::kIntegrating) hypotheses = {InitialCondition::kRest};
-  if (options.initial == InitialCondition::kEstimate && seed == nullptr &&
-      !Structure::kIntegrating) {
-    hypotheses = {InitialCondition::kEstimate, InitialCondition::kRest, InitialCondition::kSteady};
-  }
+  // Hypotheses for the initial condition: the structure's for the one asked for (with
+  // kEstimate, also the two fixed ones; an integrator's single one, model_structures.h).
+  const std::vector<InitialCondition> hypotheses =
+      Structure::InitialHypotheses(options.initial, seed != nullptr);
 
-  struct Outcome {
-    bool valid = false;
-    Refined refined;
-    std::vector<InitialCondition> initial;
-    int iterations = 0;
-    std::size_t evaluations = 0;
-    int solves = 0;
-  };
   // Each hypothesis is an independent problem: solve them on separate threads. Results go
   // to fixed slots, so the outcome does not depend on the scheduling.
   std::vector<Outcome> outcomes(hypotheses.size());
@@ -1141,17 +807,15 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
     std::vector<Start> starts;
     if (seed != nullptr) {
       for (std::size_t e = 0; e < experiments.size(); ++e) {
-        if (!Structure::kIntegrating) initial[e] = seed->experiments[e].initial;
+        if (Structure::kInitialFromSeed) initial[e] = seed->experiments[e].initial;
       }
       if constexpr (!std::is_void_v<typename Structure::Lower>) {
         starts = StartsFromLower<Structure>(*seed->model, Blocks(*seed), Ts);
       }
     }
     if (starts.empty()) {
-      starts = BestStarts(delays, [&](int d) {
-        if constexpr (IsIntegratorRoot::value) return IntegratorStart(experiments, coarse, d);
-        return DelayStart(experiments, coarse, d, hypothesis);
-      });
+      starts = BestStarts(
+          delays, [&](int d) { return Root::ScanStart(experiments, coarse, d, hypothesis); });
       if constexpr (!std::is_void_v<typename Structure::Lower>) {
         std::vector<Start> lifted;
         for (const Start& s : starts) {
@@ -1161,51 +825,9 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
       }
     }
     if (starts.empty()) return;
-    if constexpr (Structure::kZero && !Structure::kDeadZone) {
-      // Refined: the guessed starts from the best lower model (the first block of
-      // StartsFrom's), and the best grid candidate, its numerator by least squares.
-      constexpr std::size_t kBlock = Structure::kGuessedStarts + Structure::kGridStarts;
-      std::vector<Start> kept;
-      std::optional<Start> best_grid;
-      for (std::size_t i = 0; i < starts.size(); ++i) {
-        if (i % kBlock < Structure::kGuessedStarts) {
-          if (i < kBlock) kept.push_back(std::move(starts[i]));
-          continue;
-        }
-        FitGains<Structure>(starts[i], experiments, coarse);
-        if (!best_grid || starts[i].cost < best_grid->cost) best_grid = std::move(starts[i]);
-      }
-      if (best_grid && std::isfinite(best_grid->cost)) kept.push_back(std::move(*best_grid));
-      starts = std::move(kept);
-    }
-    if constexpr (Structure::kDeadZone) {
-      // The linear fit's dynamics with the thresholds on a grid over the input range (the
-      // same share of each side's reach), the gain by least squares at each: a dead zone
-      // lowers the apparent gain, and the linear fit's is too low for any threshold. The
-      // kStartsRefined best are refined.
-      std::vector<Start> grid;
-      for (const Start& linear : starts) {
-        double centre = 0.0;  // the zone lies about an integrator's u0
-        if constexpr (Structure::kIntegrating) centre = linear.dynamics[Structure::kInputOffset];
-        const double above = std::max(limits.u_max - centre, 0.0);
-        const double below = std::min(limits.u_min - centre, 0.0);
-        for (const double share : kDeadZoneGrid) {
-          Start start = linear;
-          start.dynamics[Structure::kUpper] = share * above;
-          if constexpr (Structure::kSymmetric) {
-            start.dynamics[Structure::kUpper] = share * std::max(above, -below);
-          } else {
-            start.dynamics[Structure::kLower] = share * below;
-          }
-          FitGains<Structure>(start, experiments, coarse);
-          if (std::isfinite(start.cost)) grid.push_back(std::move(start));
-        }
-      }
-      std::sort(grid.begin(), grid.end(),
-                [](const Start& x, const Start& y) { return x.cost < y.cost; });
-      if (grid.size() > kStartsRefined) grid.resize(kStartsRefined);
-      starts = std::move(grid);
-    }
+    // The structure's choice among them (a zero's guesses and best grid candidate, a dead
+    // zone's best thresholds).
+    Structure::SelectStarts(starts, StartContext{experiments, coarse, limits.u_min, limits.u_max});
     Outcome best;
     best.valid = true;
     best.refined.parameters.cost = std::numeric_limits<double>::infinity();
@@ -1220,29 +842,21 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
     }
     // Every start rejected (no admissible point, Admissible): this hypothesis has no fit.
     if (!std::isfinite(best.refined.parameters.cost)) return;
-    if constexpr (Structure::kBiproper) {
-      // Each solve holds the feedthrough's input sample L (Refine): a search over L, from
-      // the best start, moves to the neighbouring sample on whichever edge of (L - 1, L] the
-      // deadtime ended, keeps the best, and stops at an interior optimum, at the record's
-      // bounds, or after kPatience moves without improvement (a bump on the way).
+    {
+      // The structure's deadtime search (NextDelay; a biproper structure's over the input
+      // sample its feedthrough holds), from the best start: moves while the structure names
+      // a next deadtime, keeps the best, and stops after kPatience moves without
+      // improvement (a bump on the way).
       constexpr int kMaxSampleMoves = 200;
       constexpr int kPatience = 3;
       Refined last = best.refined;
       int without_improvement = 0;
       for (int move = 0; move < kMaxSampleMoves && without_improvement < kPatience; ++move) {
-        const double delay = last.parameters.dynamics[Structure::kDelaySamples];
-        const double L = std::ceil(delay - 1e-9);
-        double next = 0.0;
-        if (delay >= L - 1e-6) {
-          next = L + 0.5;
-        } else if (delay <= L - 1.0 + 1e-5 && L >= 1.0) {
-          next = L - 1.5;
-        } else {
-          break;  // inside its interval: a smooth optimum
-        }
-        if (next < 0.0 || next > max_delay_samples) break;
+        const std::optional<double> next = Structure::NextDelay(
+            last.parameters.dynamics[Structure::kDelaySamples], max_delay_samples);
+        if (!next) break;
         Start moved = last.parameters;
-        moved.dynamics[Structure::kDelaySamples] = next;
+        moved.dynamics[Structure::kDelaySamples] = *next;
         last = Refine<Structure>(experiments, coarse, std::move(moved), initial, options, limits,
                                  Stage::kStart);
         best.iterations += last.summary.iterations;
@@ -1273,88 +887,15 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
   if (std::none_of(outcomes.begin(), outcomes.end(), [](const Outcome& o) { return o.valid; })) {
     return NoStart();
   }
-  std::size_t chosen = 0;
-  const auto cost = [&](std::size_t i) {
-    return outcomes[i].valid ? outcomes[i].refined.parameters.cost
-                             : std::numeric_limits<double>::infinity();
-  };
-  std::string initial_condition_note;
-  if (hypotheses.size() > 1) {
-    // Slots: estimate, rest, steady (ChooseInitialCondition).
-    std::size_t samples = 0;
-    for (const std::size_t c : coarse) samples += c;
-    const std::size_t fixed = cost(2) < cost(1) ? 2 : 1;
-    const Refined* fixed_fit = outcomes[fixed].valid ? &outcomes[fixed].refined : nullptr;
-    const std::string ssr =
-        fmt::format("SSR estimate {:.4g}, rest {:.4g}, steady {:.4g} on {} samples", cost(0),
-                    cost(1), cost(2), samples);
-    std::string settled;
-    if (fixed_fit != nullptr) {
-      const analysis::ProcessModel model =
-          Structure::Model(fixed_fit->parameters.dynamics.data(), Ts);
-      settled = StartsSettled(experiments, SlowestTimeConstant(model));
-    }
-    // Settled, the start is rest or the steady state of u[0], whichever fits: a flat start
-    // under a non-zero u[0] is a steady state, or rest with the input still in the deadtime.
-    if (!settled.empty() && fixed_fit != nullptr) {
-      chosen = fixed;
-      initial_condition_note = fmt::format("initial condition '{}' used: {} ({})",
-                                           InitialName(hypotheses[fixed]), settled, ssr);
-    } else {
-      std::string why = outcomes[0].valid
-                            ? Implausibility<Structure>(outcomes[0].refined, fixed_fit, experiments)
-                            : std::string("the scan found no start for it");
-      if (why.empty() && fixed_fit != nullptr) {
-        why = EstimateUnpaid(cost(0), cost(fixed), samples, experiments.size());
-      }
-      // Confirmed on the validation data (the samples after the estimation part), when
-      // there are any: the estimate's model must not predict them worse than the fixed
-      // hypothesis's. Both are the prefix solutions, simulated through the whole record.
-      std::string validation;
-      if (why.empty() && fixed_fit != nullptr) {
-        double tail_estimate = 0.0, tail_fixed = 0.0;
-        std::size_t tail_samples = 0;
-        for (std::size_t e = 0; e < experiments.size(); ++e) {
-          const std::size_t all = experiments[e].size();
-          if (all == counts[e]) continue;
-          tail_samples += all - counts[e];
-          for (const auto& [tail, outcome] :
-               {std::pair<double*, const Refined*>{&tail_estimate, &outcomes[0].refined},
-                std::pair<double*, const Refined*>{&tail_fixed, fixed_fit}}) {
-            const double* dynamics = outcome->parameters.dynamics.data();
-            const double* block = outcome->parameters.experiments[e].data();
-            *tail += SumSquares<Structure>(dynamics, block, experiments[e], all) -
-                     SumSquares<Structure>(dynamics, block, experiments[e], counts[e]);
-          }
-        }
-        if (tail_samples > 0) {
-          validation =
-              fmt::format("; validation SSR estimate {:.4g}, {} {:.4g} on {} samples",
-                          tail_estimate, InitialName(hypotheses[fixed]), tail_fixed, tail_samples);
-          if (!(tail_estimate <= tail_fixed)) {
-            why = "the estimated level predicts the validation data worse" + validation;
-            validation.clear();
-          }
-        }
-      }
-      if (why.empty()) {
-        initial_condition_note =
-            fmt::format("initial condition estimated: its BIC beats the fixed hypotheses' ({}{})",
-                        ssr, validation);
-      } else {
-        chosen = fixed;
-        initial_condition_note = fmt::format("initial condition '{}' used: {} ({})",
-                                             InitialName(hypotheses[fixed]), why, ssr);
-      }
-    }
-  } else {
-    initial_condition_note =
-        fmt::format("initial condition '{}'", InitialName(outcomes[0].initial.front()));
-  }
-  if constexpr (Structure::kIntegrating) {
-    initial_condition_note =
-        "initial condition: the initial output (integrating model, at rest with v = u - u0 = 0 "
-        "before the record)";
+  const StructureView view{
+      Structure::kGain, [&](const double* dynamics) { return Structure::Model(dynamics, Ts); },
+      [](const double* dynamics, const double* experiment, const IoData& data, std::size_t count) {
+        return SumSquares<Structure>(dynamics, experiment, data, count);
+      }};
+  auto [chosen, initial_condition_note] =
+      ChooseInitialCondition(experiments, counts, coarse, hypotheses, outcomes, view);
+  if (!Structure::kInitialConditionNote.empty()) {
+    initial_condition_note = std::string(Structure::kInitialConditionNote);
   }
   if (!outcomes[chosen].valid) {
     ProcessFit fit = NoStart();
@@ -1416,14 +957,13 @@ ProcessFit FitStructure(const std::vector<IoData>& experiments, const ProcessFit
   fit.model = Structure::Model(dynamics.data(), Ts);
   const double dof = static_cast<double>(fit.estimation_samples) - free_parameters;
   const double variance = dof > 0 ? fit.sum_squared_residuals / dof : 0.0;
-  Report<Structure>(dynamics, Ts, refined.dynamics_covariance, variance, fit);
+  Report(Structure::Report(dynamics.data(), Ts), Structure::kNames, refined.dynamics_covariance,
+         variance, fit);
   for (std::size_t e = 0; e < experiments.size(); ++e) {
     ExperimentFit experiment;
-    // An integrating model's pre-record input is u0 (v = 0).
-    experiment.initial_input_level = refined.parameters.experiments[e][kLevel];
-    if constexpr (Structure::kIntegrating) {
-      experiment.initial_input_level = dynamics[static_cast<std::size_t>(Structure::kInputOffset)];
-    }
+    // The structure's reading of it (an integrating model's pre-record input is u0).
+    experiment.initial_input_level =
+        Structure::PreRecordInput(dynamics.data(), refined.parameters.experiments[e][kLevel]);
     experiment.output_offset = refined.parameters.experiments[e][kOffset];
     experiment.initial = outcome.initial[e];
     if (refined.experiment_covariance[e]) {

@@ -20,6 +20,7 @@
 #include "exit_codes.h"
 #include "flag_names.h"
 #include "identune/analysis/error.h"
+#include "identune/ident/process_fit.h"
 #include "identune/workflow/analyze.h"
 #include "identune/workflow/export.h"
 #include "identune/workflow/export_file.h"
@@ -227,20 +228,11 @@ BatchPlan PlanBatch(const BatchSettings& b, const std::string& source_text,
 namespace {
 
 // The parameters of every structure (ident/process_fit.h), and the first recording's own.
-constexpr std::array<const char*, 14> kParameters = {"K",
-                                                     "tau",
-                                                     "Tz",
-                                                     "b1",
-                                                     "b0",
-                                                     "a2",
-                                                     "a1",
-                                                     "a0",
-                                                     "delay_s",
-                                                     "u0",
-                                                     "c_lo",
-                                                     "c_hi",
-                                                     "output_offset",
-                                                     "initial_input_level"};
+std::vector<std::string> Parameters() {
+  std::vector<std::string> names = ident::ProcessParameterNames();
+  names.insert(names.end(), {"output_offset", "initial_input_level"});
+  return names;
+}
 
 }  // namespace
 
@@ -258,9 +250,9 @@ std::vector<std::string> SummaryColumns(bool tune) {
                                       "selected_model",
                                       "estimation_fit_percent",
                                       "validation_fit_percent"};
-  for (const char* p : kParameters) {
-    columns.emplace_back(p);
-    columns.push_back(std::string(p) + "_sd");
+  for (const std::string& p : Parameters()) {
+    columns.push_back(p);
+    columns.push_back(p + "_sd");
   }
   columns.emplace_back("warnings");
   if (tune) {
