@@ -177,7 +177,7 @@ FitFilesResult FitRecorded(std::vector<ident::IoData> data,
   result.data = std::move(data);
   result.step = FitRecordings(result.data, validation, names, options, settings.structures,
                               settings.frf_segment);
-  result.models_json = FormatModelsFile(ModelsContent(result.step, result.data, names));
+  result.names = names;
   return result;
 }
 

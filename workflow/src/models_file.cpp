@@ -269,6 +269,10 @@ ModelsFileContent ModelsContent(const FitStep& step, const std::vector<ident::Io
           step.empirical_input};
 }
 
+ModelsFileContent ModelsContent(const FitFilesResult& fitted) {
+  return ModelsContent(fitted.step, fitted.data, fitted.names);
+}
+
 ModelEntry EntryOf(const ident::ModelAssessment& m) {
   if (!m.fit.model) {
     throw InvalidInput(fmt::format("{}: the fit gave no model", m.structure.Code()));

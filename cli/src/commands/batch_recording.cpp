@@ -401,7 +401,7 @@ RecordingOutputs ComputeRecording(const BatchSettings& b, const BatchRecording& 
     const workflow::FitFilesResult fitted =
         data ? workflow::FitRecorded({data->data}, {}, {data->name}, r.options.fit, r.comparison)
              : workflow::FitFiles({r.file}, {}, r.options.fit, r.comparison);
-    o.models_json = fitted.models_json;
+    o.models_json = workflow::FormatModelsFile(workflow::ModelsContent(fitted));
     AddFit(row, fitted);
     const ident::Comparison& comparison = fitted.step.comparison;
     const ident::ModelAssessment& selected = comparison.models[comparison.selected_index];

@@ -49,7 +49,7 @@ int RunFit(const FitCommandOptions& options, const ident::ComparisonOptions& com
       workflow::FitFiles(options.files, options.validate, options.settings, comparison_options);
   const workflow::FitStep& step = fitted.step;
   const std::vector<ident::IoData>& data = fitted.data;
-  const std::string& models_json = fitted.models_json;
+  const std::string models_json = workflow::FormatModelsFile(workflow::ModelsContent(fitted));
   if (!options.out.empty()) WriteFileAtomically(options.out, models_json);
   if (options.json) {
     fmt::print("{}", models_json);

@@ -93,12 +93,13 @@ FitStep FitRecordings(const std::vector<ident::IoData>& data,
                       const StructureSettings& structures, int frf_segment = 0);
 
 /// What `identune fit FILES [--validate VALIDATE]` computes: the recordings as read (the
-/// one reader of fit and batch), the fit, and the models.json text it writes. Prints
-/// nothing. @throws InvalidInput, FileError as the command reports them.
+/// one reader of fit and batch) and the fit; models_file.h's ModelsContent(result) is what
+/// models.json holds. Prints nothing. @throws InvalidInput, FileError as the command
+/// reports them.
 struct FitFilesResult {
   std::vector<ident::IoData> data;  ///< the estimation recordings, in the order of FILES
+  std::vector<std::string> names;   ///< how models.json and messages name them: FILES
   FitStep step;
-  std::string models_json;
 };
 FitFilesResult FitFiles(const std::vector<std::string>& files,
                         const std::vector<std::string>& validate, const FitSettings& settings,

@@ -51,6 +51,9 @@ struct ModelsFileContent {
 ModelsFileContent ModelsContent(const FitStep& step, const std::vector<ident::IoData>& data,
                                 const std::vector<std::string>& files);
 
+/// The same for the fit of files (or recordings) as fit and batch make it.
+ModelsFileContent ModelsContent(const FitFilesResult& fitted);
+
 /// The JSON text (pretty-printed, ending in a newline); never contains NaN or Inf.
 std::string FormatModelsFile(const ModelsFileContent& content);
 
