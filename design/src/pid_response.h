@@ -8,7 +8,8 @@
 //   continuous:         C = Kp (1 + 1/(Ti s) + Td s / (1 + Td s / N)); the set-point path
 //                       F = Kp (b + 1/(Ti s)) is the same form with weight b and Td = 0
 //
-// T is std::complex<double> (a frequency response) or Rational (a transfer function).
+// The sampled form's T is std::complex<double> (a frequency response) or Rational (a
+// transfer function); the continuous form's point is a Rational s or an ImaginaryAxisPoint.
 #pragma once
 
 #include <algorithm>
@@ -30,27 +31,10 @@ inline std::complex<double> SampledPidAt(const PidCoefficients& c, std::complex<
   return SampledPid(c, q / (1.0 - q), 1.0 - q, q);
 }
 
-// The continuous form at s = j w in real arithmetic (the screen's inner loop):
-//   1/(j w Ti) = -j/(w Ti),  j w Td/(1 + j w Td/N) = N (x^2 + j x)/(1 + x^2), x = w Td/N.
-inline std::complex<double> ContinuousPidAt(double Kp, double Ti, double Td, double N, double w) {
-  const double x = w * Td / N;
-  const double lag = 1.0 / (1.0 + x * x);
-  return {Kp * (1.0 + N * x * x * lag), Kp * (N * x * lag - 1.0 / (w * Ti))};
-}
-
-// The continuous paths for any T (a Rational in s: the transfer functions). The feedback
-// path is weight 1 with the derivative; the set-point path F = Kp (b + 1/(Ti s)) is weight
-// b with Td = 0. Ti = +infinity: no integral term.
-template <typename T>
-T ContinuousPidPath(double Kp, double weight, double Ti, double Td, double N, const T& s) {
-  const T integral = std::isinf(Ti) ? T{} : 1.0 / (Ti * s);
-  return Kp * (weight + integral + Td * s / (1.0 + Td / N * s));
-}
-
 // A ratio of polynomials, coefficients of ascending powers (of z^-1 as DiscreteFilter
 // holds them; of s reversed into a TransferFunction), with just the arithmetic the forms
-// above use. A term whose numerator is zero is dropped from a sum, so a PI or a P
-// controller comes out in its reduced order.
+// use. A term whose numerator is zero is dropped from a sum, so a PI or a P controller
+// comes out in its reduced order.
 struct Rational {
   std::vector<double> num = {0.0}, den = {1.0};
 
@@ -91,5 +75,44 @@ inline Rational operator/(const Rational& a, const Rational& b) {
 inline Rational operator+(double k, const Rational& a) { return Rational{{k}, {1.0}} + a; }
 inline Rational operator-(double k, const Rational& a) { return k + (-1.0 * a); }
 inline Rational operator/(double k, const Rational& a) { return Rational{{k}, {1.0}} / a; }
+
+// The continuous form's two terms at a point s. A Rational s gives the transfer function;
+// at s = j w (ImaginaryAxisPoint, w [rad/s]) they have closed forms in real arithmetic,
+//   1/(j w Ti) = -j/(w Ti),  j w Td/(1 + j w Td/N) = N (x^2 + j x)/(1 + x^2), x = w Td/N,
+// which the screen evaluates on every grid point of every candidate (no complex division).
+struct ImaginaryAxisPoint {
+  double w = 0.0;
+};
+
+inline Rational IntegralTerm(double Ti, const Rational& s) {
+  return std::isinf(Ti) ? Rational{} : 1.0 / (Ti * s);
+}
+// Ti = +infinity gives -j 0: no term.
+inline std::complex<double> IntegralTerm(double Ti, ImaginaryAxisPoint s) {
+  return {0.0, -1.0 / (s.w * Ti)};
+}
+
+inline Rational DerivativeTerm(double Td, double N, const Rational& s) {
+  return Td * s / (1.0 + Td / N * s);
+}
+inline std::complex<double> DerivativeTerm(double Td, double N, ImaginaryAxisPoint s) {
+  const double x = s.w * Td / N;
+  const double lag = 1.0 / (1.0 + x * x);
+  return {N * x * x * lag, N * x * lag};
+}
+
+// The continuous paths, written once for any point type S: a Rational in s (the transfer
+// functions, PidGains::Feedback and SetPoint) or an ImaginaryAxisPoint (the screen's inner
+// loop). The feedback path is weight 1 with the derivative; the set-point path
+// F = Kp (b + 1/(Ti s)) is weight b with Td = 0. Ti = +infinity: no integral term.
+template <typename S>
+auto ContinuousPidPath(double Kp, double weight, double Ti, double Td, double N, const S& s) {
+  return Kp * (weight + IntegralTerm(Ti, s) + DerivativeTerm(Td, N, s));
+}
+
+// C(j w) [rad/s], the feedback path on the imaginary axis.
+inline std::complex<double> ContinuousPidAt(double Kp, double Ti, double Td, double N, double w) {
+  return ContinuousPidPath(Kp, 1.0, Ti, Td, N, ImaginaryAxisPoint{w});
+}
 
 }  // namespace identune::design::detail
