@@ -96,8 +96,7 @@ std::vector<double> Grid(const Factored& f) {
       }
     }
   }
-  const GridSpan span = FeatureGridSpan(f.zeros, f.poles, f.delay_s);
-  double lo = span.lo, hi = span.hi;
+  GridSpan span = FeatureGridSpan(f.zeros, f.poles, f.delay_s);
   // Far enough up that |L| has fallen well below 1 (crossovers of a high-gain loop), or,
   // biproper, that the rational part has settled at its limit.
   if (f.at_infinity != 0.0) {
@@ -108,24 +107,21 @@ std::vector<double> Grid(const Factored& f) {
     const double l_inf = std::abs(f.at_infinity);
     const double settled = kSettledShare * (l_inf < 1.0 ? 1.0 - l_inf
                                                         : std::max(l_inf - 1.0, kSettledShare));
-    for (int i = 0; i < 40 && std::abs(RationalPartAt(*f.tf, hi) - f.at_infinity) > settled; ++i) {
-      hi *= 10.0;
-    }
+    span.hi = RaiseGridTop(span.hi, 10.0, 40, [&](double hi) {
+      return std::abs(RationalPartAt(*f.tf, hi) - f.at_infinity) > settled;
+    });
   } else {
-    for (int i = 0; i < 40 && std::abs(Value(f, hi)) > kNegligibleLoopGain; ++i) hi *= 10.0;
+    span.hi = RaiseGridTop(span.hi, 10.0, 40,
+                           [&](double hi) { return std::abs(Value(f, hi)) > kNegligibleLoopGain; });
   }
-  for (int i = 0; i < 40 && f.origin_poles == 0 && std::abs(Value(f, lo)) < 1.0 &&
+  for (int i = 0; i < 40 && f.origin_poles == 0 && std::abs(Value(f, span.lo)) < 1.0 &&
                   std::abs(f.tf->StaticGain().value_or(0.0)) > 1.0;
        ++i) {
-    lo /= 10.0;
+    span.lo /= 10.0;
   }
-  const int count = static_cast<int>(std::ceil(std::log10(hi / lo) * kPointsPerDecade)) + 1;
-  std::vector<double> w(static_cast<std::size_t>(count));
-  for (int i = 0; i < count; ++i) {
-    w[static_cast<std::size_t>(i)] = lo * std::pow(hi / lo, static_cast<double>(i) / (count - 1));
-  }
+  std::vector<double> w = LoopGrid(span, kPointsPerDecade);
   for (const double e : extra) {
-    if (e > lo && e < hi) w.push_back(e);
+    if (e > span.lo && e < span.hi) w.push_back(e);
   }
   std::sort(w.begin(), w.end());
   w.erase(std::unique(w.begin(), w.end()), w.end());

@@ -38,33 +38,32 @@ LoopScreen::LoopScreen(const analysis::TransferFunction& plant, Loop loop, const
   // set the grid.
   const analysis::PolynomialRoots zeros = analysis::FindRoots(plant.num());
   const analysis::PolynomialRoots poles = analysis::FindRoots(plant.den());
-  const analysis::GridSpan span =
+  analysis::GridSpan span =
       analysis::FeatureGridSpan(zeros.others, poles.others, plant.delay_s(), {1.0 / range.ti_max});
   open_loop_ = loop == Loop::kContinuous ? analysis::ContinuousOpenLoopPoles(zeros, poles)
                                          : analysis::SampledOpenLoopPoles(sampled_);
   ++open_loop_.origin_poles;  // the controller's integrator
   if (loop == Loop::kContinuous) plant_at_infinity_ = analysis::RationalPartAtInfinity(plant);
-  const double lo = span.lo;
-  double hi = 0.0;
   if (loop == Loop::kSampled) {
-    hi = kPi / Ts;
+    span.hi = kPi / Ts;
   } else {
     // Up to where |L| < 1e-3 for every screened controller, or, for a biproper plant,
     // where |L| is within 1e-3 of its limit |C(inf) G(inf)| (see Check).
     const double loop_gain_max = range.kp_max * (1.0 + N);
     const double limit = analysis::RationalPartAtInfinity(plant);
-    hi = span.hi;
-    for (int i = 0;
-         i < 60 && loop_gain_max * std::abs(analysis::RationalPartAt(plant, hi) - limit) >=
-                       kNegligibleLoopGain;
-         ++i) {
-      hi *= 3.0;
-    }
+    span.hi = analysis::RaiseGridTop(span.hi, 3.0, 60, [&](double hi) {
+      return loop_gain_max * std::abs(analysis::RationalPartAt(plant, hi) - limit) >=
+             kNegligibleLoopGain;
+    });
   }
-  if (!(hi > lo)) throw InvalidInput("the plant's features lie above the Nyquist frequency");
-  const int count = static_cast<int>(std::ceil(std::log10(hi / lo) * kPointsPerDecade)) + 1;
-  w_ = analysis::LogSpace(lo, hi, count);
-  if (loop == Loop::kSampled) w_.back() = kPi / Ts;
+  if (!(span.hi > span.lo)) {
+    throw InvalidInput("the plant's features lie above the Nyquist frequency");
+  }
+  // The loop grid's count (analysis/loop_limits.h) with LogSpace's points: LoopGrid's
+  // lo (hi/lo)^t differs from them in the last bits, and the verdicts, which steer the tuner
+  // at its Ms limit, are kept to these.
+  w_ = analysis::LogSpace(span.lo, span.hi,
+                          analysis::LoopGridCount(span.lo, span.hi, kPointsPerDecade));
   for (const double w : w_) {
     plant_on_grid_.push_back(PlantAt(w));
     if (loop == Loop::kSampled) {

@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <complex>
+#include <cstddef>
 #include <vector>
 
 #include "identune/analysis/transfer_function.h"
@@ -43,6 +45,25 @@ TEST(LoopLimits, GridSpansThreeDecadesBeyondTheLowestAndHighestFeature) {
   const GridSpan none = FeatureGridSpan({}, {}, 0.0);  // a static gain: around 1 rad/s
   EXPECT_DOUBLE_EQ(none.lo, 1e-3);
   EXPECT_DOUBLE_EQ(none.hi, 1e3);
+}
+
+TEST(LoopLimits, GridLaysTheRuleCountOfLogSpacedPointsOverItsSpan) {
+  EXPECT_EQ(LoopGridCount(1.0, 1e3, 60.0), 181);  // three decades at 60, both ends
+  EXPECT_EQ(LoopGridCount(1.0, 2.0, 60.0), 20);   // ceil(0.30103 * 60) + 1
+  const std::vector<double> w = LoopGrid({1e-2, 1e2}, 10.0);
+  ASSERT_EQ(w.size(), 41u);
+  EXPECT_EQ(w.front(), 1e-2);
+  EXPECT_NEAR(w.back(), 1e2, 1e-12);
+  for (std::size_t i = 1; i < w.size(); ++i) {
+    EXPECT_NEAR(w[i] / w[i - 1], std::pow(10.0, 0.1), 1e-12) << i;
+  }
+}
+
+TEST(LoopLimits, GridTopRisesUntilSettledOrOutOfSteps) {
+  const auto below_150 = [](double w) { return w < 150.0; };
+  EXPECT_EQ(RaiseGridTop(1.0, 10.0, 40, below_150), 1000.0);
+  EXPECT_EQ(RaiseGridTop(1.0, 10.0, 2, below_150), 100.0);     // out of steps
+  EXPECT_EQ(RaiseGridTop(200.0, 10.0, 40, below_150), 200.0);  // settled already
 }
 
 }  // namespace

@@ -10,7 +10,8 @@
 // Method. The phase is computed factor by factor, arg L(jw) = arg k + sum arg(jw - z_i) -
 // sum arg(jw - p_i) - w theta, so it is continuous from w -> 0+ (-90 degrees per
 // integrator) without any grid unwrapping. Features (|poles|, |zeros|, 1/theta) set a
-// logarithmic grid, 60 points per decade and denser around each feature; every sign change
+// logarithmic grid, 60 points per decade (loop_limits.h's LoopGrid, the rule the tuner's
+// screen shares) and denser around each feature; every sign change
 // of |L| - 1 and of the phase through -180 + 360 k, and every local maximum of |S| and
 // |T|, is then refined by bisection or golden-section search to machine precision in w.
 // A crossing that falls exactly on a grid point is recorded once. Phase crossings are

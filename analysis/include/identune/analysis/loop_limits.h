@@ -12,11 +12,16 @@
 // the loop is a neutral delay system, with infinitely many closed-loop poles at or right of
 // the imaginary axis (Hale and Verduyn Lunel, Introduction to Functional Differential
 // Equations, 1993, ch. 9): never stable, whatever the finite frequencies say.
+//
+// The grids between the limits share one rule as well: FeatureGridSpan's span, its top
+// raised by RaiseGridTop until the rest is the limit, LoopGridCount points at each grid's
+// own density (LoopGrid lays them).
 #pragma once
 
 #include <algorithm>
 #include <cmath>
 #include <complex>
+#include <cstddef>
 #include <vector>
 
 #include "identune/analysis/transfer_function.h"
@@ -71,6 +76,35 @@ inline GridSpan FeatureGridSpan(const std::vector<std::complex<double>>& zeros,
   if (features.empty()) features.push_back(1.0);
   const auto [lowest, highest] = std::minmax_element(features.begin(), features.end());
   return {*lowest * 1e-3, *highest * 1e3};
+}
+
+/// How many points a loop's logarithmic grid from lo to hi [rad/s] has at
+/// `points_per_decade`: ceil(log10(hi/lo) points_per_decade) + 1, at least 2. The density
+/// is each grid's own: AnalyzeLoop's 60 per decade, with points of its own around each
+/// root (loop_analysis.h); the tuner's screen's 100, one grid for every controller in its
+/// box and no points of its own (design/loop_screen.h, whose points are LogSpace's).
+inline int LoopGridCount(double lo, double hi, double points_per_decade) {
+  return std::max(2, static_cast<int>(std::ceil(std::log10(hi / lo) * points_per_decade)) + 1);
+}
+
+/// The loop grid: LoopGridCount(span.lo, span.hi, points_per_decade) points
+/// w_i = lo (hi/lo)^(i/(count - 1)) [rad/s]. Precondition: 0 < span.lo < span.hi, finite.
+inline std::vector<double> LoopGrid(GridSpan span, double points_per_decade) {
+  const double lo = span.lo, hi = span.hi;
+  const int count = LoopGridCount(lo, hi, points_per_decade);
+  std::vector<double> w(static_cast<std::size_t>(count));
+  for (int i = 0; i < count; ++i) {
+    w[static_cast<std::size_t>(i)] = lo * std::pow(hi / lo, static_cast<double>(i) / (count - 1));
+  }
+  return w;
+}
+
+/// Raises a grid's top [rad/s] by `factor` while `unsettled(top)`, at most `steps` times: how
+/// each grid goes on up from FeatureGridSpan's hi until what lies beyond is the limit.
+template <typename Unsettled>
+double RaiseGridTop(double top, double factor, int steps, Unsettled unsettled) {
+  for (int i = 0; i < steps && unsettled(top); ++i) top *= factor;
+  return top;
 }
 
 }  // namespace identune::analysis

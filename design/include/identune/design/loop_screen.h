@@ -7,9 +7,10 @@
 //   const LoopScreen screen(plant, LoopScreen::Loop::kContinuous, {Ku, Tu, Tu}, 10.0, 0.001);
 //   const LoopScreen::Verdict v = screen.Check(Kp, Ti, Td);   // v.stable, v.Ms
 //
-// Method (as analysis/loop_analysis.h, specialised). Grid: 100 points per decade from
-// 1e-3 of the lowest feature (plant poles and zeros, 1/theta, 1/ti_max) up to where
-// kp_max (1 + N) |G - G(inf)| < 1e-3 (continuous) or to pi/Ts (sampled). Open-loop poles
+// Method (as analysis/loop_analysis.h, specialised). Grid: analysis/loop_limits.h's rule
+// at 100 points per decade (LogSpace's points) from 1e-3 of the lowest feature (plant poles
+// and zeros, 1/theta, 1/ti_max) up to where kp_max (1 + N) |G - G(inf)| < 1e-3
+// (continuous, the top raised threefold at a time) or to pi/Ts (sampled). Open-loop poles
 // and the winding of 1 + L are analysis/nyquist_winding.h's, as in AnalyzeLoop. Ms: the two lowest
 // local minima of |1 + L| on the grid, and the two dips whose grid value less their relief
 // lies lowest (a narrow deadtime ripple's bottom can fall between grid points), are refined
