@@ -99,7 +99,9 @@ void SimulateCanonical(const analysis::AllPoleZoh<T, N>& zoh, const std::array<T
                        const T& level, Input u, std::size_t count, Output&& output) {
   std::array<T, N> x{};
   for (int i = 0; i < N; ++i) x[i] = static_cast<T>(0.0);
-  x[N - 1] = level / a[N - 1];  // continuous steady state of the canonical form
+  // The canonical form's continuous equilibrium, exact; analysis::SteadyState solves the
+  // sampled map's fixed point instead (simulation.h says why both).
+  x[N - 1] = level / a[N - 1];
   // The step's indices are PlantDelay's (plant_step.h); the record replaces its ring.
   const analysis::PlantDelay delay{zoh.delay_samples, false};
   std::array<T, N> next{};

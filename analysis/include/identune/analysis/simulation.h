@@ -73,8 +73,18 @@ void Simulate(const SampledPlant& plant, std::span<const double> u, std::span<do
 std::vector<double> Simulate(const SampledPlant& plant, std::span<const double> u,
                              const InitialState& initial = {});
 
-/// The state in which the plant stays when the input is held at `u` forever.
-/// @throws identune::InvalidInput when the plant has a pole at s = 0 (no equilibrium).
+/// The state in which the plant stays when the input is held at `u` forever: the fixed
+/// point of the map that Simulate steps, (I - Phi) x = (Gamma_a + Gamma_b) u, by full-pivot
+/// LU, so that a simulation started there stays put to rounding (1e-13 relative over 1000
+/// samples). In exact arithmetic it is the canonical form's continuous equilibrium
+/// x = (0, ..., 0, u/a_n), which the fit's dual-number simulation writes in closed form
+/// (ident/src/model_structures.h, SimulateCanonical: no solve, derivatives in the level and
+/// the a_i for free). The two are kept apart: in double they differ by the conditioning of
+/// I - Phi, up to 4e-10 relative for poles slow against Ts (started from the closed form,
+/// Simulate's output drifts by up to 1e-11 over 1000 samples), and this one's bits are
+/// SimulateFit's and the tests'.
+/// @throws identune::InvalidInput when I - Phi is singular in double precision (a pole at
+///         s = 0, or one too slow for this Ts to tell from it: no equilibrium).
 Eigen::VectorXd SteadyState(const SampledPlant& plant, double u);
 
 /// Response to a step of `amplitude` applied at t = 0 from rest, `samples` samples at Ts.
