@@ -1,5 +1,5 @@
 # The `tidy` target (and build preset): clang-tidy with the project's .clang-tidy over every
-# source file of analysis/, ident/, design/, cli/ and python/ in this build's compile database, their
+# source file of analysis/, ident/, design/, workflow/, cli/ and python/ in this build's compile database, their
 # own headers included through the HeaderFilterRegex. .clang-tidy makes every finding an
 # error, so the target fails unless the code is clean. It compiles nothing: it reads the
 # compile commands that CMAKE_EXPORT_COMPILE_COMMANDS (the base preset) writes.
@@ -17,6 +17,6 @@ if(IDENTUNE_RUN_CLANG_TIDY AND IDENTUNE_CLANG_TIDY)
             -clang-tidy-binary ${PROJECT_SOURCE_DIR}/scripts/tidy-cache -j ${identune_cores}
             "^${PROJECT_SOURCE_DIR}/(analysis|ident|design|workflow|cli|python)/.*\\.cpp$"
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-    COMMENT "clang-tidy on analysis/ ident/ design/ cli/ python/"
+    COMMENT "clang-tidy on analysis/ ident/ design/ workflow/ cli/ python/"
     VERBATIM USES_TERMINAL)
 endif()

@@ -1,5 +1,5 @@
 # The Python package `identune`: the extension module identune._core (pybind11, a thin
-# binding over the steps of cli/src/commands/steps.h and the libraries) and the pure-Python
+# binding over the steps of workflow/ and the libraries) and the pure-Python
 # files beside it. The build lays out a complete, importable package in
 # ${CMAKE_BINARY_DIR}/python/identune (PYTHONPATH=build/release/python); setup.py
 # (pip install) copies that folder into the wheel.

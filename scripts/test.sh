@@ -23,7 +23,7 @@ for preset in release asan-ubsan; do
   ctest --preset "$preset" -j "$jobs"
   if [ "$preset" = release ]; then
     if command -v clang-tidy >/dev/null; then
-      echo "=== tidy (no findings allowed on analysis/ ident/ design/ cli/ python/) ==="
+      echo "=== tidy (no findings allowed on analysis/ ident/ design/ workflow/ cli/ python/) ==="
       cmake --build --preset tidy
     else
       echo "=== tidy: skipped, clang-tidy is not installed ==="

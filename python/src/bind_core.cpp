@@ -169,7 +169,7 @@ FitPtr Fit(const std::vector<RecordingPtr>& recordings, const std::vector<Record
       fit->files.push_back(r->name);
     }
     for (const RecordingPtr& r : validate) fit->validation.push_back(*r->data);
-    // What FitFiles does after reading (steps.h), on recordings already read.
+    // What FitFiles does after reading (workflow/fit.h), on recordings already read.
     fit->step = workflow::FitRecordings(fit->data, fit->validation, fit->files, options,
                                         settings.structures, settings.frf_segment);
     fit->models_json =

@@ -115,8 +115,9 @@ int RunMainJob(const RunOptions& o) {
       workflow::FitRecordings(data, {}, names, o.comparison, o.fit.structures, o.fit.frf_segment);
   clock.Done("fit");
   std::vector<std::string> fitted;
-  for (const ident::ModelAssessment& m : fit.comparison.models)
+  for (const ident::ModelAssessment& m : fit.comparison.models) {
     fitted.push_back(workflow::ModelName(m));
+  }
   fmt::print("fit: {} on {} ({} samples at Ts {} s)\n", fmt::join(fitted, ", "),
              fmt::join(names, ", "), data.front().size(),
              workflow::FormatNumber(data.front().Ts()));

@@ -7,7 +7,7 @@
 // taken by `tune` from the model's "input". The
 // provenance keys a gains.json from `identune tune` carries (objective, Ms, ga, baselines,
 // ...) are accepted and ignored; any other key is refused, so that a misspelt one does not
-// silently take its default. The writer of gains.json is files/gains_json.h.
+// silently take its default. The writer of gains.json is gains_json.h.
 #pragma once
 
 #include <filesystem>

@@ -1,5 +1,5 @@
 // gains.json, written by `identune tune` (and `run`) from the typed tuning result, read
-// back by files/gains_file.h:
+// back by gains_file.h:
 //   {"Kp", "Ti", "Td", "b", "N", "Ts", "identune", "objective": {"ise", "horizon_s",
 //    "reference", "robust"}, "Ms", "ms_limit", "ms_loop", "stable", "ga": {...}, "polish",
 //    "bounds", "active_bounds", "baselines", "model", "per_model", "warnings"}

@@ -84,7 +84,7 @@ TuneStep Tune(const PlantSet& plants, const design::TuningOptions& tuning,
               const TuningSettings& settings, const design::TuningProgress& progress = {});
 /// What `identune tune --model MODEL [--order K]` tunes: the plant set read from the model
 /// file or models.json, the tuning resolved on its recorded Ts. The caller checks
-/// result.IsSolutionUsable() and writes FormatGainsFile(step) (files/gains_json.h).
+/// result.IsSolutionUsable() and writes FormatGainsFile(step) (gains_json.h).
 /// @throws InvalidInput, FileError.
 TuneStep TuneModelFile(const std::string& model, std::optional<int> order,
                        const TuningSettings& settings, const design::TuningProgress& progress = {});
