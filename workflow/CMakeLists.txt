@@ -16,6 +16,7 @@ identune_embed_text(${CMAKE_CURRENT_BINARY_DIR}/report_page.cpp identune::workfl
 add_library(identune_workflow STATIC
   src/read_file.cpp
   src/setting_rules.cpp
+  src/recording_settings.cpp
   src/json_util.cpp
   src/text_format.cpp
   src/reference_profile.cpp

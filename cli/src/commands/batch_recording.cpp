@@ -11,6 +11,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
@@ -41,22 +42,24 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 std::map<std::string, Step> DeclareRecordingOptions(CLI::App& c, RecordingOptions& o) {
-  std::map<std::string, Step> steps;
-  std::size_t declared = c.get_options().size();  // the command's own options come first
-  const auto claim = [&](Step step) {
-    const auto options = c.get_options();
-    for (std::size_t i = declared; i < options.size(); ++i) {
-      if (!options[i]->get_lnames().empty()) steps.emplace(options[i]->get_lnames().front(), step);
-    }
-    declared = options.size();
-  };
+  const std::size_t own = c.get_options().size();  // the command's own options come first
   AddFitOptions(c, o.fit, "--data-Ts");
-  claim(Step::kFit);
   AddTuningOptions(c, o.tuning);
   c.remove_option(c.get_option("--threads"));
-  claim(Step::kTune);
   AddExportOptions(c, o.exported);
-  claim(Step::kExport);
+  // The flags and the settings a manifest's cells are read by name the same options.
+  std::map<std::string, Step> steps;
+  const auto options = c.get_options();
+  for (std::size_t i = own; i < options.size(); ++i) {
+    if (options[i]->get_lnames().empty()) continue;
+    const std::string& name = options[i]->get_lnames().front();
+    const workflow::RecordingSetting* setting = workflow::FindRecordingSetting(name);
+    if (setting == nullptr) throw std::logic_error("batch: --" + name + " has no setting");
+    steps.emplace(name, setting->step);
+  }
+  if (steps.size() != workflow::RecordingSettings().size()) {
+    throw std::logic_error("batch: a recording setting has no flag");
+  }
   return steps;
 }
 
@@ -113,17 +116,13 @@ BatchRecording Prepare(const BatchSettings& b, const workflow::ManifestRow& row,
                     "--orders)",
                     where("structures")));
   }
+  // Each cell read as its flag reads it (workflow/recording_settings.h).
   for (const workflow::ManifestCell& cell : row.options) {
-    CLI::App app;
-    app.set_help_flag();
-    DeclareRecordingOptions(app, r.options);
-    std::vector<std::string> args = {"--" + cell.column + "=" + cell.value};
-    try {
-      app.parse(args);
-    } catch (const CLI::ParseError& e) {
-      throw InvalidInput(fmt::format("{}: {}", where(cell.column), e.what()));
+    const std::string why = workflow::FindRecordingSetting(cell.column)->set(r.options, cell.value);
+    if (!why.empty()) {
+      throw InvalidInput(fmt::format("{}: --{}: {}", where(cell.column), cell.column, why));
     }
-    effective[cell.column] = ResultText(*app.get_option("--" + cell.column));
+    effective[cell.column] = cell.value;
   }
   // A list of structures replaces the batch's --orders, and the other way round.
   if (has("structures")) {
@@ -131,7 +130,6 @@ BatchRecording Prepare(const BatchSettings& b, const workflow::ManifestRow& row,
     effective.erase("orders");
   }
   if (has("orders")) effective.erase("structures");
-  if (has("Ts")) r.options.tuning.Ts_given = true;
   try {
     r.comparison = ComparisonOptionsOf(r.options.fit, false, "batch");
   } catch (const CLI::ParseError& e) {

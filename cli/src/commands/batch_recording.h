@@ -30,22 +30,19 @@
 #include "identune/workflow/export.h"
 #include "identune/workflow/fit.h"
 #include "identune/workflow/manifest_file.h"
+#include "identune/workflow/recording_settings.h"
 #include "identune/workflow/tune.h"
 
 namespace identune::cli {
 
-/// What one recording runs with: the options of fit, tune and export.
-struct RecordingOptions {
-  workflow::FitSettings fit;
-  workflow::TuningSettings tuning;
-  workflow::ExportOptions exported;
-};
-
-enum class Step { kFit, kTune, kExport };
+using workflow::RecordingOptions;
+using workflow::Step;
 
 /// Declares the recording options on `c` (the recording's sample time is --data-Ts, since
 /// --Ts is the controller's, as in `run`; each recording runs on one thread, so there is no
-/// --threads), and returns the step each option belongs to, by long name without dashes.
+/// --threads), and returns the step each option belongs to, by long name without dashes:
+/// workflow::RecordingSettings(), which reads a manifest's cells. @throws std::logic_error
+/// when the declarations and the settings do not name the same options.
 std::map<std::string, Step> DeclareRecordingOptions(CLI::App& c, RecordingOptions& o);
 
 /// The batch-wide settings every recording starts from.

@@ -1,0 +1,90 @@
+// A batch recording's settings by name (workflow/recording_settings.h): each name sets its
+// own field, by its flag's rule and words.
+#include "identune/workflow/recording_settings.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <set>
+#include <string>
+
+namespace identune::workflow {
+namespace {
+
+std::string Set(RecordingOptions& o, const char* name, const std::string& text) {
+  const RecordingSetting* s = FindRecordingSetting(name);
+  EXPECT_NE(s, nullptr) << name;
+  return s == nullptr ? "no such setting" : s->set(o, text);
+}
+
+TEST(RecordingSettings, EachNameSetsItsOwnField) {
+  RecordingOptions o;
+  EXPECT_EQ(Set(o, "ms", "1.3"), "");
+  EXPECT_EQ(o.tuning.tuning.ms_limit, 1.3);
+  EXPECT_EQ(Set(o, "population", "40"), "");
+  EXPECT_EQ(o.tuning.tuning.ga.population, 40);
+  EXPECT_EQ(Set(o, "generations", "7"), "");
+  EXPECT_EQ(o.tuning.tuning.ga.generations, 7);
+  EXPECT_EQ(Set(o, "kp-max", "2.5"), "");
+  EXPECT_EQ(o.tuning.tuning.kp_max, 2.5);
+  EXPECT_EQ(Set(o, "td-max", "0.25"), "");
+  EXPECT_EQ(o.tuning.tuning.td_max, 0.25);
+  EXPECT_FALSE(o.tuning.tuning.ti_max.has_value());
+  EXPECT_FALSE(o.tuning.Ts_given);
+  EXPECT_EQ(Set(o, "Ts", "0.002"), "");
+  EXPECT_EQ(o.tuning.tuning.closed_loop.Ts, 0.002);
+  EXPECT_TRUE(o.tuning.Ts_given);
+  EXPECT_EQ(Set(o, "data-Ts", "0.01"), "");
+  EXPECT_EQ(o.fit.columns.Ts, 0.01);
+  EXPECT_EQ(Set(o, "max-delay-s", "0.2"), "");
+  EXPECT_EQ(o.fit.max_delay_s, 0.2);
+  EXPECT_EQ(Set(o, "structures", "P1D,P2DZ"), "");
+  EXPECT_EQ(o.fit.structures.structures, (std::vector<std::string>{"P1D", "P2DZ"}));
+  EXPECT_EQ(Set(o, "orders", "3,1"), "");
+  EXPECT_EQ(o.fit.structures.orders, (std::vector<int>{3, 1}));
+  EXPECT_EQ(Set(o, "deadzone", "asymmetric"), "");
+  EXPECT_EQ(o.fit.structures.deadzone, DeadZoneChoice::kAsymmetric);
+  EXPECT_EQ(Set(o, "ms-loop", "sampled"), "");
+  EXPECT_EQ(o.tuning.tuning.ms_loop, design::LoopScreen::Loop::kSampled);
+  EXPECT_EQ(Set(o, "robust", "true"), "");
+  EXPECT_TRUE(o.tuning.robust);
+  EXPECT_EQ(Set(o, "no-polish", "1"), "");
+  EXPECT_TRUE(o.tuning.no_polish);
+  EXPECT_EQ(Set(o, "type", "double"), "");
+  EXPECT_EQ(o.exported.real_type, design::RealType::kDouble);
+  EXPECT_EQ(Set(o, "umax", "12"), "");
+  EXPECT_EQ(o.exported.umax, 12.0);
+  EXPECT_EQ(Set(o, "input", "volts"), "");
+  EXPECT_EQ(o.fit.columns.input_column, "volts");
+}
+
+TEST(RecordingSettings, ABadTextIsRefusedInTheFlagsWordsAndSetsNothing) {
+  RecordingOptions o;
+  EXPECT_EQ(Set(o, "ms", "0.5"), "must be in [1.0001, 100], got 0.5");
+  EXPECT_EQ(o.tuning.tuning.ms_limit, TuningSettings{}.tuning.ms_limit);
+  EXPECT_EQ(Set(o, "max-delay-s", "soon"), "'soon' is not a number");
+  EXPECT_FALSE(o.fit.max_delay_s.has_value());
+  EXPECT_EQ(Set(o, "population", "2.5"), "'2.5' is not an integer");
+  EXPECT_EQ(Set(o, "orders", "1,4"), "must be in [1, 3], got 4");
+  EXPECT_TRUE(o.fit.structures.orders.empty());
+  EXPECT_THAT(Set(o, "structures", "P1D,P9D"),
+              ::testing::StartsWith("'P9D' is not auto or a structure"));
+  EXPECT_EQ(o.fit.structures.structures, FitSettings{}.structures.structures);
+  EXPECT_EQ(Set(o, "robust-objective", "median"), "'median' is not one of max, mean");
+  EXPECT_EQ(Set(o, "robust", "maybe"), "'maybe' is not true or false");
+}
+
+TEST(RecordingSettings, NamesAreUniqueAndNoneIsTheThreads) {
+  std::set<std::string_view> names;
+  for (const RecordingSetting& s : RecordingSettings()) {
+    EXPECT_TRUE(names.insert(s.name).second) << s.name;
+  }
+  // Each recording runs on one thread: the tuning's --threads is batch's --jobs.
+  EXPECT_EQ(FindRecordingSetting("threads"), nullptr);
+  EXPECT_EQ(FindRecordingSetting("ms")->step, Step::kTune);
+  EXPECT_EQ(FindRecordingSetting("data-Ts")->step, Step::kFit);
+  EXPECT_EQ(FindRecordingSetting("prefix")->step, Step::kExport);
+}
+
+}  // namespace
+}  // namespace identune::workflow
