@@ -9,27 +9,29 @@ add_library(identune_cli_files STATIC src/atomic_file.cpp)
 target_include_directories(identune_cli_files PUBLIC src)
 target_link_libraries(identune_cli_files PUBLIC identune::workflow identune::analysis fmt::fmt)
 
+# Ceres' log (glog, which Ceres' package brings along) routed off the terminal, for the
+# executable and the Python module. Internal: not installed.
+add_library(identune_solver_log STATIC src/solver_log.cpp)
+target_include_directories(identune_solver_log PUBLIC src)
+target_link_libraries(identune_solver_log PRIVATE glog::glog fmt::fmt)
+
 # Everything of the CLI but main(): the parsing, reading, calling, writing and printing
 # around the workflow's steps (workflow/), in a library that the executable links, and the
 # Python module for identune.fleet (batch's recording, which parses manifest cells as
 # batch's flags). Internal: not installed.
 add_library(identune_pipeline STATIC
-  src/csv_writer.cpp
-  src/flag_names.cpp
   src/render/summary_printer.cpp
   src/render/comparison_printer.cpp
   src/render/tuning_printer.cpp
   src/render/analysis_printer.cpp
   src/progress_bar.cpp
-  src/sha256.cpp
-  src/solver_log.cpp
   src/commands/options.cpp
   src/commands/analyze.cpp
   src/commands/data.cpp
   src/commands/fit.cpp
   src/commands/run.cpp
   src/commands/batch.cpp
-  src/commands/batch_recording.cpp
+  src/commands/batch_options.cpp
   src/commands/simulate.cpp
   src/commands/tune.cpp
   src/commands/export.cpp
@@ -41,8 +43,7 @@ target_compile_definitions(identune_pipeline PUBLIC IDENTUNE_VERSION="${PROJECT_
 target_link_libraries(identune_pipeline PUBLIC
   identune_cli_files identune::ident identune::analysis identune::design
   CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
-# solver_log.cpp routes Ceres' log (glog, which Ceres' package brings along).
-target_link_libraries(identune_pipeline PRIVATE glog::glog)
+target_link_libraries(identune_pipeline PUBLIC identune_solver_log)
 
 add_executable(identune src/main.cpp)
 target_link_libraries(identune PRIVATE identune_pipeline)

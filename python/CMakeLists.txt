@@ -19,7 +19,9 @@ set_target_properties(identune_python PROPERTIES
   OUTPUT_NAME _core
   LIBRARY_OUTPUT_DIRECTORY ${identune_python_dir})
 target_include_directories(identune_python PRIVATE src)
-target_link_libraries(identune_python PRIVATE identune_pipeline)
+# The workflow alone (no CLI11, no CLI): the steps, the settings, the formats and batch's
+# recording; and the routing of Ceres' log.
+target_link_libraries(identune_python PRIVATE identune::workflow identune_solver_log)
 
 # The pure-Python files, copied next to the module on every build (copy_if_different: a
 # change to one is picked up without a reconfigure).

@@ -17,6 +17,9 @@ add_library(identune_workflow STATIC
   src/read_file.cpp
   src/setting_rules.cpp
   src/recording_settings.cpp
+  src/flag_names.cpp
+  src/csv_writer.cpp
+  src/sha256.cpp
   src/json_util.cpp
   src/text_format.cpp
   src/reference_profile.cpp
@@ -34,6 +37,7 @@ add_library(identune_workflow STATIC
   src/tune.cpp
   src/analyze.cpp
   src/export.cpp
+  src/batch_recording.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/report_page.cpp)
 add_library(identune::workflow ALIAS identune_workflow)
 target_include_directories(identune_workflow PUBLIC include)

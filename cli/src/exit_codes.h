@@ -1,14 +1,12 @@
-// The exit codes of the identune executable, as documented in the README.
+// The CLI's exit codes (workflow/exit_codes.h: batch's summary records them too), by their
+// names in the CLI's code.
 #pragma once
+
+#include "identune/workflow/exit_codes.h"
 
 namespace identune::cli {
 
-enum ExitCode : int {
-  kSuccess = 0,
-  kUsageError = 1,        ///< unknown option, missing argument, out-of-range value
-  kInvalidInput = 2,      ///< a file that cannot be read or breaks a documented rule
-  kNumericalFailure = 3,  ///< did not converge, no feasible controller
-  kInternalError = 70,    ///< a bug in identune (EX_SOFTWARE); please report it
-};
+using workflow::ExitCode;
+using enum workflow::ExitCode;
 
 }  // namespace identune::cli

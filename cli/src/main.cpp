@@ -12,8 +12,8 @@
 #include "atomic_file.h"
 #include "commands/commands.h"
 #include "exit_codes.h"
-#include "flag_names.h"
 #include "identune/analysis/error.h"
+#include "identune/workflow/flag_names.h"
 #include "solver_log.h"
 
 namespace identune::cli {
@@ -72,14 +72,14 @@ int Main(int argc, char** argv) {
     return kUsageError;
   } catch (const InvalidInput& e) {
     // Validation inside a subcommand's parse callback (e.g. a model file named there).
-    fmt::print(stderr, "identune: {}\n", InFlagTerms(e.what(), command()));
+    fmt::print(stderr, "identune: {}\n", workflow::InFlagTerms(e.what(), command()));
     return kInvalidInput;
   }
   if (verbose) RouteSolverLog(true);
   try {
     return action();
   } catch (const InvalidInput& e) {
-    fmt::print(stderr, "identune: {}\n", InFlagTerms(e.what(), command()));
+    fmt::print(stderr, "identune: {}\n", workflow::InFlagTerms(e.what(), command()));
     return kInvalidInput;
   } catch (const FileError& e) {
     fmt::print(stderr, "identune: {}\n", e.what());

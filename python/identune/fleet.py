@@ -2,7 +2,7 @@
 
 ``fit_many`` sends one task per recording to a Dask distributed cluster, a local one by
 default. Each task is the very computation of ``identune batch`` for one recording (the
-C++ of cli/src/commands/batch_recording.h, on one thread, without the GIL), so the table
+C++ of workflow/batch_recording.h, on one thread, without the GIL), so the table
 it returns has ``summary.csv``'s columns and numbers::
 
     from identune.fleet import fit_many

@@ -1,17 +1,17 @@
 // identune.fleet's C++ side (bindings.h): what `identune batch` computes, one recording at
 // a time, for the Dask tasks of identune.fleet.fit_many. Private functions (underscore
 // names): the plan of a batch source and a recording's computation are those of
-// cli/src/commands/batch_recording.h, so that a row from a worker is the line batch writes
+// workflow/batch_recording.h, so that a row from a worker is the line batch writes
 // into summary.jsonl, byte for byte.
 //
 // Options travel as batch's command-line arguments ("--max-delay-s=0.2", "--tune"): the
 // plan turns the batch-wide ones and a manifest row's overrides into each recording's own
-// list (its .batch.json options), which the worker parses back with the same declarations.
+// list (its .batch.json options), which the worker reads back by the same settings
+// (workflow/recording_settings.h).
 #include <fmt/format.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
-#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <optional>
 #include <string>
@@ -19,9 +19,8 @@
 #include <vector>
 
 #include "bindings.h"
-#include "commands/batch_recording.h"
-#include "flag_names.h"
 #include "identune/analysis/error.h"
+#include "identune/workflow/batch_recording.h"
 #include "recording.h"
 
 namespace identune::python {
@@ -32,25 +31,15 @@ using pybind11::literals::operator""_a;
 namespace {
 
 // The batch-wide settings of `args` (batch's options but SOURCE, --out, --jobs, --force),
-// parsed and checked as `identune batch` does. @throws InvalidInput with CLI11's message in
-// batch's terms.
-cli::BatchSettings SettingsOf(std::vector<std::string> args) {
-  cli::BatchSettings b;
-  CLI::App app("identune batch", "batch");
-  app.set_help_flag();
-  cli::DeclareBatchSettings(app, b);
-  std::reverse(args.begin(), args.end());  // CLI11 consumes the vector from its back
-  try {
-    app.parse(args);
-    cli::FinishBatchSettings(app, b);
-  } catch (const CLI::ParseError& e) {
-    throw InvalidInput(cli::InFlagTerms(e.what(), "batch"));
-  }
-  return b;
+// read and checked as `identune batch` reads and checks them (workflow::BatchSettingsOf:
+// each option by the recording settings' names). @throws InvalidInput in batch's terms.
+workflow::BatchSettings SettingsOf(const std::vector<std::string>& args) {
+  return workflow::BatchSettingsOf(args);
 }
 
 // A recording's own arguments: the flags of the steps that run, then its effective options.
-std::vector<std::string> ArgumentsOf(const cli::BatchSettings& b, const cli::BatchRecording& r) {
+std::vector<std::string> ArgumentsOf(const workflow::BatchSettings& b,
+                                     const workflow::BatchRecording& r) {
   std::vector<std::string> args;
   if (b.tune) args.emplace_back("--tune");
   if (b.exported) args.emplace_back("--export");
@@ -61,16 +50,17 @@ std::vector<std::string> ArgumentsOf(const cli::BatchSettings& b, const cli::Bat
 }
 
 // The recording `id` read from `file` (or given as `data`) with `args` as its own.
-cli::BatchRecording RecordingOf(const cli::BatchSettings& b, const std::string& id,
-                                const std::string& file) {
-  return cli::Prepare(b, workflow::ManifestRow{0, id, file, {}}, "", "");
+workflow::BatchRecording RecordingOf(const workflow::BatchSettings& b, const std::string& id,
+                                     const std::string& file) {
+  return workflow::Prepare(b, workflow::ManifestRow{0, id, file, {}}, "", "");
 }
 
-py::dict Result(const cli::BatchSettings& b, const cli::RecordingOutputs& o, bool results) {
+py::dict Result(const workflow::BatchSettings& b, const workflow::RecordingOutputs& o,
+                bool results) {
   const auto text = [](const std::string& t) -> py::object {
     return t.empty() ? py::object(py::none()) : py::str(t);
   };
-  py::dict d("row"_a = cli::SummaryJsonLine(o.row, cli::SummaryColumns(b.tune)),
+  py::dict d("row"_a = workflow::SummaryJsonLine(o.row, workflow::SummaryColumns(b.tune)),
              "failed"_a = o.failed);
   if (results) {
     d["models"] = text(o.models_json);
@@ -85,7 +75,7 @@ py::dict Result(const cli::BatchSettings& b, const cli::RecordingOutputs& o, boo
 
 void BindFleet(py::module_& m) {
   m.def(
-      "_summary_columns", [](bool tune) { return cli::SummaryColumns(tune); }, "tune"_a,
+      "_summary_columns", [](bool tune) { return workflow::SummaryColumns(tune); }, "tune"_a,
       "The columns of `identune batch`'s summary.csv (the keys of summary.jsonl), in order; "
       "with tune=True also the tuning's.");
 
@@ -93,12 +83,12 @@ void BindFleet(py::module_& m) {
       "_plan",
       [](const std::string& source, const std::vector<std::string>& args) {
         std::vector<std::tuple<std::string, std::string, std::vector<std::string>>> rows;
-        cli::BatchPlan plan;
+        workflow::BatchPlan plan;
         {
           py::gil_scoped_release release;
-          const cli::BatchSettings b = SettingsOf(args);
-          plan = cli::PlanBatch(b, source, "");
-          for (const cli::BatchRecording& r : plan.recordings) {
+          const workflow::BatchSettings b = SettingsOf(args);
+          plan = workflow::PlanBatch(b, source, "");
+          for (const workflow::BatchRecording& r : plan.recordings) {
             rows.emplace_back(r.id, r.file, ArgumentsOf(b, r));
           }
         }
@@ -120,7 +110,7 @@ void BindFleet(py::module_& m) {
       "_arguments",
       [](const std::vector<std::string>& args) {
         py::gil_scoped_release release;
-        const cli::BatchSettings b = SettingsOf(args);
+        const workflow::BatchSettings b = SettingsOf(args);
         return ArgumentsOf(b, RecordingOf(b, "0", ""));
       },
       "arguments"_a,
@@ -131,12 +121,12 @@ void BindFleet(py::module_& m) {
       "_compute_file",
       [](const std::string& id, const std::string& file, const std::vector<std::string>& args,
          const std::string& folder, bool results) {
-        cli::RecordingOutputs o;
-        cli::BatchSettings b;
+        workflow::RecordingOutputs o;
+        workflow::BatchSettings b;
         {
           py::gil_scoped_release release;
           b = SettingsOf(args);
-          o = cli::ComputeRecording(b, RecordingOf(b, id, file), folder.empty() ? id : folder);
+          o = workflow::ComputeRecording(b, RecordingOf(b, id, file), folder.empty() ? id : folder);
         }
         return Result(b, o, results);
       },
@@ -151,14 +141,14 @@ void BindFleet(py::module_& m) {
       "_compute_recording",
       [](const std::string& id, const PyRecording& recording, const std::vector<std::string>& args,
          const std::string& folder, bool results) {
-        cli::RecordingOutputs o;
-        cli::BatchSettings b;
+        workflow::RecordingOutputs o;
+        workflow::BatchSettings b;
         {
           py::gil_scoped_release release;
           b = SettingsOf(args);
-          const cli::RecordingData data{*recording.data, recording.name};
-          o = cli::ComputeRecording(b, RecordingOf(b, id, recording.name),
-                                    folder.empty() ? id : folder, std::nullopt, &data);
+          const workflow::RecordingData data{*recording.data, recording.name};
+          o = workflow::ComputeRecording(b, RecordingOf(b, id, recording.name),
+                                         folder.empty() ? id : folder, std::nullopt, &data);
         }
         return Result(b, o, results);
       },

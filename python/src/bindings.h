@@ -9,8 +9,8 @@
 namespace identune::python {
 
 /// InvalidInputError (a ValueError) and NumericalError (a RuntimeError), and the
-/// translation of the C++ exceptions: identune::InvalidInput, identune::FileError and
-/// CLI11's parse errors become InvalidInputError with the same message.
+/// translation of the C++ exceptions: identune::InvalidInput and identune::FileError become
+/// InvalidInputError with the same message (library fields named as settings).
 void BindErrors(pybind11::module_& m);
 
 /// FitSettings, TuningSettings, AnalyzeOptions, ExportOptions: the workflow's settings

@@ -1,5 +1,4 @@
 // BindErrors (bindings.h): the Python exceptions and the translation of the C++ ones.
-#include <CLI/CLI.hpp>
 #include <exception>
 
 #include "bindings.h"
@@ -29,8 +28,6 @@ void BindErrors(py::module_& m) {
     } catch (const InvalidInput& e) {
       PyErr_SetString(invalid.ptr(), workflow::InSettingTerms(e.what()).c_str());
     } catch (const FileError& e) {
-      PyErr_SetString(invalid.ptr(), e.what());
-    } catch (const CLI::Error& e) {  // an option refused by its CLI11 declaration
       PyErr_SetString(invalid.ptr(), e.what());
     } catch (const NumericalFailure& e) {
       PyErr_SetString(numerical.ptr(), workflow::InSettingTerms(e.what()).c_str());

@@ -5,8 +5,13 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <map>
 #include <set>
 #include <string>
+#include <vector>
+
+#include "identune/analysis/error.h"
+#include "identune/workflow/batch_recording.h"
 
 namespace identune::workflow {
 namespace {
@@ -84,6 +89,39 @@ TEST(RecordingSettings, NamesAreUniqueAndNoneIsTheThreads) {
   EXPECT_EQ(FindRecordingSetting("ms")->step, Step::kTune);
   EXPECT_EQ(FindRecordingSetting("data-Ts")->step, Step::kFit);
   EXPECT_EQ(FindRecordingSetting("prefix")->step, Step::kExport);
+}
+
+}  // namespace
+}  // namespace identune::workflow
+
+namespace identune::workflow {
+namespace {
+
+TEST(BatchSettingsOf, ReadsBatchsArgumentsByTheSettingsNames) {
+  const BatchSettings b =
+      BatchSettingsOf({"--tune", "--export", "--ms=1.3", "--structures=P1D,P2D", "--Ts=0.002"});
+  EXPECT_TRUE(b.tune);
+  EXPECT_TRUE(b.exported);
+  EXPECT_EQ(b.recording.tuning.tuning.ms_limit, 1.3);
+  EXPECT_EQ(b.recording.fit.structures.structures, (std::vector<std::string>{"P1D", "P2D"}));
+  EXPECT_TRUE(b.recording.tuning.Ts_given);
+  EXPECT_EQ(b.given, (std::map<std::string, std::string>{
+                         {"ms", "1.3"}, {"structures", "P1D,P2D"}, {"Ts", "0.002"}}));
+  EXPECT_EQ(b.steps.at("ms"), Step::kTune);
+  EXPECT_EQ(b.steps.size(), RecordingSettings().size());
+}
+
+TEST(BatchSettingsOf, RefusesABadArgumentInBatchsTerms) {
+  using ::testing::ThrowsMessage;
+  EXPECT_THAT([] { BatchSettingsOf({"--max-delay-s=-1"}); },
+              ThrowsMessage<InvalidInput>("--max-delay-s: must be >= 0, got -1"));
+  EXPECT_THAT([] { BatchSettingsOf({"--robust-loss=tukey:1"}); },
+              ThrowsMessage<InvalidInput>(
+                  "--robust-loss: 'tukey:1' is not none, huber:SCALE or cauchy:SCALE"));
+  EXPECT_THAT([] { BatchSettingsOf({"--threads=2"}); },
+              ThrowsMessage<InvalidInput>("batch: --threads=2: not an option of a recording"));
+  EXPECT_THAT([] { BatchSettingsOf({"--export"}); },
+              ThrowsMessage<InvalidInput>("--export requires --tune"));
 }
 
 }  // namespace

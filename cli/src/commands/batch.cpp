@@ -1,7 +1,7 @@
 // identune batch: many recordings, one table. Each recording of a manifest (or of a folder)
 // is fitted, and with --tune tuned and with --export exported, by the very steps of `fit`,
-// `tune` and `export` (ComputeRecording, batch_recording.h), into DIR/ID/, and summarised in
-// DIR/summary.csv and DIR/summary.jsonl. Recordings run in parallel, each on one thread;
+// `tune` and `export` (ComputeRecording, workflow/batch_recording.h), into DIR/ID/, and summarised
+// in DIR/summary.csv and DIR/summary.jsonl. Recordings run in parallel, each on one thread;
 // DIR/ID/.batch.json (written last) records what a recording was computed from, so that a rerun
 // skips it when nothing changed.
 #include <fmt/format.h>
@@ -23,15 +23,15 @@
 #include <vector>
 
 #include "atomic_file.h"
-#include "batch_recording.h"
+#include "batch_options.h"
 #include "commands.h"
 #include "exit_codes.h"
 #include "identune/analysis/error.h"
 #include "identune/workflow/json_util.h"
 #include "identune/workflow/read_file.h"
+#include "identune/workflow/sha256.h"
 #include "identune/workflow/text_format.h"
 #include "progress_bar.h"
-#include "sha256.h"
 
 namespace identune::cli {
 namespace {
@@ -47,24 +47,25 @@ struct BatchOptions {
   std::string out;
   int jobs = 0;
   bool force = false;
-  BatchSettings settings;  // --tune, --export and the recording options
+  workflow::BatchSettings settings;  // --tune, --export and the recording options
 };
 
 // The column list for --help.
 std::string SummaryColumnsHelp() {
   std::string text;
-  for (const std::string& c : SummaryColumns(false)) text += (text.empty() ? "" : ", ") + c;
+  for (const std::string& c : workflow::SummaryColumns(false))
+    text += (text.empty() ? "" : ", ") + c;
   return text;
 }
 
 // ---- one recording --------------------------------------------------------------------
 
-std::vector<const char*> Outputs(const BatchSettings& b) {
-  std::vector<const char*> outputs = {kModelsFile};
-  if (b.tune) outputs.push_back(kGainsFile);
+std::vector<const char*> Outputs(const workflow::BatchSettings& b) {
+  std::vector<const char*> outputs = {workflow::kModelsFile};
+  if (b.tune) outputs.push_back(workflow::kGainsFile);
   if (b.exported) {
-    outputs.push_back(kHeaderFile);
-    outputs.push_back(kHeaderJsonFile);
+    outputs.push_back(workflow::kHeaderFile);
+    outputs.push_back(workflow::kHeaderJsonFile);
   }
   return outputs;
 }
@@ -74,12 +75,13 @@ struct Outcome {
   bool failed = false;
 };
 
-// The recording's outputs (ComputeRecording, batch_recording.h) written into DIR/ID/, unless
-// .batch.json shows them computed from the same file, SHA-256 and options. A failure is
-// the row's status, with the exit code and message the command would give. The
-// recording's summary row goes into `row`.
-Outcome Process(const BatchOptions& o, const BatchRecording& r, SummaryRow& row) {
-  const BatchSettings& b = o.settings;
+// The recording's outputs (ComputeRecording, workflow/batch_recording.h) written into DIR/ID/,
+// unless .batch.json shows them computed from the same file, SHA-256 and options. A failure is the
+// row's status, with the exit code and message the command would give. The recording's summary row
+// goes into `row`.
+Outcome Process(const BatchOptions& o, const workflow::BatchRecording& r,
+                workflow::SummaryRow& row) {
+  const workflow::BatchSettings& b = o.settings;
   const fs::path folder = fs::path(o.out) / r.id;
   Outcome outcome;
   json steps = json::array({"fit"});
@@ -91,10 +93,10 @@ Outcome Process(const BatchOptions& o, const BatchRecording& r, SummaryRow& row)
               {"steps", steps},
               {"options", r.effective}};
   try {
-    key["sha256"] = Sha256Hex(workflow::ReadFile(r.file));
+    key["sha256"] = workflow::Sha256Hex(workflow::ReadFile(r.file));
   } catch (const FileError&) {
     row = {{"id", r.id}, {"file", r.file}};
-    RecordFailure(row, std::current_exception());
+    workflow::RecordFailure(row, std::current_exception());
     outcome.failed = true;
     return outcome;
   }
@@ -119,23 +121,25 @@ Outcome Process(const BatchOptions& o, const BatchRecording& r, SummaryRow& row)
   // looks finished; then the previous outputs, which a failure now must not leave behind.
   std::error_code ignored;
   fs::remove(record, ignored);
-  for (const char* f : {kModelsFile, kGainsFile, kHeaderFile, kHeaderJsonFile}) {
+  for (const char* f : {workflow::kModelsFile, workflow::kGainsFile, workflow::kHeaderFile,
+                        workflow::kHeaderJsonFile}) {
     fs::remove(folder / f, ignored);
   }
-  RecordingOutputs computed = ComputeRecording(b, r, folder, key["sha256"].get<std::string>());
+  workflow::RecordingOutputs computed =
+      workflow::ComputeRecording(b, r, folder, key["sha256"].get<std::string>());
   row = std::move(computed.row);
   outcome.failed = computed.failed;
   // What the recording made (models.json also of a fit that failed later on).
   try {
     if (!computed.models_json.empty()) fs::create_directories(folder);
-    for (const auto& [file, text] :
-         {std::pair{kModelsFile, &computed.models_json},
-          std::pair{kGainsFile, &computed.gains_json}, std::pair{kHeaderFile, &computed.header},
-          std::pair{kHeaderJsonFile, &computed.header_json}}) {
+    for (const auto& [file, text] : {std::pair{workflow::kModelsFile, &computed.models_json},
+                                     std::pair{workflow::kGainsFile, &computed.gains_json},
+                                     std::pair{workflow::kHeaderFile, &computed.header},
+                                     std::pair{workflow::kHeaderJsonFile, &computed.header_json}}) {
       if (!text->empty()) WriteFileAtomically(folder / file, *text);
     }
   } catch (...) {
-    RecordFailure(row, std::current_exception());
+    workflow::RecordFailure(row, std::current_exception());
     outcome.failed = true;
   }
   // Last, so that a folder with a record is complete.
@@ -155,13 +159,13 @@ std::string Duration(double seconds) {
 }
 
 int RunBatch(const BatchOptions& b) {
-  const BatchPlan plan = PlanBatch(b.settings, b.source, b.out);
+  const workflow::BatchPlan plan = workflow::PlanBatch(b.settings, b.source, b.out);
   for (const std::string& note : plan.notes) fmt::print(stderr, "identune: note: {}\n", note);
-  const std::vector<BatchRecording>& recordings = plan.recordings;
+  const std::vector<workflow::BatchRecording>& recordings = plan.recordings;
   fs::create_directories(b.out);
   const fs::path csv = fs::path(b.out) / "summary.csv", jsonl = fs::path(b.out) / "summary.jsonl";
   const std::size_t total = recordings.size();
-  std::vector<std::optional<SummaryRow>> rows(total);
+  std::vector<std::optional<workflow::SummaryRow>> rows(total);
   std::mutex mutex;  // guards rows, the counts, the summary files, the bar and `error`
   int done = 0, failed = 0, skipped = 0;
   std::exception_ptr error;  // the first failure to write the summary
@@ -170,7 +174,7 @@ int RunBatch(const BatchOptions& b) {
   auto written = start;
   // The summary of the finished rows, in manifest order (called under the mutex).
   const auto write_summary = [&] {
-    const SummaryText text = FormatSummary(rows, b.settings.tune);
+    const workflow::SummaryText text = workflow::FormatSummary(rows, b.settings.tune);
     WriteFileAtomically(csv, text.csv);
     WriteFileAtomically(jsonl, text.jsonl);
   };
@@ -178,7 +182,7 @@ int RunBatch(const BatchOptions& b) {
   const auto work = [&] {
     for (std::size_t i = next++; i < total; i = next++) {
       Outcome outcome;
-      SummaryRow row;
+      workflow::SummaryRow row;
       try {
         outcome = Process(b, recordings[i], row);
       } catch (const std::exception& e) {  // e.g. the record could not be written
@@ -227,7 +231,7 @@ int RunBatch(const BatchOptions& b) {
   fmt::print("batch: {} recordings, {} computed, {} skipped (unchanged), {} failed; wrote {}\n",
              total, total - static_cast<std::size_t>(skipped), skipped, failed, csv.string());
   if (failed == 0) return kSuccess;
-  for (const std::optional<SummaryRow>& row : rows) {
+  for (const std::optional<workflow::SummaryRow>& row : rows) {
     if (row && (*row)["status"] == "failed") {
       fmt::print(stderr, "identune: batch: {}: {}\n", (*row)["id"].get<std::string>(),
                  (*row)["error"].get<std::string>());

@@ -9,7 +9,6 @@
 #include <string>
 #include <vector>
 
-#include "flag_names.h"
 #include "identune/analysis/process_structure.h"
 #include "identune/ident/csv_reader.h"
 #include "identune/ident/model_comparison.h"
@@ -17,6 +16,7 @@
 #include "identune/workflow/choices.h"
 #include "identune/workflow/export.h"
 #include "identune/workflow/fit.h"
+#include "identune/workflow/flag_names.h"
 #include "identune/workflow/tune.h"
 
 namespace identune::cli {
@@ -66,7 +66,8 @@ CLI::Option* AddOutputOptions(CLI::App& command, std::string& out, bool& force,
 template <typename T>
 void RefuseInvalidOptions(const T& options, const std::string& command) {
   std::string why;
-  if (!options.IsValid(&why)) throw CLI::ValidationError(command, InFlagTerms(why, command));
+  if (!options.IsValid(&why))
+    throw CLI::ValidationError(command, workflow::InFlagTerms(why, command));
 }
 
 /// A string choice mapped to its enum at parse time: `->transform(Choice(kLoops))`. Any

@@ -15,12 +15,12 @@
 
 #include "atomic_file.h"
 #include "commands.h"
-#include "csv_writer.h"
 #include "exit_codes.h"
 #include "identune/analysis/error.h"
 #include "identune/design/closed_loop.h"
 #include "identune/design/mechanism_drive.h"
 #include "identune/design/mechanism_synthesis.h"
+#include "identune/workflow/csv_writer.h"
 #include "identune/workflow/gains_file.h"
 #include "identune/workflow/mechanism_files.h"
 #include "identune/workflow/model_file.h"
@@ -88,11 +88,11 @@ int RunAnalyzeMechanism(const AnalyzeMechanismOptions& o) {
     peak_speed = std::max(peak_speed, std::abs(s->phi_dot));
     peak_acceleration = std::max(peak_acceleration, std::abs(s->phi_ddot));
   }
-  WriteFileAtomically(o.out, FormatCsv({{"q_rad", q},
-                                        {"r7_mm", r7},
-                                        {"phi_rad", phi},
-                                        {"dphi_dt_rad_per_s", phi_dot},
-                                        {"d2phi_dt2_rad_per_s2", phi_ddot}}));
+  WriteFileAtomically(o.out, workflow::FormatCsv({{"q_rad", q},
+                                                  {"r7_mm", r7},
+                                                  {"phi_rad", phi},
+                                                  {"dphi_dt_rad_per_s", phi_dot},
+                                                  {"d2phi_dt2_rad_per_s2", phi_ddot}}));
   const design::AssemblyCheck a = design::CheckAssembly(m);
   fmt::print("mechanism {}: {}\n", o.dims, a.type);
   fmt::print(
@@ -199,13 +199,14 @@ int RunTrack(const TrackOptions& o) {
     sse_without += (screw_without[k] - theory[k]) * (screw_without[k] - theory[k]);
   }
   if (!o.out.empty()) {
-    WriteFileAtomically(o.out, FormatCsv({{"time_s", with.time},
-                                          {"motor_rpm_command", command},
-                                          {"motor_rpm_with_controller", motor_with},
-                                          {"motor_rpm_without_controller", motor_without},
-                                          {"screw_rpm_theoretical", theory},
-                                          {"screw_rpm_with_controller", screw_with},
-                                          {"screw_rpm_without_controller", screw_without}}));
+    WriteFileAtomically(o.out,
+                        workflow::FormatCsv({{"time_s", with.time},
+                                             {"motor_rpm_command", command},
+                                             {"motor_rpm_with_controller", motor_with},
+                                             {"motor_rpm_without_controller", motor_without},
+                                             {"screw_rpm_theoretical", theory},
+                                             {"screw_rpm_with_controller", screw_with},
+                                             {"screw_rpm_without_controller", screw_without}}));
   }
   fmt::print("motor speed {} rpm ({} rpm input x gear ratio {}), {} cycles at Ts {} s\n",
              workflow::FormatNumber(motor_rpm), workflow::FormatNumber(o.input_rpm),

@@ -103,9 +103,9 @@ ident::ComparisonOptions ComparisonOptionsOf(const workflow::FitSettings& settin
   try {
     return workflow::ComparisonOptionsOf(settings, validation_files);
   } catch (const workflow::SettingError& e) {
-    throw CLI::ValidationError(FlagOf(e.field(), command), e.rule());
+    throw CLI::ValidationError(workflow::FlagOf(e.field(), command), e.rule());
   } catch (const InvalidInput& e) {
-    throw CLI::ValidationError(command, InFlagTerms(e.what(), command));
+    throw CLI::ValidationError(command, workflow::InFlagTerms(e.what(), command));
   }
 }
 

@@ -23,7 +23,6 @@
 #include "commands.h"
 #include "default_dataset.h"
 #include "exit_codes.h"
-#include "flag_names.h"
 #include "identune/analysis/error.h"
 #include "identune/ident/csv_reader.h"
 #include "identune/ident/data_summary.h"
@@ -33,15 +32,16 @@
 #include "identune/workflow/export.h"
 #include "identune/workflow/export_file.h"
 #include "identune/workflow/fit.h"
+#include "identune/workflow/flag_names.h"
 #include "identune/workflow/gains_json.h"
 #include "identune/workflow/json_util.h"
 #include "identune/workflow/models_file.h"
 #include "identune/workflow/read_file.h"
 #include "identune/workflow/report.h"
+#include "identune/workflow/sha256.h"
 #include "identune/workflow/text_format.h"
 #include "identune/workflow/tune.h"
 #include "progress_bar.h"
-#include "sha256.h"
 
 namespace identune::cli {
 namespace {
@@ -92,7 +92,7 @@ int RunMainJob(const RunOptions& o) {
     names.emplace_back(kDefaultDatasetName);
     data.push_back(ident::ParseCsv(text, kDefaultDatasetName, o.fit.columns));
     inputs.push_back({{"file", std::string(kDefaultDatasetName) + " (built in)"},
-                      {"sha256", Sha256Hex(text)},
+                      {"sha256", workflow::Sha256Hex(text)},
                       {"bytes", text.size()}});
   } else {
     for (const std::string& file : o.files) {
@@ -100,7 +100,7 @@ int RunMainJob(const RunOptions& o) {
       names.push_back(file);
       data.push_back(ident::ParseRecording(text, file, o.fit.columns));
       inputs.push_back({{"file", fs::absolute(file).string()},
-                        {"sha256", Sha256Hex(text)},
+                        {"sha256", workflow::Sha256Hex(text)},
                         {"bytes", text.size()}});
     }
   }
@@ -154,7 +154,7 @@ int RunMainJob(const RunOptions& o) {
   }();
   clock.Done("tune");
   if (!tuned.result.IsSolutionUsable()) {
-    fmt::print(stderr, "identune: {}\n", InFlagTerms(tuned.result.message));
+    fmt::print(stderr, "identune: {}\n", workflow::InFlagTerms(tuned.result.message));
     return kNumericalFailure;
   }
   const design::PidGains& pid = *tuned.result.gains;
@@ -211,7 +211,7 @@ int RunMainJob(const RunOptions& o) {
              workflow::FormatFinite(loop.margins.gain_margin),
              workflow::FormatFinite(loop.margins.phase_margin_deg),
              workflow::FormatFinite(loop.margins.delay_margin_s));
-  for (const auto& w : tuned.warnings) fmt::print("warning: {}\n", InFlagTerms(w, "run"));
+  for (const auto& w : tuned.warnings) fmt::print("warning: {}\n", workflow::InFlagTerms(w, "run"));
   fmt::print(
       "\nwrote {}/: models.json gains.json analysis.json pid_gains.h pid_gains.json run.json\n",
       dir.string());

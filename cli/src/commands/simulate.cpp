@@ -12,12 +12,12 @@
 
 #include "atomic_file.h"
 #include "commands.h"
-#include "csv_writer.h"
 #include "exit_codes.h"
 #include "identune/analysis/error.h"
 #include "identune/analysis/simulation.h"
 #include "identune/ident/excitation.h"
 #include "identune/ident/recording_reader.h"
+#include "identune/workflow/csv_writer.h"
 #include "identune/workflow/model_file.h"
 #include "identune/workflow/text_format.h"
 
@@ -94,7 +94,7 @@ int RunSimulate(SimulateOptions options) {
   for (std::size_t k = 0; k < time.size(); ++k) {
     time[k] = whole_rate ? static_cast<double>(k) / rate : static_cast<double>(k) * Ts;
   }
-  WriteFileAtomically(options.out, FormatCsv({{"time", time}, {"u", u}, {"y", y}}));
+  WriteFileAtomically(options.out, workflow::FormatCsv({{"time", time}, {"u", u}, {"y", y}}));
   fmt::print(stderr, "wrote {}: {} samples at Ts {} s\n", options.out, u.size(), Ts);
   return kSuccess;
 }

@@ -16,7 +16,6 @@
 #include "atomic_file.h"
 #include "commands.h"
 #include "exit_codes.h"
-#include "flag_names.h"
 #include "identune/analysis/error.h"
 #include "identune/analysis/process_model.h"
 #include "identune/analysis/random.h"
@@ -27,6 +26,7 @@
 #include "identune/workflow/analyze.h"
 #include "identune/workflow/export.h"
 #include "identune/workflow/fit.h"
+#include "identune/workflow/flag_names.h"
 #include "identune/workflow/gains_json.h"
 #include "identune/workflow/model_file.h"
 #include "identune/workflow/models_file.h"
@@ -55,7 +55,7 @@ int RunTune(const TuneCommandOptions& o) {
     return workflow::TuneModelFile(o.model, o.order, o.settings, TuningStatus(bar));
   }();
   if (!step.result.IsSolutionUsable()) {
-    fmt::print(stderr, "identune: {}\n", InFlagTerms(step.result.message));
+    fmt::print(stderr, "identune: {}\n", workflow::InFlagTerms(step.result.message));
     return kNumericalFailure;
   }
   const std::string gains = workflow::FormatGainsFile(step);

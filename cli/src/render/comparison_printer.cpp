@@ -6,7 +6,7 @@
 #include <optional>
 #include <utility>
 
-#include "flag_names.h"
+#include "identune/workflow/flag_names.h"
 #include "identune/workflow/models_file.h"
 #include "identune/workflow/text_format.h"
 
@@ -73,7 +73,7 @@ std::string FormatComparison(const ident::Comparison& c, const std::vector<ident
     add("\n{}: not fitted on the whole record: {}\n", out.label, out.reason);
   }
   add("\nrecommended: {}\n", c.reason);
-  for (const std::string& w : c.warnings) add("warning: {}\n", InFlagTerms(w));
+  for (const std::string& w : c.warnings) add("warning: {}\n", workflow::InFlagTerms(w));
   return fmt::to_string(out);
 }
 

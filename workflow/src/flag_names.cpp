@@ -1,4 +1,4 @@
-#include "flag_names.h"
+#include "identune/workflow/flag_names.h"
 
 #include <algorithm>
 #include <array>
@@ -6,7 +6,7 @@
 #include <string_view>
 #include <utility>
 
-namespace identune::cli {
+namespace identune::workflow {
 namespace {
 
 struct FlagName {
@@ -61,4 +61,4 @@ std::string InFlagTerms(std::string message, std::string_view command) {
   return message;
 }
 
-}  // namespace identune::cli
+}  // namespace identune::workflow

@@ -5,8 +5,8 @@
 #include <string>
 #include <string_view>
 
-namespace identune::cli {
+namespace identune::workflow {
 
 std::string Sha256Hex(std::string_view data);
 
-}  // namespace identune::cli
+}  // namespace identune::workflow

@@ -1,6 +1,6 @@
 // One recording of `identune batch` (batch_recording.h): its options, the plan of a
 // source, its computation in memory and its summary row.
-#include "batch_recording.h"
+#include "identune/workflow/batch_recording.h"
 
 #include <fmt/format.h>
 
@@ -16,79 +16,81 @@
 #include <utility>
 #include <vector>
 
-#include "atomic_file.h"
-#include "csv_writer.h"
-#include "exit_codes.h"
-#include "flag_names.h"
 #include "identune/analysis/error.h"
 #include "identune/ident/process_fit.h"
 #include "identune/workflow/analyze.h"
+#include "identune/workflow/csv_writer.h"
+#include "identune/workflow/exit_codes.h"
 #include "identune/workflow/export.h"
 #include "identune/workflow/export_file.h"
 #include "identune/workflow/fit.h"
+#include "identune/workflow/flag_names.h"
 #include "identune/workflow/gains_file.h"
 #include "identune/workflow/gains_json.h"
 #include "identune/workflow/json_util.h"
 #include "identune/workflow/manifest_file.h"
 #include "identune/workflow/models_file.h"
 #include "identune/workflow/read_file.h"
+#include "identune/workflow/setting_error.h"
+#include "identune/workflow/sha256.h"
 #include "identune/workflow/text_format.h"
 #include "identune/workflow/tune.h"
-#include "sha256.h"
 
-namespace identune::cli {
+namespace identune::workflow {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-std::map<std::string, Step> DeclareRecordingOptions(CLI::App& c, RecordingOptions& o) {
-  const std::size_t own = c.get_options().size();  // the command's own options come first
-  AddFitOptions(c, o.fit, "--data-Ts");
-  AddTuningOptions(c, o.tuning);
-  c.remove_option(c.get_option("--threads"));
-  AddExportOptions(c, o.exported);
-  // The flags and the settings a manifest's cells are read by name the same options.
-  std::map<std::string, Step> steps;
-  const auto options = c.get_options();
-  for (std::size_t i = own; i < options.size(); ++i) {
-    if (options[i]->get_lnames().empty()) continue;
-    const std::string& name = options[i]->get_lnames().front();
-    const workflow::RecordingSetting* setting = workflow::FindRecordingSetting(name);
-    if (setting == nullptr) throw std::logic_error("batch: --" + name + " has no setting");
-    steps.emplace(name, setting->step);
-  }
-  if (steps.size() != workflow::RecordingSettings().size()) {
-    throw std::logic_error("batch: a recording setting has no flag");
-  }
-  return steps;
-}
-
-void DeclareBatchSettings(CLI::App& c, BatchSettings& b) {
-  c.add_flag("--tune", b.tune, "Also tune each recording's recommended model (as tune)");
-  c.add_flag("--export", b.exported, "Also export each recording's gains (as export)")
-      ->needs(c.get_option("--tune"));
-  b.steps = DeclareRecordingOptions(c, b.recording);
-}
-
 namespace {
 
-// An option's parsed values as one text ("P1D,P2D" for a list).
-std::string ResultText(const CLI::Option& option) {
-  std::string text;
-  for (const std::string& r : option.results()) text += (text.empty() ? "" : ",") + r;
-  return text;
+// The fit's options as batch checks them, refused in batch's terms: a setting by its flag
+// ("--robust-loss: ..."), the library's rule as a usage error of batch ("batch: ...").
+ident::ComparisonOptions BatchComparisonOptions(const FitSettings& fit) {
+  try {
+    return ComparisonOptionsOf(fit, false);
+  } catch (const SettingError& e) {
+    throw InvalidInput(FlagOf(e.field(), "batch") + ": " + e.rule());
+  } catch (const InvalidInput& e) {
+    throw InvalidInput("batch: " + InFlagTerms(e.what(), "batch"));
+  }
 }
 
 }  // namespace
 
-void FinishBatchSettings(const CLI::App& c, BatchSettings& b) {
-  for (const auto& [name, step] : b.steps) {
-    const CLI::Option* option = c.get_option("--" + name);
-    if (option->count() > 0) b.given[name] = ResultText(*option);
+BatchSettings BatchSettingsOf(const std::vector<std::string>& arguments) {
+  BatchSettings b;
+  for (const RecordingSetting& s : RecordingSettings()) b.steps.emplace(s.name, s.step);
+  for (const std::string& argument : arguments) {
+    if (argument == "--tune" || argument == "--export") {
+      (argument == "--tune" ? b.tune : b.exported) = true;
+      continue;
+    }
+    if (argument.rfind("--", 0) != 0) {
+      throw InvalidInput(fmt::format("batch: {}: not an option of a recording", argument));
+    }
+    const std::size_t equals = argument.find('=');
+    const std::string name =
+        equals == std::string::npos ? argument.substr(2) : argument.substr(2, equals - 2);
+    const RecordingSetting* setting = FindRecordingSetting(name);
+    if (setting == nullptr) {
+      throw InvalidInput(fmt::format("batch: {}: not an option of a recording", argument));
+    }
+    if (equals == std::string::npos) {
+      throw InvalidInput(fmt::format("batch: --{}: needs a value (--{}=VALUE)", name, name));
+    }
+    const std::string text = argument.substr(equals + 1);
+    const std::string why = setting->set(b.recording, text);
+    if (!why.empty()) throw InvalidInput(fmt::format("--{}: {}", name, why));
+    b.given[name] = text;
   }
-  b.recording.tuning.Ts_given = c.count("--Ts") > 0;
+  if (b.exported && !b.tune) throw InvalidInput("--export requires --tune");
+  CheckBatchSettings(b);
+  return b;
+}
+
+void CheckBatchSettings(const BatchSettings& b) {
   // Checked before any recording starts (a row's overrides are checked with it).
-  ComparisonOptionsOf(b.recording.fit, false, "batch");
+  (void)BatchComparisonOptions(b.recording.fit);
 }
 
 bool Runs(const BatchSettings& b, Step step) {
@@ -96,8 +98,8 @@ bool Runs(const BatchSettings& b, Step step) {
          (step == Step::kExport && b.exported);
 }
 
-BatchRecording Prepare(const BatchSettings& b, const workflow::ManifestRow& row,
-                       const std::string& manifest, const fs::path& base) {
+BatchRecording Prepare(const BatchSettings& b, const ManifestRow& row, const std::string& manifest,
+                       const fs::path& base) {
   BatchRecording r;
   r.id = row.id;
   r.file = fs::path(row.file).is_absolute() ? row.file : (base / row.file).string();
@@ -105,7 +107,7 @@ BatchRecording Prepare(const BatchSettings& b, const workflow::ManifestRow& row,
   std::map<std::string, std::string> effective = b.given;
   const auto has = [&row](const char* column) {
     return std::any_of(row.options.begin(), row.options.end(),
-                       [column](const workflow::ManifestCell& c) { return c.column == column; });
+                       [column](const ManifestCell& c) { return c.column == column; });
   };
   const auto where = [&](const std::string& column) {
     return fmt::format("{}:{}: column '{}'", manifest, row.line, column);
@@ -117,8 +119,8 @@ BatchRecording Prepare(const BatchSettings& b, const workflow::ManifestRow& row,
                     where("structures")));
   }
   // Each cell read as its flag reads it (workflow/recording_settings.h).
-  for (const workflow::ManifestCell& cell : row.options) {
-    const std::string why = workflow::FindRecordingSetting(cell.column)->set(r.options, cell.value);
+  for (const ManifestCell& cell : row.options) {
+    const std::string why = FindRecordingSetting(cell.column)->set(r.options, cell.value);
     if (!why.empty()) {
       throw InvalidInput(fmt::format("{}: --{}: {}", where(cell.column), cell.column, why));
     }
@@ -131,8 +133,8 @@ BatchRecording Prepare(const BatchSettings& b, const workflow::ManifestRow& row,
   }
   if (has("orders")) effective.erase("structures");
   try {
-    r.comparison = ComparisonOptionsOf(r.options.fit, false, "batch");
-  } catch (const CLI::ParseError& e) {
+    r.comparison = BatchComparisonOptions(r.options.fit);
+  } catch (const InvalidInput& e) {
     throw InvalidInput(fmt::format("{}:{}: {}", manifest, row.line, e.what()));
   }
   // One thread per recording: the work is spread over the recordings. Neither result
@@ -150,7 +152,7 @@ namespace {
 
 // The rows of a folder: every *.csv and *.mat in it, sorted by name, each named by its file
 // name without the extension.
-std::vector<workflow::ManifestRow> FolderRows(const fs::path& folder) {
+std::vector<ManifestRow> FolderRows(const fs::path& folder) {
   std::vector<fs::path> files;
   for (const fs::directory_entry& entry : fs::directory_iterator(folder)) {
     const std::string extension = entry.path().extension().string();
@@ -163,12 +165,12 @@ std::vector<workflow::ManifestRow> FolderRows(const fs::path& folder) {
     throw InvalidInput(
         fmt::format("{}: no recordings (*.csv or *.mat) in the folder", folder.string()));
   }
-  std::vector<workflow::ManifestRow> rows;
+  std::vector<ManifestRow> rows;
   std::map<std::string, std::string> ids;
   for (const fs::path& file : files) {
     const std::string id = file.stem().string();
     std::string why;
-    if (!workflow::IsSafeId(id, &why)) {
+    if (!IsSafeId(id, &why)) {
       throw InvalidInput(fmt::format("{}: the recording's id (its name without the extension): {}",
                                      (folder / file).string(), why));
     }
@@ -193,19 +195,18 @@ BatchPlan PlanBatch(const BatchSettings& b, const std::string& source_text,
       throw InvalidInput(fmt::format(
           "{}: the output folder is the recordings' folder; give --out another folder", out));
     }
-    for (const workflow::ManifestRow& row : FolderRows(source)) {
+    for (const ManifestRow& row : FolderRows(source)) {
       plan.recordings.push_back(Prepare(b, row, source.string(), source));
     }
     return plan;
   }
   std::vector<std::string> columns;
   for (const auto& [name, step] : b.steps) columns.push_back(name);
-  const std::vector<workflow::ManifestRow> rows =
-      workflow::ParseManifest(workflow::ReadFile(source), source_text, columns);
+  const std::vector<ManifestRow> rows = ParseManifest(ReadFile(source), source_text, columns);
   std::vector<std::string> unused;
-  for (const workflow::ManifestRow& row : rows) {
+  for (const ManifestRow& row : rows) {
     plan.recordings.push_back(Prepare(b, row, source_text, source.parent_path()));
-    for (const workflow::ManifestCell& cell : row.options) {
+    for (const ManifestCell& cell : row.options) {
       if (!Runs(b, b.steps.at(cell.column)) &&
           std::find(unused.begin(), unused.end(), cell.column) == unused.end()) {
         unused.push_back(cell.column);
@@ -277,7 +278,7 @@ std::string CsvValue(const json& value) {
     for (const json& v : value) text += (text.empty() ? "" : "; ") + v.get<std::string>();
     return CsvField(text);
   }
-  return workflow::FormatJson(value);
+  return FormatJson(value);
 }
 
 }  // namespace
@@ -285,7 +286,8 @@ std::string CsvValue(const json& value) {
 std::string SummaryCsvLine(const SummaryRow& row, const std::vector<std::string>& columns) {
   std::string line;
   for (std::size_t c = 0; c < columns.size(); ++c) {
-    line += (c ? "," : "") + CsvValue(ValueAt(row, columns[c]));
+    if (c > 0) line += ',';
+    line += CsvValue(ValueAt(row, columns[c]));
   }
   return line;
 }
@@ -294,9 +296,8 @@ std::string SummaryJsonLine(const SummaryRow& row, const std::vector<std::string
   std::string line = "{";
   for (std::size_t c = 0; c < columns.size(); ++c) {
     const json value = ValueAt(row, columns[c]);
-    line += fmt::format(
-        "{}{}:{}", c ? "," : "", json(columns[c]).dump(),
-        value.is_null() && columns[c] == "warnings" ? "[]" : workflow::FormatJson(value));
+    line += fmt::format("{}{}:{}", c ? "," : "", json(columns[c]).dump(),
+                        value.is_null() && columns[c] == "warnings" ? "[]" : FormatJson(value));
   }
   return line + "}";
 }
@@ -318,27 +319,27 @@ SummaryText FormatSummary(const std::vector<std::optional<SummaryRow>>& rows, bo
 
 namespace {
 
-void AddFit(SummaryRow& row, const workflow::FitFilesResult& fitted) {
+void AddFit(SummaryRow& row, const FitFilesResult& fitted) {
   const ident::IoData& data = fitted.data.front();
   row["samples"] = data.size();
-  row["Ts_s"] = workflow::FiniteOrNull(data.Ts());
+  row["Ts_s"] = FiniteOrNull(data.Ts());
   const ident::Comparison& c = fitted.step.comparison;
   const ident::ModelAssessment& m = c.models[c.selected_index];
   row["selected_structure"] = m.structure.Code();
   row["selected_order"] = m.structure.order();
-  row["selected_model"] = workflow::ModelName(m);
-  row["estimation_fit_percent"] = workflow::FiniteOrNull(m.fit_estimation_percent);
-  row["validation_fit_percent"] = workflow::FiniteOrNull(m.fit_validation_percent);
-  for (const workflow::ReportedParameter& p : workflow::ReportedParameters(m)) {
-    row[p.name] = workflow::FiniteOrNull(p.value);
-    row[p.name + "_sd"] = workflow::FiniteOrNull(p.stddev);
+  row["selected_model"] = ModelName(m);
+  row["estimation_fit_percent"] = FiniteOrNull(m.fit_estimation_percent);
+  row["validation_fit_percent"] = FiniteOrNull(m.fit_validation_percent);
+  for (const ReportedParameter& p : ReportedParameters(m)) {
+    row[p.name] = FiniteOrNull(p.value);
+    row[p.name + "_sd"] = FiniteOrNull(p.stddev);
   }
   json& warnings = row["warnings"];
   for (const std::string& w : fitted.step.data_warnings.front()) warnings.push_back(w);
   for (const std::string& w : c.warnings) warnings.push_back(InFlagTerms(w, "batch"));
 }
 
-void AddTuning(SummaryRow& row, const workflow::TuneStep& step) {
+void AddTuning(SummaryRow& row, const TuneStep& step) {
   const design::PidGains& g = *step.result.gains;
   row["Kp"] = g.Kp();
   row["Ti"] = g.Ti();
@@ -346,8 +347,8 @@ void AddTuning(SummaryRow& row, const workflow::TuneStep& step) {
   row["b"] = g.b();
   row["N"] = g.N();
   row["controller_Ts_s"] = step.tuning.closed_loop.Ts;
-  row["ise"] = workflow::FiniteOrNull(step.result.objective);
-  row["Ms"] = workflow::FiniteOrNull(step.result.Ms);
+  row["ise"] = FiniteOrNull(step.result.objective);
+  row["Ms"] = FiniteOrNull(step.result.Ms);
   for (const std::string& w : step.warnings) row["warnings"].push_back(InFlagTerms(w, "batch"));
 }
 
@@ -382,7 +383,7 @@ RecordingOutputs ComputeRecording(const BatchSettings& b, const BatchRecording& 
     row["sha256"] = *sha256;
   } else if (data == nullptr) {
     try {
-      row["sha256"] = Sha256Hex(workflow::ReadFile(r.file));
+      row["sha256"] = Sha256Hex(ReadFile(r.file));
     } catch (const FileError&) {
       RecordFailure(row, std::current_exception());
       o.failed = true;
@@ -396,10 +397,10 @@ RecordingOutputs ComputeRecording(const BatchSettings& b, const BatchRecording& 
   };
   try {
     const std::string models = (folder / kModelsFile).string();
-    const workflow::FitFilesResult fitted =
-        data ? workflow::FitRecorded({data->data}, {}, {data->name}, r.options.fit, r.comparison)
-             : workflow::FitFiles({r.file}, {}, r.options.fit, r.comparison);
-    o.models_json = workflow::FormatModelsFile(workflow::ModelsContent(fitted));
+    const FitFilesResult fitted =
+        data ? FitRecorded({data->data}, {}, {data->name}, r.options.fit, r.comparison)
+             : FitFiles({r.file}, {}, r.options.fit, r.comparison);
+    o.models_json = FormatModelsFile(ModelsContent(fitted));
     AddFit(row, fitted);
     const ident::Comparison& comparison = fitted.step.comparison;
     const ident::ModelAssessment& selected = comparison.models[comparison.selected_index];
@@ -414,21 +415,20 @@ RecordingOutputs ComputeRecording(const BatchSettings& b, const BatchRecording& 
       // (gains.json then calls the recommended model "nominal"). The resolution comes
       // first, as in TuneModelFile, so that an invalid setting is reported as tune does.
       const design::TuningOptions tuning =
-          workflow::ResolveTuning(r.options.tuning, fitted.data.front().Ts());
-      const workflow::PlantSet plants =
-          workflow::PlantsOf(comparison, comparison.selected_index, models);
-      const workflow::TuneStep tuned = workflow::Tune(plants, tuning, r.options.tuning);
+          ResolveTuning(r.options.tuning, fitted.data.front().Ts());
+      const PlantSet plants = PlantsOf(comparison, comparison.selected_index, models);
+      const TuneStep tuned = Tune(plants, tuning, r.options.tuning);
       if (!tuned.result.IsSolutionUsable()) {
         return fail(kNumericalFailure, InFlagTerms(tuned.result.message, "batch"));
       }
-      o.gains_json = workflow::FormatGainsFile(tuned);
+      o.gains_json = FormatGainsFile(tuned);
       AddTuning(row, tuned);
       if (b.exported) {
         // `export FOLDER/gains.json`, from the tuning in memory.
-        const workflow::ExportStep exported = workflow::Export(
-            workflow::GainsDocumentOf(tuned, (folder / kGainsFile).string()), r.options.exported);
-        o.header = workflow::FormatExportHeader(exported);
-        o.header_json = workflow::FormatExportJson(exported);
+        const ExportStep exported =
+            Export(GainsDocumentOf(tuned, (folder / kGainsFile).string()), r.options.exported);
+        o.header = FormatExportHeader(exported);
+        o.header_json = FormatExportJson(exported);
       }
     }
   } catch (...) {
@@ -442,4 +442,4 @@ RecordingOutputs ComputeRecording(const BatchSettings& b, const BatchRecording& 
   return o;
 }
 
-}  // namespace identune::cli
+}  // namespace identune::workflow

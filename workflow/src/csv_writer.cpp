@@ -1,4 +1,4 @@
-#include "csv_writer.h"
+#include "identune/workflow/csv_writer.h"
 
 #include <fmt/format.h>
 
@@ -6,7 +6,7 @@
 
 #include "identune/analysis/error.h"
 
-namespace identune::cli {
+namespace identune::workflow {
 
 std::string FormatCsv(const std::vector<CsvColumn>& columns) {
   if (columns.empty()) throw InvalidInput("CSV needs at least one column");
@@ -46,4 +46,4 @@ std::string CsvField(std::string_view field) {
   return out;
 }
 
-}  // namespace identune::cli
+}  // namespace identune::workflow

@@ -9,7 +9,7 @@
 #include <string_view>
 #include <vector>
 
-namespace identune::cli {
+namespace identune::workflow {
 
 struct CsvColumn {
   std::string name;
@@ -25,4 +25,4 @@ std::string FormatCsv(const std::vector<CsvColumn>& columns);
 /// (which a reader may trim); else as it is.
 std::string CsvField(std::string_view field);
 
-}  // namespace identune::cli
+}  // namespace identune::workflow

@@ -6,7 +6,7 @@
 #include <string>
 #include <string_view>
 
-namespace identune::cli {
+namespace identune::workflow {
 
 /// `message` with every option field of the table replaced by the flag that sets it in
 /// subcommand `command` (e.g. "run"; empty: the flag most commands use).
@@ -18,4 +18,4 @@ std::string InFlagTerms(std::string message, std::string_view command = {});
 /// "--frf-segment").
 std::string FlagOf(std::string_view field, std::string_view command = {});
 
-}  // namespace identune::cli
+}  // namespace identune::workflow

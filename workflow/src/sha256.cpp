@@ -1,9 +1,9 @@
-#include "sha256.h"
+#include "identune/workflow/sha256.h"
 
 #include <array>
 #include <cstdint>
 
-namespace identune::cli {
+namespace identune::workflow {
 namespace {
 
 constexpr std::array<std::uint32_t, 64> kRound = {
@@ -72,4 +72,4 @@ std::string Sha256Hex(std::string_view data) {
   return out;
 }
 
-}  // namespace identune::cli
+}  // namespace identune::workflow

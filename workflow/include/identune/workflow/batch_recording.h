@@ -6,16 +6,14 @@
 // python/src/bind_fleet.cpp) sends the same computation to Dask workers, so that a fleet
 // fitted either way gives the same rows, number for number.
 //
-//   BatchSettings b;                         // declared and parsed on a CLI::App:
-//   DeclareBatchSettings(app, b);            //   --tune, --export and the recording options
-//   ... app.parse(...); FinishBatchSettings(app, b);
+//   BatchSettings b = BatchSettingsOf({"--tune", "--ms=1.3"});  // or the CLI's parse
+//                                            // (cli/src/commands/batch_options.h)
 //   for (const BatchRecording& r : PlanBatch(b, "fleet.csv", "out").recordings) {
 //     const RecordingOutputs o = ComputeRecording(b, r, "out/" + r.id);
 //     // o.row: the summary row; o.models_json ...: the files' texts ("" where not made)
 //   }
 #pragma once
 
-#include <CLI/CLI.hpp>
 #include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -23,7 +21,6 @@
 #include <string>
 #include <vector>
 
-#include "commands.h"
 #include "identune/ident/io_data.h"
 #include "identune/ident/model_comparison.h"
 #include "identune/workflow/analyze.h"
@@ -33,17 +30,7 @@
 #include "identune/workflow/recording_settings.h"
 #include "identune/workflow/tune.h"
 
-namespace identune::cli {
-
-using workflow::RecordingOptions;
-using workflow::Step;
-
-/// Declares the recording options on `c` (the recording's sample time is --data-Ts, since
-/// --Ts is the controller's, as in `run`; each recording runs on one thread, so there is no
-/// --threads), and returns the step each option belongs to, by long name without dashes:
-/// workflow::RecordingSettings(), which reads a manifest's cells. @throws std::logic_error
-/// when the declarations and the settings do not name the same options.
-std::map<std::string, Step> DeclareRecordingOptions(CLI::App& c, RecordingOptions& o);
+namespace identune::workflow {
 
 /// The batch-wide settings every recording starts from.
 struct BatchSettings {
@@ -51,15 +38,18 @@ struct BatchSettings {
   bool exported = false;  ///< --export: also export the gains (needs --tune)
   RecordingOptions recording;
   std::map<std::string, Step> steps;         ///< each recording option's step, by name
-  std::map<std::string, std::string> given;  ///< the options given, as ResultText has them
+  std::map<std::string, std::string> given;  ///< the options given, by name, as given
 };
 
-/// Declares --tune, --export and the recording options on `c` (batch's own options,
-/// SOURCE, --out, --jobs and --force, are the caller's).
-void DeclareBatchSettings(CLI::App& c, BatchSettings& b);
-/// After `c` parsed: records which options were given, and checks the fit options as a
-/// usage error of batch. @throws CLI::ValidationError.
-void FinishBatchSettings(const CLI::App& c, BatchSettings& b);
+/// The batch-wide settings of batch's arguments but SOURCE, --out, --jobs and --force
+/// ("--tune", "--export", "--NAME=TEXT" for each recording setting, recording_settings.h),
+/// checked as batch checks them (identune.fleet's options). @throws InvalidInput in batch's
+/// terms ("--ms: must be in [1.0001, 100], got 0.5").
+BatchSettings BatchSettingsOf(const std::vector<std::string>& arguments);
+
+/// After the settings are set: checks the fit's options as batch does. @throws InvalidInput
+/// in batch's terms.
+void CheckBatchSettings(const BatchSettings& b);
 
 /// Whether `step` runs in this batch (the fit always, the tuning with --tune, ...).
 bool Runs(const BatchSettings& b, Step step);
@@ -164,4 +154,4 @@ RecordingOutputs ComputeRecording(const BatchSettings& b, const BatchRecording& 
 /// (InvalidInput: 2, in batch's flag terms; FileError: 2; anything else: an internal error).
 void RecordFailure(SummaryRow& row, std::exception_ptr e);
 
-}  // namespace identune::cli
+}  // namespace identune::workflow
