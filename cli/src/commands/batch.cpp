@@ -53,8 +53,9 @@ struct BatchOptions {
 // The column list for --help.
 std::string SummaryColumnsHelp() {
   std::string text;
-  for (const std::string& c : workflow::SummaryColumns(false))
+  for (const std::string& c : workflow::SummaryColumns(false)) {
     text += (text.empty() ? "" : ", ") + c;
+  }
   return text;
 }
 

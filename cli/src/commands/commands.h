@@ -66,8 +66,9 @@ CLI::Option* AddOutputOptions(CLI::App& command, std::string& out, bool& force,
 template <typename T>
 void RefuseInvalidOptions(const T& options, const std::string& command) {
   std::string why;
-  if (!options.IsValid(&why))
+  if (!options.IsValid(&why)) {
     throw CLI::ValidationError(command, workflow::InFlagTerms(why, command));
+  }
 }
 
 /// A string choice mapped to its enum at parse time: `->transform(Choice(kLoops))`. Any

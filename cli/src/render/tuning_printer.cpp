@@ -45,8 +45,9 @@ std::string FormatTuning(const workflow::TuneStep& step) {
                    workflow::FormatNumber(k->upper), workflow::FormatNumber(k->w));
   }
   if (!r.note.empty()) fmt::format_to(out, "  note: {}\n", r.note);
-  for (const auto& w : step.warnings)
+  for (const auto& w : step.warnings) {
     fmt::format_to(out, "  warning: {}\n", workflow::InFlagTerms(w));
+  }
   if (r.per_model.size() > 1) {
     fmt::format_to(out, "robust ({} over {} models):\n", workflow::RobustObjectiveName(t.objective),
                    r.per_model.size());
