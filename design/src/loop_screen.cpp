@@ -59,11 +59,11 @@ LoopScreen::LoopScreen(const analysis::TransferFunction& plant, Loop loop, const
   if (!(span.hi > span.lo)) {
     throw InvalidInput("the plant's features lie above the Nyquist frequency");
   }
-  // The loop grid's count (analysis/loop_limits.h) with LogSpace's points: LoopGrid's
-  // lo (hi/lo)^t differs from them in the last bits, and the verdicts, which steer the tuner
-  // at its Ms limit, are kept to these.
-  w_ = analysis::LogSpace(span.lo, span.hi,
-                          analysis::LoopGridCount(span.lo, span.hi, kPointsPerDecade));
+  // The loop grid (analysis/loop_limits.h) at the screen's density, the plant evaluated on
+  // it once below; the sampled loop's grid ends exactly at the Nyquist frequency (z = -1),
+  // which lo (hi/lo)^1 may miss by a rounding.
+  w_ = analysis::LoopGrid(span, kPointsPerDecade);
+  if (loop == Loop::kSampled) w_.back() = kPi / Ts;
   for (const double w : w_) {
     plant_on_grid_.push_back(PlantAt(w));
     if (loop == Loop::kSampled) {

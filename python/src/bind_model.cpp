@@ -56,7 +56,7 @@ void BindModelAssessment(py::module_& m) {
                   py::dict("lower"_a = input.deadzone->lower, "upper"_a = input.deadzone->upper,
                            "assumed_symmetric"_a = input.deadzone->assumed_symmetric);
             }
-            return std::move(d);
+            return d;
           })
       .def_property_readonly("parameters",
                              [](const ModelAssessment& a) { return Parameters(a, false); })
@@ -72,14 +72,14 @@ void BindModelAssessment(py::module_& m) {
                                    view(i, j) = std::isfinite(c[i][j]) ? c[i][j] : std::nan("");
                                  }
                                }
-                               return std::move(out);
+                               return out;
                              })
       .def_property_readonly("covariance_parameters",
                              [](const ModelAssessment& a) -> py::object {
                                if (a.fit.covariance.empty()) return py::none();
                                py::list names;
                                for (const auto& p : a.fit.parameters) names.append(p.name);
-                               return std::move(names);
+                               return names;
                              })
       .def_property_readonly("fit_percent",
                              [](const ModelAssessment& a) {

@@ -82,7 +82,7 @@ inline GridSpan FeatureGridSpan(const std::vector<std::complex<double>>& zeros,
 /// `points_per_decade`: ceil(log10(hi/lo) points_per_decade) + 1, at least 2. The density
 /// is each grid's own: AnalyzeLoop's 60 per decade, with points of its own around each
 /// root (loop_analysis.h); the tuner's screen's 100, one grid for every controller in its
-/// box and no points of its own (design/loop_screen.h, whose points are LogSpace's).
+/// box and no points of its own (design/loop_screen.h lays LoopGrid's at its own density).
 inline int LoopGridCount(double lo, double hi, double points_per_decade) {
   return std::max(2, static_cast<int>(std::ceil(std::log10(hi / lo) * points_per_decade)) + 1);
 }

@@ -8,7 +8,7 @@
 //   const LoopScreen::Verdict v = screen.Check(Kp, Ti, Td);   // v.stable, v.Ms
 //
 // Method (as analysis/loop_analysis.h, specialised). Grid: analysis/loop_limits.h's rule
-// at 100 points per decade (LogSpace's points) from 1e-3 of the lowest feature (plant poles
+// at 100 points per decade (LoopGrid's points) from 1e-3 of the lowest feature (plant poles
 // and zeros, 1/theta, 1/ti_max) up to where kp_max (1 + N) |G - G(inf)| < 1e-3
 // (continuous, the top raised threefold at a time) or to pi/Ts (sampled). Open-loop poles
 // and the winding of 1 + L are analysis/nyquist_winding.h's, as in AnalyzeLoop. Ms: the two lowest
