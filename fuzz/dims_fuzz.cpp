@@ -6,7 +6,7 @@
 
 #include "identune/analysis/error.h"
 #include "identune/design/mechanism.h"
-#include "mechanism_files.h"
+#include "identune/workflow/mechanism_files.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);

@@ -3,8 +3,8 @@
 #include <cstdint>
 #include <string_view>
 
-#include "gains_file.h"
 #include "identune/analysis/error.h"
+#include "identune/workflow/gains_file.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);

@@ -5,7 +5,7 @@
 #include <string_view>
 
 #include "identune/analysis/error.h"
-#include "model_file.h"
+#include "identune/workflow/model_file.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);
