@@ -23,15 +23,6 @@ namespace py = pybind11;
 
 namespace {
 
-// What analysis.json writes: the value, or null where it is not finite (FiniteOrNull).
-std::optional<double> Finite(double value) {
-  if (!std::isfinite(value)) return std::nullopt;
-  return value;
-}
-std::optional<double> Finite(const std::optional<double>& value) {
-  return value ? Finite(*value) : std::nullopt;
-}
-
 // A read-only NumPy view of the vector `member` of the object `self` holds.
 template <typename Class>
 auto ArrayOf(std::vector<double> Class::*member) {

@@ -10,6 +10,7 @@
 #include <optional>
 
 #include "bindings.h"
+#include "conversions.h"
 #include "identune/ident/model_comparison.h"
 #include "identune/workflow/models_file.h"
 
@@ -20,18 +21,11 @@ using pybind11::literals::operator""_a;
 
 namespace {
 
-py::object FiniteOrNone(double value) {
-  return std::isfinite(value) ? py::cast(value) : py::none();
-}
-py::object FiniteOrNone(const std::optional<double>& value) {
-  return value ? FiniteOrNone(*value) : py::none();
-}
-
 // {name: value} of the reported parameters (models.json's "parameters" and "stddev").
 py::dict Parameters(const ident::ModelAssessment& m, bool stddev) {
   py::dict d;
   for (const workflow::ReportedParameter& p : workflow::ReportedParameters(m)) {
-    d[py::str(p.name)] = stddev ? FiniteOrNone(p.stddev) : FiniteOrNone(p.value);
+    d[py::str(p.name)] = stddev ? Finite(p.stddev) : Finite(p.value);
   }
   return d;
 }
@@ -83,20 +77,15 @@ void BindModelAssessment(py::module_& m) {
                              })
       .def_property_readonly("fit_percent",
                              [](const ModelAssessment& a) {
-                               return a.fit_validation_percent
-                                          ? FiniteOrNone(a.fit_validation_percent)
-                                          : FiniteOrNone(a.fit_estimation_percent);
+                               return a.fit_validation_percent ? Finite(a.fit_validation_percent)
+                                                               : Finite(a.fit_estimation_percent);
                              })
-      .def_property_readonly("mse",
-                             [](const ModelAssessment& a) { return FiniteOrNone(a.criteria.mse); })
-      .def_property_readonly("aic",
-                             [](const ModelAssessment& a) { return FiniteOrNone(a.criteria.aic); })
+      .def_property_readonly("mse", [](const ModelAssessment& a) { return Finite(a.criteria.mse); })
+      .def_property_readonly("aic", [](const ModelAssessment& a) { return Finite(a.criteria.aic); })
       .def_property_readonly("aicc",
-                             [](const ModelAssessment& a) { return FiniteOrNone(a.criteria.aicc); })
-      .def_property_readonly("bic",
-                             [](const ModelAssessment& a) { return FiniteOrNone(a.criteria.bic); })
-      .def_property_readonly("fpe",
-                             [](const ModelAssessment& a) { return FiniteOrNone(a.criteria.fpe); })
+                             [](const ModelAssessment& a) { return Finite(a.criteria.aicc); })
+      .def_property_readonly("bic", [](const ModelAssessment& a) { return Finite(a.criteria.bic); })
+      .def_property_readonly("fpe", [](const ModelAssessment& a) { return Finite(a.criteria.fpe); })
       .def_property_readonly(
           "residuals",
           [](const ModelAssessment& a) {

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -63,6 +64,15 @@ py::array_t<double> Copy(const std::vector<double>& values) {
   py::array_t<double> copy(static_cast<py::ssize_t>(values.size()));
   std::copy(values.begin(), values.end(), copy.mutable_data());
   return copy;
+}
+
+std::optional<double> Finite(double value) {
+  if (!std::isfinite(value)) return std::nullopt;
+  return value;
+}
+
+std::optional<double> Finite(const std::optional<double>& value) {
+  return value ? Finite(*value) : std::nullopt;
 }
 
 }  // namespace identune::python

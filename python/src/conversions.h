@@ -7,6 +7,7 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -29,6 +30,11 @@ std::vector<double> ToVector(const pybind11::handle& values, const std::string& 
 
 /// A read-only NumPy view of `values`, which `owner` keeps alive: no copy.
 pybind11::array_t<double> View(const std::vector<double>& values, const pybind11::handle& owner);
+
+/// A number as the files write it: the value, or absent (None, JSON null) where it is not
+/// finite (the Ms of an unstable loop, the criteria of a failed fit).
+std::optional<double> Finite(double value);
+std::optional<double> Finite(const std::optional<double>& value);
 
 /// A copy of `values` as a new NumPy array.
 pybind11::array_t<double> Copy(const std::vector<double>& values);

@@ -49,7 +49,7 @@ ident::ComparisonOptions BatchComparisonOptions(const FitSettings& fit) {
   try {
     return ComparisonOptionsOf(fit, false);
   } catch (const SettingError& e) {
-    throw InvalidInput(FlagOf(e.field(), "batch") + ": " + e.rule());
+    throw InvalidInput(FlagOf(e.field()) + ": " + e.rule());
   } catch (const InvalidInput& e) {
     throw InvalidInput("batch: " + InFlagTerms(e.what(), "batch"));
   }
@@ -65,12 +65,11 @@ BatchSettings BatchSettingsOf(const std::vector<std::string>& arguments) {
       (argument == "--tune" ? b.tune : b.exported) = true;
       continue;
     }
-    if (argument.rfind("--", 0) != 0) {
-      throw InvalidInput(fmt::format("batch: {}: not an option of a recording", argument));
-    }
     const std::size_t equals = argument.find('=');
-    const std::string name =
-        equals == std::string::npos ? argument.substr(2) : argument.substr(2, equals - 2);
+    const bool flag = argument.rfind("--", 0) == 0;
+    const std::string name = !flag                         ? std::string()
+                             : equals == std::string::npos ? argument.substr(2)
+                                                           : argument.substr(2, equals - 2);
     const RecordingSetting* setting = FindRecordingSetting(name);
     if (setting == nullptr) {
       throw InvalidInput(fmt::format("batch: {}: not an option of a recording", argument));

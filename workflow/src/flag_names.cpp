@@ -31,9 +31,8 @@ constexpr std::array<FlagName, 10> kFlags = {{
 }};
 
 // The settings fields whose flag is not the field's name with dashes.
-constexpr std::array<std::pair<std::string_view, std::string_view>, 5> kOtherFlags = {{
+constexpr std::array<std::pair<std::string_view, std::string_view>, 4> kOtherFlags = {{
     {"ms_limit", "--ms"},
-    {"frf_segment", "--frf-segment"},
     {"input_column", "--input"},
     {"output_column", "--output"},
     {"time_column", "--time"},
@@ -41,7 +40,7 @@ constexpr std::array<std::pair<std::string_view, std::string_view>, 5> kOtherFla
 
 }  // namespace
 
-std::string FlagOf(std::string_view field, std::string_view /*command*/) {
+std::string FlagOf(std::string_view field) {
   for (const auto& [name, flag] : kOtherFlags) {
     if (name == field) return std::string(flag);
   }

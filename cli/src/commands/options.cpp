@@ -103,7 +103,7 @@ ident::ComparisonOptions ComparisonOptionsOf(const workflow::FitSettings& settin
   try {
     return workflow::ComparisonOptionsOf(settings, validation_files);
   } catch (const workflow::SettingError& e) {
-    throw CLI::ValidationError(workflow::FlagOf(e.field(), command), e.rule());
+    throw CLI::ValidationError(workflow::FlagOf(e.field()), e.rule());
   } catch (const InvalidInput& e) {
     throw CLI::ValidationError(command, workflow::InFlagTerms(e.what(), command));
   }

@@ -12,10 +12,9 @@ namespace identune::workflow {
 /// subcommand `command` (e.g. "run"; empty: the flag most commands use).
 std::string InFlagTerms(std::string message, std::string_view command = {});
 
-/// The flag of `command` that sets the settings field `field` (workflow::SettingError's):
+/// The flag that sets the settings field `field` (workflow::SettingError's):
 /// "--" and the field with its underscores as dashes ("max_delay_s": "--max-delay-s"), but
-/// where a flag is named otherwise ("ms_limit": "--ms", "frf_segment":
-/// "--frf-segment").
-std::string FlagOf(std::string_view field, std::string_view command = {});
+/// where a flag is named otherwise ("ms_limit": "--ms", "input_column": "--input").
+std::string FlagOf(std::string_view field);
 
 }  // namespace identune::workflow
