@@ -5,6 +5,7 @@ identune_add_library(design
     src/input_compensator.cpp
     src/loop_screen.cpp
     src/tracking_cost.cpp
+    src/tuning_objective.cpp
     src/genetic_algorithm.cpp
     src/tuning_rules.cpp
     src/pid_tuner.cpp

@@ -23,17 +23,56 @@ constexpr double kPointsPerDecade = 100.0;
 constexpr double kNegligibleLoopGain = 1e-3;
 constexpr double kRefineLogTolerance = 1e-9;
 
+// The largest value on the grid (ends included) and the two largest interior local maxima
+// of a sequence visited in grid order.
+struct GridPeaks {
+  double largest = 0.0;
+  std::size_t first = 0, second = 0;  // 0: none (an end is no interior maximum)
+  double first_value = -1.0, second_value = -1.0;
+  double before = -1.0, previous = -1.0;
+
+  void Visit(std::size_t i, double value) {
+    largest = std::max(largest, value);
+    if (i > 1 && previous >= before && previous >= value) {
+      if (previous > first_value) {
+        second = first;
+        second_value = first_value;
+        first = i - 1;
+        first_value = previous;
+      } else if (previous > second_value) {
+        second = i - 1;
+        second_value = previous;
+      }
+    }
+    before = previous;
+    previous = value;
+  }
+};
+
 }  // namespace
 
 LoopScreen::LoopScreen(const analysis::TransferFunction& plant, Loop loop, const Range& range,
                        double N, double Ts)
-    : plant_(plant), sampled_(plant, Ts), loop_(loop), N_(N), Ts_(Ts) {
+    : LoopScreen(plant, loop, range, Form{0, N, 0.0, false, false}, Ts) {}
+
+LoopScreen::LoopScreen(const analysis::TransferFunction& plant, Loop loop, const Range& range,
+                       const Form& form, double Ts)
+    : plant_(plant), sampled_(plant, Ts), loop_(loop), form_(form), N_(form.N), Ts_(Ts) {
+  const double N = form.N;
   if (!(range.kp_max > 0.0 && range.ti_max > 0.0 && range.td_max >= 0.0) ||
       !std::isfinite(range.kp_max) || !std::isfinite(range.ti_max) ||
       !std::isfinite(range.td_max)) {
     throw InvalidInput("screen range needs finite kp_max > 0, ti_max > 0, td_max >= 0");
   }
-  if (!std::isfinite(N) || N <= 0.0) throw InvalidInput(fmt::format("N {} is not positive", N));
+  if (form.filter_order < 0 || form.filter_order > 2) {
+    throw InvalidInput(fmt::format("filter order {} is not 0, 1 or 2", form.filter_order));
+  }
+  if (form.filter_order == 0 && (!std::isfinite(N) || N <= 0.0)) {
+    throw InvalidInput(fmt::format("N {} is not positive", N));
+  }
+  if (form.filter_order != 0 && !(form.tf_min > 0.0 && std::isfinite(form.tf_min))) {
+    throw InvalidInput(fmt::format("tf_min {} s is not positive", form.tf_min));
+  }
   // Open-loop poles (the plant's and the controller's integrator) and the features that
   // set the grid.
   const analysis::PolynomialRoots zeros = analysis::FindRoots(plant.num());
@@ -49,8 +88,10 @@ LoopScreen::LoopScreen(const analysis::TransferFunction& plant, Loop loop, const
   } else {
     // Up to where |L| < 1e-3 for every screened controller, or, for a biproper plant,
     // where |L| is within 1e-3 of its limit |C(inf) G(inf)| (see Check).
-    const double loop_gain_max = range.kp_max * (1.0 + N);
+    const double loop_gain_max =
+        range.kp_max * (1.0 + (form.filter_order == 0 ? N : range.td_max / form.tf_min));
     const double limit = analysis::RationalPartAtInfinity(plant);
+    if (form.filter_order != 0) span.hi = std::max(span.hi, 10.0 / form.tf_min);
     span.hi = analysis::RaiseGridTop(span.hi, 3.0, 60, [&](double hi) {
       return loop_gain_max * std::abs(analysis::RationalPartAt(plant, hi) - limit) >=
              kNegligibleLoopGain;
@@ -80,30 +121,49 @@ std::complex<double> LoopScreen::PlantAt(double w) const {
                                  : plant_.Evaluate({0.0, w});
 }
 
-std::complex<double> LoopScreen::ControllerAt(double Kp, double Ti, double Td, double w) const {
-  if (loop_ == Loop::kContinuous) return detail::ContinuousPidAt(Kp, Ti, Td, N_, w);
-  return detail::SampledPidAt(Discretize(PidGains(Kp, Ti, Td, 1.0, N_), Ts_),
-                              std::polar(1.0, -w * Ts_));
+PidCoefficients LoopScreen::SampledCoefficients(double Kp, double Ti, double Td, double Tf) const {
+  const PidGains gains(Kp, Ti, Td, 1.0, form_.filter_order == 0 ? N_ : 1.0);
+  return Discretize(form_.filter_order == 0 ? gains : gains.WithFilter({form_.filter_order, Tf}),
+                    Ts_);
 }
 
-LoopScreen::Verdict LoopScreen::Check(double Kp, double Ti, double Td) const {
+std::complex<double> LoopScreen::ControllerAt(double Kp, double Ti, double Td, double Tf,
+                                              double w) const {
+  if (loop_ == Loop::kContinuous) {
+    return form_.filter_order == 0 ? detail::ContinuousPidAt(Kp, Ti, Td, N_, w)
+                                   : detail::FilteredPidAt(Kp, Ti, Td, form_.filter_order, Tf, w);
+  }
+  return detail::SampledFeedbackAt(SampledCoefficients(Kp, Ti, Td, Tf), std::polar(1.0, -w * Ts_));
+}
+
+LoopScreen::Verdict LoopScreen::Check(double Kp, double Ti, double Td, double Tf) const {
   // The sampled controller's coefficients do not change along the grid: compute once.
   PidCoefficients c;
-  if (loop_ == Loop::kSampled) c = Discretize(PidGains(Kp, Ti, Td, 1.0, N_), Ts_);
-  const auto return_difference = [&](std::size_t i) {
-    const std::complex<double> C =
-        loop_ == Loop::kContinuous
-            ? detail::ContinuousPidAt(Kp, Ti, Td, N_, w_[i])
-            : detail::SampledPid(c, integral_factor_[i], derivative_factor_[i], z_inverse_[i]);
-    return 1.0 + C * plant_on_grid_[i];
+  if (loop_ == Loop::kSampled) c = SampledCoefficients(Kp, Ti, Td, Tf);
+  const int order = form_.filter_order;
+  const auto controller = [&](std::size_t i) {
+    if (loop_ == Loop::kContinuous) {
+      return order == 0 ? detail::ContinuousPidAt(Kp, Ti, Td, N_, w_[i])
+                        : detail::FilteredPidAt(Kp, Ti, Td, order, Tf, w_[i]);
+    }
+    const std::complex<double> pid =
+        detail::SampledPid(c, integral_factor_[i], derivative_factor_[i], z_inverse_[i]);
+    return order == 0 ? pid : pid * detail::SampledFilterAt(c, z_inverse_[i]);
   };
-  const auto at = [&](double w) { return 1.0 + ControllerAt(Kp, Ti, Td, w) * PlantAt(w); };
+  const auto return_difference = [&](std::size_t i) {
+    return 1.0 + controller(i) * plant_on_grid_[i];
+  };
+  const auto at = [&](double w) { return 1.0 + ControllerAt(Kp, Ti, Td, Tf, w) * PlantAt(w); };
 
   // A biproper plant with deadtime: L tends to C(inf) G(inf) e^(-j w theta), a circle of
   // that radius. At or above 1 the loop is a neutral delay system (never stable); below,
   // Ms includes the circle's closest approach to -1 (analysis/loop_limits.h, the test
   // AnalyzeLoop makes).
-  const double loop_at_infinity = plant_at_infinity_ * Kp * (Td > 0.0 ? 1.0 + N_ : 1.0);
+  // C(inf): Kp (1 + N) with a derivative, Kp without; Kp Td/Tf through a first-order
+  // filter, 0 through a second-order one.
+  const double controller_at_infinity =
+      order == 0 ? Kp * (Td > 0.0 ? 1.0 + N_ : 1.0) : (order == 1 ? Kp * Td / Tf : 0.0);
+  const double loop_at_infinity = plant_at_infinity_ * controller_at_infinity;
   const double delay_s = plant_.delay_s();
   if (analysis::IsNeutralLoop(loop_at_infinity, delay_s)) return {};
   // Beyond the grid |L - L(inf)| < 1e-3 only, so within 1e-3 below 1 the circle may still
@@ -111,7 +171,7 @@ LoopScreen::Verdict LoopScreen::Check(double Kp, double Ti, double Td) const {
   // but has Ms >= 1/(1 - |L(inf)|) >= 1000. AnalyzeLoop settles it on a grid that ends
   // within 1e-3 of the gap 1 - |L(inf)|, at a cost without bound as the gap closes.
   if (delay_s > 0.0 && std::abs(loop_at_infinity) >= 1.0 - kNegligibleLoopGain) {
-    return {false, analysis::MsAtInfinity(loop_at_infinity, delay_s), HUGE_VAL};
+    return {false, analysis::MsAtInfinity(loop_at_infinity, delay_s), HUGE_VAL, HUGE_VAL, HUGE_VAL};
   }
 
   // Winding of 1 + L along the grid, scanning |1 + L|^2 in the same pass for its two lowest
@@ -127,8 +187,11 @@ LoopScreen::Verdict LoopScreen::Check(double Kp, double Ti, double Td) const {
   std::array<std::size_t, 2> bounded = {n, n};
   double norm_before = HUGE_VAL, norm_previous = HUGE_VAL;
   std::complex<double> last;
+  GridPeaks t_peaks, ks_peaks;  // of |T|^2 and |C S|^2, when the form asks
   const auto visit = [&](std::size_t i, std::complex<double> v) {
     const double norm = std::norm(v);
+    if (form_.mt) t_peaks.Visit(i, std::norm(v - 1.0) / norm);
+    if (form_.mks) ks_peaks.Visit(i, std::norm(controller(i)) / norm);
     if (i == 0) best_norm = norm;
     if (i > 1 && norm_previous <= norm_before && norm_previous <= norm) {
       const double lower = norm_previous - (std::max(norm_before, norm) - norm_previous);
@@ -191,6 +254,40 @@ LoopScreen::Verdict LoopScreen::Check(double Kp, double Ti, double Td) const {
       verdict.Ms = value;
       verdict.Ms_frequency_rad_per_s = w;
     }
+  }
+  // Mt and Mks: the grid's largest (ends included), the limit w -> inf, and each refined
+  // at its own two largest grid maxima and at the dips refined for Ms.
+  const auto peak = [&](const GridPeaks& peaks, double at_infinity, const auto& magnitude) {
+    double value = std::sqrt(peaks.largest);
+    if (loop_ == Loop::kContinuous) {
+      value = std::max(value, at_infinity * analysis::MsAtInfinity(loop_at_infinity, delay_s));
+    }
+    const std::array<std::size_t, 6> at_points = {peaks.first, peaks.second, refine[0],
+                                                  refine[1],   refine[2],    refine[3]};
+    for (std::size_t k = 0; k < at_points.size(); ++k) {
+      const std::size_t i = at_points[k];
+      if (i == 0 || i + 1 >= n) continue;
+      if (std::find(at_points.begin(), at_points.begin() + static_cast<std::ptrdiff_t>(k), i) !=
+          at_points.begin() + static_cast<std::ptrdiff_t>(k)) {
+        continue;
+      }
+      const double w =
+          analysis::MaximizeFrequency(magnitude, w_[i - 1], w_[i + 1], kRefineLogTolerance);
+      value = std::max(value, magnitude(w));
+    }
+    return value;
+  };
+  if (form_.mt) {
+    verdict.Mt = peak(t_peaks, std::abs(loop_at_infinity), [&](double w) {
+      const std::complex<double> v = at(w);
+      return std::abs(v - 1.0) / std::abs(v);
+    });
+  }
+  if (form_.mks) {
+    verdict.Mks = peak(ks_peaks, std::abs(controller_at_infinity), [&](double w) {
+      const std::complex<double> C = ControllerAt(Kp, Ti, Td, Tf, w);
+      return std::abs(C) / std::abs(1.0 + C * PlantAt(w));
+    });
   }
   return verdict;
 }

@@ -16,6 +16,7 @@
 #include <cmath>
 #include <complex>
 #include <cstddef>
+#include <numbers>
 #include <vector>
 
 #include "identune/design/refined_pid.h"
@@ -29,6 +30,18 @@ T SampledPid(const PidCoefficients& c, const T& integral, const T& delta, const 
 
 inline std::complex<double> SampledPidAt(const PidCoefficients& c, std::complex<double> q) {
   return SampledPid(c, q / (1.0 - q), 1.0 - q, q);
+}
+
+// The measurement filter's Fd = f0/(1 - f1 q - f2 q^2), q = z^-1 (refined_pid.h).
+inline std::complex<double> SampledFilterAt(const PidCoefficients& c, std::complex<double> q) {
+  return c.f0 / (1.0 - c.f1 * q - c.f2 * (q * q));
+}
+
+// The whole sampled feedback path, with the measurement filter when there is one (its ad
+// is 0, so SampledPid's derivative has no pole of its own).
+inline std::complex<double> SampledFeedbackAt(const PidCoefficients& c, std::complex<double> q) {
+  const std::complex<double> pid = SampledPidAt(c, q);
+  return c.filter_order == 0 ? pid : pid * SampledFilterAt(c, q);
 }
 
 // A ratio of polynomials, coefficients of ascending powers (of z^-1 as DiscreteFilter
@@ -68,6 +81,9 @@ inline Rational operator*(double k, const Rational& a) {
   Rational p = a;
   for (double& v : p.num) v *= k;
   return p;
+}
+inline Rational operator*(const Rational& a, const Rational& b) {
+  return {Multiply(a.num, b.num), Multiply(a.den, b.den)};
 }
 inline Rational operator/(const Rational& a, const Rational& b) {
   return {Multiply(a.num, b.den), Multiply(a.den, b.num)};
@@ -113,6 +129,41 @@ auto ContinuousPidPath(double Kp, double weight, double Ti, double Td, double N,
 // C(j w) [rad/s], the feedback path on the imaginary axis.
 inline std::complex<double> ContinuousPidAt(double Kp, double Ti, double Td, double N, double w) {
   return ContinuousPidPath(Kp, 1.0, Ti, Td, N, ImaginaryAxisPoint{w});
+}
+
+// The measurement filter F (refined_pid.h), order 1 or 2, at a point.
+inline Rational FilterTerm(int order, double Tf, const Rational& s) {
+  if (order == 1) return 1.0 / (1.0 + Tf * s);
+  return 1.0 / (1.0 + (std::numbers::sqrt2 * Tf) * s + (Tf * Tf) * (s * s));
+}
+inline std::complex<double> FilterTerm(int order, double Tf, ImaginaryAxisPoint s) {
+  const double x = s.w * Tf;
+  if (order == 1) return 1.0 / std::complex<double>(1.0, x);
+  return 1.0 / std::complex<double>(1.0 - x * x, std::numbers::sqrt2 * x);
+}
+
+inline Rational IdealDerivativeTerm(double Td, const Rational& s) { return Td * s; }
+inline std::complex<double> IdealDerivativeTerm(double Td, ImaginaryAxisPoint s) {
+  return {0.0, s.w * Td};
+}
+
+// The feedback path with a measurement filter: Kp (1 + 1/(Ti s) + Td s) F(s).
+template <typename S>
+auto FilteredPidPath(double Kp, double Ti, double Td, int order, double Tf, const S& s) {
+  return Kp * ((1.0 + IntegralTerm(Ti, s) + IdealDerivativeTerm(Td, s)) * FilterTerm(order, Tf, s));
+}
+
+inline std::complex<double> FilteredPidAt(double Kp, double Ti, double Td, int order, double Tf,
+                                          double w) {
+  return FilteredPidPath(Kp, Ti, Td, order, Tf, ImaginaryAxisPoint{w});
+}
+
+// C(s) of `gains`, with or without its measurement filter.
+template <typename S>
+auto ContinuousFeedback(const PidGains& gains, const S& s) {
+  const MeasurementFilter& f = gains.filter();
+  if (f.order == 0) return ContinuousPidPath(gains.Kp(), 1.0, gains.Ti(), gains.Td(), gains.N(), s);
+  return FilteredPidPath(gains.Kp(), gains.Ti(), gains.Td(), f.order, f.Tf, s);
 }
 
 }  // namespace identune::design::detail

@@ -11,9 +11,18 @@
 
 namespace identune::design::detail {
 
+// y_prev is the previous measurement the controller read: y, or yf with a measurement
+// filter, whose history goes one sample further back (y_prev2).
 struct PidState {
-  double I = 0.0, D = 0.0, y_prev = 0.0;
+  double I = 0.0, D = 0.0, y_prev = 0.0, y_prev2 = 0.0;
 };
+
+// What the controller reads of y: y itself, or the filtered yf = f0 y + f1 yf_prev + f2
+// yf_prev2 (refined_pid.h).
+inline double Measured(const PidCoefficients& c, const PidState& s, double y) {
+  if (c.filter_order == 0) return y;
+  return c.f0 * y + c.f1 * s.y_prev + c.f2 * s.y_prev2;
+}
 
 // The refined PID's sample with the applied-input map `compensate` between its output
 // c = P + I + D and the clamp (input_compensator.h: the limits are on the applied u, and
@@ -21,14 +30,16 @@ struct PidState {
 // (PidStep below) it is refined_pid.h's algorithm, operation for operation. `output`, when
 // given, receives c.
 template <typename Compensate>
-inline double PidStep(const PidCoefficients& c, PidState& s, double r, double y,
+inline double PidStep(const PidCoefficients& c, PidState& s, double r, double y_read,
                       const Compensate& compensate, double* output = nullptr) {
+  const double y = Measured(c, s, y_read);
   const double P = c.Kp * (c.b * r - y);
   s.D = c.ad * s.D - c.bd * (y - s.y_prev);
   const double v = P + s.I + s.D;
   const double w = compensate(v);
   const double u = w < c.umin ? c.umin : (w > c.umax ? c.umax : w);
   s.I = s.I + c.bi * (r - y) + c.ao * (u - w);
+  s.y_prev2 = s.y_prev;
   s.y_prev = y;
   if (output != nullptr) *output = v;
   return u;
@@ -46,12 +57,19 @@ inline double PidStep(const PidCoefficients& c, PidState& s, double r, double y)
 // an algebraic equation with the controller, which reads y and answers at once. Before the
 // clamp, one PidStep is u = v_free - g y with
 //   v_free = Kp b r + I + ad D + bd y_prev   (its output for y = 0),  g = Kp + bd,
-// so y = y_free + D u gives u = (v_free - g y_free) / (1 + g D). Clamping that value is the
+// so y = y_free + D u gives u = (v_free - g y_free) / (1 + g D). With a measurement filter
+// the controller reads yf = f0 y + (f1 yf_prev + f2 yf_prev2): v_free also subtracts
+// (Kp + bd) times the bracket and g = (Kp + bd) f0 (LoopGainOnY). Clamping that value is the
 // exact solution of u = clamp(v_free - g (y_free + D u)) when 1 + g D > 0 (the right side
 // then changes more slowly than u); when 1 + g D < 0 the clamped equation has several
 // solutions, and when 1 + g D = 0 none or infinitely many: FeedthroughLoopIsWellPosed.
+// g above: du/dy of one sample before the clamp.
+inline double LoopGainOnY(const PidCoefficients& c) {
+  return c.filter_order == 0 ? c.Kp + c.bd : (c.Kp + c.bd) * c.f0;
+}
+
 inline bool FeedthroughLoopIsWellPosed(const PidCoefficients& c, double D) {
-  const double margin = 1.0 + (c.Kp + c.bd) * D;
+  const double margin = 1.0 + LoopGainOnY(c) * D;
   const bool limited = c.umin > -HUGE_VAL || c.umax < HUGE_VAL;
   return limited ? margin > 0.0 : margin != 0.0;
 }
@@ -62,8 +80,9 @@ inline bool FeedthroughLoopIsWellPosed(const PidCoefficients& c, double D) {
 // u equals this one to rounding, and its state is the algorithm's own.
 inline double FeedthroughInput(const PidCoefficients& c, const PidState& s, double r,
                                double y_read_free, double D) {
-  const double g = c.Kp + c.bd;
-  const double v_free = c.Kp * c.b * r + s.I + c.ad * s.D + c.bd * s.y_prev;
+  const double g = LoopGainOnY(c);
+  double v_free = c.Kp * c.b * r + s.I + c.ad * s.D + c.bd * s.y_prev;
+  if (c.filter_order != 0) v_free = v_free - (c.Kp + c.bd) * (c.f1 * s.y_prev + c.f2 * s.y_prev2);
   const double u = (v_free - g * y_read_free) / (1.0 + g * D);
   return u < c.umin ? c.umin : (u > c.umax ? c.umax : u);
 }

@@ -20,13 +20,12 @@
 namespace identune::design {
 namespace {
 
-constexpr std::array<const char*, 4> kNames = {"Kp", "Ti", "Td", "b"};
 constexpr double kActiveFraction = 0.01;
 
 // Everything a cost evaluation needs for one model.
 struct ModelContext {
   LoopScreen screen;
-  TrackingCost cost;
+  TrackingCost cost;  // of the objective's loop (set point or load)
 };
 
 analysis::LoopAnalysis ExactAnalysis(const analysis::TransferFunction& plant, const PidGains& gains,
@@ -36,12 +35,14 @@ analysis::LoopAnalysis ExactAnalysis(const analysis::TransferFunction& plant, co
         analysis::SampledPlant(plant, options.closed_loop.Ts),
         DiscreteFeedback(Discretize(gains, options.closed_loop.Ts)));
   }
-  return analysis::AnalyzeLoop(analysis::Series(gains.Feedback(), plant));
+  const analysis::TransferFunction C = gains.Feedback();
+  return analysis::AnalyzeLoop(analysis::Series(C, plant), C);
 }
 
 // Compass search in coordinates scaled to the box: poll +-step along each axis, move to
 // the first improvement, halve the step when none improves. Deterministic.
-std::vector<double> Polish(std::vector<double> x, double fx, const std::vector<double>& upper,
+std::vector<double> Polish(std::vector<double> x, double fx, const std::vector<double>& lower,
+                           const std::vector<double>& upper,
                            const std::function<double(const std::vector<double>&)>& f) {
   double step = 1.0 / 64.0;
   for (int evaluations = 0; step > 1e-7 && evaluations < 2000;) {
@@ -49,8 +50,8 @@ std::vector<double> Polish(std::vector<double> x, double fx, const std::vector<d
     for (std::size_t i = 0; i < x.size() && !improved; ++i) {
       for (const double sign : {1.0, -1.0}) {
         std::vector<double> trial = x;
-        trial[i] += sign * step * upper[i];
-        if (!(trial[i] > 0.0 && trial[i] < upper[i])) continue;
+        trial[i] += sign * step * (upper[i] - lower[i]);
+        if (!(trial[i] > lower[i] && trial[i] < upper[i])) continue;
         const double ft = f(trial);
         ++evaluations;
         if (ft < fx) {
@@ -80,11 +81,23 @@ bool TuningOptions::IsValid(std::string* why) const {
   if (!(N > 0.0) || !std::isfinite(N)) {
     return fail(fmt::format("TuningOptions::N {} is not positive", N));
   }
+  if (mt_limit && !(*mt_limit >= 1.0 && std::isfinite(*mt_limit))) {
+    return fail(
+        fmt::format("TuningOptions::mt_limit {} is below 1 (Mt >= |T(0)| = 1 with integral action)",
+                    *mt_limit));
+  }
+  if (mks_limit && !(*mks_limit > 0.0 && std::isfinite(*mks_limit))) {
+    return fail(fmt::format("TuningOptions::mks_limit {} is not positive", *mks_limit));
+  }
+  if (filter_order < 0 || filter_order > 2) {
+    return fail(fmt::format("TuningOptions::filter_order {} is not 0, 1 or 2", filter_order));
+  }
   if (!(b_max > 0.0) || !std::isfinite(b_max)) {
     return fail(fmt::format("TuningOptions::b_max {} is not positive", b_max));
   }
   for (const auto& [name, value] :
-       {std::pair{"kp_max", kp_max}, std::pair{"ti_max", ti_max}, std::pair{"td_max", td_max}}) {
+       {std::pair{"kp_max", kp_max}, std::pair{"ti_max", ti_max}, std::pair{"td_max", td_max},
+        std::pair{"Tf", Tf}, std::pair{"tf_max", tf_max}}) {
     if (value && !(*value > 0.0 && std::isfinite(*value))) {
       return fail(fmt::format("TuningOptions::{} {} is not positive", name, *value));
     }
@@ -185,6 +198,16 @@ TuningBounds ResolveBounds(const analysis::TransferFunction& plant, const Tuning
   b.kp_max = options.kp_max ? *options.kp_max : (crossover ? *u.Ku : scales->kp_max);
   b.ti_max = options.ti_max ? *options.ti_max : (crossover ? *u.Tu_s : scales->ti_max);
   b.td_max = options.td_max ? *options.td_max : (crossover ? *u.Tu_s : scales->td_max);
+  if (options.filter_order != 0 && !options.Tf) {
+    b.tf_min = options.closed_loop.Ts;
+    b.tf_max = options.tf_max ? *options.tf_max : b.td_max;
+    if (!(b.tf_max > b.tf_min)) {
+      throw InvalidInput(
+          fmt::format("the tuned filter's range (Ts {:.6g} s, tf_max {:.6g} s) is empty; give "
+                      "TuningOptions::tf_max above Ts, or a fixed TuningOptions::Tf",
+                      b.tf_min, b.tf_max));
+    }
+  }
   if (scales) {
     std::string which;
     for (const auto& [name, given] : {std::pair{"kp_max", options.kp_max},
@@ -206,10 +229,72 @@ LoopPerformance EvaluateController(const analysis::TransferFunction& plant, cons
   LoopPerformance p;
   p.stable = a.nyquist.stable;
   p.Ms = a.peaks.Ms;
-  const TrackingCost cost(plant, options.closed_loop);
-  p.ise = cost.Ise(Discretize(gains, options.closed_loop.Ts));
+  p.Mt = a.peaks.Mt;
+  p.Mks = a.peaks.noise_to_control_peak;
+  p.values = EvaluateObjectives(plant, gains, options.closed_loop);
+  p.ise = p.values.setpoint_ise;
   return p;
 }
+
+namespace {
+
+// The GA's variables for these options: Kp, Ti, Td, then b (set-point objectives), then Tf
+// (a tuned filter); and the controller a point stands for.
+struct Variables {
+  std::vector<std::string> names;
+  std::vector<double> lower, upper;
+  bool tunes_b = false, tunes_tf = false;
+  double b_fixed = 1.0;
+
+  PidGains Gains(std::span<const double> x, const TuningOptions& options) const {
+    const double b = tunes_b ? x[3] : b_fixed;
+    const PidGains gains(x[0], x[1], x[2], b, options.N);
+    if (options.filter_order == 0) return gains;
+    return gains.WithFilter({options.filter_order, tunes_tf ? x.back() : *options.Tf});
+  }
+  double Tf(std::span<const double> x, const TuningOptions& options) const {
+    if (options.filter_order == 0) return 0.0;
+    return tunes_tf ? x.back() : *options.Tf;
+  }
+};
+
+Variables VariablesFor(const TuningOptions& options, const TuningBounds& bounds) {
+  Variables v;
+  v.names = {"Kp", "Ti", "Td"};
+  v.lower = {0.0, 0.0, 0.0};
+  v.upper = {bounds.kp_max, bounds.ti_max, bounds.td_max};
+  v.tunes_b = !IsLoadObjective(options.objective);
+  v.b_fixed = std::min(1.0, options.b_max);
+  if (v.tunes_b) {
+    v.names.push_back("b");
+    v.lower.push_back(0.0);
+    v.upper.push_back(bounds.b_max);
+  }
+  v.tunes_tf = options.filter_order != 0 && !options.Tf;
+  if (v.tunes_tf) {
+    v.names.push_back("Tf");
+    v.lower.push_back(bounds.tf_min);
+    v.upper.push_back(bounds.tf_max);
+  }
+  return v;
+}
+
+// The limits a controller must meet, for messages: "Ms <= 1.4, Mks <= 10".
+std::string LimitsText(const TuningOptions& options) {
+  std::string text = fmt::format("Ms <= {}", options.ms_limit);
+  if (options.mt_limit) text += fmt::format(", Mt <= {}", *options.mt_limit);
+  if (options.mks_limit) text += fmt::format(", Mks <= {}", *options.mks_limit);
+  return text;
+}
+
+bool MeetsLimits(const LoopPerformance& p, const TuningOptions& options) {
+  if (!p.stable || !(p.Ms <= options.ms_limit)) return false;
+  if (options.mt_limit && !(p.Mt <= *options.mt_limit)) return false;
+  if (options.mks_limit && !(p.Mks && *p.Mks <= *options.mks_limit)) return false;
+  return true;
+}
+
+}  // namespace
 
 TuningResult TunePid(std::span<const analysis::TransferFunction> models,
                      const TuningOptions& options, const TuningProgress& progress) {
@@ -225,37 +310,55 @@ TuningResult TunePid(std::span<const analysis::TransferFunction> models,
   result.bounds = ResolveBounds(models.front(), options);
   const TuningBounds& bounds = result.bounds;
   const LoopScreen::Range range{bounds.kp_max, bounds.ti_max, bounds.td_max};
+  LoopScreen::Form form;
+  form.filter_order = options.filter_order;
+  form.N = options.N;
+  form.tf_min = options.filter_order == 0 ? 0.0 : (options.Tf ? *options.Tf : bounds.tf_min);
+  form.mt = options.mt_limit.has_value();
+  form.mks = options.mks_limit.has_value();
+  const bool load = IsLoadObjective(options.objective);
+  const ClosedLoopOptions objective_loop =
+      load ? LoadLoop(options.closed_loop) : options.closed_loop;
   std::vector<std::unique_ptr<ModelContext>> contexts;
   for (const auto& g : models) {
     contexts.push_back(std::make_unique<ModelContext>(
-        ModelContext{LoopScreen(g, options.ms_loop, range, options.N, options.closed_loop.Ts),
-                     TrackingCost(g, options.closed_loop)}));
+        ModelContext{LoopScreen(g, options.ms_loop, range, form, options.closed_loop.Ts),
+                     TrackingCost(g, objective_loop)}));
   }
   const int threads = ResolveThreads(options.ga.threads);
   std::vector<double> lowest_ms(static_cast<std::size_t>(threads), HUGE_VAL);
 
-  const std::vector<double> lower(4, 0.0);
-  const std::vector<double> upper = {bounds.kp_max, bounds.ti_max, bounds.td_max, bounds.b_max};
+  const Variables variables = VariablesFor(options, bounds);
+  const std::vector<double>& lower = variables.lower;
+  const std::vector<double>& upper = variables.upper;
+  const bool absolute = options.objective == TuningObjective::kSetpointIae ||
+                        options.objective == TuningObjective::kLoadIae;
   auto cost = [&](std::span<const double> x, int worker) {
-    for (std::size_t i = 0; i < 4; ++i) {
-      if (!(x[i] > 0.0 && x[i] < upper[i])) return HUGE_VAL;
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      if (!(x[i] > lower[i] && x[i] < upper[i])) return HUGE_VAL;
     }
+    const double Tf = variables.Tf(x, options);
     for (const auto& c : contexts) {
-      const LoopScreen::Verdict v = c->screen.Check(x[0], x[1], x[2]);
+      const LoopScreen::Verdict v = c->screen.Check(x[0], x[1], x[2], Tf);
       if (!v.stable) return HUGE_VAL;
       double& low = lowest_ms[static_cast<std::size_t>(worker)];
       low = std::min(low, v.Ms);
       if (v.Ms > options.ms_limit) return HUGE_VAL;
+      if (options.mt_limit && v.Mt > *options.mt_limit) return HUGE_VAL;
+      if (options.mks_limit && v.Mks > *options.mks_limit) return HUGE_VAL;
     }
+    // IE = Ti/Kp is the same on every model.
+    if (options.objective == TuningObjective::kLoadIe) return x[1] / x[0];
     const PidCoefficients coefficients =
-        Discretize(PidGains(x[0], x[1], x[2], x[3], options.N), options.closed_loop.Ts);
+        Discretize(variables.Gains(x, options), options.closed_loop.Ts);
     double worst = 0.0, sum = 0.0;
     for (const auto& c : contexts) {
-      const double ise = c->cost.Ise(coefficients);
-      worst = std::max(worst, ise);
-      sum += ise;
+      const double value =
+          absolute ? c->cost.Evaluate(coefficients).iae : c->cost.Ise(coefficients);
+      worst = std::max(worst, value);
+      sum += value;
     }
-    return options.objective == RobustObjective::kWorstCase
+    return options.robust_objective == RobustObjective::kWorstCase
                ? worst
                : sum / static_cast<double>(contexts.size());
   };
@@ -271,7 +374,7 @@ TuningResult TunePid(std::span<const analysis::TransferFunction> models,
   std::vector<std::vector<double>> candidates;
   std::vector<double> candidate_costs;
   if (options.polish && std::isfinite(result.ga.best_cost)) {
-    std::vector<double> polished = Polish(result.ga.best, result.ga.best_cost, upper,
+    std::vector<double> polished = Polish(result.ga.best, result.ga.best_cost, lower, upper,
                                           [&](const std::vector<double>& x) { return cost(x, 0); });
     candidate_costs.push_back(cost(polished, 0));
     candidates.push_back(std::move(polished));
@@ -283,40 +386,53 @@ TuningResult TunePid(std::span<const analysis::TransferFunction> models,
   for (std::size_t i = 0; i < candidates.size(); ++i) {
     if (!std::isfinite(candidate_costs[i])) continue;
     const std::vector<double>& x = candidates[i];
-    const PidGains gains(x[0], x[1], x[2], x[3], options.N);
+    const PidGains gains = variables.Gains(x, options);
     std::vector<LoopPerformance> performance;
     bool ok = true;
     for (const auto& g : models) {
       performance.push_back(EvaluateController(g, gains, options));
-      ok = ok && performance.back().stable && performance.back().Ms <= options.ms_limit;
+      ok = ok && MeetsLimits(performance.back(), options);
     }
     if (!ok) continue;
     result.termination = TuningTermination::kFeasibleController;
     result.gains = gains;
     result.objective = candidate_costs[i];
     result.per_model = std::move(performance);
-    for (const auto& p : result.per_model) result.Ms = std::max(result.Ms, p.Ms);
+    for (const auto& p : result.per_model) {
+      result.Ms = std::max(result.Ms, p.Ms);
+      result.Mt = std::max(result.Mt, p.Mt);
+      if (p.Mks) result.Mks = std::max(result.Mks.value_or(0.0), *p.Mks);
+    }
     result.ms_active = result.Ms >= (1.0 - kActiveFraction) * options.ms_limit;
-    for (std::size_t v = 0; v < 4; ++v) {
-      if (x[v] <= kActiveFraction * upper[v]) {
-        result.active_bounds.push_back({kNames[v], false, 0.0});
+    result.mt_active = options.mt_limit && result.Mt >= (1.0 - kActiveFraction) * *options.mt_limit;
+    result.mks_active = options.mks_limit && result.Mks &&
+                        *result.Mks >= (1.0 - kActiveFraction) * *options.mks_limit;
+    for (std::size_t v = 0; v < x.size(); ++v) {
+      const double span = upper[v] - lower[v];
+      if (x[v] <= lower[v] + kActiveFraction * span) {
+        result.active_bounds.push_back({variables.names[v], false, lower[v]});
       }
-      if (x[v] >= (1.0 - kActiveFraction) * upper[v]) {
-        result.active_bounds.push_back({kNames[v], true, upper[v]});
+      if (x[v] >= upper[v] - kActiveFraction * span) {
+        result.active_bounds.push_back({variables.names[v], true, upper[v]});
       }
     }
     return result;
   }
   result.message = fmt::format(
-      "no stable controller with Ms <= {} in Kp (0, {:.4g}), Ti (0, {:.4g} s), Td (0, {:.4g} s), "
-      "b (0, {:.4g}) after {} evaluations ({}); relax TuningOptions::ms_limit or widen the "
+      "no stable controller with {} in Kp (0, {:.4g}), Ti (0, {:.4g} s), Td (0, {:.4g} s), "
+      "b (0, {:.4g}){} after {} evaluations ({}); relax TuningOptions::ms_limit{} or widen the "
       "bounds (TuningOptions::kp_max, TuningOptions::ti_max, TuningOptions::td_max, "
-      "TuningOptions::b_max)",
-      options.ms_limit, bounds.kp_max, bounds.ti_max, bounds.td_max, bounds.b_max,
+      "TuningOptions::b_max{})",
+      LimitsText(options), bounds.kp_max, bounds.ti_max, bounds.td_max, bounds.b_max,
+      variables.tunes_tf ? fmt::format(", Tf ({:.4g} s, {:.4g} s)", bounds.tf_min, bounds.tf_max)
+                         : std::string(),
       result.ga.evaluations,
       result.lowest_stable_ms
           ? fmt::format("the most robust stable candidate had Ms {:.4g}", *result.lowest_stable_ms)
-          : std::string("none was stable"));
+          : std::string("none was stable"),
+      std::string(options.mt_limit ? ", TuningOptions::mt_limit" : "") +
+          (options.mks_limit ? ", TuningOptions::mks_limit" : ""),
+      variables.tunes_tf ? ", TuningOptions::tf_max" : "");
   return result;
 }
 

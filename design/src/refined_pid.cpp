@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <utility>
 
 #include "identune/analysis/error.h"
@@ -56,8 +57,20 @@ const detail::Rational kS{{0.0, 1.0}, {1.0}};
 
 }  // namespace
 
+PidGains PidGains::WithFilter(const MeasurementFilter& filter) const {
+  if (filter.order < 0 || filter.order > 2) {
+    throw InvalidInput(fmt::format("filter order {} is not 0, 1 or 2", filter.order));
+  }
+  if (filter.order != 0 && !(filter.Tf > 0.0 && std::isfinite(filter.Tf))) {
+    throw InvalidInput(fmt::format("Tf {} s is not positive", filter.Tf));
+  }
+  PidGains g = *this;
+  g.filter_ = filter.order == 0 ? MeasurementFilter{} : filter;
+  return g;
+}
+
 analysis::TransferFunction PidGains::Feedback() const {
-  return Descending(detail::ContinuousPidPath(Kp_, 1.0, Ti_, Td_, N_, kS));
+  return Descending(detail::ContinuousFeedback(*this, kS));
 }
 
 analysis::TransferFunction PidGains::SetPoint() const {
@@ -81,6 +94,21 @@ PidCoefficients Discretize(const PidGains& gains, double Ts) {
   c.ao = h / gains.Tt();
   c.umin = gains.umin();
   c.umax = gains.umax();
+  const MeasurementFilter& f = gains.filter();
+  if (f.order != 0) {
+    const double p = f.Tf / h;
+    c.filter_order = f.order;
+    c.ad = 0.0;
+    c.bd = gains.Kp() * gains.Td() / h;
+    if (f.order == 1) {
+      c.f0 = 1.0 / (1.0 + p);
+      c.f1 = p * c.f0;
+    } else {
+      c.f0 = 1.0 / (p * p + std::numbers::sqrt2 * p + 1.0);
+      c.f1 = (2.0 * p * p + std::numbers::sqrt2 * p) * c.f0;
+      c.f2 = -(p * p) * c.f0;
+    }
+  }
   return c;
 }
 
@@ -102,16 +130,25 @@ void CheckSampleTime(const PidGains& gains, double Ts) {
 
 analysis::DiscreteFilter DiscreteFeedback(const PidCoefficients& c) {
   const detail::Rational q{{0.0, 1.0}, {1.0}};
-  detail::Rational C = detail::SampledPid(c, q / (1.0 - q), 1.0 - q, q);
-  return {std::move(C.num), std::move(C.den)};
+  if (c.filter_order == 0) {
+    detail::Rational C = detail::SampledPid(c, q / (1.0 - q), 1.0 - q, q);
+    return {std::move(C.num), std::move(C.den)};
+  }
+  // ad = 0: the derivative is bd (1 - z^-1), without a pole of its own.
+  const detail::Rational pid = c.Kp + c.bi * (q / (1.0 - q)) + c.bd * (1.0 - q);
+  const std::vector<double> filter_den = c.filter_order == 1
+                                             ? std::vector<double>{1.0, -c.f1}
+                                             : std::vector<double>{1.0, -c.f1, -c.f2};
+  return {detail::Multiply(pid.num, {c.f0}), detail::Multiply(pid.den, filter_den)};
 }
 
 double RefinedPid::Step(double r, double y) {
-  detail::PidState state{I_, D_, y_prev_};
+  detail::PidState state{I_, D_, y_prev_, y_prev2_};
   const double u = detail::PidStep(c_, state, r, y);
   I_ = state.I;
   D_ = state.D;
   y_prev_ = state.y_prev;
+  y_prev2_ = state.y_prev2;
   return u;
 }
 

@@ -32,12 +32,14 @@ TrackingCost::TrackingCost(const analysis::TransferFunction& plant,
                            const ClosedLoopOptions& options)
     : plant_(plant, options.Ts > 0.0 && std::isfinite(options.Ts) ? options.Ts : 1.0),
       plant_input_(options.plant_input),
-      compensator_(options.compensator) {
+      compensator_(options.compensator),
+      load_(options.load_disturbance),
+      load_time_s_(options.load_disturbance_time_s) {
   ThrowIfInvalid(options);
-  if (options.noise_sd != 0.0 || options.load_disturbance != 0.0) {
+  if (options.noise_sd != 0.0) {
     throw InvalidInput(
-        "TrackingCost: ClosedLoopOptions has measurement noise or a load disturbance; the "
-        "cost is of the noise-free, undisturbed loop");
+        "TrackingCost: ClosedLoopOptions has measurement noise; the cost is of the "
+        "noise-free loop");
   }
   if (analysis::DelayOf(plant_).direct()) feedthrough_ = plant_.D();
   detail::RequireLinearFeedthrough(feedthrough_, options);
@@ -49,19 +51,24 @@ TrackingCost::TrackingCost(const analysis::TransferFunction& plant,
 // The closed loop of closed_loop.cpp, operation for operation (the feedthrough solve of
 // pid_step.h included), on the plant stepper that PlantStepper runs.
 template <int kN, bool kNonlinear>
-double TrackingCost::Run(const PidCoefficients& coefficients) const {
+TrackingCost::Costs TrackingCost::Run(const PidCoefficients& coefficients) const {
   const double feedthrough = feedthrough_;
   if (feedthrough != 0.0 && !detail::FeedthroughLoopIsWellPosed(coefficients, feedthrough)) {
-    return HUGE_VAL;
+    return {HUGE_VAL, HUGE_VAL};
   }
   analysis::DelayedPlantStepper<kN, kMaxStackDelay + 1> plant(plant_, flat_);  // at rest
   const double Ts = plant_.Ts();
   detail::PidState pid;  // Reset(0): the plant starts at rest
-  double ise = 0.0;
+  double ise = 0.0, iae = 0.0;
   const std::size_t count = reference_.size();
   for (std::size_t k = 0; k < count; ++k) {
     double y = plant.FreeOutput();
     const double r = reference_[k];
+    // SimulateClosedLoop's disturbance, term for term; none keeps the undisturbed loop's
+    // arithmetic.
+    const double disturbance =
+        load_ != 0.0 && static_cast<double>(k) * Ts >= load_time_s_ ? load_ : 0.0;
+    if (disturbance != 0.0 && feedthrough != 0.0) y += feedthrough * disturbance;
     if (feedthrough != 0.0) {
       y = y + feedthrough * detail::FeedthroughInput(coefficients, pid, r, y, feedthrough);
     }
@@ -75,15 +82,16 @@ double TrackingCost::Run(const PidCoefficients& coefficients) const {
     } else {
       u = detail::PidStep(coefficients, pid, r, y);
     }
-    plant.Advance(u);
+    plant.Advance(disturbance != 0.0 ? u + disturbance : u);
     const double e = r - y;
     ise += Ts * e * e;
+    iae += Ts * std::abs(e);
   }
-  return std::isfinite(ise) ? ise : HUGE_VAL;
+  return {std::isfinite(ise) ? ise : HUGE_VAL, std::isfinite(iae) ? iae : HUGE_VAL};
 }
 
 template <bool kNonlinear>
-double TrackingCost::Dispatch(const PidCoefficients& c) const {
+TrackingCost::Costs TrackingCost::Dispatch(const PidCoefficients& c) const {
   switch (plant_.state_dimension()) {
     case 1:
       return Run<1, kNonlinear>(c);
@@ -96,9 +104,11 @@ double TrackingCost::Dispatch(const PidCoefficients& c) const {
   }
 }
 
-double TrackingCost::Ise(const PidCoefficients& c) const {
+TrackingCost::Costs TrackingCost::Evaluate(const PidCoefficients& c) const {
   // The linear loop keeps its own instantiation: not a branch more per sample than before.
   return plant_input_.IsIdentity() && !compensator_ ? Dispatch<false>(c) : Dispatch<true>(c);
 }
+
+double TrackingCost::Ise(const PidCoefficients& c) const { return Evaluate(c).ise; }
 
 }  // namespace identune::design

@@ -158,7 +158,7 @@ void BindTuningSettings(py::module_& m) {
       "with robust: parameter draws per model");
   ChoiceField(
       c, "robust_objective", workflow::kRobustObjectives,
-      [](TuningSettings & s) -> auto& { return s.tuning.objective; },
+      [](TuningSettings & s) -> auto& { return s.tuning.robust_objective; },
       "with robust: worst-case or mean ISE");
   c.def_property(
       "polish", [](const TuningSettings& s) { return !s.no_polish; },

@@ -7,6 +7,7 @@
 
 #include "identune/analysis/error.h"
 #include "identune/design/closed_loop.h"
+#include "identune/design/tuning_objective.h"
 
 namespace identune::design {
 namespace {
@@ -41,6 +42,19 @@ TEST(TrackingCost, IsBitIdenticalToTheClosedLoopSimulation) {
     const TrackingCost cost(c.plant, c.Ts, 1.5);
     EXPECT_EQ(cost.Ise(Discretize(*c.gains, c.Ts)), expected) << c.plant.order();
     EXPECT_GT(expected, 0.0);
+    // The measurement filters and the load step (the load objectives' loop), ISE and IAE.
+    for (const int order : {0, 1, 2}) {
+      const PidGains gains = c.gains->WithFilter({order, 0.004});
+      for (const bool load : {false, true}) {
+        const ClosedLoopOptions loop = load ? LoadLoop(options) : options;
+        const ClosedLoopResponse response = SimulateClosedLoop(c.plant, gains, loop);
+        const TrackingCost::Costs costs =
+            TrackingCost(c.plant, loop).Evaluate(Discretize(gains, c.Ts));
+        EXPECT_EQ(costs.ise, response.ise) << c.plant.order() << " filter " << order << load;
+        EXPECT_EQ(costs.iae, response.iae) << c.plant.order() << " filter " << order << load;
+        EXPECT_GT(response.iae, 0.0);
+      }
+    }
   }
 }
 
@@ -127,9 +141,12 @@ TEST(TrackingCost, RefusesABiproperPlantWithoutDeadtimeBehindADeadZone) {
               ::testing::ThrowsMessage<InvalidInput>(
                   ::testing::HasSubstr("ClosedLoopOptions::plant_input is set")));
   options.plant_input = {};
-  options.load_disturbance = 1.0;
-  EXPECT_THAT([&] { TrackingCost(TransferFunction({1.0}, {1.0, 2.0}), options); },
-              ::testing::ThrowsMessage<InvalidInput>(::testing::HasSubstr("load disturbance")));
+  options.noise_sd = 0.1;
+  EXPECT_THAT(
+      [&] {
+        TrackingCost(TransferFunction({1.0}, {1.0, 2.0}), options);
+      },
+      ::testing::ThrowsMessage<InvalidInput>(::testing::HasSubstr("measurement noise")));
 }
 
 }  // namespace

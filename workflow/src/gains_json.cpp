@@ -63,7 +63,8 @@ json GainsObject(const TuneStep& step) {
       {"ise", r.objective},
       {"horizon_s", t.closed_loop.horizon_s},
       {"reference", step.settings.reference},
-      {"robust", step.settings.robust ? json(RobustObjectiveName(t.objective)) : json(nullptr)}};
+      {"robust",
+       step.settings.robust ? json(RobustObjectiveName(t.robust_objective)) : json(nullptr)}};
   root["Ms"] = r.Ms;
   root["ms_limit"] = t.ms_limit;
   root["ms_loop"] = LoopName(t.ms_loop);

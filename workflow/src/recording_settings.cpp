@@ -193,7 +193,7 @@ const std::vector<RecordingSetting> kSettings = {
      }},
     {"robust-objective", Step::kTune,
      [](O& o, const std::string& t) {
-       return SetChoice(o.tuning.tuning.objective, kRobustObjectives, t);
+       return SetChoice(o.tuning.tuning.robust_objective, kRobustObjectives, t);
      }},
     {"no-polish", Step::kTune,
      [](O& o, const std::string& t) { return SetFlag(o.tuning.no_polish, t); }},

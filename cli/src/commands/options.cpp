@@ -205,7 +205,7 @@ void AddTuningOptions(CLI::App& c, workflow::TuningSettings& s) {
                "With --robust: also this many parameter draws per model (from its standard "
                "deviations)")
       ->check(Rule("robust_samples"));
-  AddChoice(c, "--robust-objective", t.objective, workflow::kRobustObjectives,
+  AddChoice(c, "--robust-objective", t.robust_objective, workflow::kRobustObjectives,
             "With --robust: worst-case or mean ISE");
   c.add_option("--threads", ga.threads,
                "Worker threads (0: all cores); results do not depend on it")

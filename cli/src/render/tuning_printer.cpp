@@ -49,8 +49,8 @@ std::string FormatTuning(const workflow::TuneStep& step) {
     fmt::format_to(out, "  warning: {}\n", workflow::InFlagTerms(w));
   }
   if (r.per_model.size() > 1) {
-    fmt::format_to(out, "robust ({} over {} models):\n", workflow::RobustObjectiveName(t.objective),
-                   r.per_model.size());
+    fmt::format_to(out, "robust ({} over {} models):\n",
+                   workflow::RobustObjectiveName(t.robust_objective), r.per_model.size());
     for (std::size_t m = 0; m < r.per_model.size(); ++m) {
       fmt::format_to(out, "  {:<20} ISE {:<12} Ms {}\n", step.names[m],
                      workflow::FormatFinite(r.per_model[m].ise, "inf"),

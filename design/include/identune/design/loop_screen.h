@@ -24,6 +24,7 @@
 #include "identune/analysis/discretization.h"
 #include "identune/analysis/nyquist_winding.h"
 #include "identune/analysis/transfer_function.h"
+#include "identune/design/refined_pid.h"
 
 namespace identune::design {
 
@@ -38,11 +39,21 @@ class LoopScreen {
     double ti_max = 1.0;  ///< [s]
     double td_max = 1.0;  ///< [s]
   };
-  /// Default: not stable (a neutral loop, see Check).
+  /// The screened controllers' form (refined_pid.h) and the peaks to compute besides Ms.
+  struct Form {
+    int filter_order = 0;  ///< 0: the derivative filter N; 1, 2: a measurement filter Tf
+    double N = 10.0;       ///< with filter_order 0, > 0
+    double tf_min = 0.0;   ///< with a filter: the smallest Tf screened [s], > 0 (sets the grid)
+    bool mt = false;       ///< compute Mt = max |L/(1+L)|
+    bool mks = false;      ///< compute Mks = max |C/(1+L)|, noise to control
+  };
+  /// Default: not stable (a neutral loop, see Check). Mt and Mks are 0 unless asked for.
   struct Verdict {
     bool stable = false;
     double Ms = 0.0;
     double Ms_frequency_rad_per_s = 0.0;  ///< +inf where Ms is the limit w -> inf
+    double Mt = 0.0;
+    double Mks = 0.0;
   };
 
   /// @param N   derivative filter constant of every screened controller, > 0
@@ -51,6 +62,12 @@ class LoopScreen {
   ///         s = 0, or an invalid range, N or Ts.
   LoopScreen(const analysis::TransferFunction& plant, Loop loop, const Range& range, double N,
              double Ts);
+  /// As above, for controllers of `form`. With a filter the grid's top bounds |C| by
+  /// kp_max (1 + td_max/tf_min) (|F| <= 1, |j w Td F| <= Td/Tf for both orders) and reaches
+  /// at least 10/tf_min, above the filter's corner. @throws as above, and for a filter order
+  /// other than 0, 1, 2 or tf_min not > 0 with a filter.
+  LoopScreen(const analysis::TransferFunction& plant, Loop loop, const Range& range,
+             const Form& form, double Ts);
 
   /// Kp != 0 finite, Ti > 0 finite, Td >= 0 finite (not validated: the tuner's box is).
   /// A biproper plant with deadtime and |C(inf) G(inf)| >= 1 is a neutral loop
@@ -58,18 +75,23 @@ class LoopScreen {
   /// 1 - 1e-3 up to 1 the grid cannot settle the winding beyond its end: not stable either
   /// (AnalyzeLoop may find it stable), with Ms = 1/(1 - |L(inf)|) >= 1000, the bound that
   /// AnalyzeLoop's Ms also meets. Ms includes the limit w -> inf (1 for a strictly proper
-  /// loop). Thread-safe.
-  Verdict Check(double Kp, double Ti, double Td) const;
+  /// loop). Mt and Mks (when the form asks) include w -> 0+ and, continuous, w -> inf
+  /// (|C(inf)| times Ms's limit there); each is refined by golden-section search at its two
+  /// largest grid maxima and at the dips refined for Ms. Tf: the filter's time constant
+  /// (ignored without a filter; not validated). Thread-safe.
+  Verdict Check(double Kp, double Ti, double Td, double Tf = 0.0) const;
 
   std::size_t grid_points() const { return w_.size(); }
 
  private:
-  std::complex<double> ControllerAt(double Kp, double Ti, double Td, double w) const;
+  std::complex<double> ControllerAt(double Kp, double Ti, double Td, double Tf, double w) const;
+  PidCoefficients SampledCoefficients(double Kp, double Ti, double Td, double Tf) const;
   std::complex<double> PlantAt(double w) const;
 
   analysis::TransferFunction plant_;
   analysis::SampledPlant sampled_;
   Loop loop_;
+  Form form_;
   double N_, Ts_;
   analysis::OpenLoopPoles open_loop_;  // plant's, plus the controller's integrator
   double plant_at_infinity_ = 0.0;     // G(inf) of a biproper continuous plant, else 0

@@ -1,7 +1,18 @@
 // Tuning the refined PID by the paper's genetic algorithm (its Section IV.4): minimise the
 // tracking error of the sampled-data loop (Eq. 14, tracking_cost.h) over Kp, Ti, Td, b
 // within the bounds of Eq. 15, subject to closed-loop stability and Ms <= ms (Eqs. 16-17,
-// exact deadtime), with N fixed.
+// exact deadtime), with N fixed. That is the default; beyond the paper:
+//  - objective (tuning_objective.h): the set-point ISE (Eq. 14) or IAE, the load step's
+//    IAE or ISE, or IE = Ti/Kp (maximise ki); with a load objective b is not tuned (it
+//    does not act on the load response) and is min(1, b_max);
+//  - a measurement filter (filter_order 1 or 2, refined_pid.h): Tf tuned in
+//    (Ts, tf_max), tf_max defaulting to td_max, or fixed (TuningOptions::Tf); N no longer
+//    acts;
+//  - Mt = max |T| <= mt_limit and Mks = max |C S| <= mks_limit (noise to control, u per
+//    unit of y), exact with the deadtime, on the loop ms_loop selects, screened and
+//    confirmed as Ms is.
+// The GA's variables are Kp, Ti, Td, then b (set-point objectives), then Tf (a tuned
+// filter): the default's four, in the paper's order, so its result is unchanged.
 //
 //   TuningOptions options;                          // ms 1.4, Table 2 GA settings
 //   const TuningResult r = TunePid({plant}, options);
@@ -46,6 +57,7 @@
 #include "identune/design/genetic_algorithm.h"
 #include "identune/design/loop_screen.h"
 #include "identune/design/refined_pid.h"
+#include "identune/design/tuning_objective.h"
 
 namespace identune::design {
 
@@ -53,14 +65,20 @@ enum class RobustObjective { kWorstCase, kMean };
 
 struct TuningOptions {
   double ms_limit = 1.4;  ///< > 1
-  double N = 10.0;        ///< derivative filter, fixed, > 0
+  std::optional<double> mt_limit;   ///< max |T|, >= 1 (T(0) = 1 with integral action)
+  std::optional<double> mks_limit;  ///< max |C S|, > 0 [u per unit of y]
+  TuningObjective objective = TuningObjective::kSetpointIse;
+  double N = 10.0;               ///< derivative filter, fixed, > 0 (acts with filter_order 0)
+  int filter_order = 0;          ///< measurement filter: 0 none, 1 or 2
+  std::optional<double> Tf;      ///< the filter's time constant, fixed [s] > 0; absent: tuned
+  std::optional<double> tf_max;  ///< the tuned Tf's upper bound [s]; default td_max
   /// The loop the objective simulates (Ts, horizon_s, reference): noise-free and without
   /// load disturbance (noise_sd and load_disturbance 0), as TrackingCost scores it.
   ClosedLoopOptions closed_loop;
   std::optional<double> kp_max, ti_max, td_max;  ///< override Ku, Tu, Tu
   double b_max = 1.0;
   LoopScreen::Loop ms_loop = LoopScreen::Loop::kContinuous;
-  RobustObjective objective = RobustObjective::kWorstCase;
+  RobustObjective robust_objective = RobustObjective::kWorstCase;
   bool polish = true;
   GeneticOptions ga;
 
@@ -69,6 +87,8 @@ struct TuningOptions {
 
 struct TuningBounds {
   double kp_max = 0.0, ti_max = 0.0, td_max = 0.0, b_max = 0.0;
+  /// The tuned filter's range (Ts, tf_max); both 0 without a tuned filter.
+  double tf_min = 0.0, tf_max = 0.0;
   std::optional<double> Ku, Tu_s;  ///< of the nominal (first) model
   /// Empty with Eq. 15's bounds (or all given); otherwise which defaults came from the
   /// model's time scales and how, in one line for a person to read.
@@ -96,21 +116,27 @@ struct TuningBounds {
 ///    Ti = 4 (tau_c + theta_e)); td_max = 2 theta_e.
 /// @throws identune::InvalidInput when a bound is neither given nor defined by either rule
 ///         (e.g. an unstable plant without phase crossover), naming the option field
-///         ("give TuningOptions::kp_max").
+///         ("give TuningOptions::kp_max"), and for a tuned filter whose tf_max is not above Ts.
+/// With a tuned filter also tf_min = Ts (a filter faster than one sample does not filter the
+/// sampled measurement) and tf_max = TuningOptions::tf_max, else td_max.
 TuningBounds ResolveBounds(const analysis::TransferFunction& plant, const TuningOptions& options);
 
 struct LoopPerformance {
-  double ise = 0.0;
-  double Ms = 0.0;  ///< of the loop the options select (continuous or sampled), exact
+  double ise = 0.0;           ///< the set-point ISE (Eq. 14), values.setpoint_ise
+  double Ms = 0.0;            ///< of the loop the options select (continuous or sampled), exact
+  double Mt = 0.0;            ///< max |T|, same loop
+  std::optional<double> Mks;  ///< max |C S|, same loop (absent where AnalyzeLoop gives none)
   bool stable = false;
+  ObjectiveValues values;  ///< every objective, TuningOptions::objective's among them
 };
 
-/// The performance of `gains` on `plant` under `options` (ISE, exact Ms, Nyquist).
+/// The performance of `gains` on `plant` under `options` (every objective, exact Ms, Mt,
+/// Mks, Nyquist).
 LoopPerformance EvaluateController(const analysis::TransferFunction& plant, const PidGains& gains,
                                    const TuningOptions& options);
 
 struct ActiveBound {
-  std::string parameter;  ///< Kp, Ti, Td, b
+  std::string parameter;  ///< Kp, Ti, Td, b, Tf
   bool upper = true;
   double bound = 0.0;
 };
@@ -133,18 +159,22 @@ struct TuningResult {
   /// Whether `gains` holds the tuned controller.
   bool IsSolutionUsable() const { return termination == TuningTermination::kFeasibleController; }
   std::optional<PidGains> gains;
-  double objective = 0.0;     ///< worst-case or mean ISE over the models
+  double objective = 0.0;     ///< worst-case or mean of TuningOptions::objective over the models
   double ga_objective = 0.0;  ///< the GA's own best, before the polish
   double Ms = 0.0;            ///< largest over the models
+  double Mt = 0.0;            ///< largest over the models
+  std::optional<double> Mks;  ///< largest over the models
   std::vector<LoopPerformance> per_model;
   TuningBounds bounds;
   std::vector<ActiveBound> active_bounds;  ///< within 1 % of the range of a bound
   bool ms_active = false;                  ///< Ms within 1 % of the limit
+  bool mt_active = false;                  ///< Mt within 1 % of mt_limit (when given)
+  bool mks_active = false;                 ///< Mks within 1 % of mks_limit (when given)
   std::optional<double> lowest_stable_ms;  ///< over every screened candidate
   GeneticResult ga;
 };
 
-using TuningProgress = std::function<void(int generation, double best_ise)>;
+using TuningProgress = std::function<void(int generation, double best_objective)>;
 
 /// @param models  one or more plants; the first is nominal (it sets the default bounds)
 /// @throws identune::InvalidInput for invalid options or models; infeasibility is a result.

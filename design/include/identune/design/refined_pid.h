@@ -22,6 +22,20 @@
 //   y_prev = y
 // Reset: I = 0, D = 0, y_prev = y0. Defaults: Tt = sqrt(Ti Td) (Ti when Td = 0), limits
 // infinite. The derivative is backward-difference discretised (stable for any h).
+//
+// With a measurement filter (WithFilter, order 1 or 2, time constant Tf; after Soltesz,
+// Grimholt and Skogestad 2017) the controller reads the filtered measurement yf = F y in
+// place of y, in every term, and the derivative has no N of its own:
+//   feedback   C(s) = Kp (1 + 1/(Ti s) + Td s) F(s)
+//   F(s) = 1/(Tf s + 1)   or   1/((Tf s)^2 + sqrt(2) Tf s + 1)   (the set-point path as above)
+// F is discretised by backward Euler, s -> (1 - z^-1)/h, as the derivative filter is (its
+// poles stay in the unit circle for any h), with p = Tf/h:
+//   order 1: f0 = 1/(1 + p), f1 = p f0, f2 = 0
+//   order 2: f0 = 1/(p^2 + sqrt(2) p + 1), f1 = (2 p^2 + sqrt(2) p) f0, f2 = -p^2 f0
+//   yf = f0 y + f1 yf_prev + f2 yf_prev2        (then the lines above with y := yf,
+//   ad = 0, bd = Kp Td/h: D = -Kp Td (yf - yf_prev)/h)
+//   yf_prev2 = yf_prev   (before y_prev = yf)
+// Reset(y0) sets the filter's history to y0 too (the filter at rest on y0).
 #pragma once
 
 #include <cmath>
@@ -32,6 +46,13 @@
 #include "identune/analysis/transfer_function.h"
 
 namespace identune::design {
+
+/// The measurement filter F(s) (the header's comment): order 0 is none (the derivative's own
+/// filter N acts), 1 or 2 with time constant Tf [s] > 0.
+struct MeasurementFilter {
+  int order = 0;
+  double Tf = 0.0;  ///< [s], used when order > 0
+};
 
 /// Validated, immutable controller parameters.
 class PidGains {
@@ -61,6 +82,12 @@ class PidGains {
   /// +infinity when absent.
   double umax() const { return umax_; }
   bool has_limits() const { return std::isfinite(umin_) || std::isfinite(umax_); }
+  /// Order 0 (none) unless set by WithFilter.
+  const MeasurementFilter& filter() const { return filter_; }
+  /// A copy with the measurement filter F; N is kept but no longer acts.
+  /// @throws identune::InvalidInput for an order other than 0, 1, 2 or, with order 1 or 2,
+  ///         Tf not finite and > 0 ("Tf 0 s is not positive").
+  PidGains WithFilter(const MeasurementFilter& filter) const;
 
   /// C(s), the feedback path from y (sign: u = ... - C y), as a transfer function.
   analysis::TransferFunction Feedback() const;
@@ -70,11 +97,16 @@ class PidGains {
 
  private:
   double Kp_, Ti_, Td_, b_, N_, Tt_, umin_, umax_;
+  MeasurementFilter filter_;
 };
 
 /// The discrete coefficients of the algorithm above for sample time Ts.
+/// filter_order 0: no measurement filter (f0, f1, f2 unused); 1 or 2: yf = f0 y + f1 yf_prev
+/// + f2 yf_prev2, with ad = 0 and bd = Kp Td/h.
 struct PidCoefficients {
   double Kp = 0.0, b = 0.0, bi = 0.0, ad = 0.0, bd = 0.0, ao = 0.0;
+  int filter_order = 0;
+  double f0 = 1.0, f1 = 0.0, f2 = 0.0;
   double umin = -std::numeric_limits<double>::infinity();
   double umax = std::numeric_limits<double>::infinity();
 };
@@ -91,7 +123,8 @@ PidCoefficients Discretize(const PidGains& gains, double Ts);
 void CheckSampleTime(const PidGains& gains, double Ts);
 
 /// The linear part of the discrete algorithm (limits ignored) as a filter from -y to u:
-///   C(z) = Kp + bi z^-1/(1 - z^-1) + bd (1 - z^-1)/(1 - ad z^-1),
+///   C(z) = (Kp + bi z^-1/(1 - z^-1) + bd (1 - z^-1)/(1 - ad z^-1)) Fd(z),
+///   Fd(z) = f0/(1 - f1 z^-1 - f2 z^-2)   (1 without a measurement filter),
 /// for the sampled-loop analysis (analysis/loop_analysis.h).
 analysis::DiscreteFilter DiscreteFeedback(const PidCoefficients& c);
 
@@ -101,11 +134,12 @@ class RefinedPid {
   RefinedPid(const PidGains& gains, double Ts) : c_(Discretize(gains, Ts)) {}
   explicit RefinedPid(const PidCoefficients& coefficients) : c_(coefficients) {}
 
-  /// I = 0, D = 0, y_prev = y0.
+  /// I = 0, D = 0, y_prev = y0 (and the filter's history y0).
   void Reset(double y0) {
     I_ = 0.0;
     D_ = 0.0;
     y_prev_ = y0;
+    y_prev2_ = y0;
   }
 
   /// One sample: reads r and y, returns u (the header's algorithm, line by line). Defined
@@ -121,6 +155,7 @@ class RefinedPid {
   double I_ = 0.0;
   double D_ = 0.0;
   double y_prev_ = 0.0;
+  double y_prev2_ = 0.0;
 };
 
 }  // namespace identune::design

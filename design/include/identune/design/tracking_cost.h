@@ -9,7 +9,9 @@
 // for bit), specialised for plants of order 1 to 3 and without allocation: the tuner
 // evaluates it tens of thousands of times. With ClosedLoopOptions::plant_input and a
 // compensator it scores the loop with the plant's dead zone and offset, as
-// SimulateClosedLoop does with the same options.
+// SimulateClosedLoop does with the same options; with ClosedLoopOptions::load_disturbance
+// the loop with that load step at the plant input (the load objectives: reference 0, a unit
+// step from t = 0). Evaluate gives the IAE = Ts sum |r - y| of the same run too.
 #pragma once
 
 #include <optional>
@@ -33,8 +35,8 @@ class TrackingCost {
                std::vector<double> reference = {});
   /// The loop of SimulateClosedLoop(plant, gains, options): Ts, horizon, reference, plant
   /// input map and compensator from `options`.
-  /// @throws identune::InvalidInput as ClosedLoopOptions::IsValid, for noise or a load
-  ///         disturbance in `options` (the cost is the noise-free, undisturbed loop), and
+  /// @throws identune::InvalidInput as ClosedLoopOptions::IsValid, for noise in `options`
+  ///         (the cost is of the noise-free loop), and
   ///         as SimulateClosedLoop for a biproper plant without deadtime with an input
   ///         characteristic or compensator.
   TrackingCost(const analysis::TransferFunction& plant, const ClosedLoopOptions& options);
@@ -44,15 +46,20 @@ class TrackingCost {
   /// straight to y[k] and a controller for which the loop's equation has no unique
   /// solution). Thread-safe.
   double Ise(const PidCoefficients& c) const;
+  struct Costs {
+    double ise = 0.0, iae = 0.0;
+  };
+  /// Both integrals of one run; each +infinity where Ise is.
+  Costs Evaluate(const PidCoefficients& c) const;
 
   double Ts() const { return plant_.Ts(); }
   const std::vector<double>& reference() const { return reference_; }
 
  private:
   template <int kN, bool kNonlinear>
-  double Run(const PidCoefficients& c) const;
+  Costs Run(const PidCoefficients& c) const;
   template <bool kNonlinear>
-  double Dispatch(const PidCoefficients& c) const;
+  Costs Dispatch(const PidCoefficients& c) const;
 
   analysis::SampledPlant plant_;
   std::vector<double> reference_;
@@ -60,6 +67,7 @@ class TrackingCost {
   double feedthrough_ = 0.0;  // PlantStepper::feedthrough: D without deadtime, else 0
   analysis::InputMap plant_input_;
   std::optional<InputCompensator> compensator_;
+  double load_ = 0.0, load_time_s_ = 0.0;  // ClosedLoopOptions::load_disturbance(_time_s)
 };
 
 }  // namespace identune::design
