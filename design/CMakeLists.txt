@@ -6,6 +6,7 @@ identune_add_library(design
     src/loop_screen.cpp
     src/tracking_cost.cpp
     src/tuning_objective.cpp
+    src/tradeoff.cpp
     src/genetic_algorithm.cpp
     src/tuning_rules.cpp
     src/pid_tuner.cpp
