@@ -9,6 +9,7 @@ identune_add_test(design_test
     genetic_algorithm_test.cpp
     tuning_rules_test.cpp
     pid_tuner_test.cpp
+    tuning_optima_test.cpp
     mechanism_test.cpp
     mechanism_drive_test.cpp
   LIBS identune::design)
