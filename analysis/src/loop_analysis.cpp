@@ -266,8 +266,9 @@ double ContinuousPhase(const TransferFunction& loop, double frequency_rad_per_s)
 namespace {
 
 LoopAnalysis Analyze(const Response& r, const std::vector<double>& w,
-                     const std::function<std::complex<double>(double)>* controller,
-                     double delay_s) {
+                     const std::function<std::complex<double>(double)>* controller, double delay_s,
+                     double controller_at_infinity = 0.0,
+                     std::optional<double> control_at_zero = std::nullopt) {
   LoopAnalysis a;
   a.margins = ComputeMargins(r, w);
   const Peak s = MaximizeOnGrid(w, [&](double x) { return 1.0 / std::abs(1.0 + r.value(x)); });
@@ -279,6 +280,11 @@ LoopAnalysis Analyze(const Response& r, const std::vector<double>& w,
   a.peaks.Ms_frequency_rad_per_s = s.frequency;
   a.peaks.Mt = t.value;
   a.peaks.Mt_frequency_rad_per_s = t.frequency;
+  // With integrators |L| -> inf as w -> 0+ (z -> 1), so |T| -> 1 (and |S| -> 0) there.
+  if (r.open_loop.integrators() > 0 && 1.0 > a.peaks.Mt) {
+    a.peaks.Mt = 1.0;
+    a.peaks.Mt_frequency_rad_per_s = 0.0;
+  }
   if (!r.sampled) {
     // The suprema over w include the limits w -> inf beyond the grid: |S| -> 1 for a
     // strictly proper loop; with a biproper one, L -> L(inf) e^(-j w theta), whose circle
@@ -325,6 +331,15 @@ LoopAnalysis Analyze(const Response& r, const std::vector<double>& w,
     a.peaks.noise_to_control_peak = MaximizeOnGrid(w, [&](double x) {
                                       return std::abs((*controller)(x) / (1.0 + r.value(x)));
                                     }).value;
+    // Continuous: the limit w -> inf beyond the grid, |C(inf)| times |S|'s limit there
+    // (a PID's C rises to Kp (1 + N), past where |L| has fallen below the grid's end).
+    if (!r.sampled && controller_at_infinity != 0.0) {
+      const double limit = std::abs(controller_at_infinity) * MsAtInfinity(r.at_infinity, delay_s);
+      a.peaks.noise_to_control_peak = std::max(*a.peaks.noise_to_control_peak, limit);
+    }
+    if (control_at_zero) {
+      a.peaks.noise_to_control_peak = std::max(*a.peaks.noise_to_control_peak, *control_at_zero);
+    }
   }
   a.nyquist = Nyquist(r, w);
   return a;
@@ -344,6 +359,37 @@ LoopAnalysis NeutralLoop(const Factored& f) {
 
 }  // namespace
 
+namespace {
+
+// Descending coefficients with the common factors s removed (trailing zeros of both).
+std::vector<double> Product(const std::vector<double>& a, const std::vector<double>& b) {
+  std::vector<double> p(a.size() + b.size() - 1, 0.0);
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    for (std::size_t j = 0; j < b.size(); ++j) p[i + j] += a[i] * b[j];
+  }
+  return p;
+}
+
+// lim |C S| as w -> 0+ for a controller with integral action: |C| -> inf, so C S ->
+// 1/G(0) with the plant G = L/C (its factors s cancelled); 0 for a plant that integrates
+// too. nullopt for a controller without integral action (the grid's low end then stands
+// for the limit) or a plant with a zero at s = 0.
+std::optional<double> ControlLimitAtZero(const TransferFunction& loop,
+                                         const TransferFunction& controller) {
+  if (controller.StaticGain()) return std::nullopt;
+  std::vector<double> num = Product(loop.num(), controller.den());
+  std::vector<double> den = Product(loop.den(), controller.num());
+  while (num.size() > 1 && den.size() > 1 && num.back() == 0.0 && den.back() == 0.0) {
+    num.pop_back();
+    den.pop_back();
+  }
+  if (num.back() == 0.0) return std::nullopt;
+  if (den.back() == 0.0) return 0.0;
+  return std::abs(den.back() / num.back());
+}
+
+}  // namespace
+
 LoopAnalysis AnalyzeLoop(const TransferFunction& loop,
                          const std::optional<TransferFunction>& controller) {
   const Factored f = Factor(loop);
@@ -351,7 +397,9 @@ LoopAnalysis AnalyzeLoop(const TransferFunction& loop,
   const std::function<std::complex<double>(double)> c = [&controller](double x) {
     return controller->Evaluate({0.0, x});
   };
-  return Analyze(ContinuousResponse(f), Grid(f), controller ? &c : nullptr, loop.delay_s());
+  return Analyze(ContinuousResponse(f), Grid(f), controller ? &c : nullptr, loop.delay_s(),
+                 controller ? RationalPartAtInfinity(*controller) : 0.0,
+                 controller ? ControlLimitAtZero(loop, *controller) : std::nullopt);
 }
 
 namespace {
@@ -431,7 +479,9 @@ LoopAnalysis AnalyzeSampledLoop(const SampledPlant& plant, const DiscreteFilter&
   r.sampled = true;
   r.open_loop = SampledOpenLoopPoles(plant);
   std::vector<std::complex<double>> controller_poles;
-  r.open_loop.origin_poles += RootsAtOne(controller.den, &controller_poles);
+  const int controller_integrators = RootsAtOne(controller.den, &controller_poles);
+  const bool controller_poles_at_one_free = controller_integrators == 0;
+  r.open_loop.origin_poles += controller_integrators;
   r.open_loop.origin_zeros += RootsAtOne(controller.num, nullptr);
   for (const auto& p : controller_poles) {
     r.open_loop.unstable += std::abs(p) > 1.0 + 1e-12 ? 1 : 0;
@@ -482,7 +532,15 @@ LoopAnalysis AnalyzeSampledLoop(const SampledPlant& plant, const DiscreteFilter&
   const std::function<std::complex<double>(double)> c = [&controller, Ts](double x) {
     return FilterAt(controller, std::polar(1.0, -x * Ts));
   };
-  return Analyze(r, w, &c, 0.0);
+  // z -> 1 with integral action: C S -> 1/G(1), the plant's static gain (0 when it
+  // integrates too), as ControlLimitAtZero.
+  std::optional<double> control_at_zero;
+  if (!controller_poles_at_one_free) {
+    control_at_zero = SampledOpenLoopPoles(plant).origin_poles > 0
+                          ? 0.0
+                          : 1.0 / std::abs(plant.Evaluate(std::complex<double>(1.0, 0.0)));
+  }
+  return Analyze(r, w, &c, 0.0, 0.0, control_at_zero);
 }
 
 namespace {

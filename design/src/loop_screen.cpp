@@ -23,26 +23,32 @@ constexpr double kPointsPerDecade = 100.0;
 constexpr double kNegligibleLoopGain = 1e-3;
 constexpr double kRefineLogTolerance = 1e-9;
 
-// The largest value on the grid (ends included) and the two largest interior local maxima
-// of a sequence visited in grid order.
+// The largest value on the grid (ends included) and the interior local maxima that could
+// hold the supremum: the two largest, and the two whose grid value plus their relief (how
+// far the higher neighbour lies below them) is largest, since a deadtime ripple a few grid
+// steps wide can have its top between points (as Check's dips for Ms).
 struct GridPeaks {
   double largest = 0.0;
-  std::size_t first = 0, second = 0;  // 0: none (an end is no interior maximum)
-  double first_value = -1.0, second_value = -1.0;
+  std::array<std::size_t, 4> at = {0, 0, 0, 0};  // 0: none (an end is no interior maximum)
+  std::array<double, 4> score = {-1.0, -1.0, -1.0, -1.0};
   double before = -1.0, previous = -1.0;
 
+  static void Keep(std::size_t i, double value, std::size_t* at, double* score) {
+    if (value > score[0]) {
+      at[1] = at[0];
+      score[1] = score[0];
+      at[0] = i;
+      score[0] = value;
+    } else if (value > score[1]) {
+      at[1] = i;
+      score[1] = value;
+    }
+  }
   void Visit(std::size_t i, double value) {
     largest = std::max(largest, value);
     if (i > 1 && previous >= before && previous >= value) {
-      if (previous > first_value) {
-        second = first;
-        second_value = first_value;
-        first = i - 1;
-        first_value = previous;
-      } else if (previous > second_value) {
-        second = i - 1;
-        second_value = previous;
-      }
+      Keep(i - 1, previous, &at[0], &score[0]);
+      Keep(i - 1, previous + (previous - std::max(before, value)), &at[2], &score[2]);
     }
     before = previous;
     previous = value;
@@ -83,6 +89,9 @@ LoopScreen::LoopScreen(const analysis::TransferFunction& plant, Loop loop, const
                                          : analysis::SampledOpenLoopPoles(sampled_);
   ++open_loop_.origin_poles;  // the controller's integrator
   if (loop == Loop::kContinuous) plant_at_infinity_ = analysis::RationalPartAtInfinity(plant);
+  if (const auto K = plant.StaticGain()) {
+    control_at_zero_ = *K != 0.0 ? 1.0 / std::abs(*K) : 0.0;
+  }
   if (loop == Loop::kSampled) {
     span.hi = kPi / Ts;
   } else {
@@ -255,15 +264,19 @@ LoopScreen::Verdict LoopScreen::Check(double Kp, double Ti, double Td, double Tf
       verdict.Ms_frequency_rad_per_s = w;
     }
   }
-  // Mt and Mks: the grid's largest (ends included), the limit w -> inf, and each refined
-  // at its own two largest grid maxima and at the dips refined for Ms.
-  const auto peak = [&](const GridPeaks& peaks, double at_infinity, const auto& magnitude) {
-    double value = std::sqrt(peaks.largest);
+  // Mt and Mks: the grid's largest (ends included), the limits w -> 0+ and (continuous)
+  // w -> inf, and each refined at its own two largest grid maxima and at the dips refined
+  // for Ms. Every screened controller integrates, so as w -> 0+ |T| -> 1 and
+  // C S -> 1/G(0) (0 for an integrating plant).
+  const auto peak = [&](const GridPeaks& peaks, double at_zero, double at_infinity,
+                        const auto& magnitude) {
+    double value = std::max(std::sqrt(peaks.largest), at_zero);
     if (loop_ == Loop::kContinuous) {
       value = std::max(value, at_infinity * analysis::MsAtInfinity(loop_at_infinity, delay_s));
     }
-    const std::array<std::size_t, 6> at_points = {peaks.first, peaks.second, refine[0],
-                                                  refine[1],   refine[2],    refine[3]};
+    const std::array<std::size_t, 8> at_points = {peaks.at[0], peaks.at[1], peaks.at[2],
+                                                  peaks.at[3], refine[0],   refine[1],
+                                                  refine[2],   refine[3]};
     for (std::size_t k = 0; k < at_points.size(); ++k) {
       const std::size_t i = at_points[k];
       if (i == 0 || i + 1 >= n) continue;
@@ -278,13 +291,13 @@ LoopScreen::Verdict LoopScreen::Check(double Kp, double Ti, double Td, double Tf
     return value;
   };
   if (form_.mt) {
-    verdict.Mt = peak(t_peaks, std::abs(loop_at_infinity), [&](double w) {
+    verdict.Mt = peak(t_peaks, 1.0, std::abs(loop_at_infinity), [&](double w) {
       const std::complex<double> v = at(w);
       return std::abs(v - 1.0) / std::abs(v);
     });
   }
   if (form_.mks) {
-    verdict.Mks = peak(ks_peaks, std::abs(controller_at_infinity), [&](double w) {
+    verdict.Mks = peak(ks_peaks, control_at_zero_, std::abs(controller_at_infinity), [&](double w) {
       const std::complex<double> C = ControllerAt(Kp, Ti, Td, Tf, w);
       return std::abs(C) / std::abs(1.0 + C * PlantAt(w));
     });

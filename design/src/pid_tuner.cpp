@@ -40,52 +40,28 @@ analysis::LoopAnalysis ExactAnalysis(const analysis::TransferFunction& plant, co
   return analysis::AnalyzeLoop(analysis::Series(C, plant), C);
 }
 
-// Compass search in coordinates scaled to the box: poll +-step along each axis, move to
-// the first improvement, halve the step when none improves. Deterministic. The paper's
-// objective is polished by this alone, so that its tuning is reproduced bit for bit.
-std::vector<double> Polish(std::vector<double> x, double fx, const std::vector<double>& lower,
-                           const std::vector<double>& upper,
-                           const std::function<double(const std::vector<double>&)>& f) {
-  double step = 1.0 / 64.0;
-  for (int evaluations = 0; step > 1e-7 && evaluations < 2000;) {
-    bool improved = false;
-    for (std::size_t i = 0; i < x.size() && !improved; ++i) {
-      for (const double sign : {1.0, -1.0}) {
-        std::vector<double> trial = x;
-        trial[i] += sign * step * (upper[i] - lower[i]);
-        if (!(trial[i] > lower[i] && trial[i] < upper[i])) continue;
-        const double ft = f(trial);
-        ++evaluations;
-        if (ft < fx) {
-          x = std::move(trial);
-          fx = ft;
-          improved = true;
-          break;
-        }
-      }
-    }
-    if (!improved) step /= 2.0;
-  }
-  return x;
-}
-
-// The other objectives' optimum lies on a constraint's surface (Ms, Mt or Mks active),
-// where every axis may leave the feasible set or fail to improve while a direction along
-// the surface improves: a linear objective like IE = Ti/Kp stalls a compass search there.
-// Where two constraints meet (on the paper's plant under load-ie, Ms's peaks at 30 and at
-// 80 rad/s) the feasible set near the optimum is a thin wedge along their edge. So the
-// poll adds a random orthonormal basis, +-each of its vectors, drawn anew each iteration
-// (mesh adaptive direct search, Audet and Dennis 2006: its dense directions reach every
-// descent direction of the feasible cone); the step is halved only after 32 bases found no
-// better point, and a success doubles it (up to its start) and is polled first again (a
-// pattern move, as Hooke and Jeeves's) so that the search travels along the edge. Box-scaled
-// coordinates, a fixed seed: deterministic.
-std::vector<double> PolishOnConstraints(
-    std::vector<double> x, double fx, const std::vector<double>& lower,
-    const std::vector<double>& upper, std::size_t max_evaluations,
-    const std::function<double(const std::vector<double>&)>& f) {
+// Direct search in coordinates scaled to the box: poll x +- step d for each direction d
+// in turn, move to the first improvement; when none improves, halve the step. The
+// directions are the axes, and with `constrained` also a random orthonormal basis drawn
+// anew each iteration. Deterministic (a fixed seed).
+//
+// Without `constrained` this is a compass search, which polishes the paper's problem (so
+// that its tuning is reproduced bit for bit). The other problems' optima lie on a
+// constraint's surface (Ms, Mt or Mks active), where every axis may leave the feasible set
+// or fail to improve while a direction along the surface improves: a linear objective like
+// IE = Ti/Kp stalls a compass search there, and where two constraints meet (on the paper's
+// plant under load-ie, Ms's peaks at 30 and at 80 rad/s) the feasible set near the optimum
+// is a thin wedge along their edge. So `constrained` adds the random bases (mesh adaptive
+// direct search, Audet and Dennis 2006: its dense directions reach every descent direction
+// of the feasible cone), halves the step only after 32 bases found no better point, and
+// after a success doubles it (up to its start) and polls that direction first again (a
+// pattern move, as Hooke and Jeeves's), so that the search travels along the edge.
+std::vector<double> DirectSearch(std::vector<double> x, double fx, const std::vector<double>& lower,
+                                 const std::vector<double>& upper, bool constrained,
+                                 std::size_t max_evaluations,
+                                 const std::function<double(const std::vector<double>&)>& f) {
   constexpr double kStartStep = 1.0 / 64.0;
-  constexpr int kBasesPerStep = 32;
+  const int bases_per_step = constrained ? 32 : 1;
   const std::size_t n = x.size();
   analysis::Random random(1);
   double step = kStartStep;
@@ -94,14 +70,14 @@ std::vector<double> PolishOnConstraints(
   int failures = 0;          // bases polled in vain at this step
   for (std::size_t evaluations = 0; step > 1e-7 && evaluations < max_evaluations;) {
     directions.clear();
-    if (!last.empty()) directions.push_back(last);  // the last success first: a pattern move
+    if (!last.empty()) directions.push_back(last);
     for (std::size_t i = 0; i < n; ++i) {
       directions.emplace_back(n, 0.0);
       directions.back()[i] = 1.0;
     }
     const std::size_t basis = directions.size();
     // A random orthonormal basis by Gram-Schmidt of normal draws.
-    for (std::size_t k = 0; k < n; ++k) {
+    for (std::size_t k = 0; constrained && k < n; ++k) {
       std::vector<double> d(n);
       for (double& v : d) v = random.Normal();
       for (std::size_t b = basis; b < directions.size(); ++b) {
@@ -132,17 +108,19 @@ std::vector<double> PolishOnConstraints(
           x = std::move(trial);
           fx = ft;
           improved = true;
-          last = directions[k];
-          for (double& v : last) v *= sign;
+          if (constrained) {
+            last = directions[k];
+            for (double& v : last) v *= sign;
+          }
           break;
         }
       }
     }
     if (!improved) last.clear();
     if (improved) {
-      step = std::min(2.0 * step, kStartStep);
+      if (constrained) step = std::min(2.0 * step, kStartStep);
       failures = 0;
-    } else if (++failures == kBasesPerStep) {
+    } else if (++failures == bases_per_step) {
       step /= 2.0;
       failures = 0;
     }
@@ -458,19 +436,18 @@ TuningResult TunePid(std::span<const analysis::TransferFunction> models,
   std::vector<double> candidate_costs;
   if (options.polish && std::isfinite(result.ga.best_cost)) {
     const auto at = [&](const std::vector<double>& x) { return cost(x, 0); };
-    std::vector<double> polished;
+    // The compass search for the paper's problem, within 2000 evaluations; the constrained
+    // search within as many as the GA made, three times as many for IE, whose evaluation
+    // is the screen alone (no simulation), about the same time.
     const bool papers_problem = options.objective == TuningObjective::kSetpointIse &&
                                 options.filter_order == 0 && !options.mt_limit &&
                                 !options.mks_limit;
-    if (papers_problem) {
-      polished = Polish(result.ga.best, result.ga.best_cost, lower, upper, at);
-    } else {
-      // At most as many evaluations as the GA made; three times as many for IE, whose
-      // evaluation is the screen alone (no simulation), about the same time.
-      const std::size_t budget =
-          result.ga.evaluations * (options.objective == TuningObjective::kLoadIe ? 3 : 1);
-      polished = PolishOnConstraints(result.ga.best, result.ga.best_cost, lower, upper, budget, at);
-    }
+    const std::size_t budget =
+        papers_problem
+            ? 2000
+            : result.ga.evaluations * (options.objective == TuningObjective::kLoadIe ? 3 : 1);
+    std::vector<double> polished = DirectSearch(result.ga.best, result.ga.best_cost, lower, upper,
+                                                !papers_problem, budget, at);
     candidate_costs.push_back(cost(polished, 0));
     candidates.push_back(std::move(polished));
   }

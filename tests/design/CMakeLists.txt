@@ -5,6 +5,7 @@ identune_add_test(design_test
     input_compensator_test.cpp
     loop_screen_test.cpp
     loop_screen_limits_test.cpp
+    loop_screen_peaks_test.cpp
     tracking_cost_test.cpp
     genetic_algorithm_test.cpp
     tuning_rules_test.cpp

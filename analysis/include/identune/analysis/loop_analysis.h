@@ -80,7 +80,8 @@ struct Peaks {
   double Ms_frequency_rad_per_s = 0.0;
   double Mt = 0.0;
   double Mt_frequency_rad_per_s = 0.0;
-  /// max |C/(1+L)| when the controller is given.
+  /// Mks = sup |C/(1+L)| (measurement noise to control) when the controller is given,
+  /// including, continuous, the limit |C(inf)| sup|S| as w -> inf.
   std::optional<double> noise_to_control_peak;
 };
 

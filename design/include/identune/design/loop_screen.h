@@ -95,6 +95,7 @@ class LoopScreen {
   double N_, Ts_;
   analysis::OpenLoopPoles open_loop_;  // plant's, plus the controller's integrator
   double plant_at_infinity_ = 0.0;     // G(inf) of a biproper continuous plant, else 0
+  double control_at_zero_ = 0.0;       // lim |C S| as w -> 0+: 1/|G(0)|, 0 if G integrates
   std::vector<double> w_;
   std::vector<std::complex<double>> plant_on_grid_;
   // Per grid point, controller factors that do not depend on the gains: continuous
