@@ -35,6 +35,21 @@ std::string CommentSafe(std::string line) {
   return line;
 }
 
+// The comment lines naming the measurement filter F of refined_pid.h and its discretisation.
+std::string FilterComment(int order) {
+  std::string out =
+      fmt::format(" * Measurement filter of order {}: F(s) = {}, discretised\n", order,
+                  order == 1 ? "1/(Tf s + 1)" : "1/((Tf s)^2 + sqrt(2) Tf s + 1)");
+  out += " * by backward Euler s -> (1 - z^-1)/Ts at the sample time Ts, with p = Tf/Ts:\n";
+  out += order == 1
+             ? " *   f0 = 1/(1 + p), f1 = p f0, f2 = 0\n"
+             : " *   f0 = 1/(p^2 + sqrt(2) p + 1), f1 = (2 p^2 + sqrt(2) p) f0, f2 = -p^2 f0\n";
+  out += " * The PID reads yf = F y in place of y in every term, and its derivative has no\n";
+  out += " * filter of its own (ad = 0, bd = Kp Td/Ts); y_prev and y_prev2 hold the previous\n";
+  out += " * two yf, and reset puts the filter at rest on y0.\n";
+  return out;
+}
+
 }  // namespace
 
 std::string FormatCLiteral(double value, RealType type) {
@@ -67,7 +82,14 @@ std::string FormatCHeader(const PidCoefficients& c, const HeaderOptions& options
     ThrowIfInvalid(*options.compensator);
     RequireLimitsBeyondDeadZone(*options.compensator, c.umin, c.umax);
   }
+  if (c.filter_order < 0 || c.filter_order > 2) {
+    throw InvalidInput(fmt::format("filter order {} is not 0, 1 or 2", c.filter_order));
+  }
   const std::optional<InputCompensator>& k = options.compensator;
+  // With a measurement filter the PID reads yf, the filtered y (pid_step.h's Measured).
+  const bool filtered = c.filter_order != 0;
+  const std::string y = filtered ? "yf" : "y";
+  const std::string history = filtered ? ";\n *   y_prev2 = y_prev; y_prev = yf" : "; y_prev = y";
   const std::string p = options.prefix, P = Upper(options.prefix);
   const RealType t = options.type;
   const char* real = t == RealType::kFloat ? "float" : "double";
@@ -80,16 +102,20 @@ std::string FormatCHeader(const PidCoefficients& c, const HeaderOptions& options
   out += " *\n";
   out += " * Each sample: u = " + p + "_pid_step(&" + P + "_PID_COEFFS, &state, r, y);\n";
   out += " * Call " + p + "_pid_reset(&state, y0) once before the first sample.\n";
+  if (filtered) out += FilterComment(c.filter_order);
   out += " * Algorithm (each line evaluated left to right as written):\n";
-  out += " *   P = Kp (b r - y); D = ad D - bd (y - y_prev); v = P + I + D;\n";
+  if (filtered) out += " *   yf = f0 y + f1 y_prev + f2 y_prev2;\n";
+  out += " *   P = Kp (b r - " + y + "); D = ad D - bd (" + y + " - y_prev); v = P + I + D;\n";
   if (k) {
     out += " *   dead-zone compensator (the inverse of dz(u - u0), linear for |v| <= w):\n";
     out += " *   uc = u0 + v + upper (v > w), u0 + v + lower (v < -w),\n";
     out += " *        u0 + v (1 + (upper - lower) / (2 w)) + (upper + lower) / 2 (else);\n";
-    out += " *   u = clamp(uc, umin, umax); I = I + bi (r - y) + ao (u - uc); y_prev = y\n";
+    out +=
+        " *   u = clamp(uc, umin, umax); I = I + bi (r - " + y + ") + ao (u - uc)" + history + "\n";
     out += " *   (umin, umax limit the applied u, after the compensator)\n";
   } else {
-    out += " *   u = clamp(v, umin, umax); I = I + bi (r - y) + ao (u - v); y_prev = y\n";
+    out +=
+        " *   u = clamp(v, umin, umax); I = I + bi (r - " + y + ") + ao (u - v)" + history + "\n";
   }
   out += " * For rounding identical to identune's simulation, compile without fused\n";
   out += " * multiply-add contraction (GCC/Clang: -ffp-contract=off).\n";
@@ -100,12 +126,14 @@ std::string FormatCHeader(const PidCoefficients& c, const HeaderOptions& options
   out += fmt::format("typedef {} {}_real;\n\n", real, p);
   out += fmt::format(
       "typedef struct {{\n  {0}_real Kp, b, bi, ad, bd, ao, umin, umax{1};\n}} {0}_pid_coeffs;\n\n",
-      p, k ? ", u0, lower, upper, w" : "");
-  out += fmt::format("typedef struct {{\n  {0}_real I, D, y_prev;\n}} {0}_pid_state;\n\n", p);
+      p, std::string(filtered ? ", f0, f1, f2" : "") + (k ? ", u0, lower, upper, w" : ""));
+  out += fmt::format("typedef struct {{\n  {0}_real I, D, y_prev{1};\n}} {0}_pid_state;\n\n", p,
+                     filtered ? ", y_prev2" : "");
   out += fmt::format("static const {}_pid_coeffs {}_PID_COEFFS = {{\n", p, P);
   std::vector<std::pair<const char*, double>> fields = {
       {"Kp", c.Kp}, {"b", c.b},   {"bi", c.bi},     {"ad", c.ad},
       {"bd", c.bd}, {"ao", c.ao}, {"umin", c.umin}, {"umax", c.umax}};
+  if (filtered) fields.insert(fields.end(), {{"f0", c.f0}, {"f1", c.f1}, {"f2", c.f2}});
   if (k) {
     fields.insert(fields.end(),
                   {{"u0", k->u0}, {"lower", k->lower}, {"upper", k->upper}, {"w", k->w}});
@@ -120,10 +148,12 @@ std::string FormatCHeader(const PidCoefficients& c, const HeaderOptions& options
       "  s->I = 0;\n"
       "  s->D = 0;\n"
       "  s->y_prev = y0;\n"
+      "{1}"
       "}}\n\n",
-      p);
-  // Without a compensator the lines are refined_pid.h's; with one the compensated uc is
-  // input_compensator.h's Compensate, the same operations in the same order.
+      p, filtered ? "  s->y_prev2 = y0;\n" : "");
+  // Without a compensator the lines are refined_pid.h's (pid_step.h's PidStep, with
+  // Measured's yf first when filtered); with one the compensated uc is input_compensator.h's
+  // Compensate, the same operations in the same order.
   const std::string compensate =
       k ? fmt::format(
               "  if (v > c->w) {{\n"
@@ -140,20 +170,26 @@ std::string FormatCHeader(const PidCoefficients& c, const HeaderOptions& options
   out += fmt::format(
       "static inline {0}_real {0}_pid_step(const {0}_pid_coeffs* c, {0}_pid_state* s,\n"
       "                                     {0}_real r, {0}_real y) {{\n"
-      "  const {0}_real P = c->Kp * (c->b * r - y);\n"
+      "{4}"
+      "  const {0}_real P = c->Kp * (c->b * r - {5});\n"
       "  {0}_real v;\n"
       "{1}"
       "  {0}_real u;\n"
-      "  s->D = c->ad * s->D - c->bd * (y - s->y_prev);\n"
+      "  s->D = c->ad * s->D - c->bd * ({5} - s->y_prev);\n"
       "  v = P + s->I + s->D;\n"
       "{2}"
       "  u = {3} < c->umin ? c->umin : ({3} > c->umax ? c->umax : {3});\n"
-      "  s->I = s->I + c->bi * (r - y) + c->ao * (u - {3});\n"
-      "  s->y_prev = y;\n"
+      "  s->I = s->I + c->bi * (r - {5}) + c->ao * (u - {3});\n"
+      "{6}"
+      "  s->y_prev = {5};\n"
       "  return u;\n"
       "}}\n\n",
-      p, k ? fmt::format("  {}_real uc;\n", p) : std::string(), compensate,
-      k ? "uc" : "v");
+      p, k ? fmt::format("  {}_real uc;\n", p) : std::string(), compensate, k ? "uc" : "v",
+      filtered
+          ? fmt::format(
+                "  const {}_real yf = c->f0 * y + c->f1 * s->y_prev + c->f2 * s->y_prev2;\n", p)
+          : std::string(),
+      y, filtered ? "  s->y_prev2 = s->y_prev;\n" : "");
   out += "#ifdef __cplusplus\n}\n#endif\n\n";
   out += fmt::format("#endif /* {} */\n", guard);
   return out;

@@ -13,11 +13,13 @@
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "identune/analysis/discretization.h"
+#include "identune/analysis/error.h"
 #include "identune/design/closed_loop.h"
 #include "identune/design/firmware_header.h"
 #include "identune/design/input_compensator.h"
@@ -31,7 +33,12 @@ using identune::analysis::DeadZone;
 using identune::analysis::InputMap;
 using identune::analysis::SampledPlant;
 using identune::analysis::TransferFunction;
+using identune::design::Discretize;
+using identune::design::FormatCHeader;
+using identune::design::FormatCLiteral;
+using identune::design::HeaderOptions;
 using identune::design::PidGains;
+using identune::design::RealType;
 using identune::testing::Shell;
 using identune::testing::Slurp;
 
@@ -112,6 +119,17 @@ class Export : public ::testing::Test {
     return u;
   }
 
+  // A header straight from the library, for what a gains file cannot carry (the filter).
+  void WriteHeader(
+      const std::string& name, const PidGains& g, RealType type, const std::string& prefix,
+      const std::optional<identune::design::InputCompensator>& compensator = {}) const {
+    HeaderOptions options;
+    options.type = type;
+    options.prefix = prefix;
+    options.compensator = compensator;
+    Write(name, FormatCHeader(Discretize(g, kTs), options));
+  }
+
   fs::path dir_;
 };
 
@@ -120,6 +138,25 @@ std::string GainsJson(const PidGains& g) {
                               g.Kp(), g.Ti(), g.Td(), g.b(), g.N(), kTs);
   if (g.has_limits()) s += fmt::format(R"(, "umin": {}, "umax": {})", g.umin(), g.umax());
   return s + "}";
+}
+
+// The harness's u[k] equal the simulation's, bit for bit.
+void ExpectBitIdentical(const std::vector<double>& got, const std::vector<double>& expected,
+                        const std::string& tag) {
+  ASSERT_EQ(got.size(), expected.size()) << tag;
+  for (std::size_t k = 0; k < got.size(); ++k) ASSERT_EQ(got[k], expected[k]) << tag << " k " << k;
+}
+
+// The largest |got - expected| relative to the largest |expected| of the run (per-sample
+// ratios explode where u crosses 0).
+double WorstRelativeDeviation(const std::vector<double>& got, const std::vector<double>& expected) {
+  EXPECT_EQ(got.size(), expected.size());
+  double scale = 0.0, worst = 0.0;
+  for (std::size_t k = 0; k < std::min(got.size(), expected.size()); ++k) {
+    scale = std::max(scale, std::abs(expected[k]));
+    worst = std::max(worst, std::abs(got[k] - expected[k]));
+  }
+  return worst / scale;
 }
 
 std::vector<double> Simulated(const PidGains& g) {
@@ -155,13 +192,9 @@ TEST_F(Export, DoubleHeadersAreBitIdenticalToTheSimulation) {
   ASSERT_EQ(Identune("export b.json --type double --prefix b --out ctrl_b.h"), 0);
   WritePlant();
   const auto u = RunHarness();
-  const std::vector<double> a = Simulated(kPaperGains), b = Simulated(kLimited);
-  ASSERT_EQ(u.at("a").size(), a.size());
-  ASSERT_EQ(u.at("b").size(), b.size());
-  for (std::size_t k = 0; k < a.size(); ++k) {
-    ASSERT_EQ(u.at("a")[k], a[k]) << "k = " << k;
-    ASSERT_EQ(u.at("b")[k], b[k]) << "k = " << k;
-  }
+  const std::vector<double> b = Simulated(kLimited);
+  ExpectBitIdentical(u.at("a"), Simulated(kPaperGains), "a");
+  ExpectBitIdentical(u.at("b"), b, "b");
   // The limits did bind: the test covers the clamp and the tracking term.
   EXPECT_EQ(*std::max_element(b.begin(), b.end()), 0.9);
 }
@@ -175,17 +208,65 @@ TEST_F(Export, FloatHeadersDeviateByFloatRoundingOnly) {
   WritePlant();
   const auto u = RunHarness();
   for (const auto& [tag, gains] : {std::pair{"a", &kLimited}, std::pair{"b", &kPaperGains}}) {
-    const std::vector<double> expected = Simulated(*gains);
-    const std::vector<double>& got = u.at(tag);
-    ASSERT_EQ(got.size(), expected.size());
-    double scale = 0.0, worst = 0.0;
-    for (std::size_t k = 0; k < got.size(); ++k) {
-      scale = std::max(scale, std::abs(expected[k]));
-      worst = std::max(worst, std::abs(got[k] - expected[k]));
-    }
-    // Relative to the largest |u| of the run (per-sample ratios explode where u crosses 0).
-    EXPECT_LE(worst / scale, 1e-5) << tag;
+    const double worst = WorstRelativeDeviation(u.at(tag), Simulated(*gains));
+    EXPECT_LE(worst, 1e-5) << tag;
     EXPECT_GT(worst, 0.0) << tag;  // float really was used
+  }
+}
+
+// The measurement filter (refined_pid.h's WithFilter) in the header: the paper's gains with
+// Tf = 4 Ts, of order 1 and 2, each once without limits and once with limits that bind
+// during the step.
+const PidGains kPaperLimited(1.5396, 0.5203, 0.01808, 1.6685, 10.0, -1.0, 2.0);
+constexpr double kTf = 0.004;
+
+TEST_F(Export, DoubleHeadersWithAMeasurementFilterAreBitIdenticalToTheSimulation) {
+  WritePlant();
+  for (const bool first_limited : {false, true}) {
+    const PidGains a = (first_limited ? kPaperLimited : kPaperGains).WithFilter({1, kTf});
+    const PidGains b = (first_limited ? kPaperGains : kPaperLimited).WithFilter({2, kTf});
+    WriteHeader("ctrl_a.h", a, RealType::kDouble, "a");
+    WriteHeader("ctrl_b.h", b, RealType::kDouble, "b");
+    const auto u = RunHarness();
+    ExpectBitIdentical(u.at("a"), Simulated(a), fmt::format("order 1, limits {}", first_limited));
+    ExpectBitIdentical(u.at("b"), Simulated(b), fmt::format("order 2, limits {}", !first_limited));
+  }
+  for (const int order : {1, 2}) {
+    const std::vector<double> u = Simulated(kPaperLimited.WithFilter({order, kTf}));
+    EXPECT_EQ(*std::max_element(u.begin(), u.end()), 2.0) << order;  // the limit did bind
+  }
+}
+
+// The filter and the dead-zone compensator together, on the drive of issue 15.
+TEST_F(Export, DoubleHeadersWithAFilterAndTheCompensatorAreBitIdenticalToTheSimulation) {
+  const PidGains aggressive(3.0, 0.06, 0.005, 1.0, 10.0, -0.8, 1.6);
+  const identune::design::InputCompensator k = identune::design::CompensatorFor(kDriveInput);
+  const PidGains a = aggressive.WithFilter({1, kTf}), b = aggressive.WithFilter({2, kTf});
+  WriteHeader("ctrl_a.h", a, RealType::kDouble, "a", k);
+  WriteHeader("ctrl_b.h", b, RealType::kDouble, "b", k);
+  WritePlant(kDrive, kDriveInput);
+  const auto u = RunHarness();
+  ExpectBitIdentical(u.at("a"), SimulatedDrive(a).u, "order 1");
+  ExpectBitIdentical(u.at("b"), SimulatedDrive(b).u, "order 2");
+}
+
+// In float the filter costs accuracy, by rounding only: yf's rounding, about
+// (|f0| + |f1| + |f2|) eps |y| a sample (eps = 6e-8; the sum is 1 for order 1, 2.4 for order
+// 2 at Tf = 4 Ts), is amplified by the derivative's bd = Kp Td/Ts = 28 (~4e-6 of |y| = 1),
+// and the recursion's and the coefficients' rounding pass F's static gain 1/f0 to errors
+// (up to eps (|f1| + |f2|)/f0 = 3e-6 for order 2: firmware_header.h's WARNING). Relative to
+// max |u| = 2 to 2.6 that is a few 1e-6 (measured 1.6e-6 order 1 with limits, 5.0e-6 order
+// 2): bound 1e-5.
+TEST_F(Export, FloatHeadersWithAMeasurementFilterDeviateByFloatRoundingOnly) {
+  const PidGains a = kPaperLimited.WithFilter({1, kTf}), b = kPaperGains.WithFilter({2, kTf});
+  WriteHeader("ctrl_a.h", a, RealType::kFloat, "a");
+  WriteHeader("ctrl_b.h", b, RealType::kFloat, "b");
+  WritePlant();
+  const auto u = RunHarness();
+  for (const auto& [tag, gains] : {std::pair{"a", &a}, std::pair{"b", &b}}) {
+    const double worst = WorstRelativeDeviation(u.at(tag), Simulated(*gains));
+    EXPECT_LE(worst, 1e-5) << tag;
+    EXPECT_GT(worst, 0.0) << tag;
   }
 }
 
@@ -328,9 +409,117 @@ TEST_F(Export, AnInvalidCompensatorInTheGainsFileIsRefused) {
   EXPECT_THAT(err, ::testing::HasSubstr("'upper'"));
 }
 
+// Without a filter the header is exactly what it was before the filter existed.
+TEST(FormatCHeader, WithoutAFilterTheHeaderIsUnchanged) {
+  HeaderOptions options;
+  options.type = RealType::kDouble;
+  options.prefix = "a";
+  options.provenance = {"the paper's Table 3"};
+  const std::string text =
+      FormatCHeader(Discretize(kPaperGains.WithFilter({0, kTf}), kTs), options);
+  EXPECT_EQ(text, R"(/*
+ * Refined PID controller 'a', generated by identune.
+ * the paper's Table 3
+ *
+ * Each sample: u = a_pid_step(&A_PID_COEFFS, &state, r, y);
+ * Call a_pid_reset(&state, y0) once before the first sample.
+ * Algorithm (each line evaluated left to right as written):
+ *   P = Kp (b r - y); D = ad D - bd (y - y_prev); v = P + I + D;
+ *   u = clamp(v, umin, umax); I = I + bi (r - y) + ao (u - v); y_prev = y
+ * For rounding identical to identune's simulation, compile without fused
+ * multiply-add contraction (GCC/Clang: -ffp-contract=off).
+ */
+#ifndef A_PID_H_
+#define A_PID_H_
+
+#include <float.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef double a_real;
+
+typedef struct {
+  a_real Kp, b, bi, ad, bd, ao, umin, umax;
+} a_pid_coeffs;
+
+typedef struct {
+  a_real I, D, y_prev;
+} a_pid_state;
+
+static const a_pid_coeffs A_PID_COEFFS = {
+    1.5396, /* Kp */
+    1.6685, /* b */
+    0.0029590620795694796, /* bi */
+    0.6438746438746438, /* ad */
+    9.913094017094016, /* bd */
+    0.010310361055543334, /* ao */
+    -DBL_MAX, /* umin */
+    DBL_MAX /* umax */
+};
+
+static inline void a_pid_reset(a_pid_state* s, a_real y0) {
+  s->I = 0;
+  s->D = 0;
+  s->y_prev = y0;
+}
+
+static inline a_real a_pid_step(const a_pid_coeffs* c, a_pid_state* s,
+                                     a_real r, a_real y) {
+  const a_real P = c->Kp * (c->b * r - y);
+  a_real v;
+  a_real u;
+  s->D = c->ad * s->D - c->bd * (y - s->y_prev);
+  v = P + s->I + s->D;
+  u = v < c->umin ? c->umin : (v > c->umax ? c->umax : v);
+  s->I = s->I + c->bi * (r - y) + c->ao * (u - v);
+  s->y_prev = y;
+  return u;
+}
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* A_PID_H_ */
+)");
+}
+
+TEST(FormatCHeader, NamesTheFilterItsDiscretisationAndItsCoefficients) {
+  using ::testing::HasSubstr;
+  for (const int order : {1, 2}) {
+    const identune::design::PidCoefficients c =
+        Discretize(kPaperGains.WithFilter({order, kTf}), kTs);
+    const std::string text = FormatCHeader(c, HeaderOptions{});
+    EXPECT_THAT(text, HasSubstr(order == 1 ? "F(s) = 1/(Tf s + 1)"
+                                           : "F(s) = 1/((Tf s)^2 + sqrt(2) Tf s + 1)"));
+    EXPECT_THAT(text, HasSubstr("backward Euler s -> (1 - z^-1)/Ts"));
+    EXPECT_THAT(text, HasSubstr(order == 1 ? "f0 = 1/(1 + p), f1 = p f0, f2 = 0"
+                                           : "f1 = (2 p^2 + sqrt(2) p) f0, f2 = -p^2 f0"));
+    EXPECT_THAT(text, HasSubstr("P = Kp (b r - yf)"));
+    EXPECT_THAT(text, HasSubstr("identune_real Kp, b, bi, ad, bd, ao, umin, umax, f0, f1, f2;"));
+    EXPECT_THAT(text, HasSubstr("identune_real I, D, y_prev, y_prev2;"));
+    EXPECT_THAT(text, HasSubstr("  s->y_prev2 = y0;\n"));
+    EXPECT_THAT(text, HasSubstr("  const identune_real yf = c->f0 * y + c->f1 * s->y_prev + "
+                                "c->f2 * s->y_prev2;\n"));
+    EXPECT_THAT(text, HasSubstr("  s->y_prev2 = s->y_prev;\n  s->y_prev = yf;\n"));
+    for (const auto& [name, value] :
+         {std::pair{"f0", c.f0}, std::pair{"f1", c.f1}, std::pair{"f2", c.f2}}) {
+      const std::string comma = std::string(name) == "f2" ? "" : ",";  // f2 is last
+      EXPECT_THAT(
+          text, HasSubstr(fmt::format("    {}{} /* {} */", FormatCLiteral(value, RealType::kFloat),
+                                      comma, name)));
+    }
+  }
+  identune::design::PidCoefficients bad;
+  bad.filter_order = 3;
+  EXPECT_THAT([&] { FormatCHeader(bad, HeaderOptions{}); },
+              ::testing::ThrowsMessage<identune::InvalidInput>(
+                  HasSubstr("filter order 3 is not 0, 1 or 2")));
+}
+
 TEST(FormatCLiteral, RoundTripsInTheChosenType) {
-  using identune::design::FormatCLiteral;
-  using identune::design::RealType;
   EXPECT_EQ(FormatCLiteral(0.1, RealType::kDouble), "0.1");
   EXPECT_EQ(FormatCLiteral(2.0, RealType::kDouble), "2.0");
   EXPECT_EQ(FormatCLiteral(0.1, RealType::kFloat), "0.1f");
