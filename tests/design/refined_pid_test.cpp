@@ -3,8 +3,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <complex>
+#include <vector>
 
 #include "identune/analysis/error.h"
 
@@ -92,6 +94,111 @@ TEST(DiscreteFeedback, IsTheTransferFunctionOfTheAlgorithm) {
   }
   for (std::size_t k = 0; k < h.size(); ++k) {
     EXPECT_NEAR(pid.Step(0.0, k == 0 ? 1.0 : 0.0), -h[k], 1e-12) << k;
+  }
+}
+
+// refined_pid.h's algorithm with a measurement filter, written from its comment in long
+// double and from the gains themselves (not from Discretize's coefficients).
+class FilteredReference {
+ public:
+  FilteredReference(const PidGains& g, long double h)
+      : Kp_(g.Kp()), b_(g.b()), Td_(g.Td()), h_(h), umin_(g.umin()), umax_(g.umax()) {
+    bi_ = Kp_ * h / g.Ti();
+    ao_ = h / g.Tt();
+    const long double p = g.filter().Tf / h, sqrt2 = std::sqrt(2.0L);
+    if (g.filter().order == 1) {
+      f0_ = 1.0L / (1.0L + p);
+      f1_ = p * f0_;
+      f2_ = 0.0L;
+    } else {
+      f0_ = 1.0L / (p * p + sqrt2 * p + 1.0L);
+      f1_ = (2.0L * p * p + sqrt2 * p) * f0_;
+      f2_ = -p * p * f0_;
+    }
+  }
+  void Reset(long double y0) { I_ = D_ = 0.0L, yf_prev_ = yf_prev2_ = y0; }
+  long double Step(long double r, long double y) {
+    const long double yf = f0_ * y + f1_ * yf_prev_ + f2_ * yf_prev2_;
+    D_ = -Kp_ * Td_ * (yf - yf_prev_) / h_;
+    const long double v = Kp_ * (b_ * r - yf) + I_ + D_;
+    const long double u = std::clamp(v, umin_, umax_);
+    I_ += bi_ * (r - yf) + ao_ * (u - v);
+    yf_prev2_ = yf_prev_;
+    yf_prev_ = yf;
+    return u;
+  }
+
+ private:
+  long double Kp_, b_, Td_, h_, umin_, umax_, bi_ = 0, ao_ = 0, f0_ = 0, f1_ = 0, f2_ = 0;
+  long double I_ = 0, D_ = 0, yf_prev_ = 0, yf_prev2_ = 0;
+};
+
+// RefinedPid::Step with a measurement filter against the reference above, both reading the
+// same y: a loop closed around x' = (u - x)/0.05 s, from a Reset at 0.2, through set-point
+// steps that saturate each limit for a few dozen samples, with a fast ripple on y for the
+// filter to act on. Double rounding (relative 1.1e-16 per operation on values <= 4, the
+// derivative's bd = Kp Td/h = 28 amplifying yf's, the integral accumulating it over 3000
+// samples) gives a few 1e-14; tolerance 1e-12 (a wrong coefficient or filter history moves
+// u by far more).
+TEST(RefinedPid, WithAFilterStepsAsTheFormulasOfItsHeaderInLongDouble) {
+  const PidGains limited(1.5396, 0.5203, 0.01808, 1.6685, 10.0, -1.0, 2.0);
+  for (const int order : {1, 2}) {
+    const PidGains gains = limited.WithFilter({order, 0.004});
+    RefinedPid pid(gains, 0.001);
+    FilteredReference reference(gains, 0.001L);
+    pid.Reset(0.2);
+    reference.Reset(0.2L);
+    int high = 0, low = 0;
+    double x = 0.2;
+    for (int k = 0; k < 3000; ++k) {
+      const double r = k < 1500 ? 1.0 : -0.6;
+      const double y = x + 0.01 * std::sin(1.3 * k);
+      const double u = pid.Step(r, y);
+      ASSERT_NEAR(u, static_cast<double>(reference.Step(r, y)), 1e-12) << order << " " << k;
+      x += 0.001 / 0.05 * (u - x);
+      high += u == 2.0 ? 1 : 0;
+      low += u == -1.0 ? 1 : 0;
+    }
+    EXPECT_GT(high, 0) << order;
+    EXPECT_GT(low, 0) << order;
+  }
+}
+
+// The sum of c[k] q^k (a DiscreteFilter's polynomial in q = z^-1).
+std::complex<double> PolynomialAt(const std::vector<double>& c, std::complex<double> q) {
+  std::complex<double> value = 0.0;
+  for (auto k = c.size(); k-- > 0;) value = value * q + c[k];
+  return value;
+}
+
+// The filtered controller's feedback path: continuous, the form of refined_pid.h by hand
+// (1e-12), and sampled, DiscreteFeedback on the unit circle z = e^(j w Ts), converging to it
+// as w Ts -> 0. The integral's forward sum and backward Euler (derivative and filter) each
+// see s times a factor 1 + O(w Ts), about w Ts/2 in modulus: the PID's terms err by at most
+// w Ts/2 (|Kp/(Ti s)| + |Kp Td s|) / |C_PID|, which is <= w Ts/2 for the paper's gains (the
+// integral alone as w -> 0), and F by w Ts/2 |dlog F/dlog s| < 0.03 w Ts for Tf = 4 Ts and
+// w Tf <= 0.04. Tolerance w Ts, twice that first-order bound. F itself moves C by 4 % (order
+// 1) or 6 % (order 2) at w Ts = 0.01 and by 0.4 or 0.6 % at w Ts = 0.001, so a sampled form
+// without it would fail at each frequency.
+TEST(DiscreteFeedback, WithAFilterApproachesTheContinuousFeedbackWellBelowTheSampleRate) {
+  const double Ts = 0.001, Tf = 0.004, Kp = 1.5396, Ti = 0.5203, Td = 0.01808;
+  for (const int order : {1, 2}) {
+    const PidGains gains = kPaperGains.WithFilter({order, Tf});
+    const analysis::TransferFunction C = gains.Feedback();
+    const analysis::DiscreteFilter Cz = DiscreteFeedback(Discretize(gains, Ts));
+    for (const double wTs : {0.01, 0.003, 0.001}) {
+      const std::complex<double> s(0.0, wTs / Ts);
+      const std::complex<double> F = order == 1
+                                         ? 1.0 / (Tf * s + 1.0)
+                                         : 1.0 / (Tf * s * Tf * s + std::sqrt(2.0) * Tf * s + 1.0);
+      const std::complex<double> by_hand = Kp * (1.0 + 1.0 / (Ti * s) + Td * s) * F;
+      const std::complex<double> continuous = C.Evaluate(s);
+      EXPECT_NEAR(std::abs(continuous - by_hand) / std::abs(by_hand), 0.0, 1e-12) << order;
+      const std::complex<double> q = std::exp(-s * Ts);
+      const std::complex<double> sampled = PolynomialAt(Cz.num, q) / PolynomialAt(Cz.den, q);
+      EXPECT_NEAR(std::abs(sampled - continuous) / std::abs(continuous), 0.0, wTs)
+          << order << " " << wTs;
+    }
   }
 }
 
