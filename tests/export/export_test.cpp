@@ -119,7 +119,8 @@ class Export : public ::testing::Test {
     return u;
   }
 
-  // A header straight from the library, for what a gains file cannot carry (the filter).
+  // A header straight from the library (FormatCHeader of Discretize at kTs), not through the
+  // executable and a gains file.
   void WriteHeader(
       const std::string& name, const PidGains& g, RealType type, const std::string& prefix,
       const std::optional<identune::design::InputCompensator>& compensator = {}) const {
