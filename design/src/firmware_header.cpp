@@ -104,7 +104,10 @@ std::string FormatCHeader(const PidCoefficients& c, const HeaderOptions& options
   out += " * Call " + p + "_pid_reset(&state, y0) once before the first sample.\n";
   if (filtered) out += FilterComment(c.filter_order);
   out += " * Algorithm (each line evaluated left to right as written):\n";
-  if (filtered) out += " *   yf = f0 y + f1 y_prev + f2 y_prev2;\n";
+  if (filtered) {
+    out += " *   yf = y_prev + f0 (y - y_prev) + f2 (y_prev2 - y_prev);  (= f0 y + f1 y_prev +\n";
+    out += " *        f2 y_prev2, f1 = 1 - f0 - f2: a constant y passes exactly, in float too)\n";
+  }
   out += " *   P = Kp (b r - " + y + "); D = ad D - bd (" + y + " - y_prev); v = P + I + D;\n";
   if (k) {
     out += " *   dead-zone compensator (the inverse of dz(u - u0), linear for |v| <= w):\n";
@@ -126,14 +129,14 @@ std::string FormatCHeader(const PidCoefficients& c, const HeaderOptions& options
   out += fmt::format("typedef {} {}_real;\n\n", real, p);
   out += fmt::format(
       "typedef struct {{\n  {0}_real Kp, b, bi, ad, bd, ao, umin, umax{1};\n}} {0}_pid_coeffs;\n\n",
-      p, std::string(filtered ? ", f0, f1, f2" : "") + (k ? ", u0, lower, upper, w" : ""));
+      p, std::string(filtered ? ", f0, f2" : "") + (k ? ", u0, lower, upper, w" : ""));
   out += fmt::format("typedef struct {{\n  {0}_real I, D, y_prev{1};\n}} {0}_pid_state;\n\n", p,
                      filtered ? ", y_prev2" : "");
   out += fmt::format("static const {}_pid_coeffs {}_PID_COEFFS = {{\n", p, P);
   std::vector<std::pair<const char*, double>> fields = {
       {"Kp", c.Kp}, {"b", c.b},   {"bi", c.bi},     {"ad", c.ad},
       {"bd", c.bd}, {"ao", c.ao}, {"umin", c.umin}, {"umax", c.umax}};
-  if (filtered) fields.insert(fields.end(), {{"f0", c.f0}, {"f1", c.f1}, {"f2", c.f2}});
+  if (filtered) fields.insert(fields.end(), {{"f0", c.f0}, {"f2", c.f2}});
   if (k) {
     fields.insert(fields.end(),
                   {{"u0", k->u0}, {"lower", k->lower}, {"upper", k->upper}, {"w", k->w}});
@@ -186,8 +189,9 @@ std::string FormatCHeader(const PidCoefficients& c, const HeaderOptions& options
       "}}\n\n",
       p, k ? fmt::format("  {}_real uc;\n", p) : std::string(), compensate, k ? "uc" : "v",
       filtered
-          ? fmt::format(
-                "  const {}_real yf = c->f0 * y + c->f1 * s->y_prev + c->f2 * s->y_prev2;\n", p)
+          ? fmt::format("  const {}_real yf =\n      s->y_prev + c->f0 * (y - s->y_prev) + c->f2 * "
+                        "(s->y_prev2 - s->y_prev);\n",
+                        p)
           : std::string(),
       y, filtered ? "  s->y_prev2 = s->y_prev;\n" : "");
   out += "#ifdef __cplusplus\n}\n#endif\n\n";

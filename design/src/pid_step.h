@@ -17,11 +17,12 @@ struct PidState {
   double I = 0.0, D = 0.0, y_prev = 0.0, y_prev2 = 0.0;
 };
 
-// What the controller reads of y: y itself, or the filtered yf = f0 y + f1 yf_prev + f2
-// yf_prev2 (refined_pid.h).
+// What the controller reads of y: y itself, or the filtered yf (refined_pid.h), in the
+// increment form yf_prev + f0 (y - yf_prev) + f2 (yf_prev2 - yf_prev), which a constant y
+// passes exactly in any precision (the sum form's f1 = 1 - f0 - f2 would round off it).
 inline double Measured(const PidCoefficients& c, const PidState& s, double y) {
   if (c.filter_order == 0) return y;
-  return c.f0 * y + c.f1 * s.y_prev + c.f2 * s.y_prev2;
+  return s.y_prev + c.f0 * (y - s.y_prev) + c.f2 * (s.y_prev2 - s.y_prev);
 }
 
 // The refined PID's sample with the applied-input map `compensate` between its output
@@ -58,7 +59,7 @@ inline double PidStep(const PidCoefficients& c, PidState& s, double r, double y)
 // clamp, one PidStep is u = v_free - g y with
 //   v_free = Kp b r + I + ad D + bd y_prev   (its output for y = 0),  g = Kp + bd,
 // so y = y_free + D u gives u = (v_free - g y_free) / (1 + g D). With a measurement filter
-// the controller reads yf = f0 y + (f1 yf_prev + f2 yf_prev2): v_free also subtracts
+// the controller reads yf = f0 y + yf_free (Measured less f0 y): v_free also subtracts
 // (Kp + bd) times the bracket and g = (Kp + bd) f0 (LoopGainOnY). Clamping that value is the
 // exact solution of u = clamp(v_free - g (y_free + D u)) when 1 + g D > 0 (the right side
 // then changes more slowly than u); when 1 + g D < 0 the clamped equation has several
@@ -82,7 +83,10 @@ inline double FeedthroughInput(const PidCoefficients& c, const PidState& s, doub
                                double y_read_free, double D) {
   const double g = LoopGainOnY(c);
   double v_free = c.Kp * c.b * r + s.I + c.ad * s.D + c.bd * s.y_prev;
-  if (c.filter_order != 0) v_free = v_free - (c.Kp + c.bd) * (c.f1 * s.y_prev + c.f2 * s.y_prev2);
+  if (c.filter_order != 0) {
+    const double yf_free = s.y_prev - c.f0 * s.y_prev + c.f2 * (s.y_prev2 - s.y_prev);
+    v_free = v_free - (c.Kp + c.bd) * yf_free;
+  }
   const double u = (v_free - g * y_read_free) / (1.0 + g * D);
   return u < c.umin ? c.umin : (u > c.umax ? c.umax : u);
 }

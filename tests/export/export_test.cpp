@@ -251,13 +251,10 @@ TEST_F(Export, DoubleHeadersWithAFilterAndTheCompensatorAreBitIdenticalToTheSimu
   ExpectBitIdentical(u.at("b"), SimulatedDrive(b).u, "order 2");
 }
 
-// In float the filter costs accuracy, by rounding only: yf's rounding, about
-// (|f0| + |f1| + |f2|) eps |y| a sample (eps = 6e-8; the sum is 1 for order 1, 2.4 for order
-// 2 at Tf = 4 Ts), is amplified by the derivative's bd = Kp Td/Ts = 28 (~4e-6 of |y| = 1),
-// and the recursion's and the coefficients' rounding pass F's static gain 1/f0 to errors
-// (up to eps (|f1| + |f2|)/f0 = 3e-6 for order 2: firmware_header.h's WARNING). Relative to
-// max |u| = 2 to 2.6 that is a few 1e-6 (measured 1.6e-6 order 1 with limits, 5.0e-6 order
-// 2): bound 1e-5.
+// In float the filter costs accuracy, by rounding only: yf's rounding, about eps |y| a
+// sample (eps = 6e-8), is amplified by the derivative's bd = Kp Td/Ts = 28 (~2e-6 of
+// |y| = 1); the increment form keeps the filter's steady state on y (no offset for the
+// integral to pass on). Relative to max |u| = 2 to 2.6 that is a few 1e-6: bound 1e-5.
 TEST_F(Export, FloatHeadersWithAMeasurementFilterDeviateByFloatRoundingOnly) {
   const PidGains a = kPaperLimited.WithFilter({1, kTf}), b = kPaperGains.WithFilter({2, kTf});
   WriteHeader("ctrl_a.h", a, RealType::kFloat, "a");
@@ -499,14 +496,13 @@ TEST(FormatCHeader, NamesTheFilterItsDiscretisationAndItsCoefficients) {
     EXPECT_THAT(text, HasSubstr(order == 1 ? "f0 = 1/(1 + p), f1 = p f0, f2 = 0"
                                            : "f1 = (2 p^2 + sqrt(2) p) f0, f2 = -p^2 f0"));
     EXPECT_THAT(text, HasSubstr("P = Kp (b r - yf)"));
-    EXPECT_THAT(text, HasSubstr("identune_real Kp, b, bi, ad, bd, ao, umin, umax, f0, f1, f2;"));
+    EXPECT_THAT(text, HasSubstr("identune_real Kp, b, bi, ad, bd, ao, umin, umax, f0, f2;"));
     EXPECT_THAT(text, HasSubstr("identune_real I, D, y_prev, y_prev2;"));
     EXPECT_THAT(text, HasSubstr("  s->y_prev2 = y0;\n"));
-    EXPECT_THAT(text, HasSubstr("  const identune_real yf = c->f0 * y + c->f1 * s->y_prev + "
-                                "c->f2 * s->y_prev2;\n"));
+    EXPECT_THAT(text, HasSubstr("  const identune_real yf =\n      s->y_prev + c->f0 * (y - "
+                                "s->y_prev) + c->f2 * (s->y_prev2 - s->y_prev);\n"));
     EXPECT_THAT(text, HasSubstr("  s->y_prev2 = s->y_prev;\n  s->y_prev = yf;\n"));
-    for (const auto& [name, value] :
-         {std::pair{"f0", c.f0}, std::pair{"f1", c.f1}, std::pair{"f2", c.f2}}) {
+    for (const auto& [name, value] : {std::pair{"f0", c.f0}, std::pair{"f2", c.f2}}) {
       const std::string comma = std::string(name) == "f2" ? "" : ",";  // f2 is last
       EXPECT_THAT(
           text, HasSubstr(fmt::format("    {}{} /* {} */", FormatCLiteral(value, RealType::kFloat),

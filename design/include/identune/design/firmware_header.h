@@ -20,18 +20,16 @@
 // on the applied voltage, exactly as the simulation and the tuner's cost do.
 //
 // With a measurement filter (coefficients.filter_order 1 or 2: PidGains::WithFilter) the
-// coefficient struct carries f0, f1, f2 as well (f2 = 0 for order 1) and the state y_prev2;
-// the step first filters the measurement, yf = f0 y + f1 y_prev + f2 y_prev2, as
-// RefinedPid::Step does (same operations, same order), runs the PID on yf, and keeps yf's
-// last two values in y_prev and y_prev2; reset sets both to y0 (the filter at rest on y0).
-// The comment block names F(s), its backward-Euler discretisation s -> (1 - z^-1)/Ts and
-// the coefficients' formulas in p = Tf/Ts; Tf itself is not among the coefficients (give it
-// in HeaderOptions::provenance). Without a filter (order 0) none of this appears.
-// WARNING: in float, the coefficients rounded to float and the recursion's rounding can
-// leave the filter's steady state off y by up to eps (|f1| + |f2|)/f0 relative (eps = 6e-8;
-// eps p for order 1, eps (3 p^2 + sqrt(2) p) for order 2), an offset the integral passes on
-// to y: 3e-6 at Tf = 4 Ts, but 2e-3 at Tf = 100 Ts (order 2; 1.6e-4 seen after a step).
-// Prefer double where Tf is far above Ts.
+// coefficient struct carries f0, f2 as well (f2 = 0 for order 1) and the state y_prev2;
+// the step first filters the measurement, yf = y_prev + f0 (y - y_prev) + f2 (y_prev2 -
+// y_prev), as RefinedPid::Step does (same operations, same order), runs the PID on yf, and
+// keeps yf's last two values in y_prev and y_prev2; reset sets both to y0 (the filter at
+// rest on y0). The increment form passes a constant y exactly in float as in double (the
+// sum form f0 y + f1 y_prev + f2 y_prev2 leaves the steady state off y by rounding, by
+// up to eps (3 p^2 + sqrt(2) p) for order 2: 2e-3 at Tf = 100 Ts in float). The comment
+// block names F(s), its backward-Euler discretisation s -> (1 - z^-1)/Ts and the
+// coefficients' formulas in p = Tf/Ts; Tf itself is not among the coefficients (give it in
+// HeaderOptions::provenance). Without a filter (order 0) none of this appears.
 #pragma once
 
 #include <optional>

@@ -32,7 +32,9 @@
 // poles stay in the unit circle for any h), with p = Tf/h:
 //   order 1: f0 = 1/(1 + p), f1 = p f0, f2 = 0
 //   order 2: f0 = 1/(p^2 + sqrt(2) p + 1), f1 = (2 p^2 + sqrt(2) p) f0, f2 = -p^2 f0
-//   yf = f0 y + f1 yf_prev + f2 yf_prev2        (then the lines above with y := yf,
+//   yf = yf_prev + f0 (y - yf_prev) + f2 (yf_prev2 - yf_prev)
+//        (= f0 y + f1 yf_prev + f2 yf_prev2: f0 + f1 + f2 = 1, and this form passes a
+//        constant y exactly in float too; then the lines above with y := yf,
 //   ad = 0, bd = Kp Td/h: D = -Kp Td (yf - yf_prev)/h)
 //   yf_prev2 = yf_prev   (before y_prev = yf)
 // Reset(y0) sets the filter's history to y0 too (the filter at rest on y0).
@@ -101,8 +103,8 @@ class PidGains {
 };
 
 /// The discrete coefficients of the algorithm above for sample time Ts.
-/// filter_order 0: no measurement filter (f0, f1, f2 unused); 1 or 2: yf = f0 y + f1 yf_prev
-/// + f2 yf_prev2, with ad = 0 and bd = Kp Td/h.
+/// filter_order 0: no measurement filter (f0, f1, f2 unused); 1 or 2: yf as above (f1 = 1
+/// - f0 - f2 enters the transfer function only), with ad = 0 and bd = Kp Td/h.
 struct PidCoefficients {
   double Kp = 0.0, b = 0.0, bi = 0.0, ad = 0.0, bd = 0.0, ao = 0.0;
   int filter_order = 0;
