@@ -265,8 +265,31 @@ double ContinuousPhase(const TransferFunction& loop, double frequency_rad_per_s)
 
 namespace {
 
-LoopAnalysis Analyze(const Response& r, const std::vector<double>& w,
-                     const std::function<std::complex<double>(double)>* controller,
+// g(s) ~ coefficient s^-integrators as s -> 0 (integrators < 0 for zeros at the origin).
+struct LowFrequencyTerm {
+  int integrators = 0;
+  double coefficient = 0.0;
+};
+LowFrequencyTerm LowFrequencyTermOf(const TransferFunction& g) {
+  const auto lowest = [](const std::vector<double>& p, int* at_origin) {
+    std::size_t k = p.size() - 1;
+    while (k > 0 && p[k] == 0.0) --k;
+    *at_origin = static_cast<int>(p.size() - 1 - k);
+    return p[k];
+  };
+  int zeros = 0, poles = 0;
+  const double num = lowest(g.num(), &zeros), den = lowest(g.den(), &poles);
+  return {poles - zeros, num / den};
+}
+
+// The controller for Mks: C on the analysis's frequencies and, continuous, its limits.
+struct Controller {
+  std::function<std::complex<double>(double)> value;
+  double at_infinity = 0.0;        // C's rational part at w -> inf (signed)
+  LowFrequencyTerm low, loop_low;  // C's and L's terms at w -> 0+
+};
+
+LoopAnalysis Analyze(const Response& r, const std::vector<double>& w, const Controller* controller,
                      double delay_s) {
   LoopAnalysis a;
   a.margins = ComputeMargins(r, w);
@@ -322,9 +345,30 @@ LoopAnalysis Analyze(const Response& r, const std::vector<double>& w,
     }
   }
   if (controller != nullptr) {
-    a.peaks.noise_to_control_peak = MaximizeOnGrid(w, [&](double x) {
-                                      return std::abs((*controller)(x) / (1.0 + r.value(x)));
-                                    }).value;
+    const Peak ks = MaximizeOnGrid(
+        w, [&](double x) { return std::abs(controller->value(x) / (1.0 + r.value(x))); });
+    a.peaks.Mks = ks.value;
+    a.peaks.Mks_frequency_rad_per_s = ks.frequency;
+    if (!r.sampled) {
+      // w -> inf: |C(inf)| times |S|'s limit. w -> 0+: C S ~ (c0 s^-m)/(1 + l0 s^-n), which
+      // is c0/(1 + l0) for m = n = 0, c0/l0 for m = n > 0 and 0 for n > m.
+      const double at_infinity =
+          std::abs(controller->at_infinity) * MsAtInfinity(r.at_infinity, delay_s);
+      if (at_infinity > *a.peaks.Mks) {
+        a.peaks.Mks = at_infinity;
+        a.peaks.Mks_frequency_rad_per_s = std::numeric_limits<double>::infinity();
+      }
+      const LowFrequencyTerm& c = controller->low;
+      const LowFrequencyTerm& l = controller->loop_low;
+      if (c.integrators == l.integrators && c.integrators >= 0) {
+        const double at_zero =
+            std::abs(c.coefficient / (c.integrators == 0 ? 1.0 + l.coefficient : l.coefficient));
+        if (at_zero > *a.peaks.Mks) {
+          a.peaks.Mks = at_zero;
+          a.peaks.Mks_frequency_rad_per_s = 0.0;
+        }
+      }
+    }
   }
   a.nyquist = Nyquist(r, w);
   return a;
@@ -348,10 +392,13 @@ LoopAnalysis AnalyzeLoop(const TransferFunction& loop,
                          const std::optional<TransferFunction>& controller) {
   const Factored f = Factor(loop);
   if (IsNeutralLoop(f.at_infinity, f.delay_s)) return NeutralLoop(f);
-  const std::function<std::complex<double>(double)> c = [&controller](double x) {
-    return controller->Evaluate({0.0, x});
-  };
-  return Analyze(ContinuousResponse(f), Grid(f), controller ? &c : nullptr, loop.delay_s());
+  if (!controller) return Analyze(ContinuousResponse(f), Grid(f), nullptr, loop.delay_s());
+  const Controller c{[&controller](double x) {
+                       return controller->Evaluate({0.0, x});
+                     },
+                     RationalPartAtInfinity(*controller), LowFrequencyTermOf(*controller),
+                     LowFrequencyTermOf(loop)};
+  return Analyze(ContinuousResponse(f), Grid(f), &c, loop.delay_s());
 }
 
 namespace {
@@ -479,9 +526,12 @@ LoopAnalysis AnalyzeSampledLoop(const SampledPlant& plant, const DiscreteFilter&
     const std::size_t i = it == w.begin() ? 0 : static_cast<std::size_t>(it - w.begin()) - 1;
     return table[i] + turn(value(w[i]), value(x));
   };
-  const std::function<std::complex<double>(double)> c = [&controller, Ts](double x) {
-    return FilterAt(controller, std::polar(1.0, -x * Ts));
-  };
+  // The grid ends at pi/Ts, where the unit circle closes: no limits beyond it.
+  const Controller c{
+      [&controller, Ts](double x) { return FilterAt(controller, std::polar(1.0, -x * Ts)); },
+      0.0,
+      {},
+      {}};
   return Analyze(r, w, &c, 0.0);
 }
 

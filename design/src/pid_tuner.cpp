@@ -230,7 +230,7 @@ LoopPerformance EvaluateController(const analysis::TransferFunction& plant, cons
   p.stable = a.nyquist.stable;
   p.Ms = a.peaks.Ms;
   p.Mt = a.peaks.Mt;
-  p.Mks = a.peaks.noise_to_control_peak;
+  p.Mks = a.peaks.Mks;
   p.values = EvaluateObjectives(plant, gains, options.closed_loop);
   p.ise = p.values.setpoint_ise;
   return p;

@@ -431,6 +431,7 @@ class Analysis:
     stable = property(lambda self: self.loop.stable)
     Ms = property(lambda self: self.loop.Ms)
     Mt = property(lambda self: self.loop.Mt)
+    Mks = property(lambda self: self.loop.Mks)
     gain_margin = property(lambda self: self.loop.gain_margin)
     phase_margin_deg = property(lambda self: self.loop.phase_margin_deg)
     delay_margin_s = property(lambda self: self.loop.delay_margin_s)

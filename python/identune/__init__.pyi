@@ -183,7 +183,8 @@ class LoopAnalysis:
     Ms_frequency_rad_per_s: float | None
     Mt: float | None
     Mt_frequency_rad_per_s: float | None
-    noise_to_control_peak: float | None
+    Mks: float | None
+    Mks_frequency_rad_per_s: float | None
     gain_margin: float | None
     gain_margin_db: float | None
     phase_crossover_rad_per_s: float | None
@@ -243,6 +244,8 @@ class Analysis:
     def Ms(self) -> float | None: ...
     @property
     def Mt(self) -> float | None: ...
+    @property
+    def Mks(self) -> float | None: ...
     @property
     def gain_margin(self) -> float | None: ...
     @property

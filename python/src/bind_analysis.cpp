@@ -66,9 +66,10 @@ void BindLoop(py::module_& m) {
       .def_property_readonly(
           "Mt_frequency_rad_per_s",
           [](const LoopAnalysis& a) { return Finite(a.peaks.Mt_frequency_rad_per_s); })
+      .def_property_readonly("Mks", [](const LoopAnalysis& a) { return Finite(a.peaks.Mks); })
       .def_property_readonly(
-          "noise_to_control_peak",
-          [](const LoopAnalysis& a) { return Finite(a.peaks.noise_to_control_peak); })
+          "Mks_frequency_rad_per_s",
+          [](const LoopAnalysis& a) { return Finite(a.peaks.Mks_frequency_rad_per_s); })
       .def_property_readonly("gain_margin",
                              [](const LoopAnalysis& a) { return Finite(a.margins.gain_margin); })
       .def_property_readonly("gain_margin_db",

@@ -728,8 +728,11 @@ TEST_F(Cli, AnalyzeAnalysesTheSampledLoopOnlyWhenAskedTo) {
   // the ZOH acts as a delay of about Ts/2).
   EXPECT_TRUE(a["sampled_loop"]["stable"].get<bool>());
   EXPECT_GT(a["sampled_loop"]["Ms"].get<double>(), a["loop"]["Ms"].get<double>());
+  // The sampled controller's gain is bounded at the Nyquist frequency, below Kp (1 + N).
+  EXPECT_LT(a["sampled_loop"]["Mks"].get<double>(), a["loop"]["Mks"].get<double>());
   const Result text = Run("analyze --model model.json --pid gains.json --Ts 0.002 --sampled");
   EXPECT_THAT(text.out, HasSubstr("sampled loop (Ts 0.002 s"));
+  EXPECT_THAT(text.out, HasSubstr("Mks 11.5606 at 1570.8 rad/s; gain margin"));
   EXPECT_THAT(Run("analyze --model model.json --pid gains.json --Ts 0.002").out,
               Not(HasSubstr("sampled loop")));
   const Result alone = Run("analyze --model model.json --sampled");

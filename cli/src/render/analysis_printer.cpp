@@ -58,13 +58,15 @@ std::string FormatAnalysis(const workflow::AnalyzeStep& s) {
   const auto at = [](double w) {
     return std::isfinite(w) ? workflow::FormatNumber(w) + " rad/s" : std::string("w -> inf");
   };
-  fmt::format_to(
-      out, "  Ms {} at {}, Mt {} at {}{}\n", workflow::FormatNumber(a.peaks.Ms),
-      at(a.peaks.Ms_frequency_rad_per_s), workflow::FormatNumber(a.peaks.Mt),
-      at(a.peaks.Mt_frequency_rad_per_s),
-      a.peaks.noise_to_control_peak
-          ? ", noise-to-control peak " + workflow::FormatNumber(*a.peaks.noise_to_control_peak)
-          : "");
+  // Mks = max |C S|, noise to control: with a controller only.
+  const auto mks = [&at](const analysis::Peaks& p) {
+    return p.Mks ? fmt::format(", Mks {} at {}", workflow::FormatNumber(*p.Mks),
+                               at(p.Mks_frequency_rad_per_s.value_or(0.0)))
+                 : std::string();
+  };
+  fmt::format_to(out, "  Ms {} at {}, Mt {} at {}{}\n", workflow::FormatNumber(a.peaks.Ms),
+                 at(a.peaks.Ms_frequency_rad_per_s), workflow::FormatNumber(a.peaks.Mt),
+                 at(a.peaks.Mt_frequency_rad_per_s), mks(a.peaks));
   fmt::format_to(
       out,
       "  gain margin {} ({} dB) at {} rad/s; phase margin {} deg at {} rad/s; delay margin {}\n",
@@ -82,9 +84,11 @@ std::string FormatAnalysis(const workflow::AnalyzeStep& s) {
         workflow::FormatNumber(s.Ts));
     fmt::format_to(
         out,
-        "  Nyquist: {}; Ms {} at {} rad/s; gain margin {}; phase margin {} deg; delay margin {}\n",
+        "  Nyquist: {}; Ms {} at {}, Mt {} at {}{}; gain margin {}; phase margin {} deg; delay "
+        "margin {}\n",
         d.nyquist.stable ? "stable" : "UNSTABLE", workflow::FormatNumber(d.peaks.Ms),
-        workflow::FormatNumber(d.peaks.Ms_frequency_rad_per_s),
+        at(d.peaks.Ms_frequency_rad_per_s), workflow::FormatNumber(d.peaks.Mt),
+        at(d.peaks.Mt_frequency_rad_per_s), mks(d.peaks),
         workflow::FormatOrNone(d.margins.gain_margin),
         workflow::FormatOrNone(d.margins.phase_margin_deg),
         workflow::FormatOrNone(d.margins.delay_margin_s, " s"));

@@ -1,7 +1,8 @@
 // Robustness of a feedback loop L(s) = C(s) G(s) e^(-theta s) with the deadtime exact:
 // every gain and phase crossover with its margin (as MATLAB's allmargin), the delay margin,
 // the peak sensitivities Ms = max |1/(1+L)| (the paper's Eq. 17) and Mt = max |L/(1+L)|,
-// and closed-loop stability by the Nyquist criterion on the delayed loop.
+// with the controller also Mks = max |C/(1+L)| (noise to control), and closed-loop
+// stability by the Nyquist criterion on the delayed loop.
 //
 //   const TransferFunction L = Series(gains.Feedback(), plant);
 //   const LoopAnalysis a = AnalyzeLoop(L);
@@ -80,8 +81,13 @@ struct Peaks {
   double Ms_frequency_rad_per_s = 0.0;
   double Mt = 0.0;
   double Mt_frequency_rad_per_s = 0.0;
-  /// max |C/(1+L)| when the controller is given.
-  std::optional<double> noise_to_control_peak;
+  /// Mks = sup |C/(1+L)| = sup |C S|, noise to control (u per unit of measured y), when the
+  /// controller is given; continuous, the limits are included as for Ms: w -> inf, where it
+  /// is |C(inf)| times the limit of |S| (a PID's high-frequency gain Kp (1 + N) for a
+  /// strictly proper loop), and w -> 0+, where it is |C(0)/(1 + L(0))| without integrators
+  /// and |C/L| -> 1/|G(0)| with the loop's integrators all in C.
+  std::optional<double> Mks;
+  std::optional<double> Mks_frequency_rad_per_s;
 };
 
 struct NyquistVerdict {
@@ -103,7 +109,7 @@ struct LoopAnalysis {
 };
 
 /// @param loop        L(s), proper
-/// @param controller  C(s), for the noise-to-control peak (optional)
+/// @param controller  C(s), for Mks (optional)
 /// @throws identune::InvalidInput for open-loop poles on the imaginary axis other than
 ///         s = 0.
 LoopAnalysis AnalyzeLoop(const TransferFunction& loop,
