@@ -409,13 +409,18 @@ def tune(model, ms_limit=_TUNE.ms_limit, Ts=None, population=_TUNE.population,
 class Analysis:
     """What ``identune analyze`` computes, as objects over the C++ results (named as
     analysis.json's keys; None where the file writes null): ``loop`` (a ``LoopAnalysis``:
-    the Nyquist verdict ``stable``, ``Ms``, ``Mt``, gain, phase and delay margins, every
-    crossing), ``sampled_loop`` (or None), ``plant`` (``Ku``, ``Tu_s``, ``w180_rad_per_s``),
-    ``curves`` (``LoopCurves``: NumPy arrays of the frequency, Nyquist, Bode of L, |S| and
-    |T| in dB), ``sampled_curves``, ``step_response`` (the closed loop's ``ise``, ``iae``,
+    the Nyquist verdict ``stable``, ``Ms``, ``Mt``, ``Mks`` = max |C S| (noise to control,
+    None without gains), gain, phase and delay margins, every crossing), ``sampled_loop``
+    (or None), ``plant`` (``Ku``, ``Tu_s``, ``w180_rad_per_s``), ``curves`` (``LoopCurves``:
+    NumPy arrays of the frequency, Nyquist, Bode of L, |S| and |T| in dB),
+    ``sampled_curves``, ``step_response`` (the closed loop's ``ise``, ``iae``,
     ``overshoot_percent``, ... and its series ``time_s``, ``r``, ``y``, ``u``, ``e``; None
-    without gains) and ``open_loop_response`` (r/K fed in without the controller). The
-    common numbers are attributes too; ``document`` is analysis.json as a dict."""
+    without gains), ``load_response`` (a ``LoadResponse``: the same loop with r = 0 and a
+    unit step load at the plant input from t = 0, its ``ise``, ``iae``, ``ie`` = Ts sum e,
+    which tends to -Ti/Kp, ``peak_abs_y``, ``peak_time_s`` and series ``time_s``, ``y``,
+    ``u``, ``e``; None without gains) and ``open_loop_response`` (r/K fed in without the
+    controller). The common numbers are attributes too; ``document`` is analysis.json as a
+    dict."""
 
     def __init__(self, analysis):
         self._analysis = analysis
@@ -427,6 +432,7 @@ class Analysis:
     curves = property(lambda self: self._analysis.curves)
     sampled_curves = property(lambda self: self._analysis.sampled_curves)
     step_response = property(lambda self: self._analysis.step_response)
+    load_response = property(lambda self: self._analysis.load_response)
     open_loop_response = property(lambda self: self._analysis.open_loop_response)
     stable = property(lambda self: self.loop.stable)
     Ms = property(lambda self: self.loop.Ms)
@@ -456,8 +462,8 @@ def analyze(model, gains=None, Ts=None, horizon_s=_ANALYZE.horizon_s, *, sampled
             reference=None, noise_sd=_ANALYZE.noise_sd, seed=_ANALYZE.seed,
             load_disturbance=_ANALYZE.load_disturbance,
             load_disturbance_time_s=_ANALYZE.load_disturbance_time_s):
-    """Nyquist stability, Ms/Mt, gain, phase and delay margins (deadtime exact) and the
-    closed loop's step response (``identune analyze``).
+    """Nyquist stability, Ms/Mt/Mks, gain, phase and delay margins (deadtime exact) and
+    the closed loop's set-point and load-disturbance responses (``identune analyze``).
 
     ``model``: a :class:`Model`; ``gains``: a :class:`Gains` or a :class:`TuneResult`
     (whose dead-zone compensator is used), None for L = G. ``Ts`` [s]: the simulated

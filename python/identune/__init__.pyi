@@ -221,6 +221,18 @@ class StepResponse:
     u: FloatArray
     e: FloatArray
 
+class LoadResponse:
+    diverges: bool
+    ise: float | None
+    iae: float | None
+    ie: float | None
+    peak_abs_y: float | None
+    peak_time_s: float | None
+    time_s: FloatArray
+    y: FloatArray
+    u: FloatArray
+    e: FloatArray
+
 class Analysis:
     @property
     def loop(self) -> LoopAnalysis: ...
@@ -234,6 +246,8 @@ class Analysis:
     def sampled_curves(self) -> LoopCurves | None: ...
     @property
     def step_response(self) -> StepResponse | None: ...
+    @property
+    def load_response(self) -> LoadResponse | None: ...
     @property
     def open_loop_response(self) -> StepResponse | None: ...
     @property

@@ -146,6 +146,35 @@ void BindResponse(py::module_& m) {
       .def_property_readonly("y", ArrayOf(&ClosedLoopResponse::y))
       .def_property_readonly("u", ArrayOf(&ClosedLoopResponse::u))
       .def_property_readonly("e", ArrayOf(&ClosedLoopResponse::e));
+
+  using workflow::LoadResponse;
+  // Its numbers None where it diverges, as analysis.json's "load_response" has them.
+  auto number = [](auto get) {
+    return [get](const LoadResponse& l) -> std::optional<double> {
+      if (workflow::Diverges(l.response)) return std::nullopt;
+      return get(l);
+    };
+  };
+  auto series = [](std::vector<double> ClosedLoopResponse::*member) {
+    return [member](const py::object& self) {
+      return View(self.cast<const LoadResponse&>().response.*member, self);
+    };
+  };
+  py::class_<LoadResponse>(m, "LoadResponse",
+                           "The loop's response to a unit step load at the plant input, r = 0")
+      .def_property_readonly("diverges",
+                             [](const LoadResponse& l) { return workflow::Diverges(l.response); })
+      .def_property_readonly("ise", number([](const LoadResponse& l) { return l.response.ise; }))
+      .def_property_readonly("iae", number([](const LoadResponse& l) { return l.response.iae; }))
+      .def_property_readonly("ie", number([](const LoadResponse& l) { return l.ie; }))
+      .def_property_readonly("peak_abs_y",
+                             number([](const LoadResponse& l) { return l.peak_abs_y; }))
+      .def_property_readonly("peak_time_s",
+                             number([](const LoadResponse& l) { return l.peak_time_s; }))
+      .def_property_readonly("time_s", series(&ClosedLoopResponse::time))
+      .def_property_readonly("y", series(&ClosedLoopResponse::y))
+      .def_property_readonly("u", series(&ClosedLoopResponse::u))
+      .def_property_readonly("e", series(&ClosedLoopResponse::e));
 }
 
 }  // namespace

@@ -531,6 +531,12 @@ void BindCore(py::module_& m) {
           },
           kPart)
       .def_property_readonly(
+          "load_response",
+          [](const PyAnalysis& a) -> const workflow::LoadResponse* {
+            return a.step.load ? &*a.step.load : nullptr;
+          },
+          kPart)
+      .def_property_readonly(
           "open_loop_response",
           [](const PyAnalysis& a) -> const design::ClosedLoopResponse* {
             return a.step.open ? &*a.step.open : nullptr;

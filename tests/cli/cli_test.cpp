@@ -686,6 +686,14 @@ TEST_F(Cli, AnalyzeThePaperLoopWithExactDeadtime) {
   EXPECT_EQ(Slurp(folder_ / "analysis.json"), r.out);
   const Result table = Run("analyze --model model.json --pid gains.json");
   EXPECT_THAT(table.out, HasSubstr("Nyquist: stable"));
+  // Mks: the PID's high-frequency gain Kp (1 + N), the limit w -> inf of |C S|; the load
+  // response on one line, its IE beside the -Ti/Kp it tends to.
+  const nlohmann::json a = nlohmann::json::parse(r.out);
+  EXPECT_NEAR(a["loop"]["Mks"].get<double>(), 1.5396 * 11.0, 1e-9);
+  EXPECT_TRUE(a["load_response"]["series"]["y"].is_array());
+  EXPECT_THAT(table.out, HasSubstr(", Mks 16.9356 at w -> inf\n"));
+  EXPECT_THAT(table.out, HasSubstr("  load step at the plant input (1 from t = 0, r = 0): ISE "));
+  EXPECT_THAT(table.out, HasSubstr(" (-Ti/Kp -0.337945), peak |y| "));
 }
 
 TEST_F(Cli, AnalyzeFollowsAReferenceProfile) {

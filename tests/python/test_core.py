@@ -313,6 +313,12 @@ def test_analysis_attributes_are_what_analysis_json_writes(paper_fit, paper_tune
             assert _same(getattr(response, key), doc.get(key)), key
         for key, value in doc.get("series", {}).items():
             assert _same(getattr(response, key), value), key
+    load, doc = a.load_response, d["load_response"]
+    assert load.diverges == doc.get("diverges", False)
+    for key in ("ise", "iae", "ie", "peak_abs_y", "peak_time_s"):
+        assert _same(getattr(load, key), doc[key]), key
+    for key, value in doc["series"].items():
+        assert _same(getattr(load, key), value), key
     # The arrays outlive the Analysis they came from (they keep the C++ result alive).
     y = a.step_response.y
     del a
@@ -332,6 +338,41 @@ def test_papers_gains_export_and_analyze():
     assert "motor1_pid_step" in header
     a = identune.analyze(identune.Model([1778.0], [1.0, 81.15, 1813.0], 0.0188), g)
     assert a.stable
+
+
+def test_load_response_rejects_the_load_and_integrates_to_minus_Ti_over_Kp():
+    """The paper's loop with a unit step load at the plant input and r = 0: y returns to 0,
+    u settles at -1 against the load, and the integral's identity (Kp Ts/Ti) sum e = -1
+    gives IE = Ts sum e -> -Ti/Kp; 10 s leave 6e-6 of it in the tail of the loop's slow
+    mode (y(10 s) = 2.4e-6), hence 1e-5."""
+    g = identune.Gains(Kp=1.5396, Ti=0.5203, Td=0.01808, b=1.6685)
+    model = identune.Model([1778.0], [1.0, 81.15, 1813.0], 0.0188)
+    load = identune.analyze(model, g, horizon_s=10.0).load_response
+    assert not load.diverges and load.time_s.shape == (10000,)
+    assert abs(load.y[-1]) < 1e-5 and load.u[-1] == pytest.approx(-1.0, abs=1e-5)
+    assert np.array_equal(load.e, -load.y)
+    assert load.ie == pytest.approx(-0.5203 / 1.5396, rel=1e-5)
+    assert load.ise == pytest.approx(0.001 * np.sum(load.y ** 2), rel=1e-12)
+    assert load.peak_abs_y == np.abs(load.y).max()
+    assert load.peak_time_s == load.time_s[np.abs(load.y).argmax()]
+    assert identune.analyze(model).load_response is None
+
+
+def test_mks_is_the_peak_of_the_noise_to_control_gain():
+    """Mks = sup |C/(1 + C G)| from C and G written out here: without a filter the
+    supremum is the limit Kp (1 + N) as w -> inf, which a grid to 1e8 rad/s meets within
+    1e-9; the search is at least that high and not above the limit."""
+    g = identune.Gains(Kp=1.5396, Ti=0.5203, Td=0.01808, b=1.6685)
+    a = identune.analyze(identune.Model([1778.0], [1.0, 81.15, 1813.0], 0.0188), g)
+    w = np.logspace(-4, 8, 200001)
+    s = 1j * w
+    C = 1.5396 * (1 + 1 / (0.5203 * s) + 0.01808 * s / (1 + 0.01808 * s / 10))
+    G = 1778 / (s ** 2 + 81.15 * s + 1813) * np.exp(-0.0188 * s)
+    grid = np.abs(C / (1 + C * G)).max()
+    assert a.Mks == a.loop.Mks
+    assert grid * (1 - 1e-12) <= a.Mks <= 1.5396 * 11 * (1 + 1e-12)
+    assert a.Mks == pytest.approx(grid, rel=1e-9)
+    assert a.loop.Mks_frequency_rad_per_s is None  # the limit w -> inf: null in the file
 
 
 # ---- errors ------------------------------------------------------------------------------

@@ -1,5 +1,7 @@
 // The analysis step (workflow/analyze.h): Mks of the loop against a dense grid evaluated
-// here from the formulas, not through the library's transfer functions.
+// here from the formulas, not through the library's transfer functions; the load response
+// against the tuner's load objectives and the integral identity IE = -Ti/Kp; analysis.json's
+// keys for both.
 #include "identune/workflow/analyze.h"
 
 #include <gmock/gmock.h>
@@ -9,7 +11,10 @@
 #include <cmath>
 #include <complex>
 #include <functional>
+#include <nlohmann/json.hpp>
 
+#include "identune/design/tuning_objective.h"
+#include "identune/workflow/analysis_file.h"
 
 namespace {
 
@@ -73,6 +78,12 @@ double NoiseToControl(const PidGains& gains, double w) {
   return std::abs(C / (1.0 + C * PaperPlantAt(w)));
 }
 
+AnalyzeOptions Horizon(double horizon_s) {
+  AnalyzeOptions o;
+  o.horizon_s = horizon_s;
+  return o;
+}
+
 TEST(AnalyzeMks, EqualsADenseGridMaximumOfTheNoiseToControlGain) {
   // Without a measurement filter |C S| rises to its supremum Kp (1 + N) as w -> inf (the
   // loop is strictly proper, S -> 1): a grid to 1e8 rad/s comes within 1e-10 of it.
@@ -133,6 +144,68 @@ TEST(AnalyzeMks, OfTheSampledLoopEqualsADenseGridOnTheUnitCircle) {
   const double mks = *a.sampled->peaks.Mks;
   EXPECT_GE(mks, DenseMaximum(f, 1e-3, nyquist, 2000, false).value * (1.0 - 1e-12));
   EXPECT_LE(mks, DenseMaximum(f, 1e-3, nyquist, 2000, true).value * (1.0 + 1e-6));
+}
+
+TEST(AnalyzeLoadResponse, HasTheTunersLoadObjectivesBitForBit) {
+  for (const PidGains& gains : {kPaperGains, kPaperGains.WithFilter(MeasurementFilter{2, 0.004})}) {
+    const AnalyzeStep a = identune::workflow::Analyze(kPaperPlant, gains, AnalyzeOptions{});
+    ASSERT_TRUE(a.load.has_value());
+    identune::design::ClosedLoopOptions loop;  // analyze's defaults: Ts 1 ms, 2 s
+    const identune::design::ObjectiveValues v =
+        identune::design::EvaluateObjectives(kPaperPlant, gains, loop);
+    EXPECT_EQ(a.load->response.ise, v.load_ise);
+    EXPECT_EQ(a.load->response.iae, v.load_iae);
+    // The set-point response is the tuner's set-point objective's loop.
+    EXPECT_EQ(a.closed->ise, v.setpoint_ise);
+    EXPECT_EQ(a.load->response.time.size(), 2000u);
+    EXPECT_THAT(a.load->response.r, ::testing::Each(0.0));
+  }
+}
+
+TEST(AnalyzeLoadResponse, SettlesAndIntegratesToMinusTiOverKp) {
+  // With integral action the load is rejected: y -> 0 and u -> -1. The discrete integral
+  // I = (Kp Ts/Ti) sum e must then reach -1, so IE = Ts sum e -> -Ti/Kp. What 10 s leave
+  // of it is the tail of the loop's slow mode (near the PID's zero at -1/Ti): y(10 s) is
+  // 2.4e-6 and the integral beyond about 2e-6, 6e-6 of Ti/Kp; hence 1e-5 of it here, and
+  // 1e-8 once that tail, y(t_n) tau with tau from the decay over the last 4 s, is added.
+  const AnalyzeStep a = identune::workflow::Analyze(kPaperPlant, kPaperGains, Horizon(10.0));
+  ASSERT_TRUE(a.load.has_value());
+  const auto& r = a.load->response;
+  const double ie = -0.5203 / 1.5396;
+  EXPECT_NEAR(r.y.back(), 0.0, 1e-5);
+  EXPECT_NEAR(r.u.back(), -1.0, 1e-5);
+  EXPECT_NEAR(a.load->ie, ie, 1e-5 * std::abs(ie));
+  const double tau = (r.time.back() - r.time[6000]) / std::log(r.y[6000] / r.y.back());
+  EXPECT_NEAR(a.load->ie - r.y.back() * tau, ie, 1e-8 * std::abs(ie));
+  // The peak: the largest |y| and where it is, within the first second (the load shows
+  // after the 18.8 ms deadtime).
+  const auto peak = std::max_element(r.y.begin(), r.y.end(),
+                                     [](double p, double q) { return std::abs(p) < std::abs(q); });
+  EXPECT_EQ(a.load->peak_abs_y, std::abs(*peak));
+  EXPECT_EQ(a.load->peak_time_s, r.time[static_cast<std::size_t>(peak - r.y.begin())]);
+  EXPECT_GT(a.load->peak_time_s, 0.0188);
+  EXPECT_LT(a.load->peak_time_s, 1.0);
+}
+
+TEST(AnalyzeLoadResponse, IsWrittenToAnalysisJsonBesideTheStepResponse) {
+  const AnalyzeStep a = identune::workflow::Analyze(kPaperPlant, kPaperGains, AnalyzeOptions{});
+  const nlohmann::json j = nlohmann::json::parse(identune::workflow::FormatAnalysisFile(a));
+  const nlohmann::json& load = j.at("load_response");
+  EXPECT_EQ(load.at("ise").get<double>(), a.load->response.ise);
+  EXPECT_EQ(load.at("iae").get<double>(), a.load->response.iae);
+  EXPECT_EQ(load.at("ie").get<double>(), a.load->ie);
+  EXPECT_EQ(load.at("peak_abs_y").get<double>(), a.load->peak_abs_y);
+  EXPECT_EQ(load.at("peak_time_s").get<double>(), a.load->peak_time_s);
+  EXPECT_EQ(load.at("series").at("y").get<std::vector<double>>(), a.load->response.y);
+  EXPECT_EQ(load.at("series").at("u").size(), 2000u);
+  EXPECT_EQ(j.at("loop").at("Mks").get<double>(), *a.loop.peaks.Mks);
+  EXPECT_FALSE(j.at("loop").contains("noise_to_control_peak"));
+  // Without a controller: no load response and no Mks.
+  const AnalyzeStep plant =
+      identune::workflow::Analyze(kPaperPlant, std::nullopt, AnalyzeOptions{});
+  const nlohmann::json p = nlohmann::json::parse(identune::workflow::FormatAnalysisFile(plant));
+  EXPECT_FALSE(p.contains("load_response"));
+  EXPECT_TRUE(p.at("loop").at("Mks").is_null());
 }
 
 }  // namespace

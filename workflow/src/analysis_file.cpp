@@ -56,6 +56,18 @@ json StepJson(const design::ClosedLoopResponse& r) {
   return step;
 }
 
+json LoadJson(const LoadResponse& load) {
+  const design::ClosedLoopResponse& r = load.response;
+  if (Diverges(r)) return {{"diverges", true}, {"ise", nullptr}, {"iae", nullptr}};
+  return {{"load", 1.0},
+          {"ise", r.ise},
+          {"iae", r.iae},
+          {"ie", load.ie},
+          {"peak_abs_y", load.peak_abs_y},
+          {"peak_time_s", load.peak_time_s},
+          {"series", {{"time_s", r.time}, {"y", r.y}, {"u", r.u}}}};
+}
+
 json CurvesJson(const analysis::LoopCurves& c) {
   return {{"frequency_rad_per_s", c.frequency_rad_per_s},
           {"nyquist_real", c.nyquist_real},
@@ -80,6 +92,7 @@ std::string FormatAnalysisFile(const AnalyzeStep& a) {
   json step = a.closed ? StepJson(*a.closed) : json::object();
   step["without_controller"] = a.open ? StepJson(*a.open) : json(nullptr);
   root["step"] = step;
+  if (a.load) root["load_response"] = LoadJson(*a.load);
   return FormatJson(root, 1) + "\n";
 }
 

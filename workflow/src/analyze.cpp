@@ -1,7 +1,8 @@
-// identune analyze: is the loop stable, how robust is it, how does it track? Margins, Ms,
-// Mt and the Nyquist verdict with the exact deadtime (analysis/loop_analysis.h), the
-// plant's ultimate gain, and the sampled-data step response (design/closed_loop.h); with
-// --sampled also the sampled loop at --Ts.
+// identune analyze: is the loop stable, how robust is it, how does it track and reject a
+// load? Margins, Ms, Mt, Mks and the Nyquist verdict with the exact deadtime
+// (analysis/loop_analysis.h), the plant's ultimate gain, and the sampled-data set-point and
+// load responses (design/closed_loop.h, design/tuning_objective.h); with --sampled also the
+// sampled loop at --Ts.
 #include "identune/workflow/analyze.h"
 
 #include <fmt/format.h>
@@ -14,6 +15,7 @@
 #include "identune/analysis/loop_analysis.h"
 #include "identune/design/closed_loop.h"
 #include "identune/design/input_compensator.h"
+#include "identune/design/tuning_objective.h"
 #include "identune/workflow/analysis_file.h"
 #include "identune/workflow/export.h"
 #include "identune/workflow/fit.h"
@@ -42,6 +44,21 @@ bool Diverges(const design::ClosedLoopResponse& r) {
   return false;
 }
 
+LoadResponse SimulateLoadResponse(const analysis::TransferFunction& plant,
+                                  const design::PidGains& gains,
+                                  const design::ClosedLoopOptions& loop) {
+  LoadResponse load{design::SimulateClosedLoop(plant, gains, design::LoadLoop(loop))};
+  const design::ClosedLoopResponse& r = load.response;
+  for (std::size_t k = 0; k < r.e.size(); ++k) {
+    load.ie += loop.Ts * r.e[k];
+    if (std::abs(r.y[k]) > load.peak_abs_y) {
+      load.peak_abs_y = std::abs(r.y[k]);
+      load.peak_time_s = r.time[k];
+    }
+  }
+  return load;
+}
+
 AnalyzeStep Analyze(const analysis::TransferFunction& plant,
                     const std::optional<design::PidGains>& gains, const AnalyzeOptions& options,
                     const analysis::InputMap& input,
@@ -54,6 +71,7 @@ AnalyzeStep Analyze(const analysis::TransferFunction& plant,
       gains ? analysis::AnalyzeLoop(loop, gains->Feedback()) : analysis::AnalyzeLoop(loop),
       analysis::ComputeLoopCurves(loop),
       analysis::ComputeUltimateGain(plant),
+      std::nullopt,
       std::nullopt,
       std::nullopt,
       std::nullopt,
@@ -87,7 +105,10 @@ AnalyzeStep Analyze(const analysis::TransferFunction& plant,
     loop_options.horizon_s = static_cast<double>(loop_options.reference.size()) * options.Ts;
   }
   s.horizon_s = loop_options.horizon_s;
-  if (gains) s.closed = design::SimulateClosedLoop(plant, *gains, loop_options);
+  if (gains) {
+    s.closed = design::SimulateClosedLoop(plant, *gains, loop_options);
+    s.load = SimulateLoadResponse(plant, *gains, loop_options);
+  }
   if (plant.StaticGain() && *plant.StaticGain() != 0.0) {
     s.open = design::SimulateWithoutController(plant, loop_options);
   }

@@ -114,6 +114,23 @@ std::string FormatAnalysis(const workflow::AnalyzeStep& s) {
       workflow::FormatNumber(s.Ts), workflow::FormatNumber(s.horizon_s));
   if (s.closed) print_step("with controller", *s.closed);
   if (s.open) print_step("without controller (r/K fed in)", *s.open);
+  if (s.load) {
+    const workflow::LoadResponse& l = *s.load;
+    if (workflow::Diverges(l.response)) {
+      fmt::format_to(out, "  load step at the plant input: diverges (unstable)\n");
+    } else {
+      // IE -> -Ti/Kp over a long horizon with integral action.
+      const double limit = -s.gains->Ti() / s.gains->Kp();
+      fmt::format_to(
+          out,
+          "  load step at the plant input (1 from t = 0, r = 0): ISE {}, IAE {}, IE {}{}, "
+          "peak |y| {} at {} s\n",
+          workflow::FormatNumber(l.response.ise), workflow::FormatNumber(l.response.iae),
+          workflow::FormatNumber(l.ie),
+          std::isfinite(limit) ? " (-Ti/Kp " + workflow::FormatNumber(limit) + ")" : "",
+          workflow::FormatNumber(l.peak_abs_y), workflow::FormatNumber(l.peak_time_s));
+    }
+  }
   return table;
 }
 

@@ -1,6 +1,9 @@
 // The analysis step of the workflow (`identune analyze` and identune.analyze): the loop's
-// robustness (continuous and sampled), its curves, the ultimate gain and the simulated
-// closed and open loops. analysis_file.h turns an AnalyzeStep into analysis.json.
+// robustness (continuous and sampled: Ms, Mt, Mks, margins, Nyquist), its curves, the
+// ultimate gain and the simulated loops: the set-point response, the load-disturbance
+// response (the loop of design::LoadLoop: reference 0, a unit step load at the plant input
+// from t = 0, the loop the tuner's load objectives score) and the plant fed open loop.
+// analysis_file.h turns an AnalyzeStep into analysis.json.
 #pragma once
 
 #include <cstdint>
@@ -29,6 +32,22 @@ struct AnalyzeOptions {
 /// it parses). @throws SettingError naming the field.
 void CheckAnalyzeOptions(const AnalyzeOptions& options);
 
+/// The response to a unit step load at the plant input from t = 0 with the reference at 0
+/// (design::LoadLoop of the analysed loop, over the same horizon), e = -y.
+struct LoadResponse {
+  design::ClosedLoopResponse response;  ///< its ise and iae are design::EvaluateObjectives'
+  /// IE = Ts sum e[k] (left rectangle, as ISE and IAE): it tends to -Ti/Kp as the horizon
+  /// grows for a stable loop with integral action (the integral settles u at -1 against
+  /// the load), i.e. -1/ki; EvaluateObjectives' load_ie is Ti/Kp, its size for Kp > 0.
+  double ie = 0.0;
+  double peak_abs_y = 0.0;   ///< max |y[k]|, the largest deviation per unit of load
+  double peak_time_s = 0.0;  ///< the first time y reaches it [s]
+};
+/// @throws identune::InvalidInput as design::SimulateClosedLoop.
+LoadResponse SimulateLoadResponse(const analysis::TransferFunction& plant,
+                                  const design::PidGains& gains,
+                                  const design::ClosedLoopOptions& loop);
+
 struct AnalyzeStep {
   analysis::TransferFunction plant;
   std::optional<design::PidGains> gains;  ///< absent: L = G
@@ -38,6 +57,7 @@ struct AnalyzeStep {
   std::optional<analysis::LoopAnalysis> sampled;
   std::optional<analysis::LoopCurves> sampled_curves;
   std::optional<design::ClosedLoopResponse> closed;  ///< with a controller
+  std::optional<LoadResponse> load;                  ///< with a controller
   std::optional<design::ClosedLoopResponse> open;    ///< r/K fed in; absent when K = 0
   double Ts = 0.0;
   double horizon_s = 0.0;  ///< simulated: the reference profile's length when given
