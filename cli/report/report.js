@@ -287,6 +287,34 @@
             cell(ise, b[2] ? p + 'ise' : 'gains.objective.ise'), cell(g.Ms, p + 'Ms'),
             g.Ms > gains.ms_limit ? 'Ms above the limit' : ''];
   }), 0);
+  // @if /gains/objective/values
+  // (Parts between @if and @endif are on the page only where that key is in the file; report.cpp.)
+  // Every objective's value for the tuned controller and each baseline, on the nominal model;
+  // the column of the objective tuned for is marked.
+  var objectiveKeys = ['setpoint_ise', 'setpoint_iae', 'load_iae', 'load_ise', 'load_ie'];
+  var objectiveHeads = ['set-point ISE', 'set-point IAE', 'load IAE', 'load ISE', 'load IE [s]'];
+  var tunedFor = objectiveKeys.indexOf(String(gains.objective.name).replace(/-/g, '_'));
+  document.getElementById('baselines-table').after(el('div', {id: 'objectives-table'}));
+  table(
+      'objectives-table',
+      ['rule', 'objective (' + gains.objective.name + ')'].concat(
+          objectiveHeads.map(function(h, i) {
+            return i === tunedFor ? h + ' (tuned for)' : h;
+          })),
+      base.filter(function(b) {
+            return !b[2] || b[1].values;
+          })
+          .map(function(b) {
+            // The tuned controller's are in "objective", a baseline's beside its gains.
+            var o = b[2] ? {value: b[1].objective_value, values: b[1].values} : gains.objective;
+            var p = b[2] ? 'gains.baselines.' + b[2] + '.' : 'gains.objective.';
+            return [b[0], cell(o.value, p + (b[2] ? 'objective_value' : 'value'))].concat(
+                objectiveKeys.map(function(k) {
+                  return cell(o.values[k], p + 'values.' + k);
+                }));
+          }),
+      0);
+  // @endif
   var notes = (gains.warnings || []).map(function (w) { return 'warning: ' + w; });
   var bounds = gains.bounds || {};
   notes.unshift('bounds: Kp (0, ' + fmt(bounds.Kp && bounds.Kp[1]) + '), Ti (0, ' + fmt(bounds.Ti && bounds.Ti[1]) +
@@ -302,6 +330,66 @@
          { title: 'GA convergence', xaxis: { title: 'generation' }, yaxis: { title: 'best ISE', type: 'log' } });
   }
 
+  // @if /gains/tradeoff
+  // The trade-off front: the objective reached under each Ms (or Mks) limit, the feasible
+  // tunings joined, and the chosen controller at its own Ms (Mks) and objective.
+  var front = gains.tradeoff, limitName = front.limit === 'mks' ? 'Mks' : 'Ms';
+  var objectiveName = (gains.objective && gains.objective.name) || 'objective';
+  var feasible = front.points.filter(function(p) {
+    return p.feasible;
+  });
+  document.getElementById('chart-ga')
+      .after(
+          el('div', {'class': 'chart', id: 'chart-tradeoff'}), el('div', {id: 'tradeoff-table'}));
+  plot(
+      'chart-tradeoff',
+      [
+        {
+          x: feasible.map(function(p) {
+            return p.limit;
+          }),
+          y: feasible.map(function(p) {
+            return p.objective;
+          }),
+          name: 'tuned under each ' + limitName + ' limit',
+          type: 'scatter',
+          mode: 'lines+markers',
+          line: {color: colors[0]},
+          text: feasible.map(function(p) {
+            return 'Kp ' + fmt(p.Kp) + ', Ti ' + fmt(p.Ti) + ' s, Td ' + fmt(p.Td) + ' s, b ' +
+                fmt(p.b) + '; Ms ' + fmt(p.Ms) + ', Mt ' + fmt(p.Mt) + ', Mks ' + fmt(p.Mks);
+          })
+        },
+        {
+          x: [front.chosen.value],
+          y: [front.chosen.objective],
+          name: 'chosen controller (at its ' + limitName + ' ' + fmt(front.chosen.value) +
+              '; limit ' + fmt(front.chosen.limit) + ')',
+          type: 'scatter',
+          mode: 'markers',
+          marker: {color: colors[1], size: 12, symbol: 'star'}
+        }
+      ],
+      {
+        title: 'Trade-off: ' + objectiveName + ' against the ' + limitName + ' limit',
+        xaxis: {title: limitName + ' limit'},
+        yaxis: {title: objectiveName}
+      });
+  table(
+      'tradeoff-table',
+      [
+        limitName + ' limit', 'feasible', objectiveName, 'Ms', 'Mt', 'Mks', 'Kp', 'Ti [s]',
+        'Td [s]', 'b', 'filter', 'Tf [s]'
+      ],
+      front.points.map(function(p, i) {
+        var k = 'gains.tradeoff.points[' + i + '].';
+        return [cell(p.limit, k + 'limit'), p.feasible ? 'yes' : 'no'].concat([
+          'objective', 'Ms', 'Mt', 'Mks', 'Kp', 'Ti', 'Td', 'b', 'filter_order', 'Tf'
+        ].map(function(f) {
+          return cell(p[f], k + f);
+        }));
+      }));
+  // @endif
   // ---- 5. Robustness
   var loops = [['continuous', analysis.loop, 'analysis.loop.'], ['sampled', analysis.sampled_loop, 'analysis.sampled_loop.']];
   table('margins-table', ['loop', 'stable', 'Ms', 'Mt', 'gain margin', 'phase margin [deg]', 'delay margin [s]',
@@ -311,6 +399,25 @@
             cell(a.gain_margin, p + 'gain_margin'), cell(a.phase_margin_deg, p + 'phase_margin_deg'),
             cell(a.delay_margin_s, p + 'delay_margin_s'), cell(a.gain_crossover_rad_per_s, p + 'gain_crossover_rad_per_s')];
   }));
+  // @if /analysis/loop/Mks
+  // Mks = max |C S| (noise to control, u per unit of y) beside Mt: a column of its own table
+  // moved into the margins table, so that its cells are made as every table's are.
+  var marginRows = document.getElementById('margins-table').querySelectorAll('tr');
+  document.getElementById('margins-table').after(el('div', {id: 'mks-column'}));
+  table(
+      'mks-column', ['Mks'],
+      loops
+          .filter(function(l) {
+            return l[1];
+          })
+          .map(function(l) {
+            return [cell(l[1].Mks, l[2] + 'Mks')];
+          }));
+  document.getElementById('mks-column').querySelectorAll('tr').forEach(function(r, i) {
+    marginRows[i].insertBefore(r.firstChild, marginRows[i].children[4]);
+  });
+  document.getElementById('mks-column').remove();
+  // @endif
   var cv = analysis.curves;
   if (cv) {
     var circle = [], n = 200, r = 1 / analysis.loop.Ms;
@@ -378,6 +485,43 @@
   if (open) trows.push(['without controller (r/K)', cell(open.ise, 'analysis.step.without_controller.ise'), cell(open.iae),
                         cell(open.overshoot_percent), cell(open.rise_time_s), cell(open.settling_time_s)]);
   table('tracking-table', ['loop', 'ISE', 'IAE', 'overshoot [%]', 'rise time [s]', 'settling time [s]'], trows);
+  // @if /analysis/load_response
+  // The load-disturbance response beside the set-point one: r = 0 and a unit step load at
+  // the plant input from t = 0 (the loop the tuner's load objectives score).
+  var load = analysis.load_response, lk = 'analysis.load_response.';
+  document.getElementById('tracking-table').after(el('div', {id: 'load-table'}));
+  table(
+      'load-table',
+      ['unit load step at the plant input', 'ISE', 'IAE', 'IE [s]', 'peak |y|', 'peak at [s]'],
+      [load.diverges ? ['diverges (unstable)', '', '', '', '', ''] : [
+        'with controller', cell(load.ise, lk + 'ise'), cell(load.iae, lk + 'iae'),
+        cell(load.ie, lk + 'ie'), cell(load.peak_abs_y, lk + 'peak_abs_y'),
+        cell(load.peak_time_s, lk + 'peak_time_s')
+      ]]);
+  if (load.series) {
+    var pair = el('div', {'class': 'grid'}),
+        setpointChart = document.getElementById('chart-tracking');
+    setpointChart.before(pair);
+    pair.appendChild(setpointChart);
+    pair.appendChild(el('div', {'class': 'chart', id: 'chart-load'}));
+    plot(
+        'chart-load',
+        [
+          line(
+              load.series.time_s, load.series.u, 'u',
+              {yaxis: 'y2', line: {color: colors[3], width: 1}}),
+          line(
+              load.series.time_s, load.series.y, 'y (IAE ' + fmt(load.iae) + ')',
+              {line: {color: colors[0]}})
+        ],
+        {
+          title: 'Load step at the plant input (r = 0)',
+          xaxis: {title: 'time [s]', anchor: 'y2'},
+          yaxis: {title: 'y', domain: [0.38, 1]},
+          yaxis2: {title: 'u', domain: [0, 0.3]}
+        });
+  }
+  // @endif
   if (step.series) {
     var s = step.series, tr = [line(s.time_s, s.r, 'reference', { line: { color: '#000', dash: 'dash' } }),
                                line(s.time_s, s.y, 'with controller (ISE ' + fmt(step.ise) + ')', { line: { color: colors[0] } })];
@@ -426,6 +570,19 @@
         axes: axes
       };
     });
+    // @if /gains/tradeoff
+    // The trade-off chart's traces and axis titles as drawn, for the browser test to compare
+    // with gains.json.
+    drawn.forEach(function(d, i) {
+      if (d.id !== 'chart-tradeoff') return;
+      d.data = charts[i].data.map(function(t) {
+        return {name: t.name, x: t.x, y: t.y};
+      });
+      d.axis_titles = ['xaxis', 'yaxis'].map(function(a) {
+        return charts[i]._fullLayout[a].title.text;
+      });
+    });
+    // @endif
     var resources = performance.getEntriesByType('resource').map(function (r) { return r.name; });
     document.body.setAttribute('data-status', JSON.stringify({
       charts: drawn,

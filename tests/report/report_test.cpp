@@ -14,6 +14,7 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "support/shell.h"
 
@@ -169,18 +170,26 @@ json ChartById(const json& status, const std::string& id) {
   return json::object();
 }
 
+// A fresh folder `name` with `identune run`'s files in out/: the paper's recording, tuned
+// over a 1 s horizon with `generations` generations.
+fs::path RunThePaperRecording(const std::string& name, int generations) {
+  const fs::path dir = fs::path(::testing::TempDir()) / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  EXPECT_EQ(Shell(fmt::format("cd '{}' && '{}' run --out out --generations {} --horizon-s 1 "
+                              ">run.txt 2>&1",
+                              dir.string(), IDENTUNE_EXE, generations)),
+            0)
+      << Slurp(dir / "run.txt");
+  return dir;
+}
+
 TEST(Report, RendersOfflineInHeadlessChromiumAndAgreesWithTheFiles) {
   if (std::string(IDENTUNE_CHROMIUM).empty()) {
     GTEST_SKIP() << "chromium is not installed (scripts/test.sh installs it)";
   }
-  const fs::path dir = fs::path(::testing::TempDir()) / "identune_report_test";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  ASSERT_EQ(Shell(fmt::format("cd '{}' && '{}' run --out out --generations 40 --horizon-s 1 "
-                              ">run.txt 2>&1",
-                              dir.string(), IDENTUNE_EXE)),
-            0)
-      << Slurp(dir / "run.txt");
+  const fs::path dir = RunThePaperRecording("identune_report_test", 40);
+  ASSERT_FALSE(::testing::Test::HasFailure());
   const json status = RenderAndCheck(dir, 40, /*screenshot=*/true);
   // The paper's 10001 samples are plotted every third (at most 4000 points).
   ASSERT_EQ(json::parse(Slurp(dir / "out/models.json"))["recording"]["stride"], 3);
@@ -212,6 +221,105 @@ TEST(Report, ShowsTheStaticCharacteristicOfADeadZoneModel) {
   const json chart = ChartById(status, "chart-static");
   EXPECT_EQ(chart.value("traces", 0), 2) << status.dump();  // the model's line and the holds
   EXPECT_GT(chart.value("height", 0.0), 0.0);
+  fs::remove_all(dir);
+}
+
+// The parts of the page that newer files bring: the load-disturbance response beside the
+// set-point one, Mks beside Mt, every objective's value for the controller and each
+// baseline, and the trade-off front with the chosen controller. gains.json's keys are
+// written here (as `tune` writes them), so that the test does not depend on a tuning.
+TEST(Report, DrawsTheLoadResponseTheObjectivesAndTheTradeoffFront) {
+  if (std::string(IDENTUNE_CHROMIUM).empty()) {
+    GTEST_SKIP() << "chromium is not installed (scripts/test.sh installs it)";
+  }
+  const fs::path dir = RunThePaperRecording("identune_report_parts_test", 10);
+  ASSERT_FALSE(::testing::Test::HasFailure());
+  json gains = json::parse(Slurp(dir / "out/gains.json"));
+  const auto values = [](double scale) {
+    return json{{"setpoint_ise", 0.0125 * scale},
+                {"setpoint_iae", 0.0375 * scale},
+                {"load_iae", 0.3375 * scale},
+                {"load_ise", 0.0625 * scale},
+                {"load_ie", 0.3379 * scale}};
+  };
+  gains["objective"]["name"] = "load-iae";
+  gains["objective"]["value"] = 0.3375;
+  gains["objective"]["values"] = values(1.0);
+  int baselines = 0;
+  for (auto& [name, b] : gains["baselines"].items()) {
+    if (!b.contains("Kp") || b["Kp"].is_null()) continue;
+    b["values"] = values(1.5 + baselines);
+    b["objective_value"] = b["values"]["load_iae"];
+    ++baselines;
+  }
+  ASSERT_GT(baselines, 0) << gains["baselines"].dump();
+  json points = json::array();
+  const double limits[] = {2.5, 5.0, 10.0, 20.0, 40.0};
+  for (int i = 0; i < 5; ++i) {
+    json p = {{"limit", limits[i]}, {"feasible", i > 0}};
+    for (const char* key : {"objective", "Ms", "Mt", "Mks", "Kp", "Ti", "Td", "b", "Tf"}) {
+      p[key] = nullptr;
+    }
+    p["filter_order"] = nullptr;
+    if (i > 0) {
+      p.update({{"objective", 0.9 / i},
+                {"Ms", 1.2 + 0.1 * i},
+                {"Mt", 1.0 + 0.05 * i},
+                {"Mks", 0.9 * limits[i]},
+                {"Kp", 0.5 * i},
+                {"Ti", 0.6 - 0.05 * i},
+                {"Td", 0.01 * i},
+                {"b", 1.25},
+                {"filter_order", 2},
+                {"Tf", 0.002 / i}});
+    }
+    points.push_back(p);
+  }
+  gains["tradeoff"] = {{"limit", "mks"},
+                       {"points", points},
+                       {"chosen", {{"limit", 10.0}, {"value", 8.75}, {"objective", 0.45}}}};
+  std::ofstream(dir / "out/gains.json") << gains.dump(1);
+  ASSERT_EQ(Shell(fmt::format("cd '{}/out' && '{}' report --models models.json --gains gains.json "
+                              "--analysis analysis.json --run run.json --out report.html "
+                              "--force >report.txt 2>&1",
+                              dir.string(), IDENTUNE_EXE)),
+            0)
+      << Slurp(dir / "out/report.txt");
+  const json analysis = json::parse(Slurp(dir / "out/analysis.json"));
+  ASSERT_TRUE(analysis["load_response"].is_object());
+  ASSERT_TRUE(analysis["loop"]["Mks"].is_number());
+  const json status = RenderAndCheck(dir, 60, /*screenshot=*/false);
+  // Every new number is in a table, with its key (RenderAndCheck compared their values).
+  const std::string dom = Slurp(dir / "dom.html");
+  for (const char* key : {"analysis.loop.Mks", "analysis.load_response.iae",
+                          "analysis.load_response.ie", "analysis.load_response.peak_abs_y",
+                          "gains.objective.value", "gains.objective.values.load_ie",
+                          "gains.tradeoff.points[4].Tf", "gains.tradeoff.points[1].Mks"}) {
+    EXPECT_THAT(dom, HasSubstr(fmt::format("data-key=\"{}\" data-value=", key))) << key;
+  }
+  EXPECT_THAT(dom, HasSubstr("load IAE (tuned for)"));
+  // The load response is drawn beside the set-point response: y and u.
+  const json load = ChartById(status, "chart-load");
+  EXPECT_EQ(load.value("traces", 0), 2) << status.dump();
+  EXPECT_GT(load.value("height", 0.0), 0.0);
+  EXPECT_EQ(load.value("section", ""), "tracking");
+  // The front: objective against the limit over the feasible points, and the chosen
+  // controller at (its Mks, its objective).
+  const json front = ChartById(status, "chart-tradeoff");
+  ASSERT_TRUE(front.contains("data")) << status.dump();
+  ASSERT_EQ(front["data"].size(), 2u);
+  std::vector<double> x, y;
+  for (const json& p : points) {
+    if (!p["feasible"].get<bool>()) continue;
+    x.push_back(p["limit"].get<double>());
+    y.push_back(p["objective"].get<double>());
+  }
+  EXPECT_EQ(front["data"][0]["x"].get<std::vector<double>>(), x);
+  EXPECT_EQ(front["data"][0]["y"].get<std::vector<double>>(), y);
+  EXPECT_EQ(front["data"][1]["x"], json::array({8.75}));
+  EXPECT_EQ(front["data"][1]["y"], json::array({0.45}));
+  EXPECT_GT(front.value("height", 0.0), 0.0);
+  EXPECT_EQ(front["axis_titles"], json::array({"Mks limit", "load-iae"}));
   fs::remove_all(dir);
 }
 

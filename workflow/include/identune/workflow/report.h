@@ -3,6 +3,12 @@
 // frequency responses, the controller and its tuning, robustness and tracking, and the
 // run's provenance. The page's script (cli/report/report.js) builds every chart and table
 // from the JSON files of the run, embedded verbatim.
+//
+// Parts of the script that show keys newer files carry (the load response, Mks, the
+// objectives table, the trade-off front) sit between "// @if <JSON pointer>" and
+// "// @endif" lines, the pointer's first token naming the file ("/gains/tradeoff"). A part
+// is on the page where its key is present and not null, and left out otherwise, so that
+// older files give the page they gave before the part existed, byte for byte.
 #pragma once
 
 #include <string>
