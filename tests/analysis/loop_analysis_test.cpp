@@ -288,6 +288,32 @@ TEST(AnalyzeSampledLoop, PiControllerIntegratorStartsThePhaseAtMinus90Degrees) {
   EXPECT_LT(*l.margins.phase_margin_deg, *continuous.margins.phase_margin_deg);
 }
 
+TEST(AnalyzeLoop, MksIsTheLimitAtZeroWhenTheControllersIntegratorDominates) {
+  // G = 1/(s + 1), C = 0.1 (1 + 1/(10 s)) = (s + 0.1)/(10 s): C S = 1/(1/C + G) -> 1/G(0) =
+  // 1 as w -> 0+, its supremum (NumPy, 400001 points over 1e-8..1e8 rad/s: at most 1 - 6e-13
+  // at finite w). The grid's lowest point is 5e-5 short of it.
+  const TransferFunction plant({1.0}, {1.0, 1.0});
+  const TransferFunction controller({1.0, 0.1}, {10.0, 0.0});
+  const LoopAnalysis a = AnalyzeLoop(Series(controller, plant), controller);
+  ASSERT_TRUE(a.peaks.Mks.has_value());
+  EXPECT_NEAR(*a.peaks.Mks, 1.0, 1e-12);
+  EXPECT_EQ(a.peaks.Mks_frequency_rad_per_s, 0.0);
+}
+
+TEST(AnalyzeLoop, MksOfABiproperDelayedLoopIncludesItsLimitCircle) {
+  // G = (s + 0.5)/(s + 1) e^(-0.1 s), C = 0.5: |L| rises to 0.5 and L then circles at that
+  // radius, so |C S| = 0.5/|1 + L| comes back towards 0.5/(1 - 0.5) = 1 again and again and
+  // stays below it at every finite w (|L| < 0.5 there).
+  const TransferFunction plant({1.0, 0.5}, {1.0, 1.0}, 0.1);
+  const TransferFunction controller({0.5}, {1.0});
+  const LoopAnalysis a = AnalyzeLoop(Series(controller, plant), controller);
+  ASSERT_TRUE(a.peaks.Mks.has_value());
+  EXPECT_NEAR(*a.peaks.Mks, 1.0, 1e-12);
+  EXPECT_TRUE(std::isinf(*a.peaks.Mks_frequency_rad_per_s));
+  // Without the controller there is no Mks.
+  EXPECT_FALSE(AnalyzeLoop(plant).peaks.Mks.has_value());
+}
+
 TEST(AnalyzeLoop, RefusesImaginaryAxisPolesOtherThanTheOrigin) {
   EXPECT_THAT(
       [] {
