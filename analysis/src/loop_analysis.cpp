@@ -265,10 +265,33 @@ double ContinuousPhase(const TransferFunction& loop, double frequency_rad_per_s)
 
 namespace {
 
-LoopAnalysis Analyze(const Response& r, const std::vector<double>& w,
-                     const std::function<std::complex<double>(double)>* controller, double delay_s,
-                     double controller_at_infinity = 0.0,
-                     std::optional<double> control_at_zero = std::nullopt) {
+// g(s) ~ coefficient s^-integrators as s -> 0 (integrators < 0 for zeros at the origin).
+struct LowFrequencyTerm {
+  int integrators = 0;
+  double coefficient = 0.0;
+};
+LowFrequencyTerm LowFrequencyTermOf(const TransferFunction& g) {
+  const auto lowest = [](const std::vector<double>& p, int* at_origin) {
+    std::size_t k = p.size() - 1;
+    while (k > 0 && p[k] == 0.0) --k;
+    *at_origin = static_cast<int>(p.size() - 1 - k);
+    return p[k];
+  };
+  int zeros = 0, poles = 0;
+  const double num = lowest(g.num(), &zeros), den = lowest(g.den(), &poles);
+  return {poles - zeros, num / den};
+}
+
+// The controller for Mks: C on the analysis's frequencies and, continuous, its limits.
+struct Controller {
+  std::function<std::complex<double>(double)> value;
+  double at_infinity = 0.0;              // C's rational part at w -> inf (signed)
+  LowFrequencyTerm low, loop_low;        // C's and L's terms at w -> 0+
+  std::optional<double> sampled_at_one;  // sampled: lim |C S| as z -> 1, where known
+};
+
+LoopAnalysis Analyze(const Response& r, const std::vector<double>& w, const Controller* controller,
+                     double delay_s) {
   LoopAnalysis a;
   a.margins = ComputeMargins(r, w);
   const Peak s = MaximizeOnGrid(w, [&](double x) { return 1.0 / std::abs(1.0 + r.value(x)); });
@@ -328,17 +351,33 @@ LoopAnalysis Analyze(const Response& r, const std::vector<double>& w,
     }
   }
   if (controller != nullptr) {
-    a.peaks.noise_to_control_peak = MaximizeOnGrid(w, [&](double x) {
-                                      return std::abs((*controller)(x) / (1.0 + r.value(x)));
-                                    }).value;
-    // Continuous: the limit w -> inf beyond the grid, |C(inf)| times |S|'s limit there
-    // (a PID's C rises to Kp (1 + N), past where |L| has fallen below the grid's end).
-    if (!r.sampled && controller_at_infinity != 0.0) {
-      const double limit = std::abs(controller_at_infinity) * MsAtInfinity(r.at_infinity, delay_s);
-      a.peaks.noise_to_control_peak = std::max(*a.peaks.noise_to_control_peak, limit);
+    const Peak ks = MaximizeOnGrid(
+        w, [&](double x) { return std::abs(controller->value(x) / (1.0 + r.value(x))); });
+    a.peaks.Mks = ks.value;
+    a.peaks.Mks_frequency_rad_per_s = ks.frequency;
+    if (controller->sampled_at_one && *controller->sampled_at_one > *a.peaks.Mks) {
+      a.peaks.Mks = *controller->sampled_at_one;
+      a.peaks.Mks_frequency_rad_per_s = 0.0;
     }
-    if (control_at_zero) {
-      a.peaks.noise_to_control_peak = std::max(*a.peaks.noise_to_control_peak, *control_at_zero);
+    if (!r.sampled) {
+      // w -> inf: |C(inf)| times |S|'s limit. w -> 0+: C S ~ (c0 s^-m)/(1 + l0 s^-n), which
+      // is c0/(1 + l0) for m = n = 0, c0/l0 for m = n > 0 and 0 for n > m.
+      const double at_infinity =
+          std::abs(controller->at_infinity) * MsAtInfinity(r.at_infinity, delay_s);
+      if (at_infinity > *a.peaks.Mks) {
+        a.peaks.Mks = at_infinity;
+        a.peaks.Mks_frequency_rad_per_s = std::numeric_limits<double>::infinity();
+      }
+      const LowFrequencyTerm& c = controller->low;
+      const LowFrequencyTerm& l = controller->loop_low;
+      if (c.integrators == l.integrators && c.integrators >= 0) {
+        const double at_zero =
+            std::abs(c.coefficient / (c.integrators == 0 ? 1.0 + l.coefficient : l.coefficient));
+        if (at_zero > *a.peaks.Mks) {
+          a.peaks.Mks = at_zero;
+          a.peaks.Mks_frequency_rad_per_s = 0.0;
+        }
+      }
     }
   }
   a.nyquist = Nyquist(r, w);
@@ -359,47 +398,17 @@ LoopAnalysis NeutralLoop(const Factored& f) {
 
 }  // namespace
 
-namespace {
-
-// Descending coefficients with the common factors s removed (trailing zeros of both).
-std::vector<double> Product(const std::vector<double>& a, const std::vector<double>& b) {
-  std::vector<double> p(a.size() + b.size() - 1, 0.0);
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    for (std::size_t j = 0; j < b.size(); ++j) p[i + j] += a[i] * b[j];
-  }
-  return p;
-}
-
-// lim |C S| as w -> 0+ for a controller with integral action: |C| -> inf, so C S ->
-// 1/G(0) with the plant G = L/C (its factors s cancelled); 0 for a plant that integrates
-// too. nullopt for a controller without integral action (the grid's low end then stands
-// for the limit) or a plant with a zero at s = 0.
-std::optional<double> ControlLimitAtZero(const TransferFunction& loop,
-                                         const TransferFunction& controller) {
-  if (controller.StaticGain()) return std::nullopt;
-  std::vector<double> num = Product(loop.num(), controller.den());
-  std::vector<double> den = Product(loop.den(), controller.num());
-  while (num.size() > 1 && den.size() > 1 && num.back() == 0.0 && den.back() == 0.0) {
-    num.pop_back();
-    den.pop_back();
-  }
-  if (num.back() == 0.0) return std::nullopt;
-  if (den.back() == 0.0) return 0.0;
-  return std::abs(den.back() / num.back());
-}
-
-}  // namespace
-
 LoopAnalysis AnalyzeLoop(const TransferFunction& loop,
                          const std::optional<TransferFunction>& controller) {
   const Factored f = Factor(loop);
   if (IsNeutralLoop(f.at_infinity, f.delay_s)) return NeutralLoop(f);
-  const std::function<std::complex<double>(double)> c = [&controller](double x) {
-    return controller->Evaluate({0.0, x});
-  };
-  return Analyze(ContinuousResponse(f), Grid(f), controller ? &c : nullptr, loop.delay_s(),
-                 controller ? RationalPartAtInfinity(*controller) : 0.0,
-                 controller ? ControlLimitAtZero(loop, *controller) : std::nullopt);
+  if (!controller) return Analyze(ContinuousResponse(f), Grid(f), nullptr, loop.delay_s());
+  const Controller c{[&controller](double x) {
+                       return controller->Evaluate({0.0, x});
+                     },
+                     RationalPartAtInfinity(*controller), LowFrequencyTermOf(*controller),
+                     LowFrequencyTermOf(loop)};
+  return Analyze(ContinuousResponse(f), Grid(f), &c, loop.delay_s());
 }
 
 namespace {
@@ -529,18 +538,21 @@ LoopAnalysis AnalyzeSampledLoop(const SampledPlant& plant, const DiscreteFilter&
     const std::size_t i = it == w.begin() ? 0 : static_cast<std::size_t>(it - w.begin()) - 1;
     return table[i] + turn(value(w[i]), value(x));
   };
-  const std::function<std::complex<double>(double)> c = [&controller, Ts](double x) {
-    return FilterAt(controller, std::polar(1.0, -x * Ts));
-  };
-  // z -> 1 with integral action: C S -> 1/G(1), the plant's static gain (0 when it
-  // integrates too), as ControlLimitAtZero.
-  std::optional<double> control_at_zero;
+  // The grid ends at pi/Ts, where the unit circle closes: no limits beyond it. Below it,
+  // z -> 1 with integral action in C: C S -> 1/G(1), the plant's static gain (0 when it
+  // integrates too).
+  Controller c{
+      [&controller, Ts](double x) { return FilterAt(controller, std::polar(1.0, -x * Ts)); },
+      0.0,
+      {},
+      {},
+      std::nullopt};
   if (!controller_poles_at_one_free) {
-    control_at_zero = SampledOpenLoopPoles(plant).origin_poles > 0
-                          ? 0.0
-                          : 1.0 / std::abs(plant.Evaluate(std::complex<double>(1.0, 0.0)));
+    c.sampled_at_one = SampledOpenLoopPoles(plant).origin_poles > 0
+                           ? 0.0
+                           : 1.0 / std::abs(plant.Evaluate(std::complex<double>(1.0, 0.0)));
   }
-  return Analyze(r, w, &c, 0.0, 0.0, control_at_zero);
+  return Analyze(r, w, &c, 0.0);
 }
 
 namespace {

@@ -183,7 +183,8 @@ class LoopAnalysis:
     Ms_frequency_rad_per_s: float | None
     Mt: float | None
     Mt_frequency_rad_per_s: float | None
-    noise_to_control_peak: float | None
+    Mks: float | None
+    Mks_frequency_rad_per_s: float | None
     gain_margin: float | None
     gain_margin_db: float | None
     phase_crossover_rad_per_s: float | None
@@ -220,6 +221,18 @@ class StepResponse:
     u: FloatArray
     e: FloatArray
 
+class LoadResponse:
+    diverges: bool
+    ise: float | None
+    iae: float | None
+    ie: float | None
+    peak_abs_y: float | None
+    peak_time_s: float | None
+    time_s: FloatArray
+    y: FloatArray
+    u: FloatArray
+    e: FloatArray
+
 class Analysis:
     @property
     def loop(self) -> LoopAnalysis: ...
@@ -234,6 +247,8 @@ class Analysis:
     @property
     def step_response(self) -> StepResponse | None: ...
     @property
+    def load_response(self) -> LoadResponse | None: ...
+    @property
     def open_loop_response(self) -> StepResponse | None: ...
     @property
     def document(self) -> dict[str, Any]: ...
@@ -243,6 +258,8 @@ class Analysis:
     def Ms(self) -> float | None: ...
     @property
     def Mt(self) -> float | None: ...
+    @property
+    def Mks(self) -> float | None: ...
     @property
     def gain_margin(self) -> float | None: ...
     @property

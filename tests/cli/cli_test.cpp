@@ -686,6 +686,14 @@ TEST_F(Cli, AnalyzeThePaperLoopWithExactDeadtime) {
   EXPECT_EQ(Slurp(folder_ / "analysis.json"), r.out);
   const Result table = Run("analyze --model model.json --pid gains.json");
   EXPECT_THAT(table.out, HasSubstr("Nyquist: stable"));
+  // Mks: the PID's high-frequency gain Kp (1 + N), the limit w -> inf of |C S|; the load
+  // response on one line, its IE beside the -Ti/Kp it tends to.
+  const nlohmann::json a = nlohmann::json::parse(r.out);
+  EXPECT_NEAR(a["loop"]["Mks"].get<double>(), 1.5396 * 11.0, 1e-9);
+  EXPECT_TRUE(a["load_response"]["series"]["y"].is_array());
+  EXPECT_THAT(table.out, HasSubstr(", Mks 16.9356 at w -> inf\n"));
+  EXPECT_THAT(table.out, HasSubstr("  load step at the plant input (1 from t = 0, r = 0): ISE "));
+  EXPECT_THAT(table.out, HasSubstr(" (-Ti/Kp -0.337945), peak |y| "));
 }
 
 TEST_F(Cli, AnalyzeFollowsAReferenceProfile) {
@@ -728,8 +736,11 @@ TEST_F(Cli, AnalyzeAnalysesTheSampledLoopOnlyWhenAskedTo) {
   // the ZOH acts as a delay of about Ts/2).
   EXPECT_TRUE(a["sampled_loop"]["stable"].get<bool>());
   EXPECT_GT(a["sampled_loop"]["Ms"].get<double>(), a["loop"]["Ms"].get<double>());
+  // The sampled controller's gain is bounded at the Nyquist frequency, below Kp (1 + N).
+  EXPECT_LT(a["sampled_loop"]["Mks"].get<double>(), a["loop"]["Mks"].get<double>());
   const Result text = Run("analyze --model model.json --pid gains.json --Ts 0.002 --sampled");
   EXPECT_THAT(text.out, HasSubstr("sampled loop (Ts 0.002 s"));
+  EXPECT_THAT(text.out, HasSubstr("Mks 11.5606 at 1570.8 rad/s; gain margin"));
   EXPECT_THAT(Run("analyze --model model.json --pid gains.json --Ts 0.002").out,
               Not(HasSubstr("sampled loop")));
   const Result alone = Run("analyze --model model.json --sampled");

@@ -63,7 +63,7 @@ void ExpectPeaksAgree(const Plant& p, LoopScreen::Loop loop, int order, double T
     if (!v.stable) continue;
     ++stable;
     if (a.peaks.Ms >= 5.0) continue;
-    ASSERT_TRUE(a.peaks.noise_to_control_peak.has_value());
+    ASSERT_TRUE(a.peaks.Mks.has_value());
     // The two refine each peak by golden-section search on their own grids: 1e-6 relative
     // (AgreesWithTheLoopAnalysis's tolerance for Ms), widened as Ms^2/4 towards the
     // stability edge, where the peaks sharpen. A plant of relative degree 1 with a deadtime keeps
@@ -73,8 +73,7 @@ void ExpectPeaksAgree(const Plant& p, LoopScreen::Loop loop, int order, double T
     const auto tolerance = [&](double m) { return relative * m; };
     EXPECT_NEAR(v.Ms, a.peaks.Ms, tolerance(a.peaks.Ms)) << what.str();
     EXPECT_NEAR(v.Mt, a.peaks.Mt, tolerance(a.peaks.Mt)) << what.str();
-    EXPECT_NEAR(v.Mks, *a.peaks.noise_to_control_peak, tolerance(*a.peaks.noise_to_control_peak))
-        << what.str();
+    EXPECT_NEAR(v.Mks, *a.peaks.Mks, tolerance(*a.peaks.Mks)) << what.str();
   }
   EXPECT_GE(stable, 10) << p.name << " filter " << order;
 }

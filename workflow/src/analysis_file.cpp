@@ -32,7 +32,8 @@ json LoopJson(const analysis::LoopAnalysis& a) {
           {"Mt", FiniteOrNull(a.peaks.Mt)},
           {"Mt_frequency_rad_per_s", FiniteOrNull(a.peaks.Mt_frequency_rad_per_s)},
           {"largest_listed_gain_margin", analysis::kLargestListedGainMargin},
-          {"noise_to_control_peak", FiniteOrNull(a.peaks.noise_to_control_peak)},
+          {"Mks", FiniteOrNull(a.peaks.Mks)},
+          {"Mks_frequency_rad_per_s", FiniteOrNull(a.peaks.Mks_frequency_rad_per_s)},
           {"gain_margin", FiniteOrNull(m.gain_margin)},
           {"gain_margin_db", FiniteOrNull(m.gain_margin_db)},
           {"phase_crossover_rad_per_s", FiniteOrNull(m.phase_crossover_rad_per_s)},
@@ -53,6 +54,18 @@ json StepJson(const design::ClosedLoopResponse& r) {
     step["settling_time_s"] = FiniteOrNull(r.step->settling_time_s);
   }
   return step;
+}
+
+json LoadJson(const LoadResponse& load) {
+  const design::ClosedLoopResponse& r = load.response;
+  if (Diverges(r)) return {{"diverges", true}, {"ise", nullptr}, {"iae", nullptr}};
+  return {{"load", 1.0},
+          {"ise", r.ise},
+          {"iae", r.iae},
+          {"ie", load.ie},
+          {"peak_abs_y", load.peak_abs_y},
+          {"peak_time_s", load.peak_time_s},
+          {"series", {{"time_s", r.time}, {"y", r.y}, {"u", r.u}}}};
 }
 
 json CurvesJson(const analysis::LoopCurves& c) {
@@ -79,6 +92,7 @@ std::string FormatAnalysisFile(const AnalyzeStep& a) {
   json step = a.closed ? StepJson(*a.closed) : json::object();
   step["without_controller"] = a.open ? StepJson(*a.open) : json(nullptr);
   root["step"] = step;
+  if (a.load) root["load_response"] = LoadJson(*a.load);
   return FormatJson(root, 1) + "\n";
 }
 
