@@ -22,33 +22,43 @@ constexpr double kPi = std::numbers::pi;
 constexpr double kPointsPerDecade = 100.0;
 constexpr double kNegligibleLoopGain = 1e-3;
 constexpr double kRefineLogTolerance = 1e-9;
+// Mt's and Mks's refinement: a peak's value is flat in ln w to second order, so 1e-7 in
+// ln w leaves it within ~1e-14 relative, in fewer golden-section steps than 1e-9.
+constexpr double kPeakLogTolerance = 1e-7;
 
 // The largest value on the grid (ends included) and the interior local maxima that could
 // hold the supremum: the two largest, and the two whose grid value plus their relief (how
 // far the higher neighbour lies below them) is largest, since a deadtime ripple a few grid
-// steps wide can have its top between points (as Check's dips for Ms).
+// steps wide can have its top between points (as Check's dips for Ms). Each with its
+// ceiling, the value plus its rise over the lower neighbour: a parabolic peak between grid
+// points exceeds its grid value by at most a quarter of that rise.
 struct GridPeaks {
   double largest = 0.0;
   std::array<std::size_t, 4> at = {0, 0, 0, 0};  // 0: none (an end is no interior maximum)
   std::array<double, 4> score = {-1.0, -1.0, -1.0, -1.0};
+  std::array<double, 4> ceiling = {0.0, 0.0, 0.0, 0.0};
   double before = -1.0, previous = -1.0;
 
-  static void Keep(std::size_t i, double value, std::size_t* at, double* score) {
-    if (value > score[0]) {
-      at[1] = at[0];
-      score[1] = score[0];
-      at[0] = i;
-      score[0] = value;
-    } else if (value > score[1]) {
-      at[1] = i;
-      score[1] = value;
+  void Keep(std::size_t first, std::size_t i, double value, double top) {
+    if (value > score[first]) {
+      at[first + 1] = at[first];
+      score[first + 1] = score[first];
+      ceiling[first + 1] = ceiling[first];
+      at[first] = i;
+      score[first] = value;
+      ceiling[first] = top;
+    } else if (value > score[first + 1]) {
+      at[first + 1] = i;
+      score[first + 1] = value;
+      ceiling[first + 1] = top;
     }
   }
   void Visit(std::size_t i, double value) {
     largest = std::max(largest, value);
     if (i > 1 && previous >= before && previous >= value) {
-      Keep(i - 1, previous, &at[0], &score[0]);
-      Keep(i - 1, previous + (previous - std::max(before, value)), &at[2], &score[2]);
+      const double top = previous + (previous - std::min(before, value));
+      Keep(0, i - 1, previous, top);
+      Keep(2, i - 1, previous + (previous - std::max(before, value)), top);
     }
     before = previous;
     previous = value;
@@ -116,6 +126,8 @@ LoopScreen::LoopScreen(const analysis::TransferFunction& plant, Loop loop, const
   if (loop == Loop::kSampled) w_.back() = kPi / Ts;
   for (const double w : w_) {
     plant_on_grid_.push_back(PlantAt(w));
+    const double g = std::norm(plant_on_grid_.back());
+    inverse_plant_norm_.push_back(g > 0.0 ? 1.0 / g : HUGE_VAL);
     if (loop == Loop::kSampled) {
       const std::complex<double> q = std::polar(1.0, -w * Ts);
       z_inverse_.push_back(q);
@@ -145,7 +157,8 @@ std::complex<double> LoopScreen::ControllerAt(double Kp, double Ti, double Td, d
   return detail::SampledFeedbackAt(SampledCoefficients(Kp, Ti, Td, Tf), std::polar(1.0, -w * Ts_));
 }
 
-LoopScreen::Verdict LoopScreen::Check(double Kp, double Ti, double Td, double Tf) const {
+LoopScreen::Verdict LoopScreen::Check(double Kp, double Ti, double Td, double Tf,
+                                      const Limits* stop) const {
   // The sampled controller's coefficients do not change along the grid: compute once.
   PidCoefficients c;
   if (loop_ == Loop::kSampled) c = SampledCoefficients(Kp, Ti, Td, Tf);
@@ -200,7 +213,12 @@ LoopScreen::Verdict LoopScreen::Check(double Kp, double Ti, double Td, double Tf
   const auto visit = [&](std::size_t i, std::complex<double> v) {
     const double norm = std::norm(v);
     if (form_.mt) t_peaks.Visit(i, std::norm(v - 1.0) / norm);
-    if (form_.mks) ks_peaks.Visit(i, std::norm(controller(i)) / norm);
+    // |C S|^2 = |T|^2 / |G|^2 (1/|G|^2 kept per grid point): no second C(j w).
+    if (form_.mks) {
+      ks_peaks.Visit(i, inverse_plant_norm_[i] < HUGE_VAL
+                            ? std::norm(v - 1.0) / norm * inverse_plant_norm_[i]
+                            : std::norm(controller(i)) / norm);
+    }
     if (i == 0) best_norm = norm;
     if (i > 1 && norm_previous <= norm_before && norm_previous <= norm) {
       const double lower = norm_previous - (std::max(norm_before, norm) - norm_previous);
@@ -264,43 +282,49 @@ LoopScreen::Verdict LoopScreen::Check(double Kp, double Ti, double Td, double Tf
       verdict.Ms_frequency_rad_per_s = w;
     }
   }
+  if (stop != nullptr && (!verdict.stable || verdict.Ms > stop->ms)) return verdict;
   // Mt and Mks: the grid's largest (ends included), the limits w -> 0+ and (continuous)
-  // w -> inf, and each refined at its own two largest grid maxima and at the dips refined
-  // for Ms. Every screened controller integrates, so as w -> 0+ |T| -> 1 and
-  // C S -> 1/G(0) (0 for an integrating plant).
-  const auto peak = [&](const GridPeaks& peaks, double at_zero, double at_infinity,
+  // w -> inf, and each refined at its candidate maxima (GridPeaks). Every screened controller
+  // integrates, so as w -> 0+ |T| -> 1 and C S -> 1/G(0) (0 for an integrating plant).
+  const auto peak = [&](const GridPeaks& peaks, double at_zero, double at_infinity, double limit,
                         const auto& magnitude) {
     double value = std::max(std::sqrt(peaks.largest), at_zero);
     if (loop_ == Loop::kContinuous) {
       value = std::max(value, at_infinity * analysis::MsAtInfinity(loop_at_infinity, delay_s));
     }
-    const std::array<std::size_t, 8> at_points = {peaks.at[0], peaks.at[1], peaks.at[2],
-                                                  peaks.at[3], refine[0],   refine[1],
-                                                  refine[2],   refine[3]};
-    for (std::size_t k = 0; k < at_points.size(); ++k) {
-      const std::size_t i = at_points[k];
+    if (value > limit) return value;
+    for (std::size_t k = 0; k < peaks.at.size(); ++k) {
+      const std::size_t i = peaks.at[k];
       if (i == 0 || i + 1 >= n) continue;
-      if (std::find(at_points.begin(), at_points.begin() + static_cast<std::ptrdiff_t>(k), i) !=
-          at_points.begin() + static_cast<std::ptrdiff_t>(k)) {
+      if (std::find(peaks.at.begin(), peaks.at.begin() + static_cast<std::ptrdiff_t>(k), i) !=
+          peaks.at.begin() + static_cast<std::ptrdiff_t>(k)) {
         continue;
       }
+      // Against a limit, a peak whose ceiling (with a fourfold margin) lies below it cannot
+      // reach it: its grid value stands.
+      if (limit < HUGE_VAL && std::sqrt(peaks.ceiling[k]) < limit) continue;
       const double w =
-          analysis::MaximizeFrequency(magnitude, w_[i - 1], w_[i + 1], kRefineLogTolerance);
+          analysis::MaximizeFrequency(magnitude, w_[i - 1], w_[i + 1], kPeakLogTolerance);
       value = std::max(value, magnitude(w));
+      if (value > limit) return value;
     }
     return value;
   };
   if (form_.mt) {
-    verdict.Mt = peak(t_peaks, 1.0, std::abs(loop_at_infinity), [&](double w) {
+    const double limit = stop != nullptr ? stop->mt : HUGE_VAL;
+    verdict.Mt = peak(t_peaks, 1.0, std::abs(loop_at_infinity), limit, [&](double w) {
       const std::complex<double> v = at(w);
       return std::abs(v - 1.0) / std::abs(v);
     });
+    if (verdict.Mt > limit) return verdict;
   }
   if (form_.mks) {
-    verdict.Mks = peak(ks_peaks, control_at_zero_, std::abs(controller_at_infinity), [&](double w) {
-      const std::complex<double> C = ControllerAt(Kp, Ti, Td, Tf, w);
-      return std::abs(C) / std::abs(1.0 + C * PlantAt(w));
-    });
+    const double limit = stop != nullptr ? stop->mks : HUGE_VAL;
+    verdict.Mks =
+        peak(ks_peaks, control_at_zero_, std::abs(controller_at_infinity), limit, [&](double w) {
+          const std::complex<double> C = ControllerAt(Kp, Ti, Td, Tf, w);
+          return std::abs(C) / std::abs(1.0 + C * PlantAt(w));
+        });
   }
   return verdict;
 }

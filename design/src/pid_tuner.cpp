@@ -299,8 +299,10 @@ LoopPerformance EvaluateController(const analysis::TransferFunction& plant, cons
 
 namespace {
 
-// The GA's variables for these options: Kp, Ti, Td, then b (set-point objectives), then Tf
-// (a tuned filter); and the controller a point stands for.
+// The GA's variables for these options: Kp, Ti, Td, then b (set-point objectives), then
+// ln Tf (a tuned filter: a time constant's scale matters, not its digits; a linear gene
+// would put 96 % of the box above 4 Ts where tf_max is 100 Ts); and the controller a point
+// stands for.
 struct Variables {
   std::vector<std::string> names;
   std::vector<double> lower, upper;
@@ -311,11 +313,15 @@ struct Variables {
     const double b = tunes_b ? x[3] : b_fixed;
     const PidGains gains(x[0], x[1], x[2], b, options.N);
     if (options.filter_order == 0) return gains;
-    return gains.WithFilter({options.filter_order, tunes_tf ? x.back() : *options.Tf});
+    return gains.WithFilter({options.filter_order, Tf(x, options)});
   }
   double Tf(std::span<const double> x, const TuningOptions& options) const {
     if (options.filter_order == 0) return 0.0;
-    return tunes_tf ? x.back() : *options.Tf;
+    return tunes_tf ? std::exp(x.back()) : *options.Tf;
+  }
+  /// A variable's value in its own units (Tf for ln Tf).
+  double Value(std::size_t k, double x) const {
+    return tunes_tf && k + 1 == names.size() ? std::exp(x) : x;
   }
 };
 
@@ -334,8 +340,8 @@ Variables VariablesFor(const TuningOptions& options, const TuningBounds& bounds)
   v.tunes_tf = options.filter_order != 0 && !options.Tf;
   if (v.tunes_tf) {
     v.names.push_back("Tf");
-    v.lower.push_back(bounds.tf_min);
-    v.upper.push_back(bounds.tf_max);
+    v.lower.push_back(std::log(bounds.tf_min));
+    v.upper.push_back(std::log(bounds.tf_max));
   }
   return v;
 }
@@ -392,6 +398,10 @@ TuningResult TunePid(std::span<const analysis::TransferFunction> models,
   const Variables variables = VariablesFor(options, bounds);
   const std::vector<double>& lower = variables.lower;
   const std::vector<double>& upper = variables.upper;
+  LoopScreen::Limits stop;  // the screen stops as soon as a candidate fails these
+  stop.ms = options.ms_limit;
+  if (options.mt_limit) stop.mt = *options.mt_limit;
+  if (options.mks_limit) stop.mks = *options.mks_limit;
   const bool absolute = options.objective == TuningObjective::kSetpointIae ||
                         options.objective == TuningObjective::kLoadIae;
   auto cost = [&](std::span<const double> x, int worker) {
@@ -400,7 +410,7 @@ TuningResult TunePid(std::span<const analysis::TransferFunction> models,
     }
     const double Tf = variables.Tf(x, options);
     for (const auto& c : contexts) {
-      const LoopScreen::Verdict v = c->screen.Check(x[0], x[1], x[2], Tf);
+      const LoopScreen::Verdict v = c->screen.Check(x[0], x[1], x[2], Tf, &stop);
       if (!v.stable) return HUGE_VAL;
       double& low = lowest_ms[static_cast<std::size_t>(worker)];
       low = std::min(low, v.Ms);
@@ -437,15 +447,16 @@ TuningResult TunePid(std::span<const analysis::TransferFunction> models,
   if (options.polish && std::isfinite(result.ga.best_cost)) {
     const auto at = [&](const std::vector<double>& x) { return cost(x, 0); };
     // The compass search for the paper's problem, within 2000 evaluations; the constrained
-    // search within as many as the GA made, three times as many for IE, whose evaluation
-    // is the screen alone (no simulation), about the same time.
+    // search within a third of the GA's evaluations (a third of its time), three times as
+    // many for IE, whose evaluation is the screen alone (a tenth of a simulated one), where
+    // the wedge between two peaks of |S| needs them (TuningOptimum.LoadIe... tests it).
     const bool papers_problem = options.objective == TuningObjective::kSetpointIse &&
                                 options.filter_order == 0 && !options.mt_limit &&
                                 !options.mks_limit;
-    const std::size_t budget =
-        papers_problem
-            ? 2000
-            : result.ga.evaluations * (options.objective == TuningObjective::kLoadIe ? 3 : 1);
+    const std::size_t budget = papers_problem ? 2000
+                               : options.objective == TuningObjective::kLoadIe
+                                   ? 3 * result.ga.evaluations
+                                   : result.ga.evaluations / 3;
     std::vector<double> polished = DirectSearch(result.ga.best, result.ga.best_cost, lower, upper,
                                                 !papers_problem, budget, at);
     candidate_costs.push_back(cost(polished, 0));
@@ -482,10 +493,10 @@ TuningResult TunePid(std::span<const analysis::TransferFunction> models,
     for (std::size_t v = 0; v < x.size(); ++v) {
       const double span = upper[v] - lower[v];
       if (x[v] <= lower[v] + kActiveFraction * span) {
-        result.active_bounds.push_back({variables.names[v], false, lower[v]});
+        result.active_bounds.push_back({variables.names[v], false, variables.Value(v, lower[v])});
       }
       if (x[v] >= upper[v] - kActiveFraction * span) {
-        result.active_bounds.push_back({variables.names[v], true, upper[v]});
+        result.active_bounds.push_back({variables.names[v], true, variables.Value(v, upper[v])});
       }
     }
     return result;

@@ -18,6 +18,7 @@
 // controllers); the tuner confirms its final answer with AnalyzeLoop itself.
 #pragma once
 
+#include <cmath>
 #include <complex>
 #include <vector>
 
@@ -77,9 +78,17 @@ class LoopScreen {
   /// AnalyzeLoop's Ms also meets. Ms includes the limit w -> inf (1 for a strictly proper
   /// loop). Mt and Mks (when the form asks) include w -> 0+ and, continuous, w -> inf
   /// (|C(inf)| times Ms's limit there); each is refined by golden-section search at its two
-  /// largest grid maxima and at the dips refined for Ms. Tf: the filter's time constant
-  /// (ignored without a filter; not validated). Thread-safe.
-  Verdict Check(double Kp, double Ti, double Td, double Tf = 0.0) const;
+  /// largest grid maxima and the two whose value plus relief is largest. Tf: the filter's time
+  /// constant (ignored without a filter; not validated). Thread-safe.
+  ///
+  /// With `stop` (the tuner's limits) the check ends as soon as the verdict fails them: an
+  /// unstable loop or Ms above stop->ms leaves Mt and Mks 0, and Mt or Mks is returned as
+  /// soon as it is known to exceed its limit (then a lower bound above the limit).
+  struct Limits {
+    double ms = HUGE_VAL, mt = HUGE_VAL, mks = HUGE_VAL;
+  };
+  Verdict Check(double Kp, double Ti, double Td, double Tf = 0.0,
+                const Limits* stop = nullptr) const;
 
   std::size_t grid_points() const { return w_.size(); }
 
@@ -98,6 +107,7 @@ class LoopScreen {
   double control_at_zero_ = 0.0;       // lim |C S| as w -> 0+: 1/|G(0)|, 0 if G integrates
   std::vector<double> w_;
   std::vector<std::complex<double>> plant_on_grid_;
+  std::vector<double> inverse_plant_norm_;  // 1/|G|^2 on the grid, +inf where G = 0
   // Per grid point, controller factors that do not depend on the gains: continuous
   // 1/(j w) and j w; sampled z^-1/(1 - z^-1) and 1 - z^-1.
   std::vector<std::complex<double>> integral_factor_, derivative_factor_;

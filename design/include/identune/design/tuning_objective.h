@@ -9,7 +9,8 @@
 // default) over its horizon. The load objectives are of the same loop with the reference 0
 // and a unit step load at the plant input from t = 0 (behind a dead zone, as
 // ClosedLoopOptions::load_disturbance acts), e = -y, over the same horizon. load-ie is
-// IE = integral of e = 1/ki = Ti/Kp for a stable loop with integral action (Astrom and
+// IE = |integral of e| = 1/ki = Ti/Kp for a stable loop with integral action (the integral
+// itself is -Ti/Kp: the load pushes y up; Astrom and
 // Hagglund's MIGO criterion: maximise ki), computed from the gains: it is the integral over
 // the infinite horizon, which a finite simulation only approaches.
 #pragma once
