@@ -11,6 +11,7 @@ identune_add_test(design_test
     tuning_rules_test.cpp
     pid_tuner_test.cpp
     tuning_optima_test.cpp
+    tradeoff_test.cpp
     mechanism_test.cpp
     mechanism_drive_test.cpp
   LIBS identune::design)

@@ -357,3 +357,80 @@ TEST(TunePid, DeadZonePlantTunesAndTheCompensatorLowersTheIse) {
 
 }  // namespace
 }  // namespace identune::design
+
+namespace identune::design {
+namespace tuner_extensions_test {
+
+const analysis::TransferFunction kPaper({1778}, {1, 81.15, 1813}, 0.0188);  // Eq. 19
+
+TEST(TuningOptions, RefusesInvalidFiltersAndLimitsNamingTheField) {
+  const auto why = [](const TuningOptions& o) {
+    std::string reason;
+    EXPECT_FALSE(o.IsValid(&reason));
+    return reason;
+  };
+  TuningOptions o;
+  o.mt_limit = 0.9;
+  EXPECT_THAT(why(o), ::testing::HasSubstr("TuningOptions::mt_limit 0.9 is below 1"));
+  o = {};
+  o.mks_limit = 0.0;
+  EXPECT_THAT(why(o), ::testing::HasSubstr("TuningOptions::mks_limit 0 is not positive"));
+  o = {};
+  o.filter_order = 3;
+  EXPECT_THAT(why(o), ::testing::HasSubstr("TuningOptions::filter_order 3 is not 0, 1 or 2"));
+  o = {};
+  o.filter_order = 2;
+  o.Tf = -1.0;
+  EXPECT_THAT(why(o), ::testing::HasSubstr("TuningOptions::Tf -1 is not positive"));
+  o = {};
+  o.filter_order = 2;
+  o.tf_max = 0.0005;  // below Ts = 1 ms: the tuned range is empty
+  EXPECT_THAT(
+      [&] { ResolveBounds(kPaper, o); },
+      ::testing::ThrowsMessage<InvalidInput>(::testing::HasSubstr("TuningOptions::tf_max")));
+}
+
+// Unconstrained, the second-order filter is best as fast as allowed (it only adds lag):
+// Tf ends on its lower bound Ts, reported in seconds, and the ISE beats the N = 10
+// derivative filter's; with Mks <= 5 (the N = 10 tuning has Mks = Kp (1 + N) = 9.4) the
+// filter slows until Mks is active, at a cost in ISE.
+TEST(TunePid, TunesTheMeasurementFilterAgainstTheNoiseLimit) {
+  const analysis::TransferFunction models[] = {kPaper};
+  TuningOptions paper;
+  const TuningResult reference = TunePid(models, paper);
+  ASSERT_TRUE(reference.IsSolutionUsable());
+  ASSERT_TRUE(reference.Mks.has_value());
+  EXPECT_NEAR(*reference.Mks, reference.gains->Kp() * 11.0, 1e-9 * *reference.Mks);
+
+  TuningOptions free = paper;
+  free.filter_order = 2;
+  const TuningResult fast = TunePid(models, free);
+  ASSERT_TRUE(fast.IsSolutionUsable()) << fast.message;
+  EXPECT_EQ(fast.gains->filter().order, 2);
+  EXPECT_LT(fast.gains->filter().Tf, 1.05e-3);
+  EXPECT_LT(fast.objective, reference.objective);
+  bool tf_at_lower = false;
+  for (const ActiveBound& b : fast.active_bounds) {
+    if (b.parameter == "Tf" && !b.upper) tf_at_lower = std::abs(b.bound - 1e-3) < 1e-15;
+  }
+  EXPECT_TRUE(tf_at_lower);
+
+  TuningOptions quiet = free;
+  quiet.mks_limit = 5.0;
+  quiet.mt_limit = 1.3;
+  const TuningResult limited = TunePid(models, quiet);
+  ASSERT_TRUE(limited.IsSolutionUsable()) << limited.message;
+  ASSERT_TRUE(limited.Mks.has_value());
+  EXPECT_LE(*limited.Mks, 5.0);
+  EXPECT_TRUE(limited.mks_active);
+  EXPECT_LE(limited.Mt, 1.3);
+  EXPECT_GT(limited.gains->filter().Tf, fast.gains->filter().Tf);
+  EXPECT_GT(limited.objective, fast.objective);
+  // The result is what EvaluateController says of its gains.
+  const LoopPerformance p = EvaluateController(kPaper, *limited.gains, quiet);
+  EXPECT_EQ(p.Mks, limited.Mks);
+  EXPECT_EQ(p.ise, limited.objective);
+}
+
+}  // namespace tuner_extensions_test
+}  // namespace identune::design
