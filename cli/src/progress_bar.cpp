@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "identune/workflow/choices.h"
 #include "identune/workflow/text_format.h"
 
 namespace identune::cli {
@@ -30,10 +31,18 @@ void ProgressBar::Update(int done, const std::string& status) {
   drawn_ = true;
 }
 
-design::TuningProgress TuningStatus(ProgressBar& bar) {
-  return [&bar](int generation, double best) {
-    bar.Update(generation, std::isfinite(best) ? "best ISE " + workflow::FormatNumber(best)
+design::TuningProgress TuningStatus(ProgressBar& bar, design::TuningObjective objective) {
+  return [&bar, label = "best " + workflow::ObjectiveLabel(objective) + " "](int generation,
+                                                                             double best) {
+    bar.Update(generation, std::isfinite(best) ? label + workflow::FormatNumber(best)
                                                : std::string("no feasible candidate yet"));
+  };
+}
+
+workflow::TradeoffProgress TradeoffStatus(ProgressBar& bar, ProgressBar& tuning) {
+  return [&bar, &tuning](int done, int total) {
+    tuning.HandOver();
+    bar.Update(done, fmt::format("point {} of {} tuned", done, total));
   };
 }
 

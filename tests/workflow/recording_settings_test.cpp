@@ -63,6 +63,34 @@ TEST(RecordingSettings, EachNameSetsItsOwnField) {
   EXPECT_EQ(o.fit.columns.input_column, "volts");
 }
 
+TEST(RecordingSettings, TheTunersNewOptionsAreCellsToo) {
+  RecordingOptions o;
+  EXPECT_EQ(Set(o, "objective", "load-iae"), "");
+  EXPECT_EQ(o.tuning.tuning.objective, design::TuningObjective::kLoadIae);
+  EXPECT_EQ(Set(o, "filter", "2"), "");
+  EXPECT_EQ(o.tuning.tuning.filter_order, 2);
+  EXPECT_EQ(Set(o, "filter", "none"), "");
+  EXPECT_EQ(o.tuning.tuning.filter_order, 0);
+  EXPECT_EQ(Set(o, "tf", "0.004"), "");
+  EXPECT_EQ(o.tuning.tuning.Tf, 0.004);
+  EXPECT_EQ(Set(o, "tf-max", "0.02"), "");
+  EXPECT_EQ(o.tuning.tuning.tf_max, 0.02);
+  EXPECT_EQ(Set(o, "mt", "1.3"), "");
+  EXPECT_EQ(o.tuning.tuning.mt_limit, 1.3);
+  EXPECT_EQ(Set(o, "mks", "8"), "");
+  EXPECT_EQ(o.tuning.tuning.mks_limit, 8.0);
+  EXPECT_EQ(Set(o, "tradeoff", "mks"), "");
+  EXPECT_EQ(o.tuning.tradeoff, TradeoffChoice::kMks);
+  EXPECT_EQ(Set(o, "tradeoff-points", "4"), "");
+  EXPECT_EQ(o.tuning.tradeoff_points, 4);
+  EXPECT_EQ(Set(o, "filter", "3"), "'3' is not one of none, 1, 2");
+  EXPECT_EQ(Set(o, "objective", "ise"),
+            "'ise' is not one of setpoint-ise, setpoint-iae, load-iae, load-ise, load-ie");
+  EXPECT_EQ(Set(o, "mt", "0.9"), "must be >= 1, got 0.9");
+  EXPECT_EQ(Set(o, "tradeoff-points", "1"), "must be in [2, 1000], got 1");
+  EXPECT_EQ(o.tuning.tradeoff_points, 4) << "a refused text sets nothing";
+}
+
 TEST(RecordingSettings, ABadTextIsRefusedInTheFlagsWordsAndSetsNothing) {
   RecordingOptions o;
   EXPECT_EQ(Set(o, "ms", "0.5"), "must be in [1.0001, 100], got 0.5");
@@ -113,6 +141,11 @@ TEST(BatchSettingsOf, ReadsBatchsArgumentsByTheSettingsNames) {
 
 TEST(BatchSettingsOf, RefusesABadArgumentInBatchsTerms) {
   using ::testing::ThrowsMessage;
+  EXPECT_THAT(
+      [] {
+        BatchSettingsOf({"--tune", "--tf=0.01"});
+      },
+      ThrowsMessage<InvalidInput>("--tf: needs a measurement filter (--filter 1 or 2)"));
   EXPECT_THAT([] { BatchSettingsOf({"--max-delay-s=-1"}); },
               ThrowsMessage<InvalidInput>("--max-delay-s: must be >= 0, got -1"));
   EXPECT_THAT([] { BatchSettingsOf({"--robust-loss=tukey:1"}); },

@@ -12,6 +12,7 @@
 #include "identune/workflow/analyze.h"
 #include "identune/workflow/export.h"
 #include "identune/workflow/fit.h"
+#include "identune/workflow/flag_names.h"
 #include "identune/workflow/setting_error.h"
 #include "identune/workflow/tune.h"
 
@@ -104,6 +105,70 @@ TEST(SettingChecks, TheDefaultsPassAndEachBrokenFieldIsNamed) {
   exported.Tt = -1.0;
   EXPECT_THAT([&] { CheckExportOptions(exported); },
               ThrowsMessage<SettingError>("Tt: must be > 0, got -1"));
+}
+
+TEST(SettingChecks, TheTunersNewLimitsFilterAndTradeoffHaveTheirRules) {
+  const auto refuses = [](const TuningSettings& s, const std::string& message) {
+    EXPECT_THAT([&] { CheckTuningSettings(s); }, ThrowsMessage<SettingError>(message));
+  };
+  TuningSettings tune;
+  tune.tuning.mt_limit = 0.5;
+  refuses(tune, "mt_limit: must be >= 1, got 0.5");
+  tune = {};
+  tune.tuning.mks_limit = 0.0;
+  refuses(tune, "mks_limit: must be > 0, got 0");
+  tune = {};
+  tune.tuning.filter_order = 3;
+  refuses(tune, "filter_order: must be in [0, 2], got 3");
+  tune = {};
+  tune.tuning.filter_order = 1;
+  tune.tuning.Tf = -0.01;
+  refuses(tune, "Tf: must be > 0, got -0.01");
+  tune = {};
+  tune.tradeoff_points = 1;
+  refuses(tune, "tradeoff_points: must be in [2, 1000], got 1");
+  tune = {};
+  tune.tuning.mt_limit = 1.0;  // Mt >= |T(0)| = 1: the limit 1 itself is allowed
+  tune.tuning.filter_order = 2;
+  tune.tuning.tf_max = 0.05;
+  EXPECT_NO_THROW(CheckTuningSettings(tune));
+}
+
+TEST(SettingChecks, AFilterTimeConstantWithoutAFilterIsRefusedNamingBoth) {
+  TuningSettings tune;
+  tune.tuning.Tf = 0.01;
+  try {
+    CheckTuningSettings(tune);
+    FAIL() << "Tf without a filter passed";
+  } catch (const SettingError& e) {
+    EXPECT_EQ(e.field(), "Tf");
+    // Python names the keywords, the CLI the flags.
+    EXPECT_EQ(InSettingTerms(e.what()), "Tf: needs a measurement filter (filter_order 1 or 2)");
+    EXPECT_EQ(FlagOf(e.field()) + ": " + InFlagTerms(e.rule()),
+              "--tf: needs a measurement filter (--filter 1 or 2)");
+  }
+  tune = {};
+  tune.tuning.tf_max = 0.01;
+  EXPECT_THAT([&] { CheckTuningCombination(tune); },
+              ThrowsMessage<SettingError>(HasSubstr("tf_max: needs a measurement filter")));
+  tune.tuning.filter_order = 1;
+  tune.tuning.Tf = 0.002;
+  EXPECT_THAT([&] { CheckTuningCombination(tune); },
+              ThrowsMessage<SettingError>(HasSubstr("tf_max: bounds a tuned Tf")));
+  tune.tuning.tf_max.reset();
+  EXPECT_NO_THROW(CheckTuningCombination(tune));
+}
+
+TEST(SettingChecks, TheNewFieldsAreNamedByTheirFlags) {
+  EXPECT_EQ(FlagOf("mt_limit"), "--mt");
+  EXPECT_EQ(FlagOf("mks_limit"), "--mks");
+  EXPECT_EQ(FlagOf("filter_order"), "--filter");
+  EXPECT_EQ(FlagOf("Tf"), "--tf");
+  EXPECT_EQ(FlagOf("tf_max"), "--tf-max");
+  EXPECT_EQ(FlagOf("tradeoff_points"), "--tradeoff-points");
+  EXPECT_EQ(InFlagTerms("relax TuningOptions::mks_limit, TuningOptions::mt_limit or widen "
+                        "TuningOptions::tf_max (or fix TuningOptions::Tf)"),
+            "relax --mks, --mt or widen --tf-max (or fix --tf)");
 }
 
 TEST(SettingChecks, TheRobustLossIsParsedIntoTheFitsOptionsOrRefusedByName) {

@@ -55,6 +55,16 @@ ident::ComparisonOptions BatchComparisonOptions(const FitSettings& fit) {
   }
 }
 
+// The tuning settings that act only together, refused in batch's terms ("--tf: needs a
+// measurement filter (--filter 1 or 2)").
+void CheckCombination(const TuningSettings& tuning) {
+  try {
+    CheckTuningCombination(tuning);
+  } catch (const SettingError& e) {
+    throw InvalidInput(FlagOf(e.field()) + ": " + InFlagTerms(e.rule(), "batch"));
+  }
+}
+
 }  // namespace
 
 BatchSettings BatchSettingsOf(const std::vector<std::string>& arguments) {
@@ -90,6 +100,7 @@ BatchSettings BatchSettingsOf(const std::vector<std::string>& arguments) {
 void CheckBatchSettings(const BatchSettings& b) {
   // Checked before any recording starts (a row's overrides are checked with it).
   (void)BatchComparisonOptions(b.recording.fit);
+  CheckCombination(b.recording.tuning);
 }
 
 bool Runs(const BatchSettings& b, Step step) {
@@ -133,6 +144,7 @@ BatchRecording Prepare(const BatchSettings& b, const ManifestRow& row, const std
   if (has("orders")) effective.erase("structures");
   try {
     r.comparison = BatchComparisonOptions(r.options.fit);
+    CheckCombination(r.options.tuning);
   } catch (const InvalidInput& e) {
     throw InvalidInput(fmt::format("{}:{}: {}", manifest, row.line, e.what()));
   }

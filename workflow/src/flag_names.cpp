@@ -17,7 +17,7 @@ struct FlagName {
 
 // The more specific rows first: `run` and `batch` read the recording's sample time from --data-Ts
 // (their --Ts is the controller's).
-constexpr std::array<FlagName, 10> kFlags = {{
+constexpr std::array<FlagName, 15> kFlags = {{
     {"CsvOptions::Ts", "--data-Ts", "run"},
     {"CsvOptions::Ts", "--data-Ts", "batch"},
     {"CsvOptions::Ts", "--Ts", ""},
@@ -27,12 +27,21 @@ constexpr std::array<FlagName, 10> kFlags = {{
     {"TuningOptions::td_max", "--td-max", ""},
     {"TuningOptions::b_max", "--b-max", ""},
     {"TuningOptions::N", "--N", ""},
+    {"TuningOptions::mt_limit", "--mt", ""},
+    {"TuningOptions::mks_limit", "--mks", ""},
+    {"TuningOptions::filter_order", "--filter", ""},
+    {"TuningOptions::tf_max", "--tf-max", ""},
+    {"TuningOptions::Tf", "--tf", ""},
     {"ProcessFitOptions::max_delay_s", "--max-delay-s", ""},
 }};
 
 // The settings fields whose flag is not the field's name with dashes.
-constexpr std::array<std::pair<std::string_view, std::string_view>, 4> kOtherFlags = {{
+constexpr std::array<std::pair<std::string_view, std::string_view>, 8> kOtherFlags = {{
     {"ms_limit", "--ms"},
+    {"mt_limit", "--mt"},
+    {"mks_limit", "--mks"},
+    {"filter_order", "--filter"},
+    {"Tf", "--tf"},
     {"input_column", "--input"},
     {"output_column", "--output"},
     {"time_column", "--time"},

@@ -140,6 +140,16 @@ const std::vector<RecordingSetting> kSettings = {
      [](O& o, const std::string& t) { return SetInteger(o.fit.frf_segment, t, "frf_segment"); }},
     {"ms", Step::kTune,
      [](O& o, const std::string& t) { return SetNumber(o.tuning.tuning.ms_limit, t, "ms_limit"); }},
+    {"mt", Step::kTune,
+     [](O& o, const std::string& t) { return SetNumber(o.tuning.tuning.mt_limit, t, "mt_limit"); }},
+    {"mks", Step::kTune,
+     [](O& o, const std::string& t) {
+       return SetNumber(o.tuning.tuning.mks_limit, t, "mks_limit");
+     }},
+    {"objective", Step::kTune,
+     [](O& o, const std::string& t) {
+       return SetChoice(o.tuning.tuning.objective, kObjectives, t);
+     }},
     {"population", Step::kTune,
      [](O& o, const std::string& t) {
        return SetInteger(o.tuning.tuning.ga.population, t, "population");
@@ -184,6 +194,14 @@ const std::vector<RecordingSetting> kSettings = {
      [](O& o, const std::string& t) { return SetNumber(o.tuning.tuning.ti_max, t, "ti_max"); }},
     {"td-max", Step::kTune,
      [](O& o, const std::string& t) { return SetNumber(o.tuning.tuning.td_max, t, "td_max"); }},
+    {"filter", Step::kTune,
+     [](O& o, const std::string& t) {
+       return SetChoice(o.tuning.tuning.filter_order, kFilterOrders, t);
+     }},
+    {"tf", Step::kTune,
+     [](O& o, const std::string& t) { return SetNumber(o.tuning.tuning.Tf, t, "Tf"); }},
+    {"tf-max", Step::kTune,
+     [](O& o, const std::string& t) { return SetNumber(o.tuning.tuning.tf_max, t, "tf_max"); }},
     {"ms-loop", Step::kTune,
      [](O& o, const std::string& t) { return SetChoice(o.tuning.tuning.ms_loop, kLoops, t); }},
     {"robust", Step::kTune, [](O& o, const std::string& t) { return SetFlag(o.tuning.robust, t); }},
@@ -199,6 +217,12 @@ const std::vector<RecordingSetting> kSettings = {
      [](O& o, const std::string& t) { return SetFlag(o.tuning.no_polish, t); }},
     {"compare-paper", Step::kTune,
      [](O& o, const std::string& t) { return SetFlag(o.tuning.compare_paper, t); }},
+    {"tradeoff", Step::kTune,
+     [](O& o, const std::string& t) { return SetChoice(o.tuning.tradeoff, kTradeoffs, t); }},
+    {"tradeoff-points", Step::kTune,
+     [](O& o, const std::string& t) {
+       return SetInteger(o.tuning.tradeoff_points, t, "tradeoff_points");
+     }},
     {"type", Step::kExport,
      [](O& o, const std::string& t) { return SetChoice(o.exported.real_type, kRealTypes, t); }},
     {"prefix", Step::kExport,

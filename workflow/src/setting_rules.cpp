@@ -22,7 +22,7 @@ constexpr NumberRule In(double lower, double upper) { return {lower, upper, fals
 
 // Every number setting of the steps with a rule. Ts is the sample time wherever it is set
 // (the recording's, the controller's, the analysis', the export's).
-constexpr std::array<std::pair<std::string_view, NumberRule>, 26> kRules = {{
+constexpr std::array<std::pair<std::string_view, NumberRule>, 32> kRules = {{
     {"Ts", kPositive},
     // fit (FitSettings)
     {"validation_fraction", In(0.0, 0.9)},
@@ -42,6 +42,12 @@ constexpr std::array<std::pair<std::string_view, NumberRule>, 26> kRules = {{
     {"kp_max", kPositive},
     {"ti_max", kPositive},
     {"td_max", kPositive},
+    {"mt_limit", {1.0, kInf, false}},
+    {"mks_limit", kPositive},
+    {"filter_order", In(0, 2)},  // Python's keyword (the CLI's --filter is a choice)
+    {"Tf", kPositive},
+    {"tf_max", kPositive},
+    {"tradeoff_points", In(2, 1000)},
     {"robust_samples", In(0, 1000)},
     {"threads", In(0, 1024)},
     {"order", In(1, 3)},

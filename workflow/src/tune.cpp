@@ -18,6 +18,7 @@
 #include "identune/analysis/random.h"
 #include "identune/design/input_compensator.h"
 #include "identune/design/pid_tuner.h"
+#include "identune/design/tradeoff.h"
 #include "identune/design/tuning_rules.h"
 #include "identune/ident/model_draws.h"
 #include "identune/workflow/analyze.h"
@@ -28,6 +29,7 @@
 #include "identune/workflow/models_file.h"
 #include "identune/workflow/read_file.h"
 #include "identune/workflow/reference_profile.h"
+#include "identune/workflow/setting_error.h"
 #include "identune/workflow/setting_rules.h"
 #include "identune/workflow/text_format.h"
 
@@ -174,17 +176,65 @@ std::vector<std::string> BoundWarnings(const design::TuningResult& r) {
     const std::string option = a.parameter == "Kp"   ? "TuningOptions::kp_max"
                                : a.parameter == "Ti" ? "TuningOptions::ti_max"
                                : a.parameter == "Td" ? "TuningOptions::td_max"
+                               : a.parameter == "Tf" ? "TuningOptions::tf_max"
                                                      : "TuningOptions::b_max";
+    // (Every lower bound is 0 but the tuned Tf's, Ts.)
     warnings.push_back(
         a.upper ? fmt::format("{} sits on its upper bound {}: the optimum may lie beyond it "
                               "(widen {})",
                               a.parameter, FormatNumber(a.bound), option)
-                : fmt::format("{} sits on its lower bound 0", a.parameter));
+                : fmt::format("{} sits on its lower bound {}", a.parameter, FormatNumber(a.bound)));
   }
   return warnings;
 }
 
+// The front of the tuning's best objective against its Ms or Mks limit, around the tuning's
+// own limit (or, for Mks without one, the tuned Mks); nullopt with a warning where there is
+// no Mks to centre it on.
+std::optional<design::TradeoffFront> SweepFront(TuneStep& step, const TradeoffProgress& progress) {
+  const design::TuningResult& r = step.result;
+  const TuningSettings& s = step.settings;
+  const bool ms = s.tradeoff == TradeoffChoice::kMs;
+  const std::optional<double> center = ms ? std::optional(step.tuning.ms_limit)
+                                          : (step.tuning.mks_limit ? step.tuning.mks_limit : r.Mks);
+  if (!center) {
+    step.warnings.push_back(
+        "no trade-off front: the tuned loop has no Mks to centre it on; give "
+        "TuningOptions::mks_limit");
+    return std::nullopt;
+  }
+  step.tradeoff_center = *center;
+  const design::TradeoffLimit limit = ms ? design::TradeoffLimit::kMs : design::TradeoffLimit::kMks;
+  const std::vector<double> limits = design::TradeoffLimits(limit, *center, s.tradeoff_points);
+  return design::SweepTradeoff(step.models, step.tuning, limit, limits, progress);
+}
+
 }  // namespace
+
+double SetpointIse(const TuneStep& step) {
+  const design::TuningResult& r = step.result;
+  if (step.tuning.objective == design::TuningObjective::kSetpointIse) return r.objective;
+  double worst = 0.0, sum = 0.0;
+  for (const design::LoopPerformance& p : r.per_model) {
+    worst = std::max(worst, p.ise);
+    sum += p.ise;
+  }
+  return step.tuning.robust_objective == design::RobustObjective::kWorstCase
+             ? worst
+             : sum / static_cast<double>(r.per_model.size());
+}
+
+void CheckTuningCombination(const TuningSettings& s) {
+  const design::TuningOptions& t = s.tuning;
+  for (const auto& [field, value] : {std::pair{"Tf", t.Tf}, std::pair{"tf_max", t.tf_max}}) {
+    if (value && t.filter_order == 0) {
+      throw SettingError(field, "needs a measurement filter (TuningOptions::filter_order 1 or 2)");
+    }
+  }
+  if (t.tf_max && t.Tf) {
+    throw SettingError("tf_max", "bounds a tuned Tf, not a fixed one (TuningOptions::Tf)");
+  }
+}
 
 void CheckTuningSettings(const TuningSettings& s) {
   const design::TuningOptions& t = s.tuning;
@@ -203,6 +253,13 @@ void CheckTuningSettings(const TuningSettings& s) {
   Require("td_max", t.td_max);
   Require("robust_samples", s.robust_samples);
   Require("threads", t.ga.threads);
+  Require("mt_limit", t.mt_limit);
+  Require("mks_limit", t.mks_limit);
+  Require("filter_order", t.filter_order);
+  Require("Tf", t.Tf);
+  Require("tf_max", t.tf_max);
+  Require("tradeoff_points", s.tradeoff_points);
+  CheckTuningCombination(s);
 }
 
 design::TuningOptions ResolveTuning(const TuningSettings& s, std::optional<double> recorded_Ts) {
@@ -240,7 +297,8 @@ PlantSet PlantsOf(const ident::Comparison& comparison, std::size_t index, std::s
 }
 
 TuneStep Tune(const PlantSet& plants, const design::TuningOptions& options,
-              const TuningSettings& settings, const design::TuningProgress& progress) {
+              const TuningSettings& settings, const design::TuningProgress& progress,
+              const TradeoffProgress& tradeoff_progress) {
   // A plant with a dead zone or offset: the loop the objective simulates runs through it,
   // with its compensator (which gains.json then records for the export).
   design::TuningOptions tuning = options;
@@ -248,7 +306,8 @@ TuneStep Tune(const PlantSet& plants, const design::TuningOptions& options,
     tuning.closed_loop.plant_input = plants.input;
     tuning.closed_loop.compensator = design::CompensatorFor(plants.input);
   }
-  TuneStep step{{}, tuning, settings, {}, {}, {}, {}, plants.nominal_fit_percent, plants.name, 0.0};
+  TuneStep step{{},          tuning, settings,     {}, {}, {}, {}, plants.nominal_fit_percent,
+                plants.name, 0.0,    std::nullopt, 0.0};
   Models(plants, settings, tuning.ga.seed, &step.models, &step.names, &step.warnings);
   const auto start = std::chrono::steady_clock::now();
   step.result = design::TunePid(step.models, tuning, progress);
@@ -256,6 +315,8 @@ TuneStep Tune(const PlantSet& plants, const design::TuningOptions& options,
   if (!step.result.IsSolutionUsable()) return step;
   step.baselines = Baselines(step.models.front(), step.result, tuning, settings.compare_paper);
   for (std::string& w : BoundWarnings(step.result)) step.warnings.push_back(std::move(w));
+  if (settings.tradeoff != TradeoffChoice::kNone)
+    step.tradeoff = SweepFront(step, tradeoff_progress);
   return step;
 }
 
@@ -281,7 +342,8 @@ PlantSet ReadPlants(const ModelDocument& document, std::optional<int> order, boo
 }  // namespace
 
 TuneStep TuneModelFile(const std::string& model, std::optional<int> order,
-                       const TuningSettings& settings, const design::TuningProgress& progress) {
+                       const TuningSettings& settings, const design::TuningProgress& progress,
+                       const TradeoffProgress& tradeoff_progress) {
   // The file is read and parsed once; the recording's Ts is looked up first (when needed),
   // the models after the reference profile, the order in which the checks have always run.
   std::optional<ModelDocument> document;
@@ -292,7 +354,8 @@ TuneStep TuneModelFile(const std::string& model, std::optional<int> order,
   }
   const design::TuningOptions tuning = ResolveTuning(settings, recorded);
   if (!document) document = ParseModelDocument(ReadFile(model), model);
-  return Tune(ReadPlants(*document, order, settings.robust), tuning, settings, progress);
+  return Tune(ReadPlants(*document, order, settings.robust), tuning, settings, progress,
+              tradeoff_progress);
 }
 
 }  // namespace identune::workflow

@@ -61,6 +61,7 @@ void FinishBatchSettings(const CLI::App& c, workflow::BatchSettings& b) {
   // Checked before any recording starts (a row's overrides are checked with it), as a
   // usage error.
   ComparisonOptionsOf(b.recording.fit, false, "batch");
+  RefuseTuningCombination(b.recording.tuning);
 }
 
 }  // namespace identune::cli

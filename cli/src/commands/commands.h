@@ -98,11 +98,16 @@ CLI::Option* AddChoice(CLI::App& command, const std::string& name, E& value,
       ->default_str(workflow::NameOf(table, value));
 }
 
-/// The tuning options of `tune` and `run`, declared once: the Ms limit, the GA (Table 2),
-/// Ts, the objective's horizon and reference, N and the bounds, the constrained loop,
-/// --robust with its draws and objective, the threads, the polish and the paper's
-/// baseline. The caller sets settings.Ts_given from the parsed --Ts.
+/// The tuning options of `tune`, `run` and `batch`, declared once: the Ms, Mt and Mks
+/// limits, the objective, the GA (Table 2), Ts, the objective's horizon and reference, N and
+/// the bounds, the measurement filter, the constrained loop, --robust with its draws and
+/// objective, the threads, the polish, the paper's baseline and the trade-off front. The
+/// caller sets settings.Ts_given from the parsed --Ts and calls RefuseTuningCombination.
 void AddTuningOptions(CLI::App& command, workflow::TuningSettings& settings);
+/// The tuning settings that act only together (workflow::CheckTuningCombination), refused
+/// as a usage error in the terms of the flags ("--tf: needs a measurement filter (--filter
+/// 1 or 2)"). @throws CLI::ValidationError.
+void RefuseTuningCombination(const workflow::TuningSettings& settings);
 
 /// --time, --input, --output and --Ts: which CSV columns or .mat variables hold the recording.
 /// `Ts_option` renames --Ts where the command's own --Ts means the controller's (run: --data-Ts).

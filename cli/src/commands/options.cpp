@@ -159,6 +159,16 @@ void AddTuningOptions(CLI::App& c, workflow::TuningSettings& s) {
   c.add_option("--ms", t.ms_limit, "Largest allowed Ms = max |1/(1+L)| (Eq. 17)")
       ->check(Rule("ms_limit"))
       ->capture_default_str();
+  c.add_option("--mt", t.mt_limit, "Largest allowed Mt = max |L/(1+L)| (default: none)")
+      ->check(Rule("mt_limit"));
+  c.add_option("--mks", t.mks_limit,
+               "Largest allowed Mks = max |C/(1+L)|, the peak gain from measurement noise to the "
+               "control [u per unit of y] (default: none)")
+      ->check(Rule("mks_limit"));
+  AddChoice(c, "--objective", t.objective, workflow::kObjectives,
+            "What the GA minimises: the ISE (Eq. 14) or IAE of the set-point step, the IAE or ISE "
+            "of a unit load step at the plant input, or load-ie = Ti/Kp (the load's integrated "
+            "error); with a load objective b is not tuned (min(1, --b-max))");
   c.add_option("--population", ga.population, "GA population (Table 2)")
       ->check(Rule("population"))
       ->capture_default_str();
@@ -198,6 +208,15 @@ void AddTuningOptions(CLI::App& c, workflow::TuningSettings& s) {
       ->check(Rule("ti_max"));
   c.add_option("--td-max", t.td_max, "Upper bound of Td [s] (default Tu, Eq. 15)")
       ->check(Rule("td_max"));
+  AddChoice(c, "--filter", t.filter_order, workflow::kFilterOrders,
+            "Measurement filter in front of the controller, order 1: 1/(Tf s + 1), or 2: "
+            "1/((Tf s)^2 + sqrt(2) Tf s + 1); the derivative's N then no longer acts");
+  c.add_option("--tf", t.Tf,
+               "The filter's time constant Tf [s], fixed; needs --filter 1 or 2 (default: tuned "
+               "in (Ts, --tf-max))")
+      ->check(Rule("Tf"));
+  c.add_option("--tf-max", t.tf_max, "Upper bound of the tuned Tf [s] (default: Td's)")
+      ->check(Rule("tf_max"));
   AddChoice(c, "--ms-loop", t.ms_loop, workflow::kLoops, "Loop whose Ms is constrained");
   c.add_flag("--robust", s.robust,
              "Tune for every model of the models.json (every fitted order) at once");
@@ -206,13 +225,28 @@ void AddTuningOptions(CLI::App& c, workflow::TuningSettings& s) {
                "deviations)")
       ->check(Rule("robust_samples"));
   AddChoice(c, "--robust-objective", t.robust_objective, workflow::kRobustObjectives,
-            "With --robust: worst-case or mean ISE");
+            "With --robust: worst-case or mean of the objective over the models");
   c.add_option("--threads", ga.threads,
                "Worker threads (0: all cores); results do not depend on it")
       ->check(Rule("threads"))
       ->capture_default_str();
   c.add_flag("--no-polish", s.no_polish, "Skip the local polish after the GA");
   c.add_flag("--compare-paper", s.compare_paper, "Add the paper's Table 3 gains to the baselines");
+  AddChoice(c, "--tradeoff", s.tradeoff, workflow::kTradeoffs,
+            "After the tuning, the front of the best objective against the Ms or the Mks limit: "
+            "--tradeoff-points tunings, the limit spaced a factor 4 below and above the "
+            "tuning's own (for mks without --mks, the tuned Mks); written to gains.json");
+  c.add_option("--tradeoff-points", s.tradeoff_points, "Tunings on the trade-off front")
+      ->check(Rule("tradeoff_points"))
+      ->capture_default_str();
+}
+
+void RefuseTuningCombination(const workflow::TuningSettings& settings) {
+  try {
+    workflow::CheckTuningCombination(settings);
+  } catch (const workflow::SettingError& e) {
+    throw CLI::ValidationError(workflow::FlagOf(e.field()), workflow::InFlagTerms(e.rule()));
+  }
 }
 
 void AddStructureOptions(CLI::App& command, workflow::StructureSettings& settings) {

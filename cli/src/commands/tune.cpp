@@ -52,7 +52,10 @@ int RunTune(const TuneCommandOptions& o) {
   RefuseToReplace(o.out, o.force);
   const workflow::TuneStep step = [&o] {
     ProgressBar bar("tune", o.settings.tuning.ga.generations);
-    return workflow::TuneModelFile(o.model, o.order, o.settings, TuningStatus(bar));
+    ProgressBar sweep("trade-off", o.settings.tradeoff_points);
+    return workflow::TuneModelFile(o.model, o.order, o.settings,
+                                   TuningStatus(bar, o.settings.tuning.objective),
+                                   TradeoffStatus(sweep, bar));
   }();
   if (!step.result.IsSolutionUsable()) {
     fmt::print(stderr, "identune: {}\n", workflow::InFlagTerms(step.result.message));
@@ -94,6 +97,7 @@ void AddTuneCommand(CLI::App& app, Action& action) {
   c->add_flag("--json", o->json, "Print the JSON instead of the table");
   c->callback([&action, o, c] {
     o->settings.Ts_given = c->count("--Ts") > 0;
+    RefuseTuningCombination(o->settings);
     action = [o] { return RunTune(*o); };
   });
 }

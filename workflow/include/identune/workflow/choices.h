@@ -12,6 +12,7 @@
 #include "identune/design/firmware_header.h"
 #include "identune/design/loop_screen.h"
 #include "identune/design/pid_tuner.h"
+#include "identune/design/tuning_objective.h"
 #include "identune/ident/process_fit.h"
 
 namespace identune::workflow {
@@ -26,6 +27,21 @@ inline const ChoiceTable<design::LoopScreen::Loop> kLoops = {
 /// --robust-objective, gains.json "objective": {"robust"}.
 inline const ChoiceTable<design::RobustObjective> kRobustObjectives = {
     {"max", design::RobustObjective::kWorstCase}, {"mean", design::RobustObjective::kMean}};
+/// --objective, gains.json "objective": {"name"}.
+inline const ChoiceTable<design::TuningObjective> kObjectives = {
+    {"setpoint-ise", design::TuningObjective::kSetpointIse},
+    {"setpoint-iae", design::TuningObjective::kSetpointIae},
+    {"load-iae", design::TuningObjective::kLoadIae},
+    {"load-ise", design::TuningObjective::kLoadIse},
+    {"load-ie", design::TuningObjective::kLoadIe}};
+/// --filter: the measurement filter's order (TuningOptions::filter_order), none 0; gains.json
+/// "filter_order" is the number.
+inline const ChoiceTable<int> kFilterOrders = {{"none", 0}, {"1", 1}, {"2", 2}};
+/// --tradeoff: the trade-off front swept after the tuning (design/tradeoff.h), or none;
+/// gains.json "tradeoff": {"limit"}.
+enum class TradeoffChoice { kNone, kMs, kMks };
+inline const ChoiceTable<TradeoffChoice> kTradeoffs = {
+    {"none", TradeoffChoice::kNone}, {"ms", TradeoffChoice::kMs}, {"mks", TradeoffChoice::kMks}};
 /// export --type, the export JSON's "type".
 inline const ChoiceTable<design::RealType> kRealTypes = {{"float", design::RealType::kFloat},
                                                          {"double", design::RealType::kDouble}};
@@ -78,6 +94,15 @@ inline const std::string& LoopName(design::LoopScreen::Loop v) { return NameOf(k
 inline const std::string& RobustObjectiveName(design::RobustObjective v) {
   return NameOf(kRobustObjectives, v);
 }
+inline const std::string& ObjectiveName(design::TuningObjective v) {
+  return NameOf(kObjectives, v);
+}
+/// How the terminal and the export's provenance name the objective: "ISE" for the paper's
+/// (as they always have), else its choice name ("load-iae").
+inline std::string ObjectiveLabel(design::TuningObjective v) {
+  return v == design::TuningObjective::kSetpointIse ? "ISE" : ObjectiveName(v);
+}
+inline const std::string& TradeoffName(TradeoffChoice v) { return NameOf(kTradeoffs, v); }
 inline const std::string& RealTypeName(design::RealType v) { return NameOf(kRealTypes, v); }
 inline const std::string& InitialName(ident::InitialCondition v) {
   return NameOf(kInitialConditions, v);
