@@ -178,6 +178,13 @@ TEST_F(Batch, WritesWhatTheSingleCommandsWriteAndSummarisesEveryRecording) {
       EXPECT_EQ(row[key], gains[key]) << id << " " << key;
     }
     EXPECT_EQ(row["ise"], gains["objective"]["ise"]);
+    // The tuner's new columns, as gains.json records them.
+    EXPECT_EQ(row["objective"], "setpoint-ise");
+    EXPECT_EQ(row["objective_value"], gains["objective"]["value"]);
+    EXPECT_EQ(row["filter_order"], 0);
+    EXPECT_TRUE(row["Tf"].is_null());
+    EXPECT_EQ(row["Mt"], gains["Mt"]);
+    EXPECT_EQ(row["Mks"], gains["Mks"]);
   }
   EXPECT_EQ(nlohmann::json::parse(Read("out/r1/gains.json"))["ms_limit"], 1.6) << "its own --ms";
   EXPECT_EQ(nlohmann::json::parse(Read("out/r0/gains.json"))["ms_limit"], 1.4);
@@ -195,7 +202,8 @@ TEST_F(Batch, WritesWhatTheSingleCommandsWriteAndSummarisesEveryRecording) {
   EXPECT_THAT(lines[0], ::testing::StartsWith(
                             "id,file,sha256,samples,Ts_s,status,exit_code,error,selected_structure,"
                             "selected_order,"));
-  EXPECT_THAT(lines[0], ::testing::EndsWith(",warnings,Kp,Ti,Td,b,N,controller_Ts_s,ise,Ms"));
+  EXPECT_THAT(lines[0], ::testing::EndsWith(",warnings,Kp,Ti,Td,b,N,controller_Ts_s,ise,Ms,"
+                                            "objective,objective_value,filter_order,Tf,Mt,Mks"));
   for (int i = 0; i < 6; ++i) {
     EXPECT_EQ(std::count(lines[i + 1].begin(), lines[i + 1].end(), ','),
               std::count(lines[0].begin(), lines[0].end(), ',') + (i == 2 ? 2 : 0))
@@ -352,6 +360,28 @@ TEST_F(Batch, TakesEveryRecordingOfAFolderSortedByName) {
   EXPECT_FALSE(fs::exists(folder_ / "out/notes"));
 }
 
+TEST_F(Batch, AManifestCellSetsTheTunersNewOptionsAsTheirFlagsDo) {
+  Generate(0, 1);
+  Write("fleet.csv", "id,file,filter,objective,mks\na,fleet/r0.csv,2,load-iae,3\n");
+  const CommandResult r =
+      Run(fmt::format("batch fleet.csv --out out --tune {} {}", kBatchFit, kBatchTune));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const CommandResult single =
+      Run(fmt::format("tune --model out/a/models.json --filter 2 --objective load-iae --mks 3 {} "
+                      "--out single.json",
+                      kBatchTune));
+  ASSERT_EQ(single.exit_code, 0) << single.err;
+  EXPECT_EQ(Read("single.json"), Read("out/a/gains.json"));
+  const nlohmann::json gains = nlohmann::json::parse(Read("out/a/gains.json"));
+  const nlohmann::json row = Summary("out").at("a");
+  EXPECT_EQ(row["objective"], "load-iae");
+  EXPECT_EQ(row["objective_value"], gains["objective"]["value"]);
+  EXPECT_EQ(row["filter_order"], 2);
+  EXPECT_EQ(row["Tf"], gains["Tf"]);
+  EXPECT_EQ(row["Mks"], gains["Mks"]);
+  EXPECT_LE(row["Mks"].get<double>(), 3.0);
+}
+
 TEST_F(Batch, RefusesABadManifestNamingItsLineAndColumn) {
   Write("fleet/a.csv", "time,u,y\n");
   const std::vector<std::pair<std::string, std::string>> cases = {
@@ -370,6 +400,8 @@ TEST_F(Batch, RefusesABadManifestNamingItsLineAndColumn) {
       {"id,ms\na,1.4\n", "m.csv:1: no column 'file' (the header must name id and file)"},
       {"id,file,ms\na,fleet/a.csv,0.5\n",
        "m.csv:2: column 'ms': --ms: must be in [1.0001, 100], got 0.5"},
+      {"id,file,tf\na,fleet/a.csv,0.01\n",
+       "m.csv:2: --tf: needs a measurement filter (--filter 1 or 2)"},
       {"id,file,structures\na,fleet/a.csv,P9D\n", "m.csv:2: column 'structures': --structures: "},
       {"id,file,max-delay-s\na,fleet/a.csv,soon\n",
        "m.csv:2: column 'max-delay-s': --max-delay-s: 'soon' is not a number"},

@@ -19,6 +19,7 @@
 #include "identune/analysis/error.h"
 #include "identune/ident/process_fit.h"
 #include "identune/workflow/analyze.h"
+#include "identune/workflow/choices.h"
 #include "identune/workflow/csv_writer.h"
 #include "identune/workflow/exit_codes.h"
 #include "identune/workflow/export.h"
@@ -266,7 +267,8 @@ std::vector<std::string> SummaryColumns(bool tune) {
   }
   columns.emplace_back("warnings");
   if (tune) {
-    for (const char* c : {"Kp", "Ti", "Td", "b", "N", "controller_Ts_s", "ise", "Ms"}) {
+    for (const char* c : {"Kp", "Ti", "Td", "b", "N", "controller_Ts_s", "ise", "Ms", "objective",
+                          "objective_value", "filter_order", "Tf", "Mt", "Mks"}) {
       columns.emplace_back(c);
     }
   }
@@ -358,8 +360,14 @@ void AddTuning(SummaryRow& row, const TuneStep& step) {
   row["b"] = g.b();
   row["N"] = g.N();
   row["controller_Ts_s"] = step.tuning.closed_loop.Ts;
-  row["ise"] = FiniteOrNull(step.result.objective);
+  row["ise"] = FiniteOrNull(SetpointIse(step));
   row["Ms"] = FiniteOrNull(step.result.Ms);
+  row["objective"] = ObjectiveName(step.tuning.objective);
+  row["objective_value"] = FiniteOrNull(step.result.objective);
+  row["filter_order"] = g.filter().order;
+  row["Tf"] = g.filter().order == 0 ? json(nullptr) : json(g.filter().Tf);
+  row["Mt"] = FiniteOrNull(step.result.Mt);
+  row["Mks"] = FiniteOrNull(step.result.Mks);
   for (const std::string& w : step.warnings) row["warnings"].push_back(InFlagTerms(w, "batch"));
 }
 

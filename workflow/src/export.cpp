@@ -49,6 +49,22 @@ std::string Text(const json& object, const char* key, const char* fallback) {
   return fallback;
 }
 
+// The objective's provenance line: the paper's ISE as it has always read, another objective
+// by its name and value beside the set-point ISE.
+std::string ObjectiveLine(const json& objective) {
+  const std::string name = Text(objective, "name", "setpoint-ise");
+  const std::string reference = Text(objective, "reference", "step");
+  if (name == "setpoint-ise") {
+    return fmt::format("objective: ISE {} over {} s ({})", Or(objective, "ise"),
+                       Or(objective, "horizon_s"), reference);
+  }
+  return fmt::format(
+      "objective: {} {} over {} s ({}; set-point ISE {})", name, Or(objective, "value"),
+      Or(objective, "horizon_s"),
+      name.rfind("load", 0) == 0 ? std::string("unit load step at the plant input") : reference,
+      Or(objective, "ise"));
+}
+
 // The provenance lines of the header comment, and the same as JSON, into `step`.
 void Describe(const json& file, const std::optional<analysis::TransferFunction>& model,
               const std::optional<analysis::LoopAnalysis>& analysed, ExportStep& step) {
@@ -87,8 +103,7 @@ void Describe(const json& file, const std::optional<analysis::TransferFunction>&
         Or(ga, "population"), Or(ga, "generations"), Or(ga, "crossover"), Or(ga, "mutation"),
         Or(ga, "selective_pressure"), Or(ga, "seed"), Or(file, "ms_limit"),
         Text(file, "ms_loop", "continuous")));
-    lines.push_back(fmt::format("objective: ISE {} over {} s ({})", Or(objective, "ise"),
-                                Or(objective, "horizon_s"), Text(objective, "reference", "step")));
+    lines.push_back(ObjectiveLine(objective));
     object["tuning"] = {{"ga", ga},
                         {"objective", objective},
                         {"ms_limit", file.contains("ms_limit") ? file["ms_limit"] : json()}};
@@ -118,12 +133,16 @@ void Describe(const json& file, const std::optional<analysis::TransferFunction>&
         design::kLinearPartNote));
     object["compensator"] = {{"u0", k->u0}, {"lower", k->lower}, {"upper", k->upper}, {"w", k->w}};
   }
+  const design::MeasurementFilter& filter = g.filter();
   lines.push_back(fmt::format(
       "Ts {} s; continuous gains Kp {}, Ti {} s, Td {} s, b {}, N {}, Tt {} s; limits umin {}, "
-      "umax {}",
+      "umax {}{}",
       FormatNumber(step.Ts), FormatNumber(g.Kp()), FormatNumber(g.Ti()), FormatNumber(g.Td()),
       FormatNumber(g.b()), FormatNumber(g.N()), FormatNumber(g.Tt()), FormatFinite(g.umin()),
-      FormatFinite(g.umax())));
+      FormatFinite(g.umax()),
+      filter.order == 0 ? std::string()
+                        : fmt::format("; measurement filter of order {}, Tf {} s (N does not act)",
+                                      filter.order, FormatNumber(filter.Tf))));
 }
 
 }  // namespace
@@ -158,7 +177,8 @@ ExportStep Export(const GainsDocument& file, const ExportOptions& o,
       o.Tt ? o.Tt : (file.has_Tt ? std::optional(read.Tt()) : std::nullopt);
   const design::PidGains g = [&] {
     try {
-      return design::PidGains(read.Kp(), read.Ti(), read.Td(), read.b(), read.N(), umin, umax, Tt);
+      return design::PidGains(read.Kp(), read.Ti(), read.Td(), read.b(), read.N(), umin, umax, Tt)
+          .WithFilter(read.filter());
     } catch (const InvalidInput& e) {
       throw InvalidInput(fmt::format("{} with the command's limits: {}", source, e.what()));
     }

@@ -57,6 +57,15 @@ std::string FormatExportJson(const ExportStep& step) {
     root["coefficients"]["upper"] = value(k->upper);
     root["coefficients"]["w"] = value(k->w);
   }
+  if (c.filter_order != 0) {
+    // The measurement filter (refined_pid.h): yf = f0 y + f1 yf_prev + f2 yf_prev2.
+    root["coefficients"]["filter_order"] = c.filter_order;
+    root["coefficients"]["f0"] = value(c.f0);
+    root["coefficients"]["f1"] = value(c.f1);
+    root["coefficients"]["f2"] = value(c.f2);
+    root["gains"]["filter_order"] = g.filter().order;
+    root["gains"]["Tf"] = g.filter().Tf;
+  }
   root["provenance"]["lines"] = step.provenance_lines;
   return FormatJson(root, 1) + "\n";
 }

@@ -9,15 +9,46 @@
 #include "identune/workflow/read_file.h"
 
 namespace identune::workflow {
+namespace {
+
+// "filter_order" (absent: 0, none) and, with a filter, its "Tf" [s] > 0; a Tf without a
+// filter is refused (it would not act).
+design::MeasurementFilter FilterOf(const nlohmann::json& object, std::string_view source) {
+  design::MeasurementFilter filter;
+  if (object.contains("filter_order")) {
+    filter.order = RequireInteger(object, "filter_order", source, 0, 2);
+  }
+  const bool has_Tf = object.contains("Tf") && !object["Tf"].is_null();
+  if (filter.order == 0) {
+    if (has_Tf) {
+      throw InvalidInput(fmt::format(
+          "{}: key 'Tf': a measurement filter's time constant needs 'filter_order' 1 or 2",
+          source));
+    }
+    return filter;
+  }
+  if (!has_Tf) {
+    throw InvalidInput(fmt::format("{}: key 'Tf': filter_order {} needs its time constant [s]",
+                                   source, filter.order));
+  }
+  filter.Tf = RequireNumber(object, "Tf", source);
+  if (!(filter.Tf > 0.0)) {
+    throw InvalidInput(fmt::format("{}: key 'Tf': {} s is not positive", source, filter.Tf));
+  }
+  return filter;
+}
+
+}  // namespace
 
 GainsDocument GainsDocumentOf(nlohmann::json object, std::string_view source) {
   // The tuner's provenance keys (pid_tuner's gains.json) are allowed and ignored here.
   RequireOnlyKeys(object,
-                  {"Kp",          "Ti",        "Td",     "b",        "N",         "umin",
-                   "umax",        "Tt",        "Ts",     "identune", "objective", "Ms",
-                   "ms_limit",    "ms_loop",   "stable", "ga",       "polish",    "active_bounds",
-                   "bounds",      "baselines", "model",  "models",   "per_model", "warnings",
-                   "compensator", "notes"},
+                  {"Kp",          "Ti",        "Td",       "b",      "N",         "filter_order",
+                   "Tf",          "umin",      "umax",     "Tt",     "Ts",        "identune",
+                   "objective",   "Ms",        "ms_limit", "Mt",     "Mks",       "mt_limit",
+                   "mks_limit",   "ms_loop",   "stable",   "ga",     "polish",    "active_bounds",
+                   "bounds",      "baselines", "model",    "models", "per_model", "warnings",
+                   "compensator", "notes",     "tradeoff"},
                   source);
   auto optional = [&](const char* key) -> std::optional<double> {
     if (!object.contains(key)) return std::nullopt;
@@ -30,9 +61,12 @@ GainsDocument GainsDocumentOf(nlohmann::json object, std::string_view source) {
   const double Td = optional("Td").value_or(0.0);
   const double b = optional("b").value_or(1.0);
   const double N = optional("N").value_or(10.0);
+  const design::MeasurementFilter filter = FilterOf(object, source);
   try {
-    design::PidGains gains(RequireNumber(object, "Kp", source), RequireNumber(object, "Ti", source),
-                           Td, b, N, optional("umin"), optional("umax"), optional("Tt"));
+    const design::PidGains gains =
+        design::PidGains(RequireNumber(object, "Kp", source), RequireNumber(object, "Ti", source),
+                         Td, b, N, optional("umin"), optional("umax"), optional("Tt"))
+            .WithFilter(filter);
     const bool has_Tt = object.contains("Tt");
     GainsDocument document{gains, Ts, has_Tt, std::move(object), std::string(source)};
     RecordedCompensator(document);  // refuses an invalid one when the file is read

@@ -15,6 +15,59 @@ json GainsJson(const design::PidGains& g) {
   return {{"Kp", g.Kp()}, {"Ti", g.Ti()}, {"Td", g.Td()}, {"b", g.b()}};
 }
 
+// The measurement filter's keys of a tuned controller (Tf null without a filter).
+void AddFilter(json& object, const design::PidGains& g) {
+  const design::MeasurementFilter& f = g.filter();
+  object["filter_order"] = f.order;
+  object["Tf"] = f.order == 0 ? json(nullptr) : json(f.Tf);
+}
+
+json ValuesJson(const design::ObjectiveValues& v) {
+  return {{"setpoint_ise", FiniteOrNull(v.setpoint_ise)},
+          {"setpoint_iae", FiniteOrNull(v.setpoint_iae)},
+          {"load_iae", FiniteOrNull(v.load_iae)},
+          {"load_ise", FiniteOrNull(v.load_ise)},
+          {"load_ie", FiniteOrNull(v.load_ie)}};
+}
+
+// Mt, Mks and every objective's value of one loop.
+void AddPerformance(json& object, const design::LoopPerformance& p) {
+  object["Mt"] = FiniteOrNull(p.Mt);
+  object["Mks"] = FiniteOrNull(p.Mks);
+  object["values"] = ValuesJson(p.values);
+}
+
+json TradeoffJson(const TuneStep& step) {
+  const design::TradeoffFront& front = *step.tradeoff;
+  const design::TuningResult& r = step.result;
+  const bool ms = front.limit == design::TradeoffLimit::kMs;
+  json points = json::array();
+  for (const design::TradeoffPoint& p : front.points) {
+    json point = {{"limit", p.limit}, {"feasible", p.feasible}};
+    for (const char* key :
+         {"objective", "Ms", "Mt", "Mks", "Kp", "Ti", "Td", "b", "filter_order", "Tf"}) {
+      point[key] = nullptr;
+    }
+    if (p.gains) {
+      point["objective"] = FiniteOrNull(p.objective);
+      point["Ms"] = FiniteOrNull(p.Ms);
+      point["Mt"] = FiniteOrNull(p.Mt);
+      point["Mks"] = FiniteOrNull(p.Mks);
+      point.update(GainsJson(*p.gains));
+      AddFilter(point, *p.gains);
+    }
+    points.push_back(point);
+  }
+  const std::optional<double> own =
+      ms ? std::optional(step.tuning.ms_limit) : step.tuning.mks_limit;
+  return {{"limit", ms ? "ms" : "mks"},
+          {"points", points},
+          {"chosen",
+           {{"limit", FiniteOrNull(own)},
+            {"value", ms ? FiniteOrNull(r.Ms) : FiniteOrNull(r.Mks)},
+            {"objective", FiniteOrNull(r.objective)}}}};
+}
+
 json ModelJson(const analysis::TransferFunction& g) {
   return {{"num", g.num()}, {"den", g.den()}, {"delay_s", g.delay_s()}};
 }
@@ -38,6 +91,7 @@ json GainsObject(const TuneStep& step) {
                   {"ise", FiniteOrNull(r.per_model[m].ise)},
                   {"Ms", r.per_model[m].Ms},
                   {"stable", r.per_model[m].stable}};
+    AddPerformance(entry, r.per_model[m]);
     entry.update(ModelJson(step.models[m]));
     per_model.push_back(entry);
   }
@@ -52,21 +106,33 @@ json GainsObject(const TuneStep& step) {
     b["Ms"] = row.performance.Ms;
     b["stable"] = row.performance.stable;
     b["note"] = row.note;
+    AddPerformance(b, row.performance);
+    b["objective_value"] = FiniteOrNull(row.performance.values.Of(t.objective));
     baselines[row.key] = b;
   }
   const design::GeneticOptions& ga = t.ga;
   json root = GainsJson(g);
   root["N"] = g.N();
+  AddFilter(root, g);
   root["Ts"] = t.closed_loop.Ts;
   root["identune"] = IDENTUNE_VERSION;
+  // "ise" is the set-point ISE whatever the objective (the tuning's objective itself when it
+  // is that ISE); "value" is the objective's, "values" every objective's on the nominal model.
   root["objective"] = {
-      {"ise", r.objective},
+      {"ise", SetpointIse(step)},
       {"horizon_s", t.closed_loop.horizon_s},
       {"reference", step.settings.reference},
       {"robust",
-       step.settings.robust ? json(RobustObjectiveName(t.robust_objective)) : json(nullptr)}};
+       step.settings.robust ? json(RobustObjectiveName(t.robust_objective)) : json(nullptr)},
+      {"name", ObjectiveName(t.objective)},
+      {"value", FiniteOrNull(r.objective)},
+      {"values", ValuesJson(r.per_model.front().values)}};
   root["Ms"] = r.Ms;
   root["ms_limit"] = t.ms_limit;
+  root["Mt"] = FiniteOrNull(r.Mt);
+  root["Mks"] = FiniteOrNull(r.Mks);
+  root["mt_limit"] = FiniteOrNull(t.mt_limit);
+  root["mks_limit"] = FiniteOrNull(t.mks_limit);
   root["ms_loop"] = LoopName(t.ms_loop);
   root["stable"] = true;
   root["ga"] = {{"population", ga.population},
@@ -83,6 +149,7 @@ json GainsObject(const TuneStep& step) {
   root["bounds"] = {{"Kp", {0.0, r.bounds.kp_max}},    {"Ti", {0.0, r.bounds.ti_max}},
                     {"Td", {0.0, r.bounds.td_max}},    {"b", {0.0, r.bounds.b_max}},
                     {"Ku", FiniteOrNull(r.bounds.Ku)}, {"Tu_s", FiniteOrNull(r.bounds.Tu_s)}};
+  if (r.bounds.tf_max > 0.0) root["bounds"]["Tf"] = {r.bounds.tf_min, r.bounds.tf_max};
   root["active_bounds"] = active;
   root["baselines"] = baselines;
   const analysis::TransferFunction& nominal = step.models.front();
@@ -111,6 +178,7 @@ json GainsObject(const TuneStep& step) {
     if (!note->empty()) notes.push_back(*note);
   }
   if (!notes.empty()) root["notes"] = notes;
+  if (step.tradeoff) root["tradeoff"] = TradeoffJson(step);
   return root;
 }
 

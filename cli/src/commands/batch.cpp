@@ -270,7 +270,8 @@ void AddBatchCommand(CLI::App& app, Action& action) {
       "succeed, 2 when any failed (the summary says why).\n\n"
       "Summary columns (empty where absent): " +
       SummaryColumnsHelp() +
-      "; with --tune also Kp, Ti, Td, b, N, controller_Ts_s, ise, Ms. Parameters are those "
+      "; with --tune also Kp, Ti, Td, b, N, controller_Ts_s, ise (the set-point ISE), Ms, "
+      "objective (its name), objective_value, filter_order, Tf, Mt, Mks. Parameters are those "
       "of the selected model (X_sd its standard deviation); warnings are joined by '; '.\n\n" +
       kCandidatesHelp +
       "\n\n"

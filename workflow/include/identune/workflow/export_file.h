@@ -5,6 +5,8 @@
 // Coefficients are the values the firmware's type holds (rounded to float for float);
 // infinite limits are null. With a dead-zone compensator the coefficients also hold u0,
 // lower, upper, w (design/input_compensator.h; the limits are on the applied u, after it).
+// With a measurement filter the coefficients also hold filter_order, f0, f1, f2 and the gains
+// filter_order, Tf (refined_pid.h).
 #pragma once
 
 #include <string>

@@ -1,6 +1,8 @@
 // Gains files: the refined PID as JSON,
 //   {"Kp": 1.5396, "Ti": 0.5203, "Td": 0.01808, "b": 1.6685, "N": 10}
-// with optional "umin", "umax", "Tt" (and "Ts", ignored here, kept by the tuner), and for a
+// with optional "umin", "umax", "Tt" (and "Ts", ignored here, kept by the tuner), the
+// measurement filter "filter_order": 0, 1 or 2 (absent: 0, none) with its "Tf" [s] > 0
+// (null or absent without a filter; refined_pid.h's WithFilter), and for a
 // plant with a dead zone or input offset the dead-zone compensator the controller was tuned
 // with, "compensator": {"u0", "lower", "upper", "w"} (design/input_compensator.h): it is
 // part of the controller (the tuned ISE assumes it, and export writes it into the header),
