@@ -855,6 +855,165 @@ TEST_F(Cli, RobustTuneHoldsTheLimitForEveryFittedOrder) {
   EXPECT_DOUBLE_EQ(gains["objective"]["ise"].get<double>(), worst);
 }
 
+// The controller a gains.json describes, with its measurement filter.
+identune::design::PidGains FileGains(const nlohmann::json& gains) {
+  const identune::design::PidGains pid(gains["Kp"].get<double>(), gains["Ti"].get<double>(),
+                                       gains["Td"].get<double>(), gains["b"].get<double>(),
+                                       gains["N"].get<double>());
+  if (gains["filter_order"].get<int>() == 0) return pid;
+  return pid.WithFilter({gains["filter_order"].get<int>(), gains["Tf"].get<double>()});
+}
+
+// max |C/(1 + G C)| over a dense log grid, from the two transfer functions evaluated
+// directly (deadtime exact): an estimate of Mks independent of the loop analysis.
+double GridMks(const identune::analysis::TransferFunction& g,
+               const identune::analysis::TransferFunction& c) {
+  double peak = 0.0;
+  constexpr int kPoints = 200000;
+  for (int k = 0; k <= kPoints; ++k) {
+    const double w = std::pow(10.0, -3.0 + 8.0 * k / kPoints);  // 1e-3 .. 1e5 rad/s
+    const std::complex<double> s(0.0, w);
+    const std::complex<double> C = c.Evaluate(s);
+    peak = std::max(peak, std::abs(C / (1.0 + g.Evaluate(s) * C)));
+  }
+  return peak;
+}
+
+constexpr double kMksLimit = 2.0;
+
+TEST_F(Cli, TuneWithAFilterAnMksLimitAndTheLoadObjectiveWritesAndHoldsThem) {
+  Write("model.json", kPaperModel);
+  const Result r = Run(fmt::format(
+      "tune --model model.json --filter 2 --mks {} --objective load-iae --population 30 "
+      "--generations 30 --horizon-s 1 --out gains.json",
+      kMksLimit));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("load-iae"));
+  EXPECT_THAT(r.out, HasSubstr("filter order 2, Tf "));
+  EXPECT_THAT(r.out, HasSubstr("every objective (nominal model): setpoint-ise "));
+  EXPECT_THAT(r.out, HasSubstr(fmt::format("limit {}", kMksLimit)));
+  const nlohmann::json gains = ParseFile(folder_ / "gains.json");
+  EXPECT_EQ(gains["filter_order"], 2);
+  ASSERT_TRUE(gains["Tf"].is_number());
+  EXPECT_GT(gains["Tf"].get<double>(), 0.0);
+  EXPECT_EQ(gains["bounds"]["Tf"].size(), 2u);
+  EXPECT_EQ(gains["objective"]["name"], "load-iae");
+  EXPECT_EQ(gains["mks_limit"], kMksLimit);
+  EXPECT_TRUE(gains["mt_limit"].is_null());
+  for (const char* key : {"setpoint_ise", "setpoint_iae", "load_iae", "load_ise", "load_ie"}) {
+    EXPECT_TRUE(gains["objective"]["values"][key].is_number()) << key;
+  }
+  // One model: the objective's value is the nominal model's load IAE.
+  EXPECT_NEAR(gains["objective"]["value"].get<double>(),
+              gains["objective"]["values"]["load_iae"].get<double>(),
+              1e-12 * gains["objective"]["value"].get<double>());
+  EXPECT_EQ(gains["objective"]["ise"], gains["objective"]["values"]["setpoint_ise"]);
+  EXPECT_EQ(gains["b"], 1.0) << "a load objective does not tune b";
+  for (const char* key : {"Mt", "Mks", "values"}) {
+    EXPECT_TRUE(gains["per_model"][0].contains(key)) << key;
+    EXPECT_TRUE(gains["baselines"]["simc"].contains(key)) << key;
+  }
+  EXPECT_EQ(gains["baselines"]["simc"]["objective_value"],
+            gains["baselines"]["simc"]["values"]["load_iae"]);
+
+  // Mks <= the limit, on a grid of |C/(1+L)| of the plant and the file's controller.
+  const identune::analysis::TransferFunction paper({1778}, {1, 81.15, 1813}, 0.0188);
+  const identune::design::PidGains pid = FileGains(gains);
+  const double grid = GridMks(paper, pid.Feedback());
+  EXPECT_LE(grid, kMksLimit * (1.0 + 1e-9));
+  EXPECT_LE(grid, gains["Mks"].get<double>() * (1.0 + 1e-9));
+  EXPECT_GT(grid, gains["Mks"].get<double>() * (1.0 - 1e-4)) << "the grid finds the peak";
+  // Without its filter the same gains would break the limit: the filter is what holds it.
+  const identune::design::PidGains unfiltered(pid.Kp(), pid.Ti(), pid.Td(), pid.b(), pid.N());
+  EXPECT_GT(GridMks(paper, unfiltered.Feedback()), kMksLimit);
+
+  // analyze and export read the controller with its filter.
+  const Result a = Run("analyze --model model.json --pid gains.json --json");
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  const nlohmann::json analysis = nlohmann::json::parse(a.out);
+  EXPECT_NEAR(analysis["loop"]["Ms"].get<double>(), gains["Ms"].get<double>(), 1e-12);
+  EXPECT_GT(std::abs(AnalysedMs(gains, paper) - gains["Ms"].get<double>()), 1e-6)
+      << "the unfiltered loop's Ms differs, so analyze did see the filter";
+  const Result e = Run("export gains.json --type double --format json --out e.json");
+  ASSERT_EQ(e.exit_code, 0) << e.err;
+  const nlohmann::json exported = ParseFile(folder_ / "e.json");
+  const identune::design::PidCoefficients c =
+      identune::design::Discretize(pid, gains["Ts"].get<double>());
+  EXPECT_EQ(exported["coefficients"]["filter_order"], 2);
+  EXPECT_EQ(exported["coefficients"]["f0"].get<double>(), c.f0);
+  EXPECT_EQ(exported["coefficients"]["f1"].get<double>(), c.f1);
+  EXPECT_EQ(exported["coefficients"]["f2"].get<double>(), c.f2);
+  EXPECT_EQ(exported["coefficients"]["bd"].get<double>(), c.bd);
+  EXPECT_EQ(exported["gains"]["Tf"], gains["Tf"]);
+  const std::string lines = exported["provenance"]["lines"].dump();
+  EXPECT_THAT(lines, HasSubstr("objective: load-iae "));
+  EXPECT_THAT(lines, HasSubstr("measurement filter of order 2, Tf "));
+}
+
+TEST_F(Cli, TheDefaultTuningPrintsAndExportsAsBefore) {
+  Write("model.json", kPaperModel);
+  const Result r =
+      Run("tune --model model.json --population 30 --generations 30 --horizon-s 0.5 --out g.json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* beyond : {"every objective", "Mks", "Tf", "trade-off", "load-"}) {
+    EXPECT_THAT(r.out, Not(HasSubstr(beyond))) << beyond;
+  }
+  EXPECT_THAT(r.out, HasSubstr("  ISE "));
+  EXPECT_THAT(r.out, HasSubstr(" N 10  (Ts 0.001 s)\n"));
+  const Result e = Run("export g.json --format json --out e.json");
+  ASSERT_EQ(e.exit_code, 0) << e.err;
+  const nlohmann::json exported = ParseFile(folder_ / "e.json");
+  EXPECT_FALSE(exported["coefficients"].contains("filter_order"));
+  EXPECT_THAT(exported["provenance"]["lines"].dump(), HasSubstr("\"objective: ISE "));
+}
+
+TEST_F(Cli, TuneSweepsTheTradeoffFrontAroundItsOwnLimit) {
+  Write("model.json", kPaperModel);
+  const Result r =
+      Run("tune --model model.json --tradeoff ms --tradeoff-points 3 --population 30 "
+          "--generations 30 --horizon-s 0.5 --out gains.json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("trade-off front (Ms limit, 3 points around 1.4):"));
+  const nlohmann::json gains = ParseFile(folder_ / "gains.json");
+  const nlohmann::json& front = gains["tradeoff"];
+  EXPECT_EQ(front["limit"], "ms");
+  ASSERT_EQ(front["points"].size(), 3u);
+  // A factor 4 below and above the tuning's own Ms - 1 = 0.4 (design/tradeoff.h).
+  const double limits[] = {1.1, 1.4, 2.6};
+  for (int i = 0; i < 3; ++i) {
+    const nlohmann::json& p = front["points"][i];
+    EXPECT_NEAR(p["limit"].get<double>(), limits[i], 1e-12) << i;
+    ASSERT_TRUE(p["feasible"].get<bool>()) << i;
+    EXPECT_LE(p["Ms"].get<double>(), p["limit"].get<double>()) << i;
+    for (const char* key : {"objective", "Mt", "Mks", "Kp", "Ti", "Td", "b", "filter_order"}) {
+      EXPECT_FALSE(p[key].is_null()) << i << " " << key;
+    }
+  }
+  // The middle point is the tuning itself: the same options, the same seed.
+  EXPECT_EQ(front["points"][1]["Kp"], gains["Kp"]);
+  EXPECT_EQ(front["points"][1]["objective"], gains["objective"]["value"]);
+  EXPECT_EQ(front["chosen"]["limit"], 1.4);
+  EXPECT_EQ(front["chosen"]["value"], gains["Ms"]);
+  EXPECT_EQ(front["chosen"]["objective"], gains["objective"]["value"]);
+
+  // Mks without --mks: centred on the tuned controller's Mks, no limit of its own.
+  const Result m =
+      Run("tune --model model.json --tradeoff mks --tradeoff-points 2 --population 30 "
+          "--generations 30 --horizon-s 0.5 --out mks.json");
+  ASSERT_EQ(m.exit_code, 0) << m.err;
+  const nlohmann::json mks = ParseFile(folder_ / "mks.json");
+  EXPECT_TRUE(mks["tradeoff"]["chosen"]["limit"].is_null());
+  EXPECT_EQ(mks["tradeoff"]["chosen"]["value"], mks["Mks"]);
+  const double center = mks["Mks"].get<double>();
+  EXPECT_NEAR(mks["tradeoff"]["points"][0]["limit"].get<double>(), center / 4, 1e-12 * center);
+  EXPECT_NEAR(mks["tradeoff"]["points"][1]["limit"].get<double>(), center * 4, 1e-12 * center);
+  for (const auto& p : mks["tradeoff"]["points"]) {
+    if (p["feasible"].get<bool>()) {
+      EXPECT_LE(p["Mks"].get<double>(), p["limit"].get<double>());
+    }
+  }
+}
+
 }  // namespace
 
 namespace {

@@ -42,6 +42,7 @@
 #include "identune/workflow/text_format.h"
 #include "identune/workflow/tune.h"
 #include "progress_bar.h"
+#include "render/tuning_printer.h"
 
 namespace identune::cli {
 namespace {
@@ -150,7 +151,9 @@ int RunMainJob(const RunOptions& o) {
   plants.order = selected.structure.order();
   const workflow::TuneStep tuned = [&] {
     ProgressBar bar("tune", tuning.ga.generations);
-    return workflow::Tune(plants, tuning, settings, TuningStatus(bar));
+    ProgressBar sweep("trade-off", settings.tradeoff_points);
+    return workflow::Tune(plants, tuning, settings, TuningStatus(bar, tuning.objective),
+                          TradeoffStatus(sweep, bar));
   }();
   clock.Done("tune");
   if (!tuned.result.IsSolutionUsable()) {
@@ -201,11 +204,12 @@ int RunMainJob(const RunOptions& o) {
              workflow::ModelName(selected),
              workflow::FormatTransferFunction(selected.fit.model->ToTransferFunction()),
              workflow::FormatFinite(selected.fit_validation_percent, "n/a"));
-  fmt::print("gains: Kp {}, Ti {} s, Td {} s, b {}, N {} (Ts {} s)\n",
+  fmt::print("gains: Kp {}, Ti {} s, Td {} s, b {}, {} (Ts {} s)\n",
              workflow::FormatFinite(pid.Kp()), workflow::FormatFinite(pid.Ti()),
-             workflow::FormatFinite(pid.Td()), workflow::FormatFinite(pid.b()),
-             workflow::FormatFinite(pid.N()), workflow::FormatNumber(tuning.closed_loop.Ts));
-  fmt::print("ISE {}, Ms {} (limit {}), gain margin {}, phase margin {} deg, delay margin {} s\n",
+             workflow::FormatFinite(pid.Td()), workflow::FormatFinite(pid.b()), FilterText(pid),
+             workflow::FormatNumber(tuning.closed_loop.Ts));
+  fmt::print("{} {}, Ms {} (limit {}), gain margin {}, phase margin {} deg, delay margin {} s\n",
+             workflow::ObjectiveLabel(tuning.objective),
              workflow::FormatFinite(tuned.result.objective), workflow::FormatFinite(loop.peaks.Ms),
              workflow::FormatNumber(tuning.ms_limit),
              workflow::FormatFinite(loop.margins.gain_margin),
@@ -245,6 +249,7 @@ void AddRunCommand(CLI::App& app, Action& action) {
   c->add_flag("--force", o->force, "Replace the files of an existing output folder");
   c->callback([&action, o, c] {
     o->tuning.Ts_given = c->count("--Ts") > 0;
+    RefuseTuningCombination(o->tuning);
     o->comparison = ComparisonOptionsOf(o->fit, false, "run");
     action = [o] { return RunMainJob(*o); };
   });
