@@ -69,6 +69,11 @@ def _settings(kind, **values):
     return settings
 
 
+def _number(value):
+    """An optional number keyword: None stays None (the setting's "not given")."""
+    return None if value is None else float(value)
+
+
 class _RobustLoss:
     _name = ""
 
@@ -341,17 +346,30 @@ def fit(recordings, structures="auto", validation_fraction=_FIT.validation_fract
 # ---- tuning ------------------------------------------------------------------------------
 
 class TuneResult:
-    """What ``identune tune`` computes: ``gains`` (a :class:`Gains`), the objective
-    ``ise``, the loop's ``Ms``, the controller's sample time ``Ts`` [s], the baselines
-    (SIMC, ..., a list of dicts with their gains, ISE, Ms), and the warnings (active
-    bounds). ``to_json()`` is the gains.json text."""
+    """What ``identune tune`` computes: ``gains`` (a :class:`Gains`, with its measurement
+    filter ``filter_order`` and ``Tf``), the set-point ``ise``, the tuning's ``objective``
+    (its name, e.g. "load-iae") and ``objective_value``, ``values`` (every objective on the
+    nominal model: a dict of ``setpoint_ise``, ``setpoint_iae``, ``load_iae``, ``load_ise``,
+    ``load_ie``), the loop's ``Ms``, ``Mt`` and ``Mks`` (the largest over the models; None
+    where absent), the controller's sample time ``Ts`` [s], the baselines (SIMC, ..., a list
+    of dicts with their gains, ISE, Ms, Mt, Mks, values and ``objective_value``), the
+    warnings (active bounds), and ``tradeoff`` (None, or the front swept with
+    ``tradeoff="ms"``/``"mks"``: a dict of ``limit``, ``points`` (each ``limit``,
+    ``feasible``, ``objective``, ``Ms``, ``Mt``, ``Mks``, ``gains``) and ``chosen``, as
+    gains.json's "tradeoff"). ``to_json()`` is the gains.json text."""
 
     def __init__(self, tuned):
         self._tuned = tuned
 
     gains = property(lambda self: self._tuned.gains)
     ise = property(lambda self: self._tuned.ise)
+    objective = property(lambda self: self._tuned.objective)
+    objective_value = property(lambda self: self._tuned.objective_value)
+    values = property(lambda self: self._tuned.values)
     Ms = property(lambda self: self._tuned.Ms)
+    Mt = property(lambda self: self._tuned.Mt)
+    Mks = property(lambda self: self._tuned.Mks)
+    tradeoff = property(lambda self: self._tuned.tradeoff)
     Ts = property(lambda self: self._tuned.Ts)
     warnings = property(lambda self: self._tuned.warnings)
     baselines = property(lambda self: self._tuned.baselines)
@@ -370,8 +388,10 @@ def tune(model, ms_limit=_TUNE.ms_limit, Ts=None, population=_TUNE.population,
          selective_pressure=_TUNE.selective_pressure, horizon_s=_TUNE.horizon_s,
          reference=_TUNE.reference, N=_TUNE.N, b_max=_TUNE.b_max, kp_max=None, ti_max=None,
          td_max=None, ms_loop=_TUNE.ms_loop, robust=False, robust_samples=_TUNE.robust_samples,
-         robust_objective=_TUNE.robust_objective, polish=True, compare_paper=False, order=None,
-         model_name="models.json"):
+         robust_objective=_TUNE.robust_objective, polish=True, compare_paper=False,
+         objective=_TUNE.objective, mt_limit=None, mks_limit=None,
+         filter_order=_TUNE.filter_order, Tf=None, tf_max=None, tradeoff=_TUNE.tradeoff,
+         tradeoff_points=_TUNE.tradeoff_points, order=None, model_name="models.json"):
     """Tunes the refined PID by the paper's genetic algorithm under an Ms limit
     (``identune tune``; Table 2's settings are the defaults).
 
@@ -380,7 +400,12 @@ def tune(model, ms_limit=_TUNE.ms_limit, Ts=None, population=_TUNE.population,
     given), a ``Model(num, den, delay_s)``, or the path of a models.json or model file
     (``order`` picks an order of a models.json). ``model_name``: how gains.json names the
     model of a fit. ``ms_limit``: the largest allowed Ms (``--ms``). ``Ts`` [s]: the
-    controller's sample time. The rest are the options of ``identune tune --help``, in
+    controller's sample time. ``objective``: "setpoint-ise" (Eq. 14), "setpoint-iae",
+    "load-iae", "load-ise" or "load-ie" (``--objective``); ``mt_limit``, ``mks_limit``: the
+    largest allowed Mt and Mks (``--mt``, ``--mks``; None: no limit); ``filter_order`` 0
+    (none), 1 or 2: the measurement filter (``--filter``), ``Tf`` [s] its time constant fixed
+    (None: tuned up to ``tf_max``); ``tradeoff``: "none", "ms" or "mks", the front swept at
+    ``tradeoff_points`` limits. The rest are the options of ``identune tune --help``, in
     snake_case. Returns a :class:`TuneResult`; raises
     :class:`NumericalError` when no feasible controller was found.
     """
@@ -390,11 +415,13 @@ def tune(model, ms_limit=_TUNE.ms_limit, Ts=None, population=_TUNE.population,
         selective_pressure=float(selective_pressure), seed=int(seed),
         Ts=None if Ts is None else float(Ts), horizon_s=float(horizon_s),
         reference=_os.fspath(reference), N=float(N), b_max=float(b_max),
-        kp_max=None if kp_max is None else float(kp_max),
-        ti_max=None if ti_max is None else float(ti_max),
-        td_max=None if td_max is None else float(td_max), ms_loop=ms_loop, robust=bool(robust),
+        kp_max=_number(kp_max), ti_max=_number(ti_max), td_max=_number(td_max),
+        ms_loop=ms_loop, robust=bool(robust),
         robust_samples=int(robust_samples), robust_objective=robust_objective,
-        threads=int(threads), polish=bool(polish), compare_paper=bool(compare_paper))
+        threads=int(threads), polish=bool(polish), compare_paper=bool(compare_paper),
+        objective=objective, mt_limit=_number(mt_limit), mks_limit=_number(mks_limit),
+        filter_order=int(filter_order), Tf=_number(Tf), tf_max=_number(tf_max),
+        tradeoff=tradeoff, tradeoff_points=int(tradeoff_points))
     if isinstance(model, (str, _os.PathLike)):
         return TuneResult(_core._tune_file(_os.fspath(model), order, settings))
     if not isinstance(model, Model):
@@ -493,10 +520,8 @@ def export_c(gains, Ts=None, real_type=_EXPORT.real_type, prefix=_EXPORT.prefix,
     gains file, or a :class:`Gains` (``Ts`` then required). ``model``: a :class:`Model`
     whose input characteristic sets the dead-zone compensator. Returns the text.
     """
-    def number(value):
-        return None if value is None else float(value)
-    options = _settings(_core.ExportOptions, Ts=number(Ts), real_type=real_type, prefix=prefix,
-                        umin=number(umin), umax=number(umax), Tt=number(Tt))
+    options = _settings(_core.ExportOptions, Ts=_number(Ts), real_type=real_type, prefix=prefix,
+                        umin=_number(umin), umax=_number(umax), Tt=_number(Tt))
     if output_format not in ("c", "json"):
         raise InvalidInputError(f"output_format: '{output_format}' is not one of c, json")
     as_json = output_format == "json"

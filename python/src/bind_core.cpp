@@ -34,6 +34,7 @@
 #include "identune/ident/uniform_sampling.h"
 #include "identune/workflow/analysis_file.h"
 #include "identune/workflow/analyze.h"
+#include "identune/workflow/choices.h"
 #include "identune/workflow/export.h"
 #include "identune/workflow/export_file.h"
 #include "identune/workflow/fit.h"
@@ -246,17 +247,66 @@ TunePtr TunePlant(const PyPlant& plant, const std::string& name,
   return Finish(workflow::Tune(plants, workflow::ResolveTuning(settings, std::nullopt), settings));
 }
 
+// Every objective's value, named as gains.json's "values" (None where it writes null).
+py::dict ValuesOf(const design::ObjectiveValues& v) {
+  return py::dict("setpoint_ise"_a = Finite(v.setpoint_ise),
+                  "setpoint_iae"_a = Finite(v.setpoint_iae), "load_iae"_a = Finite(v.load_iae),
+                  "load_ise"_a = Finite(v.load_ise), "load_ie"_a = Finite(v.load_ie));
+}
+
 py::list BaselinesOf(const workflow::TuneStep& step) {
   py::list rows;
   for (const workflow::BaselineRow& row : step.baselines) {
     py::dict d("key"_a = row.key, "label"_a = row.label, "note"_a = row.note);
+    const design::LoopPerformance& p = row.performance;
     d["gains"] = row.gains ? py::cast(*row.gains) : py::none();
-    d["ise"] = row.gains ? py::cast(row.performance.ise) : py::none();
-    d["Ms"] = row.gains ? py::cast(row.performance.Ms) : py::none();
-    d["stable"] = row.gains ? py::cast(row.performance.stable) : py::none();
+    d["ise"] = row.gains ? py::cast(p.ise) : py::none();
+    d["Ms"] = row.gains ? py::cast(p.Ms) : py::none();
+    d["stable"] = row.gains ? py::cast(p.stable) : py::none();
+    d["Mt"] = row.gains ? py::cast(Finite(p.Mt)) : py::none();
+    d["Mks"] = row.gains ? py::cast(Finite(p.Mks)) : py::none();
+    d["values"] = row.gains ? py::object(ValuesOf(p.values)) : py::none();
+    d["objective_value"] =
+        row.gains ? py::cast(Finite(p.values.Of(step.tuning.objective))) : py::none();
     rows.append(d);
   }
   return rows;
+}
+
+// The trade-off front as gains.json's "tradeoff" holds it, the points' controllers as Gains
+// (None for an infeasible point); None when none was swept.
+py::object TradeoffOf(const workflow::TuneStep& step) {
+  if (!step.tradeoff) return py::none();
+  const design::TradeoffFront& front = *step.tradeoff;
+  const bool ms = front.limit == design::TradeoffLimit::kMs;
+  py::list points;
+  for (const design::TradeoffPoint& p : front.points) {
+    py::dict d("limit"_a = p.limit, "feasible"_a = p.feasible);
+    d["objective"] = p.feasible ? py::cast(Finite(p.objective)) : py::none();
+    d["Ms"] = p.feasible ? py::cast(Finite(p.Ms)) : py::none();
+    d["Mt"] = p.feasible ? py::cast(Finite(p.Mt)) : py::none();
+    d["Mks"] = p.feasible ? py::cast(Finite(p.Mks)) : py::none();
+    d["gains"] = p.gains ? py::cast(*p.gains) : py::none();
+    points.append(d);
+  }
+  const design::TuningResult& r = step.result;
+  const std::optional<double> own =
+      ms ? std::optional(step.tuning.ms_limit) : step.tuning.mks_limit;
+  return py::dict(
+      "limit"_a = ms ? "ms" : "mks", "points"_a = points,
+      "chosen"_a = py::dict("limit"_a = own, "value"_a = ms ? Finite(r.Ms) : Finite(r.Mks),
+                            "objective"_a = Finite(r.objective)));
+}
+
+// Gains(...) in Python: the refined PID with its measurement filter (filter_order 0: none,
+// Tf then None).
+design::PidGains MakeGains(double Kp, double Ti, double Td, double b, double N,
+                           std::optional<double> umin, std::optional<double> umax,
+                           std::optional<double> Tt, int filter_order, std::optional<double> Tf) {
+  const design::PidGains gains(Kp, Ti, Td, b, N, umin, umax, Tt);
+  if (filter_order == 0 && Tf) throw InvalidInput("Tf: needs filter_order 1 or 2");
+  if (filter_order != 0 && !Tf) throw InvalidInput("Tf: filter_order 1 or 2 needs Tf [s]");
+  return gains.WithFilter({filter_order, Tf.value_or(0.0)});
 }
 
 // ---- analyze and export ---------------------------------------------------------------
@@ -290,6 +340,10 @@ workflow::GainsDocument DocumentOf(const py::object& gains, const std::string& s
   const auto& g = gains.cast<const design::PidGains&>();
   nlohmann::json object = {
       {"Kp", g.Kp()}, {"Ti", g.Ti()}, {"Td", g.Td()}, {"b", g.b()}, {"N", g.N()}};
+  if (g.filter().order != 0) {
+    object["filter_order"] = g.filter().order;
+    object["Tf"] = g.filter().Tf;
+  }
   if (std::isfinite(g.umin())) object["umin"] = g.umin();
   if (std::isfinite(g.umax())) object["umax"] = g.umax();
   object["Tt"] = g.Tt();
@@ -444,10 +498,9 @@ void BindCore(py::module_& m) {
   m.def("_fit", &Fit, "recordings"_a, "validate"_a, "settings"_a);
 
   py::class_<design::PidGains>(m, "Gains", "The refined PID of Eq. (9)-(11)")
-      .def(py::init<double, double, double, double, double, std::optional<double>,
-                    std::optional<double>, std::optional<double>>(),
-           py::kw_only(), "Kp"_a, "Ti"_a, "Td"_a, "b"_a = 1.0, "N"_a = 10.0, "umin"_a = py::none(),
-           "umax"_a = py::none(), "Tt"_a = py::none())
+      .def(py::init(&MakeGains), py::kw_only(), "Kp"_a, "Ti"_a, "Td"_a, "b"_a = 1.0, "N"_a = 10.0,
+           "umin"_a = py::none(), "umax"_a = py::none(), "Tt"_a = py::none(), "filter_order"_a = 0,
+           "Tf"_a = py::none())
       .def_property_readonly("Kp", &design::PidGains::Kp)
       .def_property_readonly("Ti", &design::PidGains::Ti)
       .def_property_readonly("Td", &design::PidGains::Td)
@@ -465,28 +518,57 @@ void BindCore(py::module_& m) {
                                return g.umax();
                              })
       .def_property_readonly("Tt", &design::PidGains::Tt)
+      .def_property_readonly(
+          "filter_order", [](const design::PidGains& g) { return g.filter().order; },
+          "the measurement filter's order: 0 none, 1 or 2")
+      .def_property_readonly(
+          "Tf",
+          [](const design::PidGains& g) -> std::optional<double> {
+            if (g.filter().order == 0) return std::nullopt;
+            return g.filter().Tf;
+          },
+          "the measurement filter's time constant [s] (None without a filter)")
       .def("__repr__",
            [](const design::PidGains& g) {
-             return fmt::format("Gains(Kp={}, Ti={}, Td={}, b={}, N={})",
+             const design::MeasurementFilter& f = g.filter();
+             return fmt::format("Gains(Kp={}, Ti={}, Td={}, b={}, N={}{})",
                                 workflow::FormatNumber(g.Kp()), workflow::FormatNumber(g.Ti()),
                                 workflow::FormatNumber(g.Td()), workflow::FormatNumber(g.b()),
-                                workflow::FormatNumber(g.N()));
+                                workflow::FormatNumber(g.N()),
+                                f.order == 0 ? std::string()
+                                             : fmt::format(", filter_order={}, Tf={}", f.order,
+                                                           workflow::FormatNumber(f.Tf)));
            })
+      // An absent limit (infinite) travels as None, which the constructor takes as absent.
       .def(py::pickle(
           [](const design::PidGains& g) {
-            return py::make_tuple(g.Kp(), g.Ti(), g.Td(), g.b(), g.N(), g.umin(), g.umax(), g.Tt());
+            return py::make_tuple(g.Kp(), g.Ti(), g.Td(), g.b(), g.N(), Finite(g.umin()),
+                                  Finite(g.umax()), g.Tt(), g.filter().order, g.filter().Tf);
           },
           [](const py::tuple& s) {
             return design::PidGains(s[0].cast<double>(), s[1].cast<double>(), s[2].cast<double>(),
-                                    s[3].cast<double>(), s[4].cast<double>(), s[5].cast<double>(),
-                                    s[6].cast<double>(), s[7].cast<double>());
+                                    s[3].cast<double>(), s[4].cast<double>(),
+                                    s[5].cast<std::optional<double>>(),
+                                    s[6].cast<std::optional<double>>(), s[7].cast<double>())
+                .WithFilter({s[8].cast<int>(), s[9].cast<double>()});
           }));
 
   py::class_<PyTune, TunePtr>(m, "_Tune")
       .def_readonly("gains_json", &PyTune::gains_json)
       .def_property_readonly("gains", [](const PyTune& t) { return *t.step.result.gains; })
-      .def_property_readonly("ise", [](const PyTune& t) { return t.step.result.objective; })
+      .def_property_readonly("ise", [](const PyTune& t) { return workflow::SetpointIse(t.step); })
+      .def_property_readonly(
+          "objective",
+          [](const PyTune& t) { return workflow::ObjectiveName(t.step.tuning.objective); })
+      .def_property_readonly("objective_value",
+                             [](const PyTune& t) { return t.step.result.objective; })
+      .def_property_readonly(
+          "values",
+          [](const PyTune& t) { return ValuesOf(t.step.result.per_model.front().values); })
       .def_property_readonly("Ms", [](const PyTune& t) { return t.step.result.Ms; })
+      .def_property_readonly("Mt", [](const PyTune& t) { return Finite(t.step.result.Mt); })
+      .def_property_readonly("Mks", [](const PyTune& t) { return Finite(t.step.result.Mks); })
+      .def_property_readonly("tradeoff", [](const PyTune& t) { return TradeoffOf(t.step); })
       .def_property_readonly("Ts", [](const PyTune& t) { return t.step.tuning.closed_loop.Ts; })
       .def_property_readonly("warnings",
                              [](const PyTune& t) {

@@ -96,6 +96,16 @@ void BindTuningSettings(py::module_& m) {
       c, "ms_limit", [](TuningSettings & s) -> auto& { return s.tuning.ms_limit; },
       "largest allowed Ms (Eq. 17)");
   Field(
+      c, "mt_limit", [](TuningSettings & s) -> auto& { return s.tuning.mt_limit; },
+      "largest allowed Mt = max |T| (None: no limit)");
+  Field(
+      c, "mks_limit", [](TuningSettings & s) -> auto& { return s.tuning.mks_limit; },
+      "largest allowed Mks = max |C S|, noise to control [u per unit of y] (None: no limit)");
+  ChoiceField(
+      c, "objective", workflow::kObjectives,
+      [](TuningSettings & s) -> auto& { return s.tuning.objective; },
+      "what the GA minimises: setpoint-ise (Eq. 14), setpoint-iae, load-iae, load-ise, load-ie");
+  Field(
       c, "population", [](TuningSettings & s) -> auto& { return s.tuning.ga.population; },
       "GA population (Table 2)");
   Field(
@@ -147,6 +157,15 @@ void BindTuningSettings(py::module_& m) {
   Field(
       c, "td_max", [](TuningSettings & s) -> auto& { return s.tuning.td_max; },
       "upper bound of Td [s] (None: Tu)");
+  Field(
+      c, "filter_order", [](TuningSettings & s) -> auto& { return s.tuning.filter_order; },
+      "measurement filter: 0 none, 1 or 2 (N then no longer acts)");
+  Field(
+      c, "Tf", [](TuningSettings & s) -> auto& { return s.tuning.Tf; },
+      "the filter's time constant [s], fixed (None: tuned in (Ts, tf_max))");
+  Field(
+      c, "tf_max", [](TuningSettings & s) -> auto& { return s.tuning.tf_max; },
+      "upper bound of the tuned Tf [s] (None: Td's)");
   ChoiceField(
       c, "ms_loop", workflow::kLoops, [](TuningSettings & s) -> auto& { return s.tuning.ms_loop; },
       "the loop whose Ms is constrained");
@@ -159,7 +178,7 @@ void BindTuningSettings(py::module_& m) {
   ChoiceField(
       c, "robust_objective", workflow::kRobustObjectives,
       [](TuningSettings & s) -> auto& { return s.tuning.robust_objective; },
-      "with robust: worst-case or mean ISE");
+      "with robust: worst-case or mean of the objective");
   c.def_property(
       "polish", [](const TuningSettings& s) { return !s.no_polish; },
       [](TuningSettings& s, bool polish) { s.no_polish = !polish; },
@@ -167,6 +186,12 @@ void BindTuningSettings(py::module_& m) {
   Field(
       c, "compare_paper", [](TuningSettings & s) -> auto& { return s.compare_paper; },
       "add the paper's Table 3 gains to the baselines");
+  ChoiceField(
+      c, "tradeoff", workflow::kTradeoffs, [](TuningSettings & s) -> auto& { return s.tradeoff; },
+      "after the tuning, the front of the best objective against the Ms or Mks limit (none)");
+  Field(
+      c, "tradeoff_points", [](TuningSettings & s) -> auto& { return s.tradeoff_points; },
+      "tunings on the trade-off front");
 }
 
 void BindAnalyzeOptions(py::module_& m) {

@@ -43,7 +43,8 @@ TUNE_FLAGS = {"ms_limit": "--ms", "population": "--population", "generations": "
               "selective_pressure": "--selective-pressure", "seed": "--seed",
               "horizon_s": "--horizon-s", "reference": "--reference", "N": "--N",
               "b_max": "--b-max", "ms_loop": "--ms-loop", "robust_objective": "--robust-objective",
-              "threads": "--threads"}
+              "threads": "--threads", "objective": "--objective", "tradeoff": "--tradeoff",
+              "tradeoff_points": "--tradeoff-points"}
 FIT_FLAGS = {"validation_fraction": "--validation-fraction", "initial": "--initial",
              "robust_loss": "--robust-loss", "deadzone": "--deadzone", "frf_segment": "--frf-segment",
              "input_column": "--input", "output_column": "--output", "time_column": "--time"}
