@@ -165,7 +165,7 @@ void BindTuningSettings(py::module_& m) {
       "the filter's time constant [s], fixed (None: tuned in (Ts, tf_max))");
   Field(
       c, "tf_max", [](TuningSettings & s) -> auto& { return s.tuning.tf_max; },
-      "upper bound of the tuned Tf [s] (None: Td's)");
+      "upper bound of the tuned Tf [s] (None: Td's upper bound)");
   ChoiceField(
       c, "ms_loop", workflow::kLoops, [](TuningSettings & s) -> auto& { return s.tuning.ms_loop; },
       "the loop whose Ms is constrained");

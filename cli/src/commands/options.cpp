@@ -215,7 +215,7 @@ void AddTuningOptions(CLI::App& c, workflow::TuningSettings& s) {
                "The filter's time constant Tf [s], fixed; needs --filter 1 or 2 (default: tuned "
                "in (Ts, --tf-max))")
       ->check(Rule("Tf"));
-  c.add_option("--tf-max", t.tf_max, "Upper bound of the tuned Tf [s] (default: Td's)")
+  c.add_option("--tf-max", t.tf_max, "Upper bound of the tuned Tf [s] (default: Td's upper bound)")
       ->check(Rule("tf_max"));
   AddChoice(c, "--ms-loop", t.ms_loop, workflow::kLoops, "Loop whose Ms is constrained");
   c.add_flag("--robust", s.robust,
