@@ -315,8 +315,9 @@ TuneStep Tune(const PlantSet& plants, const design::TuningOptions& options,
   if (!step.result.IsSolutionUsable()) return step;
   step.baselines = Baselines(step.models.front(), step.result, tuning, settings.compare_paper);
   for (std::string& w : BoundWarnings(step.result)) step.warnings.push_back(std::move(w));
-  if (settings.tradeoff != TradeoffChoice::kNone)
+  if (settings.tradeoff != TradeoffChoice::kNone) {
     step.tradeoff = SweepFront(step, tradeoff_progress);
+  }
   return step;
 }
 
