@@ -49,7 +49,7 @@ TradeoffFront SweepTradeoff(std::span<const analysis::TransferFunction> models,
       p.Mks = r.Mks;
       p.gains = r.gains;
     }
-    front.points.push_back(std::move(p));
+    front.points.push_back(p);
     if (done) done(static_cast<int>(front.points.size()), total);
   }
   return front;
