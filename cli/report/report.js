@@ -256,9 +256,20 @@
   }
 
   // ---- 4. Controller
-  var cards = [['Kp', gains.Kp], ['Ti [s]', gains.Ti], ['Td [s]', gains.Td], ['b', gains.b], ['N', gains.N],
-               ['ISE', gains.objective && gains.objective.ise], ['Ms', gains.Ms]];
-  var keys = ['Kp', 'Ti', 'Td', 'b', 'N', 'objective.ise', 'Ms'];
+  // The objective tuned for (the set-point ISE in files that name none) and, with a
+  // measurement filter, its Tf in place of N (which then does not act).
+  var named = gains.objective && gains.objective.name !== undefined;
+  var objectiveLabel = named ? gains.objective.name : 'ISE';
+  var filtered = gains.filter_order > 0;
+  var cards = [
+    ['Kp', gains.Kp], ['Ti [s]', gains.Ti], ['Td [s]', gains.Td], ['b', gains.b],
+    filtered ? ['Tf [s] (filter of order ' + gains.filter_order + ')', gains.Tf] : ['N', gains.N],
+    [objectiveLabel, gains.objective && (named ? gains.objective.value : gains.objective.ise)],
+    ['Ms', gains.Ms]
+  ];
+  var keys = [
+    'Kp', 'Ti', 'Td', 'b', filtered ? 'Tf' : 'N', named ? 'objective.value' : 'objective.ise', 'Ms'
+  ];
   cards.forEach(function (c, i) {
     var card = el('div', { 'class': 'card' });
     card.appendChild(el('b', { 'data-key': 'gains.' + keys[i], 'data-value': String(c[1]) }, fmt(c[1])));
@@ -267,13 +278,26 @@
   });
   var ga = gains.ga || {};
   table('controller-table', ['setting', 'value'], [
-    ['Ms limit (' + (gains.ms_loop || 'continuous') + ' loop)', cell(gains.ms_limit, 'gains.ms_limit')],
+    [
+      'Ms limit (' + (gains.ms_loop || 'continuous') + ' loop)',
+      cell(gains.ms_limit, 'gains.ms_limit')
+    ],
     ['Ts [s]', cell(gains.Ts, 'gains.Ts')],
-    ['GA', (ga.population || '?') + ' × ' + (ga.generations || '?') + ', crossover ' + ga.crossover +
-           ', mutation ' + ga.mutation + ', selective pressure ' + ga.selective_pressure + ', seed ' + ga.seed],
+    [
+      'GA',
+      (ga.population || '?') + ' × ' + (ga.generations || '?') + ', crossover ' + ga.crossover +
+          ', mutation ' + ga.mutation + ', selective pressure ' + ga.selective_pressure +
+          ', seed ' + ga.seed
+    ],
     ['encoding', ga.encoding || ''], ['evaluations', cell(ga.evaluations, 'gains.ga.evaluations')],
-    ['objective', 'ISE over ' + fmt(gains.objective && gains.objective.horizon_s) + ' s (' +
-                  (gains.objective && gains.objective.reference) + ')']
+    [
+      'objective',
+      objectiveLabel + ' over ' + fmt(gains.objective && gains.objective.horizon_s) + ' s (' +
+          (named && gains.objective.name.indexOf('load') === 0 ?
+               'unit load step at the plant input' :
+               gains.objective && gains.objective.reference) +
+          ')'
+    ]
   ]);
   var base = [['GA', gains, null]];
   ['ziegler_nichols', 'amigo', 'simc', 'paper_table3'].forEach(function (k) {
@@ -325,9 +349,18 @@
     document.getElementById('bounds-note').appendChild(el('div', n.indexOf('warning') === 0 ? { 'class': 'warn' } : {}, n));
   });
   if (ga.history) {
-    plot('chart-ga', [line(ga.history.map(function (_, g) { return g; }), ga.history, 'best ISE',
-                           { type: 'scatter', line: { shape: 'hv' } })],
-         { title: 'GA convergence', xaxis: { title: 'generation' }, yaxis: { title: 'best ISE', type: 'log' } });
+    plot(
+        'chart-ga',
+        [line(
+            ga.history.map(function(_, g) {
+              return g;
+            }),
+            ga.history, 'best ' + objectiveLabel, {type: 'scatter', line: {shape: 'hv'}})],
+        {
+          title: 'GA convergence',
+          xaxis: {title: 'generation'},
+          yaxis: {title: 'best ' + objectiveLabel, type: 'log'}
+        });
   }
 
   // @if /gains/tradeoff

@@ -244,6 +244,8 @@ TEST(Report, DrawsTheLoadResponseTheObjectivesAndTheTradeoffFront) {
   };
   gains["objective"]["name"] = "load-iae";
   gains["objective"]["value"] = 0.3375;
+  gains["filter_order"] = 2;  // the controller card shows Tf in place of N
+  gains["Tf"] = 0.0021;
   gains["objective"]["values"] = values(1.0);
   int baselines = 0;
   for (auto& [name, b] : gains["baselines"].items()) {
@@ -293,11 +295,16 @@ TEST(Report, DrawsTheLoadResponseTheObjectivesAndTheTradeoffFront) {
   const std::string dom = Slurp(dir / "dom.html");
   for (const char* key : {"analysis.loop.Mks", "analysis.load_response.iae",
                           "analysis.load_response.ie", "analysis.load_response.peak_abs_y",
-                          "gains.objective.value", "gains.objective.values.load_ie",
+                          "gains.objective.value", "gains.objective.values.load_ie", "gains.Tf",
                           "gains.tradeoff.points[4].Tf", "gains.tradeoff.points[1].Mks"}) {
     EXPECT_THAT(dom, HasSubstr(fmt::format("data-key=\"{}\" data-value=", key))) << key;
   }
   EXPECT_THAT(dom, HasSubstr("load IAE (tuned for)"));
+  EXPECT_THAT(dom, HasSubstr("Tf [s] (filter of order 2)"));
+  EXPECT_THAT(dom, Not(HasSubstr("data-key=\"gains.N\"")));
+  EXPECT_THAT(dom,
+              ::testing::ContainsRegex("load-iae over [0-9.]+ s \\(unit load step at the plant "
+                                       "input\\)"));
   // The load response is drawn beside the set-point response: y and u.
   const json load = ChartById(status, "chart-load");
   EXPECT_EQ(load.value("traces", 0), 2) << status.dump();

@@ -24,11 +24,12 @@ ReportInputs OldFiles() {
 }
 
 TEST(ReportPage, WithoutTheNewKeysIsByteIdenticalToThePageBeforeThem) {
-  // The digest of what `identune report` wrote for these files before the optional parts
-  // existed (main at c85323b, the same files given to its --models, --gains, --analysis).
-  // A deliberate change to the page's fixed parts changes it.
+  // The digest of what `identune report` writes for these files: the page's fixed parts,
+  // which the optional ones must leave alone. A deliberate change to the fixed parts changes
+  // it (last: the controller's cards naming the objective and the filter, at 27's end;
+  // before that c85323b's f8ce903a...).
   EXPECT_EQ(identune::workflow::Sha256Hex(BuildReport(OldFiles())),
-            "f8ce903a08bf905813d6bcd308ff8ac78296eb8a1737800a294b994c205e7e2f");
+            "86c4baf4c7ed815aafa6b47586a5b66faec1e042270624a77cab37212cc6787c");
 }
 
 TEST(ReportPage, CarriesEachPartOnlyWhereItsKeyIsPresent) {

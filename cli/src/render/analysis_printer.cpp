@@ -36,10 +36,13 @@ std::string FormatAnalysis(const workflow::AnalyzeStep& s) {
                  workflow::FormatOrNone(s.ultimate.w180_rad_per_s),
                  workflow::FormatOrNone(s.ultimate.Tu_s, " s"));
   if (s.gains) {
-    fmt::format_to(out, "controller: Kp {} Ti {} s Td {} s b {} N {}\n",
+    const design::MeasurementFilter& f = s.gains->filter();
+    fmt::format_to(out, "controller: Kp {} Ti {} s Td {} s b {} {}\n",
                    workflow::FormatNumber(s.gains->Kp()), workflow::FormatNumber(s.gains->Ti()),
                    workflow::FormatNumber(s.gains->Td()), workflow::FormatNumber(s.gains->b()),
-                   workflow::FormatNumber(s.gains->N()));
+                   f.order == 0 ? "N " + workflow::FormatNumber(s.gains->N())
+                                : fmt::format("measurement filter of order {}, Tf {} s", f.order,
+                                              workflow::FormatNumber(f.Tf)));
   }
   fmt::format_to(out, "loop ({}), deadtime exact:\n", s.gains ? "C G" : "G alone");
   if (a.nyquist.neutral) {
