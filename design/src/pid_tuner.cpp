@@ -456,7 +456,7 @@ TuningResult TunePid(std::span<const analysis::TransferFunction> models,
     const std::size_t budget = papers_problem ? 2000
                                : options.objective == TuningObjective::kLoadIe
                                    ? 3 * result.ga.evaluations
-                                   : result.ga.evaluations / 3;
+                                   : result.ga.evaluations / 5;
     std::vector<double> polished = DirectSearch(result.ga.best, result.ga.best_cost, lower, upper,
                                                 !papers_problem, budget, at);
     candidate_costs.push_back(cost(polished, 0));

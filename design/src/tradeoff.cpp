@@ -2,9 +2,13 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
+#include <mutex>
 
 #include "identune/analysis/error.h"
+#include "identune/design/genetic_algorithm.h"
+#include "worker_pool.h"
 
 namespace identune::design {
 
@@ -30,17 +34,26 @@ TradeoffFront SweepTradeoff(std::span<const analysis::TransferFunction> models,
                             const std::function<void(int, int)>& done) {
   TradeoffFront front;
   front.limit = limit;
+  front.points.resize(limits.size());
   const int total = static_cast<int>(limits.size());
-  for (const double value : limits) {
+  // The points run side by side, one thread each: a tuning's serial parts (the polish, the
+  // confirmation) then overlap, and each result is the same for any thread count (the GA's
+  // is bit-identical for any, genetic_algorithm.h).
+  const int threads = std::min(ResolveThreads(options.ga.threads), std::max(total, 1));
+  detail::WorkerPool pool(threads);
+  std::mutex progress;
+  int finished = 0;
+  pool.ParallelFor(limits.size(), [&](std::size_t i, int /*worker*/) {
     TuningOptions point_options = options;
+    point_options.ga.threads = 1;
     if (limit == TradeoffLimit::kMs) {
-      point_options.ms_limit = value;
+      point_options.ms_limit = limits[i];
     } else {
-      point_options.mks_limit = value;
+      point_options.mks_limit = limits[i];
     }
     const TuningResult r = TunePid(models, point_options);
-    TradeoffPoint p;
-    p.limit = value;
+    TradeoffPoint& p = front.points[i];
+    p.limit = limits[i];
     p.feasible = r.IsSolutionUsable();
     if (p.feasible) {
       p.objective = r.objective;
@@ -49,9 +62,10 @@ TradeoffFront SweepTradeoff(std::span<const analysis::TransferFunction> models,
       p.Mks = r.Mks;
       p.gains = r.gains;
     }
-    front.points.push_back(p);
-    if (done) done(static_cast<int>(front.points.size()), total);
-  }
+    const std::lock_guard lock(progress);
+    ++finished;
+    if (done) done(finished, total);
+  });
   return front;
 }
 

@@ -41,8 +41,10 @@ struct TradeoffFront {
 /// center not finite and above the limit's floor (0 for Mks, 1 for Ms).
 std::vector<double> TradeoffLimits(TradeoffLimit limit, double center, int count);
 
-/// One TunePid per limit, `options` with ms_limit or mks_limit set to it. `done(i, n)` after
-/// each. @throws identune::InvalidInput as TunePid.
+/// One TunePid per limit, `options` with ms_limit or mks_limit set to it, the points in
+/// parallel on options.ga.threads threads (each tuning on one; the results do not depend
+/// on the count). `done(k, n)` after the k-th point to finish, called from the worker that
+/// finished it, one call at a time. @throws identune::InvalidInput as TunePid.
 TradeoffFront SweepTradeoff(std::span<const analysis::TransferFunction> models,
                             const TuningOptions& options, TradeoffLimit limit,
                             std::span<const double> limits,
