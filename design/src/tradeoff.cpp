@@ -12,6 +12,19 @@
 
 namespace identune::design {
 
+std::vector<double> GeometricLimits(double lo, double hi, int count) {
+  if (count < 2) throw InvalidInput(fmt::format("trade-off points {} is below 2", count));
+  if (!(lo > 0.0 && lo < hi && std::isfinite(hi))) {
+    throw InvalidInput(fmt::format("trade-off range ({}, {}) is not 0 < lo < hi", lo, hi));
+  }
+  std::vector<double> limits;
+  for (int i = 0; i < count; ++i) {
+    const double f = static_cast<double>(i) / static_cast<double>(count - 1);
+    limits.push_back(lo * std::pow(hi / lo, f));
+  }
+  return limits;
+}
+
 std::vector<double> TradeoffLimits(TradeoffLimit limit, double center, int count) {
   const double floor = limit == TradeoffLimit::kMs ? 1.0 : 0.0;
   if (count < 2) throw InvalidInput(fmt::format("trade-off points {} is below 2", count));
@@ -21,11 +34,19 @@ std::vector<double> TradeoffLimits(TradeoffLimit limit, double center, int count
   constexpr double kFactor = 4.0;
   const double span = center - floor;
   std::vector<double> limits;
-  for (int i = 0; i < count; ++i) {
-    const double exponent = -1.0 + 2.0 * static_cast<double>(i) / static_cast<double>(count - 1);
-    limits.push_back(floor + span * std::pow(kFactor, exponent));
+  for (const double v : GeometricLimits(span / kFactor, span * kFactor, count)) {
+    limits.push_back(floor + v);
   }
   return limits;
+}
+
+double MksFloor(std::span<const analysis::TransferFunction> models) {
+  double floor = 0.0;
+  for (const auto& g : models) {
+    const auto K = g.StaticGain();
+    if (K && *K != 0.0) floor = std::max(floor, 1.0 / std::abs(*K));
+  }
+  return floor;
 }
 
 TradeoffFront SweepTradeoff(std::span<const analysis::TransferFunction> models,

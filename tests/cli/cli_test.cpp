@@ -1007,7 +1007,8 @@ TEST_F(Cli, TuneSweepsTheTradeoffFrontAroundItsOwnLimit) {
   EXPECT_EQ(front["chosen"]["value"], gains["Ms"]);
   EXPECT_EQ(front["chosen"]["objective"], gains["objective"]["value"]);
 
-  // Mks without --mks: centred on the tuned controller's Mks, no limit of its own.
+  // Mks without --mks: from just above Mks's floor 1/|G(0)| (or a sixteenth of the tuned
+  // Mks) up to the tuned controller's Mks, where the limit stops binding; no limit of its own.
   const Result m =
       Run("tune --model model.json --tradeoff mks --tradeoff-points 2 --population 30 "
           "--generations 30 --horizon-s 0.5 --out mks.json");
@@ -1016,8 +1017,12 @@ TEST_F(Cli, TuneSweepsTheTradeoffFrontAroundItsOwnLimit) {
   EXPECT_TRUE(mks["tradeoff"]["chosen"]["limit"].is_null());
   EXPECT_EQ(mks["tradeoff"]["chosen"]["value"], mks["Mks"]);
   const double center = mks["Mks"].get<double>();
-  EXPECT_NEAR(mks["tradeoff"]["points"][0]["limit"].get<double>(), center / 4, 1e-12 * center);
-  EXPECT_NEAR(mks["tradeoff"]["points"][1]["limit"].get<double>(), center * 4, 1e-12 * center);
+  const nlohmann::json& plant = mks["model"];
+  const double floor =
+      std::abs(plant["den"].back().get<double>() / plant["num"].back().get<double>());
+  const double lo = std::max(center / 16.0, 1.05 * floor);
+  EXPECT_NEAR(mks["tradeoff"]["points"][0]["limit"].get<double>(), lo, 1e-12 * center);
+  EXPECT_NEAR(mks["tradeoff"]["points"][1]["limit"].get<double>(), center, 1e-12 * center);
   for (const auto& p : mks["tradeoff"]["points"]) {
     if (p["feasible"].get<bool>()) {
       EXPECT_LE(p["Mks"].get<double>(), p["limit"].get<double>());

@@ -30,6 +30,27 @@ TEST(TradeoffLimits, SpacesTheLimitsAFactorFourAroundTheCentre) {
   EXPECT_THROW(TradeoffLimits(TradeoffLimit::kMks, -1.0, 10), InvalidInput);
 }
 
+TEST(MksFloor, IsTheLargestInverseStaticGainAndZeroForIntegratingPlants) {
+  const TransferFunction integrating({1.0}, {1.0, 1.0, 0.0}, 0.1);
+  const TransferFunction both[] = {kPaperPlant, TransferFunction({2.0}, {1.0, 1.0})};
+  EXPECT_DOUBLE_EQ(MksFloor(both), 1813.0 / 1778.0);  // max(1813/1778, 1/2)
+  const TransferFunction only[] = {integrating};
+  EXPECT_EQ(MksFloor(only), 0.0);
+  // No controller with integral action beats it: the tuner's Mks is never below.
+  TuningOptions options;
+  options.closed_loop.horizon_s = 0.5;
+  options.ga.population = 30;
+  options.ga.generations = 30;
+  const TransferFunction paper[] = {kPaperPlant};
+  const TuningResult r = TunePid(paper, options);
+  ASSERT_TRUE(r.Mks.has_value());
+  EXPECT_GE(*r.Mks, MksFloor(paper));
+  const std::vector<double> g = GeometricLimits(1.0, 8.0, 4);
+  EXPECT_NEAR(g[1], 2.0, 1e-12);
+  EXPECT_NEAR(g[3], 8.0, 1e-12);
+  EXPECT_THROW(GeometricLimits(2.0, 1.0, 4), InvalidInput);
+}
+
 // The front of the paper's plant under the set-point ISE, Ms from 1.1 to 2.6: relaxing a
 // limit cannot raise the optimum, so the objective falls along the front (to the GA's
 // accuracy, 1 %); each point meets its own limit by a dense-grid check of |S| that shares

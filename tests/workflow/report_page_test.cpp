@@ -29,7 +29,7 @@ TEST(ReportPage, WithoutTheNewKeysIsByteIdenticalToThePageBeforeThem) {
   // it (last: the controller's cards naming the objective and the filter, at 27's end;
   // before that c85323b's f8ce903a...).
   EXPECT_EQ(identune::workflow::Sha256Hex(BuildReport(OldFiles())),
-            "86c4baf4c7ed815aafa6b47586a5b66faec1e042270624a77cab37212cc6787c");
+            "1b2d8cdf08ae6f32421a0af6206734ed87ad93f9b495bdf042a492a164878259");
 }
 
 TEST(ReportPage, CarriesEachPartOnlyWhereItsKeyIsPresent) {

@@ -189,8 +189,8 @@ std::vector<std::string> BoundWarnings(const design::TuningResult& r) {
 }
 
 // The front of the tuning's best objective against its Ms or Mks limit, around the tuning's
-// own limit (or, for Mks without one, the tuned Mks); nullopt with a warning where there is
-// no Mks to centre it on.
+// own limit (or, for Mks without one, below the tuned Mks); nullopt with a warning where
+// there is no Mks to centre it on or no room above Mks's floor.
 std::optional<design::TradeoffFront> SweepFront(TuneStep& step, const TradeoffProgress& progress) {
   const design::TuningResult& r = step.result;
   const TuningSettings& s = step.settings;
@@ -205,7 +205,28 @@ std::optional<design::TradeoffFront> SweepFront(TuneStep& step, const TradeoffPr
   }
   step.tradeoff_center = *center;
   const design::TradeoffLimit limit = ms ? design::TradeoffLimit::kMs : design::TradeoffLimit::kMks;
-  const std::vector<double> limits = design::TradeoffLimits(limit, *center, s.tradeoff_points);
+  std::vector<double> limits;
+  if (ms) {
+    limits = design::TradeoffLimits(limit, *center, s.tradeoff_points);
+  } else {
+    // Mks >= 1/|G(0)| for every controller with integral action: the front starts just
+    // above that floor (a limit below it is infeasible by construction). Around a given
+    // limit: a factor 4 below (not under the floor) and above it. Without one, the tuned
+    // Mks is where the limit stops binding: the front runs from a sixteenth of it (or the
+    // floor) up to it.
+    const double floor = 1.05 * design::MksFloor(step.models);
+    const bool given = step.tuning.mks_limit.has_value();
+    const double hi = given ? 4.0 * *center : *center;
+    const double lo = std::max(given ? *center / 4.0 : *center / 16.0, floor);
+    if (!(lo < hi)) {
+      step.warnings.push_back(fmt::format(
+          "no trade-off front: Mks {} is already at its floor 1/|G(0)| = {} (every controller "
+          "with integral action has Mks >= 1/|G(0)|)",
+          FormatNumber(*center), FormatNumber(floor / 1.05)));
+      return std::nullopt;
+    }
+    limits = design::GeometricLimits(lo, hi, s.tradeoff_points);
+  }
   return design::SweepTradeoff(step.models, step.tuning, limit, limits, progress);
 }
 

@@ -44,8 +44,10 @@ void FormatTradeoff(const workflow::TuneStep& step, std::back_insert_iterator<st
   const design::TradeoffFront& front = *step.tradeoff;
   const bool ms = front.limit == design::TradeoffLimit::kMs;
   const std::string objective = workflow::ObjectiveLabel(step.tuning.objective);
-  fmt::format_to(out, "trade-off front ({} limit, {} points around {}):\n", ms ? "Ms" : "Mks",
-                 front.points.size(), workflow::FormatNumber(step.tradeoff_center));
+  const bool below = !ms && !step.tuning.mks_limit;  // up to the tuned Mks (SweepFront)
+  fmt::format_to(out, "trade-off front ({} limit, {} points {} {}):\n", ms ? "Ms" : "Mks",
+                 front.points.size(), below ? "up to the tuned Mks" : "around",
+                 workflow::FormatNumber(step.tradeoff_center));
   fmt::format_to(out, "  {:>10} {:>12} {:>7} {:>10}  {}\n", ms ? "Ms limit" : "Mks limit",
                  objective, "Ms", "Mks", "feasible");
   for (const design::TradeoffPoint& p : front.points) {

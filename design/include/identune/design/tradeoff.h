@@ -41,6 +41,14 @@ struct TradeoffFront {
 /// center not finite and above the limit's floor (0 for Mks, 1 for Ms).
 std::vector<double> TradeoffLimits(TradeoffLimit limit, double center, int count);
 
+/// The floor of Mks for a controller with integral action: as w -> 0+ C S -> 1/G(0), so
+/// Mks >= 1/|G(0)| on every model (the largest over them); 0 when every model integrates.
+double MksFloor(std::span<const analysis::TransferFunction> models);
+
+/// `count` limits spaced geometrically from lo to hi, ascending. @throws
+/// identune::InvalidInput for count < 2 or not 0 < lo < hi (finite).
+std::vector<double> GeometricLimits(double lo, double hi, int count);
+
 /// One TunePid per limit, `options` with ms_limit or mks_limit set to it, the points in
 /// parallel on options.ga.threads threads (each tuning on one; the results do not depend
 /// on the count). `done(k, n)` after the k-th point to finish, called from the worker that
