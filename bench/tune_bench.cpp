@@ -15,9 +15,8 @@ namespace {
 using identune::analysis::TransferFunction;
 const TransferFunction kPaper({1778}, {1, 81.15, 1813}, 0.0188);
 
-void BM_TunePaperSettings(benchmark::State& state) {
-  identune::design::TuningOptions options;
-  options.ga.threads = static_cast<int>(state.range(0));
+// One tuning of the paper's plant per iteration, with the GA's evaluation count.
+void TunePaperPlant(benchmark::State& state, const identune::design::TuningOptions& options) {
   std::size_t evaluations = 0;
   for (auto _ : state) {
     const auto r = identune::design::TunePid({&kPaper, 1}, options);
@@ -25,6 +24,12 @@ void BM_TunePaperSettings(benchmark::State& state) {
     benchmark::DoNotOptimize(r.objective);
   }
   state.counters["evaluations"] = static_cast<double>(evaluations);
+}
+
+void BM_TunePaperSettings(benchmark::State& state) {
+  identune::design::TuningOptions options;
+  options.ga.threads = static_cast<int>(state.range(0));
+  TunePaperPlant(state, options);
 }
 BENCHMARK(BM_TunePaperSettings)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
@@ -40,14 +45,7 @@ identune::design::TuningOptions FilteredOptions(int threads) {
 }
 
 void BM_TuneFilterMtMks(benchmark::State& state) {
-  const identune::design::TuningOptions options = FilteredOptions(static_cast<int>(state.range(0)));
-  std::size_t evaluations = 0;
-  for (auto _ : state) {
-    const auto r = identune::design::TunePid({&kPaper, 1}, options);
-    evaluations = r.ga.evaluations;
-    benchmark::DoNotOptimize(r.objective);
-  }
-  state.counters["evaluations"] = static_cast<double>(evaluations);
+  TunePaperPlant(state, FilteredOptions(static_cast<int>(state.range(0))));
 }
 BENCHMARK(BM_TuneFilterMtMks)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
