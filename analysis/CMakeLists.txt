@@ -8,6 +8,7 @@ identune_add_library(analysis
     src/continuous_loop.cpp
     src/simulation.cpp
     src/step_info.cpp
+    src/delay_ripple.cpp
     src/frequency_search.cpp
     src/loop_analysis.cpp
     src/nyquist_winding.cpp

@@ -11,6 +11,7 @@
 #include <limits>
 #include <numbers>
 
+#include "identune/analysis/delay_ripple.h"
 #include "identune/analysis/error.h"
 #include "identune/analysis/frequency_response.h"
 #include "identune/analysis/frequency_search.h"
@@ -184,6 +185,37 @@ Peak MaximizeOnGrid(const std::vector<double>& w, const std::function<double(dou
   return best;
 }
 
+// `best` (MaximizeOnGrid's peak of m = numerator/|1 + L|), raised to the deadtime's ripple
+// tops where the grid samples the ripple too sparsely (delay_ripple.h): the envelope E
+// bounds m there, so every local maximum of E on that part of the grid that exceeds the best
+// so far (largest first) is refined and its ripple tops searched. Continuous loops with a
+// deadtime only.
+Peak WithRippleTops(Peak best, const std::vector<double>& w, const std::function<double(double)>& m,
+                    const std::function<double(double)>& numerator, const Response& r,
+                    double delay_s) {
+  if (r.sampled || !(delay_s > 0.0) || w.size() < 3) return best;
+  const std::function<double(double)> envelope = [&](double x) {
+    return RippleEnvelope(numerator(x), std::abs(r.value(x)));
+  };
+  std::vector<double> e(w.size(), -1.0);
+  for (std::size_t i = 1; i + 1 < w.size(); ++i) {
+    if (RippleUnresolved(w[i - 1], w[i + 1], delay_s)) e[i] = envelope(w[i]);
+  }
+  std::vector<std::pair<double, std::size_t>> seeds;
+  for (std::size_t i = 1; i + 1 < w.size(); ++i) {
+    if (e[i] > best.value && e[i] >= e[i - 1] && e[i] >= e[i + 1]) seeds.emplace_back(e[i], i);
+  }
+  std::sort(seeds.begin(), seeds.end(), std::greater<>());
+  for (const auto& [bound, i] : seeds) {
+    if (!(bound > best.value)) break;
+    const double w_star =
+        std::isfinite(bound) ? MaximizeFrequency(envelope, w[i - 1], w[i + 1]) : w[i];
+    const RipplePeak top = RippleTop(m, envelope, r.value, w_star, delay_s, best.value, 1e-14);
+    if (top.value > best.value) best = {top.value, top.frequency_rad_per_s};
+  }
+  return best;
+}
+
 double Wrap180(double degrees) {
   double wrapped = std::fmod(degrees + 180.0, 360.0);
   if (wrapped <= 0.0) wrapped += 360.0;
@@ -294,11 +326,18 @@ LoopAnalysis Analyze(const Response& r, const std::vector<double>& w, const Cont
                      double delay_s) {
   LoopAnalysis a;
   a.margins = ComputeMargins(r, w);
-  const Peak s = MaximizeOnGrid(w, [&](double x) { return 1.0 / std::abs(1.0 + r.value(x)); });
-  const Peak t = MaximizeOnGrid(w, [&](double x) {
+  const std::function<double(double)> sensitivity = [&](double x) {
+    return 1.0 / std::abs(1.0 + r.value(x));
+  };
+  const std::function<double(double)> complementary = [&](double x) {
     const std::complex<double> L = r.value(x);
     return std::abs(L / (1.0 + L));
-  });
+  };
+  const Peak s = WithRippleTops(
+      MaximizeOnGrid(w, sensitivity), w, sensitivity, [](double) { return 1.0; }, r, delay_s);
+  const Peak t = WithRippleTops(
+      MaximizeOnGrid(w, complementary), w, complementary,
+      [&](double x) { return std::abs(r.value(x)); }, r, delay_s);
   a.peaks.Ms = s.value;
   a.peaks.Ms_frequency_rad_per_s = s.frequency;
   a.peaks.Mt = t.value;
@@ -351,8 +390,12 @@ LoopAnalysis Analyze(const Response& r, const std::vector<double>& w, const Cont
     }
   }
   if (controller != nullptr) {
-    const Peak ks = MaximizeOnGrid(
-        w, [&](double x) { return std::abs(controller->value(x) / (1.0 + r.value(x))); });
+    const std::function<double(double)> noise = [&](double x) {
+      return std::abs(controller->value(x) / (1.0 + r.value(x)));
+    };
+    const Peak ks = WithRippleTops(
+        MaximizeOnGrid(w, noise), w, noise,
+        [&](double x) { return std::abs(controller->value(x)); }, r, delay_s);
     a.peaks.Mks = ks.value;
     a.peaks.Mks_frequency_rad_per_s = ks.frequency;
     if (controller->sampled_at_one && *controller->sampled_at_one > *a.peaks.Mks) {

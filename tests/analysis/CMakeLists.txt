@@ -9,6 +9,7 @@ identune_add_test(analysis_test
     loop_limits_test.cpp
     step_info_test.cpp
     zoh_kernel_test.cpp
+    delay_ripple_test.cpp
     loop_analysis_test.cpp
     continuous_loop_test.cpp
     loop_robustness_test.cpp

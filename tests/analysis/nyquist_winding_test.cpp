@@ -161,6 +161,28 @@ TEST(AnalyzeLoop, BiproperDelayedLoopWithHighFrequencyGainOfOneOrMoreIsNeutral) 
   EXPECT_TRUE(std::isinf(a.peaks.Ms));
 }
 
+// A visit that returns false ends the scan there: no later grid value is computed or
+// visited, and the turn is NaN (unsettled); one that always returns true changes nothing.
+TEST(TurnAlongGrid, AVisitReturningFalseEndsTheScan) {
+  const std::vector<double> w = {0.1, 0.2, 0.4, 0.8, 1.6};
+  const auto f = [](double x) { return std::complex<double>(1.0, x); };
+  int computed = 0;
+  const auto on_grid = [&](std::size_t i) { return ++computed, f(w[i]); };
+  std::vector<std::size_t> seen;
+  const double ended = TurnAlongGrid(w, on_grid, f, [&](std::size_t i, std::complex<double>) {
+    seen.push_back(i);
+    return i < 2;
+  });
+  EXPECT_TRUE(std::isnan(ended));
+  EXPECT_EQ(seen, (std::vector<std::size_t>{0, 1, 2}));
+  EXPECT_EQ(computed, 3);
+  const auto at_index = [&](std::size_t i) { return f(w[i]); };
+  const double all =
+      TurnAlongGrid(w, at_index, f, [](std::size_t, std::complex<double>) { return true; });
+  EXPECT_DOUBLE_EQ(all, TurnAlongGrid(w, at_index, f));
+  EXPECT_NEAR(all, std::atan(1.6) - std::atan(0.1), 1e-15);
+}
+
 TEST(ClockwiseEncirclements, CountsTheIndentationOfIntegratorsOnly) {
   // L = 2/s: 1 + L from -90 degrees at 0+ to 0 at infinity turns by +pi/2 along the axis;
   // with the indentation's -pi the total is 0: no encirclement (closed loop s + 2).

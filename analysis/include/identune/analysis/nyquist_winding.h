@@ -29,6 +29,7 @@
 #include <complex>
 #include <numbers>
 #include <span>
+#include <type_traits>
 #include <vector>
 
 #include "identune/analysis/discretization.h"
@@ -83,10 +84,14 @@ inline int CutCrossing(std::complex<double> a, std::complex<double> b) {
 /// The total turn [rad] of f = 1 + L along the increasing grid w: on_grid(i) = f(w[i]),
 /// at(x) = f(x) for any x (used to subdivide, at geometric midpoints up to 40 levels deep,
 /// every step that TurnsFar). f must not vanish on the grid. visit(i, f(w[i])) sees each
-/// grid value once, in order, so that a caller can scan it (for Ms) in the same pass.
+/// grid value once, in order, so that a caller can scan it (for Ms) in the same pass. A
+/// visit that returns bool ends the scan when it returns false (a caller that has seen
+/// enough); the turn is then NaN.
 template <typename OnGrid, typename At, typename Visit>
 double TurnAlongGrid(std::span<const double> w, const OnGrid& on_grid, const At& at,
                      const Visit& visit) {
+  constexpr bool kCanEnd =
+      std::is_same_v<std::invoke_result_t<const Visit&, std::size_t, std::complex<double>>, bool>;
   int crossings = 0;
   const auto subdivide = [&](const auto& self, double a, double b, std::complex<double> fa,
                              std::complex<double> fb, int depth) -> void {
@@ -100,11 +105,19 @@ double TurnAlongGrid(std::span<const double> w, const OnGrid& on_grid, const At&
     crossings += CutCrossing(fa, fb);
   };
   const std::complex<double> first = on_grid(std::size_t{0});
-  visit(std::size_t{0}, first);
+  if constexpr (kCanEnd) {
+    if (!visit(std::size_t{0}, first)) return std::nan("");
+  } else {
+    visit(std::size_t{0}, first);
+  }
   std::complex<double> previous = first;
   for (std::size_t i = 1; i < w.size(); ++i) {
     const std::complex<double> next = on_grid(i);
-    visit(i, next);
+    if constexpr (kCanEnd) {
+      if (!visit(i, next)) return std::nan("");
+    } else {
+      visit(i, next);
+    }
     // The common short step stays inline; only a far turn recurses.
     if (TurnsFar(previous, next)) {
       subdivide(subdivide, w[i - 1], w[i], previous, next, 0);
