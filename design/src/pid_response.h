@@ -136,10 +136,18 @@ inline Rational FilterTerm(int order, double Tf, const Rational& s) {
   if (order == 1) return 1.0 / (1.0 + Tf * s);
   return 1.0 / (1.0 + (std::numbers::sqrt2 * Tf) * s + (Tf * Tf) * (s * s));
 }
+// At s = j w, x = w Tf, in real arithmetic as the terms above:
+//   1/(1 + j x) = (1 - j x)/(1 + x^2),
+//   1/(1 - x^2 + j sqrt2 x) = (1 - x^2 - j sqrt2 x)/(1 + x^4).
 inline std::complex<double> FilterTerm(int order, double Tf, ImaginaryAxisPoint s) {
   const double x = s.w * Tf;
-  if (order == 1) return 1.0 / std::complex<double>(1.0, x);
-  return 1.0 / std::complex<double>(1.0 - x * x, std::numbers::sqrt2 * x);
+  const double x2 = x * x;
+  if (order == 1) {
+    const double lag = 1.0 / (1.0 + x2);
+    return {lag, -x * lag};
+  }
+  const double lag = 1.0 / (1.0 + x2 * x2);
+  return {(1.0 - x2) * lag, -std::numbers::sqrt2 * x * lag};
 }
 
 inline Rational IdealDerivativeTerm(double Td, const Rational& s) { return Td * s; }

@@ -153,6 +153,11 @@ bool TuningOptions::IsValid(std::string* why) const {
   if (filter_order < 0 || filter_order > 2) {
     return fail(fmt::format("TuningOptions::filter_order {} is not 0, 1 or 2", filter_order));
   }
+  if (tune_N && filter_order != 0) {
+    return fail(
+        "TuningOptions::tune_N needs TuningOptions::filter_order 0 (N does not act with a "
+        "measurement filter)");
+  }
   if (!(b_max > 0.0) || !std::isfinite(b_max)) {
     return fail(fmt::format("TuningOptions::b_max {} is not positive", b_max));
   }
@@ -259,7 +264,7 @@ TuningBounds ResolveBounds(const analysis::TransferFunction& plant, const Tuning
   b.kp_max = options.kp_max ? *options.kp_max : (crossover ? *u.Ku : scales->kp_max);
   b.ti_max = options.ti_max ? *options.ti_max : (crossover ? *u.Tu_s : scales->ti_max);
   b.td_max = options.td_max ? *options.td_max : (crossover ? *u.Tu_s : scales->td_max);
-  if (options.filter_order != 0 && !options.Tf) {
+  if ((options.filter_order != 0 && !options.Tf) || options.tune_N) {
     b.tf_min = options.closed_loop.Ts;
     b.tf_max = options.tf_max ? *options.tf_max : b.td_max;
     if (!(b.tf_max > b.tf_min)) {
@@ -301,27 +306,31 @@ namespace {
 
 // The GA's variables for these options: Kp, Ti, Td, then b (set-point objectives), then
 // ln Tf (a tuned filter: a time constant's scale matters, not its digits; a linear gene
-// would put 96 % of the box above 4 Ts where tf_max is 100 Ts); and the controller a point
-// stands for.
+// would put 96 % of the box above 4 Ts where tf_max is 100 Ts) or, for a tuned N, ln(Td/N)
+// (the derivative filter's time constant, bounded as Tf: N's range then follows Td's, and
+// its corner N/Td stays below the sample rate); and the controller a point stands for.
 struct Variables {
   std::vector<std::string> names;
   std::vector<double> lower, upper;
-  bool tunes_b = false, tunes_tf = false;
+  bool tunes_b = false;
+  bool tunes_time_constant = false;  // the last variable is ln Tf or ln(Td/N)
   double b_fixed = 1.0;
 
   PidGains Gains(std::span<const double> x, const TuningOptions& options) const {
     const double b = tunes_b ? x[3] : b_fixed;
-    const PidGains gains(x[0], x[1], x[2], b, options.N);
+    const double N = options.tune_N ? x[2] / std::exp(x.back()) : options.N;
+    const PidGains gains(x[0], x[1], x[2], b, N);
     if (options.filter_order == 0) return gains;
     return gains.WithFilter({options.filter_order, Tf(x, options)});
   }
+  /// The screen's Tf: the measurement filter's, or a tuned N's Td/N.
   double Tf(std::span<const double> x, const TuningOptions& options) const {
-    if (options.filter_order == 0) return 0.0;
-    return tunes_tf ? std::exp(x.back()) : *options.Tf;
+    if (tunes_time_constant) return std::exp(x.back());
+    return options.filter_order == 0 ? 0.0 : *options.Tf;
   }
   /// A variable's value in its own units (Tf for ln Tf).
   double Value(std::size_t k, double x) const {
-    return tunes_tf && k + 1 == names.size() ? std::exp(x) : x;
+    return tunes_time_constant && k + 1 == names.size() ? std::exp(x) : x;
   }
 };
 
@@ -337,9 +346,9 @@ Variables VariablesFor(const TuningOptions& options, const TuningBounds& bounds)
     v.lower.push_back(0.0);
     v.upper.push_back(bounds.b_max);
   }
-  v.tunes_tf = options.filter_order != 0 && !options.Tf;
-  if (v.tunes_tf) {
-    v.names.push_back("Tf");
+  v.tunes_time_constant = (options.filter_order != 0 && !options.Tf) || options.tune_N;
+  if (v.tunes_time_constant) {
+    v.names.push_back(options.tune_N ? "Td/N" : "Tf");
     v.lower.push_back(std::log(bounds.tf_min));
     v.upper.push_back(std::log(bounds.tf_max));
   }
@@ -380,7 +389,9 @@ TuningResult TunePid(std::span<const analysis::TransferFunction> models,
   LoopScreen::Form form;
   form.filter_order = options.filter_order;
   form.N = options.N;
-  form.tf_min = options.filter_order == 0 ? 0.0 : (options.Tf ? *options.Tf : bounds.tf_min);
+  form.tune_N = options.tune_N;
+  form.tf_min = options.filter_order == 0 ? (options.tune_N ? bounds.tf_min : 0.0)
+                                          : (options.Tf ? *options.Tf : bounds.tf_min);
   form.mt = options.mt_limit.has_value();
   form.mks = options.mks_limit.has_value();
   const bool load = IsLoadObjective(options.objective);
@@ -409,10 +420,17 @@ TuningResult TunePid(std::span<const analysis::TransferFunction> models,
       if (!(x[i] > lower[i] && x[i] < upper[i])) return HUGE_VAL;
     }
     const double Tf = variables.Tf(x, options);
+    double& low = lowest_ms[static_cast<std::size_t>(worker)];
+    // The screen ends a scan at a grid value past a limit. Ms's is the larger of its limit
+    // and the lowest stable Ms this worker has seen: a candidate ended there could not
+    // lower it, so lowest_stable_ms stays exact; Mt's and Mks's only once a candidate met
+    // Ms (one ended by them might have lowered it, which is then at most ms_limit).
+    LoopScreen::Limits limits = stop;
+    limits.ms = std::max(stop.ms, low);
+    if (!(low <= options.ms_limit)) limits.mt = limits.mks = HUGE_VAL;
     for (const auto& c : contexts) {
-      const LoopScreen::Verdict v = c->screen.Check(x[0], x[1], x[2], Tf, &stop);
+      const LoopScreen::Verdict v = c->screen.Check(x[0], x[1], x[2], Tf, &limits);
       if (!v.stable) return HUGE_VAL;
-      double& low = lowest_ms[static_cast<std::size_t>(worker)];
       low = std::min(low, v.Ms);
       if (v.Ms > options.ms_limit) return HUGE_VAL;
       if (options.mt_limit && v.Mt > *options.mt_limit) return HUGE_VAL;
@@ -451,7 +469,7 @@ TuningResult TunePid(std::span<const analysis::TransferFunction> models,
     // many for IE, whose evaluation is the screen alone (a tenth of a simulated one), where
     // the wedge between two peaks of |S| needs them (TuningOptimum.LoadIe... tests it).
     const bool papers_problem = options.objective == TuningObjective::kSetpointIse &&
-                                options.filter_order == 0 && !options.mt_limit &&
+                                options.filter_order == 0 && !options.tune_N && !options.mt_limit &&
                                 !options.mks_limit;
     const std::size_t budget = papers_problem ? 2000
                                : options.objective == TuningObjective::kLoadIe
@@ -507,15 +525,17 @@ TuningResult TunePid(std::span<const analysis::TransferFunction> models,
       "bounds (TuningOptions::kp_max, TuningOptions::ti_max, TuningOptions::td_max, "
       "TuningOptions::b_max{})",
       LimitsText(options), bounds.kp_max, bounds.ti_max, bounds.td_max, bounds.b_max,
-      variables.tunes_tf ? fmt::format(", Tf ({:.4g} s, {:.4g} s)", bounds.tf_min, bounds.tf_max)
-                         : std::string(),
+      variables.tunes_time_constant
+          ? fmt::format(", {} ({:.4g} s, {:.4g} s)", variables.names.back(), bounds.tf_min,
+                        bounds.tf_max)
+          : std::string(),
       result.ga.evaluations,
       result.lowest_stable_ms
           ? fmt::format("the most robust stable candidate had Ms {:.4g}", *result.lowest_stable_ms)
           : std::string("none was stable"),
       std::string(options.mt_limit ? ", TuningOptions::mt_limit" : "") +
           (options.mks_limit ? ", TuningOptions::mks_limit" : ""),
-      variables.tunes_tf ? ", TuningOptions::tf_max" : "");
+      variables.tunes_time_constant ? ", TuningOptions::tf_max" : "");
   return result;
 }
 

@@ -363,6 +363,24 @@ namespace tuner_extensions_test {
 
 const analysis::TransferFunction kPaper({1778}, {1, 81.15, 1813}, 0.0188);  // Eq. 19
 
+// The defaults (Table 2's GA, Ms 1.4, N 10, the set-point ISE) reproduce the paper's
+// tuning as it was before any option beyond the paper existed, bit for bit: the values
+// below are what the tuner gave then (identune tune on datasets/paper-servo/model.json, the
+// same at 2c7cc0e, before the screen's early end and the tuned N). The screen may end a
+// scan early and the cost loop may change, but never the GA's path: this pins it.
+TEST(TunePid, TheDefaultsReproduceThePapersTuningBitForBit) {
+  const analysis::TransferFunction models[] = {kPaper};
+  const TuningResult r = TunePid(models, TuningOptions{});
+  ASSERT_TRUE(r.IsSolutionUsable()) << r.message;
+  EXPECT_EQ(r.gains->Kp(), 0.8567785748952969);
+  EXPECT_EQ(r.gains->Ti(), 0.040895459867232926);
+  EXPECT_EQ(r.gains->Td(), 0.01374092866909563);
+  EXPECT_EQ(r.gains->b(), 0.9999998807907104);
+  EXPECT_EQ(r.gains->N(), 10.0);
+  EXPECT_EQ(r.objective, 0.045772523856652605);
+  EXPECT_EQ(r.ga.evaluations, 13568u);
+}
+
 TEST(TuningOptions, RefusesInvalidFiltersAndLimitsNamingTheField) {
   const auto why = [](const TuningOptions& o) {
     std::string reason;
@@ -382,6 +400,11 @@ TEST(TuningOptions, RefusesInvalidFiltersAndLimitsNamingTheField) {
   o.filter_order = 2;
   o.Tf = -1.0;
   EXPECT_THAT(why(o), ::testing::HasSubstr("TuningOptions::Tf -1 is not positive"));
+  o = {};
+  o.filter_order = 2;
+  o.tune_N = true;
+  EXPECT_THAT(why(o),
+              ::testing::HasSubstr("TuningOptions::tune_N needs TuningOptions::filter_order 0"));
   o = {};
   o.filter_order = 2;
   o.tf_max = 0.0005;  // below Ts = 1 ms: the tuned range is empty
@@ -430,6 +453,51 @@ TEST(TunePid, TunesTheMeasurementFilterAgainstTheNoiseLimit) {
   const LoopPerformance p = EvaluateController(kPaper, *limited.gains, quiet);
   EXPECT_EQ(p.Mks, limited.Mks);
   EXPECT_EQ(p.ise, limited.objective);
+}
+
+// N tuned (through Td/N in (Ts, tf_max)): unconstrained, its optimum can only improve on
+// N = 10's, a point of its box (N = 10 at the N = 10 optimum's Td has Td/N = 1.4 ms); the
+// fastest derivative filter wins, Td/N on its lower bound Ts, reported as "Td/N". Under
+// Mks <= 6 (the N = 10 tuning has Mks = Kp (1 + N) = 9.4) N falls until Mks is active.
+// The bounds follow the rule of a tuned Tf.
+TEST(TunePid, TunesNAgainstTheNoiseLimit) {
+  const analysis::TransferFunction models[] = {kPaper};
+  const TuningOptions paper;
+  const TuningResult reference = TunePid(models, paper);
+  ASSERT_TRUE(reference.IsSolutionUsable());
+
+  TuningOptions free = paper;
+  free.tune_N = true;
+  const TuningBounds bounds = ResolveBounds(kPaper, free);
+  EXPECT_EQ(bounds.tf_min, free.closed_loop.Ts);
+  EXPECT_EQ(bounds.tf_max, bounds.td_max);
+  const TuningResult fast = TunePid(models, free);
+  ASSERT_TRUE(fast.IsSolutionUsable()) << fast.message;
+  EXPECT_LT(fast.objective, reference.objective);
+  EXPECT_GT(fast.gains->N(), 10.0);
+  EXPECT_NEAR(fast.gains->Td() / fast.gains->N(), free.closed_loop.Ts, 0.05e-3);
+  bool at_lower = false;
+  for (const ActiveBound& b : fast.active_bounds) {
+    if (b.parameter == "Td/N" && !b.upper) at_lower = std::abs(b.bound - 1e-3) < 1e-15;
+  }
+  EXPECT_TRUE(at_lower);
+  ASSERT_TRUE(fast.Mks.has_value());
+  EXPECT_NEAR(*fast.Mks, fast.gains->Kp() * (1.0 + fast.gains->N()), 1e-9 * *fast.Mks);
+
+  TuningOptions quiet = free;
+  quiet.mks_limit = 6.0;
+  const TuningResult limited = TunePid(models, quiet);
+  ASSERT_TRUE(limited.IsSolutionUsable()) << limited.message;
+  EXPECT_LE(*limited.Mks, 6.0);
+  EXPECT_TRUE(limited.mks_active);
+  EXPECT_LT(limited.gains->N(), 10.0);
+  EXPECT_GT(limited.objective, fast.objective);
+  const LoopPerformance p = EvaluateController(kPaper, *limited.gains, quiet);
+  EXPECT_EQ(p.Mks, limited.Mks);
+  EXPECT_EQ(p.ise, limited.objective);
+  // The tf_max bound narrows Td/N's range.
+  quiet.tf_max = 0.01;
+  EXPECT_EQ(ResolveBounds(kPaper, quiet).tf_max, 0.01);
 }
 
 }  // namespace tuner_extensions_test

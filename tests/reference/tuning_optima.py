@@ -3,8 +3,8 @@
 
 What it computes
 ----------------
-Constrained optimal PID tunings for a few textbook problems (A, B, C1..C5,
-defined in PROBLEMS below), computed from first principles with numpy/scipy
+Constrained optimal PID tunings for a few textbook problems (A, B, C1..C6,
+defined in PROBLEMS below; C6 tunes N as well), computed from first principles with numpy/scipy
 only, independently of the C++ implementation.  Output: JSON (stdout, or the
 path given as argv[1]) with, per problem, the optimum x*, the cost J*, the
 constraint values at x* (Ms, Mt, Mks), which bounds/constraints are active,
@@ -156,6 +156,7 @@ def filter_poly(order, Tf, h):
 
 def pid_coeffs(x, order, N, h):
     Kp, Ti, Td = x['Kp'], x['Ti'], x['Td']
+    N = x.get('N', N)  # a tuned N (problem C6: x['N'] = Td/Tdf)
     bi = Kp * h / Ti
     if order == 0:
         ad = Td / (Td + N * h)
@@ -232,6 +233,7 @@ def simulate_loop(x, order, N, h, plant, n, kind):
 
 def C_of_s(x, order, N, s):
     Kp, Ti, Td = x['Kp'], x['Ti'], x['Td']
+    N = x.get('N', N)
     if order == 0:
         return Kp * (1.0 + 1.0 / (Ti * s) + Td * s / (1.0 + Td * s / N))
     Tf = x['Tf']
@@ -242,6 +244,7 @@ def C_of_s(x, order, N, s):
 # ------------------------------------------------- frequency-domain part
 def loop_analysis(x, order, N, plant, want=('Ms', 'Mt', 'Mks'), density=1.0):
     """Nyquist stability and refined peaks. Returns dict."""
+    N = x.get('N', N)
     feats = [1.0 / x['Ti']]
     if x['Td'] > 0:
         feats += [1.0 / x['Td']]
@@ -354,6 +357,15 @@ def make_problems():
         P[tag] = dict(desc='G=1778/(s^2+81.15s+1813)e^-0.0188s, N=10, Ts 0.001, horizon 2 s, '
                            + obj, plant=plantC, order=0, N=10.0, Ts=0.001, horizon=2.0,
                       objective=obj, limits={'Ms': 1.4}, ub=ub, fixed=fixed, zn=zn)
+    # N tuned (the tuner's --N tune): through the derivative filter's time constant
+    # Tdf = Td/N in (Ts, Tu), N = Td/Tdf, under Ms 1.4 and Mks 6 (C1's optimum has Mks 9.44,
+    # Kp (1 + N) at w -> inf: the limit makes N and Kp trade).
+    P['C6'] = dict(desc='G=1778/(s^2+81.15s+1813)e^-0.0188s, N tuned as Td/Tdf, Tdf in (Ts, Tu), '
+                        'Ts 0.001, horizon 2 s, setpoint-ise, Ms 1.4, Mks 6',
+                   plant=plantC, order=0, N=None, Ts=0.001, horizon=2.0,
+                   objective='setpoint-ise', limits={'Ms': 1.4, 'Mks': 6.0},
+                   ub={'Kp': Ku, 'Ti': Tu, 'Td': Tu, 'b': 1.0, 'Tdf': Tu},
+                   lb={'Tdf': 0.001}, fixed={}, zn=zn)
     return P
 
 
@@ -366,7 +378,9 @@ class Problem:
         self.s = spec
         self.names = list(spec['ub'].keys())
         self.zub = np.array([math.log(spec['ub'][k]) for k in self.names])
-        self.zlb = np.array([math.log(1e-2) if k == 'b' else math.log(1e-4 * spec['ub'][k])
+        lb = spec.get('lb', {})
+        self.zlb = np.array([math.log(lb[k]) if k in lb else
+                             math.log(1e-2) if k == 'b' else math.log(1e-4 * spec['ub'][k])
                              for k in self.names])
         self.plant = spec['plant']
         if spec['horizon'] is not None:
@@ -378,6 +392,8 @@ class Problem:
         x = dict(self.s['fixed'])
         for k, v in zip(self.names, z):
             x[k] = math.exp(v)
+        if 'Tdf' in x:  # N tuned through the derivative filter's time constant Td/N
+            x['N'] = x['Td'] / x['Tdf']
         return x
 
     def evaluate(self, z, density=1.0):
@@ -471,6 +487,8 @@ def pick_starts(pb, rng):
 def describe(pb, z, fa, J):
     x = pb.x_of(z)
     vars_ = {k: x[k] for k in pb.names}
+    if 'N' in x:
+        vars_['N'] = x['N']
     bounds = {}
     for i, k in enumerate(pb.names):
         bounds[k] = dict(upper=float(math.exp(pb.zub[i])), lower_box=float(math.exp(pb.zlb[i])),

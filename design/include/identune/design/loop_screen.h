@@ -14,7 +14,10 @@
 // and the winding of 1 + L are analysis/nyquist_winding.h's, as in AnalyzeLoop. Ms: the two lowest
 // local minima of |1 + L| on the grid, and the two dips whose grid value less their relief
 // lies lowest (a narrow deadtime ripple's bottom can fall between grid points), are refined
-// by golden-section search to 1e-9 in ln w. The verdict agrees with AnalyzeLoop (tested on random
+// by golden-section search to 1e-9 in ln w. Where the grid samples a deadtime's ripple too
+// sparsely (continuous, at high frequency), the ripple's envelope bounds each peak and, where
+// it exceeds the peak found, the ripple tops beneath its maximum are searched
+// (analysis/delay_ripple.h). The verdict agrees with AnalyzeLoop (tested on random
 // controllers); the tuner confirms its final answer with AnalyzeLoop itself.
 #pragma once
 
@@ -43,8 +46,12 @@ class LoopScreen {
   /// The screened controllers' form (refined_pid.h) and the peaks to compute besides Ms.
   struct Form {
     int filter_order = 0;  ///< 0: the derivative filter N; 1, 2: a measurement filter Tf
-    double N = 10.0;       ///< with filter_order 0, > 0
-    double tf_min = 0.0;   ///< with a filter: the smallest Tf screened [s], > 0 (sets the grid)
+    double N = 10.0;       ///< with filter_order 0 and N not tuned, > 0
+    /// With filter_order 0: N differs per controller, Check's Tf being the derivative
+    /// filter's time constant Td/N (N = Td/Tf), tf_min its smallest.
+    bool tune_N = false;
+    double tf_min =
+        0.0;  ///< with a filter or tune_N: the smallest Tf screened [s], > 0 (sets the grid)
     bool mt = false;       ///< compute Mt = max |L/(1+L)|
     bool mks = false;      ///< compute Mks = max |C/(1+L)|, noise to control
   };
@@ -65,8 +72,9 @@ class LoopScreen {
              double Ts);
   /// As above, for controllers of `form`. With a filter the grid's top bounds |C| by
   /// kp_max (1 + td_max/tf_min) (|F| <= 1, |j w Td F| <= Td/Tf for both orders) and reaches
-  /// at least 10/tf_min, above the filter's corner. @throws as above, and for a filter order
-  /// other than 0, 1, 2 or tf_min not > 0 with a filter.
+  /// at least 10/tf_min, above the filter's corner; with a tuned N by the same bound (N <=
+  /// td_max/tf_min). @throws as above, and for a filter order other than 0, 1, 2, tune_N
+  /// with a filter, or tf_min not > 0 with a filter or tune_N.
   LoopScreen(const analysis::TransferFunction& plant, Loop loop, const Range& range,
              const Form& form, double Ts);
 
@@ -79,11 +87,14 @@ class LoopScreen {
   /// loop). Mt and Mks (when the form asks) include w -> 0+ and, continuous, w -> inf
   /// (|C(inf)| times Ms's limit there); each is refined by golden-section search at its two
   /// largest grid maxima and the two whose value plus relief is largest. Tf: the filter's time
-  /// constant (ignored without a filter; not validated). Thread-safe.
+  /// constant, or with Form::tune_N the derivative filter's Td/N (else ignored; not
+  /// validated). Thread-safe.
   ///
-  /// With `stop` (the tuner's limits) the check ends as soon as the verdict fails them: an
-  /// unstable loop or Ms above stop->ms leaves Mt and Mks 0, and Mt or Mks is returned as
-  /// soon as it is known to exceed its limit (then a lower bound above the limit).
+  /// With `stop` (the tuner's limits) the check ends as soon as the verdict fails them: a
+  /// grid value of |S|, |T| or |C S| above its limit ends the scan, unsettled (stable false,
+  /// that value in Ms, Mt or Mks, a lower bound above the limit, the others 0); an unstable
+  /// loop or Ms above stop->ms leaves Mt and Mks 0; and Mt or Mks is returned as soon as it
+  /// is known to exceed its limit (then a lower bound above the limit).
   struct Limits {
     double ms = HUGE_VAL, mt = HUGE_VAL, mks = HUGE_VAL;
   };
@@ -93,15 +104,17 @@ class LoopScreen {
   std::size_t grid_points() const { return w_.size(); }
 
  private:
-  std::complex<double> ControllerAt(double Kp, double Ti, double Td, double Tf, double w) const;
-  PidCoefficients SampledCoefficients(double Kp, double Ti, double Td, double Tf) const;
+  // N: the derivative filter's (filter order 0), per controller with Form::tune_N.
+  std::complex<double> ControllerAt(double Kp, double Ti, double Td, double N, double Tf,
+                                    double w) const;
+  PidCoefficients SampledCoefficients(double Kp, double Ti, double Td, double N, double Tf) const;
   std::complex<double> PlantAt(double w) const;
 
   analysis::TransferFunction plant_;
   analysis::SampledPlant sampled_;
   Loop loop_;
   Form form_;
-  double N_, Ts_;
+  double Ts_;
   analysis::OpenLoopPoles open_loop_;  // plant's, plus the controller's integrator
   double plant_at_infinity_ = 0.0;     // G(inf) of a biproper continuous plant, else 0
   double control_at_zero_ = 0.0;       // lim |C S| as w -> 0+: 1/|G(0)|, 0 if G integrates
@@ -112,6 +125,9 @@ class LoopScreen {
   // 1/(j w) and j w; sampled z^-1/(1 - z^-1) and 1 - z^-1.
   std::vector<std::complex<double>> integral_factor_, derivative_factor_;
   std::vector<std::complex<double>> z_inverse_;
+  // Continuous with a deadtime: where the grid samples the deadtime's ripple too sparsely
+  // (analysis/delay_ripple.h), whose envelope then bounds the peaks.
+  std::vector<char> ripple_unresolved_;
 };
 
 }  // namespace identune::design
