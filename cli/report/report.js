@@ -257,13 +257,14 @@
 
   // ---- 4. Controller
   // The objective tuned for (the set-point ISE in files that name none) and, with a
-  // measurement filter, its Tf in place of N (which then does not act).
+  // measurement filter, its Tf in place of N (which then does not act); a tuned N says so.
   var named = gains.objective && gains.objective.name !== undefined;
   var objectiveLabel = named ? gains.objective.name : 'ISE';
   var filtered = gains.filter_order > 0;
   var cards = [
     ['Kp', gains.Kp], ['Ti [s]', gains.Ti], ['Td [s]', gains.Td], ['b', gains.b],
-    filtered ? ['Tf [s] (filter of order ' + gains.filter_order + ')', gains.Tf] : ['N', gains.N],
+    filtered ? ['Tf [s] (filter of order ' + gains.filter_order + ')', gains.Tf] :
+               [gains.N_tuned ? 'N (tuned)' : 'N', gains.N],
     [objectiveLabel, gains.objective && (named ? gains.objective.value : gains.objective.ise)],
     ['Ms', gains.Ms]
   ];

@@ -404,7 +404,9 @@ def tune(model, ms_limit=_TUNE.ms_limit, Ts=None, population=_TUNE.population,
     "load-iae", "load-ise" or "load-ie" (``--objective``); ``mt_limit``, ``mks_limit``: the
     largest allowed Mt and Mks (``--mt``, ``--mks``; None: no limit); ``filter_order`` 0
     (none), 1 or 2: the measurement filter (``--filter``), ``Tf`` [s] its time constant fixed
-    (None: tuned up to ``tf_max``); ``tradeoff``: "none", "ms" or "mks", the front swept at
+    (None: tuned up to ``tf_max``); ``N``: the derivative filter (``--N``), a number
+    (fixed) or "tune" (tuned with the gains as its time constant Td/N in (Ts, ``tf_max``),
+    without a measurement filter); ``tradeoff``: "none", "ms" or "mks", the front swept at
     ``tradeoff_points`` limits. The rest are the options of ``identune tune --help``, in
     snake_case. Returns a :class:`TuneResult`; raises
     :class:`NumericalError` when no feasible controller was found.
@@ -414,7 +416,8 @@ def tune(model, ms_limit=_TUNE.ms_limit, Ts=None, population=_TUNE.population,
         generations=int(generations), crossover=float(crossover), mutation=float(mutation),
         selective_pressure=float(selective_pressure), seed=int(seed),
         Ts=None if Ts is None else float(Ts), horizon_s=float(horizon_s),
-        reference=_os.fspath(reference), N=float(N), b_max=float(b_max),
+        reference=_os.fspath(reference), N=N if isinstance(N, str) else float(N),
+        b_max=float(b_max),
         kp_max=_number(kp_max), ti_max=_number(ti_max), td_max=_number(td_max),
         ms_loop=ms_loop, robust=bool(robust),
         robust_samples=int(robust_samples), robust_objective=robust_objective,

@@ -144,8 +144,27 @@ void BindTuningSettings(py::module_& m) {
   Field(
       c, "reference", [](TuningSettings & s) -> auto& { return s.reference; },
       "'step' or a recording (time, r) at Ts");
-  Field(
-      c, "N", [](TuningSettings & s) -> auto& { return s.tuning.N; }, "derivative filter");
+  // A number (fixed) or "tune" (TuningOptions::tune_N), as --N reads it.
+  c.def_property(
+      "N",
+      [](const TuningSettings& s) -> py::object {
+        if (s.tuning.tune_N) return py::str(workflow::kTuneN);
+        return py::float_(s.tuning.N);
+      },
+      [](TuningSettings& s, const py::object& value) {
+        if (py::isinstance<py::str>(value)) {
+          const std::string text = value.cast<std::string>();
+          if (text != workflow::kTuneN) {
+            throw workflow::SettingError("N", "'" + text + "' is neither a number nor 'tune'");
+          }
+          s.tuning.tune_N = true;
+          return;
+        }
+        s.tuning.N = value.cast<double>();
+        s.tuning.tune_N = false;
+      },
+      "derivative filter: a number, fixed, or 'tune' (tuned as its time constant Td/N in "
+      "(Ts, tf_max), with filter_order 0)");
   Field(
       c, "b_max", [](TuningSettings & s) -> auto& { return s.tuning.b_max; }, "upper bound of b");
   Field(
@@ -165,7 +184,7 @@ void BindTuningSettings(py::module_& m) {
       "the filter's time constant [s], fixed (None: tuned in (Ts, tf_max))");
   Field(
       c, "tf_max", [](TuningSettings & s) -> auto& { return s.tuning.tf_max; },
-      "upper bound of the tuned Tf [s] (None: Td's upper bound)");
+      "upper bound of the tuned Tf, or Td/N with tune_N [s] (None: Td's upper bound)");
   ChoiceField(
       c, "ms_loop", workflow::kLoops, [](TuningSettings & s) -> auto& { return s.tuning.ms_loop; },
       "the loop whose Ms is constrained");

@@ -961,6 +961,41 @@ TEST_F(Cli, TuneWithAFilterAnMksLimitAndTheLoadObjectiveWritesAndHoldsThem) {
   EXPECT_THAT(lines, HasSubstr("measurement filter of order 2, Tf "));
 }
 
+// --N tune: N tuned with the gains (through Td/N in (Ts, Tu)) under an Mks limit, which the
+// file's controller meets on a grid of |C/(1 + L)|; export runs that N; --N refuses a word
+// other than tune, and a tuned N beside a measurement filter (usage errors, exit 1).
+TEST_F(Cli, TuneWithATunedNHoldsTheMksLimitAndExportRunsIt) {
+  Write("model.json", kPaperModel);
+  const Result r =
+      Run("tune --model model.json --N tune --mks 6 --population 30 --generations 30 "
+          "--horizon-s 1 --out gains.json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr(" (tuned)  (Ts 0.001 s)\n"));
+  EXPECT_THAT(r.out, HasSubstr(", Td/N (0.001 s, "));
+  const nlohmann::json gains = ParseFile(folder_ / "gains.json");
+  EXPECT_EQ(gains["N_tuned"], true);
+  EXPECT_NE(gains["N"].get<double>(), 10.0);
+  EXPECT_EQ(gains["bounds"]["Td/N"][0].get<double>(), 0.001);
+  const identune::analysis::TransferFunction paper({1778}, {1, 81.15, 1813}, 0.0188);
+  const identune::design::PidGains pid = FileGains(gains);
+  EXPECT_LE(GridMks(paper, pid.Feedback()), 6.0 * (1.0 + 1e-9));
+  const Result e = Run("export gains.json --type double --format json --out e.json");
+  ASSERT_EQ(e.exit_code, 0) << e.err;
+  const nlohmann::json exported = ParseFile(folder_ / "e.json");
+  const identune::design::PidCoefficients c =
+      identune::design::Discretize(pid, gains["Ts"].get<double>());
+  EXPECT_EQ(exported["coefficients"]["ad"].get<double>(), c.ad);
+  EXPECT_EQ(exported["coefficients"]["bd"].get<double>(), c.bd);
+
+  const Result word = Run("tune --model model.json --N auto --out g2.json");
+  EXPECT_EQ(word.exit_code, 1);
+  EXPECT_THAT(word.err, HasSubstr("--N: 'auto' is neither a number nor 'tune'"));
+  const Result filtered = Run("tune --model model.json --N tune --filter 2 --out g2.json");
+  EXPECT_EQ(filtered.exit_code, 1);
+  EXPECT_THAT(filtered.err, HasSubstr("--N: is tuned only without a measurement filter"));
+  EXPECT_FALSE(fs::exists(folder_ / "g2.json"));
+}
+
 TEST_F(Cli, TheDefaultTuningPrintsAndExportsAsBefore) {
   Write("model.json", kPaperModel);
   const Result r =

@@ -89,9 +89,31 @@ def test_the_tradeoff_front_is_the_tunings_own_at_its_limit(model_file):
     assert json.loads(t.to_json())["tradeoff"]["points"][2]["Kp"] == front["points"][2]["gains"].Kp
 
 
+def test_a_tuned_n_gives_the_clis_gains_json_and_holds_the_mks_limit(model_file, cli, tmp_path):
+    tuned = identune.tune(model_file, N="tune", mks_limit=6.0, **SMALL)
+    out = tmp_path / "gains.json"
+    cli("tune", "--model", model_file, "--N", "tune", "--mks", "6", *SMALL_FLAGS, "--out", out)
+    assert tuned.to_json() == out.read_text()
+    doc = json.loads(tuned.to_json())
+    assert doc["N_tuned"] is True and doc["N"] == tuned.gains.N != 10.0
+    assert doc["bounds"]["Td/N"][0] == 0.001
+    # |C/(1 + G C)| on a dense grid, C with the tuned derivative filter Td s/(1 + Td/N s).
+    w = np.logspace(-3, 6, 200001)
+    s = 1j * w
+    g = 1778.0 / (s**2 + 81.15 * s + 1813.0) * np.exp(-0.0188 * s)
+    k = tuned.gains
+    c = k.Kp * (1 + 1 / (k.Ti * s) + k.Td * s / (1 + k.Td / k.N * s))
+    assert np.max(np.abs(c / (1 + g * c))) <= 6.0 * (1 + 1e-9)
+
+
 @pytest.mark.parametrize("keywords, message", [
     ({"Tf": 0.01}, r"^Tf: needs a measurement filter \(filter_order 1 or 2\)$"),
-    ({"tf_max": 0.01}, r"^tf_max: needs a measurement filter \(filter_order 1 or 2\)$"),
+    ({"tf_max": 0.01}, r"^tf_max: needs a measurement filter \(filter_order 1 or 2\) or a tuned N "
+                       r"\(N tune\), whose Td/N it bounds$"),
+    ({"N": "auto"}, r"^N: 'auto' is neither a number nor 'tune'$"),
+    ({"N": "tune", "filter_order": 2},
+     r"^N: is tuned only without a measurement filter \(filter_order\): with one N does not "
+     r"act$"),
     ({"mt_limit": 0.5}, r"^mt_limit: must be >= 1, got 0.5$"),
     ({"mks_limit": -1}, r"^mks_limit: must be > 0, got -1$"),
     ({"filter_order": 3}, r"^filter_order: must be in \[0, 2\], got 3$"),

@@ -213,7 +213,7 @@ TEST(Report, ShowsTheStaticCharacteristicOfADeadZoneModel) {
   ASSERT_EQ(Shell(fmt::format("cd '{0}' && '{1}' simulate --model motor.json --signal steps "
                               "--Ts 0.01 --duration 120 --levels=-8.8:8.8 --hold 3 --noise-sd 5 "
                               "--seed 3 --out motor.csv >sim.txt 2>&1 && '{1}' run motor.csv "
-                              "--out out --generations 20 --horizon-s 2 >run.txt 2>&1",
+                              "--out out --generations 20 --horizon-s 2 --N tune >run.txt 2>&1",
                               dir.string(), IDENTUNE_EXE)),
             0)
       << Slurp(dir / "sim.txt") << Slurp(dir / "run.txt");
@@ -221,6 +221,11 @@ TEST(Report, ShowsTheStaticCharacteristicOfADeadZoneModel) {
   const json chart = ChartById(status, "chart-static");
   EXPECT_EQ(chart.value("traces", 0), 2) << status.dump();  // the model's line and the holds
   EXPECT_GT(chart.value("height", 0.0), 0.0);
+  // --N tune: the card names N as tuned and carries gains.json's N (RenderAndCheck compared
+  // the value).
+  const std::string dom = Slurp(dir / "dom.html");
+  EXPECT_THAT(dom, HasSubstr("N (tuned)"));
+  EXPECT_THAT(dom, HasSubstr("data-key=\"gains.N\" data-value="));
   fs::remove_all(dir);
 }
 

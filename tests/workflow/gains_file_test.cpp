@@ -79,6 +79,31 @@ TEST(GainsFile, ATunedFilterReadsBackBitForBitAndReachesTheExport) {
   EXPECT_EQ(exported.coefficients.f2, c.f2);
 }
 
+// A tuned N (--N tune): its N, a quotient Td/(Td/N), reads back bit for bit and reaches
+// the export's derivative coefficients; the file says it was tuned and within which Td/N.
+TEST(GainsFile, ATunedNReadsBackBitForBitAndReachesTheExport) {
+  TuningSettings s = Small();
+  s.tuning.tune_N = true;
+  const TuneStep step = TunePaper(s);
+  ASSERT_TRUE(step.result.IsSolutionUsable()) << step.result.message;
+  const design::PidGains& tuned = *step.result.gains;
+  EXPECT_NE(tuned.N(), s.tuning.N) << "N was not tuned";
+  const double filter = tuned.Td() / tuned.N();
+  EXPECT_GE(filter, step.result.bounds.tf_min * (1.0 - 1e-12));
+  EXPECT_LE(filter, step.result.bounds.tf_max * (1.0 + 1e-12));
+  const std::string text = FormatGainsFile(step);
+  const nlohmann::json file = nlohmann::json::parse(text);
+  EXPECT_EQ(file["N_tuned"], true);
+  EXPECT_EQ(file["N"].get<double>(), tuned.N());
+  EXPECT_EQ(file["bounds"]["Td/N"][0].get<double>(), step.tuning.closed_loop.Ts);
+  EXPECT_FALSE(file["bounds"].contains("Tf"));
+  ExpectSameGains(ParseGains(text, "gains.json"), tuned);
+  const ExportStep exported = Export(GainsDocumentOf(step, "gains.json"), ExportOptions{});
+  const design::PidCoefficients c = design::Discretize(tuned, step.tuning.closed_loop.Ts);
+  EXPECT_EQ(exported.coefficients.ad, c.ad);
+  EXPECT_EQ(exported.coefficients.bd, c.bd);
+}
+
 TEST(GainsFile, TheDefaultTuningGainsOnlyTheNewKeys) {
   const TuneStep step = TunePaper(Small());
   ASSERT_TRUE(step.result.IsSolutionUsable()) << step.result.message;
@@ -89,6 +114,9 @@ TEST(GainsFile, TheDefaultTuningGainsOnlyTheNewKeys) {
   EXPECT_TRUE(file["mks_limit"].is_null());
   EXPECT_FALSE(file.contains("tradeoff"));
   EXPECT_FALSE(file["bounds"].contains("Tf"));
+  EXPECT_FALSE(file["bounds"].contains("Td/N"));
+  EXPECT_EQ(file["N_tuned"], false);
+  EXPECT_EQ(file["N"], 10.0);
   const nlohmann::json& objective = file["objective"];
   EXPECT_EQ(objective["name"], "setpoint-ise");
   // The paper's objective: "ise" is the tuning's own value, as it has always been.

@@ -83,6 +83,15 @@ TEST(RecordingSettings, TheTunersNewOptionsAreCellsToo) {
   EXPECT_EQ(o.tuning.tradeoff, TradeoffChoice::kMks);
   EXPECT_EQ(Set(o, "tradeoff-points", "4"), "");
   EXPECT_EQ(o.tuning.tradeoff_points, 4);
+  // N: a number (fixed) or "tune"; a number after "tune" fixes it again.
+  EXPECT_EQ(Set(o, "N", "tune"), "");
+  EXPECT_TRUE(o.tuning.tuning.tune_N);
+  EXPECT_EQ(Set(o, "N", "12"), "");
+  EXPECT_FALSE(o.tuning.tuning.tune_N);
+  EXPECT_EQ(o.tuning.tuning.N, 12.0);
+  EXPECT_EQ(Set(o, "N", "auto"), "'auto' is neither a number nor 'tune'");
+  EXPECT_EQ(Set(o, "N", "-1"), "must be > 0, got -1");
+  EXPECT_EQ(o.tuning.tuning.N, 12.0);
   EXPECT_EQ(Set(o, "filter", "3"), "'3' is not one of none, 1, 2");
   EXPECT_EQ(Set(o, "objective", "ise"),
             "'ise' is not one of setpoint-ise, setpoint-iae, load-iae, load-ise, load-ie");

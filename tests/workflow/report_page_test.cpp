@@ -26,10 +26,10 @@ ReportInputs OldFiles() {
 TEST(ReportPage, WithoutTheNewKeysIsByteIdenticalToThePageBeforeThem) {
   // The digest of what `identune report` writes for these files: the page's fixed parts,
   // which the optional ones must leave alone. A deliberate change to the fixed parts changes
-  // it (last: the controller's cards naming the objective and the filter, at 27's end;
-  // before that c85323b's f8ce903a...).
+  // it (last: the N card saying "N (tuned)" for a tuned N; before that 1b2d8cdf..., the
+  // controller's cards naming the objective and the filter, and c85323b's f8ce903a...).
   EXPECT_EQ(identune::workflow::Sha256Hex(BuildReport(OldFiles())),
-            "1b2d8cdf08ae6f32421a0af6206734ed87ad93f9b495bdf042a492a164878259");
+            "9101fc912cc68a0769284ef1e181fa617680821a0aee6fd7d29b9b8d7a5403a0");
 }
 
 TEST(ReportPage, CarriesEachPartOnlyWhereItsKeyIsPresent) {

@@ -159,6 +159,26 @@ TEST(SettingChecks, AFilterTimeConstantWithoutAFilterIsRefusedNamingBoth) {
   EXPECT_NO_THROW(CheckTuningCombination(tune));
 }
 
+// A tuned N: tf_max bounds its Td/N, so the two go together; beside a measurement filter N
+// does not act, so a tuned one is refused, in the flags' terms too.
+TEST(SettingChecks, ATunedNTakesTfMaxAndRefusesAFilter) {
+  TuningSettings tune;
+  tune.tuning.tune_N = true;
+  tune.tuning.tf_max = 0.01;
+  EXPECT_NO_THROW(CheckTuningSettings(tune));
+  tune.tuning.filter_order = 2;
+  tune.tuning.tf_max.reset();
+  try {
+    CheckTuningCombination(tune);
+    FAIL() << "a tuned N beside a filter passed";
+  } catch (const SettingError& e) {
+    EXPECT_EQ(e.field(), "N");
+    EXPECT_EQ(FlagOf(e.field()) + ": " + InFlagTerms(e.rule()),
+              "--N: is tuned only without a measurement filter (--filter): with one N does not "
+              "act");
+  }
+}
+
 TEST(SettingChecks, TheNewFieldsAreNamedByTheirFlags) {
   EXPECT_EQ(FlagOf("mt_limit"), "--mt");
   EXPECT_EQ(FlagOf("mks_limit"), "--mks");

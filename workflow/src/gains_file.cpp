@@ -42,13 +42,13 @@ design::MeasurementFilter FilterOf(const nlohmann::json& object, std::string_vie
 
 GainsDocument GainsDocumentOf(nlohmann::json object, std::string_view source) {
   // The tuner's provenance keys (pid_tuner's gains.json) are allowed and ignored here.
-  RequireOnlyKeys(object,
-                  {"Kp",          "Ti",        "Td",       "b",      "N",         "filter_order",
-                   "Tf",          "umin",      "umax",     "Tt",     "Ts",        "identune",
-                   "objective",   "Ms",        "ms_limit", "Mt",     "Mks",       "mt_limit",
-                   "mks_limit",   "ms_loop",   "stable",   "ga",     "polish",    "active_bounds",
-                   "bounds",      "baselines", "model",    "models", "per_model", "warnings",
-                   "compensator", "notes",     "tradeoff"},
+  RequireOnlyKeys(object, {"Kp",       "Ti",           "Td",       "b",         "N",
+                           "N_tuned",  "filter_order", "Tf",       "umin",      "umax",
+                           "Tt",       "Ts",           "identune", "objective", "Ms",
+                           "ms_limit", "Mt",           "Mks",      "mt_limit",  "mks_limit",
+                           "ms_loop",  "stable",       "ga",       "polish",    "active_bounds",
+                           "bounds",   "baselines",    "model",    "models",    "per_model",
+                           "warnings", "compensator",  "notes",    "tradeoff"},
                   source);
   auto optional = [&](const char* key) -> std::optional<double> {
     if (!object.contains(key)) return std::nullopt;

@@ -45,7 +45,7 @@ json TradeoffJson(const TuneStep& step) {
   for (const design::TradeoffPoint& p : front.points) {
     json point = {{"limit", p.limit}, {"feasible", p.feasible}};
     for (const char* key :
-         {"objective", "Ms", "Mt", "Mks", "Kp", "Ti", "Td", "b", "filter_order", "Tf"}) {
+         {"objective", "Ms", "Mt", "Mks", "Kp", "Ti", "Td", "b", "N", "filter_order", "Tf"}) {
       point[key] = nullptr;
     }
     if (p.gains) {
@@ -54,6 +54,7 @@ json TradeoffJson(const TuneStep& step) {
       point["Mt"] = FiniteOrNull(p.Mt);
       point["Mks"] = FiniteOrNull(p.Mks);
       point.update(GainsJson(*p.gains));
+      point["N"] = p.gains->N();
       AddFilter(point, *p.gains);
     }
     points.push_back(point);
@@ -113,6 +114,7 @@ json GainsObject(const TuneStep& step) {
   const design::GeneticOptions& ga = t.ga;
   json root = GainsJson(g);
   root["N"] = g.N();
+  root["N_tuned"] = t.tune_N;
   AddFilter(root, g);
   root["Ts"] = t.closed_loop.Ts;
   root["identune"] = IDENTUNE_VERSION;
@@ -149,7 +151,9 @@ json GainsObject(const TuneStep& step) {
   root["bounds"] = {{"Kp", {0.0, r.bounds.kp_max}},    {"Ti", {0.0, r.bounds.ti_max}},
                     {"Td", {0.0, r.bounds.td_max}},    {"b", {0.0, r.bounds.b_max}},
                     {"Ku", FiniteOrNull(r.bounds.Ku)}, {"Tu_s", FiniteOrNull(r.bounds.Tu_s)}};
-  if (r.bounds.tf_max > 0.0) root["bounds"]["Tf"] = {r.bounds.tf_min, r.bounds.tf_max};
+  if (r.bounds.tf_max > 0.0) {
+    root["bounds"][t.tune_N ? "Td/N" : "Tf"] = {r.bounds.tf_min, r.bounds.tf_max};
+  }
   root["active_bounds"] = active;
   root["baselines"] = baselines;
   const analysis::TransferFunction& nominal = step.models.front();

@@ -70,6 +70,15 @@ std::string SetFlag(bool& target, const std::string& text) {
   return "'" + text + "' is not true or false";
 }
 
+// N: a number (fixed) or "tune" (TuningOptions::tune_N), as the --N flag reads it.
+std::string SetDerivativeFilter(design::TuningOptions& t, const std::string& text) {
+  if (text == kTuneN) return t.tune_N = true, std::string();
+  if (!NumberOf(text)) return "'" + text + "' is neither a number nor 'tune'";
+  std::string why = SetNumber(t.N, text, "N");
+  if (why.empty()) t.tune_N = false;
+  return why;
+}
+
 template <typename E>
 std::string SetChoice(E& target, const ChoiceTable<E>& table, const std::string& text) {
   std::string why = ChoiceViolation(table, text);
@@ -185,7 +194,7 @@ const std::vector<RecordingSetting> kSettings = {
     {"reference", Step::kTune,
      [](O& o, const std::string& t) { return o.tuning.reference = t, std::string(); }},
     {"N", Step::kTune,
-     [](O& o, const std::string& t) { return SetNumber(o.tuning.tuning.N, t, "N"); }},
+     [](O& o, const std::string& t) { return SetDerivativeFilter(o.tuning.tuning, t); }},
     {"b-max", Step::kTune,
      [](O& o, const std::string& t) { return SetNumber(o.tuning.tuning.b_max, t, "b_max"); }},
     {"kp-max", Step::kTune,

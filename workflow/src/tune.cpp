@@ -176,9 +176,10 @@ std::vector<std::string> BoundWarnings(const design::TuningResult& r) {
     const std::string option = a.parameter == "Kp"   ? "TuningOptions::kp_max"
                                : a.parameter == "Ti" ? "TuningOptions::ti_max"
                                : a.parameter == "Td" ? "TuningOptions::td_max"
-                               : a.parameter == "Tf" ? "TuningOptions::tf_max"
-                                                     : "TuningOptions::b_max";
-    // (Every lower bound is 0 but the tuned Tf's, Ts.)
+                               : a.parameter == "Tf" || a.parameter == "Td/N"
+                                   ? "TuningOptions::tf_max"
+                                   : "TuningOptions::b_max";
+    // (Every lower bound is 0 but the tuned Tf's and Td/N's, Ts.)
     warnings.push_back(
         a.upper ? fmt::format("{} sits on its upper bound {}: the optimum may lie beyond it "
                               "(widen {})",
@@ -247,10 +248,18 @@ double SetpointIse(const TuneStep& step) {
 
 void CheckTuningCombination(const TuningSettings& s) {
   const design::TuningOptions& t = s.tuning;
-  for (const auto& [field, value] : {std::pair{"Tf", t.Tf}, std::pair{"tf_max", t.tf_max}}) {
-    if (value && t.filter_order == 0) {
-      throw SettingError(field, "needs a measurement filter (TuningOptions::filter_order 1 or 2)");
-    }
+  if (t.tune_N && t.filter_order != 0) {
+    throw SettingError("N",
+                       "is tuned only without a measurement filter "
+                       "(TuningOptions::filter_order): with one N does not act");
+  }
+  if (t.Tf && t.filter_order == 0) {
+    throw SettingError("Tf", "needs a measurement filter (TuningOptions::filter_order 1 or 2)");
+  }
+  if (t.tf_max && t.filter_order == 0 && !t.tune_N) {
+    throw SettingError("tf_max",
+                       "needs a measurement filter (TuningOptions::filter_order 1 or 2) or a "
+                       "tuned N (TuningOptions::N tune), whose Td/N it bounds");
   }
   if (t.tf_max && t.Tf) {
     throw SettingError("tf_max", "bounds a tuned Tf, not a fixed one (TuningOptions::Tf)");

@@ -7,6 +7,7 @@
 #include "commands.h"
 #include "identune/workflow/setting_error.h"
 #include "identune/workflow/setting_rules.h"
+#include "identune/workflow/text_format.h"
 
 namespace identune::cli {
 namespace {
@@ -196,9 +197,25 @@ void AddTuningOptions(CLI::App& c, workflow::TuningSettings& s) {
       ->capture_default_str();
   c.add_option("--reference", s.reference, "'step' or a recording (CSV or .mat: time, r) at --Ts")
       ->capture_default_str();
-  c.add_option("--N", t.N, "Derivative filter constant, fixed")
-      ->check(Rule("N"))
-      ->capture_default_str();
+  c.add_option_function<std::string>(
+       "--N",
+       [&t](const std::string& text) {
+         t.tune_N = text == workflow::kTuneN;
+         if (!t.tune_N) CLI::detail::lexical_cast(text, t.N);  // a number: checked below
+       },
+       "Derivative filter constant, fixed, or 'tune': tuned with the gains, as the filter's "
+       "time constant Td/N in (Ts, --tf-max) (without --filter)")
+      ->check(CLI::Validator(
+          [number = Rule("N")](std::string& text) {
+            if (text == workflow::kTuneN) return std::string();
+            double value = 0.0;
+            if (!CLI::detail::lexical_cast(text, value)) {
+              return "'" + text + "' is neither a number nor 'tune'";
+            }
+            return number(text);
+          },
+          "NUMBER|tune"))
+      ->default_str(workflow::FormatNumber(t.N));
   c.add_option("--b-max", t.b_max, "Upper bound of the set-point weight b")
       ->check(Rule("b_max"))
       ->capture_default_str();
@@ -215,7 +232,9 @@ void AddTuningOptions(CLI::App& c, workflow::TuningSettings& s) {
                "The filter's time constant Tf [s], fixed; needs --filter 1 or 2 (default: tuned "
                "in (Ts, --tf-max))")
       ->check(Rule("Tf"));
-  c.add_option("--tf-max", t.tf_max, "Upper bound of the tuned Tf [s] (default: Td's upper bound)")
+  c.add_option("--tf-max", t.tf_max,
+               "Upper bound of the tuned Tf, or of Td/N with --N tune [s] (default: Td's upper "
+               "bound)")
       ->check(Rule("tf_max"));
   AddChoice(c, "--ms-loop", t.ms_loop, workflow::kLoops, "Loop whose Ms is constrained");
   c.add_flag("--robust", s.robust,

@@ -206,8 +206,8 @@ int RunMainJob(const RunOptions& o) {
              workflow::FormatFinite(selected.fit_validation_percent, "n/a"));
   fmt::print("gains: Kp {}, Ti {} s, Td {} s, b {}, {} (Ts {} s)\n",
              workflow::FormatFinite(pid.Kp()), workflow::FormatFinite(pid.Ti()),
-             workflow::FormatFinite(pid.Td()), workflow::FormatFinite(pid.b()), FilterText(pid),
-             workflow::FormatNumber(tuning.closed_loop.Ts));
+             workflow::FormatFinite(pid.Td()), workflow::FormatFinite(pid.b()),
+             FilterText(pid, tuning.tune_N), workflow::FormatNumber(tuning.closed_loop.Ts));
   fmt::print("{} {}, Ms {} (limit {}), gain margin {}, phase margin {} deg, delay margin {} s\n",
              workflow::ObjectiveLabel(tuning.objective),
              workflow::FormatFinite(tuned.result.objective), workflow::FormatFinite(loop.peaks.Ms),

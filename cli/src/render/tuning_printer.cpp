@@ -18,7 +18,7 @@ namespace {
 // tuning prints as it always has.
 bool BeyondThePaper(const workflow::TuneStep& step) {
   const design::TuningOptions& t = step.tuning;
-  return t.objective != design::TuningObjective::kSetpointIse || t.filter_order != 0 ||
+  return t.objective != design::TuningObjective::kSetpointIse || t.filter_order != 0 || t.tune_N ||
          t.mt_limit || t.mks_limit || step.settings.tradeoff != workflow::TradeoffChoice::kNone;
 }
 
@@ -64,9 +64,9 @@ void FormatTradeoff(const workflow::TuneStep& step, std::back_insert_iterator<st
 
 }  // namespace
 
-std::string FilterText(const design::PidGains& g) {
+std::string FilterText(const design::PidGains& g, bool tuned_N) {
   const design::MeasurementFilter& f = g.filter();
-  if (f.order == 0) return "N " + workflow::FormatNumber(g.N());
+  if (f.order == 0) return "N " + workflow::FormatNumber(g.N()) + (tuned_N ? " (tuned)" : "");
   return fmt::format("filter order {}, Tf {} s", f.order, workflow::FormatNumber(f.Tf));
 }
 
@@ -83,8 +83,8 @@ std::string FormatTuning(const workflow::TuneStep& step) {
   const design::MeasurementFilter& filter = g.filter();
   fmt::format_to(out, "  Kp {}  Ti {} s  Td {} s  b {}  {}  (Ts {} s)\n",
                  workflow::FormatNumber(g.Kp()), workflow::FormatNumber(g.Ti()),
-                 workflow::FormatNumber(g.Td()), workflow::FormatNumber(g.b()), FilterText(g),
-                 workflow::FormatNumber(t.closed_loop.Ts));
+                 workflow::FormatNumber(g.Td()), workflow::FormatNumber(g.b()),
+                 FilterText(g, t.tune_N), workflow::FormatNumber(t.closed_loop.Ts));
   const std::string objective = workflow::ObjectiveLabel(t.objective);
   fmt::format_to(out, "  {} {} {}, Ms {} ({} loop, limit {}{}), stable\n", objective,
                  workflow::FormatNumber(r.objective), ObjectiveOf(step),
@@ -101,7 +101,7 @@ std::string FormatTuning(const workflow::TuneStep& step) {
         workflow::FormatFinite(v.setpoint_iae, "inf"), workflow::FormatFinite(v.load_iae, "inf"),
         workflow::FormatFinite(v.load_ise, "inf"), workflow::FormatFinite(v.load_ie, "inf"));
   }
-  if (t.mt_limit || t.mks_limit || filter.order != 0) {
+  if (t.mt_limit || t.mks_limit || filter.order != 0 || t.tune_N) {
     fmt::format_to(out, "  Mt {} ({}), Mks {} ({})\n", workflow::FormatNumber(r.Mt),
                    LimitText(t.mt_limit, r.mt_active),
                    r.Mks ? workflow::FormatNumber(*r.Mks) : std::string("none"),
@@ -110,10 +110,10 @@ std::string FormatTuning(const workflow::TuneStep& step) {
   fmt::format_to(out, "  bounds: Kp (0, {}), Ti (0, {} s), Td (0, {} s), b (0, {}){}\n",
                  workflow::FormatNumber(r.bounds.kp_max), workflow::FormatNumber(r.bounds.ti_max),
                  workflow::FormatNumber(r.bounds.td_max), workflow::FormatNumber(r.bounds.b_max),
-                 r.bounds.tf_max > 0.0
-                     ? fmt::format(", Tf ({} s, {} s)", workflow::FormatNumber(r.bounds.tf_min),
-                                   workflow::FormatNumber(r.bounds.tf_max))
-                     : std::string());
+                 r.bounds.tf_max > 0.0 ? fmt::format(", {} ({} s, {} s)", t.tune_N ? "Td/N" : "Tf",
+                                                     workflow::FormatNumber(r.bounds.tf_min),
+                                                     workflow::FormatNumber(r.bounds.tf_max))
+                                       : std::string());
   if (!r.bounds.explanation.empty()) {
     fmt::format_to(out, "  bounds note: {}\n", r.bounds.explanation);
   }

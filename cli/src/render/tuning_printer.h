@@ -14,8 +14,8 @@ namespace identune::cli {
 /// and the baselines on the nominal model; lines ending in '\n'. `step` is feasible.
 std::string FormatTuning(const workflow::TuneStep& step);
 
-/// What filters the derivative: "N 10", or with a measurement filter (in whose presence N
-/// no longer acts) "filter order 2, Tf 0.004 s".
-std::string FilterText(const design::PidGains& gains);
+/// What filters the derivative: "N 10" ("N 6.3 (tuned)" with `tuned_N`), or with a
+/// measurement filter (in whose presence N no longer acts) "filter order 2, Tf 0.004 s".
+std::string FilterText(const design::PidGains& gains, bool tuned_N);
 
 }  // namespace identune::cli

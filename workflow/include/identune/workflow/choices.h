@@ -37,6 +37,9 @@ inline const ChoiceTable<design::TuningObjective> kObjectives = {
 /// --filter: the measurement filter's order (TuningOptions::filter_order), none 0; gains.json
 /// "filter_order" is the number.
 inline const ChoiceTable<int> kFilterOrders = {{"none", 0}, {"1", 1}, {"2", 2}};
+/// --N's word for a tuned N (TuningOptions::tune_N) in place of a number; gains.json
+/// "N_tuned".
+inline constexpr const char* kTuneN = "tune";
 /// --tradeoff: the trade-off front swept after the tuning (design/tradeoff.h), or none;
 /// gains.json "tradeoff": {"limit"}.
 enum class TradeoffChoice { kNone, kMs, kMks };
