@@ -2,7 +2,8 @@
 // at 1 ms, Ms <= 1.4 checked on every candidate), on the paper's plant (Eq. 19). Target:
 // at most 0.2 s wall on the 2-core reference machine (issue 5). With a second-order
 // measurement filter tuned and Mt, Mks limited: at most twice the paper's tuning; a
-// ten-point trade-off sweep: under 3 s (issue 27).
+// ten-point trade-off sweep: under 3 s (issue 27). N tuned under an Mks limit, for
+// comparison.
 #include <benchmark/benchmark.h>
 
 #include "identune/design/loop_screen.h"
@@ -48,6 +49,17 @@ void BM_TuneFilterMtMks(benchmark::State& state) {
   TunePaperPlant(state, FilteredOptions(static_cast<int>(state.range(0))));
 }
 BENCHMARK(BM_TuneFilterMtMks)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// N tuned (--N tune: Td/N in (Ts, Tu)) under Mks <= 6, reference problem C6: its screen's
+// grid reaches kp_max (1 + td_max/Ts), past every N the box allows.
+void BM_TuneNMks(benchmark::State& state) {
+  identune::design::TuningOptions options;
+  options.ga.threads = static_cast<int>(state.range(0));
+  options.tune_N = true;
+  options.mks_limit = 6.0;
+  TunePaperPlant(state, options);
+}
+BENCHMARK(BM_TuneNMks)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Ten tunings along the front: Ms from 1.1 to 2.6 at the paper's settings; Mks from 1.25
 // to 20 with the filter of BM_TuneFilterMtMks.
