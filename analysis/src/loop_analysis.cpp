@@ -177,8 +177,12 @@ Peak MaximizeOnGrid(const std::vector<double>& w, const std::function<double(dou
     const bool left = i == 0 || values[i] >= values[i - 1];
     const bool right = i + 1 == w.size() || values[i] >= values[i + 1];
     if (!left || !right) continue;
+    // Refined between its neighbours; a maximum at an end of the grid between it and its one
+    // neighbour, where a peak can hide too (the sampled grid's last step below Nyquist).
     double at = w[i];
-    if (i > 0 && i + 1 < w.size()) at = MaximizeFrequency(g, w[i - 1], w[i + 1]);
+    if (w.size() > 1) {
+      at = MaximizeFrequency(g, w[i == 0 ? 0 : i - 1], w[i + 1 == w.size() ? i : i + 1]);
+    }
     const double value = std::max(g(at), values[i]);
     if (value > best.value) best = {value, value == values[i] ? w[i] : at};
   }

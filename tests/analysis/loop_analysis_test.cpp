@@ -252,6 +252,26 @@ TEST(AnalyzeSampledLoop, NyquistVerdictMatchesTheClosedLoopPolesOfTheSampledLoop
   }
 }
 
+// A sampled refined PID (N 99) on 1/(s (s + 1)) e^(-0.1 s) at Ts = 12.5 ms: |C S| peaks at
+// 245.14 rad/s, between the grid's last two points below Nyquist (251.33 rad/s), where the
+// analysis read the end point's 68.05282 before an end's maximum was refined too. Reference:
+// NumPy's scan of |C/(1 + G C)| on 4 million points of (0, pi/Ts], G(z) the ZOH plant
+// written out, ((Ts - 1 + e^-Ts) z + 1 - e^-Ts - Ts e^-Ts)/((z - 1)(z - e^-Ts)) z^-8:
+// 68.05314775482579 at 245.1416 rad/s (1e-9 relative, the scan's step).
+TEST(AnalyzeSampledLoop, MksBetweenTheGridsLastPointsBelowNyquistMatchesADenseScan) {
+  const double Ts = 0.0125, Kp = 0.93835682140488086, Ti = 0.96537442887085378;
+  const double Td = 1.60960096690831, N = 99.036348;
+  const double bi = Kp * Ts / Ti, ad = Td / (Td + N * Ts), bd = Kp * N * ad;
+  // C(z) = Kp + bi z^-1/(1 - z^-1) + bd (1 - z^-1)/(1 - ad z^-1), over (1 - z^-1)(1 - ad z^-1).
+  const DiscreteFilter C{{Kp + bd, -Kp * (1.0 + ad) + bi - 2.0 * bd, Kp * ad - bi * ad + bd},
+                         {1.0, -(1.0 + ad), ad}};
+  const SampledPlant plant(TransferFunction({1.0}, {1.0, 1.0, 0.0}, 0.1), Ts);
+  const LoopAnalysis l = AnalyzeSampledLoop(plant, C);
+  ASSERT_TRUE(l.peaks.Mks.has_value());
+  ExpectRel(*l.peaks.Mks, 68.05314775482579, 1e-9);
+  ExpectRel(l.peaks.Mks_frequency_rad_per_s.value_or(0.0), 245.1416, 1e-4);
+}
+
 TEST(AnalyzeSampledLoop, GainMarginIsTheGainThatPutsAClosedLoopPoleOnTheUnitCircle) {
   // The same loop, Kp = 1. A root z = e^(j w Ts) of z^3 (z - a) + g K (1 - a) needs
   // z^3 (z - a) real and negative: 3 w Ts + arg(e^(j w Ts) - a) = pi, and then
