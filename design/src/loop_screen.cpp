@@ -39,7 +39,8 @@ struct GridPeaks {
   std::array<std::size_t, 4> at = {0, 0, 0, 0};  // 0: none (an end is no interior maximum)
   std::array<double, 4> score = {-1.0, -1.0, -1.0, -1.0};
   std::array<double, 4> ceiling = {0.0, 0.0, 0.0, 0.0};
-  double before = -1.0, previous = -1.0;
+  double before = -1.0, previous = -1.0;  // the last two values visited
+  std::size_t visited = 0;                // how many (the scan may end early)
 
   void Keep(std::size_t first, std::size_t i, double value, double top) {
     if (value > score[first]) {
@@ -64,6 +65,7 @@ struct GridPeaks {
     }
     before = previous;
     previous = value;
+    visited = i + 1;
   }
 };
 
@@ -85,14 +87,13 @@ LoopScreen::LoopScreen(const analysis::TransferFunction& plant, Loop loop, const
   if (form.filter_order < 0 || form.filter_order > 2) {
     throw InvalidInput(fmt::format("filter order {} is not 0, 1 or 2", form.filter_order));
   }
-  if (form.filter_order == 0 && !form.tune_N && (!std::isfinite(N) || N <= 0.0)) {
+  if (form.filter_order == 0 && (!std::isfinite(N) || N <= 0.0)) {
     throw InvalidInput(fmt::format("N {} is not positive", N));
   }
   if (form.tune_N && form.filter_order != 0) {
     throw InvalidInput("a tuned N needs filter order 0 (N does not act with a measurement filter)");
   }
-  if ((form.filter_order != 0 || form.tune_N) &&
-      !(form.tf_min > 0.0 && std::isfinite(form.tf_min))) {
+  if (form.filter_order != 0 && !(form.tf_min > 0.0 && std::isfinite(form.tf_min))) {
     throw InvalidInput(fmt::format("tf_min {} s is not positive", form.tf_min));
   }
   // Open-loop poles (the plant's and the controller's integrator) and the features that
@@ -114,8 +115,7 @@ LoopScreen::LoopScreen(const analysis::TransferFunction& plant, Loop loop, const
     // Up to where |L| < 1e-3 for every screened controller, or, for a biproper plant,
     // where |L| is within 1e-3 of its limit |C(inf) G(inf)| (see Check).
     const double loop_gain_max =
-        range.kp_max *
-        (1.0 + (form.filter_order == 0 && !form.tune_N ? N : range.td_max / form.tf_min));
+        range.kp_max * (1.0 + (form.filter_order == 0 ? N : range.td_max / form.tf_min));
     const double limit = analysis::RationalPartAtInfinity(plant);
     if (form.filter_order != 0) span.hi = std::max(span.hi, 10.0 / form.tf_min);
     span.hi = analysis::RaiseGridTop(span.hi, 3.0, 60, [&](double hi) {
@@ -172,11 +172,11 @@ std::complex<double> LoopScreen::ControllerAt(double Kp, double Ti, double Td, d
                                    std::polar(1.0, -w * Ts_));
 }
 
-LoopScreen::Verdict LoopScreen::Check(double Kp, double Ti, double Td, double Tf,
+LoopScreen::Verdict LoopScreen::Check(double Kp, double Ti, double Td, double filter,
                                       const Limits* stop) const {
-  // This controller's N: fixed, or from its derivative filter's time constant Tf = Td/N
-  // (any N without a derivative).
-  const double N = form_.tune_N ? (Td > 0.0 ? Td / Tf : 1.0) : form_.N;
+  // This controller's N (fixed or its own) and measurement filter.
+  const double N = form_.tune_N ? filter : form_.N;
+  const double Tf = form_.filter_order == 0 ? 0.0 : filter;
   // The sampled controller's coefficients do not change along the grid: compute once.
   PidCoefficients c;
   if (loop_ == Loop::kSampled) c = SampledCoefficients(Kp, Ti, Td, N, Tf);
@@ -361,12 +361,16 @@ LoopScreen::Verdict LoopScreen::Check(double Kp, double Ti, double Td, double Tf
   // The two lowest grid minima, then the dips that could lie below the lowest grid value.
   const std::array<std::size_t, 4> refine = {best, second, bound[0] < best_norm ? bounded[0] : n,
                                              bound[1] < best_norm ? bounded[1] : n};
+  // A grid point's neighbours, to refine it between; an end's one neighbour and itself, where
+  // a dip can hide too (the sampled grid's last step below Nyquist).
+  const auto lower_of = [&](std::size_t i) { return w_[i == 0 ? 0 : i - 1]; };
+  const auto upper_of = [&](std::size_t i) { return w_[i + 1 >= n ? n - 1 : i + 1]; };
   for (std::size_t k = 0; k < refine.size(); ++k) {
     const std::size_t i = refine[k];
-    if (i == 0 || i + 1 >= n) continue;
+    if (i >= n) continue;
     if (k >= 2 && (i == best || i == second)) continue;
     const double w =
-        analysis::MaximizeFrequency(sensitivity, w_[i - 1], w_[i + 1], kRefineLogTolerance);
+        analysis::MaximizeFrequency(sensitivity, lower_of(i), upper_of(i), kRefineLogTolerance);
     const double value = sensitivity(w);
     if (value > verdict.Ms) {
       verdict.Ms = value;
@@ -394,7 +398,7 @@ LoopScreen::Verdict LoopScreen::Check(double Kp, double Ti, double Td, double Tf
     if (value > limit) return value;
     for (std::size_t k = 0; k < peaks.at.size(); ++k) {
       const std::size_t i = peaks.at[k];
-      if (i == 0 || i + 1 >= n) continue;
+      if (i == 0) continue;
       if (std::find(peaks.at.begin(), peaks.at.begin() + static_cast<std::ptrdiff_t>(k), i) !=
           peaks.at.begin() + static_cast<std::ptrdiff_t>(k)) {
         continue;
@@ -404,6 +408,14 @@ LoopScreen::Verdict LoopScreen::Check(double Kp, double Ti, double Td, double Tf
       if (limit < HUGE_VAL && std::sqrt(peaks.ceiling[k]) < limit) continue;
       const double w =
           analysis::MaximizeFrequency(magnitude, w_[i - 1], w_[i + 1], kPeakLogTolerance);
+      value = std::max(value, magnitude(w));
+      if (value > limit) return value;
+    }
+    // The sampled grid's last step below Nyquist, where the value rises to the end: a peak
+    // there lies between the two (the continuous grid's end has the limit w -> inf instead).
+    if (loop_ == Loop::kSampled && peaks.visited == n && peaks.previous >= peaks.before) {
+      const double w =
+          analysis::MaximizeFrequency(magnitude, w_[n - 2], w_[n - 1], kPeakLogTolerance);
       value = std::max(value, magnitude(w));
       if (value > limit) return value;
     }

@@ -264,7 +264,11 @@ TuningBounds ResolveBounds(const analysis::TransferFunction& plant, const Tuning
   b.kp_max = options.kp_max ? *options.kp_max : (crossover ? *u.Ku : scales->kp_max);
   b.ti_max = options.ti_max ? *options.ti_max : (crossover ? *u.Tu_s : scales->ti_max);
   b.td_max = options.td_max ? *options.td_max : (crossover ? *u.Tu_s : scales->td_max);
-  if ((options.filter_order != 0 && !options.Tf) || options.tune_N) {
+  if (options.tune_N) {
+    b.n_min = kTunedNMin;
+    b.n_max = kTunedNMax;
+  }
+  if (options.filter_order != 0 && !options.Tf) {
     b.tf_min = options.closed_loop.Ts;
     b.tf_max = options.tf_max ? *options.tf_max : b.td_max;
     if (!(b.tf_max > b.tf_min)) {
@@ -306,31 +310,29 @@ namespace {
 
 // The GA's variables for these options: Kp, Ti, Td, then b (set-point objectives), then
 // ln Tf (a tuned filter: a time constant's scale matters, not its digits; a linear gene
-// would put 96 % of the box above 4 Ts where tf_max is 100 Ts) or, for a tuned N, ln(Td/N)
-// (the derivative filter's time constant, bounded as Tf: N's range then follows Td's, and
-// its corner N/Td stays below the sample rate); and the controller a point stands for.
+// would put 96 % of the box above 4 Ts where tf_max is 100 Ts) or, for a tuned N, ln N
+// (likewise: N 2 to 5 matters as much as 20 to 50); and the controller a point stands for.
 struct Variables {
   std::vector<std::string> names;
   std::vector<double> lower, upper;
   bool tunes_b = false;
-  bool tunes_time_constant = false;  // the last variable is ln Tf or ln(Td/N)
+  bool tunes_filter = false;  // the last variable is ln Tf or ln N
   double b_fixed = 1.0;
 
   PidGains Gains(std::span<const double> x, const TuningOptions& options) const {
     const double b = tunes_b ? x[3] : b_fixed;
-    const double N = options.tune_N ? x[2] / std::exp(x.back()) : options.N;
-    const PidGains gains(x[0], x[1], x[2], b, N);
+    const PidGains gains(x[0], x[1], x[2], b, options.tune_N ? Filter(x, options) : options.N);
     if (options.filter_order == 0) return gains;
-    return gains.WithFilter({options.filter_order, Tf(x, options)});
+    return gains.WithFilter({options.filter_order, Filter(x, options)});
   }
-  /// The screen's Tf: the measurement filter's, or a tuned N's Td/N.
-  double Tf(std::span<const double> x, const TuningOptions& options) const {
-    if (tunes_time_constant) return std::exp(x.back());
+  /// The screen's `filter` (LoopScreen::Check): the measurement filter's Tf, or a tuned N.
+  double Filter(std::span<const double> x, const TuningOptions& options) const {
+    if (tunes_filter) return std::exp(x.back());
     return options.filter_order == 0 ? 0.0 : *options.Tf;
   }
-  /// A variable's value in its own units (Tf for ln Tf).
+  /// A variable's value in its own units (Tf for ln Tf, N for ln N).
   double Value(std::size_t k, double x) const {
-    return tunes_time_constant && k + 1 == names.size() ? std::exp(x) : x;
+    return tunes_filter && k + 1 == names.size() ? std::exp(x) : x;
   }
 };
 
@@ -346,9 +348,14 @@ Variables VariablesFor(const TuningOptions& options, const TuningBounds& bounds)
     v.lower.push_back(0.0);
     v.upper.push_back(bounds.b_max);
   }
-  v.tunes_time_constant = (options.filter_order != 0 && !options.Tf) || options.tune_N;
-  if (v.tunes_time_constant) {
-    v.names.push_back(options.tune_N ? "Td/N" : "Tf");
+  if (options.tune_N) {
+    v.tunes_filter = true;
+    v.names.push_back("N");
+    v.lower.push_back(std::log(bounds.n_min));
+    v.upper.push_back(std::log(bounds.n_max));
+  } else if (options.filter_order != 0 && !options.Tf) {
+    v.tunes_filter = true;
+    v.names.push_back("Tf");
     v.lower.push_back(std::log(bounds.tf_min));
     v.upper.push_back(std::log(bounds.tf_max));
   }
@@ -388,10 +395,9 @@ TuningResult TunePid(std::span<const analysis::TransferFunction> models,
   const LoopScreen::Range range{bounds.kp_max, bounds.ti_max, bounds.td_max};
   LoopScreen::Form form;
   form.filter_order = options.filter_order;
-  form.N = options.N;
+  form.N = options.tune_N ? bounds.n_max : options.N;
   form.tune_N = options.tune_N;
-  form.tf_min = options.filter_order == 0 ? (options.tune_N ? bounds.tf_min : 0.0)
-                                          : (options.Tf ? *options.Tf : bounds.tf_min);
+  form.tf_min = options.filter_order == 0 ? 0.0 : (options.Tf ? *options.Tf : bounds.tf_min);
   form.mt = options.mt_limit.has_value();
   form.mks = options.mks_limit.has_value();
   const bool load = IsLoadObjective(options.objective);
@@ -419,7 +425,7 @@ TuningResult TunePid(std::span<const analysis::TransferFunction> models,
     for (std::size_t i = 0; i < x.size(); ++i) {
       if (!(x[i] > lower[i] && x[i] < upper[i])) return HUGE_VAL;
     }
-    const double Tf = variables.Tf(x, options);
+    const double filter = variables.Filter(x, options);
     double& low = lowest_ms[static_cast<std::size_t>(worker)];
     // The screen ends a scan at a grid value past a limit. Ms's is the larger of its limit
     // and the lowest stable Ms this worker has seen: a candidate ended there could not
@@ -429,7 +435,7 @@ TuningResult TunePid(std::span<const analysis::TransferFunction> models,
     limits.ms = std::max(stop.ms, low);
     if (!(low <= options.ms_limit)) limits.mt = limits.mks = HUGE_VAL;
     for (const auto& c : contexts) {
-      const LoopScreen::Verdict v = c->screen.Check(x[0], x[1], x[2], Tf, &limits);
+      const LoopScreen::Verdict v = c->screen.Check(x[0], x[1], x[2], filter, &limits);
       if (!v.stable) return HUGE_VAL;
       low = std::min(low, v.Ms);
       if (v.Ms > options.ms_limit) return HUGE_VAL;
@@ -525,9 +531,9 @@ TuningResult TunePid(std::span<const analysis::TransferFunction> models,
       "bounds (TuningOptions::kp_max, TuningOptions::ti_max, TuningOptions::td_max, "
       "TuningOptions::b_max{})",
       LimitsText(options), bounds.kp_max, bounds.ti_max, bounds.td_max, bounds.b_max,
-      variables.tunes_time_constant
-          ? fmt::format(", {} ({:.4g} s, {:.4g} s)", variables.names.back(), bounds.tf_min,
-                        bounds.tf_max)
+      options.tune_N ? fmt::format(", N ({:.4g}, {:.4g})", bounds.n_min, bounds.n_max)
+      : variables.tunes_filter
+          ? fmt::format(", Tf ({:.4g} s, {:.4g} s)", bounds.tf_min, bounds.tf_max)
           : std::string(),
       result.ga.evaluations,
       result.lowest_stable_ms
@@ -535,7 +541,7 @@ TuningResult TunePid(std::span<const analysis::TransferFunction> models,
           : std::string("none was stable"),
       std::string(options.mt_limit ? ", TuningOptions::mt_limit" : "") +
           (options.mks_limit ? ", TuningOptions::mks_limit" : ""),
-      variables.tunes_time_constant ? ", TuningOptions::tf_max" : "");
+      variables.tunes_filter && !options.tune_N ? ", TuningOptions::tf_max" : "");
   return result;
 }
 

@@ -405,8 +405,8 @@ def tune(model, ms_limit=_TUNE.ms_limit, Ts=None, population=_TUNE.population,
     largest allowed Mt and Mks (``--mt``, ``--mks``; None: no limit); ``filter_order`` 0
     (none), 1 or 2: the measurement filter (``--filter``), ``Tf`` [s] its time constant fixed
     (None: tuned up to ``tf_max``); ``N``: the derivative filter (``--N``), a number
-    (fixed) or "tune" (tuned with the gains as its time constant Td/N in (Ts, ``tf_max``),
-    without a measurement filter); ``tradeoff``: "none", "ms" or "mks", the front swept at
+    (fixed) or "tune" (tuned with the gains in (2, 100), without a measurement filter; give
+    ``mks_limit`` too, or the fastest derivative filter wins); ``tradeoff``: "none", "ms" or "mks", the front swept at
     ``tradeoff_points`` limits. The rest are the options of ``identune tune --help``, in
     snake_case. Returns a :class:`TuneResult`; raises
     :class:`NumericalError` when no feasible controller was found.

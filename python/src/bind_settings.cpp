@@ -163,8 +163,8 @@ void BindTuningSettings(py::module_& m) {
         s.tuning.N = value.cast<double>();
         s.tuning.tune_N = false;
       },
-      "derivative filter: a number, fixed, or 'tune' (tuned as its time constant Td/N in "
-      "(Ts, tf_max), with filter_order 0)");
+      "derivative filter: a number, fixed, or 'tune' (tuned with the gains in (2, 100), with "
+      "filter_order 0)");
   Field(
       c, "b_max", [](TuningSettings & s) -> auto& { return s.tuning.b_max; }, "upper bound of b");
   Field(
@@ -184,7 +184,7 @@ void BindTuningSettings(py::module_& m) {
       "the filter's time constant [s], fixed (None: tuned in (Ts, tf_max))");
   Field(
       c, "tf_max", [](TuningSettings & s) -> auto& { return s.tuning.tf_max; },
-      "upper bound of the tuned Tf, or Td/N with tune_N [s] (None: Td's upper bound)");
+      "upper bound of the tuned Tf [s] (None: Td's upper bound)");
   ChoiceField(
       c, "ms_loop", workflow::kLoops, [](TuningSettings & s) -> auto& { return s.tuning.ms_loop; },
       "the loop whose Ms is constrained");

@@ -961,7 +961,7 @@ TEST_F(Cli, TuneWithAFilterAnMksLimitAndTheLoadObjectiveWritesAndHoldsThem) {
   EXPECT_THAT(lines, HasSubstr("measurement filter of order 2, Tf "));
 }
 
-// --N tune: N tuned with the gains (through Td/N in (Ts, Tu)) under an Mks limit, which the
+// --N tune: N tuned with the gains (in (2, 100)) under an Mks limit, which the
 // file's controller meets on a grid of |C/(1 + L)|; export runs that N; --N refuses a word
 // other than tune, and a tuned N beside a measurement filter (usage errors, exit 1).
 TEST_F(Cli, TuneWithATunedNHoldsTheMksLimitAndExportRunsIt) {
@@ -971,11 +971,11 @@ TEST_F(Cli, TuneWithATunedNHoldsTheMksLimitAndExportRunsIt) {
           "--horizon-s 1 --out gains.json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr(" (tuned)  (Ts 0.001 s)\n"));
-  EXPECT_THAT(r.out, HasSubstr(", Td/N (0.001 s, "));
+  EXPECT_THAT(r.out, HasSubstr(", N (2, 100)\n"));
   const nlohmann::json gains = ParseFile(folder_ / "gains.json");
   EXPECT_EQ(gains["N_tuned"], true);
   EXPECT_NE(gains["N"].get<double>(), 10.0);
-  EXPECT_EQ(gains["bounds"]["Td/N"][0].get<double>(), 0.001);
+  EXPECT_EQ(gains["bounds"]["N"], nlohmann::json::parse("[2.0, 100.0]"));
   const identune::analysis::TransferFunction paper({1778}, {1, 81.15, 1813}, 0.0188);
   const identune::design::PidGains pid = FileGains(gains);
   EXPECT_LE(GridMks(paper, pid.Feedback()), 6.0 * (1.0 + 1e-9));

@@ -11,6 +11,7 @@
 #include "identune/analysis/loop_analysis.h"
 #include "identune/analysis/random.h"
 #include "identune/design/loop_screen.h"
+#include "identune/design/pid_tuner.h"
 #include "identune/design/refined_pid.h"
 
 namespace identune::design {
@@ -29,13 +30,13 @@ double LogUniform(analysis::Random& random, double lo, double hi) {
   return lo * std::pow(hi / lo, random.Uniform());
 }
 
-// tune_N (order 0): each controller with its own N = Td/Tf, Tf = Td/N drawn in (Ts, td_max).
+// tune_N (order 0): each controller with its own N, drawn in (kTunedNMin, kTunedNMax).
 void ExpectPeaksAgree(const Plant& p, LoopScreen::Loop loop, int order, double Ts,
                       bool tune_N = false) {
   constexpr double kN = 10.0;
   LoopScreen::Form form;
   form.filter_order = order;
-  form.N = kN;
+  form.N = tune_N ? kTunedNMax : kN;
   form.tune_N = tune_N;
   form.tf_min = Ts;
   form.mt = true;
@@ -47,10 +48,11 @@ void ExpectPeaksAgree(const Plant& p, LoopScreen::Loop loop, int order, double T
     const double Kp = p.range.kp_max * LogUniform(random, 0.02, 1.0);
     const double Ti = p.range.ti_max * LogUniform(random, 0.05, 1.0);
     const double Td = p.range.td_max * random.Uniform();
-    const double Tf = order == 0 && !tune_N ? 0.0 : LogUniform(random, Ts, p.range.td_max);
-    PidGains gains(Kp, Ti, Td, 1.0, tune_N ? Td / Tf : kN);
+    const double Tf = order == 0 ? 0.0 : LogUniform(random, Ts, p.range.td_max);
+    const double N = tune_N ? LogUniform(random, kTunedNMin, kTunedNMax) : kN;
+    PidGains gains(Kp, Ti, Td, 1.0, N);
     if (order != 0) gains = gains.WithFilter({order, Tf});
-    const LoopScreen::Verdict v = screen.Check(Kp, Ti, Td, Tf);
+    const LoopScreen::Verdict v = screen.Check(Kp, Ti, Td, tune_N ? N : Tf);
     const TransferFunction C = gains.Feedback();
     const analysis::LoopAnalysis a =
         loop == LoopScreen::Loop::kContinuous
@@ -159,8 +161,8 @@ TEST(LoopScreenPeaks, LimitsEndTheScanWithoutChangingAVerdict) {
   EXPECT_GE(ended, 50);
 }
 
-// A tuned N: the grid reaches past every N the box allows (up to td_max/tf_min), so the
-// peaks of controllers with N from below 1 to about 100 agree as with a fixed N.
+// A tuned N: the grid reaches past every N the box allows (up to Form::N, the largest), so
+// the peaks of controllers with N from 2 to 100 agree as with a fixed N.
 TEST(LoopScreenPeaks, MtAndMksAgreeWithTheLoopAnalysisForATunedN) {
   for (const Plant& p : kPlants) {
     ExpectPeaksAgree(p, LoopScreen::Loop::kContinuous, 0, 0.001, true);
@@ -213,7 +215,7 @@ TEST(LoopScreenPeaks, RefusesAnInvalidForm) {
   form.tune_N = true;  // N does not act with a measurement filter
   EXPECT_THROW(LoopScreen(p.g, LoopScreen::Loop::kContinuous, p.range, form, 0.001), InvalidInput);
   form.filter_order = 0;
-  form.tf_min = 0.0;  // a tuned N needs the smallest Td/N
+  form.N = 0.0;  // a tuned N needs its largest
   EXPECT_THROW(LoopScreen(p.g, LoopScreen::Loop::kContinuous, p.range, form, 0.001), InvalidInput);
 }
 

@@ -455,11 +455,10 @@ TEST(TunePid, TunesTheMeasurementFilterAgainstTheNoiseLimit) {
   EXPECT_EQ(p.ise, limited.objective);
 }
 
-// N tuned (through Td/N in (Ts, tf_max)): unconstrained, its optimum can only improve on
-// N = 10's, a point of its box (N = 10 at the N = 10 optimum's Td has Td/N = 1.4 ms); the
-// fastest derivative filter wins, Td/N on its lower bound Ts, reported as "Td/N". Under
-// Mks <= 6 (the N = 10 tuning has Mks = Kp (1 + N) = 9.4) N falls until Mks is active.
-// The bounds follow the rule of a tuned Tf.
+// N tuned in (kTunedNMin, kTunedNMax): unconstrained, its optimum can only improve on
+// N = 10's, a point of its box; the fastest derivative filter wins, N on its upper bound,
+// reported as "N". Under Mks <= 6 (the N = 10 tuning has Mks = Kp (1 + N) = 9.4) N falls
+// until Mks is active.
 TEST(TunePid, TunesNAgainstTheNoiseLimit) {
   const analysis::TransferFunction models[] = {kPaper};
   const TuningOptions paper;
@@ -469,18 +468,18 @@ TEST(TunePid, TunesNAgainstTheNoiseLimit) {
   TuningOptions free = paper;
   free.tune_N = true;
   const TuningBounds bounds = ResolveBounds(kPaper, free);
-  EXPECT_EQ(bounds.tf_min, free.closed_loop.Ts);
-  EXPECT_EQ(bounds.tf_max, bounds.td_max);
+  EXPECT_EQ(bounds.n_min, 2.0);
+  EXPECT_EQ(bounds.n_max, 100.0);
+  EXPECT_EQ(bounds.tf_max, 0.0);  // no measurement filter is tuned
   const TuningResult fast = TunePid(models, free);
   ASSERT_TRUE(fast.IsSolutionUsable()) << fast.message;
   EXPECT_LT(fast.objective, reference.objective);
-  EXPECT_GT(fast.gains->N(), 10.0);
-  EXPECT_NEAR(fast.gains->Td() / fast.gains->N(), free.closed_loop.Ts, 0.05e-3);
-  bool at_lower = false;
+  EXPECT_GT(fast.gains->N(), 90.0);
+  bool at_upper = false;
   for (const ActiveBound& b : fast.active_bounds) {
-    if (b.parameter == "Td/N" && !b.upper) at_lower = std::abs(b.bound - 1e-3) < 1e-15;
+    if (b.parameter == "N" && b.upper) at_upper = std::abs(b.bound - 100.0) < 1e-12;
   }
-  EXPECT_TRUE(at_lower);
+  EXPECT_TRUE(at_upper);
   ASSERT_TRUE(fast.Mks.has_value());
   EXPECT_NEAR(*fast.Mks, fast.gains->Kp() * (1.0 + fast.gains->N()), 1e-9 * *fast.Mks);
 
@@ -495,9 +494,27 @@ TEST(TunePid, TunesNAgainstTheNoiseLimit) {
   const LoopPerformance p = EvaluateController(kPaper, *limited.gains, quiet);
   EXPECT_EQ(p.Mks, limited.Mks);
   EXPECT_EQ(p.ise, limited.objective);
-  // The tf_max bound narrows Td/N's range.
-  quiet.tf_max = 0.01;
-  EXPECT_EQ(ResolveBounds(kPaper, quiet).tf_max, 0.01);
+}
+
+// A drive sampled slowly for its derivative (the DC motor of ../shared's staircase
+// recording as identune fits it, 120/(s + 3.51) e^(-0.023 s), at its Ts of 10 ms): the
+// N = 10 optimum's derivative filter Td/N lies below one sample. A tuned N still holds that
+// controller, so its optimum is no worse (within the GA's 1 %); a range of Td/N in
+// (Ts, Td's bound), as the tuned N had first, left it out and gave an ISE about 45 % worse.
+TEST(TunePid, ATunedNDoesNoWorseThanTheDefaultWhereTdOverNIsBelowASample) {
+  const analysis::TransferFunction motor({120.0}, {1.0, 3.51}, 0.023);
+  const analysis::TransferFunction models[] = {motor};
+  TuningOptions fixed;
+  fixed.closed_loop.Ts = 0.01;
+  const TuningResult by_default = TunePid(models, fixed);
+  ASSERT_TRUE(by_default.IsSolutionUsable()) << by_default.message;
+  EXPECT_LT(by_default.gains->Td() / by_default.gains->N(), fixed.closed_loop.Ts);
+  TuningOptions tuned = fixed;
+  tuned.tune_N = true;
+  const TuningResult r = TunePid(models, tuned);
+  ASSERT_TRUE(r.IsSolutionUsable()) << r.message;
+  EXPECT_LE(r.objective, 1.01 * by_default.objective);
+  EXPECT_LE(r.Ms, 1.4);
 }
 
 }  // namespace tuner_extensions_test

@@ -116,16 +116,15 @@ std::vector<Problem> Problems() {
   c("C5 load-ie", TuningObjective::kLoadIe,
     PidGains(0.7508252747461188, 0.02532962753208295, 0.021509928322433293, 1.0, 10.0),
     0.033735715064530575);
-  {  // C6: C1 with N tuned (through Td/N in (Ts, Tu)) under Ms 1.4 and Mks 6: C1's optimum
+  {  // C6: C1 with N tuned (in (2, 100)) under Ms 1.4 and Mks 6: C1's optimum
      // has Mks 9.44 (Kp (1 + N) as w -> inf), so N and Kp trade (both limits active).
     TuningOptions o = Options(TuningObjective::kSetpointIse, 0.001, 2.0);
     o.tune_N = true;
     o.mks_limit = 6.0;
-    const double Td = 0.0133502951244788;
-    problems.push_back(
-        {"C6 setpoint-ise, N tuned", paper, o,
-         PidGains(0.8209281859936242, 0.0409154428693257, Td, 1.0, Td / 0.002116137451397343),
-         0.04644996296742336});
+    problems.push_back({"C6 setpoint-ise, N tuned", paper, o,
+                        PidGains(0.8209278904325121, 0.0409151813493217, 0.013350435509117053, 1.0,
+                                 6.308806031171574),
+                        0.04644996296485448});
   }
   return problems;
 }

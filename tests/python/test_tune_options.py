@@ -96,7 +96,7 @@ def test_a_tuned_n_gives_the_clis_gains_json_and_holds_the_mks_limit(model_file,
     assert tuned.to_json() == out.read_text()
     doc = json.loads(tuned.to_json())
     assert doc["N_tuned"] is True and doc["N"] == tuned.gains.N != 10.0
-    assert doc["bounds"]["Td/N"][0] == 0.001
+    assert doc["bounds"]["N"] == [2.0, 100.0]
     # |C/(1 + G C)| on a dense grid, C with the tuned derivative filter Td s/(1 + Td/N s).
     w = np.logspace(-3, 6, 200001)
     s = 1j * w
@@ -108,8 +108,7 @@ def test_a_tuned_n_gives_the_clis_gains_json_and_holds_the_mks_limit(model_file,
 
 @pytest.mark.parametrize("keywords, message", [
     ({"Tf": 0.01}, r"^Tf: needs a measurement filter \(filter_order 1 or 2\)$"),
-    ({"tf_max": 0.01}, r"^tf_max: needs a measurement filter \(filter_order 1 or 2\) or a tuned N "
-                       r"\(N tune\), whose Td/N it bounds$"),
+    ({"tf_max": 0.01}, r"^tf_max: needs a measurement filter \(filter_order 1 or 2\)$"),
     ({"N": "auto"}, r"^N: 'auto' is neither a number nor 'tune'$"),
     ({"N": "tune", "filter_order": 2},
      r"^N: is tuned only without a measurement filter \(filter_order\): with one N does not "

@@ -156,7 +156,7 @@ def filter_poly(order, Tf, h):
 
 def pid_coeffs(x, order, N, h):
     Kp, Ti, Td = x['Kp'], x['Ti'], x['Td']
-    N = x.get('N', N)  # a tuned N (problem C6: x['N'] = Td/Tdf)
+    N = x.get('N', N)  # a tuned N (problem C6)
     bi = Kp * h / Ti
     if order == 0:
         ad = Td / (Td + N * h)
@@ -357,15 +357,15 @@ def make_problems():
         P[tag] = dict(desc='G=1778/(s^2+81.15s+1813)e^-0.0188s, N=10, Ts 0.001, horizon 2 s, '
                            + obj, plant=plantC, order=0, N=10.0, Ts=0.001, horizon=2.0,
                       objective=obj, limits={'Ms': 1.4}, ub=ub, fixed=fixed, zn=zn)
-    # N tuned (the tuner's --N tune): through the derivative filter's time constant
-    # Tdf = Td/N in (Ts, Tu), N = Td/Tdf, under Ms 1.4 and Mks 6 (C1's optimum has Mks 9.44,
-    # Kp (1 + N) at w -> inf: the limit makes N and Kp trade).
-    P['C6'] = dict(desc='G=1778/(s^2+81.15s+1813)e^-0.0188s, N tuned as Td/Tdf, Tdf in (Ts, Tu), '
+    # N tuned (the tuner's --N tune) in (2, 100) (design::kTunedNMin, kTunedNMax), under
+    # Ms 1.4 and Mks 6 (C1's optimum has Mks 9.44, Kp (1 + N) at w -> inf: the limit makes N
+    # and Kp trade).
+    P['C6'] = dict(desc='G=1778/(s^2+81.15s+1813)e^-0.0188s, N tuned in (2, 100), '
                         'Ts 0.001, horizon 2 s, setpoint-ise, Ms 1.4, Mks 6',
                    plant=plantC, order=0, N=None, Ts=0.001, horizon=2.0,
                    objective='setpoint-ise', limits={'Ms': 1.4, 'Mks': 6.0},
-                   ub={'Kp': Ku, 'Ti': Tu, 'Td': Tu, 'b': 1.0, 'Tdf': Tu},
-                   lb={'Tdf': 0.001}, fixed={}, zn=zn)
+                   ub={'Kp': Ku, 'Ti': Tu, 'Td': Tu, 'b': 1.0, 'N': 100.0},
+                   lb={'N': 2.0}, fixed={}, zn=zn)
     return P
 
 
@@ -392,8 +392,6 @@ class Problem:
         x = dict(self.s['fixed'])
         for k, v in zip(self.names, z):
             x[k] = math.exp(v)
-        if 'Tdf' in x:  # N tuned through the derivative filter's time constant Td/N
-            x['N'] = x['Td'] / x['Tdf']
         return x
 
     def evaluate(self, z, density=1.0):

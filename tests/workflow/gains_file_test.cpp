@@ -79,8 +79,8 @@ TEST(GainsFile, ATunedFilterReadsBackBitForBitAndReachesTheExport) {
   EXPECT_EQ(exported.coefficients.f2, c.f2);
 }
 
-// A tuned N (--N tune): its N, a quotient Td/(Td/N), reads back bit for bit and reaches
-// the export's derivative coefficients; the file says it was tuned and within which Td/N.
+// A tuned N (--N tune): its N, exp of its gene, reads back bit for bit and reaches the
+// export's derivative coefficients; the file says it was tuned and within which range.
 TEST(GainsFile, ATunedNReadsBackBitForBitAndReachesTheExport) {
   TuningSettings s = Small();
   s.tuning.tune_N = true;
@@ -88,14 +88,13 @@ TEST(GainsFile, ATunedNReadsBackBitForBitAndReachesTheExport) {
   ASSERT_TRUE(step.result.IsSolutionUsable()) << step.result.message;
   const design::PidGains& tuned = *step.result.gains;
   EXPECT_NE(tuned.N(), s.tuning.N) << "N was not tuned";
-  const double filter = tuned.Td() / tuned.N();
-  EXPECT_GE(filter, step.result.bounds.tf_min * (1.0 - 1e-12));
-  EXPECT_LE(filter, step.result.bounds.tf_max * (1.0 + 1e-12));
+  EXPECT_GE(tuned.N(), 2.0);
+  EXPECT_LE(tuned.N(), 100.0);
   const std::string text = FormatGainsFile(step);
   const nlohmann::json file = nlohmann::json::parse(text);
   EXPECT_EQ(file["N_tuned"], true);
   EXPECT_EQ(file["N"].get<double>(), tuned.N());
-  EXPECT_EQ(file["bounds"]["Td/N"][0].get<double>(), step.tuning.closed_loop.Ts);
+  EXPECT_EQ(file["bounds"]["N"], nlohmann::json::parse("[2.0, 100.0]"));
   EXPECT_FALSE(file["bounds"].contains("Tf"));
   ExpectSameGains(ParseGains(text, "gains.json"), tuned);
   const ExportStep exported = Export(GainsDocumentOf(step, "gains.json"), ExportOptions{});
@@ -114,7 +113,7 @@ TEST(GainsFile, TheDefaultTuningGainsOnlyTheNewKeys) {
   EXPECT_TRUE(file["mks_limit"].is_null());
   EXPECT_FALSE(file.contains("tradeoff"));
   EXPECT_FALSE(file["bounds"].contains("Tf"));
-  EXPECT_FALSE(file["bounds"].contains("Td/N"));
+  EXPECT_FALSE(file["bounds"].contains("N"));
   EXPECT_EQ(file["N_tuned"], false);
   EXPECT_EQ(file["N"], 10.0);
   const nlohmann::json& objective = file["objective"];

@@ -159,13 +159,20 @@ TEST(SettingChecks, AFilterTimeConstantWithoutAFilterIsRefusedNamingBoth) {
   EXPECT_NO_THROW(CheckTuningCombination(tune));
 }
 
-// A tuned N: tf_max bounds its Td/N, so the two go together; beside a measurement filter N
-// does not act, so a tuned one is refused, in the flags' terms too.
-TEST(SettingChecks, ATunedNTakesTfMaxAndRefusesAFilter) {
+// A tuned N: its range is fixed, so tf_max (a tuned filter's) is refused beside it; beside a
+// measurement filter N does not act, so a tuned one is refused, in the flags' terms too.
+TEST(SettingChecks, ATunedNRefusesTfMaxAndAFilter) {
   TuningSettings tune;
   tune.tuning.tune_N = true;
-  tune.tuning.tf_max = 0.01;
   EXPECT_NO_THROW(CheckTuningSettings(tune));
+  tune.tuning.tf_max = 0.01;
+  try {
+    CheckTuningCombination(tune);
+    FAIL() << "tf_max beside a tuned N passed";
+  } catch (const SettingError& e) {
+    EXPECT_EQ(FlagOf(e.field()) + ": " + InFlagTerms(e.rule()),
+              "--tf-max: needs a measurement filter (--filter 1 or 2)");
+  }
   tune.tuning.filter_order = 2;
   tune.tuning.tf_max.reset();
   try {

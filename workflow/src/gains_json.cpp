@@ -151,9 +151,8 @@ json GainsObject(const TuneStep& step) {
   root["bounds"] = {{"Kp", {0.0, r.bounds.kp_max}},    {"Ti", {0.0, r.bounds.ti_max}},
                     {"Td", {0.0, r.bounds.td_max}},    {"b", {0.0, r.bounds.b_max}},
                     {"Ku", FiniteOrNull(r.bounds.Ku)}, {"Tu_s", FiniteOrNull(r.bounds.Tu_s)}};
-  if (r.bounds.tf_max > 0.0) {
-    root["bounds"][t.tune_N ? "Td/N" : "Tf"] = {r.bounds.tf_min, r.bounds.tf_max};
-  }
+  if (r.bounds.tf_max > 0.0) root["bounds"]["Tf"] = {r.bounds.tf_min, r.bounds.tf_max};
+  if (r.bounds.n_max > 0.0) root["bounds"]["N"] = {r.bounds.n_min, r.bounds.n_max};
   root["active_bounds"] = active;
   root["baselines"] = baselines;
   const analysis::TransferFunction& nominal = step.models.front();

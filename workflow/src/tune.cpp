@@ -176,10 +176,19 @@ std::vector<std::string> BoundWarnings(const design::TuningResult& r) {
     const std::string option = a.parameter == "Kp"   ? "TuningOptions::kp_max"
                                : a.parameter == "Ti" ? "TuningOptions::ti_max"
                                : a.parameter == "Td" ? "TuningOptions::td_max"
-                               : a.parameter == "Tf" || a.parameter == "Td/N"
-                                   ? "TuningOptions::tf_max"
-                                   : "TuningOptions::b_max";
-    // (Every lower bound is 0 but the tuned Tf's and Td/N's, Ts.)
+                               : a.parameter == "Tf" ? "TuningOptions::tf_max"
+                                                     : "TuningOptions::b_max";
+    // (Every lower bound is 0 but the tuned Tf's, Ts, and N's.) A tuned N's range is fixed
+    // (design::kTunedNMax): on its top, the noise limit is what would set it.
+    if (a.parameter == "N") {
+      warnings.push_back(
+          a.upper ? fmt::format("N sits on the top {} of its tuned range: the fastest derivative "
+                                "filter wins where nothing limits the noise reaching the control "
+                                "(set TuningOptions::mks_limit)",
+                                FormatNumber(a.bound))
+                  : fmt::format("N sits on its lower bound {}", FormatNumber(a.bound)));
+      continue;
+    }
     warnings.push_back(
         a.upper ? fmt::format("{} sits on its upper bound {}: the optimum may lie beyond it "
                               "(widen {})",
@@ -256,10 +265,8 @@ void CheckTuningCombination(const TuningSettings& s) {
   if (t.Tf && t.filter_order == 0) {
     throw SettingError("Tf", "needs a measurement filter (TuningOptions::filter_order 1 or 2)");
   }
-  if (t.tf_max && t.filter_order == 0 && !t.tune_N) {
-    throw SettingError("tf_max",
-                       "needs a measurement filter (TuningOptions::filter_order 1 or 2) or a "
-                       "tuned N (TuningOptions::N tune), whose Td/N it bounds");
+  if (t.tf_max && t.filter_order == 0) {
+    throw SettingError("tf_max", "needs a measurement filter (TuningOptions::filter_order 1 or 2)");
   }
   if (t.tf_max && t.Tf) {
     throw SettingError("tf_max", "bounds a tuned Tf, not a fixed one (TuningOptions::Tf)");

@@ -203,8 +203,8 @@ void AddTuningOptions(CLI::App& c, workflow::TuningSettings& s) {
          t.tune_N = text == workflow::kTuneN;
          if (!t.tune_N) CLI::detail::lexical_cast(text, t.N);  // a number: checked below
        },
-       "Derivative filter constant, fixed, or 'tune': tuned with the gains, as the filter's "
-       "time constant Td/N in (Ts, --tf-max) (without --filter)")
+       "Derivative filter constant, fixed, or 'tune': tuned with the gains in (2, 100) "
+       "(without --filter; set --mks too, or the fastest filter wins)")
       ->check(CLI::Validator(
           [number = Rule("N")](std::string& text) {
             if (text == workflow::kTuneN) return std::string();
@@ -232,9 +232,7 @@ void AddTuningOptions(CLI::App& c, workflow::TuningSettings& s) {
                "The filter's time constant Tf [s], fixed; needs --filter 1 or 2 (default: tuned "
                "in (Ts, --tf-max))")
       ->check(Rule("Tf"));
-  c.add_option("--tf-max", t.tf_max,
-               "Upper bound of the tuned Tf, or of Td/N with --N tune [s] (default: Td's upper "
-               "bound)")
+  c.add_option("--tf-max", t.tf_max, "Upper bound of the tuned Tf [s] (default: Td's upper bound)")
       ->check(Rule("tf_max"));
   AddChoice(c, "--ms-loop", t.ms_loop, workflow::kLoops, "Loop whose Ms is constrained");
   c.add_flag("--robust", s.robust,

@@ -110,10 +110,13 @@ std::string FormatTuning(const workflow::TuneStep& step) {
   fmt::format_to(out, "  bounds: Kp (0, {}), Ti (0, {} s), Td (0, {} s), b (0, {}){}\n",
                  workflow::FormatNumber(r.bounds.kp_max), workflow::FormatNumber(r.bounds.ti_max),
                  workflow::FormatNumber(r.bounds.td_max), workflow::FormatNumber(r.bounds.b_max),
-                 r.bounds.tf_max > 0.0 ? fmt::format(", {} ({} s, {} s)", t.tune_N ? "Td/N" : "Tf",
-                                                     workflow::FormatNumber(r.bounds.tf_min),
-                                                     workflow::FormatNumber(r.bounds.tf_max))
-                                       : std::string());
+                 r.bounds.tf_max > 0.0
+                     ? fmt::format(", Tf ({} s, {} s)", workflow::FormatNumber(r.bounds.tf_min),
+                                   workflow::FormatNumber(r.bounds.tf_max))
+                 : r.bounds.n_max > 0.0
+                     ? fmt::format(", N ({}, {})", workflow::FormatNumber(r.bounds.n_min),
+                                   workflow::FormatNumber(r.bounds.n_max))
+                     : std::string());
   if (!r.bounds.explanation.empty()) {
     fmt::format_to(out, "  bounds note: {}\n", r.bounds.explanation);
   }

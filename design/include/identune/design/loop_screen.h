@@ -46,12 +46,10 @@ class LoopScreen {
   /// The screened controllers' form (refined_pid.h) and the peaks to compute besides Ms.
   struct Form {
     int filter_order = 0;  ///< 0: the derivative filter N; 1, 2: a measurement filter Tf
-    double N = 10.0;       ///< with filter_order 0 and N not tuned, > 0
-    /// With filter_order 0: N differs per controller, Check's Tf being the derivative
-    /// filter's time constant Td/N (N = Td/Tf), tf_min its smallest.
+    double N = 10.0;       ///< with filter_order 0, > 0: the fixed N, or the largest tuned N
+    /// With filter_order 0: N differs per controller (Check's `filter`), up to `N`.
     bool tune_N = false;
-    double tf_min =
-        0.0;  ///< with a filter or tune_N: the smallest Tf screened [s], > 0 (sets the grid)
+    double tf_min = 0.0;   ///< with a filter: the smallest Tf screened [s], > 0 (sets the grid)
     bool mt = false;       ///< compute Mt = max |L/(1+L)|
     bool mks = false;      ///< compute Mks = max |C/(1+L)|, noise to control
   };
@@ -72,9 +70,9 @@ class LoopScreen {
              double Ts);
   /// As above, for controllers of `form`. With a filter the grid's top bounds |C| by
   /// kp_max (1 + td_max/tf_min) (|F| <= 1, |j w Td F| <= Td/Tf for both orders) and reaches
-  /// at least 10/tf_min, above the filter's corner; with a tuned N by the same bound (N <=
-  /// td_max/tf_min). @throws as above, and for a filter order other than 0, 1, 2, tune_N
-  /// with a filter, or tf_min not > 0 with a filter or tune_N.
+  /// at least 10/tf_min, above the filter's corner; with a tuned N by kp_max (1 + N), N the
+  /// largest. @throws as above, and for a filter order other than 0, 1, 2, tune_N with a
+  /// filter, N not > 0 without one, or tf_min not > 0 with one.
   LoopScreen(const analysis::TransferFunction& plant, Loop loop, const Range& range,
              const Form& form, double Ts);
 
@@ -86,9 +84,9 @@ class LoopScreen {
   /// AnalyzeLoop's Ms also meets. Ms includes the limit w -> inf (1 for a strictly proper
   /// loop). Mt and Mks (when the form asks) include w -> 0+ and, continuous, w -> inf
   /// (|C(inf)| times Ms's limit there); each is refined by golden-section search at its two
-  /// largest grid maxima and the two whose value plus relief is largest. Tf: the filter's time
-  /// constant, or with Form::tune_N the derivative filter's Td/N (else ignored; not
-  /// validated). Thread-safe.
+  /// largest grid maxima and the two whose value plus relief is largest. `filter`: the
+  /// measurement filter's time constant Tf, or with Form::tune_N this controller's N (else
+  /// ignored; not validated). Thread-safe.
   ///
   /// With `stop` (the tuner's limits) the check ends as soon as the verdict fails them: a
   /// grid value of |S|, |T| or |C S| above its limit ends the scan, unsettled (stable false,
@@ -98,7 +96,7 @@ class LoopScreen {
   struct Limits {
     double ms = HUGE_VAL, mt = HUGE_VAL, mks = HUGE_VAL;
   };
-  Verdict Check(double Kp, double Ti, double Td, double Tf = 0.0,
+  Verdict Check(double Kp, double Ti, double Td, double filter = 0.0,
                 const Limits* stop = nullptr) const;
 
   std::size_t grid_points() const { return w_.size(); }

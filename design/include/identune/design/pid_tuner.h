@@ -8,14 +8,13 @@
 //  - a measurement filter (filter_order 1 or 2, refined_pid.h): Tf tuned in
 //    (Ts, tf_max), tf_max defaulting to td_max, or fixed (TuningOptions::Tf); N no longer
 //    acts;
-//  - or N tuned (tune_N, without a measurement filter): through the derivative filter's
-//    time constant Td/N, in (Ts, tf_max) as Tf would be, N = Td/(Td/N);
+//  - or N tuned (tune_N, without a measurement filter) in (kTunedNMin, kTunedNMax);
 //  - Mt = max |T| <= mt_limit and Mks = max |C S| <= mks_limit (noise to control, u per
 //    unit of y), exact with the deadtime, on the loop ms_loop selects, screened and
 //    confirmed as Ms is.
 // The GA's variables are Kp, Ti, Td, then b (set-point objectives), then ln Tf (a tuned
-// filter) or ln(Td/N) (a tuned N): the default's four, in the paper's order, so its result
-// is unchanged.
+// filter) or ln N (a tuned N): the default's four, in the paper's order, so its result is
+// unchanged.
 //
 //   TuningOptions options;                          // ms 1.4, Table 2 GA settings
 //   const TuningResult r = TunePid({plant}, options);
@@ -66,18 +65,27 @@ namespace identune::design {
 
 enum class RobustObjective { kWorstCase, kMean };
 
+/// A tuned N's range: the usual 2 to 20 of Astrom and Hagglund (Advanced PID Control,
+/// 2006), with room above to 100. A fixed range, not one from the plant's time scales, so
+/// that it holds the paper's N = 10 whatever Td and Ts: `--N tune` can only improve on the
+/// default. (A range of Td/N in (Ts, Td's bound) left N = 10 out wherever the optimum's Td
+/// was under 10 Ts, and tuned N then did worse than the default.) Without a noise limit
+/// (mks_limit) the fastest filter wins and N ends on kTunedNMax.
+inline constexpr double kTunedNMin = 2.0;
+inline constexpr double kTunedNMax = 100.0;
+
 struct TuningOptions {
   double ms_limit = 1.4;  ///< > 1
   std::optional<double> mt_limit;   ///< max |T|, >= 1 (T(0) = 1 with integral action)
   std::optional<double> mks_limit;  ///< max |C S|, > 0 [u per unit of y]
   TuningObjective objective = TuningObjective::kSetpointIse;
   double N = 10.0;  ///< derivative filter, fixed, > 0 (acts with filter_order 0, not tune_N)
-  /// Tune N as well (filter_order 0 only): as its filter's time constant Td/N in
-  /// (Ts, tf_max) (TuningBounds::tf_min, tf_max); `N` is then not used.
+  /// Tune N as well (filter_order 0 only), in (kTunedNMin, kTunedNMax) (TuningBounds::n_min,
+  /// n_max); `N` is then not used.
   bool tune_N = false;
   int filter_order = 0;          ///< measurement filter: 0 none, 1 or 2
   std::optional<double> Tf;      ///< the filter's time constant, fixed [s] > 0; absent: tuned
-  std::optional<double> tf_max;  ///< the tuned Tf's (or Td/N's) upper bound [s]; default td_max
+  std::optional<double> tf_max;  ///< the tuned Tf's upper bound [s]; default td_max
   /// The loop the objective simulates (Ts, horizon_s, reference): noise-free and without
   /// load disturbance (noise_sd and load_disturbance 0), as TrackingCost scores it.
   ClosedLoopOptions closed_loop;
@@ -93,9 +101,10 @@ struct TuningOptions {
 
 struct TuningBounds {
   double kp_max = 0.0, ti_max = 0.0, td_max = 0.0, b_max = 0.0;
-  /// The tuned filter time constant's range (Ts, tf_max): Tf's, or Td/N's with tune_N; both
-  /// 0 without either.
+  /// The tuned measurement filter's range (Ts, tf_max) [s]; both 0 without one.
   double tf_min = 0.0, tf_max = 0.0;
+  /// A tuned N's range (kTunedNMin, kTunedNMax); both 0 without one.
+  double n_min = 0.0, n_max = 0.0;
   std::optional<double> Ku, Tu_s;  ///< of the nominal (first) model
   /// Empty with Eq. 15's bounds (or all given); otherwise which defaults came from the
   /// model's time scales and how, in one line for a person to read.
@@ -124,9 +133,9 @@ struct TuningBounds {
 /// @throws identune::InvalidInput when a bound is neither given nor defined by either rule
 ///         (e.g. an unstable plant without phase crossover), naming the option field
 ///         ("give TuningOptions::kp_max"), and for a tuned filter whose tf_max is not above Ts.
-/// With a tuned filter (Tf, or Td/N with tune_N) also tf_min = Ts (a filter faster than one
-/// sample does not filter the sampled measurement) and tf_max = TuningOptions::tf_max, else
-/// td_max.
+/// With a tuned filter also tf_min = Ts (a filter faster than one sample does not filter the
+/// sampled measurement) and tf_max = TuningOptions::tf_max, else td_max; with a tuned N,
+/// n_min = kTunedNMin and n_max = kTunedNMax.
 TuningBounds ResolveBounds(const analysis::TransferFunction& plant, const TuningOptions& options);
 
 struct LoopPerformance {
@@ -144,7 +153,7 @@ LoopPerformance EvaluateController(const analysis::TransferFunction& plant, cons
                                    const TuningOptions& options);
 
 struct ActiveBound {
-  std::string parameter;  ///< Kp, Ti, Td, b, Tf, Td/N
+  std::string parameter;  ///< Kp, Ti, Td, b, Tf, N
   bool upper = true;
   double bound = 0.0;
 };

@@ -5,7 +5,7 @@
 //    "Ms", "ms_limit", "Mt", "Mks", "mt_limit", "mks_limit", "ms_loop", "stable", "ga": {...},
 //    "polish", "bounds", "active_bounds", "baselines", "model", "per_model", "warnings",
 //    "tradeoff"}
-// - N_tuned: whether N was tuned (--N tune), through Td/N in bounds "Td/N".
+// - N_tuned: whether N was tuned (--N tune), in bounds "N".
 // - filter_order 0, 1, 2 and Tf [s] (null for 0): the measurement filter (refined_pid.h).
 // - objective: "ise" the set-point ISE of the tuned controller (SetpointIse: the tuning's own
 //   value with the default objective, else the models' ISEs combined by the robust rule);
@@ -15,7 +15,7 @@
 //   ga's "ise" and "history" are the GA's values of that objective.
 // - Mt, Mks: the largest over the models (Mks null where the loop has none); mt_limit and
 //   mks_limit null when not given. bounds has "Tf": [tf_min, tf_max] when Tf was tuned,
-//   "Td/N": [tf_min, tf_max] when N was.
+//   "N": [n_min, n_max] when N was.
 // - per_model entries and each baseline have "Mt", "Mks" and "values"; a baseline also
 //   "objective_value", its value on the tuning's objective.
 // - tradeoff (only when swept, TuningSettings::tradeoff): {"limit": "ms" or "mks",

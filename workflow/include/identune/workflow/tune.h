@@ -45,9 +45,9 @@ struct TuningSettings {
 /// Also the settings that act only together (CheckTuningCombination).
 void CheckTuningSettings(const TuningSettings& settings);
 
-/// The settings that act only together: Tf needs a measurement filter (filter_order 1 or
-/// 2), tf_max one or a tuned N (N "tune", whose Td/N it bounds), a tuned N none, and tf_max
-/// bounds a tuned Tf, not a fixed one. The CLI checks it
+/// The settings that act only together: Tf and tf_max need a measurement filter
+/// (filter_order 1 or 2), a tuned N (N "tune") none, and tf_max bounds a tuned Tf, not a
+/// fixed one. The CLI checks it
 /// after parsing, Python in CheckTuningSettings. @throws SettingError naming the field, its
 /// rule naming the other one as TuningOptions::filter_order or ::Tf (InSettingTerms and
 /// InFlagTerms put them in the keyword's or the flag's terms).
