@@ -1,5 +1,11 @@
 include(GoogleTest)
 
+# Each build tree's tests write their files under its own folder (GoogleTest's TempDir()
+# reads TEST_TMPDIR), so that two checkouts, or two presets of one, running at once do not
+# remove each other's folders, as they did under /tmp (the folders are named by test).
+set(IDENTUNE_TEST_TMPDIR "${CMAKE_BINARY_DIR}/test-tmp")
+file(MAKE_DIRECTORY "${IDENTUNE_TEST_TMPDIR}")
+
 # identune_add_test(NAME SOURCES... LIBS ...): one GoogleTest executable per library.
 # Its files compile as unity batches: each test file parses GoogleTest, Eigen and often
 # Ceres again, and batching them saves minutes of every CI build. So names at file scope
@@ -13,7 +19,8 @@ function(identune_add_test name)
   target_compile_definitions(${name} PRIVATE
     IDENTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+    PROPERTIES ENVIRONMENT "TEST_TMPDIR=${IDENTUNE_TEST_TMPDIR}")
 endfunction()
 
 add_subdirectory(support)
